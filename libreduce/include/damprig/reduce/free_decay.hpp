@@ -1,0 +1,90 @@
+// Analysis of one free decay: where it starts and ends, its dominant component, and its natural
+// frequency and damping by three independent estimators.
+//
+// Steps, on a record x sampled at fs:
+//   1. rotation-synchronous lines (orders 1..k of a given rotation speed) are fitted and removed;
+//   2. the decay's frequency f0 is the largest peak of the Welch PSD (rotation lines excluded);
+//   3. the envelope of x band-passed to [f0/2, 3 f0/2] locates the decay: it starts at the envelope's
+//      maximum (after a release or an impact the amplitude must then decrease) and ends where the
+//      envelope falls below noise_floor_factor times the noise floor (white noise estimated from the
+//      median absolute second difference), or at the end of the record;
+//   4. on [start, end]: the whole-waveform viscous fit (viscous_decay_fit.hpp, Ceres) with the rotation
+//      lines estimated jointly; its offset and lines are then subtracted and the dominant component is
+//      taken by HVD (hvd.hpp);
+//   5. FREEVIB (freevib.hpp) on the component gives omega0(t) and zeta(t), averaged per cycle (one
+//      cycle = 2 pi of the component's phase): the backbone f_n(A) and the damping curve zeta(A);
+//   6. the peak-based log decrement (log_decrement.hpp) on the cleaned segment.
+// The scalar FREEVIB estimates are the A^2-weighted means of the per-cycle values.
+//
+// Known limits: one dominant mode; the first and last trim_cycles cycles are dropped from the curves
+// (end effects); a decay shorter than min_cycles cycles is reported, not analysed.
+#pragma once
+
+#include <cstddef>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "damprig/reduce/log_decrement.hpp"
+#include "damprig/reduce/viscous_decay_fit.hpp"
+
+namespace damprig::reduce {
+
+struct FreeDecayOptions {
+  double rotation_speed_rev_s = 0.0;  // rotation speed [rev/s]; 0 removes no lines
+  int rotation_orders = 2;            // orders 1..k removed when a rotation speed is given
+  double noise_floor_factor = 3.0;    // the decay ends below this multiple of the noise floor
+  double min_frequency_hz = 0.0;      // lower edge of the search for f0 [Hz]; 0: 3 / record length
+  double max_frequency_hz = 0.0;      // upper edge [Hz]; 0: 0.45 fs
+  double hvd_cutoff_hz = 0.0;         // HVD low-pass cut-off [Hz]; 0: f0 / 4
+  int trim_cycles = 2;                // cycles dropped at each end of the curves
+  int min_cycles = 5;                 // fewer cycles in the decay give kTooFewCycles
+};
+
+// Meaning of each outcome (numerical outcomes are results, not exceptions).
+enum class DecayStatus {
+  kOk,               // all estimates valid
+  kTooShort,         // fewer than 16 samples
+  kNoDecayFound,     // no peak in the spectrum, no vibration above noise, or amplitude not decreasing
+  kTooFewCycles,     // the decay lasts fewer than min_cycles (+ trimmed) cycles
+  kFitNotConverged,  // the least-squares fit did not converge; its estimates are the last iterate
+};
+
+// Stable lower-case name of a status for files and JSON: "ok", "too_short", ...
+const char* to_string(DecayStatus status);
+
+struct DecayCycle {
+  double time_s = 0.0;                // mid-cycle time [s]
+  double amplitude = 0.0;             // mean envelope [unit]
+  double natural_frequency_hz = 0.0;  // mean omega0 / 2 pi [Hz]
+  double damping_ratio = 0.0;         // mean h / mean omega0 [-]
+};
+
+struct FreeDecayResult {
+  DecayStatus status = DecayStatus::kTooShort;
+  std::string message;                    // why, when status is not kOk
+  double start_time_s = 0.0;              // decay start [s] on the record's time base
+  double end_time_s = 0.0;                // decay end [s]
+  double dominant_frequency_hz = 0.0;     // f0 from the spectrum [Hz]
+  double noise_floor = 0.0;               // in-band noise envelope level [unit]
+  std::size_t cycles = 0;                 // cycles between start and end
+  double natural_frequency_hz = 0.0;      // least squares [Hz]
+  double damping_ratio = 0.0;             // least squares [-]
+  double natural_frequency_hz_logdec = 0.0;
+  double damping_ratio_logdec = 0.0;
+  double natural_frequency_hz_freevib = 0.0;
+  double damping_ratio_freevib = 0.0;
+  double initial_amplitude = 0.0;         // envelope at the start [unit]
+  std::vector<double> line_frequency_hz;  // rotation lines removed [Hz]
+  std::vector<DecayCycle> per_cycle;      // backbone and damping curve, in time order
+  ViscousDecayFit fit;
+  PeakDecayEstimate peaks;
+};
+
+// Analyses x sampled at sample_rate_hz [Hz] whose first sample is at start_time_s [s].
+FreeDecayResult analyze_free_decay(std::span<const double> x,
+                                   double sample_rate_hz,
+                                   double start_time_s = 0.0,
+                                   const FreeDecayOptions& options = {});
+
+}  // namespace damprig::reduce

@@ -1,0 +1,29 @@
+// Atomic result files and input checksums, for provenance.
+//
+// Results are written to a temporary file beside the target and renamed over it only once complete,
+// so a failed run never leaves a partial result and a reader never sees one.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <iosfwd>
+#include <string>
+
+namespace damprig::reduce {
+
+// Writes `path` through `write` atomically: a temporary file in the same folder, flushed and checked,
+// then renamed. Throws damprig::Error naming the file when anything fails (the temporary is removed).
+void write_file_atomically(const std::filesystem::path& path,
+                           const std::function<void(std::ostream&)>& write);
+
+// Temporary name beside `path` used for atomic writes (unique per process and call).
+std::filesystem::path temporary_path_for(const std::filesystem::path& path);
+
+// Renames a finished temporary file over `path`; throws damprig::Error on failure.
+void commit_temporary(const std::filesystem::path& temporary, const std::filesystem::path& path);
+
+// SHA-256 of a file's bytes as 64 lower-case hex digits (OpenSSL). Throws damprig::Error if the file
+// cannot be read.
+std::string sha256_file(const std::filesystem::path& path);
+
+}  // namespace damprig::reduce

@@ -1,0 +1,51 @@
+// Welch power spectral density and spectral peak search.
+//
+// The record is cut into segments of `segment_length` samples with the given overlap, each segment has
+// its mean removed and a Hann window applied, and the periodograms are averaged (Welch 1967). The
+// result is one-sided and density-scaled: sum(psd) * df equals the mean square of the record (for a
+// stationary record), so a unit-amplitude tone contributes 1/2 [unit^2] and white noise of variance
+// s^2 gives a level of 2 s^2 / fs [unit^2/Hz].
+//
+// Known limits: a tone's peak is spread over the window's main lobe (4 bins for Hann); the frequency
+// resolution is fs / segment_length.
+#pragma once
+
+#include <cstddef>
+#include <span>
+#include <vector>
+
+namespace damprig::reduce {
+
+struct PowerSpectrum {
+  std::vector<double> frequency_hz;  // bin centres [Hz], 0 .. fs/2
+  std::vector<double> psd;           // one-sided power spectral density [unit^2/Hz]
+  double resolution_hz = 0.0;        // bin spacing [Hz]
+};
+
+// Welch PSD of x (segment_length >= 8 and <= x.size(); 0 <= overlap < 1).
+PowerSpectrum welch_psd(std::span<const double> x,
+                        double sample_rate_hz,
+                        std::size_t segment_length,
+                        double overlap = 0.5);
+
+// Frequency [Hz] of the largest PSD value with min_hz <= f <= max_hz, refined by a parabola through
+// the log-PSD of the peak bin and its neighbours; bins within `exclude_width_hz` of any frequency in
+// `exclude_hz` are skipped (e.g. rotation orders). Returns 0 when no bin qualifies.
+double spectral_peak_hz(const PowerSpectrum& spectrum,
+                        double min_hz,
+                        double max_hz,
+                        std::span<const double> exclude_hz = {},
+                        double exclude_width_hz = 0.0);
+
+// Frequency [Hz] of the most prominent resonance with min_hz <= f <= max_hz: among the local maxima
+// within 30 dB of the largest one, the one that stands highest above the median PSD of the octave
+// around it ([f/sqrt 2, f sqrt 2]), refined like spectral_peak_hz(). Unlike the largest bin, this is not
+// fooled by the 1/f^2 spectrum of a step (a cam hold and release) or by drift. Bins near `exclude_hz`
+// are skipped. Returns 0 when no bin qualifies.
+double prominent_peak_hz(const PowerSpectrum& spectrum,
+                         double min_hz,
+                         double max_hz,
+                         std::span<const double> exclude_hz = {},
+                         double exclude_width_hz = 0.0);
+
+}  // namespace damprig::reduce

@@ -1,0 +1,93 @@
+#include "damprig/reduce/analytic_signal.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "damprig/reduce/error.hpp"
+#include "fftw_plan_cache.hpp"
+
+namespace damprig::reduce {
+namespace {
+
+// Analytic signal of x without end treatment. The half spectrum is written straight into the output
+// buffer and the inverse transform runs in place there: the only extra memory is the output itself.
+std::vector<std::complex<double>> analytic_signal_periodic(std::span<const double> x) {
+  const std::size_t n = x.size();
+  std::vector<std::complex<double>> out(n);
+  if (n == 0) return out;
+  // FFTW's r2c does not write to its input (FFTW_PRESERVE_INPUT is its default for r2c).
+  double* in = const_cast<double*>(x.data());
+  auto* spectrum = reinterpret_cast<fftw_complex*>(out.data());
+  fftw_execute_dft_r2c(detail::real_to_complex_plan(n, in, spectrum), in, spectrum);
+
+  // One-sided weights: 2 for 0 < k < N/2, 1 at DC and (even N) at Nyquist, 0 above.
+  const std::size_t half = n / 2;
+  const std::size_t last_doubled = (n % 2 == 0) ? half - 1 : half;
+  const double scale = 1.0 / static_cast<double>(n);
+  out[0] *= scale;
+  for (std::size_t k = 1; k <= last_doubled && k < n; ++k) out[k] *= 2.0 * scale;
+  if (n % 2 == 0 && half > 0) out[half] *= scale;
+  std::fill(out.begin() + static_cast<std::ptrdiff_t>(half + 1), out.end(), std::complex<double>{});
+
+  fftw_execute_dft(detail::complex_backward_in_place_plan(n, spectrum), spectrum, spectrum);
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::complex<double>> analytic_signal(std::span<const double> x,
+                                                  const AnalyticSignalOptions& options) {
+  if (options.end_treatment == EndTreatment::kNone || x.size() < 3) {
+    return analytic_signal_periodic(x);
+  }
+  const std::size_t n = x.size();
+  std::size_t m = options.mirror_samples == 0 ? n / 2 : options.mirror_samples;
+  m = std::min(m, n - 1);
+  // Even extension about the first and last samples: x[m] .. x[1], x[0] .. x[n-1], x[n-2] .. x[n-1-m].
+  std::vector<double> extended;
+  extended.reserve(n + 2 * m);
+  for (std::size_t k = m; k >= 1; --k) extended.push_back(x[k]);
+  extended.insert(extended.end(), x.begin(), x.end());
+  for (std::size_t k = 1; k <= m; ++k) extended.push_back(x[n - 1 - k]);
+  auto full = analytic_signal_periodic(extended);
+  return {full.begin() + static_cast<std::ptrdiff_t>(m),
+          full.begin() + static_cast<std::ptrdiff_t>(m + n)};
+}
+
+std::vector<double> instantaneous_amplitude(std::span<const std::complex<double>> analytic) {
+  std::vector<double> amplitude(analytic.size());
+  std::transform(analytic.begin(), analytic.end(), amplitude.begin(),
+                 [](const std::complex<double>& z) { return std::abs(z); });
+  return amplitude;
+}
+
+std::vector<double> unwrapped_phase(std::span<const std::complex<double>> analytic) {
+  std::vector<double> phase(analytic.size());
+  if (analytic.empty()) return phase;
+  phase[0] = std::arg(analytic[0]);
+  for (std::size_t k = 1; k < analytic.size(); ++k) {
+    phase[k] = phase[k - 1] + std::arg(analytic[k] * std::conj(analytic[k - 1]));
+  }
+  return phase;
+}
+
+std::vector<double> instantaneous_frequency_hz(std::span<const std::complex<double>> analytic,
+                                               double sample_rate_hz) {
+  DAMPRIG_CHECK(sample_rate_hz > 0.0, "sample rate ", sample_rate_hz, " Hz must be positive");
+  const std::size_t n = analytic.size();
+  std::vector<double> frequency(n, 0.0);
+  if (n < 2) return frequency;
+  const double to_hz = sample_rate_hz / (2.0 * std::numbers::pi);
+  // step[k] is the phase advance from sample k to k + 1.
+  std::vector<double> step(n - 1);
+  for (std::size_t k = 0; k + 1 < n; ++k) {
+    step[k] = std::arg(analytic[k + 1] * std::conj(analytic[k]));
+  }
+  frequency[0] = step[0] * to_hz;
+  frequency[n - 1] = step[n - 2] * to_hz;
+  for (std::size_t k = 1; k + 1 < n; ++k) frequency[k] = 0.5 * (step[k - 1] + step[k]) * to_hz;
+  return frequency;
+}
+
+}  // namespace damprig::reduce

@@ -1,0 +1,277 @@
+#include "damprig/reduce/free_decay.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "damprig/reduce/analytic_signal.hpp"
+#include "damprig/reduce/error.hpp"
+#include "damprig/reduce/freevib.hpp"
+#include "damprig/reduce/hvd.hpp"
+#include "damprig/reduce/rotation_lines.hpp"
+#include "damprig/reduce/spectrum.hpp"
+#include "damprig/reduce/zero_phase_filter.hpp"
+
+namespace damprig::reduce {
+namespace {
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  auto middle = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), middle, v.end());
+  return *middle;
+}
+
+// Standard deviation of white noise in x from the median absolute second difference: a smooth,
+// oversampled signal contributes almost nothing to the second difference, white noise sqrt(6) s.
+double white_noise_std(std::span<const double> x) {
+  std::vector<double> d;
+  d.reserve(x.size());
+  for (std::size_t k = 1; k + 1 < x.size(); ++k) d.push_back(std::abs(x[k + 1] - 2.0 * x[k] + x[k - 1]));
+  return 1.4826 * median_of(std::move(d)) / std::sqrt(6.0);
+}
+
+std::size_t welch_segment(std::size_t n) {
+  std::size_t m = 8;
+  while (2 * m <= n / 2 && 2 * m <= (std::size_t{1} << 16)) m *= 2;
+  return std::min(m, n);
+}
+
+// sigma from a weighted regression of ln(envelope) on time (weights envelope^2).
+double envelope_decay_rate(std::span<const double> envelope, double fs) {
+  double sw = 0, st = 0, sy = 0, stt = 0, sty = 0;
+  for (std::size_t k = 0; k < envelope.size(); ++k) {
+    if (envelope[k] <= 0.0) continue;
+    const double w = envelope[k] * envelope[k];
+    const double t = static_cast<double>(k) / fs;
+    const double y = std::log(envelope[k]);
+    sw += w;
+    st += w * t;
+    sy += w * y;
+    stt += w * t * t;
+    sty += w * t * y;
+  }
+  const double denominator = sw * stt - st * st;
+  return denominator > 0.0 ? -(sw * sty - st * sy) / denominator : 0.0;
+}
+
+}  // namespace
+
+const char* to_string(DecayStatus status) {
+  switch (status) {
+    case DecayStatus::kOk:
+      return "ok";
+    case DecayStatus::kTooShort:
+      return "too_short";
+    case DecayStatus::kNoDecayFound:
+      return "no_decay_found";
+    case DecayStatus::kTooFewCycles:
+      return "too_few_cycles";
+    case DecayStatus::kFitNotConverged:
+      return "fit_not_converged";
+  }
+  return "unknown";
+}
+
+FreeDecayResult analyze_free_decay(std::span<const double> x,
+                                   double sample_rate_hz,
+                                   double start_time_s,
+                                   const FreeDecayOptions& options) {
+  DAMPRIG_CHECK(sample_rate_hz > 0.0, "sample rate ", sample_rate_hz, " Hz must be positive");
+  DAMPRIG_CHECK(std::all_of(x.begin(), x.end(), [](double v) { return std::isfinite(v); }),
+                "record holds non-finite samples");
+  FreeDecayResult r;
+  const double fs = sample_rate_hz;
+  const std::size_t n = x.size();
+  if (n < 16) {
+    r.status = DecayStatus::kTooShort;
+    r.message = detail::message("record of ", n, " samples; at least 16 are needed");
+    return r;
+  }
+  const double duration_s = static_cast<double>(n) / fs;
+  const double f_min = options.min_frequency_hz > 0.0 ? options.min_frequency_hz : 3.0 / duration_s;
+  const double f_max = options.max_frequency_hz > 0.0 ? options.max_frequency_hz : 0.45 * fs;
+
+  // 1. Rotation lines and offset, fitted over the whole record.
+  r.line_frequency_hz = rotation_orders_hz(options.rotation_speed_rev_s, options.rotation_orders, f_max);
+  const LineFit lines = fit_lines(x, fs, r.line_frequency_hz);
+  const std::vector<double> cleaned = subtract_lines(x, fs, lines, true);
+
+  // 2. Dominant frequency.
+  const PowerSpectrum psd = welch_psd(cleaned, fs, welch_segment(n));
+  const double f0 = prominent_peak_hz(psd, f_min, f_max, r.line_frequency_hz, 2.0 * psd.resolution_hz);
+  r.dominant_frequency_hz = f0;
+  if (f0 <= 0.0) {
+    r.status = DecayStatus::kNoDecayFound;
+    r.message = detail::message("no spectral peak between ", f_min, " Hz and ", f_max, " Hz");
+    return r;
+  }
+
+  // 3. Envelope in the band around f0, noise floor, start and end.
+  const double band_low = 0.5 * f0;
+  const double band_high = std::min(1.5 * f0, 0.45 * fs);
+  const auto band_envelope = [&](std::span<const double> signal, std::vector<double>& band) {
+    band = zero_phase_bandpass(signal, band_low, band_high, fs);
+    return zero_phase_lowpass(instantaneous_amplitude(analytic_signal(band, {EndTreatment::kMirror, 0})),
+                              0.25 * f0, fs);
+  };
+  std::vector<double> band;
+  std::vector<double> envelope = band_envelope(cleaned, band);
+  const double noise_std = white_noise_std(x);
+  r.noise_floor = noise_std * std::sqrt(2.0 * (band_high - band_low) / fs) * std::sqrt(std::numbers::pi / 2.0);
+
+  const auto peak_it = std::max_element(envelope.begin(), envelope.end());
+  const double peak_envelope = *peak_it;
+  if (peak_envelope <= options.noise_floor_factor * r.noise_floor) {
+    r.status = DecayStatus::kNoDecayFound;
+    r.message = detail::message("largest envelope ", peak_envelope, " is not above ",
+                                options.noise_floor_factor, " x the noise floor ", r.noise_floor);
+    return r;
+  }
+  // The smoothed envelope peaks up to a few periods late; the release is the largest excursion of the
+  // band-passed signal within two periods before and one after.
+  const auto period = static_cast<std::ptrdiff_t>(std::ceil(fs / f0));
+  const std::ptrdiff_t coarse = peak_it - envelope.begin();
+  const std::ptrdiff_t from = std::max<std::ptrdiff_t>(0, coarse - 2 * period);
+  const std::ptrdiff_t to = std::min<std::ptrdiff_t>(static_cast<std::ptrdiff_t>(n), coarse + period);
+  const auto largest = std::max_element(band.begin() + from, band.begin() + to,
+                                        [](double a, double b) { return std::abs(a) < std::abs(b); });
+  const std::size_t start = static_cast<std::size_t>(largest - band.begin());
+  // A hold before the release biases the lines fitted over the whole record: refit them after the
+  // start and find the end on that envelope.
+  if (!r.line_frequency_hz.empty() && n - start > 2 * r.line_frequency_hz.size() + 8) {
+    const auto after = x.subspan(start);
+    const LineFit tail_lines = fit_lines(after, fs, r.line_frequency_hz);
+    std::vector<double> tail_band;
+    const auto tail_envelope = band_envelope(subtract_lines(after, fs, tail_lines, true), tail_band);
+    std::copy(tail_envelope.begin(), tail_envelope.end(), envelope.begin() + static_cast<std::ptrdiff_t>(start));
+  }
+  // The first periods after the start still carry the band-pass filter's start-up at the cut.
+  std::size_t end = n - 1;
+  for (std::size_t k = std::min(n - 1, start + 2 * static_cast<std::size_t>(period)); k < n; ++k) {
+    if (envelope[k] < options.noise_floor_factor * r.noise_floor) {
+      end = k;
+      break;
+    }
+  }
+  r.start_time_s = start_time_s + static_cast<double>(start) / fs;
+  r.end_time_s = start_time_s + static_cast<double>(end) / fs;
+  r.initial_amplitude = peak_envelope;
+  const double cycles = static_cast<double>(end - start) / fs * f0;
+  r.cycles = static_cast<std::size_t>(std::max(0.0, std::floor(cycles)));
+  if (envelope[end] > 0.9 * peak_envelope) {
+    r.status = DecayStatus::kNoDecayFound;
+    r.message = detail::message("amplitude does not decrease after ", r.start_time_s,
+                                " s (envelope ", envelope[end], " at the end against ", peak_envelope,
+                                " at the start)");
+    return r;
+  }
+  if (cycles < options.min_cycles + 2 * options.trim_cycles) {
+    r.status = DecayStatus::kTooFewCycles;
+    r.message = detail::message("decay of ", cycles, " cycles from ", r.start_time_s, " s to ",
+                                r.end_time_s, " s; at least ", options.min_cycles + 2 * options.trim_cycles,
+                                " are needed");
+    return r;
+  }
+
+  // 4. Viscous fit on the decay with the lines estimated jointly.
+  const std::span<const double> segment = x.subspan(start, end - start + 1);
+  const ViscousDecayGuess guess{
+      envelope_decay_rate(std::span<const double>(envelope).subspan(start, end - start + 1), fs), f0};
+  r.fit = fit_viscous_decay(segment, fs, guess, r.line_frequency_hz);
+  r.natural_frequency_hz = r.fit.natural_frequency_hz;
+  r.damping_ratio = r.fit.damping_ratio;
+
+  LineFit fitted_lines;
+  fitted_lines.frequency_hz = r.fit.line_frequency_hz;
+  fitted_lines.cosine = r.fit.line_cosine;
+  fitted_lines.sine = r.fit.line_sine;
+  fitted_lines.offset = r.fit.offset;
+  const std::vector<double> clean_segment = subtract_lines(segment, fs, fitted_lines, true);
+
+  // 5. Dominant component by HVD. The segment is extended at both ends by the fitted decay model
+  // (model-based extension): the envelope then has no kink at the release for the low-pass to smear.
+  HvdOptions hvd_options;
+  hvd_options.max_components = 1;
+  hvd_options.cutoff_hz = options.hvd_cutoff_hz > 0.0 ? options.hvd_cutoff_hz : 0.25 * f0;
+  const std::size_t extension = static_cast<std::size_t>(std::ceil(2.0 * fs / hvd_options.cutoff_hz));
+  const double omega_d = 2.0 * std::numbers::pi * r.fit.damped_frequency_hz;
+  const auto decay_model = [&](double t) {
+    return std::exp(-r.fit.decay_rate_1_s * t) *
+           (r.fit.cosine_amplitude * std::cos(omega_d * t) + r.fit.sine_amplitude * std::sin(omega_d * t));
+  };
+  std::vector<double> extended;
+  extended.reserve(clean_segment.size() + 2 * extension);
+  for (std::size_t k = extension; k >= 1; --k) extended.push_back(decay_model(-static_cast<double>(k) / fs));
+  extended.insert(extended.end(), clean_segment.begin(), clean_segment.end());
+  const double segment_s = static_cast<double>(clean_segment.size()) / fs;
+  for (std::size_t k = 0; k < extension; ++k) extended.push_back(decay_model(segment_s + static_cast<double>(k) / fs));
+  HvdResult decomposition = hvd(extended, fs, hvd_options);
+  for (HvdComponent& c : decomposition.components) {
+    const auto first = static_cast<std::ptrdiff_t>(extension);
+    const auto last = static_cast<std::ptrdiff_t>(extension + clean_segment.size());
+    c.amplitude = {c.amplitude.begin() + first, c.amplitude.begin() + last};
+    c.frequency_hz = {c.frequency_hz.begin() + first, c.frequency_hz.begin() + last};
+    c.phase_rad = {c.phase_rad.begin() + first, c.phase_rad.begin() + last};
+    c.signal = {c.signal.begin() + first, c.signal.begin() + last};
+  }
+  if (!decomposition.components.empty()) {
+    const HvdComponent& c = decomposition.components.front();
+    const FreevibCurves curves = freevib(c.amplitude, c.frequency_hz, fs, {hvd_options.cutoff_hz});
+    const double phase0 = c.phase_rad.front();
+    std::vector<DecayCycle> cycles_all;
+    double sum_t = 0, sum_a = 0, sum_f = 0, sum_h = 0, sum_w0 = 0;
+    std::size_t count = 0;
+    long current = 0;
+    for (std::size_t k = 0; k < clean_segment.size(); ++k) {
+      const long index = static_cast<long>(std::floor((c.phase_rad[k] - phase0) / (2.0 * std::numbers::pi)));
+      if (index != current && count > 0) {
+        const double m = static_cast<double>(count);
+        cycles_all.push_back({r.start_time_s + sum_t / m, sum_a / m, sum_f / m,
+                              sum_w0 > 0.0 ? sum_h / sum_w0 : 0.0});
+        sum_t = sum_a = sum_f = sum_h = sum_w0 = 0.0;
+        count = 0;
+      }
+      current = index;
+      sum_t += static_cast<double>(k) / fs;
+      sum_a += c.amplitude[k];
+      sum_f += curves.natural_frequency_hz[k];
+      sum_h += curves.damping_1_s[k];
+      sum_w0 += 2.0 * std::numbers::pi * curves.natural_frequency_hz[k];
+      ++count;
+    }
+    // The last, partial cycle is dropped with the trimmed ones.
+    // Cycles whose envelope has sunk into the noise carry no information: stop before them.
+    const double floor = options.noise_floor_factor * r.noise_floor;
+    const auto drowned = std::find_if(cycles_all.begin(), cycles_all.end(),
+                                      [floor](const DecayCycle& cycle) { return cycle.amplitude < floor; });
+    cycles_all.erase(drowned, cycles_all.end());
+    const std::size_t trim = static_cast<std::size_t>(std::max(options.trim_cycles, 0));
+    if (cycles_all.size() > 2 * trim) {
+      r.per_cycle.assign(cycles_all.begin() + static_cast<std::ptrdiff_t>(trim),
+                         cycles_all.end() - static_cast<std::ptrdiff_t>(trim));
+    }
+    double w_sum = 0, zeta_sum = 0, f_sum = 0;
+    for (const DecayCycle& cycle : r.per_cycle) {
+      const double w = cycle.amplitude * cycle.amplitude;
+      w_sum += w;
+      zeta_sum += w * cycle.damping_ratio;
+      f_sum += w * cycle.natural_frequency_hz;
+    }
+    if (w_sum > 0.0) {
+      r.damping_ratio_freevib = zeta_sum / w_sum;
+      r.natural_frequency_hz_freevib = f_sum / w_sum;
+    }
+  }
+
+  // 6. Peak-based log decrement on the cleaned segment.
+  r.peaks = log_decrement(clean_segment, fs, r.fit.damped_frequency_hz > 0.0 ? r.fit.damped_frequency_hz : f0);
+  r.damping_ratio_logdec = r.peaks.damping_ratio;
+  r.natural_frequency_hz_logdec = r.peaks.natural_frequency_hz;
+
+  r.status = r.fit.status == FitStatus::kConverged ? DecayStatus::kOk : DecayStatus::kFitNotConverged;
+  if (r.status != DecayStatus::kOk) r.message = "least-squares fit: " + r.fit.message;
+  return r;
+}
+
+}  // namespace damprig::reduce

@@ -1,0 +1,108 @@
+#include "damprig/reduce/hvd.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <numbers>
+#include <numeric>
+
+#include "damprig/reduce/error.hpp"
+#include "damprig/reduce/zero_phase_filter.hpp"
+
+namespace damprig::reduce {
+namespace {
+
+double energy(std::span<const double> x) {
+  return std::inner_product(x.begin(), x.end(), x.begin(), 0.0);
+}
+
+HvdComponent extract_dominant(std::span<const double> x, double fs, const HvdOptions& options) {
+  const std::size_t n = x.size();
+  const auto analytic = analytic_signal(x, options.analytic);
+  const auto frequency = instantaneous_frequency_hz(analytic, fs);
+
+  HvdComponent c;
+  c.cutoff_hz = options.cutoff_hz;
+  if (c.cutoff_hz <= 0.0) {
+    // A^2-weighted mean frequency: noise (small amplitude, erratic frequency) barely counts.
+    double weighted = 0.0, weight = 0.0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double w = std::norm(analytic[k]);
+      weighted += w * std::abs(frequency[k]);
+      weight += w;
+    }
+    c.cutoff_hz = weight > 0.0 ? 0.25 * weighted / weight : 0.0;
+  }
+  // Keep the cut-off inside the filter's valid range even for degenerate records.
+  c.cutoff_hz = std::clamp(c.cutoff_hz, 1e-6 * fs, 0.45 * fs);
+
+  const auto reference_frequency = zero_phase_lowpass(frequency, c.cutoff_hz, fs, options.filter_order);
+  std::vector<double> reference_phase(n);
+  reference_phase[0] = 0.0;
+  const double dt = 1.0 / fs;
+  for (std::size_t k = 1; k < n; ++k) {
+    reference_phase[k] = reference_phase[k - 1] + std::numbers::pi * dt *
+                                                      (reference_frequency[k - 1] + reference_frequency[k]);
+  }
+  std::vector<std::complex<double>> demodulated(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    demodulated[k] = analytic[k] * std::polar(1.0, -reference_phase[k]);
+  }
+  const auto envelope = zero_phase_lowpass(demodulated, c.cutoff_hz, fs, options.filter_order);
+
+  c.signal.resize(n);
+  c.amplitude.resize(n);
+  c.phase_rad.resize(n);
+  std::vector<std::complex<double>> component_analytic(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    component_analytic[k] = envelope[k] * std::polar(1.0, reference_phase[k]);
+    c.signal[k] = component_analytic[k].real();
+    c.amplitude[k] = std::abs(envelope[k]);
+  }
+  // Phase: reference phase plus the slowly varying offset arg Z, unwrapped along the record.
+  double offset = std::arg(envelope[0]);
+  c.phase_rad[0] = reference_phase[0] + offset;
+  for (std::size_t k = 1; k < n; ++k) {
+    offset += std::arg(envelope[k] * std::conj(envelope[k - 1]));
+    c.phase_rad[k] = reference_phase[k] + offset;
+  }
+  c.frequency_hz.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t lo = k == 0 ? 0 : k - 1;
+    const std::size_t hi = k + 1 == n ? k : k + 1;
+    c.frequency_hz[k] = hi > lo ? (c.phase_rad[hi] - c.phase_rad[lo]) * fs /
+                                      (2.0 * std::numbers::pi * static_cast<double>(hi - lo))
+                                : reference_frequency[k];
+  }
+  double weighted = 0.0, weight = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double w = c.amplitude[k] * c.amplitude[k];
+    weighted += w * c.frequency_hz[k];
+    weight += w;
+  }
+  c.mean_frequency_hz = weight > 0.0 ? weighted / weight : 0.0;
+  return c;
+}
+
+}  // namespace
+
+HvdResult hvd(std::span<const double> x, double sample_rate_hz, const HvdOptions& options) {
+  DAMPRIG_CHECK(x.size() >= 16, "HVD needs at least 16 samples, got ", x.size());
+  DAMPRIG_CHECK(sample_rate_hz > 0.0, "sample rate ", sample_rate_hz, " Hz must be positive");
+  DAMPRIG_CHECK(options.max_components >= 1, "component count ", options.max_components,
+                " must be at least 1");
+  HvdResult result;
+  result.residual.assign(x.begin(), x.end());
+  const double total_energy = energy(x);
+  if (total_energy <= 0.0) return result;
+  for (int j = 0; j < options.max_components; ++j) {
+    if (energy(result.residual) < options.min_residual_energy_fraction * total_energy) break;
+    HvdComponent c = extract_dominant(result.residual, sample_rate_hz, options);
+    for (std::size_t k = 0; k < x.size(); ++k) result.residual[k] -= c.signal[k];
+    c.energy_fraction = energy(c.signal) / total_energy;
+    result.components.push_back(std::move(c));
+  }
+  return result;
+}
+
+}  // namespace damprig::reduce

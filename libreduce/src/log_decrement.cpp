@@ -1,0 +1,88 @@
+#include "damprig/reduce/log_decrement.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "damprig/reduce/error.hpp"
+#include "damprig/reduce/zero_phase_filter.hpp"
+
+namespace damprig::reduce {
+
+PeakDecayEstimate log_decrement(std::span<const double> samples,
+                                double sample_rate_hz,
+                                double frequency_hz,
+                                double offset) {
+  DAMPRIG_CHECK(sample_rate_hz > 0.0, "sample rate ", sample_rate_hz, " Hz must be positive");
+  DAMPRIG_CHECK(frequency_hz > 0.0, "frequency estimate ", frequency_hz, " Hz must be positive");
+  PeakDecayEstimate out;
+  if (samples.size() < 3) return out;
+  const double min_spacing = 0.6 * sample_rate_hz / frequency_hz;
+  // Peaks of the raw samples are biased upwards by noise (the largest of many noisy samples near the
+  // crest); a zero-phase low-pass at twice the decay frequency removes that bias and scales the
+  // decay's own amplitude by a constant, which the log-slope does not see.
+  const double cutoff_hz = std::min(2.0 * frequency_hz, 0.45 * sample_rate_hz);
+  const std::vector<double> smooth =
+      cutoff_hz < 0.4 * sample_rate_hz ? zero_phase_lowpass(samples, cutoff_hz, sample_rate_hz)
+                                       : std::vector<double>(samples.begin(), samples.end());
+  const std::span<const double> x(smooth);
+  const std::size_t n = x.size();
+
+  // Local maxima above the offset; of two closer than min_spacing keep the larger.
+  std::vector<std::size_t> peaks;
+  for (std::size_t k = 1; k + 1 < n; ++k) {
+    if (!(x[k] > offset && x[k] >= x[k - 1] && x[k] > x[k + 1])) continue;
+    if (!peaks.empty() && static_cast<double>(k - peaks.back()) < min_spacing) {
+      if (x[k] > x[peaks.back()]) peaks.back() = k;
+      continue;
+    }
+    peaks.push_back(k);
+  }
+  for (std::size_t k : peaks) {
+    const double left = x[k - 1], centre = x[k], right = x[k + 1];
+    const double curvature = left - 2.0 * centre + right;
+    double delta = 0.0;
+    if (curvature < 0.0) delta = std::clamp(0.5 * (left - right) / curvature, -0.5, 0.5);
+    out.peak_time_s.push_back((static_cast<double>(k) + delta) / sample_rate_hz);
+    out.peak_value.push_back(centre - 0.25 * (left - right) * delta - offset);
+  }
+  const std::size_t m = out.peak_time_s.size();
+  if (m < 3) return out;
+
+  // Weighted regression of ln(peak) on time, weights peak^2.
+  double sw = 0, st = 0, sy = 0, stt = 0, sty = 0;
+  for (std::size_t i = 0; i < m; ++i) {
+    const double w = out.peak_value[i] * out.peak_value[i];
+    const double t = out.peak_time_s[i];
+    const double y = std::log(out.peak_value[i]);
+    sw += w;
+    st += w * t;
+    sy += w * y;
+    stt += w * t * t;
+    sty += w * t * y;
+  }
+  const double slope = (sw * sty - st * sy) / (sw * stt - st * st);
+  // Period: weighted slope of peak time against cycle number; the cycle number comes from the
+  // frequency estimate, so a peak lost in noise does not shift the count.
+  double sn = 0, snn = 0, snt = 0, stime = 0;
+  for (std::size_t i = 0; i < m; ++i) {
+    const double w = out.peak_value[i] * out.peak_value[i];
+    const double cycle = std::round((out.peak_time_s[i] - out.peak_time_s[0]) * frequency_hz);
+    sn += w * cycle;
+    snn += w * cycle * cycle;
+    snt += w * cycle * out.peak_time_s[i];
+    stime += w * out.peak_time_s[i];
+  }
+  const double period = (sw * snt - sn * stime) / (sw * snn - sn * sn);
+
+  out.decay_rate_1_s = -slope;
+  out.damped_frequency_hz = 1.0 / period;
+  const double omega_d = 2.0 * std::numbers::pi / period;
+  const double omega_n = std::sqrt(omega_d * omega_d + slope * slope);
+  out.natural_frequency_hz = omega_n / (2.0 * std::numbers::pi);
+  out.damping_ratio = out.decay_rate_1_s / omega_n;
+  out.status = out.decay_rate_1_s > 0.0 ? PeakDecayStatus::kOk : PeakDecayStatus::kNotDecaying;
+  return out;
+}
+
+}  // namespace damprig::reduce

@@ -1,0 +1,195 @@
+#include "damprig/reduce/signal_table.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "damprig/reduce/error.hpp"
+
+namespace damprig::reduce {
+namespace {
+
+using detail::message;
+
+std::string trim(const std::string& s) {
+  const auto first = s.find_first_not_of(" \t\r");
+  if (first == std::string::npos) return {};
+  const auto last = s.find_last_not_of(" \t\r");
+  return s.substr(first, last - first + 1);
+}
+
+std::vector<std::string> split(const std::string& line, char separator) {
+  std::vector<std::string> fields;
+  if (separator == ' ') {
+    std::istringstream in(line);
+    std::string field;
+    while (in >> field) fields.push_back(field);
+    return fields;
+  }
+  std::string field;
+  std::istringstream in(line);
+  while (std::getline(in, field, separator)) fields.push_back(trim(field));
+  if (!line.empty() && line.back() == separator) fields.emplace_back();
+  return fields;
+}
+
+// Parses a whole field as a number; nullopt when it is not one. NaN and Inf parse (and are then
+// rejected with a clear message).
+std::optional<double> parse_number(std::string field, bool decimal_comma) {
+  if (decimal_comma) std::replace(field.begin(), field.end(), ',', '.');
+  if (field.empty()) return std::nullopt;
+  const char* begin = field.data();
+  const char* end = begin + field.size();
+  if (*begin == '+') ++begin;
+  double value = 0.0;
+  const auto [ptr, ec] = std::from_chars(begin, end, value);
+  if (ec == std::errc::result_out_of_range) return std::numeric_limits<double>::infinity();
+  if (ec != std::errc() || ptr != end) return std::nullopt;
+  return value;
+}
+
+char detect_separator(const std::string& line) {
+  if (line.find(',') != std::string::npos && line.find(';') == std::string::npos) return ',';
+  if (line.find(';') != std::string::npos) return ';';
+  if (line.find('\t') != std::string::npos) return '\t';
+  return ' ';
+}
+
+}  // namespace
+
+SignalTable read_signal_table(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) {
+    throw Error(message(path.string(), ": cannot open the file (",
+                        std::filesystem::exists(path) ? "not readable" : "no such file", ")"));
+  }
+  SignalTable table;
+  table.path = path;
+  std::string raw;
+  std::size_t line_number = 0;
+  char separator = 0;
+  bool decimal_comma = false;
+  bool header_seen = false;
+  while (std::getline(in, raw)) {
+    ++line_number;
+    const std::string line = trim(raw);
+    if (line.empty() || line[0] == '#') continue;
+    if (separator == 0) {
+      separator = detect_separator(line);
+      decimal_comma = separator == ';';
+    }
+    const auto fields = split(line, separator);
+    std::vector<double> values;
+    bool numeric = true;
+    for (const auto& field : fields) {
+      const auto value = parse_number(field, decimal_comma);
+      if (!value) {
+        numeric = false;
+        break;
+      }
+      values.push_back(*value);
+    }
+    if (!header_seen && table.columns.empty()) {
+      header_seen = true;
+      if (!numeric) {
+        table.column_names = fields;
+        table.columns.resize(fields.size());
+        continue;
+      }
+      for (std::size_t j = 0; j < fields.size(); ++j) table.column_names.push_back(std::to_string(j + 1));
+      table.columns.resize(fields.size());
+    }
+    if (fields.size() != table.columns.size()) {
+      throw Error(message(path.string(), ":", line_number, ": ", fields.size(), " fields where ",
+                          table.columns.size(), " were expected"));
+    }
+    if (!numeric) {
+      throw Error(message(path.string(), ":", line_number, ": a field is not a number: '", line, "'"));
+    }
+    for (std::size_t j = 0; j < values.size(); ++j) {
+      if (!std::isfinite(values[j])) {
+        throw Error(message(path.string(), ":", line_number, ": column '", table.column_names[j],
+                            "' holds a non-finite value (", fields[j], ")"));
+      }
+      table.columns[j].push_back(values[j]);
+    }
+    table.line_numbers.push_back(line_number);
+  }
+  if (table.columns.empty() || table.columns.front().empty()) {
+    throw Error(message(path.string(), ": no data rows"));
+  }
+  return table;
+}
+
+SampledSignal select_signal(const SignalTable& table,
+                            const std::string& column,
+                            std::optional<double> sample_rate_hz) {
+  const std::string file = table.path.string();
+  const std::size_t columns = table.columns.size();
+  const std::size_t rows = columns > 0 ? table.columns.front().size() : 0;
+  if (sample_rate_hz && !(*sample_rate_hz > 0.0 && std::isfinite(*sample_rate_hz))) {
+    throw Error(message(file, ": sample rate ", *sample_rate_hz, " Hz must be positive"));
+  }
+  const bool has_time = columns >= 2;
+  if (!has_time && !sample_rate_hz) {
+    throw Error(message(file, ": one column and no time column; give the sample rate (--sample-rate-hz)"));
+  }
+
+  std::size_t index = has_time ? 1 : 0;
+  if (!column.empty()) {
+    const auto found = std::find(table.column_names.begin(), table.column_names.end(), column);
+    if (found != table.column_names.end()) {
+      index = static_cast<std::size_t>(found - table.column_names.begin());
+    } else {
+      std::size_t parsed = 0;
+      const auto [ptr, ec] = std::from_chars(column.data(), column.data() + column.size(), parsed);
+      if (ec != std::errc() || ptr != column.data() + column.size() || parsed < 1 || parsed > columns) {
+        std::string names;
+        for (const auto& name : table.column_names) names += (names.empty() ? "" : ", ") + name;
+        throw Error(message(file, ": no column '", column, "' (columns: ", names, ")"));
+      }
+      index = parsed - 1;
+    }
+  }
+  if (has_time && index == 0) {
+    throw Error(message(file, ": column '", table.column_names[0], "' is the time column, not a signal"));
+  }
+  if (rows < kMinimumSamples) {
+    throw Error(message(file, ": ", rows, " samples; at least ", kMinimumSamples, " are needed"));
+  }
+
+  SampledSignal signal;
+  signal.name = table.column_names[index];
+  signal.samples = table.columns[index];
+  if (!has_time) {
+    signal.sample_rate_hz = *sample_rate_hz;
+    return signal;
+  }
+  const auto& t = table.columns[0];
+  for (std::size_t i = 1; i < rows; ++i) {
+    if (!(t[i] > t[i - 1])) {
+      throw Error(message(file, ":", table.line_numbers[i], ": time ", t[i], " s does not increase (previous ",
+                          t[i - 1], " s)"));
+    }
+  }
+  const double mean_step = (t[rows - 1] - t[0]) / static_cast<double>(rows - 1);
+  for (std::size_t i = 1; i < rows; ++i) {
+    const double step = t[i] - t[i - 1];
+    if (std::abs(step - mean_step) > 0.01 * mean_step) {
+      throw Error(message(file, ":", table.line_numbers[i], ": uneven sampling: time step ", step,
+                          " s against a mean step of ", mean_step, " s"));
+    }
+  }
+  const double rate_from_time = 1.0 / mean_step;
+  if (sample_rate_hz && std::abs(*sample_rate_hz - rate_from_time) > 0.01 * rate_from_time) {
+    throw Error(message(file, ": the time column gives a sample rate of ", rate_from_time,
+                        " Hz but ", *sample_rate_hz, " Hz was given (inconsistent units?)"));
+  }
+  signal.sample_rate_hz = sample_rate_hz ? *sample_rate_hz : rate_from_time;
+  signal.start_time_s = t[0];
+  return signal;
+}
+
+}  // namespace damprig::reduce

@@ -1,0 +1,148 @@
+#include "damprig/reduce/spectrum.hpp"
+
+#include <fftw3.h>
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <numbers>
+#include <numeric>
+
+#include "damprig/reduce/error.hpp"
+#include "fftw_plan_cache.hpp"
+
+namespace damprig::reduce {
+
+PowerSpectrum welch_psd(std::span<const double> x,
+                        double sample_rate_hz,
+                        std::size_t segment_length,
+                        double overlap) {
+  DAMPRIG_CHECK(sample_rate_hz > 0.0, "sample rate ", sample_rate_hz, " Hz must be positive");
+  DAMPRIG_CHECK(segment_length >= 8 && segment_length <= x.size(), "segment length ",
+                segment_length, " must lie in 8..", x.size());
+  DAMPRIG_CHECK(overlap >= 0.0 && overlap < 1.0, "overlap ", overlap, " must lie in [0, 1)");
+  const std::size_t m = segment_length;
+  const std::size_t step = std::max<std::size_t>(
+      1, static_cast<std::size_t>(std::lround(static_cast<double>(m) * (1.0 - overlap))));
+
+  std::vector<double> window(m);
+  for (std::size_t k = 0; k < m; ++k) {
+    // Periodic Hann window (the usual choice for spectral estimation).
+    window[k] = 0.5 - 0.5 * std::cos(2.0 * std::numbers::pi * static_cast<double>(k) /
+                                      static_cast<double>(m));
+  }
+  const double window_power = std::inner_product(window.begin(), window.end(), window.begin(), 0.0);
+
+  const std::size_t bins = m / 2 + 1;
+  PowerSpectrum out;
+  out.resolution_hz = sample_rate_hz / static_cast<double>(m);
+  out.frequency_hz.resize(bins);
+  out.psd.assign(bins, 0.0);
+  for (std::size_t k = 0; k < bins; ++k) out.frequency_hz[k] = static_cast<double>(k) * out.resolution_hz;
+
+  std::vector<double> segment(m);
+  std::vector<std::complex<double>> spectrum(bins);
+  auto* spectrum_ptr = reinterpret_cast<fftw_complex*>(spectrum.data());
+  const fftw_plan plan = detail::real_to_complex_plan(m, segment.data(), spectrum_ptr);
+  std::size_t segments = 0;
+  for (std::size_t start = 0; start + m <= x.size(); start += step) {
+    const double mean =
+        std::accumulate(x.begin() + static_cast<std::ptrdiff_t>(start),
+                        x.begin() + static_cast<std::ptrdiff_t>(start + m), 0.0) /
+        static_cast<double>(m);
+    for (std::size_t k = 0; k < m; ++k) segment[k] = (x[start + k] - mean) * window[k];
+    fftw_execute_dft_r2c(plan, segment.data(), spectrum_ptr);
+    for (std::size_t k = 0; k < bins; ++k) out.psd[k] += std::norm(spectrum[k]);
+    ++segments;
+  }
+  // Density scaling, one-sided: double every bin but DC and (even m) Nyquist.
+  const double scale = 1.0 / (sample_rate_hz * window_power * static_cast<double>(segments));
+  for (std::size_t k = 0; k < bins; ++k) {
+    const bool single = (k == 0) || (m % 2 == 0 && k == bins - 1);
+    out.psd[k] *= single ? scale : 2.0 * scale;
+  }
+  return out;
+}
+
+namespace {
+
+bool is_excluded(double f, std::span<const double> exclude_hz, double width_hz) {
+  for (double e : exclude_hz) {
+    if (std::abs(f - e) <= width_hz) return true;
+  }
+  return false;
+}
+
+// Parabola through the log-PSD of bin k and its neighbours.
+double refine_peak(const PowerSpectrum& spectrum, std::size_t k) {
+  const auto& p = spectrum.psd;
+  const double left = std::log(std::max(p[k - 1], 1e-300));
+  const double centre = std::log(std::max(p[k], 1e-300));
+  const double right = std::log(std::max(p[k + 1], 1e-300));
+  const double curvature = left - 2.0 * centre + right;
+  double offset = 0.0;
+  if (curvature < 0.0) offset = std::clamp(0.5 * (left - right) / curvature, -0.5, 0.5);
+  return spectrum.frequency_hz[k] + offset * spectrum.resolution_hz;
+}
+
+}  // namespace
+
+double spectral_peak_hz(const PowerSpectrum& spectrum,
+                        double min_hz,
+                        double max_hz,
+                        std::span<const double> exclude_hz,
+                        double exclude_width_hz) {
+  const auto& f = spectrum.frequency_hz;
+  const auto& p = spectrum.psd;
+  std::size_t best = 0;
+  double best_value = -1.0;
+  for (std::size_t k = 1; k + 1 < f.size(); ++k) {
+    if (f[k] < min_hz || f[k] > max_hz || is_excluded(f[k], exclude_hz, exclude_width_hz)) continue;
+    if (p[k] > best_value) {
+      best_value = p[k];
+      best = k;
+    }
+  }
+  if (best == 0 || best_value <= 0.0) return 0.0;
+  return refine_peak(spectrum, best);
+}
+
+double prominent_peak_hz(const PowerSpectrum& spectrum,
+                         double min_hz,
+                         double max_hz,
+                         std::span<const double> exclude_hz,
+                         double exclude_width_hz) {
+  const auto& f = spectrum.frequency_hz;
+  const auto& p = spectrum.psd;
+  std::vector<std::size_t> maxima;
+  double largest = 0.0;
+  for (std::size_t k = 1; k + 1 < f.size(); ++k) {
+    if (f[k] < min_hz || f[k] > max_hz || is_excluded(f[k], exclude_hz, exclude_width_hz)) continue;
+    if (p[k] >= p[k - 1] && p[k] > p[k + 1]) {
+      maxima.push_back(k);
+      largest = std::max(largest, p[k]);
+    }
+  }
+  std::size_t best = 0;
+  double best_score = -1.0;
+  std::vector<double> octave;
+  for (std::size_t k : maxima) {
+    if (p[k] < 1e-3 * largest) continue;
+    const double low = f[k] / std::sqrt(2.0), high = f[k] * std::sqrt(2.0);
+    octave.clear();
+    for (std::size_t j = 1; j < f.size(); ++j) {
+      if (f[j] >= low && f[j] <= high) octave.push_back(p[j]);
+    }
+    auto middle = octave.begin() + static_cast<std::ptrdiff_t>(octave.size() / 2);
+    std::nth_element(octave.begin(), middle, octave.end());
+    const double score = p[k] / std::max(*middle, 1e-300);
+    if (score > best_score) {
+      best_score = score;
+      best = k;
+    }
+  }
+  if (best == 0) return 0.0;
+  return refine_peak(spectrum, best);
+}
+
+}  // namespace damprig::reduce

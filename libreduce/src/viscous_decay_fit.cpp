@@ -1,0 +1,191 @@
+#include "damprig/reduce/viscous_decay_fit.hpp"
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <complex>
+#include <numbers>
+
+#include "damprig/reduce/error.hpp"
+#include "viscous_decay_cost.hpp"
+
+namespace damprig::reduce {
+namespace detail {
+
+ViscousDecayCost::ViscousDecayCost(std::span<const double> y,
+                                   std::size_t first,
+                                   std::size_t count,
+                                   double dt,
+                                   std::vector<double> line_basis,
+                                   int lines)
+    : y_(y), first_(first), count_(count), dt_(dt), line_basis_(std::move(line_basis)), lines_(lines) {
+  set_num_residuals(static_cast<int>(count));
+  mutable_parameter_block_sizes()->push_back(5 + 2 * lines);
+}
+
+bool ViscousDecayCost::Evaluate(double const* const* parameters,
+                                double* residuals,
+                                double** jacobians) const {
+  const double* p = parameters[0];
+  const double sigma = p[0], omega = p[1], a = p[2], b = p[3], c = p[4];
+  const std::size_t width = static_cast<std::size_t>(5 + 2 * lines_);
+  double* jac = (jacobians != nullptr) ? jacobians[0] : nullptr;
+
+  // e^{(-sigma + i omega) t} by recurrence from the exact value at the block's first sample.
+  const double t0 = static_cast<double>(first_) * dt_;
+  std::complex<double> phasor = std::exp(std::complex<double>(-sigma * t0, omega * t0));
+  const std::complex<double> step = std::exp(std::complex<double>(-sigma * dt_, omega * dt_));
+  for (std::size_t k = 0; k < count_; ++k) {
+    const double t = t0 + static_cast<double>(k) * dt_;
+    const double ec = phasor.real();  // e^{-sigma t} cos(omega t)
+    const double es = phasor.imag();  // e^{-sigma t} sin(omega t)
+    const double decay = a * ec + b * es;
+    double model = decay + c;
+    const double* basis = line_basis_.data() + k * static_cast<std::size_t>(2 * lines_);
+    for (int j = 0; j < lines_; ++j) model += p[5 + 2 * j] * basis[2 * j] + p[6 + 2 * j] * basis[2 * j + 1];
+    residuals[k] = model - y_[first_ + k];
+    if (jac != nullptr) {
+      double* row = jac + k * width;
+      row[0] = -t * decay;
+      row[1] = t * (-a * es + b * ec);
+      row[2] = ec;
+      row[3] = es;
+      row[4] = 1.0;
+      for (int j = 0; j < 2 * lines_; ++j) row[5 + j] = basis[j];
+    }
+    phasor *= step;
+  }
+  return true;
+}
+
+}  // namespace detail
+
+namespace {
+
+constexpr std::size_t kBlockSamples = 2048;
+
+// Linear least squares for a, b, c and the lines at fixed sigma and omega: the starting point.
+Eigen::VectorXd linear_coefficients(std::span<const double> x,
+                                    double dt,
+                                    double sigma,
+                                    double omega,
+                                    std::span<const double> lines_hz) {
+  const auto n = static_cast<Eigen::Index>(x.size());
+  const auto lines = static_cast<Eigen::Index>(lines_hz.size());
+  Eigen::MatrixXd design(n, 3 + 2 * lines);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const double t = static_cast<double>(k) * dt;
+    const double e = std::exp(-sigma * t);
+    design(k, 0) = e * std::cos(omega * t);
+    design(k, 1) = e * std::sin(omega * t);
+    design(k, 2) = 1.0;
+    for (Eigen::Index j = 0; j < lines; ++j) {
+      const double phase = 2.0 * std::numbers::pi * lines_hz[static_cast<std::size_t>(j)] * t;
+      design(k, 3 + 2 * j) = std::cos(phase);
+      design(k, 4 + 2 * j) = std::sin(phase);
+    }
+  }
+  const Eigen::Map<const Eigen::VectorXd> y(x.data(), n);
+  return design.colPivHouseholderQr().solve(y);
+}
+
+}  // namespace
+
+ViscousDecayFit fit_viscous_decay(std::span<const double> x,
+                                  double sample_rate_hz,
+                                  const ViscousDecayGuess& guess,
+                                  std::span<const double> line_frequency_hz) {
+  DAMPRIG_CHECK(sample_rate_hz > 0.0, "sample rate ", sample_rate_hz, " Hz must be positive");
+  const int lines = static_cast<int>(line_frequency_hz.size());
+  DAMPRIG_CHECK(x.size() >= static_cast<std::size_t>(8 + 2 * lines), "record of ", x.size(),
+                " samples too short for the viscous fit");
+  const double dt = 1.0 / sample_rate_hz;
+
+  std::vector<double> parameters(static_cast<std::size_t>(5 + 2 * lines));
+  parameters[0] = guess.decay_rate_1_s;
+  parameters[1] = 2.0 * std::numbers::pi * guess.damped_frequency_hz;
+  const Eigen::VectorXd start =
+      linear_coefficients(x, dt, parameters[0], parameters[1], line_frequency_hz);
+  for (Eigen::Index j = 0; j < start.size(); ++j) parameters[static_cast<std::size_t>(2 + j)] = start(j);
+
+  ceres::Problem problem;
+  for (std::size_t first = 0; first < x.size(); first += kBlockSamples) {
+    const std::size_t count = std::min(kBlockSamples, x.size() - first);
+    std::vector<double> basis(count * static_cast<std::size_t>(2 * lines));
+    for (std::size_t k = 0; k < count; ++k) {
+      const double t = static_cast<double>(first + k) * dt;
+      for (int j = 0; j < lines; ++j) {
+        const double phase = 2.0 * std::numbers::pi * line_frequency_hz[static_cast<std::size_t>(j)] * t;
+        basis[k * static_cast<std::size_t>(2 * lines) + static_cast<std::size_t>(2 * j)] = std::cos(phase);
+        basis[k * static_cast<std::size_t>(2 * lines) + static_cast<std::size_t>(2 * j + 1)] =
+            std::sin(phase);
+      }
+    }
+    problem.AddResidualBlock(new detail::ViscousDecayCost(x, first, count, dt, std::move(basis), lines),
+                             nullptr, parameters.data());
+  }
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::DENSE_QR;
+  options.max_num_iterations = 100;
+  options.function_tolerance = 1e-12;
+  options.parameter_tolerance = 1e-12;
+  options.gradient_tolerance = 1e-14;
+  options.logging_type = ceres::SILENT;
+  options.minimizer_progress_to_stdout = false;
+  options.num_threads = 1;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+
+  ViscousDecayFit fit;
+  fit.message = summary.BriefReport();
+  fit.iterations = static_cast<int>(summary.iterations.size());
+  switch (summary.termination_type) {
+    case ceres::CONVERGENCE:
+      fit.status = FitStatus::kConverged;
+      break;
+    case ceres::NO_CONVERGENCE:
+      fit.status = FitStatus::kNotConverged;
+      break;
+    default:
+      fit.status = FitStatus::kFailed;
+      break;
+  }
+  fit.decay_rate_1_s = parameters[0];
+  const double omega_d = std::abs(parameters[1]);
+  fit.damped_frequency_hz = omega_d / (2.0 * std::numbers::pi);
+  const double omega_n = std::hypot(omega_d, parameters[0]);
+  fit.natural_frequency_hz = omega_n / (2.0 * std::numbers::pi);
+  fit.damping_ratio = omega_n > 0.0 ? parameters[0] / omega_n : 0.0;
+  fit.initial_amplitude = std::hypot(parameters[2], parameters[3]);
+  fit.offset = parameters[4];
+  fit.line_frequency_hz.assign(line_frequency_hz.begin(), line_frequency_hz.end());
+  for (int j = 0; j < lines; ++j) {
+    fit.line_cosine.push_back(parameters[static_cast<std::size_t>(5 + 2 * j)]);
+    fit.line_sine.push_back(parameters[static_cast<std::size_t>(6 + 2 * j)]);
+  }
+  fit.rms_residual = std::sqrt(2.0 * summary.final_cost / static_cast<double>(x.size()));
+  // a cos(-w t) + b sin(-w t) = a cos(w t) - b sin(w t): report omega_d > 0.
+  fit.cosine_amplitude = parameters[2];
+  fit.sine_amplitude = parameters[1] < 0.0 ? -parameters[3] : parameters[3];
+  return fit;
+}
+
+std::vector<double> viscous_decay_model(const ViscousDecayFit& fit,
+                                        double sample_rate_hz,
+                                        std::size_t samples) {
+  std::vector<double> y(samples);
+  const double omega = 2.0 * std::numbers::pi * fit.damped_frequency_hz;
+  for (std::size_t k = 0; k < samples; ++k) {
+    const double t = static_cast<double>(k) / sample_rate_hz;
+    double v = std::exp(-fit.decay_rate_1_s * t) *
+                   (fit.cosine_amplitude * std::cos(omega * t) + fit.sine_amplitude * std::sin(omega * t)) +
+               fit.offset;
+    for (std::size_t j = 0; j < fit.line_frequency_hz.size(); ++j) {
+      const double phase = 2.0 * std::numbers::pi * fit.line_frequency_hz[j] * t;
+      v += fit.line_cosine[j] * std::cos(phase) + fit.line_sine[j] * std::sin(phase);
+    }
+    y[k] = v;
+  }
+  return y;
+}
+
+}  // namespace damprig::reduce

@@ -1,0 +1,9 @@
+add_executable(damprig
+  main.cpp
+  cli_support.cpp
+  decay_command.cpp
+  hilbert_command.cpp
+  hvd_command.cpp)
+target_link_libraries(damprig PRIVATE damprig::reduce CLI11::CLI11 nlohmann_json::nlohmann_json)
+damprig_target_options(damprig)
+install(TARGETS damprig EXPORT damprigTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,55 @@
+// Shared plumbing of the damprig subcommands: exit codes, signal input options, provenance and
+// output files. No physics here.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "damprig/reduce/signal_table.hpp"
+
+namespace damprig::tools {
+
+// Exit codes of every subcommand (documented in the README).
+enum ExitCode : int {
+  kSuccess = 0,
+  kBadUsage = 1,          // the command line is wrong
+  kBadInput = 2,          // an input file is missing, malformed or inconsistent
+  kNumericalFailure = 3,  // the analysis ran but found no usable result (e.g. no decay found)
+};
+
+// The FILE argument and the options that say how to read a signal from it.
+struct SignalInput {
+  std::string path;
+  std::string column;
+  std::optional<double> sample_rate_hz;
+
+  void add_options(CLI::App& command);
+  // Reads and checks the file; throws damprig::Error with the file name and line.
+  reduce::SampledSignal load() const;
+};
+
+// Provenance block: tool version, commit, command, input files with SHA-256, parameters.
+nlohmann::json provenance(const std::string& command,
+                          const std::vector<std::string>& inputs,
+                          const nlohmann::json& parameters);
+
+// The same as '#' comment lines for the head of a CSV file.
+std::string provenance_comment(const nlohmann::json& provenance);
+
+// Writes text output to `path` atomically, or to standard output when `path` is empty.
+void write_output(const std::string& path, const std::function<void(std::ostream&)>& write);
+
+// Shortest decimal form that reads back to the same double.
+std::string format_number(double value);
+
+// Registration of each subcommand; exit_code receives the command's outcome.
+void register_hilbert_command(CLI::App& app, int& exit_code);
+void register_hvd_command(CLI::App& app, int& exit_code);
+void register_decay_command(CLI::App& app, int& exit_code);
+
+}  // namespace damprig::tools

@@ -1,0 +1,127 @@
+// damprig decay FILE: natural frequency and damping of one free decay.
+#include <iomanip>
+#include <iostream>
+#include <memory>
+
+#include "cli_support.hpp"
+#include "damprig/reduce/free_decay.hpp"
+
+namespace damprig::tools {
+namespace {
+
+struct DecayCommandOptions {
+  SignalInput input;
+  reduce::FreeDecayOptions analysis;
+  bool json = false;
+  std::string curves;
+};
+
+nlohmann::json to_json(const reduce::FreeDecayResult& r) {
+  return {{"status", reduce::to_string(r.status)},
+          {"message", r.message},
+          {"natural_frequency_hz", r.natural_frequency_hz},
+          {"damping_ratio", r.damping_ratio},
+          {"natural_frequency_hz_logdec", r.natural_frequency_hz_logdec},
+          {"damping_ratio_logdec", r.damping_ratio_logdec},
+          {"natural_frequency_hz_freevib", r.natural_frequency_hz_freevib},
+          {"damping_ratio_freevib", r.damping_ratio_freevib},
+          {"start_time_s", r.start_time_s},
+          {"end_time_s", r.end_time_s},
+          {"cycles", r.cycles},
+          {"dominant_frequency_hz", r.dominant_frequency_hz},
+          {"initial_amplitude", r.initial_amplitude},
+          {"noise_floor", r.noise_floor},
+          {"rotation_lines_hz", r.line_frequency_hz},
+          {"fit",
+           {{"iterations", r.fit.iterations},
+            {"rms_residual", r.fit.rms_residual},
+            {"decay_rate_1_s", r.fit.decay_rate_1_s},
+            {"offset", r.fit.offset}}}};
+}
+
+void print_summary(const reduce::FreeDecayResult& r, const std::string& path) {
+  std::cout << "damprig decay: " << path << "\n";
+  std::cout << "  status                " << reduce::to_string(r.status);
+  if (!r.message.empty()) std::cout << " (" << r.message << ")";
+  std::cout << "\n";
+  if (r.status != reduce::DecayStatus::kOk && r.status != reduce::DecayStatus::kFitNotConverged) return;
+  std::cout << std::setprecision(5);
+  std::cout << "  decay                 " << r.start_time_s << " s to " << r.end_time_s << " s, "
+            << r.cycles << " cycles\n";
+  std::cout << "  natural frequency     " << r.natural_frequency_hz << " Hz (least squares), "
+            << r.natural_frequency_hz_logdec << " Hz (peaks), " << r.natural_frequency_hz_freevib
+            << " Hz (FREEVIB)\n";
+  std::cout << "  damping ratio         " << r.damping_ratio << " (least squares), " << r.damping_ratio_logdec
+            << " (log decrement), " << r.damping_ratio_freevib << " (FREEVIB)\n";
+  if (!r.line_frequency_hz.empty()) {
+    std::cout << "  rotation lines [Hz]  ";
+    for (double f : r.line_frequency_hz) std::cout << ' ' << f;
+    std::cout << "\n";
+  }
+}
+
+int run_decay(const DecayCommandOptions& options) {
+  const reduce::SampledSignal signal = options.input.load();
+  const reduce::FreeDecayResult r =
+      reduce::analyze_free_decay(signal.samples, signal.sample_rate_hz, signal.start_time_s, options.analysis);
+  const auto& a = options.analysis;
+  const auto meta = provenance("decay", {options.input.path},
+                               {{"column", signal.name},
+                                {"sample_rate_hz", signal.sample_rate_hz},
+                                {"rotation_speed_rev_s", a.rotation_speed_rev_s},
+                                {"rotation_orders", a.rotation_orders},
+                                {"noise_floor_factor", a.noise_floor_factor},
+                                {"min_frequency_hz", a.min_frequency_hz},
+                                {"max_frequency_hz", a.max_frequency_hz},
+                                {"trim_cycles", a.trim_cycles}});
+  const bool usable = r.status == reduce::DecayStatus::kOk || r.status == reduce::DecayStatus::kFitNotConverged;
+  if (!options.curves.empty() && usable) {
+    write_output(options.curves, [&](std::ostream& out) {
+      out << provenance_comment(meta);
+      out << "t,amplitude,natural_frequency_hz,damping_ratio\n";
+      for (const auto& c : r.per_cycle) {
+        out << format_number(c.time_s) << ',' << format_number(c.amplitude) << ','
+            << format_number(c.natural_frequency_hz) << ',' << format_number(c.damping_ratio) << '\n';
+      }
+    });
+  }
+  if (options.json) {
+    nlohmann::json report = to_json(r);
+    report["provenance"] = meta;
+    std::cout << report.dump(2) << '\n';
+  } else {
+    print_summary(r, options.input.path);
+  }
+  return r.status == reduce::DecayStatus::kOk ? kSuccess : kNumericalFailure;
+}
+
+}  // namespace
+
+void register_decay_command(CLI::App& app, int& exit_code) {
+  auto options = std::make_shared<DecayCommandOptions>();
+  CLI::App* command = app.add_subcommand(
+      "decay", "Free-decay analysis: start and end, natural frequency [Hz] and damping ratio [-] by least "
+               "squares, log decrement and FREEVIB, per-cycle backbone and damping curve");
+  options->input.add_options(*command);
+  auto& a = options->analysis;
+  command->add_option("--rotation-speed-rev-s", a.rotation_speed_rev_s,
+                      "Rotation speed [rev/s]; removes rotation orders 1..k before the analysis")
+      ->check(CLI::NonNegativeNumber);
+  command->add_option("--rotation-orders", a.rotation_orders, "Rotation orders removed (k)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 20));
+  command->add_option("--noise-floor-factor", a.noise_floor_factor,
+                      "The decay ends below this multiple of the noise floor")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 1000.0));
+  command->add_option("--min-frequency-hz", a.min_frequency_hz, "Lower edge of the search for f_n [Hz]")
+      ->check(CLI::NonNegativeNumber);
+  command->add_option("--max-frequency-hz", a.max_frequency_hz, "Upper edge of the search for f_n [Hz]")
+      ->check(CLI::NonNegativeNumber);
+  command->add_flag("--json", options->json, "Print the result as JSON");
+  command->add_option("--curves", options->curves,
+                      "Write per-cycle curves CSV: t [s], amplitude, natural_frequency_hz [Hz], damping_ratio [-]");
+  command->callback([options, &exit_code] { exit_code = run_decay(*options); });
+}
+
+}  // namespace damprig::tools

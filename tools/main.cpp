@@ -1,0 +1,31 @@
+// damprig: the command-line tool. Each subcommand lives in its own <name>_command.cpp.
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "cli_support.hpp"
+#include "damprig/reduce/error.hpp"
+#include "damprig/reduce/version.hpp"
+
+int main(int argc, char** argv) {
+  using namespace damprig::tools;
+  CLI::App app{"damprig: particle-damper test-rig toolkit (free-decay analysis, rig reduction)"};
+  app.set_version_flag("--version", std::string("damprig ") + damprig::version());
+  app.require_subcommand(1);
+  int exit_code = kSuccess;
+  register_hilbert_command(app, exit_code);
+  register_hvd_command(app, exit_code);
+  register_decay_command(app, exit_code);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? kSuccess : kBadUsage;
+  } catch (const damprig::Error& e) {
+    std::cerr << "damprig: error: " << e.what() << "\n";
+    return kBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "damprig: internal error: " << e.what() << "\n";
+    return 4;
+  }
+  return exit_code;
+}
