@@ -1,1 +1,43 @@
-# tests added below
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Support library: tolerances, data paths and the synthetic-signal generators (ground truth that does
+# not come from the code under test).
+add_library(damprig_test_support STATIC support/synthetic_signals.cpp support/process.cpp)
+target_include_directories(damprig_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(damprig_test_support PUBLIC GTest::gtest)
+target_compile_definitions(damprig_test_support PUBLIC
+  DAMPRIG_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+  DAMPRIG_EXECUTABLE="$<TARGET_FILE:damprig>")
+damprig_target_options(damprig_test_support)
+
+# damprig_add_test(NAME SOURCES ... [LIBRARIES ...] [LABELS ...]): one test executable per module.
+function(damprig_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBRARIES;LABELS" ${ARGN})
+  if(NOT ARG_LABELS)
+    set(ARG_LABELS unit)
+  endif()
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE damprig_test_support GTest::gtest_main ${ARG_LIBRARIES})
+  damprig_target_options(${name})
+  gtest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABELS}" DISCOVERY_TIMEOUT 60)
+endfunction()
+
+damprig_add_test(analytic_signal_test SOURCES reduce/analytic_signal_test.cpp LIBRARIES damprig::reduce)
+damprig_add_test(zero_phase_filter_test SOURCES reduce/zero_phase_filter_test.cpp LIBRARIES damprig::reduce)
+damprig_add_test(spectrum_test SOURCES reduce/spectrum_test.cpp LIBRARIES damprig::reduce)
+damprig_add_test(rotation_lines_test SOURCES reduce/rotation_lines_test.cpp LIBRARIES damprig::reduce)
+damprig_add_test(hvd_test SOURCES reduce/hvd_test.cpp LIBRARIES damprig::reduce)
+damprig_add_test(freevib_test SOURCES reduce/freevib_test.cpp LIBRARIES damprig::reduce)
+damprig_add_test(log_decrement_test SOURCES reduce/log_decrement_test.cpp LIBRARIES damprig::reduce)
+damprig_add_test(viscous_decay_fit_test SOURCES reduce/viscous_decay_fit_test.cpp
+  LIBRARIES damprig::reduce Ceres::ceres)
+target_include_directories(viscous_decay_fit_test PRIVATE ${PROJECT_SOURCE_DIR}/libreduce/src)
+damprig_add_test(free_decay_test SOURCES reduce/free_decay_test.cpp LIBRARIES damprig::reduce)
+damprig_add_test(dimensionless_groups_test SOURCES reduce/dimensionless_groups_test.cpp
+  LIBRARIES damprig::reduce)
+damprig_add_test(signal_table_test SOURCES reduce/signal_table_test.cpp LIBRARIES damprig::reduce)
+damprig_add_test(output_file_test SOURCES reduce/output_file_test.cpp LIBRARIES damprig::reduce)
+damprig_add_test(cli_test SOURCES tools/cli_test.cpp
+  LIBRARIES damprig::reduce nlohmann_json::nlohmann_json LABELS "cli")
+add_dependencies(cli_test damprig)

@@ -31,12 +31,6 @@ double white_noise_std(std::span<const double> x) {
   return 1.4826 * median_of(std::move(d)) / std::sqrt(6.0);
 }
 
-std::size_t welch_segment(std::size_t n) {
-  std::size_t m = 8;
-  while (2 * m <= n / 2 && 2 * m <= (std::size_t{1} << 16)) m *= 2;
-  return std::min(m, n);
-}
-
 // sigma from a weighted regression of ln(envelope) on time (weights envelope^2).
 double envelope_decay_rate(std::span<const double> envelope, double fs) {
   double sw = 0, st = 0, sy = 0, stt = 0, sty = 0;
@@ -98,7 +92,9 @@ FreeDecayResult analyze_free_decay(std::span<const double> x,
   const std::vector<double> cleaned = subtract_lines(x, fs, lines, true);
 
   // 2. Dominant frequency.
-  const PowerSpectrum psd = welch_psd(cleaned, fs, welch_segment(n));
+  // One untapered periodogram of the whole record: a Hann taper would hide a decay that starts at
+  // the first sample, and averaging buys nothing for a transient.
+  const PowerSpectrum psd = welch_psd(cleaned, fs, n, 0.0, SpectralWindow::kRectangular);
   const double f0 = prominent_peak_hz(psd, f_min, f_max, r.line_frequency_hz, 2.0 * psd.resolution_hz);
   r.dominant_frequency_hz = f0;
   if (f0 <= 0.0) {
@@ -120,7 +116,10 @@ FreeDecayResult analyze_free_decay(std::span<const double> x,
   const double noise_std = white_noise_std(x);
   r.noise_floor = noise_std * std::sqrt(2.0 * (band_high - band_low) / fs) * std::sqrt(std::numbers::pi / 2.0);
 
-  const auto peak_it = std::max_element(envelope.begin(), envelope.end());
+  // The envelope's end effects can lift its last periods; a release is not looked for there.
+  const auto search_end = static_cast<std::ptrdiff_t>(n) -
+                          std::min(static_cast<std::ptrdiff_t>(n) / 2, static_cast<std::ptrdiff_t>(2.0 * fs / f0));
+  const auto peak_it = std::max_element(envelope.begin(), envelope.begin() + search_end);
   const double peak_envelope = *peak_it;
   if (peak_envelope <= options.noise_floor_factor * r.noise_floor) {
     r.status = DecayStatus::kNoDecayFound;
@@ -159,12 +158,20 @@ FreeDecayResult analyze_free_decay(std::span<const double> x,
   r.initial_amplitude = peak_envelope;
   const double cycles = static_cast<double>(end - start) / fs * f0;
   r.cycles = static_cast<std::size_t>(std::max(0.0, std::floor(cycles)));
-  if (envelope[end] > 0.9 * peak_envelope) {
-    r.status = DecayStatus::kNoDecayFound;
-    r.message = detail::message("amplitude does not decrease after ", r.start_time_s,
-                                " s (envelope ", envelope[end], " at the end against ", peak_envelope,
-                                " at the start)");
-    return r;
+  // A decay must lose at least half its amplitude; the record's last periods are left out of this
+  // check because the envelope's end effects live there.
+  {
+    const std::size_t p = static_cast<std::size_t>(period);
+    const std::size_t from_k = std::min(end, start + 2 * p);
+    const std::size_t to_k = std::max(from_k, std::min(end, n > 2 * p ? n - 2 * p : 0));
+    double lowest = peak_envelope;
+    for (std::size_t k = from_k; k <= to_k; ++k) lowest = std::min(lowest, envelope[k]);
+    if (lowest > 0.5 * peak_envelope && end == n - 1) {
+      r.status = DecayStatus::kNoDecayFound;
+      r.message = detail::message("amplitude does not decrease after ", r.start_time_s, " s (envelope stays above ",
+                                  lowest, " against ", peak_envelope, " at the start)");
+      return r;
+    }
   }
   if (cycles < options.min_cycles + 2 * options.trim_cycles) {
     r.status = DecayStatus::kTooFewCycles;
@@ -195,17 +202,27 @@ FreeDecayResult analyze_free_decay(std::span<const double> x,
   hvd_options.max_components = 1;
   hvd_options.cutoff_hz = options.hvd_cutoff_hz > 0.0 ? options.hvd_cutoff_hz : 0.25 * f0;
   const std::size_t extension = static_cast<std::size_t>(std::ceil(2.0 * fs / hvd_options.cutoff_hz));
-  const double omega_d = 2.0 * std::numbers::pi * r.fit.damped_frequency_hz;
-  const auto decay_model = [&](double t) {
-    return std::exp(-r.fit.decay_rate_1_s * t) *
-           (r.fit.cosine_amplitude * std::cos(omega_d * t) + r.fit.sine_amplitude * std::sin(omega_d * t));
+  // Backwards, the model is a fit to the first cycles only: with amplitude-dependent frequency or
+  // damping the whole-decay fit would not join the record smoothly where the amplitude is largest.
+  const auto model_of = [](const ViscousDecayFit& fit) {
+    const double omega = 2.0 * std::numbers::pi * fit.damped_frequency_hz;
+    return [fit, omega](double t) {
+      return std::exp(-fit.decay_rate_1_s * t) *
+             (fit.cosine_amplitude * std::cos(omega * t) + fit.sine_amplitude * std::sin(omega * t));
+    };
   };
+  const std::size_t head = std::min(clean_segment.size(), static_cast<std::size_t>(std::ceil(6.0 * fs / f0)));
+  const ViscousDecayFit head_fit = fit_viscous_decay(
+      std::span<const double>(clean_segment).first(head), fs,
+      {r.fit.decay_rate_1_s, r.fit.damped_frequency_hz});
+  const auto before_model = model_of(head_fit.status == FitStatus::kFailed ? r.fit : head_fit);
+  const auto after_model = model_of(r.fit);
   std::vector<double> extended;
   extended.reserve(clean_segment.size() + 2 * extension);
-  for (std::size_t k = extension; k >= 1; --k) extended.push_back(decay_model(-static_cast<double>(k) / fs));
+  for (std::size_t k = extension; k >= 1; --k) extended.push_back(before_model(-static_cast<double>(k) / fs));
   extended.insert(extended.end(), clean_segment.begin(), clean_segment.end());
   const double segment_s = static_cast<double>(clean_segment.size()) / fs;
-  for (std::size_t k = 0; k < extension; ++k) extended.push_back(decay_model(segment_s + static_cast<double>(k) / fs));
+  for (std::size_t k = 0; k < extension; ++k) extended.push_back(after_model(segment_s + static_cast<double>(k) / fs));
   HvdResult decomposition = hvd(extended, fs, hvd_options);
   for (HvdComponent& c : decomposition.components) {
     const auto first = static_cast<std::ptrdiff_t>(extension);
@@ -265,7 +282,9 @@ FreeDecayResult analyze_free_decay(std::span<const double> x,
   }
 
   // 6. Peak-based log decrement on the cleaned segment.
-  r.peaks = log_decrement(clean_segment, fs, r.fit.damped_frequency_hz > 0.0 ? r.fit.damped_frequency_hz : f0);
+  // Crests within 10x of the noise floor would bias the log-slope (ln of a noisy value); leave them out.
+  r.peaks = log_decrement(clean_segment, fs, r.fit.damped_frequency_hz > 0.0 ? r.fit.damped_frequency_hz : f0,
+                          0.0, 10.0 * r.noise_floor);
   r.damping_ratio_logdec = r.peaks.damping_ratio;
   r.natural_frequency_hz_logdec = r.peaks.natural_frequency_hz;
 

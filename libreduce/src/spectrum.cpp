@@ -16,7 +16,8 @@ namespace damprig::reduce {
 PowerSpectrum welch_psd(std::span<const double> x,
                         double sample_rate_hz,
                         std::size_t segment_length,
-                        double overlap) {
+                        double overlap,
+                        SpectralWindow window_kind) {
   DAMPRIG_CHECK(sample_rate_hz > 0.0, "sample rate ", sample_rate_hz, " Hz must be positive");
   DAMPRIG_CHECK(segment_length >= 8 && segment_length <= x.size(), "segment length ",
                 segment_length, " must lie in 8..", x.size());
@@ -25,8 +26,8 @@ PowerSpectrum welch_psd(std::span<const double> x,
   const std::size_t step = std::max<std::size_t>(
       1, static_cast<std::size_t>(std::lround(static_cast<double>(m) * (1.0 - overlap))));
 
-  std::vector<double> window(m);
-  for (std::size_t k = 0; k < m; ++k) {
+  std::vector<double> window(m, 1.0);
+  for (std::size_t k = 0; k < m && window_kind == SpectralWindow::kHann; ++k) {
     // Periodic Hann window (the usual choice for spectral estimation).
     window[k] = 0.5 - 0.5 * std::cos(2.0 * std::numbers::pi * static_cast<double>(k) /
                                       static_cast<double>(m));

@@ -98,7 +98,7 @@ std::vector<Value> filtfilt_impl(std::span<const Biquad> sections, std::span<con
 
 // Padding long enough for the impulse response of a filter with the given lowest corner to decay.
 std::size_t padding_for(double corner_hz, double sample_rate_hz, std::size_t sections) {
-  const double samples = 3.0 * sample_rate_hz / corner_hz;
+  const double samples = 6.0 * sample_rate_hz / corner_hz;
   return std::max<std::size_t>(6 * sections + 3, static_cast<std::size_t>(std::ceil(samples)));
 }
 

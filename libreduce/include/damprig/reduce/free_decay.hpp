@@ -17,7 +17,10 @@
 // The scalar FREEVIB estimates are the A^2-weighted means of the per-cycle values.
 //
 // Known limits: one dominant mode; the first and last trim_cycles cycles are dropped from the curves
-// (end effects); a decay shorter than min_cycles cycles is reported, not analysed.
+// (end effects). For a strongly nonlinear decay the next few cycles after the release still carry
+// the ringing of the low-pass filters over the joint between the (linear) model extension and the
+// record: about 2 % in f_n for a Duffing decay with a 14 % frequency shift, 0.5 % after five cycles.
+// A decay shorter than min_cycles cycles is reported, not analysed.
 #pragma once
 
 #include <cstddef>
@@ -37,7 +40,7 @@ struct FreeDecayOptions {
   double min_frequency_hz = 0.0;      // lower edge of the search for f0 [Hz]; 0: 3 / record length
   double max_frequency_hz = 0.0;      // upper edge [Hz]; 0: 0.45 fs
   double hvd_cutoff_hz = 0.0;         // HVD low-pass cut-off [Hz]; 0: f0 / 4
-  int trim_cycles = 2;                // cycles dropped at each end of the curves
+  int trim_cycles = 3;                // cycles dropped at each end of the curves
   int min_cycles = 5;                 // fewer cycles in the decay give kTooFewCycles
 };
 

@@ -1,7 +1,7 @@
 // Welch power spectral density and spectral peak search.
 //
 // The record is cut into segments of `segment_length` samples with the given overlap, each segment has
-// its mean removed and a Hann window applied, and the periodograms are averaged (Welch 1967). The
+// its mean removed and a window applied (Hann by default), and the periodograms are averaged (Welch 1967). The
 // result is one-sided and density-scaled: sum(psd) * df equals the mean square of the record (for a
 // stationary record), so a unit-amplitude tone contributes 1/2 [unit^2] and white noise of variance
 // s^2 gives a level of 2 s^2 / fs [unit^2/Hz].
@@ -16,6 +16,11 @@
 
 namespace damprig::reduce {
 
+enum class SpectralWindow {
+  kHann,         // the usual choice for stationary records
+  kRectangular,  // no taper: keeps a decay that starts at the segment's first sample
+};
+
 struct PowerSpectrum {
   std::vector<double> frequency_hz;  // bin centres [Hz], 0 .. fs/2
   std::vector<double> psd;           // one-sided power spectral density [unit^2/Hz]
@@ -26,7 +31,8 @@ struct PowerSpectrum {
 PowerSpectrum welch_psd(std::span<const double> x,
                         double sample_rate_hz,
                         std::size_t segment_length,
-                        double overlap = 0.5);
+                        double overlap = 0.5,
+                        SpectralWindow window = SpectralWindow::kHann);
 
 // Frequency [Hz] of the largest PSD value with min_hz <= f <= max_hz, refined by a parabola through
 // the log-PSD of the peak bin and its neighbours; bins within `exclude_width_hz` of any frequency in

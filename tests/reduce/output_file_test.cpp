@@ -1,0 +1,79 @@
+#include "damprig/reduce/output_file.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "damprig/reduce/error.hpp"
+
+namespace damprig::reduce {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path scratch(const std::string& name) {
+  const auto dir = fs::temp_directory_path() / "damprig_output_file_test";
+  fs::create_directories(dir);
+  return dir / name;
+}
+
+std::size_t files_in(const fs::path& dir) {
+  return static_cast<std::size_t>(std::distance(fs::directory_iterator(dir), fs::directory_iterator()));
+}
+
+TEST(Sha256, MatchesThePublishedTestVectors) {
+  // FIPS 180-2 examples: "abc" and the empty message.
+  const auto abc = scratch("abc.txt");
+  std::ofstream(abc) << "abc";
+  EXPECT_EQ(sha256_file(abc), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  const auto empty = scratch("empty.txt");
+  std::ofstream(empty).close();
+  EXPECT_EQ(sha256_file(empty), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  fs::remove(abc);
+  fs::remove(empty);
+}
+
+TEST(AtomicWrite, CompleteFileAppearsAndNoTemporaryStays) {
+  const auto target = scratch("result.csv");
+  fs::remove(target);
+  const auto before = files_in(target.parent_path());
+  write_file_atomically(target, [](std::ostream& out) { out << "a,b\n1,2\n"; });
+  std::ifstream in(target);
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_EQ(text.str(), "a,b\n1,2\n");
+  EXPECT_EQ(files_in(target.parent_path()), before + 1);
+  fs::remove(target);
+}
+
+TEST(AtomicWrite, FailedWriterLeavesThePreviousFileUntouched) {
+  const auto target = scratch("keep.csv");
+  std::ofstream(target) << "old";
+  const auto before = files_in(target.parent_path());
+  EXPECT_THROW(write_file_atomically(target,
+                                     [](std::ostream& out) {
+                                       out << "partial";
+                                       throw Error("stop");
+                                     }),
+               Error);
+  std::ifstream in(target);
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_EQ(text.str(), "old");
+  EXPECT_EQ(files_in(target.parent_path()), before);
+  fs::remove(target);
+}
+
+TEST(AtomicWrite, MissingFolderIsAClearError) {
+  try {
+    write_file_atomically("/nonexistent_damprig_dir/out.csv", [](std::ostream& out) { out << "x"; });
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent_damprig_dir/out.csv"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace damprig::reduce

@@ -1,0 +1,113 @@
+#include "damprig/reduce/signal_table.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+
+#include "damprig/reduce/error.hpp"
+
+namespace damprig::reduce {
+namespace {
+
+class SignalTableTest : public ::testing::Test {
+ protected:
+  std::filesystem::path write(const std::string& name, const std::string& text) {
+    const auto path = std::filesystem::temp_directory_path() / ("damprig_signal_table_" + name);
+    std::ofstream(path) << text;
+    created_.push_back(path);
+    return path;
+  }
+  void TearDown() override {
+    for (const auto& p : created_) std::filesystem::remove(p);
+  }
+  // n rows "t<sep>x" at 100 Hz.
+  static std::string rows(std::size_t n, const std::string& sep, bool decimal_comma = false) {
+    std::string text;
+    for (std::size_t k = 0; k < n; ++k) {
+      std::string t = std::to_string(static_cast<double>(k) / 100.0);
+      std::string x = std::to_string(0.5 * static_cast<double>(k));
+      if (decimal_comma) {
+        std::replace(t.begin(), t.end(), '.', ',');
+        std::replace(x.begin(), x.end(), '.', ',');
+      }
+      text += t + sep + x + "\n";
+    }
+    return text;
+  }
+  // The message of the damprig::Error thrown by reading and selecting, or "" if none.
+  static std::string error_of(const std::filesystem::path& path, const std::string& column = "",
+                              std::optional<double> rate = std::nullopt) {
+    try {
+      select_signal(read_signal_table(path), column, rate);
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "";
+  }
+  std::vector<std::filesystem::path> created_;
+};
+
+TEST_F(SignalTableTest, ReadsEverySeparatorWithAndWithoutHeader) {
+  for (const auto& [name, text] :
+       std::vector<std::pair<std::string, std::string>>{{"comma.csv", "t,x\n" + rows(20, ",")},
+                                                        {"semicolon.csv", "t;x\n" + rows(20, ";", true)},
+                                                        {"tab.txt", rows(20, "\t")},
+                                                        {"spaces.txt", "# comment\n" + rows(20, "   ")}}) {
+    const auto signal = select_signal(read_signal_table(write(name, text)), "", std::nullopt);
+    ASSERT_EQ(signal.samples.size(), 20u) << name;
+    EXPECT_NEAR(signal.sample_rate_hz, 100.0, 1e-9) << name;
+    EXPECT_DOUBLE_EQ(signal.samples[3], 1.5) << name;
+  }
+}
+
+TEST_F(SignalTableTest, SelectsAColumnByNameOrIndex) {
+  std::string text = "time_s,a,b\n";
+  for (int k = 0; k < 20; ++k) text += std::to_string(k * 0.01) + "," + std::to_string(k) + "," + std::to_string(-k) + "\n";
+  const auto table = read_signal_table(write("columns.csv", text));
+  EXPECT_DOUBLE_EQ(select_signal(table, "b", std::nullopt).samples[4], -4.0);
+  EXPECT_DOUBLE_EQ(select_signal(table, "3", std::nullopt).samples[4], -4.0);
+  EXPECT_EQ(select_signal(table, "", std::nullopt).name, "a");
+}
+
+TEST_F(SignalTableTest, SamplesOnlyNeedTheSampleRate) {
+  std::string text;
+  for (int k = 0; k < 32; ++k) text += std::to_string(k) + "\n";
+  const auto path = write("samples.txt", text);
+  const auto signal = select_signal(read_signal_table(path), "", 250.0);
+  EXPECT_EQ(signal.samples.size(), 32u);
+  EXPECT_EQ(signal.sample_rate_hz, 250.0);
+  EXPECT_NE(error_of(path).find("--sample-rate-hz"), std::string::npos);
+}
+
+TEST_F(SignalTableTest, BadInputNamesTheFileAndLine) {
+  const auto missing = std::filesystem::temp_directory_path() / "damprig_no_such_file.csv";
+  EXPECT_NE(error_of(missing).find("damprig_no_such_file.csv: cannot open"), std::string::npos);
+
+  std::string with_nan = "t,x\n" + rows(20, ",");
+  with_nan.replace(with_nan.find("\n0.050000,2.500000"), 18, "\n0.050000,nan");
+  EXPECT_NE(error_of(write("nan.csv", with_nan)).find("nan.csv:7: column 'x' holds a non-finite"), std::string::npos);
+
+  std::string backwards = "t,x\n" + rows(20, ",");
+  backwards.replace(backwards.find("\n0.050000,"), 10, "\n0.030000,");
+  EXPECT_NE(error_of(write("backwards.csv", backwards)).find("backwards.csv:7: time"), std::string::npos);
+
+  std::string uneven = "t,x\n" + rows(20, ",");
+  uneven.replace(uneven.find("\n0.050000,"), 10, "\n0.052000,");
+  EXPECT_NE(error_of(write("uneven.csv", uneven)).find("uneven.csv:7: uneven sampling"), std::string::npos);
+
+  EXPECT_NE(error_of(write("short.csv", "t,x\n" + rows(10, ","))).find("10 samples; at least 16"), std::string::npos);
+  EXPECT_NE(error_of(write("column.csv", "t,x\n" + rows(20, ",")), "strain").find("no column 'strain' (columns: t, x)"),
+            std::string::npos);
+  EXPECT_NE(error_of(write("ragged.csv", "t,x\n" + rows(5, ",") + "0.05\n")).find("ragged.csv:7: 1 fields"),
+            std::string::npos);
+  EXPECT_NE(error_of(write("text.csv", "t,x\n" + rows(5, ",") + "0.05,abc\n")).find("text.csv:7: a field is not a number"),
+            std::string::npos);
+  EXPECT_NE(error_of(write("empty.csv", "t,x\n")).find("no data rows"), std::string::npos);
+  // Time says 100 Hz, the user says 1000 Hz: inconsistent units.
+  EXPECT_NE(error_of(write("rate.csv", "t,x\n" + rows(20, ",")), "", 1000.0).find("inconsistent"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace damprig::reduce

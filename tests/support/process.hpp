@@ -1,0 +1,21 @@
+// Runs the real damprig executable for CLI tests and captures what it prints.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace damprig::testing {
+
+struct ProcessResult {
+  int exit_code = -1;
+  std::string out;  // standard output
+  std::string err;  // standard error
+};
+
+// Runs DAMPRIG_EXECUTABLE with the arguments (no shell involved).
+ProcessResult run_damprig(const std::vector<std::string>& arguments);
+
+// Folder of the bundled sample data.
+std::string data_path(const std::string& relative);
+
+}  // namespace damprig::testing

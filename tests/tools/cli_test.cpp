@@ -1,0 +1,199 @@
+// Runs the real damprig binary on the bundled data and on bad input.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "support/process.hpp"
+#include "support/synthetic_signals.hpp"
+
+namespace damprig::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+nlohmann::json truth() {
+  std::ifstream in(data_path("decays/truth.json"));
+  return nlohmann::json::parse(in);
+}
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+fs::path scratch(const std::string& name) {
+  const auto dir = fs::temp_directory_path() / "damprig_cli_test";
+  fs::create_directories(dir);
+  return dir / name;
+}
+
+TEST(CliDecay, ReleaseRecordGivesTheTrueDampingAndFrequency) {
+  const auto t = truth()["release_15hz.csv"];
+  const auto result = run_damprig({"decay", data_path("decays/release_15hz.csv"), "--rotation-speed-rev-s",
+                                   "5", "--json"});
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  const auto j = nlohmann::json::parse(result.out);
+  EXPECT_EQ(j["status"], "ok");
+  const double zeta = t["damping_ratio"], fn = t["natural_frequency_hz"];
+  // 2 % as in the library tests; the generator's truth, not damprig's.
+  EXPECT_LT(relative_error(j["damping_ratio"].get<double>(), zeta), 0.02);
+  EXPECT_LT(relative_error(j["damping_ratio_logdec"].get<double>(), zeta), 0.02);
+  EXPECT_LT(relative_error(j["damping_ratio_freevib"].get<double>(), zeta), 0.02);
+  EXPECT_LT(relative_error(j["natural_frequency_hz"].get<double>(), fn), 1e-3);
+  EXPECT_NEAR(j["start_time_s"].get<double>(), t["release_time_s"].get<double>(), 1.5 / fn);
+  EXPECT_GT(j["cycles"].get<int>(), 20);
+  EXPECT_GT(j["end_time_s"].get<double>(), j["start_time_s"].get<double>());
+  EXPECT_EQ(j["provenance"]["inputs"][0]["sha256"].get<std::string>().size(), 64u);
+}
+
+TEST(CliDecay, CurvesFollowTheAmplitudeDependentDampingLaw) {
+  const auto t = truth()["amplitude_dependent.csv"];
+  const auto curves = scratch("curves.csv");
+  fs::remove(curves);
+  const auto result = run_damprig({"decay", data_path("decays/amplitude_dependent.csv"), "--curves", curves.string()});
+  ASSERT_TRUE(result.exit_code == 0 || result.exit_code == 3) << result.err;
+  ASSERT_TRUE(fs::exists(curves)) << result.out;
+  std::istringstream lines(read_text(curves));
+  std::string line;
+  std::size_t rows = 0, checked = 0;
+  double previous_t = -1.0;
+  const double zeta_v = t["viscous_damping_ratio"], f_over_k = t["friction_displacement_m"];
+  while (std::getline(lines, line)) {
+    if (line.empty() || line[0] == '#' || line[0] == 't') continue;
+    double time = 0, a = 0, f = 0, zeta = 0;
+    char comma = 0;
+    std::istringstream row(line);
+    row >> time >> comma >> a >> comma >> f >> comma >> zeta;
+    EXPECT_GT(time, previous_t);
+    previous_t = time;
+    ++rows;
+    // Where the friction takes less than 5 % of the amplitude per cycle (A > 4 F/k / 0.05 = 3.2e-4),
+    // the equivalent-linear law holds; below, a cycle's average of 1/A is no longer 1/(its mean A).
+    if (a > 3.2e-4 && a < 1.5e-3) {
+      const double expected = zeta_v + 2.0 * f_over_k / (3.14159265358979 * a);
+      EXPECT_NEAR(zeta, expected, 0.05 * expected) << "A = " << a;
+      ++checked;
+    }
+  }
+  EXPECT_GT(rows, 20u);
+  EXPECT_GT(checked, 20u);
+}
+
+TEST(CliDecay, HumanSummaryByDefault) {
+  const auto result = run_damprig({"decay", data_path("decays/release_15hz.csv")});
+  EXPECT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_NE(result.out.find("damping ratio"), std::string::npos);
+}
+
+TEST(CliHilbert, WritesTheDocumentedColumns) {
+  const auto out = scratch("hilbert.csv");
+  const auto result = run_damprig({"hilbert", data_path("decays/two_modes.csv"), "-o", out.string()});
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  const auto text = read_text(out);
+  EXPECT_NE(text.find("\nt,x,hilbert,amplitude,phase_rad,frequency_hz\n"), std::string::npos);
+  EXPECT_NE(text.find("# input "), std::string::npos);
+  // One row per sample plus the header.
+  std::size_t rows = 0;
+  for (char c : text) rows += c == '\n';
+  EXPECT_GE(rows, 10001u);
+}
+
+TEST(CliHvd, JsonListsTheTwoModesLargestFirst) {
+  const auto result = run_damprig({"hvd", data_path("decays/two_modes.csv"), "--components", "2", "--json"});
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  const auto j = nlohmann::json::parse(result.out);
+  ASSERT_EQ(j["components"].size(), 2u);
+  EXPECT_NEAR(j["components"][0]["mean_frequency_hz"].get<double>(), 10.0, 0.05);
+  EXPECT_NEAR(j["components"][1]["mean_frequency_hz"].get<double>(), 23.0, 0.12);
+  EXPECT_GT(j["components"][0]["energy_fraction"].get<double>(), j["components"][1]["energy_fraction"].get<double>());
+}
+
+TEST(CliHvd, CsvHasResidualAndComponentColumns) {
+  const auto out = scratch("hvd.csv");
+  const auto result = run_damprig({"hvd", data_path("decays/two_modes.csv"), "--components", "2", "-o", out.string()});
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_NE(read_text(out).find("\nt,residual,c1,amplitude1,frequency_hz1,c2,amplitude2,frequency_hz2\n"),
+            std::string::npos);
+}
+
+struct BadInput {
+  std::string name;
+  std::string content;
+  std::string expected_message;
+};
+
+TEST(CliBadInput, ExitsTwoWithTheFileAndTheProblem) {
+  // 40 rows at 1 kHz; row 5 (file line 7) can be replaced.
+  const auto table = [](const std::string& row5) {
+    std::string text = "t,x\n";
+    for (int k = 0; k < 40; ++k) {
+      text += (k == 5 && !row5.empty()) ? row5 : std::to_string(k * 0.001) + "," + std::to_string(std::sin(k));
+      text += "\n";
+    }
+    return text;
+  };
+  const std::string good = table("");
+  const std::string uneven = table("0.005500,0.1");
+  const std::string nan = table("0.005000,NaN");
+  const std::string backwards = table("0.003000,0.1");
+  const std::vector<BadInput> cases{
+      {"uneven.csv", uneven, "uneven.csv:7: uneven sampling"},
+      {"nan.csv", nan, "nan.csv:7: column 'x' holds a non-finite"},
+      {"backwards.csv", backwards, "backwards.csv:7: time"},
+      {"short.csv", "t,x\n0,1\n0.1,2\n", "short.csv: 2 samples; at least 16"},
+  };
+  for (const auto& c : cases) {
+    const auto path = scratch(c.name);
+    std::ofstream(path) << c.content;
+    for (const std::string command : {"hilbert", "decay"}) {
+      const auto result = run_damprig({command, path.string()});
+      EXPECT_EQ(result.exit_code, 2) << c.name << " " << command;
+      EXPECT_NE(result.err.find(c.expected_message), std::string::npos) << result.err;
+      EXPECT_TRUE(result.out.empty()) << "no partial output on stdout";
+    }
+  }
+  const auto path = scratch("columns.csv");
+  std::ofstream(path) << good;
+  const auto missing_column = run_damprig({"decay", path.string(), "--column", "strain"});
+  EXPECT_EQ(missing_column.exit_code, 2);
+  EXPECT_NE(missing_column.err.find("no column 'strain'"), std::string::npos);
+  const auto missing_file = run_damprig({"hvd", scratch("absent.csv").string(), "--components", "1"});
+  EXPECT_EQ(missing_file.exit_code, 2);
+  EXPECT_NE(missing_file.err.find("absent.csv: cannot open the file (no such file)"), std::string::npos);
+}
+
+TEST(CliBadInput, NoOutputFileIsLeftWhenTheInputIsBad) {
+  const auto out = scratch("never.csv");
+  fs::remove(out);
+  const auto result = run_damprig({"hilbert", scratch("absent.csv").string(), "-o", out.string()});
+  EXPECT_EQ(result.exit_code, 2);
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(CliUsage, BadUsageExitsOne) {
+  EXPECT_EQ(run_damprig({}).exit_code, 1);
+  EXPECT_EQ(run_damprig({"hvd", data_path("decays/two_modes.csv")}).exit_code, 1);  // --components missing
+  EXPECT_EQ(run_damprig({"decay", data_path("decays/two_modes.csv"), "--noise-floor-factor", "-3"}).exit_code, 1);
+  EXPECT_EQ(run_damprig({"decay", "--help"}).exit_code, 0);
+}
+
+TEST(CliDecay, NoDecayExitsThree) {
+  const auto path = scratch("noise.csv");
+  std::vector<double> noise(4000, 0.0);
+  add_white_noise(noise, 1.0, 8);
+  std::ofstream out(path);
+  out << "t,x\n";
+  for (std::size_t k = 0; k < noise.size(); ++k) out << static_cast<double>(k) * 0.001 << "," << noise[k] << "\n";
+  out.close();
+  const auto result = run_damprig({"decay", path.string(), "--json"});
+  EXPECT_EQ(result.exit_code, 3);
+  EXPECT_EQ(nlohmann::json::parse(result.out)["status"], "no_decay_found");
+}
+
+}  // namespace
+}  // namespace damprig::testing
