@@ -1,6 +1,7 @@
 #include "damprig/reduce/analytic_signal.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <numbers>
 
@@ -36,29 +37,51 @@ std::vector<std::complex<double>> analytic_signal_periodic(std::span<const doubl
 
 }  // namespace
 
+std::size_t fast_fft_length(std::size_t n) {
+  // Smallest 2^a 3^b 5^c 7^d >= n: FFTW's codelets cover these radices, so such lengths plan and run
+  // fast, while a length with a large prime factor can cost ten times more.
+  std::size_t best = std::numeric_limits<std::size_t>::max();
+  for (std::size_t p7 = 1; p7 < 2 * n + 2; p7 *= 7) {
+    for (std::size_t p5 = p7; p5 < 2 * n + 2; p5 *= 5) {
+      for (std::size_t p3 = p5; p3 < 2 * n + 2; p3 *= 3) {
+        std::size_t v = p3;
+        while (v < n) v *= 2;
+        best = std::min(best, v);
+      }
+    }
+  }
+  return std::max<std::size_t>(best, 1);
+}
+
 std::vector<std::complex<double>> analytic_signal(std::span<const double> x,
                                                   const AnalyticSignalOptions& options) {
   if (options.end_treatment == EndTreatment::kNone || x.size() < 3) {
     return analytic_signal_periodic(x);
   }
   const std::size_t n = x.size();
-  std::size_t m = options.mirror_samples == 0 ? n / 2 : options.mirror_samples;
-  m = std::min(m, n - 1);
-  // Even extension about the first and last samples: x[m] .. x[1], x[0] .. x[n-1], x[n-2] .. x[n-1-m].
+  const std::size_t wanted = std::min(options.mirror_samples == 0 ? n / 2 : options.mirror_samples, n - 1);
+  // Round the extended length up to a fast FFT length; the extra samples go to the two mirrors.
+  const std::size_t total = std::min(fast_fft_length(n + 2 * wanted), n + 2 * (n - 1));
+  const std::size_t left = (total - n) / 2;
+  const std::size_t right = total - n - left;
+  // Even extension about the first and last samples: x[left] .. x[1], x[0] .. x[n-1], x[n-2] ...
   std::vector<double> extended;
-  extended.reserve(n + 2 * m);
-  for (std::size_t k = m; k >= 1; --k) extended.push_back(x[k]);
+  extended.reserve(total);
+  for (std::size_t k = left; k >= 1; --k) extended.push_back(x[k]);
   extended.insert(extended.end(), x.begin(), x.end());
-  for (std::size_t k = 1; k <= m; ++k) extended.push_back(x[n - 1 - k]);
+  for (std::size_t k = 1; k <= right; ++k) extended.push_back(x[n - 1 - k]);
   auto full = analytic_signal_periodic(extended);
-  return {full.begin() + static_cast<std::ptrdiff_t>(m),
-          full.begin() + static_cast<std::ptrdiff_t>(m + n)};
+  full.erase(full.begin(), full.begin() + static_cast<std::ptrdiff_t>(left));
+  full.resize(n);
+  return full;
 }
 
 std::vector<double> instantaneous_amplitude(std::span<const std::complex<double>> analytic) {
   std::vector<double> amplitude(analytic.size());
+  // sqrt(norm) rather than std::abs: hypot's overflow care costs several times more and the
+  // squares of signal values cannot overflow.
   std::transform(analytic.begin(), analytic.end(), amplitude.begin(),
-                 [](const std::complex<double>& z) { return std::abs(z); });
+                 [](const std::complex<double>& z) { return std::sqrt(std::norm(z)); });
   return amplitude;
 }
 
@@ -79,14 +102,16 @@ std::vector<double> instantaneous_frequency_hz(std::span<const std::complex<doub
   std::vector<double> frequency(n, 0.0);
   if (n < 2) return frequency;
   const double to_hz = sample_rate_hz / (2.0 * std::numbers::pi);
-  // step[k] is the phase advance from sample k to k + 1.
-  std::vector<double> step(n - 1);
-  for (std::size_t k = 0; k + 1 < n; ++k) {
-    step[k] = std::arg(analytic[k + 1] * std::conj(analytic[k]));
+  // The phase advance from sample k to k + 1, carried along; each sample gets the mean of the
+  // advances on its two sides.
+  double previous = std::arg(analytic[1] * std::conj(analytic[0]));
+  frequency[0] = previous * to_hz;
+  for (std::size_t k = 1; k + 1 < n; ++k) {
+    const double next = std::arg(analytic[k + 1] * std::conj(analytic[k]));
+    frequency[k] = 0.5 * (previous + next) * to_hz;
+    previous = next;
   }
-  frequency[0] = step[0] * to_hz;
-  frequency[n - 1] = step[n - 2] * to_hz;
-  for (std::size_t k = 1; k + 1 < n; ++k) frequency[k] = 0.5 * (step[k - 1] + step[k]) * to_hz;
+  frequency[n - 1] = previous * to_hz;
   return frequency;
 }
 

@@ -94,7 +94,10 @@ FreeDecayResult analyze_free_decay(std::span<const double> x,
   // 2. Dominant frequency.
   // One untapered periodogram of the whole record: a Hann taper would hide a decay that starts at
   // the first sample, and averaging buys nothing for a transient.
-  const PowerSpectrum psd = welch_psd(cleaned, fs, n, 0.0, SpectralWindow::kRectangular);
+  // Its length is the largest fast FFT length that fits (at most 1/8 of the record is left out).
+  std::size_t psd_length = n;
+  while (psd_length > 8 * n / 9 && fast_fft_length(psd_length) != psd_length) --psd_length;
+  const PowerSpectrum psd = welch_psd(cleaned, fs, psd_length, 0.0, SpectralWindow::kRectangular);
   const double f0 = prominent_peak_hz(psd, f_min, f_max, r.line_frequency_hz, 2.0 * psd.resolution_hz);
   r.dominant_frequency_hz = f0;
   if (f0 <= 0.0) {

@@ -18,7 +18,7 @@ double energy(std::span<const double> x) {
 
 HvdComponent extract_dominant(std::span<const double> x, double fs, const HvdOptions& options) {
   const std::size_t n = x.size();
-  const auto analytic = analytic_signal(x, options.analytic);
+  auto analytic = analytic_signal(x, options.analytic);
   const auto frequency = instantaneous_frequency_hz(analytic, fs);
 
   HvdComponent c;
@@ -44,20 +44,23 @@ HvdComponent extract_dominant(std::span<const double> x, double fs, const HvdOpt
     reference_phase[k] = reference_phase[k - 1] + std::numbers::pi * dt *
                                                       (reference_frequency[k - 1] + reference_frequency[k]);
   }
+  // Demodulate by e^{-i phi_r}; the analytic signal is not needed afterwards, so its buffer keeps the
+  // carrier e^{i phi_r} for the remodulation (no further record-sized allocation).
   std::vector<std::complex<double>> demodulated(n);
+  std::vector<std::complex<double>>& carrier = analytic;
   for (std::size_t k = 0; k < n; ++k) {
-    demodulated[k] = analytic[k] * std::polar(1.0, -reference_phase[k]);
+    const std::complex<double> phasor{std::cos(reference_phase[k]), std::sin(reference_phase[k])};
+    demodulated[k] = analytic[k] * std::conj(phasor);
+    carrier[k] = phasor;
   }
   const auto envelope = zero_phase_lowpass(demodulated, c.cutoff_hz, fs, options.filter_order);
 
   c.signal.resize(n);
   c.amplitude.resize(n);
   c.phase_rad.resize(n);
-  std::vector<std::complex<double>> component_analytic(n);
   for (std::size_t k = 0; k < n; ++k) {
-    component_analytic[k] = envelope[k] * std::polar(1.0, reference_phase[k]);
-    c.signal[k] = component_analytic[k].real();
-    c.amplitude[k] = std::abs(envelope[k]);
+    c.signal[k] = (envelope[k] * carrier[k]).real();
+    c.amplitude[k] = std::sqrt(std::norm(envelope[k]));
   }
   // Phase: reference phase plus the slowly varying offset arg Z, unwrapped along the record.
   double offset = std::arg(envelope[0]);

@@ -72,16 +72,28 @@ Eigen::VectorXd linear_coefficients(std::span<const double> x,
   const auto n = static_cast<Eigen::Index>(x.size());
   const auto lines = static_cast<Eigen::Index>(lines_hz.size());
   Eigen::MatrixXd design(n, 3 + 2 * lines);
+  // e^{(-sigma + i omega) t} by recurrence, set exactly every 1024 samples.
+  const std::complex<double> step = std::exp(std::complex<double>(-sigma * dt, omega * dt));
+  std::complex<double> z;
   for (Eigen::Index k = 0; k < n; ++k) {
-    const double t = static_cast<double>(k) * dt;
-    const double e = std::exp(-sigma * t);
-    design(k, 0) = e * std::cos(omega * t);
-    design(k, 1) = e * std::sin(omega * t);
+    if (k % 1024 == 0) {
+      const double t = static_cast<double>(k) * dt;
+      z = std::exp(std::complex<double>(-sigma * t, omega * t));
+    }
+    design(k, 0) = z.real();
+    design(k, 1) = z.imag();
     design(k, 2) = 1.0;
-    for (Eigen::Index j = 0; j < lines; ++j) {
-      const double phase = 2.0 * std::numbers::pi * lines_hz[static_cast<std::size_t>(j)] * t;
-      design(k, 3 + 2 * j) = std::cos(phase);
-      design(k, 4 + 2 * j) = std::sin(phase);
+    z *= step;
+  }
+  for (Eigen::Index j = 0; j < lines; ++j) {
+    const double w = 2.0 * std::numbers::pi * lines_hz[static_cast<std::size_t>(j)] * dt;
+    const std::complex<double> rotation{std::cos(w), std::sin(w)};
+    std::complex<double> phasor;
+    for (Eigen::Index k = 0; k < n; ++k) {
+      if (k % 1024 == 0) phasor = {std::cos(w * static_cast<double>(k)), std::sin(w * static_cast<double>(k))};
+      design(k, 3 + 2 * j) = phasor.real();
+      design(k, 4 + 2 * j) = phasor.imag();
+      phasor *= rotation;
     }
   }
   const Eigen::Map<const Eigen::VectorXd> y(x.data(), n);
@@ -111,20 +123,22 @@ ViscousDecayFit fit_viscous_decay(std::span<const double> x,
   for (std::size_t first = 0; first < x.size(); first += kBlockSamples) {
     const std::size_t count = std::min(kBlockSamples, x.size() - first);
     std::vector<double> basis(count * static_cast<std::size_t>(2 * lines));
-    for (std::size_t k = 0; k < count; ++k) {
-      const double t = static_cast<double>(first + k) * dt;
-      for (int j = 0; j < lines; ++j) {
-        const double phase = 2.0 * std::numbers::pi * line_frequency_hz[static_cast<std::size_t>(j)] * t;
-        basis[k * static_cast<std::size_t>(2 * lines) + static_cast<std::size_t>(2 * j)] = std::cos(phase);
-        basis[k * static_cast<std::size_t>(2 * lines) + static_cast<std::size_t>(2 * j + 1)] =
-            std::sin(phase);
+    for (int j = 0; j < lines; ++j) {
+      const double w = 2.0 * std::numbers::pi * line_frequency_hz[static_cast<std::size_t>(j)] * dt;
+      const std::complex<double> rotation{std::cos(w), std::sin(w)};
+      std::complex<double> phasor{std::cos(w * static_cast<double>(first)), std::sin(w * static_cast<double>(first))};
+      for (std::size_t k = 0; k < count; ++k) {
+        basis[k * static_cast<std::size_t>(2 * lines) + static_cast<std::size_t>(2 * j)] = phasor.real();
+        basis[k * static_cast<std::size_t>(2 * lines) + static_cast<std::size_t>(2 * j + 1)] = phasor.imag();
+        phasor *= rotation;
       }
     }
     problem.AddResidualBlock(new detail::ViscousDecayCost(x, first, count, dt, std::move(basis), lines),
                              nullptr, parameters.data());
   }
   ceres::Solver::Options options;
-  options.linear_solver_type = ceres::DENSE_QR;
+  // J is tall and thin (samples x 5 + 2L): the normal equations are tiny and well conditioned here.
+  options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   options.max_num_iterations = 100;
   options.function_tolerance = 1e-12;
   options.parameter_tolerance = 1e-12;

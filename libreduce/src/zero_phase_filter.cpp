@@ -92,8 +92,10 @@ std::vector<Value> filtfilt_impl(std::span<const Biquad> sections, std::span<con
   std::reverse(work.begin(), work.end());
   filter_in_place(sections, work);
   std::reverse(work.begin(), work.end());
-  return {work.begin() + static_cast<std::ptrdiff_t>(pad),
-          work.begin() + static_cast<std::ptrdiff_t>(pad + n)};
+  // Trim the padding in place: a fresh vector of this size would cost page faults, not just a copy.
+  work.erase(work.begin(), work.begin() + static_cast<std::ptrdiff_t>(pad));
+  work.resize(n);
+  return work;
 }
 
 // Padding long enough for the impulse response of a filter with the given lowest corner to decay.

@@ -27,9 +27,13 @@ enum class EndTreatment {
 
 struct AnalyticSignalOptions {
   EndTreatment end_treatment = EndTreatment::kNone;
-  // Samples mirrored at each end with kMirror; 0 means N/2 (at most N - 1).
+  // Samples mirrored at each end with kMirror; 0 means N/2 (at most N - 1). The extended length is
+  // rounded up to a fast FFT length (fast_fft_length), the extra samples shared by the two mirrors.
   std::size_t mirror_samples = 0;
 };
+
+// Smallest length >= n of the form 2^a 3^b 5^c 7^d, which FFTW transforms fastest.
+std::size_t fast_fft_length(std::size_t n);
 
 // X = x + i H[x] for a real record x (N >= 1).
 std::vector<std::complex<double>> analytic_signal(std::span<const double> x,

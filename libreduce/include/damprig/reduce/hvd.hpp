@@ -31,6 +31,8 @@ struct HvdOptions {
   double cutoff_hz = 0.0;
   int filter_order = 4;                       // Butterworth order of each low-pass pass
   double min_residual_energy_fraction = 1e-6;  // stop when the residual's energy falls below this
+  // End treatment of each analytic signal. The Hilbert kernel 1/(pi t) decays slowly, so the end
+  // errors fall off only as one over the distance to the wrap: keep the default mirror of N/2.
   AnalyticSignalOptions analytic{EndTreatment::kMirror, 0};
 };
 
