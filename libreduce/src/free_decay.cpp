@@ -226,6 +226,24 @@ FreeDecayResult analyze_free_decay(std::span<const double> x,
   extended.insert(extended.end(), clean_segment.begin(), clean_segment.end());
   const double segment_s = static_cast<double>(clean_segment.size()) / fs;
   for (std::size_t k = 0; k < extension; ++k) extended.push_back(after_model(segment_s + static_cast<double>(k) / fs));
+  // Only the mode at f0 is wanted: a higher mode (an accelerometer favours them) would win HVD's
+  // "largest component" wherever it is stronger. A sharp low-pass at 1.6 f0 (8th order: -0.02 dB at
+  // 1.15 f0, -30 dB at 2 f0, as in a 1:2 internal resonance) removes them; a band-pass would
+  // also do, but its high-pass edge near f0 rings over the first cycles. Lines below f0 are already
+  // removed. It runs on the extended record, so its start-up lands in the extensions.
+  // The filter's own start-up costs accuracy on strongly damped decays, so it runs only when the
+  // spectrum holds a real peak above 1.6 f0: 30 times above the median level of its octave (noise
+  // and leakage are not) and within 30 dB of the mode's.
+  if (1.6 * f0 < 0.4 * fs) {
+    const double higher_hz = prominent_peak_hz(psd, 1.6 * f0, f_max, r.line_frequency_hz, 2.0 * psd.resolution_hz);
+    const auto level_at = [&](double f) {
+      const auto k = static_cast<std::size_t>(std::lround(f / psd.resolution_hz));
+      return psd.psd[std::min(k, psd.psd.size() - 1)];
+    };
+    if (higher_hz > 0.0 && peak_prominence(psd, higher_hz) > 30.0 && level_at(higher_hz) > 1e-3 * level_at(f0)) {
+      extended = zero_phase_lowpass(extended, 1.6 * f0, fs, 8);
+    }
+  }
   HvdResult decomposition = hvd(extended, fs, hvd_options);
   for (HvdComponent& c : decomposition.components) {
     const auto first = static_cast<std::ptrdiff_t>(extension);

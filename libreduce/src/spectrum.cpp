@@ -86,7 +86,28 @@ double refine_peak(const PowerSpectrum& spectrum, std::size_t k) {
   return spectrum.frequency_hz[k] + offset * spectrum.resolution_hz;
 }
 
+// PSD of bin k over the median PSD of the octave [f/sqrt 2, f sqrt 2] around it.
+double prominence_of_bin(const PowerSpectrum& spectrum, std::size_t k) {
+  const auto& f = spectrum.frequency_hz;
+  const double low = f[k] / std::sqrt(2.0), high = f[k] * std::sqrt(2.0);
+  std::vector<double> octave;
+  for (std::size_t j = 1; j < f.size(); ++j) {
+    if (f[j] >= low && f[j] <= high) octave.push_back(spectrum.psd[j]);
+  }
+  if (octave.empty()) return 0.0;
+  auto middle = octave.begin() + static_cast<std::ptrdiff_t>(octave.size() / 2);
+  std::nth_element(octave.begin(), middle, octave.end());
+  return spectrum.psd[k] / std::max(*middle, 1e-300);
+}
+
 }  // namespace
+
+double peak_prominence(const PowerSpectrum& spectrum, double frequency_hz) {
+  if (spectrum.frequency_hz.size() < 3 || spectrum.resolution_hz <= 0.0) return 0.0;
+  const auto k = static_cast<std::size_t>(std::clamp(std::round(frequency_hz / spectrum.resolution_hz), 1.0,
+                                                     static_cast<double>(spectrum.frequency_hz.size() - 2)));
+  return prominence_of_bin(spectrum, k);
+}
 
 double spectral_peak_hz(const PowerSpectrum& spectrum,
                         double min_hz,
@@ -126,17 +147,9 @@ double prominent_peak_hz(const PowerSpectrum& spectrum,
   }
   std::size_t best = 0;
   double best_score = -1.0;
-  std::vector<double> octave;
   for (std::size_t k : maxima) {
     if (p[k] < 1e-3 * largest) continue;
-    const double low = f[k] / std::sqrt(2.0), high = f[k] * std::sqrt(2.0);
-    octave.clear();
-    for (std::size_t j = 1; j < f.size(); ++j) {
-      if (f[j] >= low && f[j] <= high) octave.push_back(p[j]);
-    }
-    auto middle = octave.begin() + static_cast<std::ptrdiff_t>(octave.size() / 2);
-    std::nth_element(octave.begin(), middle, octave.end());
-    const double score = p[k] / std::max(*middle, 1e-300);
+    const double score = prominence_of_bin(spectrum, k);
     if (score > best_score) {
       best_score = score;
       best = k;

@@ -9,8 +9,9 @@
 //      envelope falls below noise_floor_factor times the noise floor (white noise estimated from the
 //      median absolute second difference), or at the end of the record;
 //   4. on [start, end]: the whole-waveform viscous fit (viscous_decay_fit.hpp, Ceres) with the rotation
-//      lines estimated jointly; its offset and lines are then subtracted and the dominant component is
-//      taken by HVD (hvd.hpp);
+//      lines estimated jointly; its offset and lines are then subtracted, the segment is extended at
+//      both ends by the fitted model, low-passed at 1.6 f0 (higher modes out) and its dominant
+//      component is taken by HVD (hvd.hpp);
 //   5. FREEVIB (freevib.hpp) on the component gives omega0(t) and zeta(t), averaged per cycle (one
 //      cycle = 2 pi of the component's phase): the backbone f_n(A) and the damping curve zeta(A);
 //   6. the peak-based log decrement (log_decrement.hpp) on the cleaned segment.

@@ -54,4 +54,8 @@ double prominent_peak_hz(const PowerSpectrum& spectrum,
                          std::span<const double> exclude_hz = {},
                          double exclude_width_hz = 0.0);
 
+// PSD at the bin nearest frequency_hz over the median PSD of the octave around it: about 1 for noise
+// or smooth leakage, large for a resonance or a line.
+double peak_prominence(const PowerSpectrum& spectrum, double frequency_hz);
+
 }  // namespace damprig::reduce
