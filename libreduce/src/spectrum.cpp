@@ -145,6 +145,14 @@ double prominent_peak_hz(const PowerSpectrum& spectrum,
       largest = std::max(largest, p[k]);
     }
   }
+  // Only the 32 highest maxima are scored: the octave medians would otherwise cost O(bins^2) on a
+  // long noisy periodogram.
+  constexpr std::size_t kCandidates = 32;
+  if (maxima.size() > kCandidates) {
+    std::partial_sort(maxima.begin(), maxima.begin() + kCandidates, maxima.end(),
+                      [&p](std::size_t a, std::size_t b) { return p[a] > p[b]; });
+    maxima.resize(kCandidates);
+  }
   std::size_t best = 0;
   double best_score = -1.0;
   for (std::size_t k : maxima) {

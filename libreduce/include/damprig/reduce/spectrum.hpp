@@ -43,8 +43,8 @@ double spectral_peak_hz(const PowerSpectrum& spectrum,
                         std::span<const double> exclude_hz = {},
                         double exclude_width_hz = 0.0);
 
-// Frequency [Hz] of the most prominent resonance with min_hz <= f <= max_hz: among the local maxima
-// within 30 dB of the largest one, the one that stands highest above the median PSD of the octave
+// Frequency [Hz] of the most prominent resonance with min_hz <= f <= max_hz: among the 32 highest
+// local maxima, those within 30 dB of the largest one, the one that stands highest above the median PSD of the octave
 // around it ([f/sqrt 2, f sqrt 2]), refined like spectral_peak_hz(). Unlike the largest bin, this is not
 // fooled by the 1/f^2 spectrum of a step (a cam hold and release) or by drift. Bins near `exclude_hz`
 // are skipped. Returns 0 when no bin qualifies.
