@@ -1,5 +1,6 @@
 cmake_minimum_required(VERSION 3.25)
-project(damprig VERSION 0.1.0 DESCRIPTION "Particle-damper test-rig toolkit" LANGUAGES CXX)
+# C is enabled only because FindHDF5 probes the HDF5 C compiler wrapper with a C test file.
+project(damprig VERSION 0.1.0 DESCRIPTION "Particle-damper test-rig toolkit" LANGUAGES C CXX)
 
 # Targets only: no global flags. Warnings and sanitizers are opt-in per target (cmake/damprig_options.cmake).
 option(DAMPRIG_WARNINGS_AS_ERRORS "Turn compiler warnings into errors (CI turns this on)" OFF)
@@ -36,6 +37,7 @@ if(NOT _git_result EQUAL 0 OR DAMPRIG_GIT_COMMIT STREQUAL "")
 endif()
 
 add_subdirectory(libreduce)
+add_subdirectory(rig)
 add_subdirectory(tools)
 
 if(DAMPRIG_BUILD_TESTS)

@@ -41,3 +41,5 @@ damprig_add_test(output_file_test SOURCES reduce/output_file_test.cpp LIBRARIES 
 damprig_add_test(cli_test SOURCES tools/cli_test.cpp
   LIBRARIES damprig::reduce nlohmann_json::nlohmann_json LABELS "cli")
 add_dependencies(cli_test damprig)
+
+damprig_add_test(beam_model_test SOURCES rig/beam_model_test.cpp LIBRARIES damprig::rig)

@@ -1,0 +1,20 @@
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(tomlplusplus REQUIRED)
+
+add_library(damprig_rig
+  src/beam_model.cpp
+  src/hdf5_file.cpp
+  src/recording.cpp)
+add_library(damprig::rig ALIAS damprig_rig)
+set_target_properties(damprig_rig PROPERTIES EXPORT_NAME rig)
+target_include_directories(damprig_rig PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# HDF5 and toml++ stay behind src/.
+target_include_directories(damprig_rig SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+target_link_libraries(damprig_rig PUBLIC damprig::reduce PRIVATE ${HDF5_C_LIBRARIES} tomlplusplus::tomlplusplus)
+damprig_target_options(damprig_rig)
+
+install(TARGETS damprig_rig EXPORT damprigTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,0 +1,148 @@
+#include "damprig/rig/recording.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "damprig/reduce/error.hpp"
+#include "damprig/reduce/output_file.hpp"
+#include "hdf5_file.hpp"
+
+namespace damprig::rig {
+namespace {
+
+using damprig::detail::message;
+constexpr const char* kFormat = "damprig-recording";
+constexpr double kFormatVersion = 1.0;
+
+std::string names_of(const std::vector<Channel>& channels) {
+  std::string names;
+  for (const auto& c : channels) names += (names.empty() ? "" : ", ") + c.name;
+  return names.empty() ? "none" : names;
+}
+
+void write_group_attributes(const detail::File& file, hid_t location, const std::string& name, const Metadata& values) {
+  const auto group = detail::create_group(file, location, name);
+  for (const auto& [key, value] : values) detail::write_attribute(file, group.get(), key, value);
+}
+
+}  // namespace
+
+const Channel& Recording::channel(std::string_view name) const {
+  const auto found = std::find_if(channels.begin(), channels.end(), [&](const Channel& c) { return c.name == name; });
+  if (found == channels.end()) {
+    throw Error(message(source.string(), ": no channel '", name, "' (channels: ", names_of(channels), ")"));
+  }
+  return *found;
+}
+
+bool Recording::has_channel(std::string_view name) const {
+  return std::any_of(channels.begin(), channels.end(), [&](const Channel& c) { return c.name == name; });
+}
+
+double Recording::number(std::string_view key) const {
+  const auto found = metadata.find(std::string(key));
+  if (found == metadata.end()) throw Error(message(source.string(), ": metadata '", key, "' is missing"));
+  if (const double* value = std::get_if<double>(&found->second)) return *value;
+  throw Error(message(source.string(), ": metadata '", key, "' is text ('", std::get<std::string>(found->second),
+                      "'), a number was expected"));
+}
+
+std::string Recording::text(std::string_view key, const std::string& fallback) const {
+  const auto found = metadata.find(std::string(key));
+  if (found == metadata.end()) return fallback;
+  if (const std::string* value = std::get_if<std::string>(&found->second)) return *value;
+  return message(std::get<double>(found->second));
+}
+
+Recording read_recording(const std::filesystem::path& path) {
+  const auto file = detail::File::open_read_only(path);
+  const std::string name = path.string();
+  Recording r;
+  r.source = path;
+  auto root = detail::read_attributes(file, file.root(), "the root group");
+  const auto format = root.find("format");
+  if (format == root.end() || !std::holds_alternative<std::string>(format->second) ||
+      std::get<std::string>(format->second) != kFormat) {
+    throw Error(message(name, ": not a damprig recording (root attribute format != '", kFormat, "')"));
+  }
+  const auto rate = root.find("sample_rate_hz");
+  if (rate == root.end() || !std::holds_alternative<double>(rate->second)) {
+    throw Error(message(name, ": root attribute sample_rate_hz [Hz] is missing"));
+  }
+  r.sample_rate_hz = std::get<double>(rate->second);
+  if (!(r.sample_rate_hz > 0.0) || !std::isfinite(r.sample_rate_hz)) {
+    throw Error(message(name, ": sample rate ", r.sample_rate_hz, " Hz must be positive"));
+  }
+  if (const auto start = root.find("start_time"); start != root.end() && std::holds_alternative<std::string>(start->second)) {
+    r.start_time = std::get<std::string>(start->second);
+  }
+  if (detail::has_link(file.root(), "metadata")) {
+    const auto group = detail::open_group(file, file.root(), "metadata");
+    r.metadata = detail::read_attributes(file, group.get(), "/metadata");
+  }
+  if (detail::has_link(file.root(), "truth")) {
+    const auto group = detail::open_group(file, file.root(), "truth");
+    r.truth = detail::read_attributes(file, group.get(), "/truth");
+  }
+  if (detail::has_link(file.root(), "provenance")) {
+    const auto group = detail::open_group(file, file.root(), "provenance");
+    r.provenance = detail::read_attributes(file, group.get(), "/provenance");
+  }
+  const auto channels = detail::open_group(file, file.root(), "channels");
+  for (const auto& channel_name : detail::link_names(file, channels.get(), "/channels")) {
+    Channel c;
+    c.name = channel_name;
+    c.samples = detail::read_vector(file, channels.get(), channel_name);
+    detail::Handle dataset(H5Dopen2(channels.get(), channel_name.c_str(), H5P_DEFAULT), H5Dclose);
+    const auto attributes = detail::read_attributes(file, dataset.get(), "/channels/" + channel_name);
+    const auto unit = attributes.find("unit");
+    if (unit == attributes.end() || !std::holds_alternative<std::string>(unit->second)) {
+      throw Error(message(name, ": channel '", channel_name, "' has no unit attribute"));
+    }
+    c.unit = std::get<std::string>(unit->second);
+    if (const auto q = attributes.find("quantity"); q != attributes.end() && std::holds_alternative<std::string>(q->second)) {
+      c.quantity = std::get<std::string>(q->second);
+    }
+    const auto bad = std::find_if(c.samples.begin(), c.samples.end(), [](double v) { return !std::isfinite(v); });
+    if (bad != c.samples.end()) {
+      throw Error(message(name, ": channel '", channel_name, "' sample ", bad - c.samples.begin(), " is not finite"));
+    }
+    if (!r.channels.empty() && c.samples.size() != r.channels.front().samples.size()) {
+      throw Error(message(name, ": channel '", channel_name, "' has ", c.samples.size(), " samples but '",
+                          r.channels.front().name, "' has ", r.channels.front().samples.size()));
+    }
+    r.channels.push_back(std::move(c));
+  }
+  if (r.channels.empty()) throw Error(message(name, ": the recording has no channels"));
+  return r;
+}
+
+void write_recording(const std::filesystem::path& path, const Recording& recording) {
+  DAMPRIG_CHECK(recording.sample_rate_hz > 0.0, "sample rate ", recording.sample_rate_hz, " Hz");
+  const auto temporary = reduce::temporary_path_for(path);
+  try {
+    auto file = detail::File::create(temporary, path);
+    detail::write_attribute(file, file.root(), "format", std::string(kFormat));
+    detail::write_attribute(file, file.root(), "format_version", kFormatVersion);
+    detail::write_attribute(file, file.root(), "sample_rate_hz", recording.sample_rate_hz);
+    detail::write_attribute(file, file.root(), "start_time", recording.start_time);
+    const auto channels = detail::create_group(file, file.root(), "channels");
+    for (const Channel& c : recording.channels) {
+      detail::write_vector(file, channels.get(), c.name, c.samples);
+      detail::Handle dataset(H5Dopen2(channels.get(), c.name.c_str(), H5P_DEFAULT), H5Dclose);
+      detail::write_attribute(file, dataset.get(), "unit", c.unit);
+      detail::write_attribute(file, dataset.get(), "quantity", c.quantity);
+    }
+    write_group_attributes(file, file.root(), "metadata", recording.metadata);
+    if (!recording.truth.empty()) write_group_attributes(file, file.root(), "truth", recording.truth);
+    write_group_attributes(file, file.root(), "provenance", recording.provenance);
+    file.close();
+  } catch (...) {
+    std::error_code ignored;
+    std::filesystem::remove(temporary, ignored);
+    throw;
+  }
+  reduce::commit_temporary(temporary, path);
+}
+
+}  // namespace damprig::rig
