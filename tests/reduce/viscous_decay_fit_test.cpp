@@ -1,6 +1,5 @@
 #include "damprig/reduce/viscous_decay_fit.hpp"
 
-#include <ceres/gradient_checker.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -27,24 +26,27 @@ TEST(ViscousDecayCost, AnalyticJacobianMatchesNumericDifferentiation) {
   }
   detail::ViscousDecayCost cost(y, first, count, 1.0 / fs, basis, lines);
   std::vector<double> p{2.1, 75.0, 0.9, 0.1, 0.01, 0.02, -0.03, 0.005, 0.001};
-  std::vector<const double*> parameters{p.data()};
-  // GradientChecker differentiates with Ridders' method, whose default first step (1 % of omega)
-  // spans a radian of phase at t = 1.5 s: start it small enough for an oscillatory model.
-  ceres::NumericDiffOptions numeric;
-  numeric.ridders_relative_initial_step_size = 1e-5;
-  const std::vector<const ceres::Manifold*>* no_manifolds = nullptr;
-  ceres::GradientChecker checker(&cost, no_manifolds, numeric);
-  ceres::GradientChecker::ProbeResults results;
-  checker.Probe(parameters.data(), 1e-7, &results);
-  // Ceres's own verdict is relative per entry, which fails on entries that are zero up to rounding
-  // (sin(15 pi) ~ 1e-15); compare with an absolute floor instead.
-  const auto& user = results.jacobians[0];
-  const auto& numeric_jacobian = results.numeric_jacobians[0];
-  ASSERT_EQ(user.rows(), 64);
-  ASSERT_EQ(user.cols(), 9);
-  for (Eigen::Index r = 0; r < user.rows(); ++r) {
-    for (Eigen::Index c = 0; c < user.cols(); ++c) {
-      EXPECT_NEAR(user(r, c), numeric_jacobian(r, c), 1e-8 * std::max(1.0, std::abs(numeric_jacobian(r, c))))
+  const double* parameters[] = {p.data()};
+  std::vector<double> residuals(count), jacobian(count * p.size());
+  double* jacobians[] = {jacobian.data()};
+  ASSERT_TRUE(cost.Evaluate(parameters, residuals.data(), jacobians));
+  // Central differences straight from the definition (Ceres's GradientChecker is not used: its
+  // result holds Eigen matrices allocated inside libceres, which an ASan build cannot free safely).
+  for (std::size_t c = 0; c < p.size(); ++c) {
+    const double h = 1e-6 * std::max(1.0, std::abs(p[c]));
+    std::vector<double> plus = p, minus = p;
+    plus[c] += h;
+    minus[c] -= h;
+    std::vector<double> r_plus(count), r_minus(count);
+    const double* p_plus[] = {plus.data()};
+    const double* p_minus[] = {minus.data()};
+    ASSERT_TRUE(cost.Evaluate(p_plus, r_plus.data(), nullptr));
+    ASSERT_TRUE(cost.Evaluate(p_minus, r_minus.data(), nullptr));
+    for (std::size_t r = 0; r < count; ++r) {
+      const double numeric = (r_plus[r] - r_minus[r]) / (2.0 * h);
+      // Truncation error of the central difference ~ h^2 times the third derivative, round-off
+      // ~ 1e-16 / h: 1e-7 relative (absolute below 1) covers both.
+      EXPECT_NEAR(jacobian[r * p.size() + c], numeric, 1e-7 * std::max(1.0, std::abs(numeric)))
           << "row " << r << ", column " << c;
     }
   }
