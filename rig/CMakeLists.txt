@@ -3,7 +3,15 @@ find_package(tomlplusplus REQUIRED)
 
 add_library(damprig_rig
   src/beam_model.cpp
+  src/campaign.cpp
+  src/damping_zones.cpp
+  src/reduction.cpp
+  src/results.cpp
   src/hdf5_file.cpp
+  src/segmentation.cpp
+  src/strain_calibration.cpp
+  src/tacho.cpp
+  src/virtual_rig.cpp
   src/recording.cpp)
 add_library(damprig::rig ALIAS damprig_rig)
 set_target_properties(damprig_rig PROPERTIES EXPORT_NAME rig)
@@ -12,7 +20,7 @@ target_include_directories(damprig_rig PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # HDF5 and toml++ stay behind src/.
 target_include_directories(damprig_rig SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
-target_link_libraries(damprig_rig PUBLIC damprig::reduce PRIVATE ${HDF5_C_LIBRARIES} tomlplusplus::tomlplusplus)
+target_link_libraries(damprig_rig PUBLIC damprig::reduce Threads::Threads PRIVATE ${HDF5_C_LIBRARIES} tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 damprig_target_options(damprig_rig)
 
 install(TARGETS damprig_rig EXPORT damprigTargets

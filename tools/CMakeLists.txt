@@ -3,7 +3,12 @@ add_executable(damprig
   cli_support.cpp
   decay_command.cpp
   hilbert_command.cpp
-  hvd_command.cpp)
-target_link_libraries(damprig PRIVATE damprig::reduce CLI11::CLI11 nlohmann_json::nlohmann_json)
+  hvd_command.cpp
+  beam_command.cpp
+  calibrate_command.cpp
+  plot_command.cpp
+  reduce_command.cpp
+  synth_command.cpp)
+target_link_libraries(damprig PRIVATE damprig::reduce damprig::rig CLI11::CLI11 nlohmann_json::nlohmann_json)
 damprig_target_options(damprig)
 install(TARGETS damprig EXPORT damprigTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -51,5 +51,10 @@ std::string format_number(double value);
 void register_hilbert_command(CLI::App& app, int& exit_code);
 void register_hvd_command(CLI::App& app, int& exit_code);
 void register_decay_command(CLI::App& app, int& exit_code);
+void register_synth_command(CLI::App& app, int& exit_code);
+void register_calibrate_command(CLI::App& app, int& exit_code);
+void register_beam_command(CLI::App& app, int& exit_code);
+void register_reduce_command(CLI::App& app, int& exit_code);
+void register_plot_command(CLI::App& app, int& exit_code);
 
 }  // namespace damprig::tools

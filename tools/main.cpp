@@ -15,6 +15,11 @@ int main(int argc, char** argv) {
   register_hilbert_command(app, exit_code);
   register_hvd_command(app, exit_code);
   register_decay_command(app, exit_code);
+  register_synth_command(app, exit_code);
+  register_calibrate_command(app, exit_code);
+  register_beam_command(app, exit_code);
+  register_reduce_command(app, exit_code);
+  register_plot_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -161,15 +161,16 @@ FreeDecayResult analyze_free_decay(std::span<const double> x,
   r.initial_amplitude = peak_envelope;
   const double cycles = static_cast<double>(end - start) / fs * f0;
   r.cycles = static_cast<std::size_t>(std::max(0.0, std::floor(cycles)));
-  // A decay must lose at least half its amplitude; the record's last periods are left out of this
-  // check because the envelope's end effects live there.
+  // A decay must lose at least 15 % of its amplitude (a cam may catch a lightly damped decay early);
+  // the record's last periods are left out of this check because the envelope's end effects live
+  // there.
   {
     const std::size_t p = static_cast<std::size_t>(period);
     const std::size_t from_k = std::min(end, start + 2 * p);
     const std::size_t to_k = std::max(from_k, std::min(end, n > 2 * p ? n - 2 * p : 0));
     double lowest = peak_envelope;
     for (std::size_t k = from_k; k <= to_k; ++k) lowest = std::min(lowest, envelope[k]);
-    if (lowest > 0.5 * peak_envelope && end == n - 1) {
+    if (lowest > 0.85 * peak_envelope && end == n - 1) {
       r.status = DecayStatus::kNoDecayFound;
       r.message = detail::message("amplitude does not decrease after ", r.start_time_s, " s (envelope stays above ",
                                   lowest, " against ", peak_envelope, " at the start)");

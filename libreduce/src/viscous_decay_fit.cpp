@@ -32,6 +32,10 @@ bool ViscousDecayCost::Evaluate(double const* const* parameters,
 
   // e^{(-sigma + i omega) t} by recurrence from the exact value at the block's first sample.
   const double t0 = static_cast<double>(first_) * dt_;
+  // A trial step with a large negative decay rate overflows e^{-sigma t}: report the evaluation as
+  // failed, so that Ceres shortens the step (non-finite residuals would make it log a warning).
+  const double t_end = t0 + static_cast<double>(count_) * dt_;
+  if (!(std::abs(sigma) * t_end < 300.0) || !std::isfinite(omega)) return false;
   std::complex<double> phasor = std::exp(std::complex<double>(-sigma * t0, omega * t0));
   const std::complex<double> step = std::exp(std::complex<double>(-sigma * dt_, omega * dt_));
   for (std::size_t k = 0; k < count_; ++k) {

@@ -1,0 +1,36 @@
+// Segmentation of a recording into free decays.
+//
+// Between releases the cam holds the tip, so the vibration envelope (the strain band-passed around
+// the expected natural frequency, Hilbert envelope smoothed over a quarter period) sits at the noise
+// floor. A decay is a run where the envelope exceeds `threshold_factor` times the floor (the floor is
+// the envelope's 10th percentile, or the white-noise estimate when the record is mostly active): it
+// starts at the release (the envelope rising through the threshold, moved back by one period) and ends
+// where the envelope falls back (the noise floor or the cam catching the tip). Runs touching the
+// start or end of the record are partial decays and are rejected with that reason, as are runs shorter
+// than min_cycles periods.
+#pragma once
+
+#include <span>
+#include <string>
+#include <vector>
+
+namespace damprig::rig {
+
+struct DecaySegment {
+  std::size_t first = 0;  // first sample (inclusive)
+  std::size_t last = 0;   // last sample (inclusive)
+  bool accepted = true;
+  std::string reason;     // why rejected
+};
+
+struct SegmentationOptions {
+  double expected_frequency_hz = 0.0;  // 0: the most prominent spectral peak
+  double threshold_factor = 8.0;
+  double min_cycles = 8.0;
+};
+
+std::vector<DecaySegment> segment_decays(std::span<const double> signal,
+                                         double sample_rate_hz,
+                                         const SegmentationOptions& options = {});
+
+}  // namespace damprig::rig

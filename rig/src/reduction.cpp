@@ -1,0 +1,159 @@
+#include "damprig/rig/reduction.hpp"
+
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <numbers>
+#include <sstream>
+#include <thread>
+
+#include "damprig/reduce/dimensionless_groups.hpp"
+#include "damprig/reduce/error.hpp"
+#include "damprig/reduce/output_file.hpp"
+#include "damprig/rig/segmentation.hpp"
+#include "damprig/rig/tacho.hpp"
+
+namespace damprig::rig {
+
+std::string configuration_name(const Recording& recording) {
+  const std::string container = recording.text("container_id", "unknown");
+  const auto found = recording.metadata.find("ball_diameter_m");
+  const double d = (found != recording.metadata.end() && std::holds_alternative<double>(found->second))
+                       ? std::get<double>(found->second)
+                       : 0.0;
+  if (d <= 0.0) return container + "-empty";
+  std::ostringstream name;
+  name << container << "-" << std::round(d * 1e4) / 10.0 << "mm";
+  return name.str();
+}
+
+RecordingReduction reduce_recording(const Recording& recording,
+                                    const ReductionSettings& settings,
+                                    const std::string& configuration) {
+  RecordingReduction out;
+  out.recording = recording.source.filename().string();
+  out.path = recording.source;
+  const std::string source = recording.source.string();
+  const Channel& strain = recording.channel("strain");
+  if (strain.unit != "V") {
+    throw Error(damprig::detail::message(source, ": channel 'strain' has unit '", strain.unit, "'; a bridge voltage in V is expected"));
+  }
+  const double fs = recording.sample_rate_hz;
+
+  // Rotation speed: tacho pulses, or a recording at rest without a tacho.
+  std::optional<TachoPulses> pulses;
+  if (recording.has_channel("tacho")) {
+    const Channel& tacho = recording.channel("tacho");
+    if (tacho.unit != "V") {
+      throw Error(damprig::detail::message(source, ": channel 'tacho' has unit '", tacho.unit, "'; V is expected"));
+    }
+    pulses = tacho_pulses(tacho.samples, fs, source + " (channel 'tacho')");
+  } else if (recording.metadata.count("nominal_rotation_speed_rev_s") && recording.number("nominal_rotation_speed_rev_s") > 0.0) {
+    throw Error(damprig::detail::message(source, ": no 'tacho' channel, but the nominal rotation speed is ",
+                                         recording.number("nominal_rotation_speed_rev_s"), " rev/s"));
+  }
+  const double whole_speed = pulses ? rotation_speed_rev_s(*pulses, 0.0, 1e300) : 0.0;
+  const double radius = recording.number("radius_m");
+
+  SegmentationOptions segmentation;
+  if (settings.beam) segmentation.expected_frequency_hz = settings.beam->at(whole_speed).natural_frequency_hz;
+  const auto segments = segment_decays(strain.samples, fs, segmentation);
+
+  const std::string config = configuration.empty() ? configuration_name(recording) : configuration;
+  std::size_t index = 0;
+  for (const DecaySegment& segment : segments) {
+    DecayResult d;
+    d.recording = out.recording;
+    d.index = ++index;
+    d.configuration = config;
+    d.container_id = recording.text("container_id", "unknown");
+    d.ball_diameter_m = recording.metadata.count("ball_diameter_m") ? recording.number("ball_diameter_m") : 0.0;
+    d.radius_m = radius;
+    d.accepted = segment.accepted;
+    d.reason = segment.reason;
+    const double t0 = static_cast<double>(segment.first) / fs;
+    const double t1 = static_cast<double>(segment.last) / fs;
+    d.rotation_speed_rev_s = pulses ? rotation_speed_rev_s(*pulses, t0, t1) : 0.0;
+    d.gamma_r = reduce::centrifugal_acceleration_factor(radius, d.rotation_speed_rev_s);
+    d.strain_to_tip_ratio = settings.beam ? settings.beam->at(d.rotation_speed_rev_s).strain_to_tip_ratio : 1.0;
+    d.analysis.start_time_s = t0;
+    d.analysis.end_time_s = t1;
+    if (!d.accepted) {
+      out.decays.push_back(std::move(d));
+      continue;
+    }
+    std::vector<double> tip(segment.last - segment.first + 1);
+    for (std::size_t k = 0; k < tip.size(); ++k) {
+      tip[k] = settings.gain_m_per_v * strain.samples[segment.first + k] / d.strain_to_tip_ratio;
+    }
+    reduce::FreeDecayOptions options;
+    options.rotation_speed_rev_s = d.rotation_speed_rev_s;
+    options.rotation_orders = settings.rotation_orders;
+    options.noise_floor_factor = settings.noise_floor_factor;
+    // The high-damping zone lives in the first cycles after the release: keep all but one.
+    options.trim_cycles = 1;
+    d.analysis = reduce::analyze_free_decay(tip, fs, t0, options);
+    if (d.analysis.status != reduce::DecayStatus::kOk && d.analysis.status != reduce::DecayStatus::kFitNotConverged) {
+      d.accepted = false;
+      d.reason = std::string(reduce::to_string(d.analysis.status)) + ": " + d.analysis.message;
+    }
+    for (const reduce::DecayCycle& c : d.analysis.per_cycle) {
+      DecayCurvePoint p;
+      p.time_s = c.time_s;
+      p.amplitude_m = c.amplitude;
+      p.natural_frequency_hz = c.natural_frequency_hz;
+      p.damping_ratio = c.damping_ratio;
+      p.gamma = reduce::peak_acceleration_factor(c.amplitude, c.natural_frequency_hz);
+      p.gamma_ratio = d.gamma_r > 0.0 ? p.gamma / d.gamma_r : std::numeric_limits<double>::infinity();
+      d.curve.push_back(p);
+    }
+    // Release Gamma from the envelope at the start of the decay (the first cycles are trimmed).
+    d.release_gamma = reduce::peak_acceleration_factor(d.analysis.initial_amplitude, d.analysis.natural_frequency_hz);
+    out.decays.push_back(std::move(d));
+  }
+  return out;
+}
+
+std::vector<RecordingReduction> reduce_campaign(const Campaign& campaign,
+                                                const ReductionSettings& settings,
+                                                int threads,
+                                                const std::function<void(std::size_t, std::size_t)>& progress) {
+  const std::size_t total = campaign.recordings.size();
+  std::vector<RecordingReduction> results(total);
+  std::atomic<std::size_t> next{0};
+  std::atomic<std::size_t> done{0};
+  std::mutex progress_mutex;
+  const auto work = [&] {
+    while (true) {
+      const std::size_t i = next.fetch_add(1);
+      if (i >= total) return;
+      const CampaignEntry& entry = campaign.recordings[i];
+      RecordingReduction& r = results[i];
+      r.recording = entry.file.filename().string();
+      r.path = entry.file;
+      try {
+        r.sha256 = reduce::sha256_file(entry.file);
+        const Recording recording = read_recording(entry.file);
+        const std::string sha = r.sha256;
+        r = reduce_recording(recording, settings, entry.configuration);
+        r.sha256 = sha;
+      } catch (const Error& e) {
+        r.error = e.what();
+      }
+      const std::size_t finished = done.fetch_add(1) + 1;
+      if (progress) {
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        progress(finished, total);
+      }
+    }
+  };
+  const int workers = std::max(1, std::min<int>(threads, static_cast<int>(total)));
+  std::vector<std::thread> pool;
+  for (int t = 1; t < workers; ++t) pool.emplace_back(work);
+  work();
+  for (auto& thread : pool) thread.join();
+  return results;
+}
+
+}  // namespace damprig::rig

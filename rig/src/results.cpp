@@ -1,0 +1,195 @@
+#include "damprig/rig/results.hpp"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "damprig/reduce/error.hpp"
+#include "damprig/reduce/output_file.hpp"
+#include "damprig/reduce/version.hpp"
+#include "hdf5_file.hpp"
+
+namespace damprig::rig {
+namespace {
+
+using damprig::detail::message;
+constexpr const char* kFormat = "damprig-results";
+
+std::string decay_group_name(const DecayResult& d) {
+  std::string stem = std::filesystem::path(d.recording).stem().string();
+  std::ostringstream name;
+  name << stem << "_decay" << d.index;
+  return name.str();
+}
+
+double number_of(const std::map<std::string, detail::AttributeValue>& a, const std::string& key) {
+  const auto found = a.find(key);
+  return found != a.end() && std::holds_alternative<double>(found->second) ? std::get<double>(found->second)
+                                                                            : std::nan("");
+}
+
+std::string text_of(const std::map<std::string, detail::AttributeValue>& a, const std::string& key) {
+  const auto found = a.find(key);
+  return found != a.end() && std::holds_alternative<std::string>(found->second) ? std::get<std::string>(found->second) : "";
+}
+
+}  // namespace
+
+void write_results(const std::filesystem::path& path,
+                   const std::vector<RecordingReduction>& recordings,
+                   const std::vector<DampingZones>& zones,
+                   Metadata provenance) {
+  provenance["tool"] = std::string("damprig");
+  provenance["version"] = std::string(damprig::version());
+  provenance["commit"] = std::string(damprig::git_commit());
+  const auto temporary = reduce::temporary_path_for(path);
+  try {
+    auto file = detail::File::create(temporary, path);
+    detail::write_attribute(file, file.root(), "format", std::string(kFormat));
+    detail::write_attribute(file, file.root(), "format_version", 1.0);
+    {
+      const auto group = detail::create_group(file, file.root(), "provenance");
+      for (const auto& [key, value] : provenance) detail::write_attribute(file, group.get(), key, value);
+    }
+    const auto recordings_group = detail::create_group(file, file.root(), "recordings");
+    const auto decays_group = detail::create_group(file, file.root(), "decays");
+    for (const RecordingReduction& r : recordings) {
+      const auto g = detail::create_group(file, recordings_group.get(), r.recording);
+      detail::write_attribute(file, g.get(), "path", r.path.string());
+      detail::write_attribute(file, g.get(), "sha256", r.sha256);
+      detail::write_attribute(file, g.get(), "error", r.error);
+      detail::write_attribute(file, g.get(), "decays", static_cast<double>(r.decays.size()));
+      for (const DecayResult& d : r.decays) {
+        const auto dg = detail::create_group(file, decays_group.get(), decay_group_name(d));
+        const Metadata scalars{{"recording", d.recording},
+                               {"index", static_cast<double>(d.index)},
+                               {"configuration", d.configuration},
+                               {"container_id", d.container_id},
+                               {"ball_diameter_m", d.ball_diameter_m},
+                               {"radius_m", d.radius_m},
+                               {"accepted", d.accepted ? 1.0 : 0.0},
+                               {"reason", d.reason},
+                               {"status", std::string(reduce::to_string(d.analysis.status))},
+                               {"rotation_speed_rev_s", d.rotation_speed_rev_s},
+                               {"gamma_r", d.gamma_r},
+                               {"strain_to_tip_ratio", d.strain_to_tip_ratio},
+                               {"release_gamma", d.release_gamma},
+                               {"start_time_s", d.analysis.start_time_s},
+                               {"end_time_s", d.analysis.end_time_s},
+                               {"cycles", static_cast<double>(d.analysis.cycles)},
+                               {"initial_amplitude_m", d.analysis.initial_amplitude},
+                               {"natural_frequency_hz", d.analysis.natural_frequency_hz},
+                               {"damping_ratio", d.analysis.damping_ratio},
+                               {"natural_frequency_hz_logdec", d.analysis.natural_frequency_hz_logdec},
+                               {"damping_ratio_logdec", d.analysis.damping_ratio_logdec},
+                               {"natural_frequency_hz_freevib", d.analysis.natural_frequency_hz_freevib},
+                               {"damping_ratio_freevib", d.analysis.damping_ratio_freevib}};
+        for (const auto& [key, value] : scalars) detail::write_attribute(file, dg.get(), key, value);
+        std::vector<double> t, a, f, zeta, gamma, ratio;
+        for (const DecayCurvePoint& p : d.curve) {
+          t.push_back(p.time_s);
+          a.push_back(p.amplitude_m);
+          f.push_back(p.natural_frequency_hz);
+          zeta.push_back(p.damping_ratio);
+          gamma.push_back(p.gamma);
+          ratio.push_back(std::isfinite(p.gamma_ratio) ? p.gamma_ratio : -1.0);
+        }
+        detail::write_vector(file, dg.get(), "t_s", t);
+        detail::write_vector(file, dg.get(), "amplitude_m", a);
+        detail::write_vector(file, dg.get(), "natural_frequency_hz", f);
+        detail::write_vector(file, dg.get(), "damping_ratio", zeta);
+        detail::write_vector(file, dg.get(), "gamma", gamma);
+        detail::write_vector(file, dg.get(), "gamma_over_gamma_r", ratio);
+      }
+    }
+    const auto zones_group = detail::create_group(file, file.root(), "zones");
+    for (const DampingZones& z : zones) {
+      const auto g = detail::create_group(file, zones_group.get(), z.configuration);
+      const Metadata values{{"status", z.status},
+                            {"points", static_cast<double>(z.points)},
+                            {"transition_gamma_ratio", z.transition_gamma_ratio},
+                            {"low_zone_damping_ratio", z.low_zone_damping_ratio},
+                            {"high_zone_damping_ratio", z.high_zone_damping_ratio},
+                            {"release_gamma", z.release_gamma},
+                            {"high_zone_limit_gamma_r", z.high_zone_limit_gamma_r},
+                            {"low_zone_limit_gamma_r", z.low_zone_limit_gamma_r},
+                            {"reference_damping_ratio", z.reference_damping_ratio}};
+      for (const auto& [key, value] : values) detail::write_attribute(file, g.get(), key, value);
+    }
+    file.close();
+  } catch (...) {
+    std::error_code ignored;
+    std::filesystem::remove(temporary, ignored);
+    throw;
+  }
+  reduce::commit_temporary(temporary, path);
+}
+
+ResultsFile read_results(const std::filesystem::path& path) {
+  const auto file = detail::File::open_read_only(path);
+  const auto root = detail::read_attributes(file, file.root(), "the root group");
+  if (text_of(root, "format") != kFormat) {
+    throw Error(message(path.string(), ": not a damprig results file (root attribute format != '", kFormat, "')"));
+  }
+  ResultsFile out;
+  {
+    const auto g = detail::open_group(file, file.root(), "provenance");
+    out.provenance = detail::read_attributes(file, g.get(), "/provenance");
+  }
+  const auto decays = detail::open_group(file, file.root(), "decays");
+  for (const auto& name : detail::link_names(file, decays.get(), "/decays")) {
+    const auto g = detail::open_group(file, decays.get(), name);
+    const auto a = detail::read_attributes(file, g.get(), "/decays/" + name);
+    DecayResult d;
+    d.recording = text_of(a, "recording");
+    d.index = static_cast<std::size_t>(number_of(a, "index"));
+    d.configuration = text_of(a, "configuration");
+    d.container_id = text_of(a, "container_id");
+    d.ball_diameter_m = number_of(a, "ball_diameter_m");
+    d.radius_m = number_of(a, "radius_m");
+    d.accepted = number_of(a, "accepted") > 0.5;
+    d.reason = text_of(a, "reason");
+    d.rotation_speed_rev_s = number_of(a, "rotation_speed_rev_s");
+    d.gamma_r = number_of(a, "gamma_r");
+    d.strain_to_tip_ratio = number_of(a, "strain_to_tip_ratio");
+    d.release_gamma = number_of(a, "release_gamma");
+    d.analysis.start_time_s = number_of(a, "start_time_s");
+    d.analysis.end_time_s = number_of(a, "end_time_s");
+    d.analysis.natural_frequency_hz = number_of(a, "natural_frequency_hz");
+    d.analysis.damping_ratio = number_of(a, "damping_ratio");
+    d.analysis.damping_ratio_logdec = number_of(a, "damping_ratio_logdec");
+    d.analysis.damping_ratio_freevib = number_of(a, "damping_ratio_freevib");
+    d.analysis.initial_amplitude = number_of(a, "initial_amplitude_m");
+    const auto t = detail::read_vector(file, g.get(), "t_s");
+    const auto amp = detail::read_vector(file, g.get(), "amplitude_m");
+    const auto f = detail::read_vector(file, g.get(), "natural_frequency_hz");
+    const auto zeta = detail::read_vector(file, g.get(), "damping_ratio");
+    const auto gamma = detail::read_vector(file, g.get(), "gamma");
+    const auto ratio = detail::read_vector(file, g.get(), "gamma_over_gamma_r");
+    for (std::size_t k = 0; k < t.size(); ++k) {
+      d.curve.push_back({t[k], amp[k], f[k], zeta[k], gamma[k],
+                         ratio[k] < 0.0 ? std::numeric_limits<double>::infinity() : ratio[k]});
+    }
+    out.decays.push_back(std::move(d));
+  }
+  const auto zones = detail::open_group(file, file.root(), "zones");
+  for (const auto& name : detail::link_names(file, zones.get(), "/zones")) {
+    const auto g = detail::open_group(file, zones.get(), name);
+    const auto a = detail::read_attributes(file, g.get(), "/zones/" + name);
+    DampingZones z;
+    z.configuration = name;
+    z.status = text_of(a, "status");
+    z.points = static_cast<std::size_t>(number_of(a, "points"));
+    z.transition_gamma_ratio = number_of(a, "transition_gamma_ratio");
+    z.low_zone_damping_ratio = number_of(a, "low_zone_damping_ratio");
+    z.high_zone_damping_ratio = number_of(a, "high_zone_damping_ratio");
+    z.release_gamma = number_of(a, "release_gamma");
+    z.high_zone_limit_gamma_r = number_of(a, "high_zone_limit_gamma_r");
+    z.low_zone_limit_gamma_r = number_of(a, "low_zone_limit_gamma_r");
+    z.reference_damping_ratio = number_of(a, "reference_damping_ratio");
+    out.zones.push_back(z);
+  }
+  return out;
+}
+
+}  // namespace damprig::rig

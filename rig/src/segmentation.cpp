@@ -1,0 +1,71 @@
+#include "damprig/rig/segmentation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "damprig/reduce/analytic_signal.hpp"
+#include "damprig/reduce/error.hpp"
+#include "damprig/reduce/spectrum.hpp"
+#include "damprig/reduce/zero_phase_filter.hpp"
+
+namespace damprig::rig {
+
+std::vector<DecaySegment> segment_decays(std::span<const double> x,
+                                         double fs,
+                                         const SegmentationOptions& options) {
+  std::vector<DecaySegment> segments;
+  const std::size_t n = x.size();
+  if (n < 64) return segments;
+  double f0 = options.expected_frequency_hz;
+  if (f0 <= 0.0) {
+    std::vector<double> centred(x.begin(), x.end());
+    const double mean = std::accumulate(centred.begin(), centred.end(), 0.0) / static_cast<double>(n);
+    for (double& v : centred) v -= mean;
+    std::size_t length = n;
+    while (length > 8 * n / 9 && reduce::fast_fft_length(length) != length) --length;
+    const auto psd = reduce::welch_psd(centred, fs, length, 0.0, reduce::SpectralWindow::kRectangular);
+    f0 = reduce::prominent_peak_hz(psd, 3.0 * fs / static_cast<double>(n), 0.45 * fs);
+  }
+  if (f0 <= 0.0) return segments;
+  const auto band = reduce::zero_phase_bandpass(x, 0.5 * f0, std::min(1.5 * f0, 0.45 * fs), fs);
+  const auto envelope = reduce::zero_phase_lowpass(
+      reduce::instantaneous_amplitude(reduce::analytic_signal(band, {reduce::EndTreatment::kMirror, 0})), 0.25 * f0, fs);
+  std::vector<double> sorted = envelope;
+  const auto tenth = static_cast<std::ptrdiff_t>(sorted.size() / 10);
+  std::nth_element(sorted.begin(), sorted.begin() + tenth, sorted.end());
+  const double floor = sorted[static_cast<std::size_t>(tenth)];
+  const double peak = *std::max_element(envelope.begin(), envelope.end());
+  // At least a tenth of the largest envelope, so that a slowly decaying tail does not merge decays.
+  const double threshold = std::max(options.threshold_factor * floor, 0.05 * peak);
+  const auto period = static_cast<std::size_t>(std::ceil(fs / f0));
+
+  std::size_t k = 0;
+  while (k < n) {
+    while (k < n && envelope[k] < threshold) ++k;
+    if (k >= n) break;
+    const std::size_t rise = k;
+    while (k < n && envelope[k] >= threshold) ++k;
+    const std::size_t fall = k - 1;
+    DecaySegment s;
+    // One period of margin before the release; the end stops a period short of the fall, which
+    // keeps a cam catch (an abrupt, forced end) out of the decay.
+    s.first = rise > period ? rise - period : 0;
+    s.last = fall > s.first + period ? fall - period : fall;
+    const double cycles = static_cast<double>(fall - rise) * f0 / fs;
+    if (rise == 0) {
+      s.accepted = false;
+      s.reason = "partial: vibrating when the recording starts";
+    } else if (fall + 1 >= n) {
+      s.accepted = false;
+      s.reason = "partial: still vibrating when the recording ends";
+    } else if (cycles < options.min_cycles) {
+      s.accepted = false;
+      s.reason = damprig::detail::message("only ", cycles, " cycles above the threshold");
+    }
+    segments.push_back(s);
+  }
+  return segments;
+}
+
+}  // namespace damprig::rig

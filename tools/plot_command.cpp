@@ -1,0 +1,186 @@
+// damprig plot zones RESULTS.h5 -o zones.svg: damping-zone plots rendered by gnuplot from a script
+// and a data file written beside the image (so that a user can restyle them).
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <set>
+
+#include "cli_support.hpp"
+#include "damprig/reduce/error.hpp"
+#include "damprig/reduce/output_file.hpp"
+#include "damprig/rig/results.hpp"
+
+extern char** environ;
+
+namespace damprig::tools {
+namespace {
+
+struct PlotOptions {
+  std::string input;
+  std::string output;
+};
+
+std::string terminal_for(const std::filesystem::path& image) {
+  const std::string ext = image.extension().string();
+  if (ext == ".svg") return "svg size 1400,1000 dynamic font 'Sans,12'";
+  if (ext == ".png") return "pngcairo size 1400,1000 font 'Sans,11'";
+  if (ext == ".pdf") return "pdfcairo size 14in,10in font 'Sans,11'";
+  throw Error(image.string() + ": unknown image type '" + ext + "' (use .svg, .png or .pdf)");
+}
+
+// Runs gnuplot on a script; a missing gnuplot is a clear error.
+void run_gnuplot(const std::filesystem::path& script) {
+  std::string program = "gnuplot";
+  std::string argument = script.string();
+  char* argv[] = {program.data(), argument.data(), nullptr};
+  pid_t pid = 0;
+  if (::posix_spawnp(&pid, "gnuplot", nullptr, nullptr, argv, environ) != 0) {
+    throw Error("gnuplot is not installed (apt-get install gnuplot-nox); the script is " + script.string());
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    throw Error("gnuplot failed on " + script.string());
+  }
+}
+
+int run_plot_zones(const PlotOptions& options) {
+  namespace fs = std::filesystem;
+  const rig::ResultsFile results = rig::read_results(options.input);
+  const fs::path image(options.output);
+  const std::string terminal = terminal_for(image);
+  const fs::path data = fs::path(image).replace_extension(".dat");
+  const fs::path script = fs::path(image).replace_extension(".gp");
+
+  std::map<std::string, std::vector<const rig::DecayResult*>> by_container;
+  for (const auto& d : results.decays) {
+    if (d.accepted && d.ball_diameter_m > 0.0 && d.gamma_r > 0.0) by_container[d.container_id].push_back(&d);
+  }
+  if (by_container.empty()) throw Error(options.input + ": no analysed decays with balls in a rotating test to plot");
+  std::map<std::string, const rig::DampingZones*> zones;
+  for (const auto& z : results.zones) zones[z.configuration] = &z;
+
+  // Data: one gnuplot index per container for the cycles, then one per container for the release
+  // values; columns documented in the file.
+  reduce::write_file_atomically(data, [&](std::ostream& out) {
+    out << "# damprig plot zones: " << options.input << "\n";
+    for (const auto& [container, decays] : by_container) {
+      out << "# container " << container << ": gamma_over_gamma_r damping_ratio gamma_r ball_diameter_mm\n";
+      for (const auto* d : decays) {
+        for (const auto& p : d->curve) {
+          out << format_number(p.gamma_ratio) << ' ' << format_number(p.damping_ratio) << ' ' << format_number(d->gamma_r)
+              << ' ' << format_number(d->ball_diameter_m * 1e3) << '\n';
+        }
+      }
+      out << "\n\n";
+    }
+    for (const auto& [container, decays] : by_container) {
+      out << "# container " << container << " at release: gamma_r damping_ratio ball_diameter_mm\n";
+      std::map<double, std::vector<std::pair<double, double>>> by_ball;
+      for (const auto* d : decays) {
+        if (!d->curve.empty()) by_ball[d->ball_diameter_m].push_back({d->gamma_r, d->curve.front().damping_ratio});
+      }
+      for (auto& [ball, rows] : by_ball) {
+        std::sort(rows.begin(), rows.end());
+        for (const auto& [gr, zeta] : rows) out << format_number(gr) << ' ' << format_number(zeta) << ' ' << format_number(ball * 1e3) << '\n';
+        out << '\n';
+      }
+      out << "\n";
+    }
+  });
+
+  reduce::write_file_atomically(script, [&](std::ostream& out) {
+    out << "# damprig plot zones: edit and rerun with `gnuplot " << script.filename().string() << "`\n";
+    out << "set terminal " << terminal << "\n";
+    out << "set output '" << image.filename().string() << "'\n";
+    out << "set multiplot layout " << by_container.size() << ",2 title 'Damping zones: " << fs::path(options.input).filename().string() << "'\n";
+    out << "set grid\nset key top left box opaque\nset palette rgb 33,13,10\nset logscale cb\nset cblabel 'Gamma_R'\n";
+    out << "# dashed black: transition Gamma/Gamma_R; red dashed: Gamma_R beyond which the high zone no longer\n"
+           "# occurs at the release amplitude; blue dotted: Gamma_R beyond which the low zone stops working\n";
+    int block = 0;
+    for (const auto& [container, decays] : by_container) {
+      std::set<double> balls;
+      for (const auto* d : decays) balls.insert(d->ball_diameter_m);
+      out << "set title 'Container " << container << ": damping ratio against Gamma/Gamma_R'\n";
+      out << "set logscale x\nset xlabel 'Gamma / Gamma_R'\nset ylabel 'damping ratio zeta'\nunset arrow\n";
+      int arrow = 1;
+      for (const auto& [name, z] : zones) {
+        if (name.rfind(container + "-", 0) == 0 && z->status == "ok") {
+          out << "set arrow " << arrow++ << " from " << format_number(z->transition_gamma_ratio)
+              << ", graph 0 to " << format_number(z->transition_gamma_ratio) << ", graph 1 nohead dt 2 lw 2\n";
+          out << "set label " << arrow << " '" << name << " transition' at " << format_number(z->transition_gamma_ratio)
+              << ", graph 0.95 rotate by 90 right offset -1,0\n";
+        }
+      }
+      out << "plot ";
+      int pt = 5;
+      bool first = true;
+      for (double ball : balls) {
+        out << (first ? "" : ", ") << "'" << data.filename().string() << "' index " << block << " using 1:($4 == "
+            << format_number(ball * 1e3) << " ? $2 : NaN):3 with points pt " << pt << " ps 0.6 lc palette title '"
+            << format_number(ball * 1e3) << " mm balls'";
+        pt += 2;
+        first = false;
+      }
+      out << "\n";
+      out << "unset label\nunset arrow\n";
+      out << "set title 'Container " << container << ": damping ratio at the release amplitude against Gamma_R'\n";
+      out << "set logscale x\nset xlabel 'Gamma_R'\nset ylabel 'zeta at release'\n";
+      arrow = 1;
+      for (const auto& [name, z] : zones) {
+        if (name.rfind(container + "-", 0) != 0 || z->status != "ok") continue;
+        if (std::isfinite(z->high_zone_limit_gamma_r) && z->high_zone_limit_gamma_r > 0.0) {
+          out << "set arrow " << arrow++ << " from " << format_number(z->high_zone_limit_gamma_r) << ", graph 0 to "
+              << format_number(z->high_zone_limit_gamma_r) << ", graph 1 nohead dt 2 lw 2 lc rgb 'red'\n";
+        }
+        if (std::isfinite(z->low_zone_limit_gamma_r) && z->low_zone_limit_gamma_r > 0.0) {
+          out << "set arrow " << arrow++ << " from " << format_number(z->low_zone_limit_gamma_r) << ", graph 0 to "
+              << format_number(z->low_zone_limit_gamma_r) << ", graph 1 nohead dt 3 lw 2 lc rgb 'blue'\n";
+        }
+      }
+      out << "unset colorbox\nplot ";
+      int line = 1;
+      for (double ball : balls) {
+        out << (line > 1 ? ", " : "") << "'" << data.filename().string() << "' index "
+            << by_container.size() + static_cast<std::size_t>(block) << " using 1:($3 == " << format_number(ball * 1e3)
+            << " ? $2 : NaN) with linespoints pt 7 lc " << line << " title '" << format_number(ball * 1e3) << " mm balls'";
+        ++line;
+      }
+      out << "\nset colorbox\n";
+      out << "unset arrow\n";
+      ++block;
+    }
+    out << "unset multiplot\n";
+  });
+  // gnuplot resolves the data file relative to its working directory: run it beside the files.
+  const auto previous = fs::current_path();
+  fs::current_path(fs::absolute(script).parent_path());
+  try {
+    run_gnuplot(script.filename());
+  } catch (...) {
+    fs::current_path(previous);
+    throw;
+  }
+  fs::current_path(previous);
+  std::cout << "damprig plot zones: " << image.string() << " (script " << script.string() << ", data " << data.string() << ")\n";
+  return kSuccess;
+}
+
+}  // namespace
+
+void register_plot_command(CLI::App& app, int& exit_code) {
+  auto options = std::make_shared<PlotOptions>();
+  CLI::App* plot = app.add_subcommand("plot", "Plots rendered with gnuplot (svg, png or pdf by extension)");
+  plot->require_subcommand(1);
+  CLI::App* zones = plot->add_subcommand("zones", "Damping ratio against Gamma/Gamma_R and against Gamma_R, with zone limits");
+  zones->add_option("RESULTS", options->input, "RESULTS.h5 from damprig reduce")->required();
+  zones->add_option("-o,--output", options->output, "Image: .svg, .png or .pdf")->required();
+  zones->callback([options, &exit_code] { exit_code = run_plot_zones(*options); });
+}
+
+}  // namespace damprig::tools
