@@ -119,10 +119,28 @@ FreeDecayResult analyze_free_decay(std::span<const double> x,
   const double noise_std = white_noise_std(x);
   r.noise_floor = noise_std * std::sqrt(2.0 * (band_high - band_low) / fs) * std::sqrt(std::numbers::pi / 2.0);
 
-  // The envelope's end effects can lift its last periods; a release is not looked for there.
-  const auto search_end = static_cast<std::ptrdiff_t>(n) -
-                          std::min(static_cast<std::ptrdiff_t>(n) / 2, static_cast<std::ptrdiff_t>(2.0 * fs / f0));
-  const auto peak_it = std::max_element(envelope.begin(), envelope.begin() + search_end);
+  // The band-pass and envelope end effects can lift the first and last two periods; the maximum is
+  // looked for between them (the refinement below can still move the start back to the first sample).
+  const auto edge = std::min(static_cast<std::ptrdiff_t>(n) / 4, static_cast<std::ptrdiff_t>(2.0 * fs / f0));
+  const auto peak_it = std::max_element(envelope.begin() + edge, envelope.end() - edge);
+  // A record whose envelope hardly changes between its edges holds stationary vibration, not a decay
+  // (checked only when the interior spans at least four periods).
+  if (static_cast<double>(n - 2 * static_cast<std::size_t>(edge)) >= 4.0 * fs / f0) {
+    // 10th and 90th percentiles: robust to the end effects that remain inside the edges.
+    std::vector<double> interior(envelope.begin() + edge, envelope.end() - edge);
+    const auto at = [&interior](double q) {
+      auto k = interior.begin() + static_cast<std::ptrdiff_t>(q * static_cast<double>(interior.size() - 1));
+      std::nth_element(interior.begin(), k, interior.end());
+      return *k;
+    };
+    const double low = at(0.1), high = at(0.9);
+    if (low > 0.85 * high) {
+      r.status = DecayStatus::kNoDecayFound;
+      r.message = detail::message("the amplitude never decreases (envelope percentiles 10 %: ", low, ", 90 %: ", high,
+                                  "): stationary vibration, not a decay");
+      return r;
+    }
+  }
   const double peak_envelope = *peak_it;
   if (peak_envelope <= options.noise_floor_factor * r.noise_floor) {
     r.status = DecayStatus::kNoDecayFound;
@@ -161,6 +179,14 @@ FreeDecayResult analyze_free_decay(std::span<const double> x,
   r.initial_amplitude = peak_envelope;
   const double cycles = static_cast<double>(end - start) / fs * f0;
   r.cycles = static_cast<std::size_t>(std::max(0.0, std::floor(cycles)));
+  if (cycles < options.min_cycles + 2 * options.trim_cycles) {
+    r.status = DecayStatus::kTooFewCycles;
+    r.message = detail::message("decay of ", cycles, " cycles from ", r.start_time_s, " s to ",
+                                r.end_time_s, " s; at least ", options.min_cycles + 2 * options.trim_cycles,
+                                " are needed");
+    return r;
+  }
+
   // A decay must lose at least 15 % of its amplitude (a cam may catch a lightly damped decay early);
   // the record's last periods are left out of this check because the envelope's end effects live
   // there.
@@ -177,14 +203,6 @@ FreeDecayResult analyze_free_decay(std::span<const double> x,
       return r;
     }
   }
-  if (cycles < options.min_cycles + 2 * options.trim_cycles) {
-    r.status = DecayStatus::kTooFewCycles;
-    r.message = detail::message("decay of ", cycles, " cycles from ", r.start_time_s, " s to ",
-                                r.end_time_s, " s; at least ", options.min_cycles + 2 * options.trim_cycles,
-                                " are needed");
-    return r;
-  }
-
   // 4. Viscous fit on the decay with the lines estimated jointly.
   const std::span<const double> segment = x.subspan(start, end - start + 1);
   const ViscousDecayGuess guess{
