@@ -77,7 +77,8 @@ DampingZones classify_damping_zones(const std::string& configuration,
       for (const DecayCurvePoint& p : d->curve) {
         if (p.gamma_ratio < z.transition_gamma_ratio / 3.0) low_points.push_back(p.damping_ratio);
       }
-      if (low_points.size() >= 3) excess.push_back({d->gamma_r, median(low_points) - reference_damping_ratio});
+      // Eight cycles at least: a decay that only grazes the low zone mixes in the transition.
+      if (low_points.size() >= 8) excess.push_back({d->gamma_r, median(low_points) - reference_damping_ratio});
     }
     std::sort(excess.begin(), excess.end());
     double largest = 0.0;
