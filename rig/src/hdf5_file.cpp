@@ -73,7 +73,10 @@ Handle open_group(const File& file, hid_t location, const std::string& name) {
 }
 
 Handle create_group(const File& file, hid_t location, const std::string& name) {
-  const hid_t id = H5Gcreate2(location, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  // No modification times in object headers: the same inputs must give byte-identical files.
+  Handle properties(H5Pcreate(H5P_GROUP_CREATE), H5Pclose);
+  H5Pset_obj_track_times(properties.get(), 0);
+  const hid_t id = H5Gcreate2(location, name.c_str(), H5P_DEFAULT, properties.get(), H5P_DEFAULT);
   if (id < 0) fail(file, "cannot create group '" + name + "'");
   return Handle(id, H5Gclose);
 }
@@ -141,6 +144,7 @@ void write_vector(const File& file, hid_t location, const std::string& name, con
   Handle space(H5Screate_simple(1, &size, nullptr), H5Sclose);
   // Chunked and deflated: recordings are long and compress well (raw samples stay float64).
   Handle properties(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  H5Pset_obj_track_times(properties.get(), 0);
   if (size > 0) {
     const hsize_t chunk = std::min<hsize_t>(size, 65536);
     H5Pset_chunk(properties.get(), 1, &chunk);

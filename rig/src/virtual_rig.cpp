@@ -231,7 +231,7 @@ VirtualCampaign sample_campaign(std::uint64_t seed) {
       run.test.calibration_gain_m_per_v = c.calibration_gain_m_per_v;
       run.test.bridge_offset_v = c.bridge_offset_v;
       char name[96];
-      std::snprintf(name, sizeof name, "recordings/%s_%04.1frps.h5", kind.name.c_str(), speed);
+      std::snprintf(name, sizeof name, "recordings/%s_%05.2frps.h5", kind.name.c_str(), speed);
       run.file = name;
       c.runs.push_back(run);
     }
