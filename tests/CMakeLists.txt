@@ -43,3 +43,7 @@ damprig_add_test(cli_test SOURCES tools/cli_test.cpp
 add_dependencies(cli_test damprig)
 
 damprig_add_test(beam_model_test SOURCES rig/beam_model_test.cpp LIBRARIES damprig::rig)
+damprig_add_test(recording_test SOURCES rig/recording_test.cpp LIBRARIES damprig::rig)
+damprig_add_test(strain_calibration_test SOURCES rig/strain_calibration_test.cpp LIBRARIES damprig::rig)
+damprig_add_test(tacho_test SOURCES rig/tacho_test.cpp LIBRARIES damprig::rig)
+damprig_add_test(reduction_test SOURCES rig/reduction_test.cpp LIBRARIES damprig::rig)

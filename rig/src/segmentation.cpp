@@ -48,10 +48,10 @@ std::vector<DecaySegment> segment_decays(std::span<const double> x,
     while (k < n && envelope[k] >= threshold) ++k;
     const std::size_t fall = k - 1;
     DecaySegment s;
-    // One period of margin before the release; the end stops a period short of the fall, which
-    // keeps a cam catch (an abrupt, forced end) out of the decay.
+    // One period of margin before the release. The smoothed envelope falls a few periods after a
+    // cam catch (an abrupt, forced end) has begun: stop four periods short of the fall.
     s.first = rise > period ? rise - period : 0;
-    s.last = fall > s.first + period ? fall - period : fall;
+    s.last = fall > s.first + 5 * period ? fall - 4 * period : fall;
     const double cycles = static_cast<double>(fall - rise) * f0 / fs;
     if (rise == 0) {
       s.accepted = false;

@@ -49,7 +49,7 @@ TachoPulses tacho_pulses(std::span<const double> tacho, double fs, const std::st
   out.revolutions.push_back(0);
   for (std::size_t i = 1; i < raw.size(); ++i) {
     const double interval = raw[i] - out.time_s.back();
-    if (interval < 0.5 * median) {  // doubled pulse
+    if (interval < 0.7 * median) {  // doubled pulse (a missing one shows as ~2x)
       ++out.doubled;
       continue;
     }

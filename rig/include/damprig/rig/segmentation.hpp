@@ -5,7 +5,8 @@
 // floor. A decay is a run where the envelope exceeds `threshold_factor` times the floor (the floor is
 // the envelope's 10th percentile, or the white-noise estimate when the record is mostly active): it
 // starts at the release (the envelope rising through the threshold, moved back by one period) and ends
-// where the envelope falls back (the noise floor or the cam catching the tip). Runs touching the
+// four periods before the envelope falls back (the noise floor, or the cam catching the tip: the
+// smoothed envelope lags the catch). Runs touching the
 // start or end of the record are partial decays and are rejected with that reason, as are runs shorter
 // than min_cycles periods.
 #pragma once

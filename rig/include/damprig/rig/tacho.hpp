@@ -3,7 +3,7 @@
 // Pulses are rising crossings of the mid level between the signal's 5th and 95th percentiles, with
 // hysteresis (a quarter of the swing) and linear interpolation of the crossing time. A missing pulse
 // shows as an interval near twice the median and counts as two revolutions; a doubled pulse shows as
-// an interval well below the median and is merged. The speed over a window is the number of
+// an interval below 0.7 of the median and is merged. The speed over a window is the number of
 // revolutions between its first and last pulse over the time between them.
 #pragma once
 

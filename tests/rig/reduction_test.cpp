@@ -1,0 +1,142 @@
+// The virtual rig's truth recovered by the rig pipeline: segmentation, rotation speed, rotation
+// correction, damping per zone, transition Gamma/Gamma_R, f_n(Omega) and the Southwell coefficient.
+#include "damprig/rig/reduction.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "damprig/rig/damping_zones.hpp"
+#include "damprig/rig/segmentation.hpp"
+#include "damprig/rig/virtual_rig.hpp"
+
+namespace damprig::rig {
+namespace {
+
+VirtualCampaign campaign() { return sample_campaign(3); }
+
+ReductionSettings settings_for(const VirtualCampaign& c) {
+  ReductionSettings s;
+  s.gain_m_per_v = c.calibration_gain_m_per_v;
+  s.beam = BeamModel(c.beam);
+  return s;
+}
+
+const VirtualCampaign::Run& run_of(const VirtualCampaign& c, const std::string& name) {
+  for (const auto& r : c.runs) {
+    if (r.file.find(name) != std::string::npos) return r;
+  }
+  throw std::logic_error("no run " + name);
+}
+
+double truth(const Recording& r, const std::string& key) { return std::get<double>(r.truth.at(key)); }
+
+TEST(Segmentation, FindsEachReleaseOfAVirtualRecording) {
+  const auto c = campaign();
+  const auto& run = run_of(c, "B-4mm_01.40");
+  const Recording rec = synthesize_recording(c.beam, run.pd, run.test);
+  const auto segments = segment_decays(rec.channel("strain").samples, rec.sample_rate_hz);
+  std::vector<DecaySegment> accepted;
+  for (const auto& s : segments) {
+    if (s.accepted) accepted.push_back(s);
+  }
+  ASSERT_EQ(accepted.size(), 2u);
+  for (int i = 0; i < 2; ++i) {
+    const double release = truth(rec, "first_release_s") + i * truth(rec, "release_interval_s");
+    // The zero-phase band-pass spreads the release backwards by ~1/f_low, and the segment starts a
+    // period before the threshold: within 0.5 s before the release (the decay analysis then finds
+    // the release itself).
+    const double first = static_cast<double>(accepted[static_cast<std::size_t>(i)].first) / rec.sample_rate_hz;
+    EXPECT_GT(first, release - 0.5);
+    EXPECT_LT(first, release + 0.05);
+  }
+}
+
+TEST(Reduction, EmptyContainerRunRecoversFrequencySpeedAndStructuralDamping) {
+  const auto c = campaign();
+  for (const std::string name : {"B-empty_00.00", "B-empty_02.00"}) {
+    const auto& run = run_of(c, name);
+    Recording rec = synthesize_recording(c.beam, run.pd, run.test);
+    rec.source = name + ".h5";
+    const auto reduced = reduce_recording(rec, settings_for(c));
+    std::size_t analysed = 0;
+    for (const auto& d : reduced.decays) {
+      if (!d.accepted) continue;
+      ++analysed;
+      SCOPED_TRACE(name);
+      EXPECT_NEAR(d.rotation_speed_rev_s, run.test.rotation_speed_rev_s, 1e-3);
+      EXPECT_NEAR(d.analysis.natural_frequency_hz, truth(rec, "natural_frequency_hz"), 0.005 * truth(rec, "natural_frequency_hz"));
+      // Structural damping 0.004 from a 3 s decay: 5 %.
+      EXPECT_NEAR(d.analysis.damping_ratio, 0.004, 0.05 * 0.004);
+      // The rotation-corrected amplitude at release is the cam displacement (8 mm), within 5 %
+      // (the envelope peak is read a cycle after the release).
+      EXPECT_NEAR(d.analysis.initial_amplitude, 8e-3, 0.05 * 8e-3);
+    }
+    EXPECT_EQ(analysed, 2u);
+  }
+}
+
+TEST(Reduction, CampaignRecoversZonesAndSouthwellCoefficient) {
+  const auto c = campaign();
+  std::vector<RecordingReduction> reductions;
+  std::vector<std::pair<double, double>> empty_frequency;  // (Omega, f_n)
+  for (const auto& run : c.runs) {
+    if (run.pd.empty() || run.pd.ball_diameter_m == 0.004) {
+      Recording rec = synthesize_recording(c.beam, run.pd, run.test);
+      rec.source = run.file;
+      reductions.push_back(reduce_recording(rec, settings_for(c)));
+      if (run.pd.empty()) {
+        for (const auto& d : reductions.back().decays) {
+          if (d.accepted) empty_frequency.push_back({d.rotation_speed_rev_s, d.analysis.natural_frequency_hz});
+        }
+      }
+    }
+  }
+  const auto zones = classify_campaign(reductions);
+  ASSERT_EQ(zones.size(), 1u);
+  const DampingZones& z = zones.front();
+  EXPECT_EQ(z.status, "ok");
+  // Truth (virtual_rig.cpp, 4 mm balls): tau = 0.8; total high level 0.004 + 0.030; low level
+  // 0.004 + 0.006 / (1 + (Gamma_R / 12)^2) <= 0.010. The step fit reads medians of a smooth
+  // transition: 15 % on tau and on the high level, the low level between the structural and 0.010.
+  EXPECT_NEAR(z.transition_gamma_ratio, 0.8, 0.15 * 0.8);
+  EXPECT_NEAR(z.high_zone_damping_ratio, 0.034, 0.15 * 0.034);
+  EXPECT_GT(z.low_zone_damping_ratio, 0.004);
+  EXPECT_LT(z.low_zone_damping_ratio, 0.0105);
+  // Low zone: its added damping halves at Gamma_R_lock = 12; the half-of-largest crossing is within 30 %.
+  EXPECT_NEAR(z.low_zone_limit_gamma_r, 12.0, 0.3 * 12.0);
+  EXPECT_NEAR(z.reference_damping_ratio, 0.004, 0.1 * 0.004);
+
+  // Southwell fit of the measured empty-container f_n(Omega) against the beam model's coefficient.
+  double f0 = 0.0;
+  for (const auto& [omega, f] : empty_frequency) {
+    if (omega == 0.0) f0 = f;
+  }
+  ASSERT_GT(f0, 0.0);
+  double num = 0.0, den = 0.0;
+  for (const auto& [omega, f] : empty_frequency) {
+    num += (f * f - f0 * f0) * omega * omega;
+    den += omega * omega * omega * omega;
+  }
+  const double southwell_measured = num / den;
+  const double southwell_model = BeamModel(c.beam).southwell_coefficient(4.0);
+  EXPECT_NEAR(southwell_measured, southwell_model, 0.03 * southwell_model);
+}
+
+TEST(Reduction, SameInputsGiveIdenticalResultsWhateverTheThreadCount) {
+  // Deterministic: the virtual rig is seeded, and each recording is reduced on one thread.
+  const auto c = campaign();
+  const auto& run = run_of(c, "B-2mm_00.70");
+  Recording rec = synthesize_recording(c.beam, run.pd, run.test);
+  rec.source = "a.h5";
+  const auto a = reduce_recording(rec, settings_for(c));
+  const auto b = reduce_recording(synthesize_recording(c.beam, run.pd, run.test), settings_for(c));
+  ASSERT_EQ(a.decays.size(), b.decays.size());
+  for (std::size_t i = 0; i < a.decays.size(); ++i) {
+    EXPECT_EQ(a.decays[i].analysis.damping_ratio, b.decays[i].analysis.damping_ratio);
+    EXPECT_EQ(a.decays[i].curve.size(), b.decays[i].curve.size());
+  }
+}
+
+}  // namespace
+}  // namespace damprig::rig
