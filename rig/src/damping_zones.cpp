@@ -28,33 +28,60 @@ DampingZones classify_damping_zones(const std::string& configuration,
   z.configuration = configuration;
   z.reference_damping_ratio = reference_damping_ratio;
   z.low_zone_limit_gamma_r = std::nan("");
-  std::vector<std::pair<double, double>> points;  // (ln Gamma/Gamma_R, zeta)
+  // Points per decay, (ln Gamma/Gamma_R, zeta): the low zone's level depends on Gamma_R (balls
+  // pinned by the field), so each decay gets its own low level while the high level is common.
+  std::vector<std::vector<std::pair<double, double>>> by_decay;
   std::vector<double> release;
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (const DecayResult* d : decays) {
     if (!d->accepted || d->gamma_r <= 0.0) continue;
     release.push_back(d->release_gamma);
+    std::vector<std::pair<double, double>> points;
     for (const DecayCurvePoint& p : d->curve) {
-      if (p.gamma_ratio > 0.0 && std::isfinite(p.gamma_ratio)) points.push_back({std::log(p.gamma_ratio), p.damping_ratio});
+      if (p.gamma_ratio > 0.0 && std::isfinite(p.gamma_ratio)) {
+        points.push_back({std::log(p.gamma_ratio), p.damping_ratio});
+        lo = std::min(lo, points.back().first);
+        hi = std::max(hi, points.back().first);
+      }
     }
+    z.points += points.size();
+    if (!points.empty()) by_decay.push_back(std::move(points));
   }
-  z.points = points.size();
   z.release_gamma = median(release);
-  if (points.size() < 10) {
+  if (z.points < 10) {
     z.status = "too few points";
     return z;
   }
-  const auto [lo, hi] = std::minmax_element(points.begin(), points.end());
   double best_cost = std::numeric_limits<double>::infinity();
   for (int i = 1; i < 80; ++i) {
-    const double split = lo->first + (hi->first - lo->first) * i / 80.0;
-    std::vector<double> below, above;
-    for (const auto& [x, zeta] : points) (x < split ? below : above).push_back(zeta);
-    if (below.size() < 5 || above.size() < 5) continue;
-    const double low = median(below), high = median(above);
+    const double split = lo + (hi - lo) * i / 80.0;
+    std::vector<double> above, all_below;
+    std::size_t decays_above = 0;
+    for (const auto& points : by_decay) {
+      bool any = false;
+      for (const auto& [x, zeta] : points) {
+        if (x >= split) {
+          above.push_back(zeta);
+          any = true;
+        } else {
+          all_below.push_back(zeta);
+        }
+      }
+      decays_above += any ? 1 : 0;
+    }
+    if (all_below.size() < 5 || above.size() < 5 || decays_above < 2) continue;
+    const double high = median(above), low = median(all_below);
     if (!(high > low)) continue;
     double cost = 0.0;
-    for (double v : below) cost += std::abs(v - low);
     for (double v : above) cost += std::abs(v - high);
+    for (const auto& points : by_decay) {
+      std::vector<double> below;
+      for (const auto& [x, zeta] : points) {
+        if (x < split) below.push_back(zeta);
+      }
+      const double level = median(below);
+      for (double v : below) cost += std::abs(v - level);
+    }
     if (cost < best_cost) {
       best_cost = cost;
       z.transition_gamma_ratio = std::exp(split);

@@ -1,9 +1,11 @@
 // Damping zones of one PD configuration (method documented in docs/damping-zones.md).
 //
 // Every analysed cycle of every decay gives a point (Gamma/Gamma_R, zeta). The transition tau is the
-// step in ln(Gamma/Gamma_R) that best splits the points into a low and a high level (least absolute
-// deviations from the two medians, scanned over a geometric grid; at least five points per side, the
-// upper level above the lower). Decays at rest (Gamma_R = 0) are left out.
+// step in ln(Gamma/Gamma_R) that best splits the points into a high level common to all decays and a
+// low level of each decay's own (the low zone's damping depends on Gamma_R, as the field pins the
+// balls): least absolute deviations from those medians, scanned over a geometric grid; at least five
+// points per side, high-zone points from two decays or more, the high level above the low one.
+// Decays at rest (Gamma_R = 0) are left out. low_zone_damping_ratio is the median of all low points.
 //   - The high zone occurs in a decay only if its release Gamma exceeds tau Gamma_R: it no longer
 //     occurs beyond Gamma_R,high = Gamma_release / tau (median release Gamma of the configuration).
 //   - The low zone stops working when the damping it adds over the reference (empty container or
