@@ -11,3 +11,7 @@ damprig_target_options(reduce_pipeline_bench)
 add_executable(analytic_signal_memory analytic_signal_memory.cpp)
 target_link_libraries(analytic_signal_memory PRIVATE damprig::reduce)
 damprig_target_options(analytic_signal_memory)
+
+add_executable(rig_reduce_bench rig_reduce_bench.cpp)
+target_link_libraries(rig_reduce_bench PRIVATE damprig::rig benchmark::benchmark)
+damprig_target_options(rig_reduce_bench)

@@ -1,0 +1,120 @@
+// The rig commands of the real damprig binary on the sample campaign in data/campaign/.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "damprig/reduce/output_file.hpp"
+#include "support/process.hpp"
+
+namespace damprig::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path scratch(const std::string& name) {
+  const auto dir = fs::temp_directory_path() / "damprig_rig_cli_test";
+  fs::create_directories(dir);
+  return dir / name;
+}
+
+TEST(CliCalibrate, RecoversTheVirtualGain) {
+  const auto out = scratch("cal.json");
+  const auto r = run_damprig({"calibrate", "static", data_path("campaign/calibration.csv"), "-o", out.string(), "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  // The virtual rig's true gain (virtual_rig.hpp: 2.5 mm/V), to 4 standard errors.
+  EXPECT_NEAR(j["gain_m_per_v"].get<double>(), 2.5e-3, 4.0 * j["gain_standard_error_m_per_v"].get<double>());
+  EXPECT_GT(j["r_squared"].get<double>(), 0.9999);
+  EXPECT_TRUE(fs::exists(out));
+}
+
+TEST(CliBeam, PrintsTheDocumentedKeys) {
+  const auto r = run_damprig({"beam", data_path("campaign/beam.toml"), "--rotation-speed-rev-s", "2", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"natural_frequency_hz", "strain_to_tip_ratio", "static_tip_offset_m", "southwell_coefficient"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  // Centrifugal stiffening: faster than at rest.
+  const auto rest = nlohmann::json::parse(run_damprig({"beam", data_path("campaign/beam.toml"), "--json"}).out);
+  EXPECT_GT(j["natural_frequency_hz"].get<double>(), rest["natural_frequency_hz"].get<double>());
+}
+
+TEST(CliReduce, CampaignGivesZonesLeavesRawFilesUntouchedAndIsDeterministic) {
+  const fs::path recordings = data_path("campaign/recordings");
+  std::map<std::string, std::string> before;
+  for (const auto& entry : fs::directory_iterator(recordings)) before[entry.path().string()] = reduce::sha256_file(entry.path());
+
+  const auto out1 = scratch("results1.h5"), out2 = scratch("results2.h5");
+  const auto a = run_damprig({"reduce", data_path("campaign/campaign.toml"), "-o", out1.string(), "--json", "--threads", "2"});
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  const auto b = run_damprig({"reduce", data_path("campaign/campaign.toml"), "-o", out2.string(), "--json", "--threads", "1"});
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  EXPECT_EQ(a.out, b.out) << "the thread count must not change the numbers";
+  // The same command twice: byte-identical results (the thread count is a recorded parameter).
+  const auto out3 = scratch("results3.h5");
+  ASSERT_EQ(run_damprig({"reduce", data_path("campaign/campaign.toml"), "-o", out3.string(), "--threads", "1"}).exit_code, 0);
+  EXPECT_EQ(reduce::sha256_file(out2), reduce::sha256_file(out3)) << "results files must be identical";
+  for (const auto& [path, sha] : before) EXPECT_EQ(reduce::sha256_file(path), sha) << path << " was modified";
+
+  const auto j = nlohmann::json::parse(a.out);
+  ASSERT_GT(j["decays"].size(), 40u);
+  for (const char* key : {"recording", "index", "start_time_s", "rotation_speed_rev_s", "gamma_r", "natural_frequency_hz",
+                          "damping_ratio", "status"}) {
+    EXPECT_TRUE(j["decays"][0].contains(key)) << key;
+  }
+  ASSERT_EQ(j["zones"].size(), 2u);
+  // Virtual truth: tau = 1.3 (2 mm) and 0.8 (4 mm); 15 % as in reduction_test.
+  for (const auto& z : j["zones"]) {
+    const double tau = z["configuration"] == "B-2mm" ? 1.3 : 0.8;
+    EXPECT_NEAR(z["transition_gamma_ratio"].get<double>(), tau, 0.15 * tau) << z["configuration"];
+  }
+}
+
+TEST(CliReduce, OneBadRecordingIsReportedAndTheOthersAreReduced) {
+  const auto dir = scratch("bad_campaign");
+  fs::create_directories(dir);
+  std::ofstream(dir / "corrupt.h5") << "this is not HDF5";
+  std::ofstream(dir / "campaign.toml") << "calibration = '" << data_path("campaign/calibration.csv") << "'\n"
+                                        << "beam = '" << data_path("campaign/beam.toml") << "'\n"
+                                        << "[[recording]]\nfile = 'corrupt.h5'\n"
+                                        << "[[recording]]\nfile = '" << data_path("campaign/recordings/B-4mm_01.40rps.h5") << "'\n";
+  const auto out = scratch("bad_results.h5");
+  fs::remove(out);
+  const auto r = run_damprig({"reduce", (dir / "campaign.toml").string(), "-o", out.string(), "--json"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("corrupt.h5: not an HDF5 file"), std::string::npos) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["failed_recordings"], 1);
+  EXPECT_GE(j["decays"].size(), 2u);
+  EXPECT_TRUE(fs::exists(out));
+}
+
+TEST(CliReduce, MissingChannelAndMissingCalibrationAreClearErrors) {
+  const auto r = run_damprig({"reduce", data_path("campaign/recordings/B-4mm_01.40rps.h5"), "-o", scratch("x.h5").string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("no static calibration"), std::string::npos) << r.err;
+  const auto missing = run_damprig({"reduce", scratch("nothing.h5").string(), "-o", scratch("y.h5").string(), "--calibration",
+                                    data_path("campaign/calibration.csv")});
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.err.find("nothing.h5: no such file"), std::string::npos) << missing.err;
+}
+
+TEST(CliPlot, ZonesPlotIsRenderedWithItsScriptAndData) {
+  const auto results = scratch("plot_results.h5");
+  ASSERT_EQ(run_damprig({"reduce", data_path("campaign/campaign.toml"), "-o", results.string()}).exit_code, 0);
+  const auto image = scratch("zones.svg");
+  fs::remove(image);
+  const auto r = run_damprig({"plot", "zones", results.string(), "-o", image.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_GT(fs::file_size(image), 10000u);
+  EXPECT_TRUE(fs::exists(scratch("zones.gp")));
+  EXPECT_TRUE(fs::exists(scratch("zones.dat")));
+  EXPECT_EQ(run_damprig({"plot", "zones", results.string(), "-o", scratch("zones.bmp").string()}).exit_code, 2);
+}
+
+}  // namespace
+}  // namespace damprig::testing
