@@ -7,6 +7,7 @@ add_library(damprig_rig
   src/damping_zones.cpp
   src/reduction.cpp
   src/results.cpp
+  src/daq_import.cpp
   src/hdf5_file.cpp
   src/segmentation.cpp
   src/strain_calibration.cpp

@@ -48,5 +48,5 @@ damprig_add_test(strain_calibration_test SOURCES rig/strain_calibration_test.cpp
 damprig_add_test(tacho_test SOURCES rig/tacho_test.cpp LIBRARIES damprig::rig)
 damprig_add_test(reduction_test SOURCES rig/reduction_test.cpp LIBRARIES damprig::rig)
 damprig_add_test(rig_cli_test SOURCES tools/rig_cli_test.cpp
-  LIBRARIES damprig::reduce nlohmann_json::nlohmann_json LABELS "cli")
+  LIBRARIES damprig::rig nlohmann_json::nlohmann_json LABELS "cli")
 add_dependencies(rig_cli_test damprig)

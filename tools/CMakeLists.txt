@@ -4,6 +4,7 @@ add_executable(damprig
   decay_command.cpp
   hilbert_command.cpp
   hvd_command.cpp
+  import_command.cpp
   beam_command.cpp
   calibrate_command.cpp
   plot_command.cpp

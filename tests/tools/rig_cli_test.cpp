@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "damprig/reduce/output_file.hpp"
+#include "damprig/rig/recording.hpp"
 #include "support/process.hpp"
 
 namespace damprig::testing {
@@ -114,6 +115,44 @@ TEST(CliPlot, ZonesPlotIsRenderedWithItsScriptAndData) {
   EXPECT_TRUE(fs::exists(scratch("zones.gp")));
   EXPECT_TRUE(fs::exists(scratch("zones.dat")));
   EXPECT_EQ(run_damprig({"plot", "zones", results.string(), "-o", scratch("zones.bmp").string()}).exit_code, 2);
+}
+
+TEST(CliImport, CsvExportImportsToTheSameDecaysAsTheRecording) {
+  // Export a sample recording to CSV (time, strain, tacho), import it back, reduce both.
+  const auto source = data_path("campaign/recordings/B-4mm_01.40rps.h5");
+  const rig::Recording rec = rig::read_recording(source);
+  const auto csv = scratch("daq_export.csv");
+  {
+    std::ofstream out(csv);
+    out << "time_s;bridge_v;tacho_v\n";
+    out.precision(10);
+    const auto& strain = rec.channel("strain").samples;
+    const auto& tacho = rec.channel("tacho").samples;
+    for (std::size_t k = 0; k < strain.size(); ++k) {
+      out << static_cast<double>(k) / rec.sample_rate_hz << ';' << strain[k] << ';' << tacho[k] << '\n';
+    }
+  }
+  const auto imported = scratch("imported.h5");
+  const auto r = run_damprig({"import", csv.string(), "-o", imported.string(), "--channel", "strain=bridge_v", "--channel",
+                              "tacho=3", "--set", "radius_m=0.45", "--set", "container_id=B", "--set",
+                              "ball_diameter_m=0.004"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto reduce = [&](const std::string& file) {
+    const auto result = run_damprig({"reduce", file, "-o", scratch("import_results.h5").string(), "--calibration",
+                                     data_path("campaign/calibration.csv"), "--beam", data_path("campaign/beam.toml"), "--json"});
+    EXPECT_EQ(result.exit_code, 0) << result.err;
+    return nlohmann::json::parse(result.out)["decays"];
+  };
+  const auto direct = reduce(source);
+  const auto via_csv = reduce(imported.string());
+  ASSERT_EQ(direct.size(), via_csv.size());
+  for (std::size_t i = 0; i < direct.size(); ++i) {
+    // Ten significant digits in the CSV: the same numbers to 1e-6.
+    EXPECT_NEAR(direct[i]["damping_ratio"].get<double>(), via_csv[i]["damping_ratio"].get<double>(), 1e-6);
+  }
+  const auto bad = run_damprig({"import", csv.string(), "-o", scratch("bad.h5").string(), "--channel", "strain=missing"});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("no column 'missing'"), std::string::npos) << bad.err;
 }
 
 }  // namespace

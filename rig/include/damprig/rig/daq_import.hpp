@@ -1,0 +1,31 @@
+// Import of a DAQ text/CSV export into the recording format (the CSV rules of signal_table.hpp).
+//
+// Each channel is a column chosen by name or 1-based index; all share the file's time base (or the
+// given sample rate). Units come from the channel name (strain, tacho: V; speed: rev/s;
+// acceleration: m/s^2) unless given. Metadata values that parse as numbers are stored as numbers.
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "damprig/rig/recording.hpp"
+
+namespace damprig::rig {
+
+struct ChannelSpec {
+  std::string name;    // channel name in the recording, e.g. "strain"
+  std::string column;  // column name or 1-based index in the CSV
+  std::string unit;    // empty: from the name
+};
+
+// Builds a recording from a CSV; throws damprig::Error naming the file (and line) for bad input, an
+// unknown unit, or a metadata entry that is not key=value.
+Recording import_daq_table(const std::filesystem::path& csv,
+                           const std::vector<ChannelSpec>& channels,
+                           std::optional<double> sample_rate_hz,
+                           const std::vector<std::string>& metadata_assignments);
+
+}  // namespace damprig::rig

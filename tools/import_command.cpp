@@ -1,0 +1,61 @@
+// damprig import RAW.csv -o REC.h5 --channel strain=COL --channel tacho=COL: DAQ export to recording.
+#include <iostream>
+#include <memory>
+
+#include "cli_support.hpp"
+#include "damprig/reduce/error.hpp"
+#include "damprig/rig/daq_import.hpp"
+
+namespace damprig::tools {
+namespace {
+
+struct ImportOptions {
+  std::string input;
+  std::string output;
+  std::vector<std::string> channels;
+  std::optional<double> sample_rate_hz;
+  std::vector<std::string> metadata;
+};
+
+int run_import(const ImportOptions& options) {
+  std::vector<rig::ChannelSpec> specs;
+  for (const std::string& c : options.channels) {
+    const auto equals = c.find('=');
+    if (equals == std::string::npos || equals == 0 || equals + 1 == c.size()) {
+      throw Error(options.input + ": --channel '" + c + "' is not NAME=COLUMN[:UNIT]");
+    }
+    rig::ChannelSpec spec{c.substr(0, equals), c.substr(equals + 1), ""};
+    if (const auto colon = spec.column.find(':'); colon != std::string::npos) {
+      spec.unit = spec.column.substr(colon + 1);
+      spec.column = spec.column.substr(0, colon);
+    }
+    specs.push_back(spec);
+  }
+  const rig::Recording recording = rig::import_daq_table(options.input, specs, options.sample_rate_hz, options.metadata);
+  if (!recording.metadata.count("radius_m")) {
+    std::cerr << "damprig import: warning: no radius_m given (--set radius_m=...); damprig reduce needs it\n";
+  }
+  rig::write_recording(options.output, recording);
+  std::cout << "damprig import: " << recording.channels.size() << " channels, " << recording.channels.front().samples.size()
+            << " samples at " << recording.sample_rate_hz << " Hz -> " << options.output << "\n";
+  return kSuccess;
+}
+
+}  // namespace
+
+void register_import_command(CLI::App& app, int& exit_code) {
+  auto options = std::make_shared<ImportOptions>();
+  CLI::App* command = app.add_subcommand("import", "Convert a DAQ text/CSV export into a recording (HDF5)");
+  command->add_option("RAW", options->input, "DAQ export: text/CSV, time [s] in the first column")->required();
+  command->add_option("-o,--output", options->output, "REC.h5")->required();
+  command->add_option("--channel", options->channels,
+                      "NAME=COLUMN[:UNIT], e.g. strain=2 (V), tacho=bridge_tacho (V), speed=3 (rev/s)")
+      ->required();
+  command->add_option("--sample-rate-hz", options->sample_rate_hz, "Sample rate [Hz] for files without a time column")
+      ->check(CLI::PositiveNumber);
+  command->add_option("--set", options->metadata,
+                      "Metadata key=value (SI units in the key: radius_m=0.45, ball_diameter_m=0.003, container_id=B)");
+  command->callback([options, &exit_code] { exit_code = run_import(*options); });
+}
+
+}  // namespace damprig::tools
