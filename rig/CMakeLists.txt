@@ -11,6 +11,7 @@ add_library(damprig_rig
   src/hdf5_file.cpp
   src/segmentation.cpp
   src/strain_calibration.cpp
+  src/system_characterization.cpp
   src/tacho.cpp
   src/virtual_rig.cpp
   src/recording.cpp)

@@ -7,6 +7,7 @@ add_executable(damprig
   import_command.cpp
   beam_command.cpp
   calibrate_command.cpp
+  characterize_command.cpp
   plot_command.cpp
   reduce_command.cpp
   synth_command.cpp)

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <cmath>
 #include <sstream>
 
 #include "damprig/reduce/output_file.hpp"
@@ -115,6 +116,23 @@ TEST(CliPlot, ZonesPlotIsRenderedWithItsScriptAndData) {
   EXPECT_TRUE(fs::exists(scratch("zones.gp")));
   EXPECT_TRUE(fs::exists(scratch("zones.dat")));
   EXPECT_EQ(run_damprig({"plot", "zones", results.string(), "-o", scratch("zones.bmp").string()}).exit_code, 2);
+}
+
+TEST(CliCharacterize, EmptyContainerRunsGiveTheBeamModelsSouthwellCoefficient) {
+  const auto r = run_damprig({"characterize", data_path("campaign/campaign.toml"), "-o", scratch("system.h5").string(), "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  // The virtual rig takes f_n(Omega) from the beam model: the measured Southwell coefficient must
+  // match the model's within 1 % and within a few of its own standard errors.
+  const double s = j["southwell_coefficient"], model = j["model_southwell_coefficient"], se = j["southwell_standard_error"];
+  EXPECT_NEAR(s, model, 0.01 * model);
+  EXPECT_LT(std::abs(s - model), 5.0 * se + 1e-3);
+  ASSERT_EQ(j["points"].size(), 9u);
+  for (const auto& p : j["points"]) {
+    EXPECT_NEAR(p["damping_ratio"].get<double>(), 0.004, 0.0004);  // the virtual structural damping
+    const double m = p["equivalent_mass_kg"], k = p["equivalent_stiffness_n_m"], f = p["natural_frequency_hz"];
+    EXPECT_NEAR(std::sqrt(k / m) / (2.0 * 3.14159265358979), f, 1e-9 * f);
+  }
 }
 
 TEST(CliImport, CsvExportImportsToTheSameDecaysAsTheRecording) {

@@ -1,0 +1,94 @@
+// damprig characterize CAMPAIGN.toml -o SYSTEM.h5: beam plus empty container against rotation speed.
+#include <iostream>
+#include <memory>
+#include <thread>
+
+#include "cli_support.hpp"
+#include "damprig/reduce/error.hpp"
+#include "damprig/reduce/output_file.hpp"
+#include "damprig/rig/campaign.hpp"
+#include "damprig/rig/strain_calibration.hpp"
+#include "damprig/rig/system_characterization.hpp"
+
+namespace damprig::tools {
+namespace {
+
+struct CharacterizeOptions {
+  std::string input;
+  std::string output;
+  bool json = false;
+};
+
+int run_characterize(const CharacterizeOptions& options) {
+  const rig::Campaign campaign = rig::read_campaign(options.input);
+  if (campaign.calibration.empty() || campaign.beam.empty()) {
+    throw Error(options.input + ": the manifest must name the calibration and the beam");
+  }
+  rig::ReductionSettings settings;
+  settings.gain_m_per_v = campaign.calibration.extension() == ".json"
+                              ? rig::read_calibration_json(campaign.calibration).gain_m_per_v
+                              : rig::calibrate_from_file(campaign.calibration).gain_m_per_v;
+  settings.beam = rig::BeamModel(rig::read_beam_description(campaign.beam));
+  // Only the reference runs are needed: the others are skipped by configuration.
+  rig::Campaign references = campaign;
+  references.recordings.clear();
+  for (const auto& entry : campaign.recordings) {
+    const auto name = entry.configuration.empty() ? entry.file.filename().string() : entry.configuration;
+    if (name.find("empty") != std::string::npos) references.recordings.push_back(entry);
+  }
+  if (references.recordings.empty()) throw Error(options.input + ": no empty-container recordings in the campaign");
+  const auto reductions = rig::reduce_campaign(references, settings, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  int failed = 0;
+  for (const auto& r : reductions) {
+    if (!r.error.empty()) {
+      ++failed;
+      std::cerr << "damprig characterize: error: " << r.error << "\n";
+    }
+  }
+  const rig::SystemCharacterization system = rig::characterize_system(reductions, *settings.beam);
+  rig::Metadata meta{{"command", std::string("characterize")},
+                     {"input_0_path", options.input},
+                     {"input_0_sha256", reduce::sha256_file(options.input)},
+                     {"method", std::string("equivalent mass from the beam model's modal mass (unit tip)")}};
+  rig::write_system(options.output, system, meta);
+  nlohmann::json points = nlohmann::json::array();
+  for (const auto& p : system.points) {
+    points.push_back({{"rotation_speed_rev_s", p.rotation_speed_rev_s},
+                      {"natural_frequency_hz", p.natural_frequency_hz},
+                      {"damping_ratio", p.damping_ratio},
+                      {"equivalent_mass_kg", p.equivalent_mass_kg},
+                      {"equivalent_stiffness_n_m", p.equivalent_stiffness_n_m},
+                      {"equivalent_damping_n_s_m", p.equivalent_damping_n_s_m},
+                      {"decays", p.decays}});
+  }
+  nlohmann::json report = {{"status", system.status},
+                           {"points", points},
+                           {"natural_frequency_at_rest_hz", system.natural_frequency_at_rest_hz},
+                           {"southwell_coefficient", system.southwell_coefficient},
+                           {"southwell_standard_error", system.southwell_standard_error},
+                           {"model_southwell_coefficient", system.model_southwell_coefficient}};
+  if (options.json) {
+    std::cout << report.dump(2) << '\n';
+  } else {
+    std::cout << "damprig characterize: " << system.points.size() << " rotation speeds; f0 = "
+              << system.natural_frequency_at_rest_hz << " Hz, Southwell S = " << system.southwell_coefficient << " +- "
+              << system.southwell_standard_error << " (beam model " << system.model_southwell_coefficient << "); "
+              << options.output << "\n";
+  }
+  if (failed > 0) return kBadInput;
+  return system.status == "ok" ? kSuccess : kNumericalFailure;
+}
+
+}  // namespace
+
+void register_characterize_command(CLI::App& app, int& exit_code) {
+  auto options = std::make_shared<CharacterizeOptions>();
+  CLI::App* command = app.add_subcommand(
+      "characterize", "Beam plus empty container: f_n [Hz], zeta, m_e [kg], k_e [N/m], c_e [N s/m] against Omega, Southwell fit");
+  command->add_option("CAMPAIGN", options->input, "CAMPAIGN.toml with empty-container runs")->required();
+  command->add_option("-o,--output", options->output, "SYSTEM.h5")->required();
+  command->add_flag("--json", options->json, "Print the result as JSON");
+  command->callback([options, &exit_code] { exit_code = run_characterize(*options); });
+}
+
+}  // namespace damprig::tools
