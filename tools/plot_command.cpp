@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -14,6 +15,7 @@
 #include "damprig/reduce/error.hpp"
 #include "damprig/reduce/output_file.hpp"
 #include "damprig/rig/results.hpp"
+#include "damprig/rig/system_characterization.hpp"
 
 extern char** environ;
 
@@ -47,6 +49,121 @@ void run_gnuplot(const std::filesystem::path& script) {
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     throw Error("gnuplot failed on " + script.string());
   }
+}
+
+// gnuplot resolves the data file relative to its working directory: run it beside the files.
+void render_beside(const std::filesystem::path& script) {
+  namespace fs = std::filesystem;
+  const auto previous = fs::current_path();
+  fs::current_path(fs::absolute(script).parent_path());
+  try {
+    run_gnuplot(script.filename());
+  } catch (...) {
+    fs::current_path(previous);
+    throw;
+  }
+  fs::current_path(previous);
+}
+
+int run_plot_decay(const PlotOptions& options, const std::string& id) {
+  namespace fs = std::filesystem;
+  const rig::ResultsFile results = rig::read_results(options.input);
+  const fs::path image(options.output);
+  const std::string terminal = terminal_for(image);
+  const rig::DecayResult* decay = nullptr;
+  std::string ids;
+  for (const auto& d : results.decays) {
+    const std::string name = fs::path(d.recording).stem().string() + "_decay" + std::to_string(d.index);
+    if (name == id) decay = &d;
+    if (d.accepted) ids += (ids.empty() ? "" : ", ") + name;
+  }
+  if (decay == nullptr) throw Error(options.input + ": no decay '" + id + "' (analysed decays: " + ids + ")");
+  if (!decay->accepted) throw Error(options.input + ": decay '" + id + "' was not analysed: " + decay->reason);
+  const fs::path data = fs::path(image).replace_extension(".dat");
+  const fs::path script = fs::path(image).replace_extension(".gp");
+  // The level the decay settles about: the mean over the analysed decay (the hold before it is not).
+  double offset = 0.0;
+  std::size_t used = 0;
+  for (std::size_t k = 0; k < decay->tip_displacement_m.size(); ++k) {
+    const double t = decay->segment_start_s + static_cast<double>(k) / decay->sample_rate_hz;
+    if (t >= decay->analysis.start_time_s && t <= decay->analysis.end_time_s) {
+      offset += decay->tip_displacement_m[k];
+      ++used;
+    }
+  }
+  if (used > 0) offset /= static_cast<double>(used);
+  reduce::write_file_atomically(data, [&](std::ostream& out) {
+    out << "# damprig plot decay " << id << ": t_s tip_displacement_m (mean over the decay removed)\n";
+    for (std::size_t k = 0; k < decay->tip_displacement_m.size(); ++k) {
+      out << format_number(decay->segment_start_s + static_cast<double>(k) / decay->sample_rate_hz) << ' '
+          << format_number(decay->tip_displacement_m[k] - offset) << '\n';
+    }
+    out << "\n\n# per cycle: t_s amplitude_m natural_frequency_hz damping_ratio gamma\n";
+    for (const auto& p : decay->curve) {
+      out << format_number(p.time_s) << ' ' << format_number(p.amplitude_m) << ' ' << format_number(p.natural_frequency_hz)
+          << ' ' << format_number(p.damping_ratio) << ' ' << format_number(p.gamma) << '\n';
+    }
+  });
+  const std::string d = data.filename().string();
+  reduce::write_file_atomically(script, [&](std::ostream& out) {
+    out << "# damprig plot decay: edit and rerun with `gnuplot " << script.filename().string() << "`\n";
+    out << "set terminal " << terminal << "\nset output '" << image.filename().string() << "'\n";
+    char title[256];
+    std::snprintf(title, sizeof title, "Decay %s (%s, %.3g rev/s, Gamma_R = %.3g)", id.c_str(), decay->configuration.c_str(),
+                  decay->rotation_speed_rev_s, decay->gamma_r);
+    out << "set multiplot layout 3,1 title '" << title << "' noenhanced\n";
+    out << "set grid\nset format y '%g'\nset xlabel 't [s]'\nset ylabel 'tip displacement [m]'\n";
+    out << "plot '" << d << "' index 0 using 1:2 with lines lc rgb 'gray40' title 'signal (offset removed)', '" << d
+        << "' index 1 using 1:2 with linespoints pt 7 ps 0.5 lc rgb 'red' title 'envelope (per cycle)', '" << d
+        << "' index 1 using 1:(-$2) with linespoints pt 7 ps 0.5 lc rgb 'red' notitle\n";
+    out << "set xlabel 'amplitude A [m]'\nset ylabel 'f_n [Hz]'\n";
+    out << "plot '" << d << "' index 1 using 2:3 with linespoints pt 7 title 'backbone f_n(A)'\n";
+    out << "set ylabel 'damping ratio'\n";
+    out << "plot '" << d << "' index 1 using 2:4 with linespoints pt 7 lc rgb 'blue' title 'damping curve zeta(A)'\n";
+    out << "unset multiplot\n";
+  });
+  render_beside(script);
+  std::cout << "damprig plot decay: " << image.string() << "\n";
+  return kSuccess;
+}
+
+int run_plot_system(const PlotOptions& options) {
+  namespace fs = std::filesystem;
+  const fs::path image(options.output);
+  const std::string terminal = terminal_for(image);
+  const fs::path data = fs::path(image).replace_extension(".dat");
+  const fs::path script = fs::path(image).replace_extension(".gp");
+  const rig::SystemCharacterization system = rig::read_system(options.input);
+  reduce::write_file_atomically(data, [&](std::ostream& out) {
+    out << "# damprig plot system: rotation_speed_rev_s natural_frequency_hz damping_ratio equivalent_mass_kg "
+           "equivalent_stiffness_n_m equivalent_damping_n_s_m\n";
+    for (const auto& p : system.points) {
+      out << format_number(p.rotation_speed_rev_s) << ' ' << format_number(p.natural_frequency_hz) << ' '
+          << format_number(p.damping_ratio) << ' ' << format_number(p.equivalent_mass_kg) << ' '
+          << format_number(p.equivalent_stiffness_n_m) << ' ' << format_number(p.equivalent_damping_n_s_m) << '\n';
+    }
+  });
+  const std::string d = data.filename().string();
+  reduce::write_file_atomically(script, [&](std::ostream& out) {
+    out << "# damprig plot system: edit and rerun with `gnuplot " << script.filename().string() << "`\n";
+    out << "set terminal " << terminal << "\nset output '" << image.filename().string() << "'\n";
+    char title[256];
+    std::snprintf(title, sizeof title, "Beam plus empty container: f0 = %.4g Hz, Southwell S = %.4g +- %.2g (beam model %.4g)",
+                  system.natural_frequency_at_rest_hz, system.southwell_coefficient, system.southwell_standard_error,
+                  system.model_southwell_coefficient);
+    out << "set multiplot layout 3,2 title '" << title << "' noenhanced\n";
+    out << "set grid\nset format y '%g'\nset xlabel 'Omega [rev/s]'\n";
+    out << "f0 = " << format_number(system.natural_frequency_at_rest_hz) << "\nS = " << format_number(system.southwell_coefficient) << "\n";
+    out << "set ylabel 'f_n [Hz]'\nplot '" << d << "' using 1:2 with points pt 7 title 'measured', sqrt(f0**2 + S*x**2) title 'Southwell fit'\n";
+    out << "set ylabel 'zeta'\nplot '" << d << "' using 1:3 with linespoints pt 7 notitle\n";
+    out << "set ylabel 'm_e [kg]'\nplot '" << d << "' using 1:4 with linespoints pt 7 notitle\n";
+    out << "set ylabel 'k_e [N/m]'\nplot '" << d << "' using 1:5 with linespoints pt 7 notitle\n";
+    out << "set ylabel 'c_e [N s/m]'\nplot '" << d << "' using 1:6 with linespoints pt 7 notitle\n";
+    out << "unset multiplot\n";
+  });
+  render_beside(script);
+  std::cout << "damprig plot system: " << image.string() << "\n";
+  return kSuccess;
 }
 
 int run_plot_zones(const PlotOptions& options) {
@@ -157,16 +274,7 @@ int run_plot_zones(const PlotOptions& options) {
     }
     out << "unset multiplot\n";
   });
-  // gnuplot resolves the data file relative to its working directory: run it beside the files.
-  const auto previous = fs::current_path();
-  fs::current_path(fs::absolute(script).parent_path());
-  try {
-    run_gnuplot(script.filename());
-  } catch (...) {
-    fs::current_path(previous);
-    throw;
-  }
-  fs::current_path(previous);
+  render_beside(script);
   std::cout << "damprig plot zones: " << image.string() << " (script " << script.string() << ", data " << data.string() << ")\n";
   return kSuccess;
 }
@@ -181,6 +289,20 @@ void register_plot_command(CLI::App& app, int& exit_code) {
   zones->add_option("RESULTS", options->input, "RESULTS.h5 from damprig reduce")->required();
   zones->add_option("-o,--output", options->output, "Image: .svg, .png or .pdf")->required();
   zones->callback([options, &exit_code] { exit_code = run_plot_zones(*options); });
+
+  auto decay_options = std::make_shared<PlotOptions>();
+  auto decay_id = std::make_shared<std::string>();
+  CLI::App* decay = plot->add_subcommand("decay", "One decay: signal with envelope, backbone f_n(A), damping curve zeta(A)");
+  decay->add_option("RESULTS", decay_options->input, "RESULTS.h5 from damprig reduce")->required();
+  decay->add_option("--decay", *decay_id, "Decay ID: <recording stem>_decay<k>, e.g. B-4mm_01.40rps_decay1")->required();
+  decay->add_option("-o,--output", decay_options->output, "Image: .svg, .png or .pdf")->required();
+  decay->callback([decay_options, decay_id, &exit_code] { exit_code = run_plot_decay(*decay_options, *decay_id); });
+
+  auto system_options = std::make_shared<PlotOptions>();
+  CLI::App* system = plot->add_subcommand("system", "f_n, zeta, m_e, k_e, c_e against Omega from damprig characterize");
+  system->add_option("SYSTEM", system_options->input, "SYSTEM.h5")->required();
+  system->add_option("-o,--output", system_options->output, "Image: .svg, .png or .pdf")->required();
+  system->callback([system_options, &exit_code] { exit_code = run_plot_system(*system_options); });
 }
 
 }  // namespace damprig::tools

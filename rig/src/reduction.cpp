@@ -94,6 +94,8 @@ RecordingReduction reduce_recording(const Recording& recording,
     // The high-damping zone lives in the first cycles after the release: keep all but one.
     options.trim_cycles = 1;
     d.analysis = reduce::analyze_free_decay(tip, fs, t0, options);
+    d.segment_start_s = t0;
+    d.sample_rate_hz = fs;
     if (d.analysis.status != reduce::DecayStatus::kOk && d.analysis.status != reduce::DecayStatus::kFitNotConverged) {
       d.accepted = false;
       d.reason = std::string(reduce::to_string(d.analysis.status)) + ": " + d.analysis.message;
@@ -108,6 +110,7 @@ RecordingReduction reduce_recording(const Recording& recording,
       p.gamma_ratio = d.gamma_r > 0.0 ? p.gamma / d.gamma_r : std::numeric_limits<double>::infinity();
       d.curve.push_back(p);
     }
+    d.tip_displacement_m = std::move(tip);
     // Release Gamma from the envelope at the start of the decay (the first cycles are trimmed).
     d.release_gamma = reduce::peak_acceleration_factor(d.analysis.initial_amplitude, d.analysis.natural_frequency_hz);
     out.decays.push_back(std::move(d));

@@ -100,6 +100,9 @@ void write_results(const std::filesystem::path& path,
         detail::write_vector(file, dg.get(), "damping_ratio", zeta);
         detail::write_vector(file, dg.get(), "gamma", gamma);
         detail::write_vector(file, dg.get(), "gamma_over_gamma_r", ratio);
+        detail::write_attribute(file, dg.get(), "segment_start_s", d.segment_start_s);
+        detail::write_attribute(file, dg.get(), "sample_rate_hz", d.sample_rate_hz);
+        detail::write_vector(file, dg.get(), "tip_displacement_m", d.tip_displacement_m);
       }
     }
     const auto zones_group = detail::create_group(file, file.root(), "zones");
@@ -160,6 +163,9 @@ ResultsFile read_results(const std::filesystem::path& path) {
     d.analysis.damping_ratio_logdec = number_of(a, "damping_ratio_logdec");
     d.analysis.damping_ratio_freevib = number_of(a, "damping_ratio_freevib");
     d.analysis.initial_amplitude = number_of(a, "initial_amplitude_m");
+    d.segment_start_s = number_of(a, "segment_start_s");
+    d.sample_rate_hz = number_of(a, "sample_rate_hz");
+    d.tip_displacement_m = detail::read_vector(file, g.get(), "tip_displacement_m");
     const auto t = detail::read_vector(file, g.get(), "t_s");
     const auto amp = detail::read_vector(file, g.get(), "amplitude_m");
     const auto f = detail::read_vector(file, g.get(), "natural_frequency_hz");

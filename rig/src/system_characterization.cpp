@@ -122,4 +122,38 @@ void write_system(const std::filesystem::path& path, const SystemCharacterizatio
   reduce::commit_temporary(temporary, path);
 }
 
+SystemCharacterization read_system(const std::filesystem::path& path) {
+  const auto file = detail::File::open_read_only(path);
+  const auto root = detail::read_attributes(file, file.root(), "the root group");
+  const auto text = [&](const char* key) {
+    const auto found = root.find(key);
+    return found != root.end() && std::holds_alternative<std::string>(found->second) ? std::get<std::string>(found->second)
+                                                                                      : std::string();
+  };
+  const auto number = [&](const char* key) {
+    const auto found = root.find(key);
+    return found != root.end() && std::holds_alternative<double>(found->second) ? std::get<double>(found->second) : 0.0;
+  };
+  if (text("format") != "damprig-system") {
+    throw Error(damprig::detail::message(path.string(), ": not a damprig system file (from damprig characterize)"));
+  }
+  SystemCharacterization s;
+  s.status = text("status");
+  s.natural_frequency_at_rest_hz = number("natural_frequency_at_rest_hz");
+  s.southwell_coefficient = number("southwell_coefficient");
+  s.southwell_standard_error = number("southwell_standard_error");
+  s.model_southwell_coefficient = number("model_southwell_coefficient");
+  const auto omega = detail::read_vector(file, file.root(), "rotation_speed_rev_s");
+  const auto f = detail::read_vector(file, file.root(), "natural_frequency_hz");
+  const auto zeta = detail::read_vector(file, file.root(), "damping_ratio");
+  const auto m = detail::read_vector(file, file.root(), "equivalent_mass_kg");
+  const auto k = detail::read_vector(file, file.root(), "equivalent_stiffness_n_m");
+  const auto c = detail::read_vector(file, file.root(), "equivalent_damping_n_s_m");
+  const auto count = detail::read_vector(file, file.root(), "decays");
+  for (std::size_t i = 0; i < omega.size(); ++i) {
+    s.points.push_back({omega[i], f[i], zeta[i], m[i], k[i], c[i], static_cast<std::size_t>(count[i])});
+  }
+  return s;
+}
+
 }  // namespace damprig::rig

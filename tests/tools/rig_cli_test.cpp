@@ -116,6 +116,19 @@ TEST(CliPlot, ZonesPlotIsRenderedWithItsScriptAndData) {
   EXPECT_TRUE(fs::exists(scratch("zones.gp")));
   EXPECT_TRUE(fs::exists(scratch("zones.dat")));
   EXPECT_EQ(run_damprig({"plot", "zones", results.string(), "-o", scratch("zones.bmp").string()}).exit_code, 2);
+
+  const auto decay = scratch("decay.png");
+  ASSERT_EQ(run_damprig({"plot", "decay", results.string(), "--decay", "B-4mm_00.50rps_decay1", "-o", decay.string()}).exit_code, 0);
+  EXPECT_GT(fs::file_size(decay), 10000u);
+  const auto unknown = run_damprig({"plot", "decay", results.string(), "--decay", "nope", "-o", decay.string()});
+  EXPECT_EQ(unknown.exit_code, 2);
+  EXPECT_NE(unknown.err.find("no decay 'nope' (analysed decays:"), std::string::npos);
+
+  const auto system = scratch("plot_system.h5");
+  ASSERT_EQ(run_damprig({"characterize", data_path("campaign/campaign.toml"), "-o", system.string()}).exit_code, 0);
+  const auto system_image = scratch("system.pdf");
+  ASSERT_EQ(run_damprig({"plot", "system", system.string(), "-o", system_image.string()}).exit_code, 0);
+  EXPECT_GT(fs::file_size(system_image), 5000u);
 }
 
 TEST(CliCharacterize, EmptyContainerRunsGiveTheBeamModelsSouthwellCoefficient) {

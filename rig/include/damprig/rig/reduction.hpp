@@ -53,6 +53,10 @@ struct DecayResult {
   double release_gamma = 0.0;  // Gamma at the decay start (envelope peak at f_n)
   reduce::FreeDecayResult analysis;
   std::vector<DecayCurvePoint> curve;
+  // The analysed segment as rotation-corrected tip displacement [m], from segment_start_s [s].
+  std::vector<double> tip_displacement_m;
+  double segment_start_s = 0.0;
+  double sample_rate_hz = 0.0;
 };
 
 struct RecordingReduction {

@@ -41,4 +41,7 @@ SystemCharacterization characterize_system(const std::vector<RecordingReduction>
 
 void write_system(const std::filesystem::path& path, const SystemCharacterization& system, Metadata provenance);
 
+// Reads SYSTEM.h5 back; throws damprig::Error naming the file and problem.
+SystemCharacterization read_system(const std::filesystem::path& path);
+
 }  // namespace damprig::rig
