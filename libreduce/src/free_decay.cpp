@@ -263,6 +263,8 @@ FreeDecayResult analyze_free_decay(std::span<const double> x,
       extended = zero_phase_lowpass(extended, 1.6 * f0, fs, 8);
     }
   }
+  // The model extensions already keep the Hilbert wrap away from the record: a short mirror suffices.
+  hvd_options.analytic.mirror_samples = extension;
   HvdResult decomposition = hvd(extended, fs, hvd_options);
   for (HvdComponent& c : decomposition.components) {
     const auto first = static_cast<std::ptrdiff_t>(extension);

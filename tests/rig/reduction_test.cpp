@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "damprig/reduce/error.hpp"
 #include "damprig/rig/damping_zones.hpp"
 #include "damprig/rig/segmentation.hpp"
 #include "damprig/rig/virtual_rig.hpp"
@@ -121,6 +122,27 @@ TEST(Reduction, CampaignRecoversZonesAndSouthwellCoefficient) {
   const double southwell_measured = num / den;
   const double southwell_model = BeamModel(c.beam).southwell_coefficient(4.0);
   EXPECT_NEAR(southwell_measured, southwell_model, 0.03 * southwell_model);
+}
+
+TEST(Reduction, WrongUnitsAndMissingChannelsAreClearErrors) {
+  const auto c = campaign();
+  const auto& run = run_of(c, "B-4mm_01.40");
+  Recording rec = synthesize_recording(c.beam, run.pd, run.test);
+  rec.source = "units.h5";
+  rec.channels[0].unit = "mV";
+  try {
+    reduce_recording(rec, settings_for(c));
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("units.h5: channel 'strain' has unit 'mV'"), std::string::npos) << e.what();
+  }
+  rec.channels.erase(rec.channels.begin());
+  try {
+    reduce_recording(rec, settings_for(c));
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("units.h5: no channel 'strain' (channels: tacho)"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Reduction, SameInputsGiveIdenticalResultsWhateverTheThreadCount) {
