@@ -25,9 +25,7 @@ int run_characterize(const CharacterizeOptions& options) {
     throw Error(options.input + ": the manifest must name the calibration and the beam");
   }
   rig::ReductionSettings settings;
-  settings.gain_m_per_v = campaign.calibration.extension() == ".json"
-                              ? rig::read_calibration_json(campaign.calibration).gain_m_per_v
-                              : rig::calibrate_from_file(campaign.calibration).gain_m_per_v;
+  settings.gain_m_per_v = rig::load_calibration(campaign.calibration).gain_m_per_v;
   settings.beam = rig::BeamModel(rig::read_beam_description(campaign.beam));
   // Only the reference runs are needed: the others are skipped by configuration.
   rig::Campaign references = campaign;

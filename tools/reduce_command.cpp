@@ -11,6 +11,7 @@
 #include "damprig/rig/campaign.hpp"
 #include "damprig/rig/damping_zones.hpp"
 #include "damprig/rig/results.hpp"
+#include "damprig/rig/strain_calibration.hpp"
 
 namespace damprig::tools {
 namespace {
@@ -24,13 +25,6 @@ struct ReduceOptions {
   int rotation_orders = 2;
   bool json = false;
 };
-
-double gain_from(const std::filesystem::path& calibration) {
-  const auto ext = calibration.extension().string();
-  const rig::StaticCalibration c =
-      ext == ".json" ? rig::read_calibration_json(calibration) : rig::calibrate_from_file(calibration);
-  return c.gain_m_per_v;
-}
 
 int run_reduce(const ReduceOptions& options) {
   namespace fs = std::filesystem;
@@ -50,7 +44,7 @@ int run_reduce(const ReduceOptions& options) {
     throw Error(input.string() + ": no static calibration: give --calibration CAL.json (or name it in the manifest)");
   }
   rig::ReductionSettings settings;
-  settings.gain_m_per_v = gain_from(campaign.calibration);
+  settings.gain_m_per_v = rig::load_calibration(campaign.calibration).gain_m_per_v;
   settings.rotation_orders = options.rotation_orders;
   if (!campaign.beam.empty()) {
     settings.beam = rig::BeamModel(rig::read_beam_description(campaign.beam));

@@ -1,6 +1,7 @@
 #include "hdf5_file.hpp"
 
 #include "damprig/reduce/error.hpp"
+#include "damprig/reduce/output_file.hpp"
 
 namespace damprig::rig::detail {
 namespace {
@@ -173,6 +174,26 @@ std::vector<double> read_vector(const File& file, hid_t location, const std::str
     fail(file, "cannot read dataset '" + name + "' (truncated or corrupt file?)");
   }
   return values;
+}
+
+void write_attribute_group(const File& file, hid_t location, const std::string& name,
+                           const std::map<std::string, AttributeValue>& values) {
+  const auto group = create_group(file, location, name);
+  for (const auto& [key, value] : values) write_attribute(file, group.get(), key, value);
+}
+
+void write_file_atomically(const std::filesystem::path& path, const std::function<void(File&)>& write) {
+  const auto temporary = reduce::temporary_path_for(path);
+  try {
+    auto file = File::create(temporary, path);
+    write(file);
+    file.close();
+  } catch (...) {
+    std::error_code ignored;
+    std::filesystem::remove(temporary, ignored);
+    throw;
+  }
+  reduce::commit_temporary(temporary, path);
 }
 
 std::vector<std::string> link_names(const File& file, hid_t group, const std::string& what) {

@@ -7,6 +7,7 @@
 #include <hdf5.h>
 
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <string>
 #include <variant>
@@ -58,6 +59,14 @@ std::map<std::string, AttributeValue> read_attributes(const File& file, hid_t ob
 
 void write_vector(const File& file, hid_t location, const std::string& name, const std::vector<double>& values);
 std::vector<double> read_vector(const File& file, hid_t location, const std::string& name);
+
+// A group `name` under `location` holding one attribute per entry.
+void write_attribute_group(const File& file, hid_t location, const std::string& name,
+                           const std::map<std::string, AttributeValue>& values);
+
+// Creates `path` through a temporary file beside it, renamed over it once `write` has returned and
+// the file is flushed; on any failure the temporary is removed and the error passed on.
+void write_file_atomically(const std::filesystem::path& path, const std::function<void(File&)>& write);
 
 // Names of the links directly under a group, in creation-independent (name) order.
 std::vector<std::string> link_names(const File& file, hid_t group, const std::string& what);

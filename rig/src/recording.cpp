@@ -4,7 +4,6 @@
 #include <cmath>
 
 #include "damprig/reduce/error.hpp"
-#include "damprig/reduce/output_file.hpp"
 #include "hdf5_file.hpp"
 
 namespace damprig::rig {
@@ -18,11 +17,6 @@ std::string names_of(const std::vector<Channel>& channels) {
   std::string names;
   for (const auto& c : channels) names += (names.empty() ? "" : ", ") + c.name;
   return names.empty() ? "none" : names;
-}
-
-void write_group_attributes(const detail::File& file, hid_t location, const std::string& name, const Metadata& values) {
-  const auto group = detail::create_group(file, location, name);
-  for (const auto& [key, value] : values) detail::write_attribute(file, group.get(), key, value);
 }
 
 }  // namespace
@@ -119,9 +113,7 @@ Recording read_recording(const std::filesystem::path& path) {
 
 void write_recording(const std::filesystem::path& path, const Recording& recording) {
   DAMPRIG_CHECK(recording.sample_rate_hz > 0.0, "sample rate ", recording.sample_rate_hz, " Hz");
-  const auto temporary = reduce::temporary_path_for(path);
-  try {
-    auto file = detail::File::create(temporary, path);
+  detail::write_file_atomically(path, [&](detail::File& file) {
     detail::write_attribute(file, file.root(), "format", std::string(kFormat));
     detail::write_attribute(file, file.root(), "format_version", kFormatVersion);
     detail::write_attribute(file, file.root(), "sample_rate_hz", recording.sample_rate_hz);
@@ -133,16 +125,10 @@ void write_recording(const std::filesystem::path& path, const Recording& recordi
       detail::write_attribute(file, dataset.get(), "unit", c.unit);
       detail::write_attribute(file, dataset.get(), "quantity", c.quantity);
     }
-    write_group_attributes(file, file.root(), "metadata", recording.metadata);
-    if (!recording.truth.empty()) write_group_attributes(file, file.root(), "truth", recording.truth);
-    write_group_attributes(file, file.root(), "provenance", recording.provenance);
-    file.close();
-  } catch (...) {
-    std::error_code ignored;
-    std::filesystem::remove(temporary, ignored);
-    throw;
-  }
-  reduce::commit_temporary(temporary, path);
+    detail::write_attribute_group(file, file.root(), "metadata", recording.metadata);
+    if (!recording.truth.empty()) detail::write_attribute_group(file, file.root(), "truth", recording.truth);
+    detail::write_attribute_group(file, file.root(), "provenance", recording.provenance);
+  });
 }
 
 }  // namespace damprig::rig

@@ -42,15 +42,10 @@ void write_results(const std::filesystem::path& path,
   provenance["tool"] = std::string("damprig");
   provenance["version"] = std::string(damprig::version());
   provenance["commit"] = std::string(damprig::git_commit());
-  const auto temporary = reduce::temporary_path_for(path);
-  try {
-    auto file = detail::File::create(temporary, path);
+  detail::write_file_atomically(path, [&](detail::File& file) {
     detail::write_attribute(file, file.root(), "format", std::string(kFormat));
     detail::write_attribute(file, file.root(), "format_version", 1.0);
-    {
-      const auto group = detail::create_group(file, file.root(), "provenance");
-      for (const auto& [key, value] : provenance) detail::write_attribute(file, group.get(), key, value);
-    }
+    detail::write_attribute_group(file, file.root(), "provenance", provenance);
     const auto recordings_group = detail::create_group(file, file.root(), "recordings");
     const auto decays_group = detail::create_group(file, file.root(), "decays");
     for (const RecordingReduction& r : recordings) {
@@ -60,7 +55,6 @@ void write_results(const std::filesystem::path& path,
       detail::write_attribute(file, g.get(), "error", r.error);
       detail::write_attribute(file, g.get(), "decays", static_cast<double>(r.decays.size()));
       for (const DecayResult& d : r.decays) {
-        const auto dg = detail::create_group(file, decays_group.get(), decay_group_name(d));
         const Metadata scalars{{"recording", d.recording},
                                {"index", static_cast<double>(d.index)},
                                {"configuration", d.configuration},
@@ -84,7 +78,8 @@ void write_results(const std::filesystem::path& path,
                                {"damping_ratio_logdec", d.analysis.damping_ratio_logdec},
                                {"natural_frequency_hz_freevib", d.analysis.natural_frequency_hz_freevib},
                                {"damping_ratio_freevib", d.analysis.damping_ratio_freevib}};
-        for (const auto& [key, value] : scalars) detail::write_attribute(file, dg.get(), key, value);
+        detail::write_attribute_group(file, decays_group.get(), decay_group_name(d), scalars);
+        const auto dg = detail::open_group(file, decays_group.get(), decay_group_name(d));
         std::vector<double> t, a, f, zeta, gamma, ratio;
         for (const DecayCurvePoint& p : d.curve) {
           t.push_back(p.time_s);
@@ -107,7 +102,6 @@ void write_results(const std::filesystem::path& path,
     }
     const auto zones_group = detail::create_group(file, file.root(), "zones");
     for (const DampingZones& z : zones) {
-      const auto g = detail::create_group(file, zones_group.get(), z.configuration);
       const Metadata values{{"status", z.status},
                             {"points", static_cast<double>(z.points)},
                             {"transition_gamma_ratio", z.transition_gamma_ratio},
@@ -117,15 +111,9 @@ void write_results(const std::filesystem::path& path,
                             {"high_zone_limit_gamma_r", z.high_zone_limit_gamma_r},
                             {"low_zone_limit_gamma_r", z.low_zone_limit_gamma_r},
                             {"reference_damping_ratio", z.reference_damping_ratio}};
-      for (const auto& [key, value] : values) detail::write_attribute(file, g.get(), key, value);
+      detail::write_attribute_group(file, zones_group.get(), z.configuration, values);
     }
-    file.close();
-  } catch (...) {
-    std::error_code ignored;
-    std::filesystem::remove(temporary, ignored);
-    throw;
-  }
-  reduce::commit_temporary(temporary, path);
+  });
 }
 
 ResultsFile read_results(const std::filesystem::path& path) {

@@ -133,4 +133,8 @@ StaticCalibration read_calibration_json(const std::filesystem::path& path) {
   return c;
 }
 
+StaticCalibration load_calibration(const std::filesystem::path& path) {
+  return path.extension() == ".json" ? read_calibration_json(path) : calibrate_from_file(path);
+}
+
 }  // namespace damprig::rig

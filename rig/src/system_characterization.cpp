@@ -82,9 +82,7 @@ void write_system(const std::filesystem::path& path, const SystemCharacterizatio
   provenance["tool"] = std::string("damprig");
   provenance["version"] = std::string(damprig::version());
   provenance["commit"] = std::string(damprig::git_commit());
-  const auto temporary = reduce::temporary_path_for(path);
-  try {
-    auto file = detail::File::create(temporary, path);
+  detail::write_file_atomically(path, [&](detail::File& file) {
     detail::write_attribute(file, file.root(), "format", std::string("damprig-system"));
     detail::write_attribute(file, file.root(), "format_version", 1.0);
     detail::write_attribute(file, file.root(), "status", s.status);
@@ -92,10 +90,7 @@ void write_system(const std::filesystem::path& path, const SystemCharacterizatio
     detail::write_attribute(file, file.root(), "southwell_coefficient", s.southwell_coefficient);
     detail::write_attribute(file, file.root(), "southwell_standard_error", s.southwell_standard_error);
     detail::write_attribute(file, file.root(), "model_southwell_coefficient", s.model_southwell_coefficient);
-    {
-      const auto group = detail::create_group(file, file.root(), "provenance");
-      for (const auto& [key, value] : provenance) detail::write_attribute(file, group.get(), key, value);
-    }
+    detail::write_attribute_group(file, file.root(), "provenance", provenance);
     std::vector<double> omega, f, zeta, m, k, c, count;
     for (const auto& p : s.points) {
       omega.push_back(p.rotation_speed_rev_s);
@@ -113,13 +108,7 @@ void write_system(const std::filesystem::path& path, const SystemCharacterizatio
     detail::write_vector(file, file.root(), "equivalent_stiffness_n_m", k);
     detail::write_vector(file, file.root(), "equivalent_damping_n_s_m", c);
     detail::write_vector(file, file.root(), "decays", count);
-    file.close();
-  } catch (...) {
-    std::error_code ignored;
-    std::filesystem::remove(temporary, ignored);
-    throw;
-  }
-  reduce::commit_temporary(temporary, path);
+  });
 }
 
 SystemCharacterization read_system(const std::filesystem::path& path) {

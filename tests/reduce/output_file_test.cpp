@@ -7,17 +7,14 @@
 #include <sstream>
 
 #include "damprig/reduce/error.hpp"
+#include "support/process.hpp"
 
 namespace damprig::reduce {
 namespace {
 
 namespace fs = std::filesystem;
 
-fs::path scratch(const std::string& name) {
-  const auto dir = fs::temp_directory_path() / "damprig_output_file_test";
-  fs::create_directories(dir);
-  return dir / name;
-}
+fs::path scratch(const std::string& name) { return damprig::testing::scratch_path("damprig_output_file_test", name); }
 
 std::size_t files_in(const fs::path& dir) {
   return static_cast<std::size_t>(std::distance(fs::directory_iterator(dir), fs::directory_iterator()));

@@ -7,17 +7,14 @@
 
 #include "damprig/reduce/error.hpp"
 #include "damprig/reduce/output_file.hpp"
+#include "support/process.hpp"
 
 namespace damprig::rig {
 namespace {
 
 namespace fs = std::filesystem;
 
-fs::path scratch(const std::string& name) {
-  const auto dir = fs::temp_directory_path() / "damprig_recording_test";
-  fs::create_directories(dir);
-  return dir / name;
-}
+fs::path scratch(const std::string& name) { return damprig::testing::scratch_path("damprig_recording_test", name); }
 
 Recording example() {
   Recording r;

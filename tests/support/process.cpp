@@ -65,6 +65,12 @@ ProcessResult run_damprig(const std::vector<std::string>& arguments) {
   return result;
 }
 
+std::filesystem::path scratch_path(const std::string& folder, const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / folder;
+  std::filesystem::create_directories(dir);
+  return dir / name;
+}
+
 std::string data_path(const std::string& relative) { return std::string(DAMPRIG_DATA_DIR) + "/" + relative; }
 
 }  // namespace damprig::testing

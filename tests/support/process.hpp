@@ -1,6 +1,7 @@
 // Runs the real damprig executable for CLI tests and captures what it prints.
 #pragma once
 
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,9 @@ struct ProcessResult {
 
 // Runs DAMPRIG_EXECUTABLE with the arguments (no shell involved).
 ProcessResult run_damprig(const std::vector<std::string>& arguments);
+
+// A file name in a per-test-suite folder under the system's temporary directory (created).
+std::filesystem::path scratch_path(const std::string& folder, const std::string& name);
 
 // Folder of the bundled sample data.
 std::string data_path(const std::string& relative);

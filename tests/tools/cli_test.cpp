@@ -26,11 +26,7 @@ std::string read_text(const fs::path& path) {
   return text.str();
 }
 
-fs::path scratch(const std::string& name) {
-  const auto dir = fs::temp_directory_path() / "damprig_cli_test";
-  fs::create_directories(dir);
-  return dir / name;
-}
+fs::path scratch(const std::string& name) { return scratch_path("damprig_cli_test", name); }
 
 TEST(CliDecay, ReleaseRecordGivesTheTrueDampingAndFrequency) {
   const auto t = truth()["release_15hz.csv"];

@@ -16,11 +16,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path scratch(const std::string& name) {
-  const auto dir = fs::temp_directory_path() / "damprig_rig_cli_test";
-  fs::create_directories(dir);
-  return dir / name;
-}
+fs::path scratch(const std::string& name) { return scratch_path("damprig_rig_cli_test", name); }
 
 TEST(CliCalibrate, RecoversTheVirtualGain) {
   const auto out = scratch("cal.json");

@@ -45,4 +45,7 @@ StaticCalibration calibrate_from_file(const std::filesystem::path& csv);
 // CAL.json written by `damprig calibrate static`, read back (keys gain_m_per_v, offset_m, ...).
 StaticCalibration read_calibration_json(const std::filesystem::path& path);
 
+// The calibration of a file that is either CAL.json (read) or the calibration CSV (fitted).
+StaticCalibration load_calibration(const std::filesystem::path& path);
+
 }  // namespace damprig::rig
