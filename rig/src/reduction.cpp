@@ -1,5 +1,6 @@
 #include "damprig/rig/reduction.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <limits>
@@ -49,11 +50,31 @@ RecordingReduction reduce_recording(const Recording& recording,
       throw Error(damprig::detail::message(source, ": channel 'tacho' has unit '", tacho.unit, "'; V is expected"));
     }
     pulses = tacho_pulses(tacho.samples, fs, source + " (channel 'tacho')");
-  } else if (recording.metadata.count("nominal_rotation_speed_rev_s") && recording.number("nominal_rotation_speed_rev_s") > 0.0) {
-    throw Error(damprig::detail::message(source, ": no 'tacho' channel, but the nominal rotation speed is ",
+  }
+  // A speed channel [rev/s] is the alternative to a tacho: its mean over the window.
+  const Channel* speed_channel = nullptr;
+  if (!pulses && recording.has_channel("speed")) {
+    speed_channel = &recording.channel("speed");
+    if (speed_channel->unit != "rev/s") {
+      throw Error(damprig::detail::message(source, ": channel 'speed' has unit '", speed_channel->unit, "'; rev/s is expected"));
+    }
+  }
+  if (!pulses && speed_channel == nullptr && recording.metadata.count("nominal_rotation_speed_rev_s") &&
+      recording.number("nominal_rotation_speed_rev_s") > 0.0) {
+    throw Error(damprig::detail::message(source, ": no 'tacho' or 'speed' channel, but the nominal rotation speed is ",
                                          recording.number("nominal_rotation_speed_rev_s"), " rev/s"));
   }
-  const double whole_speed = pulses ? rotation_speed_rev_s(*pulses, 0.0, 1e300) : 0.0;
+  const auto speed_between = [&](double from_s, double to_s) {
+    if (pulses) return rotation_speed_rev_s(*pulses, from_s, to_s);
+    if (speed_channel == nullptr) return 0.0;
+    const auto& v = speed_channel->samples;
+    const auto first = static_cast<std::size_t>(std::clamp(from_s * fs, 0.0, static_cast<double>(v.size() - 1)));
+    const auto last = static_cast<std::size_t>(std::clamp(to_s * fs, static_cast<double>(first), static_cast<double>(v.size() - 1)));
+    double sum = 0.0;
+    for (std::size_t k = first; k <= last; ++k) sum += v[k];
+    return sum / static_cast<double>(last - first + 1);
+  };
+  const double whole_speed = speed_between(0.0, 1e300);
   const double radius = recording.number("radius_m");
 
   SegmentationOptions segmentation;
@@ -74,7 +95,7 @@ RecordingReduction reduce_recording(const Recording& recording,
     d.reason = segment.reason;
     const double t0 = static_cast<double>(segment.first) / fs;
     const double t1 = static_cast<double>(segment.last) / fs;
-    d.rotation_speed_rev_s = pulses ? rotation_speed_rev_s(*pulses, t0, t1) : 0.0;
+    d.rotation_speed_rev_s = speed_between(t0, t1);
     d.gamma_r = reduce::centrifugal_acceleration_factor(radius, d.rotation_speed_rev_s);
     d.strain_to_tip_ratio = settings.beam ? settings.beam->at(d.rotation_speed_rev_s).strain_to_tip_ratio : 1.0;
     d.analysis.start_time_s = t0;

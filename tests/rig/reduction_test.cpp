@@ -124,6 +124,17 @@ TEST(Reduction, CampaignRecoversZonesAndSouthwellCoefficient) {
   EXPECT_NEAR(southwell_measured, southwell_model, 0.03 * southwell_model);
 }
 
+TEST(Reduction, SpeedChannelServesInsteadOfATacho) {
+  const auto c = campaign();
+  const auto& run = run_of(c, "B-empty_02.00");
+  Recording rec = synthesize_recording(c.beam, run.pd, run.test);
+  rec.source = "speed.h5";
+  rec.channels[1] = {"speed", "rotation_speed", "rev/s", std::vector<double>(rec.channels[0].samples.size(), 2.0)};
+  const auto reduced = reduce_recording(rec, settings_for(c));
+  ASSERT_FALSE(reduced.decays.empty());
+  for (const auto& d : reduced.decays) EXPECT_DOUBLE_EQ(d.rotation_speed_rev_s, 2.0);
+}
+
 TEST(Reduction, WrongUnitsAndMissingChannelsAreClearErrors) {
   const auto c = campaign();
   const auto& run = run_of(c, "B-4mm_01.40");

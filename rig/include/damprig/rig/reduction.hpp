@@ -1,6 +1,7 @@
 // Reduction of rig recordings into decays with damping curves against Gamma and Gamma / Gamma_R.
 //
-// Per recording: the rotation speed from the tacho (or 0 for a recording at rest without one), the
+// Per recording: the rotation speed from the tacho (or the mean of a 'speed' channel [rev/s]; 0 for
+// a recording at rest without either), the
 // beam model's strain-to-tip ratio at that speed, the strain turned into tip displacement
 // y = K V / ratio (static gain K; offsets are fitted away), segmentation into decays
 // (segmentation.hpp), and per decay the free-decay analysis of libreduce with rotation orders 1..k
