@@ -38,6 +38,7 @@ endif()
 
 add_subdirectory(libreduce)
 add_subdirectory(rig)
+add_subdirectory(dem)
 add_subdirectory(tools)
 
 if(DAMPRIG_BUILD_TESTS)

@@ -50,3 +50,4 @@ damprig_add_test(reduction_test SOURCES rig/reduction_test.cpp LIBRARIES damprig
 damprig_add_test(rig_cli_test SOURCES tools/rig_cli_test.cpp
   LIBRARIES damprig::rig nlohmann_json::nlohmann_json LABELS "cli")
 add_dependencies(rig_cli_test damprig)
+damprig_add_test(dem_simulation_test SOURCES dem/simulation_test.cpp LIBRARIES damprig::dem)

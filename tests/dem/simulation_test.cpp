@@ -1,0 +1,148 @@
+// Single contacts of the DEM against contact mechanics: restitution, Hertz contact time, energy.
+#include "damprig/dem/simulation.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "damprig/reduce/error.hpp"
+
+namespace damprig::dem {
+namespace {
+
+constexpr double kRadius = 1.5e-3;  // 3 mm steel ball
+
+SimulationSetup wall_setup(NormalModel model, double restitution, double friction = 0.0) {
+  SimulationSetup s;
+  s.model = model;
+  s.particle_particle = {restitution, friction};
+  s.particle_wall = {restitution, friction};
+  s.planes.push_back({Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()});
+  return s;
+}
+
+struct Impact {
+  double restitution = 0.0;
+  double contact_time_s = 0.0;
+};
+
+// Drops a ball onto the plane z = 0 at `speed`, steps until it has left, returns v_out / v_in.
+Impact impact_on_wall(NormalModel model, double e, double speed) {
+  Sphere ball;
+  ball.radius_m = kRadius;
+  ball.position_m = {0.0, 0.0, kRadius};  // touching
+  ball.velocity_m_s = {0.0, 0.0, -speed};
+  Simulation sim(wall_setup(model, e), {ball});
+  const double dt = sim.stable_time_step_s(speed) / 20.0;
+  Impact out;
+  for (long step = 0; step < 200000; ++step) {
+    sim.run(dt, 1, speed);
+    if (sim.contacts() > 0) out.contact_time_s += dt;
+    if (sim.contacts() == 0 && sim.spheres()[0].velocity_m_s.z() > 0.0) break;
+  }
+  out.restitution = sim.spheres()[0].velocity_m_s.z() / speed;
+  return out;
+}
+
+TEST(ContactLaw, EffectiveModuliOfSteelOnSteel) {
+  const Material steel;  // 200 GPa, 0.3
+  // 1/E* = 2 (1 - 0.09) / 200 GPa; 1/G* = 2 * 2 (2 - 0.3)(1 + 0.3) / 200 GPa.
+  EXPECT_NEAR(effective_youngs_modulus(steel, steel), 200e9 / (2.0 * 0.91), 1.0);
+  EXPECT_NEAR(effective_shear_modulus(steel, steel), 200e9 / (4.0 * 1.7 * 1.3), 1.0);
+}
+
+TEST(ContactLaw, RayleighStepOfA2mmSteelBall) {
+  // pi R sqrt(rho/G) / (0.1631 nu + 0.8766), G = E / 2(1 + nu) = 76.92 GPa, R = 1 mm:
+  // pi 1e-3 * 3.1946e-4 / 0.92553 = 1.0843e-6 s (equations.md: 0.1-0.2 of it is 1-2e-7 s).
+  EXPECT_NEAR(rayleigh_time_step_s(1e-3, Material{}), 1.0843e-6, 0.0001e-6);
+}
+
+TEST(Simulation, LinearSpringDashpotGivesExactlyTheRestitutionAtEverySpeed) {
+  for (double e : {0.5, 0.8, 0.95}) {
+    for (double v : {0.1, 0.5, 2.0}) {
+      // Velocity Verlet at dt = t_c / 400: the dashpot sees half-step velocities, a first-order error
+      // of ~0.1 % at e = 0.5.
+      EXPECT_NEAR(impact_on_wall(NormalModel::kLinearSpringDashpot, e, v).restitution, e, 0.002 * e) << e << " " << v;
+    }
+  }
+}
+
+TEST(Simulation, HertzMindlinRestitutionIsSpeedIndependentAndNearTheInput) {
+  for (double e : {0.5, 0.8}) {
+    const double slow = impact_on_wall(NormalModel::kHertzMindlin, e, 0.1).restitution;
+    const double fast = impact_on_wall(NormalModel::kHertzMindlin, e, 2.0).restitution;
+    // The delta^{1/4} dashpot makes the restitution independent of the speed (dimensional analysis);
+    // with the sqrt(5/6) factor the LIGGGHTS form reproduces e itself (measured to 0.05 %).
+    EXPECT_NEAR(slow, fast, 0.003 * e) << e;
+    EXPECT_NEAR(slow, e, 0.005 * e) << e;
+  }
+}
+
+TEST(Simulation, ElasticHertzImpactLastsTheHertzContactTime) {
+  const double v = 1.0;
+  const Impact impact = impact_on_wall(NormalModel::kHertzMindlin, 1.0, v);
+  Sphere ball;
+  ball.radius_m = kRadius;
+  const double m = 7850.0 * 4.0 / 3.0 * std::numbers::pi * std::pow(kRadius, 3);
+  const Material steel;
+  const ContactLaw law(NormalModel::kHertzMindlin, effective_youngs_modulus(steel, steel), effective_shear_modulus(steel, steel),
+                       {1.0, 0.0});
+  // Hertz: t_c = 2.87 (m*^2 / (R* E*^2 v))^{1/5} (equations.md); the constant is 2.868: 0.5 %.
+  EXPECT_NEAR(impact.contact_time_s, law.hertz_contact_time_s(kRadius, m, v), 0.01 * impact.contact_time_s);
+  EXPECT_NEAR(impact.restitution, 1.0, 1e-4);
+}
+
+TEST(Simulation, HeadOnBallsConserveMomentumAndRestituteLikeAWallImpact) {
+  SimulationSetup s = wall_setup(NormalModel::kLinearSpringDashpot, 0.8);
+  s.planes.clear();
+  Sphere a, b;
+  a.radius_m = b.radius_m = kRadius;
+  a.position_m = {-kRadius, 0.0, 0.0};
+  b.position_m = {kRadius, 0.0, 0.0};
+  a.velocity_m_s = {0.5, 0.0, 0.0};
+  b.velocity_m_s = {-0.5, 0.0, 0.0};
+  Simulation sim(s, {a, b});
+  const double dt = sim.stable_time_step_s(1.0) / 10.0;
+  for (int i = 0; i < 100000 && !(sim.contacts() == 0 && sim.spheres()[0].velocity_m_s.x() < 0.0); ++i) sim.run(dt, 1, 1.0);
+  const auto& out = sim.spheres();
+  EXPECT_NEAR(out[0].velocity_m_s.x() + out[1].velocity_m_s.x(), 0.0, 1e-12);  // momentum
+  EXPECT_NEAR((out[1].velocity_m_s.x() - out[0].velocity_m_s.x()) / 1.0, 0.8, 0.002 * 0.8);
+}
+
+TEST(Simulation, ElasticFrictionlessBallsInACylinderConserveEnergy) {
+  // Three balls in a 20 mm cavity (side wall and two caps), e = 1, mu = 0, no body force.
+  SimulationSetup s = wall_setup(NormalModel::kHertzMindlin, 1.0, 0.0);
+  s.planes = {{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()}, {Eigen::Vector3d(0, 0, 0.01), -Eigen::Vector3d::UnitZ()}};
+  s.cylinders = {{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), 0.01}};
+  std::vector<Sphere> balls(3);
+  const double speeds[3][3] = {{0.7, -0.3, 0.2}, {-0.4, 0.5, -0.6}, {0.1, 0.2, 0.9}};
+  for (int i = 0; i < 3; ++i) {
+    balls[static_cast<std::size_t>(i)].radius_m = kRadius;
+    balls[static_cast<std::size_t>(i)].position_m = {-0.005 + 0.005 * i, 0.001 * i, 0.005};
+    balls[static_cast<std::size_t>(i)].velocity_m_s = {speeds[i][0], speeds[i][1], speeds[i][2]};
+  }
+  Simulation sim(s, balls);
+  const double initial = sim.energy().total();
+  // The energy error of an impact scales with dt^2 (the Hertz potential is only C^1 at first touch):
+  // at a quarter of the stable step it stays below 1e-4 over 0.1 s of impacts.
+  const double dt = sim.stable_time_step_s(2.0) / 4.0;
+  sim.run(dt, static_cast<long>(0.1 / dt), 2.0);  // 0.1 s: dozens of wall and ball impacts
+  EXPECT_NEAR(sim.energy().total(), initial, 1e-4 * initial);
+}
+
+TEST(Simulation, TooLargeATimeStepIsRefusedWithTheLimit) {
+  Sphere ball;
+  ball.radius_m = kRadius;
+  ball.position_m = {0.0, 0.0, 0.01};
+  Simulation sim(wall_setup(NormalModel::kHertzMindlin, 0.8), {ball});
+  try {
+    sim.run(1e-5, 1);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("exceeds the stability limit"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace damprig::dem
