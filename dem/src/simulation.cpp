@@ -32,9 +32,36 @@ Simulation::Simulation(SimulationSetup setup, std::vector<Sphere> spheres)
   }
   for (auto& p : setup_.planes) p.normal.normalize();
   for (auto& c : setup_.cylinders) c.axis.normalize();
+  setup_.rotation_axis.normalize();
+  setup_.container.vibration_axis.normalize();
+  if (setup_.container.motion == ContainerMotion::kSdof) {
+    DAMPRIG_CHECK(setup_.container.mass_kg > 0.0, "container mass ", setup_.container.mass_kg, " kg must be positive");
+    y_ = setup_.container.initial_displacement_m;
+    y_dot_ = setup_.container.initial_velocity_m_s;
+  }
+  update_container_kinematics(0.0);
   force_.assign(spheres_.size(), Eigen::Vector3d::Zero());
   torque_.assign(spheres_.size(), Eigen::Vector3d::Zero());
   compute_forces(0.0);
+}
+
+void Simulation::update_container_kinematics(double t) {
+  if (setup_.container.motion != ContainerMotion::kPrescribed) return;
+  const double w = 2.0 * std::numbers::pi * setup_.container.frequency_hz;
+  y_ = setup_.container.amplitude_m * std::sin(w * t);
+  y_dot_ = setup_.container.amplitude_m * w * std::cos(w * t);
+}
+
+Eigen::Vector3d Simulation::body_acceleration(std::size_t i) const {
+  Eigen::Vector3d a = setup_.body_acceleration_m_s2;
+  const double omega = setup_.rotation_speed_rad_s;
+  if (omega != 0.0) {
+    const Eigen::Vector3d& axis = setup_.rotation_axis;
+    Eigen::Vector3d r = spheres_[i].position_m - setup_.rotation_centre_m;
+    r -= r.dot(axis) * axis;
+    a += omega * omega * r - 2.0 * omega * axis.cross(spheres_[i].velocity_m_s);
+  }
+  return a;
 }
 
 double Simulation::stable_time_step_s(double max_impact_speed_m_s) const {
@@ -92,42 +119,93 @@ void Simulation::add_contact(int i, int j, const Eigen::Vector3d& n, double over
 
 void Simulation::compute_forces(double dt) {
   for (std::size_t i = 0; i < spheres_.size(); ++i) {
-    force_[i] = mass_[i] * setup_.body_acceleration_m_s2;
+    force_[i] = mass_[i] * body_acceleration(i);
     torque_[i].setZero();
   }
   for (auto& [key, c] : contacts_) c.touched = false;
   contact_count_ = 0;
+  wall_force_.setZero();
+  const Eigen::Vector3d wall_offset = y_ * setup_.container.vibration_axis;
+  const Eigen::Vector3d wall_velocity = y_dot_ * setup_.container.vibration_axis;
   const int n = static_cast<int>(spheres_.size());
+
+  // Cell list: cubic cells of the largest diameter over the particles' bounding box.
+  double cell = 0.0;
+  Eigen::Vector3d low = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector3d high = -low;
+  for (const Sphere& p : spheres_) {
+    cell = std::max(cell, 2.0 * p.radius_m);
+    low = low.cwiseMin(p.position_m);
+    high = high.cwiseMax(p.position_m);
+  }
+  Eigen::Vector3i dims = Eigen::Vector3i::Ones();
+  if (n > 0) {
+    for (int d = 0; d < 3; ++d) dims[d] = std::max(1, static_cast<int>(std::floor((high[d] - low[d]) / cell)) + 1);
+  }
+  const auto cell_of = [&](const Eigen::Vector3d& x) {
+    Eigen::Vector3i c;
+    for (int d = 0; d < 3; ++d) c[d] = std::clamp(static_cast<int>(std::floor((x[d] - low[d]) / cell)), 0, dims[d] - 1);
+    return c;
+  };
+  const auto linear = [&](const Eigen::Vector3i& c) { return (c[2] * dims[1] + c[1]) * dims[0] + c[0]; };
+  const int cells = dims[0] * dims[1] * dims[2];
+  cell_start_.assign(static_cast<std::size_t>(cells) + 1, 0);
+  std::vector<int> cell_index(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    cell_index[static_cast<std::size_t>(i)] = linear(cell_of(spheres_[static_cast<std::size_t>(i)].position_m));
+    ++cell_start_[static_cast<std::size_t>(cell_index[static_cast<std::size_t>(i)]) + 1];
+  }
+  for (int c = 0; c < cells; ++c) cell_start_[static_cast<std::size_t>(c) + 1] += cell_start_[static_cast<std::size_t>(c)];
+  cell_order_.assign(static_cast<std::size_t>(n), 0);
+  {
+    std::vector<int> fill(cell_start_.begin(), cell_start_.end() - 1);
+    for (int i = 0; i < n; ++i) cell_order_[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell_index[static_cast<std::size_t>(i)])]++)] = i;
+  }
+
   for (int i = 0; i < n; ++i) {
     const Sphere& a = spheres_[static_cast<std::size_t>(i)];
-    for (int j = i + 1; j < n; ++j) {
-      const Sphere& b = spheres_[static_cast<std::size_t>(j)];
-      const Eigen::Vector3d d = a.position_m - b.position_m;
-      const double distance = d.norm();
-      const double overlap = a.radius_m + b.radius_m - distance;
-      if (overlap <= 0.0) continue;
-      const Eigen::Vector3d normal = d / distance;  // from b to a
-      const Eigen::Vector3d v_rel = a.velocity_m_s - b.velocity_m_s +
-                                    a.angular_velocity_rad_s.cross(-a.radius_m * normal) -
-                                    b.angular_velocity_rad_s.cross(b.radius_m * normal);
-      const double r_eff = a.radius_m * b.radius_m / (a.radius_m + b.radius_m);
-      const double m_eff = mass_[static_cast<std::size_t>(i)] * mass_[static_cast<std::size_t>(j)] /
-                           (mass_[static_cast<std::size_t>(i)] + mass_[static_cast<std::size_t>(j)]);
-      add_contact(i, j, normal, overlap, v_rel, a.radius_m, r_eff, m_eff, particle_law_, dt);
+    const Eigen::Vector3i home = cell_of(a.position_m);
+    for (int dz = -1; dz <= 1; ++dz) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          const Eigen::Vector3i c = home + Eigen::Vector3i(dx, dy, dz);
+          if ((c.array() < 0).any() || (c.array() >= dims.array()).any()) continue;
+          const int k = linear(c);
+          for (int slot = cell_start_[static_cast<std::size_t>(k)]; slot < cell_start_[static_cast<std::size_t>(k) + 1]; ++slot) {
+            const int j = cell_order_[static_cast<std::size_t>(slot)];
+            if (j <= i) continue;
+            const Sphere& b = spheres_[static_cast<std::size_t>(j)];
+            const Eigen::Vector3d d = a.position_m - b.position_m;
+            const double distance = d.norm();
+            const double overlap = a.radius_m + b.radius_m - distance;
+            if (overlap <= 0.0) continue;
+            const Eigen::Vector3d normal = d / distance;  // from b to a
+            const Eigen::Vector3d v_rel = a.velocity_m_s - b.velocity_m_s +
+                                          a.angular_velocity_rad_s.cross(-a.radius_m * normal) -
+                                          b.angular_velocity_rad_s.cross(b.radius_m * normal);
+            const double r_eff = a.radius_m * b.radius_m / (a.radius_m + b.radius_m);
+            const double m_eff = mass_[static_cast<std::size_t>(i)] * mass_[static_cast<std::size_t>(j)] /
+                                 (mass_[static_cast<std::size_t>(i)] + mass_[static_cast<std::size_t>(j)]);
+            add_contact(i, j, normal, overlap, v_rel, a.radius_m, r_eff, m_eff, particle_law_, dt);
+          }
+        }
+      }
     }
     int wall = 0;
     const auto wall_contact = [&](const Eigen::Vector3d& normal, double overlap) {
-      const Eigen::Vector3d v_rel = a.velocity_m_s + a.angular_velocity_rad_s.cross(-a.radius_m * normal);
+      const Eigen::Vector3d before = force_[static_cast<std::size_t>(i)];
+      const Eigen::Vector3d v_rel = a.velocity_m_s - wall_velocity + a.angular_velocity_rad_s.cross(-a.radius_m * normal);
       add_contact(i, -1 - wall, normal, overlap, v_rel, a.radius_m, a.radius_m, mass_[static_cast<std::size_t>(i)],
                   wall_law_, dt);
+      wall_force_ -= force_[static_cast<std::size_t>(i)] - before;
     };
     for (const PlaneWall& p : setup_.planes) {
-      const double overlap = a.radius_m - (a.position_m - p.point_m).dot(p.normal);
+      const double overlap = a.radius_m - (a.position_m - p.point_m - wall_offset).dot(p.normal);
       if (overlap > 0.0) wall_contact(p.normal, overlap);
       ++wall;
     }
     for (const CylinderWall& c : setup_.cylinders) {
-      Eigen::Vector3d radial = a.position_m - c.point_m;
+      Eigen::Vector3d radial = a.position_m - c.point_m - wall_offset;
       radial -= radial.dot(c.axis) * c.axis;
       const double rho = radial.norm();
       const double overlap = a.radius_m - (c.radius_m - rho);
@@ -145,18 +223,33 @@ void Simulation::run(double dt, long steps, double max_impact_speed_m_s) {
     throw Error(damprig::detail::message("time step ", dt, " s exceeds the stability limit ", limit,
                                          " s (0.2 Rayleigh step, 1/20 of the contact time)"));
   }
+  const ContainerSetup& box = setup_.container;
+  const bool sdof = box.motion == ContainerMotion::kSdof;
+  const auto container_acceleration = [&] {
+    return (wall_force_.dot(box.vibration_axis) - box.damping_n_s_m * y_dot_ - box.stiffness_n_m * y_) / box.mass_kg;
+  };
   for (long step = 0; step < steps; ++step) {
     for (std::size_t i = 0; i < spheres_.size(); ++i) {
       spheres_[i].velocity_m_s += 0.5 * dt * force_[i] / mass_[i];
       spheres_[i].angular_velocity_rad_s += 0.5 * dt * torque_[i] / inertia_[i];
       spheres_[i].position_m += dt * spheres_[i].velocity_m_s;
     }
+    if (sdof) {
+      y_dot_ += 0.5 * dt * container_acceleration();
+      y_ += dt * y_dot_;
+    }
+    time_s_ += dt;
+    update_container_kinematics(time_s_);
     compute_forces(dt);
     for (std::size_t i = 0; i < spheres_.size(); ++i) {
       spheres_[i].velocity_m_s += 0.5 * dt * force_[i] / mass_[i];
       spheres_[i].angular_velocity_rad_s += 0.5 * dt * torque_[i] / inertia_[i];
     }
-    time_s_ += dt;
+    if (sdof) {
+      const double half = y_dot_;
+      y_dot_ += 0.5 * dt * container_acceleration();
+      damper_dissipated_ += box.damping_n_s_m * half * half * dt;
+    }
   }
 }
 
@@ -166,6 +259,21 @@ EnergyState Simulation::energy() const {
     e.translational_j += 0.5 * mass_[i] * spheres_[i].velocity_m_s.squaredNorm();
     e.rotational_j += 0.5 * inertia_[i] * spheres_[i].angular_velocity_rad_s.squaredNorm();
     e.potential_j -= mass_[i] * setup_.body_acceleration_m_s2.dot(spheres_[i].position_m - start_position_[i]);
+    if (setup_.rotation_speed_rad_s != 0.0) {
+      // Centrifugal potential -1/2 m Omega^2 r_perp^2 (the Coriolis force does no work).
+      const auto perp2 = [&](const Eigen::Vector3d& x) {
+        Eigen::Vector3d r = x - setup_.rotation_centre_m;
+        r -= r.dot(setup_.rotation_axis) * setup_.rotation_axis;
+        return r.squaredNorm();
+      };
+      const double w2 = setup_.rotation_speed_rad_s * setup_.rotation_speed_rad_s;
+      e.potential_j -= 0.5 * mass_[i] * w2 * (perp2(spheres_[i].position_m) - perp2(start_position_[i]));
+    }
+  }
+  if (setup_.container.motion == ContainerMotion::kSdof) {
+    e.container_kinetic_j = 0.5 * setup_.container.mass_kg * y_dot_ * y_dot_;
+    e.container_potential_j = 0.5 * setup_.container.stiffness_n_m * y_ * y_;
+    e.container_damper_dissipated_j = damper_dissipated_;
   }
   for (const auto& [key, c] : contacts_) {
     const ContactLaw& law = key.second >= 0 ? particle_law_ : wall_law_;

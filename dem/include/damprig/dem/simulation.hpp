@@ -1,9 +1,17 @@
 // The soft-sphere DEM core: spheres, fixed walls (planes and the cavity's cylindrical side wall),
 // body force, contacts with tangential history, velocity-Verlet integration.
 //
-// Status: the first building block of the bundled DEM (issue 4). Contacts are found by checking all
-// pairs (O(N^2)): correct, and enough for the validation cases; neighbour lists, the rotating frame,
-// the coupling to the SDOF beam and the full energy bookkeeping come next.
+// Frame: the simulation runs in the frame of the beam, which spins at Omega about `rotation_axis`
+// through `rotation_centre_m`. Every ball feels its body acceleration (gravity), the centrifugal
+// acceleration Omega^2 r_perp (its own distance from the axis) and the Coriolis acceleration
+// -2 Omega x v.
+// Container: all walls move together along `vibration_axis` by y(t): fixed (y = 0), prescribed
+// (y = A sin 2 pi f t) or the mass of an equivalent SDOF oscillator m_e y'' + c_e y' + k_e y = F_walls,
+// driven by the sum of the ball-wall contact forces.
+// Contacts are found with a cell list (cells of the largest diameter), rebuilt every step.
+//
+// Status: the core of the bundled DEM (issue 4); rolling resistance, the full dissipation split and
+// the case files, CLI and LIGGGHTS comparison come next.
 //
 // Integration: v(t + dt/2) = v(t) + a(t) dt/2; x(t + dt) = x(t) + v(t + dt/2) dt; forces at
 // x(t + dt) with the half-step velocities; v(t + dt) = v(t + dt/2) + a(t + dt) dt/2; likewise for the
@@ -39,6 +47,24 @@ struct CylinderWall {
   double radius_m = 0.0;
 };
 
+enum class ContainerMotion {
+  kFixed,       // walls at rest
+  kPrescribed,  // y = amplitude sin(2 pi frequency t)
+  kSdof,        // m_e y'' + c_e y' + k_e y = F_walls . vibration_axis
+};
+
+struct ContainerSetup {
+  ContainerMotion motion = ContainerMotion::kFixed;
+  Eigen::Vector3d vibration_axis = Eigen::Vector3d::UnitZ();
+  double amplitude_m = 0.0;            // prescribed
+  double frequency_hz = 0.0;           // prescribed
+  double mass_kg = 0.0943;             // m_e (SDOF); Els (2009): 0.0943 kg for beam plus container
+  double stiffness_n_m = 0.0;          // k_e
+  double damping_n_s_m = 0.0;          // c_e
+  double initial_displacement_m = 0.0;  // y(0)
+  double initial_velocity_m_s = 0.0;    // y'(0)
+};
+
 struct SimulationSetup {
   Material particle_material;
   Material wall_material;
@@ -49,6 +75,11 @@ struct SimulationSetup {
   Eigen::Vector3d body_acceleration_m_s2 = Eigen::Vector3d::Zero();
   std::vector<PlaneWall> planes;
   std::vector<CylinderWall> cylinders;
+  // Rotating frame.
+  double rotation_speed_rad_s = 0.0;
+  Eigen::Vector3d rotation_axis = Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d rotation_centre_m = Eigen::Vector3d::Zero();
+  ContainerSetup container;
 };
 
 struct EnergyState {
@@ -56,9 +87,13 @@ struct EnergyState {
   double rotational_j = 0.0;
   double normal_elastic_j = 0.0;      // stored in the normal springs
   double tangential_elastic_j = 0.0;  // stored in the tangential springs
-  double potential_j = 0.0;           // of the body force, relative to the start
+  double potential_j = 0.0;           // of the body and centrifugal forces, relative to the start
+  double container_kinetic_j = 0.0;   // 1/2 m_e y'^2 (SDOF)
+  double container_potential_j = 0.0;  // 1/2 k_e y^2 (SDOF)
+  double container_damper_dissipated_j = 0.0;  // by c_e since the start
   double total() const {
-    return translational_j + rotational_j + normal_elastic_j + tangential_elastic_j + potential_j;
+    return translational_j + rotational_j + normal_elastic_j + tangential_elastic_j + potential_j +
+           container_kinetic_j + container_potential_j;
   }
 };
 
@@ -75,6 +110,11 @@ class Simulation {
 
   const std::vector<Sphere>& spheres() const { return spheres_; }
   double time_s() const { return time_s_; }
+  // Container displacement y [m] and velocity [m/s] along the vibration axis.
+  double container_displacement_m() const { return y_; }
+  double container_velocity_m_s() const { return y_dot_; }
+  // Sum of the ball-wall contact forces on the container at the last evaluation [N] (world frame).
+  Eigen::Vector3d wall_force_n() const { return wall_force_; }
   EnergyState energy() const;
   // Number of sphere-sphere and sphere-wall contacts at the last force evaluation.
   std::size_t contacts() const { return contact_count_; }
@@ -91,6 +131,8 @@ class Simulation {
   using ContactKey = std::pair<int, int>;  // (i, j >= 0) sphere pair, (i, -1 - w) wall w
 
   void compute_forces(double dt_s);
+  void update_container_kinematics(double t);
+  Eigen::Vector3d body_acceleration(std::size_t i) const;
   void add_contact(int i, int j, const Eigen::Vector3d& normal, double overlap, const Eigen::Vector3d& relative_velocity,
                    double radius_i, double effective_radius, double effective_mass, const ContactLaw& law, double dt);
 
@@ -103,6 +145,9 @@ class Simulation {
   std::map<ContactKey, Contact> contacts_;
   std::size_t contact_count_ = 0;
   double time_s_ = 0.0;
+  double y_ = 0.0, y_dot_ = 0.0, damper_dissipated_ = 0.0;
+  Eigen::Vector3d wall_force_ = Eigen::Vector3d::Zero();
+  std::vector<int> cell_order_, cell_start_;
 };
 
 }  // namespace damprig::dem
