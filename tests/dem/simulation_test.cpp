@@ -93,6 +93,49 @@ TEST(Simulation, ElasticHertzImpactLastsTheHertzContactTime) {
   EXPECT_NEAR(impact.restitution, 1.0, 1e-4);
 }
 
+struct ObliqueRebound {
+  double normal_restitution, tangential_velocity, spin_times_radius;
+};
+
+// A ball hits the plane z = 0 with normal speed vn and tangential speed vt (along x), no spin.
+ObliqueRebound oblique_impact(double vn, double vt, double e, double mu) {
+  Sphere ball;
+  ball.radius_m = kRadius;
+  ball.position_m = {0.0, 0.0, kRadius};
+  ball.velocity_m_s = {vt, 0.0, -vn};
+  Simulation sim(wall_setup(NormalModel::kHertzMindlin, e, mu), {ball});
+  const double dt = sim.stable_time_step_s(3.0) / 20.0;
+  for (long step = 0; step < 200000; ++step) {
+    sim.run(dt, 1, 3.0);
+    if (sim.contacts() == 0 && sim.spheres()[0].velocity_m_s.z() > 0.0) break;
+  }
+  const Sphere& out = sim.spheres()[0];
+  // Spin about +y rolls the ball forwards along +x on the plane below it: omega x (-R z) = -omega R x.
+  return {out.velocity_m_s.z() / vn, out.velocity_m_s.x(), out.angular_velocity_rad_s.y() * kRadius};
+}
+
+TEST(Simulation, ObliqueImpactInGrossSlidingFollowsCoulombImpulseTheory) {
+  // Sliding throughout when vt > 7/2 mu (1 + e) vn (Maw, Barber & Fawcett 1976; Thornton 1997):
+  // the tangential impulse is mu times the normal one, so vt' = vt - mu (1 + e) vn and the spin
+  // omega' R = 5/2 mu (1 + e) vn for a solid sphere.
+  const double vn = 1.0, vt = 2.0, e = 0.8, mu = 0.1;
+  const ObliqueRebound r = oblique_impact(vn, vt, e, mu);
+  EXPECT_NEAR(r.normal_restitution, e, 0.005 * e);
+  // Mindlin micro-slip before gross sliding takes a little less impulse: 1 % of the change.
+  EXPECT_NEAR(vt - r.tangential_velocity, mu * (1.0 + e) * vn, 0.01 * mu * (1.0 + e) * vn);
+  EXPECT_NEAR(r.spin_times_radius, 2.5 * mu * (1.0 + e) * vn, 0.01 * 2.5 * mu * (1.0 + e) * vn);
+}
+
+TEST(Simulation, ObliqueImpactAtAnyAngleKeepsAngularMomentumAboutTheContactPoint) {
+  // m R (vt - vt') = I omega' with I = 2/5 m R^2: omega' R = 5/2 (vt - vt'), in the sticking regime
+  // too, where the Mindlin spring may even reverse the tangential velocity (Maw et al.).
+  for (const double vt : {0.05, 0.2, 0.6}) {
+    const ObliqueRebound r = oblique_impact(1.0, vt, 0.8, 0.5);
+    EXPECT_NEAR(r.spin_times_radius, 2.5 * (vt - r.tangential_velocity), 0.005 * vt + 1e-6) << vt;
+    EXPECT_LE(std::abs(r.tangential_velocity), vt + 1e-9) << vt;
+  }
+}
+
 TEST(Simulation, HeadOnBallsConserveMomentumAndRestituteLikeAWallImpact) {
   SimulationSetup s = wall_setup(NormalModel::kLinearSpringDashpot, 0.8);
   s.planes.clear();
