@@ -45,6 +45,13 @@ Simulation::Simulation(SimulationSetup setup, std::vector<Sphere> spheres)
   compute_forces(0.0);
 }
 
+void Simulation::set_container(const ContainerSetup& container, double displacement_m, double velocity_m_s) {
+  setup_.container = container;
+  setup_.container.vibration_axis.normalize();
+  y_ = displacement_m;
+  y_dot_ = velocity_m_s;
+}
+
 void Simulation::update_container_kinematics(double t) {
   if (setup_.container.motion != ContainerMotion::kPrescribed) return;
   const double w = 2.0 * std::numbers::pi * setup_.container.frequency_hz;
@@ -85,6 +92,8 @@ double Simulation::stable_time_step_s(double max_impact_speed_m_s) const {
 void Simulation::add_contact(int i, int j, const Eigen::Vector3d& n, double overlap, const Eigen::Vector3d& v_rel,
                              double radius_i, double r_eff, double m_eff, const ContactLaw& law, double dt) {
   Contact& c = contacts_[{i, j}];
+  // Spring energy at the end of the previous step, with its stiffness then.
+  const double stored_before = 0.5 * c.tangential_stiffness * c.tangential_spring_m.squaredNorm();
   c.touched = true;
   c.overlap_m = overlap;
   c.effective_radius_m = r_eff;
@@ -102,11 +111,18 @@ void Simulation::add_contact(int i, int j, const Eigen::Vector3d& n, double over
   spring += v_t * dt;
   Eigen::Vector3d tangential = -k.tangential_stiffness * spring - k.tangential_damping * v_t;
   const double limit = law.friction() * std::abs(normal_force);
-  if (tangential.norm() > limit) {
-    tangential *= limit / tangential.norm();  // sliding: the spring follows the Coulomb force
+  const bool sliding = tangential.norm() > limit;
+  if (sliding) {
+    tangential *= limit / tangential.norm();  // the spring follows the Coulomb force
     spring = k.tangential_stiffness > 0.0 ? Eigen::Vector3d(-(tangential + k.tangential_damping * v_t) / k.tangential_stiffness)
                                           : Eigen::Vector3d::Zero();
   }
+  // Dissipation: the normal dashpot's power; in the tangent plane, the work of the tangential force
+  // on the relative motion that the spring did not store (dashpot while sticking, Coulomb sliding).
+  normal_dissipated_ += k.normal_damping * v_n * v_n * dt;
+  const double stored_after = 0.5 * k.tangential_stiffness * spring.squaredNorm();
+  const double lost = -tangential.dot(v_t) * dt - (stored_after - stored_before);
+  (sliding ? friction_dissipated_ : tangential_dissipated_) += lost;
   const Eigen::Vector3d f = normal_force * n + tangential;
   force_[static_cast<std::size_t>(i)] += f;
   torque_[static_cast<std::size_t>(i)] += (-radius_i * n).cross(tangential);
@@ -275,6 +291,9 @@ EnergyState Simulation::energy() const {
     e.container_potential_j = 0.5 * setup_.container.stiffness_n_m * y_ * y_;
     e.container_damper_dissipated_j = damper_dissipated_;
   }
+  e.normal_damping_dissipated_j = normal_dissipated_;
+  e.tangential_damping_dissipated_j = tangential_dissipated_;
+  e.friction_dissipated_j = friction_dissipated_;
   for (const auto& [key, c] : contacts_) {
     const ContactLaw& law = key.second >= 0 ? particle_law_ : wall_law_;
     e.normal_elastic_j += law.normal_elastic_energy(c.overlap_m, c.effective_radius_m, c.effective_mass_kg);

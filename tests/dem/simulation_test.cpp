@@ -174,6 +174,28 @@ TEST(Simulation, ElasticFrictionlessBallsInACylinderConserveEnergy) {
   EXPECT_NEAR(sim.energy().total(), initial, 1e-4 * initial);
 }
 
+TEST(Simulation, EnergyBalanceClosesWithDampingAndFriction) {
+  // Inelastic, frictional balls in the cylinder: kinetic + elastic + dissipated stays the initial
+  // energy (the bookkeeping integrates the dashpot power per step: 1 % after many impacts).
+  SimulationSetup s = wall_setup(NormalModel::kHertzMindlin, 0.7, 0.3);
+  s.planes = {{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()}, {Eigen::Vector3d(0, 0, 0.01), -Eigen::Vector3d::UnitZ()}};
+  s.cylinders = {{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), 0.01}};
+  std::vector<Sphere> balls(3);
+  for (int i = 0; i < 3; ++i) {
+    balls[static_cast<std::size_t>(i)].radius_m = kRadius;
+    balls[static_cast<std::size_t>(i)].position_m = {-0.005 + 0.005 * i, 0.001 * i, 0.005};
+    balls[static_cast<std::size_t>(i)].velocity_m_s = {0.6 - 0.4 * i, 0.3 * i - 0.2, 0.5};
+    balls[static_cast<std::size_t>(i)].angular_velocity_rad_s = {100.0 * i, 0.0, -50.0};
+  }
+  Simulation sim(s, balls);
+  const double initial = sim.energy().total();
+  const double dt = sim.stable_time_step_s(2.0) / 4.0;
+  sim.run(dt, static_cast<long>(0.05 / dt), 2.0);
+  const EnergyState e = sim.energy();
+  EXPECT_GT(e.dissipated(), 0.3 * initial);  // a lot was dissipated
+  EXPECT_NEAR(e.total() + e.dissipated(), initial, 0.01 * initial);
+}
+
 TEST(Simulation, TooLargeATimeStepIsRefusedWithTheLimit) {
   Sphere ball;
   ball.radius_m = kRadius;

@@ -91,6 +91,13 @@ struct EnergyState {
   double container_kinetic_j = 0.0;   // 1/2 m_e y'^2 (SDOF)
   double container_potential_j = 0.0;  // 1/2 k_e y^2 (SDOF)
   double container_damper_dissipated_j = 0.0;  // by c_e since the start
+  double normal_damping_dissipated_j = 0.0;     // by the normal dashpots since the start
+  double tangential_damping_dissipated_j = 0.0;  // by the tangential dashpots
+  double friction_dissipated_j = 0.0;           // by Coulomb sliding
+  double dissipated() const {
+    return container_damper_dissipated_j + normal_damping_dissipated_j + tangential_damping_dissipated_j +
+           friction_dissipated_j;
+  }
   double total() const {
     return translational_j + rotational_j + normal_elastic_j + tangential_elastic_j + potential_j +
            container_kinetic_j + container_potential_j;
@@ -115,6 +122,9 @@ class Simulation {
   double container_velocity_m_s() const { return y_dot_; }
   // Sum of the ball-wall contact forces on the container at the last evaluation [N] (world frame).
   Eigen::Vector3d wall_force_n() const { return wall_force_; }
+  // Changes the container's motion from now on, keeping (or setting) its displacement and velocity:
+  // the run procedure holds the tip, then releases it onto the SDOF beam.
+  void set_container(const ContainerSetup& container, double displacement_m, double velocity_m_s);
   EnergyState energy() const;
   // Number of sphere-sphere and sphere-wall contacts at the last force evaluation.
   std::size_t contacts() const { return contact_count_; }
@@ -146,6 +156,7 @@ class Simulation {
   std::size_t contact_count_ = 0;
   double time_s_ = 0.0;
   double y_ = 0.0, y_dot_ = 0.0, damper_dissipated_ = 0.0;
+  double normal_dissipated_ = 0.0, tangential_dissipated_ = 0.0, friction_dissipated_ = 0.0;
   Eigen::Vector3d wall_force_ = Eigen::Vector3d::Zero();
   std::vector<int> cell_order_, cell_start_;
 };
