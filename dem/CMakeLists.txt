@@ -1,12 +1,14 @@
 add_library(damprig_dem
   src/contact_law.cpp
+  src/dem_case.cpp
   src/simulation.cpp)
 add_library(damprig::dem ALIAS damprig_dem)
 set_target_properties(damprig_dem PROPERTIES EXPORT_NAME dem)
 target_include_directories(damprig_dem PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(damprig_dem PUBLIC damprig::reduce Eigen3::Eigen)
+find_package(tomlplusplus REQUIRED)
+target_link_libraries(damprig_dem PUBLIC damprig::reduce Eigen3::Eigen PRIVATE tomlplusplus::tomlplusplus)
 damprig_target_options(damprig_dem)
 
 install(TARGETS damprig_dem EXPORT damprigTargets

@@ -52,3 +52,5 @@ damprig_add_test(rig_cli_test SOURCES tools/rig_cli_test.cpp
 add_dependencies(rig_cli_test damprig)
 damprig_add_test(dem_simulation_test SOURCES dem/simulation_test.cpp LIBRARIES damprig::dem)
 damprig_add_test(dem_rotating_frame_test SOURCES dem/rotating_frame_test.cpp LIBRARIES damprig::dem)
+damprig_add_test(dem_cli_test SOURCES tools/dem_cli_test.cpp LIBRARIES nlohmann_json::nlohmann_json LABELS "cli")
+add_dependencies(dem_cli_test damprig)

@@ -2,6 +2,7 @@ add_executable(damprig
   main.cpp
   cli_support.cpp
   decay_command.cpp
+  dem_command.cpp
   hilbert_command.cpp
   hvd_command.cpp
   import_command.cpp
@@ -11,6 +12,6 @@ add_executable(damprig
   plot_command.cpp
   reduce_command.cpp
   synth_command.cpp)
-target_link_libraries(damprig PRIVATE damprig::reduce damprig::rig CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(damprig PRIVATE damprig::reduce damprig::rig damprig::dem CLI11::CLI11 nlohmann_json::nlohmann_json)
 damprig_target_options(damprig)
 install(TARGETS damprig EXPORT damprigTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -58,5 +58,6 @@ void register_reduce_command(CLI::App& app, int& exit_code);
 void register_plot_command(CLI::App& app, int& exit_code);
 void register_import_command(CLI::App& app, int& exit_code);
 void register_characterize_command(CLI::App& app, int& exit_code);
+void register_dem_command(CLI::App& app, int& exit_code);
 
 }  // namespace damprig::tools

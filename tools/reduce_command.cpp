@@ -40,11 +40,10 @@ int run_reduce(const ReduceOptions& options) {
   }
   if (!options.calibration.empty()) campaign.calibration = options.calibration;
   if (!options.beam.empty()) campaign.beam = options.beam;
-  if (campaign.calibration.empty()) {
-    throw Error(input.string() + ": no static calibration: give --calibration CAL.json (or name it in the manifest)");
-  }
   rig::ReductionSettings settings;
-  settings.gain_m_per_v = rig::load_calibration(campaign.calibration).gain_m_per_v;
+  // Without a calibration only recordings of tip displacement (DEM runs) can be reduced; the others
+  // report the missing calibration.
+  if (!campaign.calibration.empty()) settings.gain_m_per_v = rig::load_calibration(campaign.calibration).gain_m_per_v;
   settings.rotation_orders = options.rotation_orders;
   if (!campaign.beam.empty()) {
     settings.beam = rig::BeamModel(rig::read_beam_description(campaign.beam));
@@ -59,7 +58,8 @@ int run_reduce(const ReduceOptions& options) {
   if (terminal) std::cerr << "\n";
   const auto zones = rig::classify_campaign(results);
 
-  std::vector<std::string> inputs{campaign.manifest.string(), campaign.calibration.string()};
+  std::vector<std::string> inputs{campaign.manifest.string()};
+  if (!campaign.calibration.empty()) inputs.push_back(campaign.calibration.string());
   if (!campaign.beam.empty()) inputs.push_back(campaign.beam.string());
   rig::Metadata meta{{"command", std::string("reduce")},
                      {"parameters", nlohmann::json({{"gain_m_per_v", settings.gain_m_per_v},

@@ -36,9 +36,18 @@ RecordingReduction reduce_recording(const Recording& recording,
   out.recording = recording.source.filename().string();
   out.path = recording.source;
   const std::string source = recording.source.string();
-  const Channel& strain = recording.channel("strain");
-  if (strain.unit != "V") {
+  // A measured recording holds the bridge voltage; a simulated one (damprig dem run) the tip
+  // displacement itself, which needs neither calibration nor rotation correction.
+  const bool direct = !recording.has_channel("strain") && recording.has_channel("tip_displacement");
+  const Channel& strain = recording.channel(direct ? "tip_displacement" : "strain");
+  if (direct && strain.unit != "m") {
+    throw Error(damprig::detail::message(source, ": channel 'tip_displacement' has unit '", strain.unit, "'; m is expected"));
+  }
+  if (!direct && strain.unit != "V") {
     throw Error(damprig::detail::message(source, ": channel 'strain' has unit '", strain.unit, "'; a bridge voltage in V is expected"));
+  }
+  if (!direct && !std::isfinite(settings.gain_m_per_v)) {
+    throw Error(damprig::detail::message(source, ": no static calibration for the strain channel (give --calibration)"));
   }
   const double fs = recording.sample_rate_hz;
 
@@ -97,7 +106,7 @@ RecordingReduction reduce_recording(const Recording& recording,
     const double t1 = static_cast<double>(segment.last) / fs;
     d.rotation_speed_rev_s = speed_between(t0, t1);
     d.gamma_r = reduce::centrifugal_acceleration_factor(radius, d.rotation_speed_rev_s);
-    d.strain_to_tip_ratio = settings.beam ? settings.beam->at(d.rotation_speed_rev_s).strain_to_tip_ratio : 1.0;
+    d.strain_to_tip_ratio = (settings.beam && !direct) ? settings.beam->at(d.rotation_speed_rev_s).strain_to_tip_ratio : 1.0;
     d.analysis.start_time_s = t0;
     d.analysis.end_time_s = t1;
     if (!d.accepted) {
@@ -106,7 +115,8 @@ RecordingReduction reduce_recording(const Recording& recording,
     }
     std::vector<double> tip(segment.last - segment.first + 1);
     for (std::size_t k = 0; k < tip.size(); ++k) {
-      tip[k] = settings.gain_m_per_v * strain.samples[segment.first + k] / d.strain_to_tip_ratio;
+      tip[k] = direct ? strain.samples[segment.first + k]
+                      : settings.gain_m_per_v * strain.samples[segment.first + k] / d.strain_to_tip_ratio;
     }
     reduce::FreeDecayOptions options;
     options.rotation_speed_rev_s = d.rotation_speed_rev_s;

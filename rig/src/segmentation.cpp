@@ -34,7 +34,15 @@ std::vector<DecaySegment> segment_decays(std::span<const double> x,
   std::vector<double> sorted = envelope;
   const auto tenth = static_cast<std::ptrdiff_t>(sorted.size() / 10);
   std::nth_element(sorted.begin(), sorted.begin() + tenth, sorted.end());
-  const double floor = sorted[static_cast<std::size_t>(tenth)];
+  // The floor is the envelope's 10th percentile (a record that holds mostly cam holds), or the
+  // in-band level of the white noise (median absolute second difference) when that is lower (a
+  // record that is mostly decay, as a DEM run).
+  std::vector<double> second;
+  for (std::size_t k = 1; k + 1 < n; ++k) second.push_back(std::abs(x[k + 1] - 2.0 * x[k] + x[k - 1]));
+  const auto middle = second.begin() + static_cast<std::ptrdiff_t>(second.size() / 2);
+  std::nth_element(second.begin(), middle, second.end());
+  const double noise = 1.4826 * *middle / std::sqrt(6.0) * std::sqrt(2.0 * f0 / fs) * 1.25;
+  const double floor = std::min(sorted[static_cast<std::size_t>(tenth)], noise);
   const double peak = *std::max_element(envelope.begin(), envelope.end());
   // At least a tenth of the largest envelope, so that a slowly decaying tail does not merge decays.
   const double threshold = std::max(options.threshold_factor * floor, 0.05 * peak);
@@ -56,6 +64,8 @@ std::vector<DecaySegment> segment_decays(std::span<const double> x,
     if (rise == 0) {
       s.accepted = false;
       s.reason = "partial: vibrating when the recording starts";
+    } else if (fall + 1 >= n && cycles >= options.min_cycles) {
+      s.reason = "truncated: still vibrating when the recording ends (analysed)";
     } else if (fall + 1 >= n) {
       s.accepted = false;
       s.reason = "partial: still vibrating when the recording ends";

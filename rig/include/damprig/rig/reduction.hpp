@@ -3,7 +3,8 @@
 // Per recording: the rotation speed from the tacho (or the mean of a 'speed' channel [rev/s]; 0 for
 // a recording at rest without either), the
 // beam model's strain-to-tip ratio at that speed, the strain turned into tip displacement
-// y = K V / ratio (static gain K; offsets are fitted away), segmentation into decays
+// y = K V / ratio (static gain K; offsets are fitted away; a 'tip_displacement' channel [m], as the
+// DEM writes, is used as it is), segmentation into decays
 // (segmentation.hpp), and per decay the free-decay analysis of libreduce with rotation orders 1..k
 // removed, then per cycle Gamma = A omega_n^2 / g0 and Gamma / Gamma_R with
 // Gamma_R = R (2 pi Omega)^2 / g0. One bad recording or decay never stops the others: each carries
@@ -11,6 +12,7 @@
 #pragma once
 
 #include <functional>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -24,7 +26,7 @@
 namespace damprig::rig {
 
 struct ReductionSettings {
-  double gain_m_per_v = 1.0;        // static calibration gain K [m/V]
+  double gain_m_per_v = std::numeric_limits<double>::quiet_NaN();  // static calibration gain K [m/V]
   std::optional<BeamModel> beam;    // rotation correction and expected frequency; none: ratio 1
   int rotation_orders = 2;
   double noise_floor_factor = 3.0;

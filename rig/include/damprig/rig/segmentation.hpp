@@ -6,9 +6,9 @@
 // the envelope's 10th percentile, or the white-noise estimate when the record is mostly active): it
 // starts at the release (the envelope rising through the threshold, moved back by one period) and ends
 // four periods before the envelope falls back (the noise floor, or the cam catching the tip: the
-// smoothed envelope lags the catch). Runs touching the
-// start or end of the record are partial decays and are rejected with that reason, as are runs shorter
-// than min_cycles periods.
+// smoothed envelope lags the catch). A run touching the start of the record is a partial decay and is
+// rejected with that reason, as are runs shorter than min_cycles periods; a run cut by the end of the
+// record is analysed and marked as truncated.
 #pragma once
 
 #include <span>

@@ -1,0 +1,84 @@
+// A DEM run of the rig's procedure: balls in the tip container of the rotating beam, settled, held at
+// a tip displacement by the cam, released onto the equivalent SDOF beam, free decay recorded.
+// The case file (TOML) is documented key by key in docs/dem-case.md.
+//
+// Procedure: insert N balls at random non-overlapping positions in the cavity (seeded), settle with
+// the container fixed until the kinetic energy is below settle_kinetic_energy_j (or settle_max_s),
+// move the tip quasi-statically to release_displacement_m (a cosine ramp over ramp_s) and hold until
+// quiet, release onto m_e y'' + c_e y' + k_e y = F_walls and simulate decay_s.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "damprig/dem/simulation.hpp"
+
+namespace damprig::dem {
+
+enum class CavityAxis { kRadial, kVibration };
+
+struct DemCase {
+  std::filesystem::path source;
+  // Particles.
+  int count = 100;
+  double ball_diameter_m = 0.003;
+  Material ball_material;
+  std::uint64_t seed = 1;
+  std::vector<Sphere> explicit_balls;  // used instead of random insertion when given
+  // Walls and contacts.
+  Material wall_material;
+  NormalModel model = NormalModel::kHertzMindlin;
+  ContactProperties ball_ball{0.8, 0.3};
+  ContactProperties ball_wall{0.8, 0.3};
+  double reference_speed_m_s = 1.0;
+  // Cavity at radius R from the rotation axis.
+  double cavity_diameter_m = 0.012;
+  double cavity_depth_m = 0.016;
+  CavityAxis cavity_axis = CavityAxis::kRadial;
+  double radius_m = 0.45;
+  // Frame and beam.
+  double rotation_speed_rev_s = 0.0;
+  double gravity_m_s2 = 9.81;  // along -z, the vibration (and rotation) axis
+  ContainerMotion motion = ContainerMotion::kSdof;
+  double equivalent_mass_kg = 0.0943;
+  double natural_frequency_hz = 10.0;
+  double damping_ratio = 0.003;
+  double prescribed_amplitude_m = 0.0;
+  double prescribed_frequency_hz = 0.0;
+  // Procedure.
+  double settle_max_s = 0.3;
+  double settle_kinetic_energy_j = 1e-9;
+  double release_displacement_m = 0.004;
+  double ramp_s = 0.05;
+  double hold_max_s = 0.1;
+  double decay_s = 1.0;
+  double time_step_s = 0.0;       // 0: the stable step
+  double output_interval_s = 2e-4;
+  std::string container_id = "DEM";
+};
+
+// Reads a case file; throws damprig::Error naming the file, line and key.
+DemCase read_dem_case(const std::filesystem::path& path);
+
+struct DemRunResult {
+  double sample_rate_hz = 0.0;
+  std::vector<double> tip_displacement_m;  // from the hold, every output interval
+  std::size_t release_index = 0;           // first sample after the release
+  std::vector<double> kinetic_energy_j;    // balls, translational + rotational
+  std::vector<double> dissipated_energy_j;  // since the hold, then since the release
+  long steps = 0;
+  double time_step_s = 0.0;
+  double wall_time_s = 0.0;
+  double particle_steps_per_second = 0.0;
+  double energy_balance_error = 0.0;  // |E(end) + dissipated - E(release)| / E(release)
+  double fill_height_m = 0.0;         // bed height along the cavity axis after settling
+  double equivalent_layers = 0.0;     // fill height / ball diameter
+  std::vector<Sphere> final_balls;
+};
+
+// Runs the procedure; `progress(fraction)` is called now and then (from this thread).
+DemRunResult run_dem_case(const DemCase& c, const std::function<void(double)>& progress = {});
+
+}  // namespace damprig::dem

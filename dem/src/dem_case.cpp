@@ -1,0 +1,281 @@
+#include "damprig/dem/dem_case.hpp"
+
+#include <Eigen/Geometry>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <toml++/toml.h>
+
+#include "damprig/reduce/error.hpp"
+
+namespace damprig::dem {
+namespace {
+
+using damprig::detail::message;
+constexpr double kPi = std::numbers::pi;
+
+// The cavity's walls, centred at (R, 0, 0) in the beam frame; the vibration axis is z.
+Eigen::Vector3d cavity_axis_vector(const DemCase& c) {
+  return c.cavity_axis == CavityAxis::kRadial ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitZ();
+}
+
+SimulationSetup setup_of(const DemCase& c) {
+  SimulationSetup s;
+  s.particle_material = c.ball_material;
+  s.wall_material = c.wall_material;
+  s.model = c.model;
+  s.particle_particle = c.ball_ball;
+  s.particle_wall = c.ball_wall;
+  s.reference_speed_m_s = c.reference_speed_m_s;
+  s.body_acceleration_m_s2 = {0.0, 0.0, -c.gravity_m_s2};
+  const Eigen::Vector3d centre(c.radius_m, 0.0, 0.0);
+  const Eigen::Vector3d axis = cavity_axis_vector(c);
+  s.planes = {{centre - 0.5 * c.cavity_depth_m * axis, axis}, {centre + 0.5 * c.cavity_depth_m * axis, -axis}};
+  s.cylinders = {{centre, axis, 0.5 * c.cavity_diameter_m}};
+  s.rotation_speed_rad_s = 2.0 * kPi * c.rotation_speed_rev_s;
+  s.rotation_axis = Eigen::Vector3d::UnitZ();
+  s.container.motion = ContainerMotion::kFixed;
+  s.container.vibration_axis = Eigen::Vector3d::UnitZ();
+  return s;
+}
+
+std::vector<Sphere> insert_balls(const DemCase& c) {
+  if (!c.explicit_balls.empty()) return c.explicit_balls;
+  const double r = 0.5 * c.ball_diameter_m;
+  const double half_depth = 0.5 * c.cavity_depth_m - r, rho_max = 0.5 * c.cavity_diameter_m - r;
+  if (half_depth <= 0.0 || rho_max <= 0.0) {
+    throw Error(message(c.source.string(), ": balls of ", c.ball_diameter_m, " m do not fit the cavity"));
+  }
+  const Eigen::Vector3d centre(c.radius_m, 0.0, 0.0);
+  const Eigen::Vector3d axis = cavity_axis_vector(c);
+  const Eigen::Vector3d u = axis.unitOrthogonal(), w = axis.cross(u);
+  std::mt19937_64 generator(c.seed);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::vector<Sphere> balls;
+  long attempts = 0;
+  while (static_cast<int>(balls.size()) < c.count) {
+    if (++attempts > 2000L * c.count + 100000) {
+      throw Error(message(c.source.string(), ": could place only ", balls.size(), " of ", c.count,
+                          " balls without overlap (random insertion jams near a 0.38 packing fraction)"));
+    }
+    const double a = unit(generator) * rho_max, b = unit(generator) * rho_max, h = unit(generator) * half_depth;
+    if (a * a + b * b > rho_max * rho_max) continue;
+    const Eigen::Vector3d x = centre + a * u + b * w + h * axis;
+    bool free = true;
+    for (const Sphere& other : balls) free = free && (other.position_m - x).squaredNorm() >= 4.0 * r * r;
+    if (!free) continue;
+    Sphere s;
+    s.radius_m = r;
+    s.position_m = x;
+    balls.push_back(s);
+  }
+  return balls;
+}
+
+double kinetic(const EnergyState& e) { return e.translational_j + e.rotational_j; }
+
+}  // namespace
+
+DemRunResult run_dem_case(const DemCase& c, const std::function<void(double)>& progress) {
+  const auto started = std::chrono::steady_clock::now();
+  Simulation sim(setup_of(c), insert_balls(c));
+  const double omega_n = 2.0 * kPi * c.natural_frequency_hz;
+  const double max_speed = std::max(1.0, 2.0 * omega_n * c.release_displacement_m + 1.0);
+  const double stable = sim.stable_time_step_s(max_speed);
+  const double dt = c.time_step_s > 0.0 ? c.time_step_s : stable;
+  if (dt > stable) {
+    throw Error(message(c.source.string(), ": time_step_s = ", dt, " s exceeds the stability limit ", stable, " s"));
+  }
+  DemRunResult out;
+  out.time_step_s = dt;
+  const double total_time = c.settle_max_s + c.ramp_s + c.hold_max_s + c.decay_s;
+  const auto report = [&] {
+    if (progress) progress(std::min(1.0, sim.time_s() / total_time));
+  };
+  const long chunk = std::max(1L, static_cast<long>(1e-3 / dt));
+
+  // Settle.
+  while (sim.time_s() < c.settle_max_s) {
+    sim.run(dt, chunk, max_speed);
+    out.steps += chunk;
+    report();
+    if (kinetic(sim.energy()) < c.settle_kinetic_energy_j) break;
+  }
+  // Fill height along the cavity axis, from the end cap that the net body force presses the bed on.
+  {
+    const Eigen::Vector3d axis = cavity_axis_vector(c);
+    const double w = 2.0 * kPi * c.rotation_speed_rev_s;
+    const Eigen::Vector3d body(w * w * c.radius_m, 0.0, -c.gravity_m_s2);
+    const double side = body.dot(axis) >= 0.0 ? 1.0 : -1.0;  // +1: the bed lies on the +axis cap
+    const double floor = c.radius_m * axis.x() + side * 0.5 * c.cavity_depth_m;
+    double reach = 0.0;
+    for (const Sphere& s : sim.spheres()) reach = std::max(reach, side * (floor - s.position_m.dot(axis)) + s.radius_m);
+    out.fill_height_m = reach;
+    out.equivalent_layers = out.fill_height_m / c.ball_diameter_m;
+  }
+  // Quasi-static displacement of the tip, then hold.
+  ContainerSetup held;
+  held.motion = ContainerMotion::kFixed;
+  const long ramp_steps = std::max(1L, static_cast<long>(c.ramp_s / dt));
+  for (long k = 1; k <= ramp_steps; ++k) {
+    const double phase = kPi * static_cast<double>(k) / static_cast<double>(ramp_steps);
+    const double y = c.release_displacement_m * 0.5 * (1.0 - std::cos(phase));
+    const double v = c.release_displacement_m * 0.5 * std::sin(phase) * kPi / c.ramp_s;
+    sim.set_container(held, y, v);
+    sim.run(dt, 1, max_speed);
+    ++out.steps;
+    if (k % chunk == 0) report();
+  }
+  sim.set_container(held, c.release_displacement_m, 0.0);
+  // The record starts with the hold, as on the rig (the segmentation looks for the release), at least
+  // 0.1 s of it and until the bed is quiet or hold_max_s has passed.
+  const long per_sample = std::max(1L, static_cast<long>(std::lround(c.output_interval_s / dt)));
+  out.sample_rate_hz = 1.0 / (static_cast<double>(per_sample) * dt);
+  double d0 = 0.0;
+  const auto sample = [&] {
+    const EnergyState e = sim.energy();
+    out.tip_displacement_m.push_back(sim.container_displacement_m());
+    out.kinetic_energy_j.push_back(kinetic(e));
+    out.dissipated_energy_j.push_back(e.dissipated() - d0);
+    sim.run(dt, per_sample, max_speed);
+    out.steps += per_sample;
+  };
+  const double hold_start = sim.time_s();
+  d0 = sim.energy().dissipated();
+  while (sim.time_s() - hold_start < std::max(0.1, c.hold_max_s)) {
+    sample();
+    if (sim.time_s() - hold_start >= 0.1 && kinetic(sim.energy()) < c.settle_kinetic_energy_j) break;
+  }
+  report();
+
+  // Release onto the beam (or the validation motions).
+  ContainerSetup beam;
+  beam.motion = c.motion;
+  beam.mass_kg = c.equivalent_mass_kg;
+  beam.stiffness_n_m = c.equivalent_mass_kg * omega_n * omega_n;
+  beam.damping_n_s_m = 2.0 * c.damping_ratio * c.equivalent_mass_kg * omega_n;
+  beam.amplitude_m = c.prescribed_amplitude_m;
+  beam.frequency_hz = c.prescribed_frequency_hz;
+  sim.set_container(beam, c.motion == ContainerMotion::kSdof ? c.release_displacement_m : 0.0, 0.0);
+  const EnergyState at_release = sim.energy();
+  const double e0 = at_release.total();
+  d0 = at_release.dissipated();
+  const long samples = static_cast<long>(c.decay_s * out.sample_rate_hz);
+  for (long k = 0; k < samples; ++k) {
+    sample();
+    if (k % 50 == 0) report();
+  }
+  const EnergyState end = sim.energy();
+  out.energy_balance_error = e0 > 0.0 ? std::abs(end.total() + end.dissipated() - d0 - e0) / e0 : 0.0;
+  out.release_index = static_cast<std::size_t>(out.tip_displacement_m.size() - static_cast<std::size_t>(samples));
+  out.final_balls = sim.spheres();
+  out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  out.particle_steps_per_second =
+      out.wall_time_s > 0.0 ? static_cast<double>(out.steps) * static_cast<double>(sim.spheres().size()) / out.wall_time_s : 0.0;
+  return out;
+}
+
+DemCase read_dem_case(const std::filesystem::path& path) {
+  if (!std::filesystem::exists(path)) throw Error(message(path.string(), ": no such file"));
+  toml::table t;
+  try {
+    t = toml::parse_file(path.string());
+  } catch (const toml::parse_error& e) {
+    throw Error(message(path.string(), ":", e.source().begin.line, ": ", e.description()));
+  }
+  DemCase c;
+  c.source = path;
+  const auto number = [&](const char* table, const char* key, double fallback) {
+    const auto node = t[table][key];
+    if (!node) return fallback;
+    const auto v = node.value<double>();
+    if (!v) throw Error(message(path.string(), ":", node.node()->source().begin.line, ": [", table, "] ", key, " must be a number"));
+    return *v;
+  };
+  const auto text = [&](const char* table, const char* key, const std::string& fallback) {
+    const auto node = t[table][key];
+    if (!node) return fallback;
+    const auto v = node.value<std::string>();
+    if (!v) throw Error(message(path.string(), ": [", table, "] ", key, " must be text"));
+    return *v;
+  };
+  c.count = static_cast<int>(number("particles", "count", c.count));
+  c.ball_diameter_m = number("particles", "diameter_m", c.ball_diameter_m);
+  c.ball_material = {number("particles", "youngs_modulus_pa", 200e9), number("particles", "poisson_ratio", 0.3),
+                     number("particles", "density_kg_m3", 7850.0)};
+  c.seed = static_cast<std::uint64_t>(number("particles", "seed", 1.0));
+  if (const auto* balls = t["particles"]["ball"].as_array()) {
+    for (const auto& node : *balls) {
+      const auto* entry = node.as_table();
+      Sphere s;
+      s.radius_m = 0.5 * c.ball_diameter_m;
+      const auto vector = [&](const char* key, Eigen::Vector3d& v) {
+        if (entry == nullptr) return;
+        if (const auto* a = (*entry)[key].as_array(); a != nullptr && a->size() == 3) {
+          for (std::size_t k = 0; k < 3; ++k) v[static_cast<Eigen::Index>(k)] = (*a)[k].value<double>().value_or(0.0);
+        }
+      };
+      vector("position_m", s.position_m);
+      vector("velocity_m_s", s.velocity_m_s);
+      vector("angular_velocity_rad_s", s.angular_velocity_rad_s);
+      c.explicit_balls.push_back(s);
+    }
+    c.count = static_cast<int>(c.explicit_balls.size());
+  }
+  c.wall_material = {number("walls", "youngs_modulus_pa", 200e9), number("walls", "poisson_ratio", 0.3),
+                     number("walls", "density_kg_m3", 7850.0)};
+  const std::string model = text("contact", "model", "hertz_mindlin");
+  if (model == "hertz_mindlin") {
+    c.model = NormalModel::kHertzMindlin;
+  } else if (model == "linear_spring_dashpot") {
+    c.model = NormalModel::kLinearSpringDashpot;
+  } else {
+    throw Error(message(path.string(), ": [contact] model '", model, "' is not hertz_mindlin or linear_spring_dashpot"));
+  }
+  c.ball_ball = {number("contact", "restitution_ball_ball", 0.8), number("contact", "friction_ball_ball", 0.3)};
+  c.ball_wall = {number("contact", "restitution_ball_wall", 0.8), number("contact", "friction_ball_wall", 0.3)};
+  c.reference_speed_m_s = number("contact", "reference_speed_m_s", 1.0);
+  c.cavity_diameter_m = number("cavity", "diameter_m", c.cavity_diameter_m);
+  c.cavity_depth_m = number("cavity", "depth_m", c.cavity_depth_m);
+  const std::string axis = text("cavity", "axis", "radial");
+  if (axis != "radial" && axis != "vibration") {
+    throw Error(message(path.string(), ": [cavity] axis '", axis, "' is not radial or vibration"));
+  }
+  c.cavity_axis = axis == "radial" ? CavityAxis::kRadial : CavityAxis::kVibration;
+  c.radius_m = number("cavity", "radius_m", c.radius_m);
+  c.container_id = text("cavity", "container_id", c.container_id);
+  c.rotation_speed_rev_s = number("frame", "rotation_speed_rev_s", 0.0);
+  c.gravity_m_s2 = number("frame", "gravity_m_s2", 9.81);
+  const std::string motion = text("beam", "motion", "sdof");
+  if (motion == "sdof") {
+    c.motion = ContainerMotion::kSdof;
+  } else if (motion == "fixed") {
+    c.motion = ContainerMotion::kFixed;
+  } else if (motion == "prescribed") {
+    c.motion = ContainerMotion::kPrescribed;
+  } else {
+    throw Error(message(path.string(), ": [beam] motion '", motion, "' is not sdof, fixed or prescribed"));
+  }
+  c.equivalent_mass_kg = number("beam", "equivalent_mass_kg", c.equivalent_mass_kg);
+  c.natural_frequency_hz = number("beam", "natural_frequency_hz", c.natural_frequency_hz);
+  c.damping_ratio = number("beam", "damping_ratio", c.damping_ratio);
+  c.prescribed_amplitude_m = number("beam", "amplitude_m", 0.0);
+  c.prescribed_frequency_hz = number("beam", "frequency_hz", 0.0);
+  c.settle_max_s = number("procedure", "settle_max_s", c.settle_max_s);
+  c.settle_kinetic_energy_j = number("procedure", "settle_kinetic_energy_j", c.settle_kinetic_energy_j);
+  c.release_displacement_m = number("procedure", "release_displacement_m", c.release_displacement_m);
+  c.ramp_s = number("procedure", "ramp_s", c.ramp_s);
+  c.hold_max_s = number("procedure", "hold_max_s", c.hold_max_s);
+  c.decay_s = number("procedure", "decay_s", c.decay_s);
+  c.time_step_s = number("procedure", "time_step_s", 0.0);
+  c.output_interval_s = number("procedure", "output_interval_s", c.output_interval_s);
+  if (c.count < 0 || !(c.ball_diameter_m > 0.0) || !(c.decay_s > 0.0) || !(c.output_interval_s > 0.0) ||
+      !(c.equivalent_mass_kg > 0.0) || !(c.natural_frequency_hz > 0.0)) {
+    throw Error(message(path.string(), ": count, diameter_m, decay_s, output_interval_s, equivalent_mass_kg and "
+                                       "natural_frequency_hz must be positive"));
+  }
+  return c;
+}
+
+}  // namespace damprig::dem
