@@ -1,5 +1,7 @@
 #include "hdf5_file.hpp"
 
+#include <cmath>
+
 #include "damprig/reduce/error.hpp"
 #include "damprig/reduce/output_file.hpp"
 
@@ -194,6 +196,19 @@ void write_file_atomically(const std::filesystem::path& path, const std::functio
     throw;
   }
   reduce::commit_temporary(temporary, path);
+}
+
+double attribute_number(const std::map<std::string, AttributeValue>& attributes, const std::string& key) {
+  const auto found = attributes.find(key);
+  return found != attributes.end() && std::holds_alternative<double>(found->second) ? std::get<double>(found->second)
+                                                                                    : std::nan("");
+}
+
+std::string attribute_text(const std::map<std::string, AttributeValue>& attributes, const std::string& key) {
+  const auto found = attributes.find(key);
+  return found != attributes.end() && std::holds_alternative<std::string>(found->second)
+             ? std::get<std::string>(found->second)
+             : std::string();
 }
 
 std::vector<std::string> link_names(const File& file, hid_t group, const std::string& what) {

@@ -68,6 +68,10 @@ void write_attribute_group(const File& file, hid_t location, const std::string& 
 // the file is flushed; on any failure the temporary is removed and the error passed on.
 void write_file_atomically(const std::filesystem::path& path, const std::function<void(File&)>& write);
 
+// A numeric attribute of a read-back set (NaN when missing or text), a text one ("" otherwise).
+double attribute_number(const std::map<std::string, AttributeValue>& attributes, const std::string& key);
+std::string attribute_text(const std::map<std::string, AttributeValue>& attributes, const std::string& key);
+
 // Names of the links directly under a group, in creation-independent (name) order.
 std::vector<std::string> link_names(const File& file, hid_t group, const std::string& what);
 

@@ -22,17 +22,6 @@ std::string decay_group_name(const DecayResult& d) {
   return name.str();
 }
 
-double number_of(const std::map<std::string, detail::AttributeValue>& a, const std::string& key) {
-  const auto found = a.find(key);
-  return found != a.end() && std::holds_alternative<double>(found->second) ? std::get<double>(found->second)
-                                                                            : std::nan("");
-}
-
-std::string text_of(const std::map<std::string, detail::AttributeValue>& a, const std::string& key) {
-  const auto found = a.find(key);
-  return found != a.end() && std::holds_alternative<std::string>(found->second) ? std::get<std::string>(found->second) : "";
-}
-
 }  // namespace
 
 void write_results(const std::filesystem::path& path,
@@ -119,7 +108,7 @@ void write_results(const std::filesystem::path& path,
 ResultsFile read_results(const std::filesystem::path& path) {
   const auto file = detail::File::open_read_only(path);
   const auto root = detail::read_attributes(file, file.root(), "the root group");
-  if (text_of(root, "format") != kFormat) {
+  if (detail::attribute_text(root, "format") != kFormat) {
     throw Error(message(path.string(), ": not a damprig results file (root attribute format != '", kFormat, "')"));
   }
   ResultsFile out;
@@ -132,27 +121,27 @@ ResultsFile read_results(const std::filesystem::path& path) {
     const auto g = detail::open_group(file, decays.get(), name);
     const auto a = detail::read_attributes(file, g.get(), "/decays/" + name);
     DecayResult d;
-    d.recording = text_of(a, "recording");
-    d.index = static_cast<std::size_t>(number_of(a, "index"));
-    d.configuration = text_of(a, "configuration");
-    d.container_id = text_of(a, "container_id");
-    d.ball_diameter_m = number_of(a, "ball_diameter_m");
-    d.radius_m = number_of(a, "radius_m");
-    d.accepted = number_of(a, "accepted") > 0.5;
-    d.reason = text_of(a, "reason");
-    d.rotation_speed_rev_s = number_of(a, "rotation_speed_rev_s");
-    d.gamma_r = number_of(a, "gamma_r");
-    d.strain_to_tip_ratio = number_of(a, "strain_to_tip_ratio");
-    d.release_gamma = number_of(a, "release_gamma");
-    d.analysis.start_time_s = number_of(a, "start_time_s");
-    d.analysis.end_time_s = number_of(a, "end_time_s");
-    d.analysis.natural_frequency_hz = number_of(a, "natural_frequency_hz");
-    d.analysis.damping_ratio = number_of(a, "damping_ratio");
-    d.analysis.damping_ratio_logdec = number_of(a, "damping_ratio_logdec");
-    d.analysis.damping_ratio_freevib = number_of(a, "damping_ratio_freevib");
-    d.analysis.initial_amplitude = number_of(a, "initial_amplitude_m");
-    d.segment_start_s = number_of(a, "segment_start_s");
-    d.sample_rate_hz = number_of(a, "sample_rate_hz");
+    d.recording = detail::attribute_text(a, "recording");
+    d.index = static_cast<std::size_t>(detail::attribute_number(a, "index"));
+    d.configuration = detail::attribute_text(a, "configuration");
+    d.container_id = detail::attribute_text(a, "container_id");
+    d.ball_diameter_m = detail::attribute_number(a, "ball_diameter_m");
+    d.radius_m = detail::attribute_number(a, "radius_m");
+    d.accepted = detail::attribute_number(a, "accepted") > 0.5;
+    d.reason = detail::attribute_text(a, "reason");
+    d.rotation_speed_rev_s = detail::attribute_number(a, "rotation_speed_rev_s");
+    d.gamma_r = detail::attribute_number(a, "gamma_r");
+    d.strain_to_tip_ratio = detail::attribute_number(a, "strain_to_tip_ratio");
+    d.release_gamma = detail::attribute_number(a, "release_gamma");
+    d.analysis.start_time_s = detail::attribute_number(a, "start_time_s");
+    d.analysis.end_time_s = detail::attribute_number(a, "end_time_s");
+    d.analysis.natural_frequency_hz = detail::attribute_number(a, "natural_frequency_hz");
+    d.analysis.damping_ratio = detail::attribute_number(a, "damping_ratio");
+    d.analysis.damping_ratio_logdec = detail::attribute_number(a, "damping_ratio_logdec");
+    d.analysis.damping_ratio_freevib = detail::attribute_number(a, "damping_ratio_freevib");
+    d.analysis.initial_amplitude = detail::attribute_number(a, "initial_amplitude_m");
+    d.segment_start_s = detail::attribute_number(a, "segment_start_s");
+    d.sample_rate_hz = detail::attribute_number(a, "sample_rate_hz");
     d.tip_displacement_m = detail::read_vector(file, g.get(), "tip_displacement_m");
     const auto t = detail::read_vector(file, g.get(), "t_s");
     const auto amp = detail::read_vector(file, g.get(), "amplitude_m");
@@ -172,15 +161,15 @@ ResultsFile read_results(const std::filesystem::path& path) {
     const auto a = detail::read_attributes(file, g.get(), "/zones/" + name);
     DampingZones z;
     z.configuration = name;
-    z.status = text_of(a, "status");
-    z.points = static_cast<std::size_t>(number_of(a, "points"));
-    z.transition_gamma_ratio = number_of(a, "transition_gamma_ratio");
-    z.low_zone_damping_ratio = number_of(a, "low_zone_damping_ratio");
-    z.high_zone_damping_ratio = number_of(a, "high_zone_damping_ratio");
-    z.release_gamma = number_of(a, "release_gamma");
-    z.high_zone_limit_gamma_r = number_of(a, "high_zone_limit_gamma_r");
-    z.low_zone_limit_gamma_r = number_of(a, "low_zone_limit_gamma_r");
-    z.reference_damping_ratio = number_of(a, "reference_damping_ratio");
+    z.status = detail::attribute_text(a, "status");
+    z.points = static_cast<std::size_t>(detail::attribute_number(a, "points"));
+    z.transition_gamma_ratio = detail::attribute_number(a, "transition_gamma_ratio");
+    z.low_zone_damping_ratio = detail::attribute_number(a, "low_zone_damping_ratio");
+    z.high_zone_damping_ratio = detail::attribute_number(a, "high_zone_damping_ratio");
+    z.release_gamma = detail::attribute_number(a, "release_gamma");
+    z.high_zone_limit_gamma_r = detail::attribute_number(a, "high_zone_limit_gamma_r");
+    z.low_zone_limit_gamma_r = detail::attribute_number(a, "low_zone_limit_gamma_r");
+    z.reference_damping_ratio = detail::attribute_number(a, "reference_damping_ratio");
     out.zones.push_back(z);
   }
   return out;

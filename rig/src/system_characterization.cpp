@@ -114,15 +114,8 @@ void write_system(const std::filesystem::path& path, const SystemCharacterizatio
 SystemCharacterization read_system(const std::filesystem::path& path) {
   const auto file = detail::File::open_read_only(path);
   const auto root = detail::read_attributes(file, file.root(), "the root group");
-  const auto text = [&](const char* key) {
-    const auto found = root.find(key);
-    return found != root.end() && std::holds_alternative<std::string>(found->second) ? std::get<std::string>(found->second)
-                                                                                      : std::string();
-  };
-  const auto number = [&](const char* key) {
-    const auto found = root.find(key);
-    return found != root.end() && std::holds_alternative<double>(found->second) ? std::get<double>(found->second) : 0.0;
-  };
+  const auto text = [&](const char* key) { return detail::attribute_text(root, key); };
+  const auto number = [&](const char* key) { return detail::attribute_number(root, key); };
   if (text("format") != "damprig-system") {
     throw Error(damprig::detail::message(path.string(), ": not a damprig system file (from damprig characterize)"));
   }
