@@ -15,3 +15,13 @@ damprig_target_options(analytic_signal_memory)
 add_executable(rig_reduce_bench rig_reduce_bench.cpp)
 target_link_libraries(rig_reduce_bench PRIVATE damprig::rig benchmark::benchmark)
 damprig_target_options(rig_reduce_bench)
+
+# The DEM on the 1000-ball bed, side by side with LIGGGHTS in bench/compare_with_liggghts.sh.
+add_executable(dem_bench dem_bench.cpp)
+target_link_libraries(dem_bench PRIVATE damprig::dem benchmark::benchmark)
+damprig_target_options(dem_bench)
+
+# Our side of the LIGGGHTS validation cases (docs/dem-validation.md).
+add_executable(dem_peer_cases dem_peer_cases.cpp)
+target_link_libraries(dem_peer_cases PRIVATE damprig::dem)
+damprig_target_options(dem_peer_cases)

@@ -1,14 +1,16 @@
 add_library(damprig_dem
   src/contact_law.cpp
   src/dem_case.cpp
-  src/simulation.cpp)
+  src/simulation.cpp
+  src/vtk_output.cpp)
 add_library(damprig::dem ALIAS damprig_dem)
 set_target_properties(damprig_dem PROPERTIES EXPORT_NAME dem)
 target_include_directories(damprig_dem PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 find_package(tomlplusplus REQUIRED)
-target_link_libraries(damprig_dem PUBLIC damprig::reduce Eigen3::Eigen PRIVATE tomlplusplus::tomlplusplus)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+target_link_libraries(damprig_dem PUBLIC damprig::reduce Eigen3::Eigen PRIVATE tomlplusplus::tomlplusplus OpenMP::OpenMP_CXX)
 damprig_target_options(damprig_dem)
 
 install(TARGETS damprig_dem EXPORT damprigTargets

@@ -33,33 +33,20 @@ ContactLaw::ContactLaw(NormalModel model,
   DAMPRIG_CHECK(e_star_ > 0.0 && g_star_ > 0.0, "effective moduli must be positive");
   const double log_e = std::log(properties.restitution);
   beta_ = log_e / std::sqrt(log_e * log_e + std::numbers::pi * std::numbers::pi);
+  DAMPRIG_CHECK(properties.rolling_friction >= 0.0, "rolling friction ", properties.rolling_friction,
+                " must not be negative");
+  // S_n = 2 E* sqrt(R* delta), S_t = 8 G* sqrt(R* delta); gamma = -2 sqrt(5/6) beta sqrt(S m*).
+  const double damping = -2.0 * std::sqrt(5.0 / 6.0) * beta_;
+  normal_stiffness_factor_ = 4.0 / 3.0 * e_star_;
+  normal_damping_factor_ = damping * std::sqrt(2.0 * e_star_);
+  tangential_stiffness_factor_ = 8.0 * g_star_;
+  tangential_damping_factor_ = damping * std::sqrt(8.0 * g_star_);
 }
 
 double ContactLaw::linear_stiffness(double r, double m) const {
   const double sqrt_r = std::sqrt(r);
   return 16.0 / 15.0 * sqrt_r * e_star_ *
          std::pow(15.0 * m * reference_speed_ * reference_speed_ / (16.0 * sqrt_r * e_star_), 0.2);
-}
-
-ContactCoefficients ContactLaw::at(double overlap, double r, double m) const {
-  ContactCoefficients c;
-  if (overlap <= 0.0) return c;
-  const double damping_factor = -2.0 * std::sqrt(5.0 / 6.0) * beta_;
-  if (model_ == NormalModel::kHertzMindlin) {
-    const double root = std::sqrt(r * overlap);
-    const double s_n = 2.0 * e_star_ * root;
-    const double s_t = 8.0 * g_star_ * root;
-    c.normal_stiffness = 4.0 / 3.0 * e_star_ * root;
-    c.normal_damping = damping_factor * std::sqrt(s_n * m);
-    c.tangential_stiffness = s_t;
-    c.tangential_damping = damping_factor * std::sqrt(s_t * m);
-  } else {
-    c.normal_stiffness = linear_stiffness(r, m);
-    c.normal_damping = 2.0 * std::abs(beta_) * std::sqrt(m * c.normal_stiffness);
-    c.tangential_stiffness = 2.0 / 7.0 * c.normal_stiffness;
-    c.tangential_damping = 2.0 * std::abs(beta_) * std::sqrt(m * c.tangential_stiffness);
-  }
-  return c;
 }
 
 double ContactLaw::normal_elastic_energy(double overlap, double r, double m) const {

@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <chrono>
 #include <cmath>
+#include <numeric>
 #include <numbers>
 #include <random>
 #include <toml++/toml.h>
@@ -20,7 +21,9 @@ Eigen::Vector3d cavity_axis_vector(const DemCase& c) {
   return c.cavity_axis == CavityAxis::kRadial ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitZ();
 }
 
-SimulationSetup setup_of(const DemCase& c) {
+}  // namespace
+
+SimulationSetup simulation_setup(const DemCase& c) {
   SimulationSetup s;
   s.particle_material = c.ball_material;
   s.wall_material = c.wall_material;
@@ -37,6 +40,8 @@ SimulationSetup setup_of(const DemCase& c) {
   s.rotation_axis = Eigen::Vector3d::UnitZ();
   s.container.motion = ContainerMotion::kFixed;
   s.container.vibration_axis = Eigen::Vector3d::UnitZ();
+  s.rolling = c.rolling;
+  s.threads = c.threads;
   return s;
 }
 
@@ -73,13 +78,34 @@ std::vector<Sphere> insert_balls(const DemCase& c) {
   return balls;
 }
 
+BedMeasure measure_bed(const DemCase& c, const std::vector<Sphere>& balls) {
+  BedMeasure out;
+  if (balls.empty()) return out;
+  const Eigen::Vector3d axis = cavity_axis_vector(c);
+  const double w = 2.0 * kPi * c.rotation_speed_rev_s;
+  const Eigen::Vector3d body(w * w * c.radius_m, 0.0, -c.gravity_m_s2);
+  const double side = body.dot(axis) >= 0.0 ? 1.0 : -1.0;  // +1: the bed lies on the +axis cap
+  const double floor = c.radius_m * axis.x() + side * 0.5 * c.cavity_depth_m;
+  double sum = 0.0, solid = 0.0;
+  for (const Sphere& s : balls) {
+    sum += side * (floor - s.position_m.dot(axis));
+    solid += 4.0 / 3.0 * kPi * std::pow(s.radius_m, 3);
+  }
+  out.fill_height_m = 2.0 * sum / static_cast<double>(balls.size());
+  out.equivalent_layers = out.fill_height_m / c.ball_diameter_m;
+  out.packing_fraction = solid / (0.25 * kPi * c.cavity_diameter_m * c.cavity_diameter_m * out.fill_height_m);
+  return out;
+}
+
+namespace {
+
 double kinetic(const EnergyState& e) { return e.translational_j + e.rotational_j; }
 
 }  // namespace
 
 DemRunResult run_dem_case(const DemCase& c, const std::function<void(double)>& progress) {
   const auto started = std::chrono::steady_clock::now();
-  Simulation sim(setup_of(c), insert_balls(c));
+  Simulation sim(simulation_setup(c), insert_balls(c));
   const double omega_n = 2.0 * kPi * c.natural_frequency_hz;
   const double max_speed = std::max(1.0, 2.0 * omega_n * c.release_displacement_m + 1.0);
   const double stable = sim.stable_time_step_s(max_speed);
@@ -102,18 +128,10 @@ DemRunResult run_dem_case(const DemCase& c, const std::function<void(double)>& p
     report();
     if (kinetic(sim.energy()) < c.settle_kinetic_energy_j) break;
   }
-  // Fill height along the cavity axis, from the end cap that the net body force presses the bed on.
-  {
-    const Eigen::Vector3d axis = cavity_axis_vector(c);
-    const double w = 2.0 * kPi * c.rotation_speed_rev_s;
-    const Eigen::Vector3d body(w * w * c.radius_m, 0.0, -c.gravity_m_s2);
-    const double side = body.dot(axis) >= 0.0 ? 1.0 : -1.0;  // +1: the bed lies on the +axis cap
-    const double floor = c.radius_m * axis.x() + side * 0.5 * c.cavity_depth_m;
-    double reach = 0.0;
-    for (const Sphere& s : sim.spheres()) reach = std::max(reach, side * (floor - s.position_m.dot(axis)) + s.radius_m);
-    out.fill_height_m = reach;
-    out.equivalent_layers = out.fill_height_m / c.ball_diameter_m;
-  }
+  const BedMeasure bed = measure_bed(c, sim.spheres());
+  out.fill_height_m = bed.fill_height_m;
+  out.equivalent_layers = bed.equivalent_layers;
+  out.packing_fraction = bed.packing_fraction;
   // Quasi-static displacement of the tip, then hold.
   ContainerSetup held;
   held.motion = ContainerMotion::kFixed;
@@ -132,13 +150,27 @@ DemRunResult run_dem_case(const DemCase& c, const std::function<void(double)>& p
   // 0.1 s of it and until the bed is quiet or hold_max_s has passed.
   const long per_sample = std::max(1L, static_cast<long>(std::lround(c.output_interval_s / dt)));
   out.sample_rate_hz = 1.0 / (static_cast<double>(per_sample) * dt);
+  // Snapshots every per_snapshot steps (0: only at the release and the end); the samples and
+  // snapshots fall on multiples of `unit` steps.
+  const long per_snapshot = c.snapshot_interval_s > 0.0 ? std::max(1L, static_cast<long>(std::lround(c.snapshot_interval_s / dt))) : 0;
+  const long unit = per_snapshot > 0 ? std::gcd(per_sample, per_snapshot) : per_sample;
+  long recorded_steps = 0;
+  const auto snapshot = [&] {
+    out.snapshots.push_back({sim.time_s(), sim.container_displacement_m(), sim.spheres()});
+  };
   double d0 = 0.0;
   const auto sample = [&] {
     const EnergyState e = sim.energy();
     out.tip_displacement_m.push_back(sim.container_displacement_m());
     out.kinetic_energy_j.push_back(kinetic(e));
     out.dissipated_energy_j.push_back(e.dissipated() - d0);
-    sim.run(dt, per_sample, max_speed);
+    out.energy.push_back(e);
+    out.granular_temperature_j.push_back(sim.granular_temperature_j());
+    for (long done = 0; done < per_sample; done += unit) {
+      if (per_snapshot > 0 && recorded_steps % per_snapshot == 0) snapshot();
+      sim.run(dt, unit, max_speed);
+      recorded_steps += unit;
+    }
     out.steps += per_sample;
   };
   const double hold_start = sim.time_s();
@@ -158,6 +190,7 @@ DemRunResult run_dem_case(const DemCase& c, const std::function<void(double)>& p
   beam.amplitude_m = c.prescribed_amplitude_m;
   beam.frequency_hz = c.prescribed_frequency_hz;
   sim.set_container(beam, c.motion == ContainerMotion::kSdof ? c.release_displacement_m : 0.0, 0.0);
+  if (per_snapshot == 0) snapshot();
   const EnergyState at_release = sim.energy();
   const double e0 = at_release.total();
   d0 = at_release.dissipated();
@@ -166,6 +199,7 @@ DemRunResult run_dem_case(const DemCase& c, const std::function<void(double)>& p
     sample();
     if (k % 50 == 0) report();
   }
+  if (per_snapshot == 0) snapshot();
   const EnergyState end = sim.energy();
   out.energy_balance_error = e0 > 0.0 ? std::abs(end.total() + end.dissipated() - d0 - e0) / e0 : 0.0;
   out.release_index = static_cast<std::size_t>(out.tip_displacement_m.size() - static_cast<std::size_t>(samples));
@@ -233,8 +267,20 @@ DemCase read_dem_case(const std::filesystem::path& path) {
   } else {
     throw Error(message(path.string(), ": [contact] model '", model, "' is not hertz_mindlin or linear_spring_dashpot"));
   }
-  c.ball_ball = {number("contact", "restitution_ball_ball", 0.8), number("contact", "friction_ball_ball", 0.3)};
-  c.ball_wall = {number("contact", "restitution_ball_wall", 0.8), number("contact", "friction_ball_wall", 0.3)};
+  c.ball_ball = {number("contact", "restitution_ball_ball", 0.8), number("contact", "friction_ball_ball", 0.3),
+                 number("contact", "rolling_friction_ball_ball", 0.0)};
+  c.ball_wall = {number("contact", "restitution_ball_wall", 0.8), number("contact", "friction_ball_wall", 0.3),
+                 number("contact", "rolling_friction_ball_wall", 0.0)};
+  const std::string rolling = text("contact", "rolling_model", "none");
+  if (rolling == "none") {
+    c.rolling = RollingModel::kNone;
+  } else if (rolling == "cdt") {
+    c.rolling = RollingModel::kConstantTorque;
+  } else if (rolling == "epsd2") {
+    c.rolling = RollingModel::kElasticPlastic;
+  } else {
+    throw Error(message(path.string(), ": [contact] rolling_model '", rolling, "' is not none, cdt or epsd2"));
+  }
   c.reference_speed_m_s = number("contact", "reference_speed_m_s", 1.0);
   c.cavity_diameter_m = number("cavity", "diameter_m", c.cavity_diameter_m);
   c.cavity_depth_m = number("cavity", "depth_m", c.cavity_depth_m);
@@ -270,6 +316,8 @@ DemCase read_dem_case(const std::filesystem::path& path) {
   c.decay_s = number("procedure", "decay_s", c.decay_s);
   c.time_step_s = number("procedure", "time_step_s", 0.0);
   c.output_interval_s = number("procedure", "output_interval_s", c.output_interval_s);
+  c.snapshot_interval_s = number("procedure", "snapshot_interval_s", 0.0);
+  if (c.snapshot_interval_s < 0.0) throw Error(message(path.string(), ": [procedure] snapshot_interval_s must not be negative"));
   if (c.count < 0 || !(c.ball_diameter_m > 0.0) || !(c.decay_s > 0.0) || !(c.output_interval_s > 0.0) ||
       !(c.equivalent_mass_kg > 0.0) || !(c.natural_frequency_hz > 0.0)) {
     throw Error(message(path.string(), ": count, diameter_m, decay_s, output_interval_s, equivalent_mass_kg and "

@@ -1,5 +1,7 @@
 #include "damprig/dem/simulation.hpp"
 
+#include <omp.h>
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -16,6 +18,8 @@ ContactLaw make_law(const SimulationSetup& s, const Material& other, const Conta
                     effective_shear_modulus(s.particle_material, other), properties, s.reference_speed_m_s);
 }
 
+std::size_t index(int i) { return static_cast<std::size_t>(i); }
+
 }  // namespace
 
 Simulation::Simulation(SimulationSetup setup, std::vector<Sphere> spheres)
@@ -23,8 +27,11 @@ Simulation::Simulation(SimulationSetup setup, std::vector<Sphere> spheres)
       spheres_(std::move(spheres)),
       particle_law_(make_law(setup_, setup_.particle_material, setup_.particle_particle)),
       wall_law_(make_law(setup_, setup_.wall_material, setup_.particle_wall)) {
+  DAMPRIG_CHECK(setup_.threads >= 1, "threads ", setup_.threads, " must be at least 1");
   for (const Sphere& s : spheres_) {
     DAMPRIG_CHECK(s.radius_m > 0.0, "sphere radius ", s.radius_m, " m must be positive");
+    DAMPRIG_CHECK(s.position_m.allFinite() && s.velocity_m_s.allFinite() && s.angular_velocity_rad_s.allFinite(),
+                  "sphere position, velocity and spin must be finite");
     const double m = setup_.particle_material.density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * std::pow(s.radius_m, 3);
     mass_.push_back(m);
     inertia_.push_back(0.4 * m * s.radius_m * s.radius_m);
@@ -39,10 +46,18 @@ Simulation::Simulation(SimulationSetup setup, std::vector<Sphere> spheres)
     y_ = setup_.container.initial_displacement_m;
     y_dot_ = setup_.container.initial_velocity_m_s;
   }
+  walls_ = setup_.planes.size() + setup_.cylinders.size();
+  const std::size_t n = spheres_.size();
   update_container_kinematics(0.0);
-  force_.assign(spheres_.size(), Eigen::Vector3d::Zero());
-  torque_.assign(spheres_.size(), Eigen::Vector3d::Zero());
-  compute_forces(0.0);
+  force_.assign(n, Eigen::Vector3d::Zero());
+  torque_.assign(n, Eigen::Vector3d::Zero());
+  wall_state_.assign(n * walls_, ContactState{});
+  ball_wall_force_.assign(n, Eigen::Vector3d::Zero());
+  dissipated_.assign(n, DissipationRecord{});
+  build_neighbour_list();
+  for (int i = 0; i < static_cast<int>(n); ++i) pair_forces(i, 0.0);
+  for (int i = 0; i < static_cast<int>(n); ++i) gather_forces(i, 0.0);
+  sum_wall_force();
 }
 
 void Simulation::set_container(const ContainerSetup& container, double displacement_m, double velocity_m_s) {
@@ -71,6 +86,13 @@ Eigen::Vector3d Simulation::body_acceleration(std::size_t i) const {
   return a;
 }
 
+double Simulation::skin_m() const {
+  if (setup_.neighbour_skin_m >= 0.0) return setup_.neighbour_skin_m;
+  double d = 0.0;
+  for (const Sphere& s : spheres_) d = std::max(d, 2.0 * s.radius_m);
+  return 0.1 * d;
+}
+
 double Simulation::stable_time_step_s(double max_impact_speed_m_s) const {
   double smallest = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < spheres_.size(); ++i) {
@@ -89,74 +111,26 @@ double Simulation::stable_time_step_s(double max_impact_speed_m_s) const {
   return smallest;
 }
 
-void Simulation::add_contact(int i, int j, const Eigen::Vector3d& n, double overlap, const Eigen::Vector3d& v_rel,
-                             double radius_i, double r_eff, double m_eff, const ContactLaw& law, double dt) {
-  Contact& c = contacts_[{i, j}];
-  // Spring energy at the end of the previous step, with its stiffness then.
-  const double stored_before = 0.5 * c.tangential_stiffness * c.tangential_spring_m.squaredNorm();
-  c.touched = true;
-  c.overlap_m = overlap;
-  c.effective_radius_m = r_eff;
-  c.effective_mass_kg = m_eff;
-  const ContactCoefficients k = law.at(overlap, r_eff, m_eff);
-  c.tangential_stiffness = k.tangential_stiffness;
-  const double v_n = v_rel.dot(n);  // separation rate (negative while approaching)
-  const double normal_force = k.normal_stiffness * overlap - k.normal_damping * v_n;
-  const Eigen::Vector3d v_t = v_rel - v_n * n;
-  // Keep the spring in the current tangent plane (rotate it, preserving its length), then extend it.
-  Eigen::Vector3d& spring = c.tangential_spring_m;
-  const double length = spring.norm();
-  spring -= spring.dot(n) * n;
-  if (spring.norm() > 0.0) spring *= length / spring.norm();
-  spring += v_t * dt;
-  Eigen::Vector3d tangential = -k.tangential_stiffness * spring - k.tangential_damping * v_t;
-  const double limit = law.friction() * std::abs(normal_force);
-  const bool sliding = tangential.norm() > limit;
-  if (sliding) {
-    tangential *= limit / tangential.norm();  // the spring follows the Coulomb force
-    spring = k.tangential_stiffness > 0.0 ? Eigen::Vector3d(-(tangential + k.tangential_damping * v_t) / k.tangential_stiffness)
-                                          : Eigen::Vector3d::Zero();
-  }
-  // Dissipation: the normal dashpot's power; in the tangent plane, the work of the tangential force
-  // on the relative motion that the spring did not store (dashpot while sticking, Coulomb sliding).
-  normal_dissipated_ += k.normal_damping * v_n * v_n * dt;
-  const double stored_after = 0.5 * k.tangential_stiffness * spring.squaredNorm();
-  const double lost = -tangential.dot(v_t) * dt - (stored_after - stored_before);
-  (sliding ? friction_dissipated_ : tangential_dissipated_) += lost;
-  const Eigen::Vector3d f = normal_force * n + tangential;
-  force_[static_cast<std::size_t>(i)] += f;
-  torque_[static_cast<std::size_t>(i)] += (-radius_i * n).cross(tangential);
-  if (j >= 0) {
-    force_[static_cast<std::size_t>(j)] -= f;
-    torque_[static_cast<std::size_t>(j)] += (-spheres_[static_cast<std::size_t>(j)].radius_m * n).cross(tangential);
-  }
-  ++contact_count_;
-}
-
-void Simulation::compute_forces(double dt) {
-  for (std::size_t i = 0; i < spheres_.size(); ++i) {
-    force_[i] = mass_[i] * body_acceleration(i);
-    torque_[i].setZero();
-  }
-  for (auto& [key, c] : contacts_) c.touched = false;
-  contact_count_ = 0;
-  wall_force_.setZero();
-  const Eigen::Vector3d wall_offset = y_ * setup_.container.vibration_axis;
-  const Eigen::Vector3d wall_velocity = y_dot_ * setup_.container.vibration_axis;
+void Simulation::build_neighbour_list() {
   const int n = static_cast<int>(spheres_.size());
-
-  // Cell list: cubic cells of the largest diameter over the particles' bounding box.
+  const double skin = skin_m();
+  // Cubic cells of the largest interaction range over the balls' bounding box; coarser when a ball
+  // has strayed so far that the grid would outgrow the ball count.
   double cell = 0.0;
   Eigen::Vector3d low = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
   Eigen::Vector3d high = -low;
   for (const Sphere& p : spheres_) {
-    cell = std::max(cell, 2.0 * p.radius_m);
+    cell = std::max(cell, 2.0 * p.radius_m + skin);
     low = low.cwiseMin(p.position_m);
     high = high.cwiseMax(p.position_m);
   }
   Eigen::Vector3i dims = Eigen::Vector3i::Ones();
   if (n > 0) {
-    for (int d = 0; d < 3; ++d) dims[d] = std::max(1, static_cast<int>(std::floor((high[d] - low[d]) / cell)) + 1);
+    while (true) {
+      for (int d = 0; d < 3; ++d) dims[d] = std::max(1, static_cast<int>(std::floor((high[d] - low[d]) / cell)) + 1);
+      if (static_cast<double>(dims[0]) * dims[1] * dims[2] <= 8.0 * n + 64.0) break;
+      cell *= 2.0;
+    }
   }
   const auto cell_of = [&](const Eigen::Vector3d& x) {
     Eigen::Vector3i c;
@@ -165,78 +139,243 @@ void Simulation::compute_forces(double dt) {
   };
   const auto linear = [&](const Eigen::Vector3i& c) { return (c[2] * dims[1] + c[1]) * dims[0] + c[0]; };
   const int cells = dims[0] * dims[1] * dims[2];
-  cell_start_.assign(static_cast<std::size_t>(cells) + 1, 0);
-  std::vector<int> cell_index(static_cast<std::size_t>(n));
+  cell_start_.assign(index(cells) + 1, 0);
+  std::vector<int> cell_index(index(n));
   for (int i = 0; i < n; ++i) {
-    cell_index[static_cast<std::size_t>(i)] = linear(cell_of(spheres_[static_cast<std::size_t>(i)].position_m));
-    ++cell_start_[static_cast<std::size_t>(cell_index[static_cast<std::size_t>(i)]) + 1];
+    cell_index[index(i)] = linear(cell_of(spheres_[index(i)].position_m));
+    ++cell_start_[index(cell_index[index(i)]) + 1];
   }
-  for (int c = 0; c < cells; ++c) cell_start_[static_cast<std::size_t>(c) + 1] += cell_start_[static_cast<std::size_t>(c)];
-  cell_order_.assign(static_cast<std::size_t>(n), 0);
+  for (int c = 0; c < cells; ++c) cell_start_[index(c) + 1] += cell_start_[index(c)];
+  cell_order_.assign(index(n), 0);
   {
     std::vector<int> fill(cell_start_.begin(), cell_start_.end() - 1);
-    for (int i = 0; i < n; ++i) cell_order_[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell_index[static_cast<std::size_t>(i)])]++)] = i;
+    for (int i = 0; i < n; ++i) cell_order_[index(fill[index(cell_index[index(i)])]++)] = i;
   }
 
+  // The new list, each row sorted, and the old history carried over by merging the sorted rows.
+  std::vector<int> start(index(n) + 1, 0), other;
+  other.reserve(pair_other_.size() + 16);
+  std::vector<int> row;
   for (int i = 0; i < n; ++i) {
-    const Sphere& a = spheres_[static_cast<std::size_t>(i)];
+    const Sphere& a = spheres_[index(i)];
     const Eigen::Vector3i home = cell_of(a.position_m);
+    row.clear();
     for (int dz = -1; dz <= 1; ++dz) {
       for (int dy = -1; dy <= 1; ++dy) {
         for (int dx = -1; dx <= 1; ++dx) {
           const Eigen::Vector3i c = home + Eigen::Vector3i(dx, dy, dz);
           if ((c.array() < 0).any() || (c.array() >= dims.array()).any()) continue;
           const int k = linear(c);
-          for (int slot = cell_start_[static_cast<std::size_t>(k)]; slot < cell_start_[static_cast<std::size_t>(k) + 1]; ++slot) {
-            const int j = cell_order_[static_cast<std::size_t>(slot)];
+          for (int slot = cell_start_[index(k)]; slot < cell_start_[index(k) + 1]; ++slot) {
+            const int j = cell_order_[index(slot)];
             if (j <= i) continue;
-            const Sphere& b = spheres_[static_cast<std::size_t>(j)];
-            const Eigen::Vector3d d = a.position_m - b.position_m;
-            const double distance = d.norm();
-            const double overlap = a.radius_m + b.radius_m - distance;
-            if (overlap <= 0.0) continue;
-            const Eigen::Vector3d normal = d / distance;  // from b to a
-            const Eigen::Vector3d v_rel = a.velocity_m_s - b.velocity_m_s +
-                                          a.angular_velocity_rad_s.cross(-a.radius_m * normal) -
-                                          b.angular_velocity_rad_s.cross(b.radius_m * normal);
-            const double r_eff = a.radius_m * b.radius_m / (a.radius_m + b.radius_m);
-            const double m_eff = mass_[static_cast<std::size_t>(i)] * mass_[static_cast<std::size_t>(j)] /
-                                 (mass_[static_cast<std::size_t>(i)] + mass_[static_cast<std::size_t>(j)]);
-            add_contact(i, j, normal, overlap, v_rel, a.radius_m, r_eff, m_eff, particle_law_, dt);
+            const double reach = a.radius_m + spheres_[index(j)].radius_m + skin;
+            if ((a.position_m - spheres_[index(j)].position_m).squaredNorm() < reach * reach) row.push_back(j);
           }
         }
       }
     }
-    int wall = 0;
-    const auto wall_contact = [&](const Eigen::Vector3d& normal, double overlap) {
-      const Eigen::Vector3d before = force_[static_cast<std::size_t>(i)];
-      const Eigen::Vector3d v_rel = a.velocity_m_s - wall_velocity + a.angular_velocity_rad_s.cross(-a.radius_m * normal);
-      add_contact(i, -1 - wall, normal, overlap, v_rel, a.radius_m, a.radius_m, mass_[static_cast<std::size_t>(i)],
-                  wall_law_, dt);
-      wall_force_ -= force_[static_cast<std::size_t>(i)] - before;
-    };
-    for (const PlaneWall& p : setup_.planes) {
-      const double overlap = a.radius_m - (a.position_m - p.point_m - wall_offset).dot(p.normal);
-      if (overlap > 0.0) wall_contact(p.normal, overlap);
-      ++wall;
-    }
-    for (const CylinderWall& c : setup_.cylinders) {
-      Eigen::Vector3d radial = a.position_m - c.point_m - wall_offset;
-      radial -= radial.dot(c.axis) * c.axis;
-      const double rho = radial.norm();
-      const double overlap = a.radius_m - (c.radius_m - rho);
-      if (overlap > 0.0 && rho > 0.0) wall_contact(-radial / rho, overlap);  // normal points inwards
-      ++wall;
+    std::sort(row.begin(), row.end());
+    other.insert(other.end(), row.begin(), row.end());
+    start[index(i) + 1] = static_cast<int>(other.size());
+  }
+  std::vector<ContactState> state(other.size());
+  if (!pair_start_.empty()) {
+    for (int i = 0; i < n; ++i) {
+      int old = pair_start_[index(i)];
+      const int old_end = pair_start_[index(i) + 1];
+      for (int p = start[index(i)]; p < start[index(i) + 1]; ++p) {
+        while (old < old_end && pair_other_[index(old)] < other[index(p)]) ++old;
+        if (old < old_end && pair_other_[index(old)] == other[index(p)]) state[index(p)] = pair_state_[index(old)];
+      }
     }
   }
-  // Contacts that ended lose their history.
-  for (auto it = contacts_.begin(); it != contacts_.end();) it = it->second.touched ? std::next(it) : contacts_.erase(it);
+  pair_start_ = std::move(start);
+  pair_other_ = std::move(other);
+  pair_state_ = std::move(state);
+  pair_load_.assign(pair_other_.size(), PairLoad{});
+  // Reverse rows: the pairs (i, j) of each j, in ascending i.
+  reverse_start_.assign(index(n) + 1, 0);
+  for (int j : pair_other_) ++reverse_start_[index(j) + 1];
+  for (int i = 0; i < n; ++i) reverse_start_[index(i) + 1] += reverse_start_[index(i)];
+  reverse_pair_.assign(pair_other_.size(), 0);
+  {
+    std::vector<int> fill(reverse_start_.begin(), reverse_start_.end() - 1);
+    for (int i = 0; i < n; ++i) {
+      for (int p = pair_start_[index(i)]; p < pair_start_[index(i) + 1]; ++p) reverse_pair_[index(fill[index(pair_other_[index(p)])]++)] = p;
+    }
+  }
+  build_position_.resize(index(n));
+  for (int i = 0; i < n; ++i) build_position_[index(i)] = spheres_[index(i)].position_m;
+  ++rebuilds_;
+}
+
+void Simulation::contact(const Eigen::Vector3d& n, double overlap, const Eigen::Vector3d& v_rel,
+                         const Eigen::Vector3d& w_rel, double r_eff, double m_eff, const ContactLaw& law, double dt,
+                         ContactState& c, double* dissipated, Eigen::Vector3d& force, Eigen::Vector3d& tangential,
+                         Eigen::Vector3d& rolling) const {
+  // Spring energies at the end of the previous step, with their stiffness then.
+  const double tangential_before = 0.5 * c.tangential_stiffness * c.tangential_spring_m.squaredNorm();
+  const ContactCoefficients k = law.at(overlap, r_eff, m_eff);
+  c.overlap_m = overlap;
+  c.tangential_stiffness = k.tangential_stiffness;
+  const double v_n = v_rel.dot(n);  // separation rate (negative while approaching)
+  const double normal_force = k.normal_stiffness * overlap - k.normal_damping * v_n;
+  const Eigen::Vector3d v_t = v_rel - v_n * n;
+  // Keep the spring in the current tangent plane (rotate it, preserving its length), then extend it.
+  Eigen::Vector3d& spring = c.tangential_spring_m;
+  const double length2 = spring.squaredNorm();
+  if (length2 > 0.0) {
+    spring -= spring.dot(n) * n;
+    const double projected2 = spring.squaredNorm();
+    if (projected2 > 0.0) spring *= std::sqrt(length2 / projected2);
+  }
+  spring += v_t * dt;
+  tangential = -k.tangential_stiffness * spring - k.tangential_damping * v_t;
+  const double limit = law.friction() * std::abs(normal_force);
+  const double tangential2 = tangential.squaredNorm();
+  const bool sliding = tangential2 > limit * limit;
+  if (sliding) {
+    tangential *= limit / std::sqrt(tangential2);  // the spring follows the Coulomb force
+    if (k.tangential_stiffness > 0.0) {
+      spring = -(tangential + k.tangential_damping * v_t) / k.tangential_stiffness;
+    } else {
+      spring.setZero();
+    }
+  }
+  // Dissipation: the normal dashpot's power; in the tangent plane, the work of the tangential force
+  // on the relative motion that the spring did not store (dashpot while sticking, Coulomb sliding).
+  dissipated[kNormal] += k.normal_damping * v_n * v_n * dt;
+  const double tangential_after = 0.5 * k.tangential_stiffness * spring.squaredNorm();
+  dissipated[sliding ? kFriction : kTangential] += -tangential.dot(v_t) * dt - (tangential_after - tangential_before);
+  force = normal_force * n + tangential;
+
+  rolling.setZero();
+  const double mu_r = law.rolling_friction();
+  if (setup_.rolling == RollingModel::kNone || mu_r <= 0.0) return;
+  const Eigen::Vector3d w_r = w_rel - w_rel.dot(n) * n;  // no twist about the normal
+  const double cap = mu_r * r_eff * std::abs(normal_force);
+  if (setup_.rolling == RollingModel::kConstantTorque) {
+    const double speed = w_r.norm();
+    if (speed > 0.0) rolling = -cap / speed * w_r;
+    dissipated[kRolling] += -rolling.dot(w_r) * dt;
+    return;
+  }
+  // Elastic-plastic spring: rotate into the tangent plane, extend, cap; work not stored is lost.
+  const double rolling_before = c.rolling_stiffness > 0.0 ? 0.5 * c.rolling_torque_nm.squaredNorm() / c.rolling_stiffness : 0.0;
+  const double k_r = 2.25 * k.normal_stiffness * mu_r * mu_r * r_eff * r_eff;
+  Eigen::Vector3d& torque = c.rolling_torque_nm;
+  const double size2 = torque.squaredNorm();
+  if (size2 > 0.0) {
+    torque -= torque.dot(n) * n;
+    const double projected2 = torque.squaredNorm();
+    if (projected2 > 0.0) torque *= std::sqrt(size2 / projected2);
+  }
+  torque -= k_r * dt * w_r;
+  const double torque2 = torque.squaredNorm();
+  if (torque2 > cap * cap) torque *= cap / std::sqrt(torque2);
+  c.rolling_stiffness = k_r;
+  rolling = torque;
+  const double rolling_after = k_r > 0.0 ? 0.5 * torque.squaredNorm() / k_r : 0.0;
+  dissipated[kRolling] += -rolling.dot(w_r) * dt - (rolling_after - rolling_before);
+}
+
+void Simulation::pair_forces(int i, double dt) {
+  const Sphere& a = spheres_[index(i)];
+  double* dissipated = dissipated_[index(i)].data();
+  for (int p = pair_start_[index(i)]; p < pair_start_[index(i) + 1]; ++p) {
+    const int j = pair_other_[index(p)];
+    const Sphere& b = spheres_[index(j)];
+    const Eigen::Vector3d d = a.position_m - b.position_m;
+    const double reach = a.radius_m + b.radius_m;
+    const double distance2 = d.squaredNorm();
+    ContactState& state = pair_state_[index(p)];
+    if (distance2 >= reach * reach) {
+      state = ContactState{};  // contacts that ended lose their history
+      continue;
+    }
+    const double distance = std::sqrt(distance2);
+    const Eigen::Vector3d normal = d / distance;  // from b to a
+    const Eigen::Vector3d v_rel = a.velocity_m_s - b.velocity_m_s +
+                                  a.angular_velocity_rad_s.cross(-a.radius_m * normal) -
+                                  b.angular_velocity_rad_s.cross(b.radius_m * normal);
+    const double r_eff = a.radius_m * b.radius_m / reach;
+    const double m_eff = mass_[index(i)] * mass_[index(j)] / (mass_[index(i)] + mass_[index(j)]);
+    Eigen::Vector3d force, tangential, rolling;
+    contact(normal, reach - distance, v_rel, a.angular_velocity_rad_s - b.angular_velocity_rad_s, r_eff, m_eff,
+            particle_law_, dt, state, dissipated, force, tangential, rolling);
+    PairLoad& load = pair_load_[index(p)];
+    load.force_n = force;
+    load.torque_i = (-a.radius_m * normal).cross(tangential) + rolling;
+    load.torque_j = (-b.radius_m * normal).cross(tangential) - rolling;
+  }
+}
+
+void Simulation::gather_forces(int i, double dt) {
+  const std::size_t s = index(i);
+  Sphere& a = spheres_[s];
+  Eigen::Vector3d f = mass_[s] * body_acceleration(s);
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+  for (int p = pair_start_[s]; p < pair_start_[s + 1]; ++p) {
+    if (pair_state_[index(p)].overlap_m <= 0.0) continue;
+    f += pair_load_[index(p)].force_n;
+    t += pair_load_[index(p)].torque_i;
+  }
+  for (int r = reverse_start_[s]; r < reverse_start_[s + 1]; ++r) {
+    const int p = reverse_pair_[index(r)];
+    if (pair_state_[index(p)].overlap_m <= 0.0) continue;
+    f -= pair_load_[index(p)].force_n;
+    t += pair_load_[index(p)].torque_j;
+  }
+  // Walls, which move together by y along the vibration axis.
+  const Eigen::Vector3d wall_offset = y_ * setup_.container.vibration_axis;
+  const Eigen::Vector3d wall_velocity = y_dot_ * setup_.container.vibration_axis;
+  Eigen::Vector3d on_walls = Eigen::Vector3d::Zero();
+  double* dissipated = dissipated_[s].data() + kSlots;
+  std::size_t w = 0;
+  const auto wall_contact = [&](const Eigen::Vector3d& normal, double overlap) {
+    ContactState& state = wall_state_[s * walls_ + w];
+    if (overlap <= 0.0) {
+      state = ContactState{};
+      return;
+    }
+    const Eigen::Vector3d v_rel = a.velocity_m_s - wall_velocity + a.angular_velocity_rad_s.cross(-a.radius_m * normal);
+    Eigen::Vector3d force, tangential, rolling;
+    contact(normal, overlap, v_rel, a.angular_velocity_rad_s, a.radius_m, mass_[s], wall_law_, dt, state, dissipated,
+            force, tangential, rolling);
+    f += force;
+    t += (-a.radius_m * normal).cross(tangential) + rolling;
+    on_walls -= force;
+  };
+  for (const PlaneWall& p : setup_.planes) {
+    wall_contact(p.normal, a.radius_m - (a.position_m - p.point_m - wall_offset).dot(p.normal));
+    ++w;
+  }
+  for (const CylinderWall& c : setup_.cylinders) {
+    Eigen::Vector3d radial = a.position_m - c.point_m - wall_offset;
+    radial -= radial.dot(c.axis) * c.axis;
+    const double rho = radial.norm();
+    wall_contact(rho > 0.0 ? Eigen::Vector3d(-radial / rho) : Eigen::Vector3d(c.axis.unitOrthogonal()),
+                 rho > 0.0 ? a.radius_m - (c.radius_m - rho) : 0.0);  // normal points inwards
+    ++w;
+  }
+  force_[s] = f;
+  torque_[s] = t;
+  ball_wall_force_[s] = on_walls;
+}
+
+void Simulation::sum_wall_force() {
+  wall_force_.setZero();
+  for (const Eigen::Vector3d& f : ball_wall_force_) wall_force_ += f;
 }
 
 void Simulation::run(double dt, long steps, double max_impact_speed_m_s) {
-  const double limit = stable_time_step_s(max_impact_speed_m_s);
-  if (!(dt > 0.0) || dt > limit) {
-    throw Error(damprig::detail::message("time step ", dt, " s exceeds the stability limit ", limit,
+  if (max_impact_speed_m_s != stable_step_speed_) {
+    stable_step_ = stable_time_step_s(max_impact_speed_m_s);
+    stable_step_speed_ = max_impact_speed_m_s;
+  }
+  if (!(dt > 0.0) || dt > stable_step_) {
+    throw Error(damprig::detail::message("time step ", dt, " s exceeds the stability limit ", stable_step_,
                                          " s (0.2 Rayleigh step, 1/20 of the contact time)"));
   }
   const ContainerSetup& box = setup_.container;
@@ -244,29 +383,100 @@ void Simulation::run(double dt, long steps, double max_impact_speed_m_s) {
   const auto container_acceleration = [&] {
     return (wall_force_.dot(box.vibration_axis) - box.damping_n_s_m * y_dot_ - box.stiffness_n_m * y_) / box.mass_kg;
   };
-  for (long step = 0; step < steps; ++step) {
-    for (std::size_t i = 0; i < spheres_.size(); ++i) {
-      spheres_[i].velocity_m_s += 0.5 * dt * force_[i] / mass_[i];
-      spheres_[i].angular_velocity_rad_s += 0.5 * dt * torque_[i] / inertia_[i];
-      spheres_[i].position_m += dt * spheres_[i].velocity_m_s;
-    }
+  const int n = static_cast<int>(spheres_.size());
+  // A rebuild is due once two balls may have closed the skin: each moved more than half of it.
+  const double half_skin = 0.5 * skin_m();
+  const auto first_half = [&](int i) {
+    Sphere& s = spheres_[index(i)];
+    s.velocity_m_s += 0.5 * dt * force_[index(i)] / mass_[index(i)];
+    s.angular_velocity_rad_s += 0.5 * dt * torque_[index(i)] / inertia_[index(i)];
+    s.position_m += dt * s.velocity_m_s;
+    return (s.position_m - build_position_[index(i)]).squaredNorm();
+  };
+  const auto between = [&](double moved2) {
     if (sdof) {
       y_dot_ += 0.5 * dt * container_acceleration();
       y_ += dt * y_dot_;
     }
     time_s_ += dt;
     update_container_kinematics(time_s_);
-    compute_forces(dt);
-    for (std::size_t i = 0; i < spheres_.size(); ++i) {
-      spheres_[i].velocity_m_s += 0.5 * dt * force_[i] / mass_[i];
-      spheres_[i].angular_velocity_rad_s += 0.5 * dt * torque_[i] / inertia_[i];
-    }
+    if (moved2 > half_skin * half_skin) build_neighbour_list();
+  };
+  const auto second_half = [&](int i) {
+    gather_forces(i, dt);
+    Sphere& s = spheres_[index(i)];
+    s.velocity_m_s += 0.5 * dt * force_[index(i)] / mass_[index(i)];
+    s.angular_velocity_rad_s += 0.5 * dt * torque_[index(i)] / inertia_[index(i)];
+  };
+  const auto finish = [&] {
+    sum_wall_force();
     if (sdof) {
       const double half = y_dot_;
       y_dot_ += 0.5 * dt * container_acceleration();
       damper_dissipated_ += box.damping_n_s_m * half * half * dt;
     }
+  };
+  if (setup_.threads == 1) {
+    for (long step = 0; step < steps; ++step) {
+      double moved2 = 0.0;
+      for (int i = 0; i < n; ++i) moved2 = std::max(moved2, first_half(i));
+      between(moved2);
+      for (int i = 0; i < n; ++i) pair_forces(i, dt);
+      for (int i = 0; i < n; ++i) second_half(i);
+      finish();
+    }
+    return;
   }
+  // The same steps with the balls shared among the threads; each thread's largest displacement goes
+  // to its own slot (a max does not depend on the order).
+  std::vector<double> moved_by_thread(index(setup_.threads), 0.0);
+#pragma omp parallel num_threads(setup_.threads) default(shared)
+  {
+    const std::size_t me = index(omp_get_thread_num());
+    for (long step = 0; step < steps; ++step) {
+      double moved2 = 0.0;
+#pragma omp for schedule(static)
+      for (int i = 0; i < n; ++i) moved2 = std::max(moved2, first_half(i));
+      moved_by_thread[me] = moved2;
+#pragma omp barrier
+#pragma omp single
+      between(*std::max_element(moved_by_thread.begin(), moved_by_thread.end()));
+#pragma omp for schedule(static)
+      for (int i = 0; i < n; ++i) pair_forces(i, dt);
+#pragma omp for schedule(static)
+      for (int i = 0; i < n; ++i) second_half(i);
+#pragma omp single
+      finish();
+    }
+  }
+}
+
+std::size_t Simulation::contacts() const {
+  std::size_t count = 0;
+  for (const ContactState& c : pair_state_) count += c.overlap_m > 0.0 ? 1 : 0;
+  for (const ContactState& c : wall_state_) count += c.overlap_m > 0.0 ? 1 : 0;
+  return count;
+}
+
+double Simulation::granular_temperature_j() const {
+  if (spheres_.empty()) return 0.0;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const Sphere& s : spheres_) mean += s.velocity_m_s;
+  mean /= static_cast<double>(spheres_.size());
+  double sum = 0.0;
+  for (std::size_t i = 0; i < spheres_.size(); ++i) sum += 0.5 * mass_[i] * (spheres_[i].velocity_m_s - mean).squaredNorm();
+  return sum / static_cast<double>(spheres_.size());
+}
+
+double Simulation::memory_bytes_per_particle() const {
+  if (spheres_.empty()) return 0.0;
+  const auto bytes = [](const auto& v) { return static_cast<double>(v.capacity() * sizeof(v[0])); };
+  const double total = bytes(spheres_) + bytes(mass_) + bytes(inertia_) + bytes(force_) + bytes(torque_) +
+                       bytes(start_position_) + bytes(build_position_) + bytes(pair_start_) + bytes(pair_other_) +
+                       bytes(reverse_start_) + bytes(reverse_pair_) + bytes(pair_state_) + bytes(pair_load_) +
+                       bytes(wall_state_) + bytes(ball_wall_force_) + bytes(dissipated_) + bytes(cell_order_) +
+                       bytes(cell_start_);
+  return total / static_cast<double>(spheres_.size());
 }
 
 EnergyState Simulation::energy() const {
@@ -285,19 +495,34 @@ EnergyState Simulation::energy() const {
       const double w2 = setup_.rotation_speed_rad_s * setup_.rotation_speed_rad_s;
       e.potential_j -= 0.5 * mass_[i] * w2 * (perp2(spheres_[i].position_m) - perp2(start_position_[i]));
     }
+    const DissipationRecord& d = dissipated_[i];
+    for (int part = 0; part < 2; ++part) {
+      Dissipation& to = part == 0 ? e.ball_ball : e.ball_wall;
+      const double* from = d.data() + part * kSlots;
+      to.normal_damping_j += from[kNormal];
+      to.tangential_damping_j += from[kTangential];
+      to.friction_j += from[kFriction];
+      to.rolling_j += from[kRolling];
+    }
   }
   if (setup_.container.motion == ContainerMotion::kSdof) {
     e.container_kinetic_j = 0.5 * setup_.container.mass_kg * y_dot_ * y_dot_;
     e.container_potential_j = 0.5 * setup_.container.stiffness_n_m * y_ * y_;
-    e.container_damper_dissipated_j = damper_dissipated_;
   }
-  e.normal_damping_dissipated_j = normal_dissipated_;
-  e.tangential_damping_dissipated_j = tangential_dissipated_;
-  e.friction_dissipated_j = friction_dissipated_;
-  for (const auto& [key, c] : contacts_) {
-    const ContactLaw& law = key.second >= 0 ? particle_law_ : wall_law_;
-    e.normal_elastic_j += law.normal_elastic_energy(c.overlap_m, c.effective_radius_m, c.effective_mass_kg);
+  e.container_damper_dissipated_j = damper_dissipated_;
+  const auto stored = [&e](const ContactState& c, const ContactLaw& law, double r_eff, double m_eff) {
+    if (c.overlap_m <= 0.0) return;
+    e.normal_elastic_j += law.normal_elastic_energy(c.overlap_m, r_eff, m_eff);
     e.tangential_elastic_j += 0.5 * c.tangential_stiffness * c.tangential_spring_m.squaredNorm();
+    if (c.rolling_stiffness > 0.0) e.rolling_elastic_j += 0.5 * c.rolling_torque_nm.squaredNorm() / c.rolling_stiffness;
+  };
+  for (std::size_t i = 0; i < spheres_.size(); ++i) {
+    for (int p = pair_start_[i]; p < pair_start_[i + 1]; ++p) {
+      const std::size_t j = index(pair_other_[index(p)]);
+      const double ri = spheres_[i].radius_m, rj = spheres_[j].radius_m;
+      stored(pair_state_[index(p)], particle_law_, ri * rj / (ri + rj), mass_[i] * mass_[j] / (mass_[i] + mass_[j]));
+    }
+    for (std::size_t w = 0; w < walls_; ++w) stored(wall_state_[i * walls_ + w], wall_law_, spheres_[i].radius_m, mass_[i]);
   }
   return e;
 }

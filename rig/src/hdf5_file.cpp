@@ -143,14 +143,26 @@ std::map<std::string, AttributeValue> read_attributes(const File& file, hid_t ob
 }
 
 void write_vector(const File& file, hid_t location, const std::string& name, const std::vector<double>& values) {
-  const hsize_t size = values.size();
-  Handle space(H5Screate_simple(1, &size, nullptr), H5Sclose);
-  // Chunked and deflated: recordings are long and compress well (raw samples stay float64).
+  write_array(file, location, name, {values.size()}, values);
+}
+
+void write_array(const File& file, hid_t location, const std::string& name, const std::vector<std::size_t>& shape,
+                 const std::vector<double>& values) {
+  std::vector<hsize_t> dims(shape.begin(), shape.end());
+  hsize_t count = 1;
+  for (hsize_t d : dims) count *= d;
+  if (dims.empty() || count != values.size()) fail(file, "dataset '" + name + "' does not match its shape");
+  Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
+  // Chunked and deflated: recordings are long and compress well (raw samples stay float64). A chunk
+  // spans whole rows of the trailing dimensions, up to about 64 Ki values.
   Handle properties(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
   H5Pset_obj_track_times(properties.get(), 0);
-  if (size > 0) {
-    const hsize_t chunk = std::min<hsize_t>(size, 65536);
-    H5Pset_chunk(properties.get(), 1, &chunk);
+  if (count > 0) {
+    std::vector<hsize_t> chunk = dims;
+    hsize_t row = 1;
+    for (std::size_t k = 1; k < dims.size(); ++k) row *= dims[k];
+    chunk[0] = std::max<hsize_t>(1, std::min<hsize_t>(dims[0], 65536 / std::max<hsize_t>(row, 1)));
+    H5Pset_chunk(properties.get(), static_cast<int>(chunk.size()), chunk.data());
     H5Pset_shuffle(properties.get());
     H5Pset_deflate(properties.get(), 4);
   }
@@ -158,7 +170,7 @@ void write_vector(const File& file, hid_t location, const std::string& name, con
                             H5P_DEFAULT),
                  H5Dclose);
   if (!dataset.valid() ||
-      (size > 0 && H5Dwrite(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) < 0)) {
+      (count > 0 && H5Dwrite(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) < 0)) {
     fail(file, "cannot write dataset '" + name + "'");
   }
 }

@@ -58,6 +58,9 @@ void write_attribute(const File& file, hid_t object, const std::string& name, co
 std::map<std::string, AttributeValue> read_attributes(const File& file, hid_t object, const std::string& what);
 
 void write_vector(const File& file, hid_t location, const std::string& name, const std::vector<double>& values);
+// A row-major array of `shape` (values.size() must be the product).
+void write_array(const File& file, hid_t location, const std::string& name, const std::vector<std::size_t>& shape,
+                 const std::vector<double>& values);
 std::vector<double> read_vector(const File& file, hid_t location, const std::string& name);
 
 // A group `name` under `location` holding one attribute per entry.

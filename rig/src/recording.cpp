@@ -125,6 +125,22 @@ void write_recording(const std::filesystem::path& path, const Recording& recordi
       detail::write_attribute(file, dataset.get(), "unit", c.unit);
       detail::write_attribute(file, dataset.get(), "quantity", c.quantity);
     }
+    for (const ExtraArray& a : recording.arrays) {
+      // Nested groups, created once each.
+      hid_t at = file.root();
+      std::vector<detail::Handle> groups;
+      std::size_t from = 0;
+      while (from < a.group.size()) {
+        const std::size_t to = std::min(a.group.find('/', from), a.group.size());
+        const std::string part = a.group.substr(from, to - from);
+        groups.push_back(detail::has_link(at, part) ? detail::open_group(file, at, part) : detail::create_group(file, at, part));
+        at = groups.back().get();
+        from = to + 1;
+      }
+      detail::write_array(file, at, a.name, a.shape, a.values);
+      detail::Handle dataset(H5Dopen2(at, a.name.c_str(), H5P_DEFAULT), H5Dclose);
+      detail::write_attribute(file, dataset.get(), "unit", a.unit);
+    }
     detail::write_attribute_group(file, file.root(), "metadata", recording.metadata);
     if (!recording.truth.empty()) detail::write_attribute_group(file, file.root(), "truth", recording.truth);
     detail::write_attribute_group(file, file.root(), "provenance", recording.provenance);

@@ -209,5 +209,141 @@ TEST(Simulation, TooLargeATimeStepIsRefusedWithTheLimit) {
   }
 }
 
+// A ball rolling on the plane z = 0 under gravity with rolling resistance: the torque mu_r R m g
+// opposes the spin, and rolling without slipping (I + m R^2) omega' = -M gives the constant
+// deceleration 5/7 mu_r g (solid sphere, I = 2/5 m R^2), for either rolling law once the elastic-
+// plastic spring has reached its cap. The kinetic energy lost goes to rolling resistance.
+void expect_rolling_deceleration(RollingModel model) {
+  SimulationSetup s = wall_setup(NormalModel::kHertzMindlin, 0.5, 0.5);
+  s.rolling = model;
+  s.particle_wall.rolling_friction = 0.05;
+  s.body_acceleration_m_s2 = {0.0, 0.0, -9.81};
+  const double m = 7850.0 * 4.0 / 3.0 * std::numbers::pi * std::pow(kRadius, 3);
+  // Start at the static overlap under its weight, rolling at 0.1 m/s.
+  const Material steel;
+  const double e_star = effective_youngs_modulus(steel, steel);
+  const double overlap = std::pow(m * 9.81 / (4.0 / 3.0 * e_star * std::sqrt(kRadius)), 2.0 / 3.0);
+  Sphere ball;
+  ball.radius_m = kRadius;
+  ball.position_m = {0.0, 0.0, kRadius - overlap};
+  ball.velocity_m_s = {0.1, 0.0, 0.0};
+  ball.angular_velocity_rad_s = {0.0, 0.1 / kRadius, 0.0};
+  Simulation sim(s, {ball});
+  const double dt = sim.stable_time_step_s(1.0);
+  const double t = 0.1;
+  const double before = sim.energy().translational_j + sim.energy().rotational_j;
+  sim.run(dt, static_cast<long>(t / dt), 1.0);
+  const double expected = 0.1 - 5.0 / 7.0 * 0.05 * 9.81 * sim.time_s();
+  // 1 %: the ball starts with a small vertical oscillation about the static overlap, and the
+  // rolling spring needs k_r / M of a radian to reach its cap.
+  EXPECT_NEAR(sim.spheres()[0].velocity_m_s.x(), expected, 0.01 * (0.1 - expected));
+  EXPECT_NEAR(sim.spheres()[0].angular_velocity_rad_s.y() * kRadius, sim.spheres()[0].velocity_m_s.x(), 1e-4);
+  const EnergyState e = sim.energy();
+  const double lost = before - e.translational_j - e.rotational_j;
+  EXPECT_NEAR(e.ball_wall.rolling_j, lost, 0.02 * lost);
+  EXPECT_EQ(e.ball_ball.total(), 0.0);
+}
+
+TEST(Simulation, ConstantTorqueRollingResistanceDeceleratesAtFiveSeventhsMuRG) {
+  expect_rolling_deceleration(RollingModel::kConstantTorque);
+}
+
+TEST(Simulation, ElasticPlasticRollingResistanceDeceleratesAtFiveSeventhsMuRG) {
+  expect_rolling_deceleration(RollingModel::kElasticPlastic);
+}
+
+TEST(Simulation, DissipationIsSplitBetweenBallBallAndBallWallContacts) {
+  // A normal wall impact loses 1/2 m v^2 (1 - e^2) in the normal dashpot, all of it ball-wall; a
+  // head-on ball pair loses 1/2 m* v_rel^2 (1 - e^2), all of it ball-ball.
+  const double m = 7850.0 * 4.0 / 3.0 * std::numbers::pi * std::pow(kRadius, 3);
+  const double e = 0.8, v = 0.5;
+  {
+    Sphere ball;
+    ball.radius_m = kRadius;
+    ball.position_m = {0.0, 0.0, kRadius};
+    ball.velocity_m_s = {0.0, 0.0, -v};
+    Simulation sim(wall_setup(NormalModel::kLinearSpringDashpot, e), {ball});
+    const double dt = sim.stable_time_step_s(v) / 20.0;
+    for (int i = 0; i < 200000 && !(sim.contacts() == 0 && sim.spheres()[0].velocity_m_s.z() > 0.0); ++i) sim.run(dt, 1, v);
+    const EnergyState state = sim.energy();
+    EXPECT_NEAR(state.ball_wall.normal_damping_j, 0.5 * m * v * v * (1.0 - e * e), 0.005 * 0.5 * m * v * v * (1.0 - e * e));
+    EXPECT_EQ(state.ball_ball.total(), 0.0);
+  }
+  {
+    SimulationSetup s = wall_setup(NormalModel::kLinearSpringDashpot, e);
+    s.planes.clear();
+    std::vector<Sphere> balls(2);
+    for (std::size_t i = 0; i < 2; ++i) {
+      balls[i].radius_m = kRadius;
+      balls[i].position_m = {i == 0 ? -kRadius : kRadius, 0.0, 0.0};
+      balls[i].velocity_m_s = {i == 0 ? v : -v, 0.0, 0.0};
+    }
+    Simulation sim(s, balls);
+    const double dt = sim.stable_time_step_s(2.0 * v) / 20.0;
+    for (int i = 0; i < 200000 && !(sim.contacts() == 0 && sim.spheres()[0].velocity_m_s.x() < 0.0); ++i) sim.run(dt, 1, 2.0 * v);
+    const EnergyState state = sim.energy();
+    const double expected = 0.5 * (0.5 * m) * (2.0 * v) * (2.0 * v) * (1.0 - e * e);
+    EXPECT_NEAR(state.ball_ball.normal_damping_j, expected, 0.005 * expected);
+    EXPECT_EQ(state.ball_wall.total(), 0.0);
+  }
+}
+
+TEST(Simulation, GranularTemperatureIsTheMeanFluctuationEnergy) {
+  // Two free balls at +-1 m/s on top of a common drift of 3 m/s: T_g = (1/2) sum 1/2 m 1^2 = m/2.
+  SimulationSetup s;
+  std::vector<Sphere> balls(2);
+  for (std::size_t i = 0; i < 2; ++i) {
+    balls[i].radius_m = kRadius;
+    balls[i].position_m = {0.01 * static_cast<double>(i), 0.0, 0.0};
+    balls[i].velocity_m_s = {3.0 + (i == 0 ? 1.0 : -1.0), 3.0, 0.0};
+  }
+  Simulation sim(s, balls);
+  const double m = 7850.0 * 4.0 / 3.0 * std::numbers::pi * std::pow(kRadius, 3);
+  EXPECT_NEAR(sim.granular_temperature_j(), 0.5 * m, 1e-12 * m);
+}
+
+// A frictional bed of 60 balls dropped into the cylinder, returned after `steps` steps.
+std::vector<Sphere> dropped_bed(int threads, double skin_m, long steps, EnergyState* energy = nullptr) {
+  SimulationSetup s = wall_setup(NormalModel::kHertzMindlin, 0.6, 0.3);
+  s.planes = {{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()}, {Eigen::Vector3d(0, 0, 0.03), -Eigen::Vector3d::UnitZ()}};
+  s.cylinders = {{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), 0.008}};
+  s.body_acceleration_m_s2 = {0.0, 0.0, -9.81};
+  s.rolling = RollingModel::kElasticPlastic;
+  s.particle_particle.rolling_friction = 0.02;
+  s.threads = threads;
+  s.neighbour_skin_m = skin_m;
+  std::vector<Sphere> balls;
+  for (int k = 0; k < 60; ++k) {
+    Sphere b;
+    b.radius_m = kRadius;
+    b.position_m = {-0.004 + 0.004 * (k % 3) + 0.0001 * (k % 7), -0.004 + 0.004 * ((k / 3) % 3), 0.002 + 0.0035 * (k / 9)};
+    b.velocity_m_s = {0.05 * ((k * 7) % 5 - 2), 0.05 * ((k * 3) % 5 - 2), -0.2};
+    balls.push_back(b);
+  }
+  Simulation sim(s, balls);
+  sim.run(sim.stable_time_step_s(2.0), steps, 2.0);
+  if (energy != nullptr) *energy = sim.energy();
+  return sim.spheres();
+}
+
+TEST(Simulation, ThreadsAndNeighbourSkinDoNotChangeTheTrajectoriesBitForBit) {
+  // Each ball sums its contacts in a fixed order and a contact outside the list cannot exist, so
+  // the thread count and the skin (0: a rebuild every step, the exact contact set) must not change
+  // a single bit of the result.
+  const long steps = 40000;
+  EnergyState energy;
+  const std::vector<Sphere> reference = dropped_bed(1, 0.0, steps, &energy);
+  // The balls did collide with each other, and roll.
+  ASSERT_GT(energy.ball_ball.normal_damping_j, 0.01 * energy.ball_wall.normal_damping_j);
+  ASSERT_NE(energy.ball_ball.rolling_j, 0.0);  // may be negative: see contact_law.hpp on epsd2
+  for (const auto& [threads, skin] : std::vector<std::pair<int, double>>{{1, 3e-4}, {2, 3e-4}, {2, 3e-3}, {1, 3e-4}}) {
+    const std::vector<Sphere> other = dropped_bed(threads, skin, steps);
+    for (std::size_t i = 0; i < reference.size(); ++i) {
+      ASSERT_EQ(other[i].position_m, reference[i].position_m) << threads << " threads, skin " << skin << ", ball " << i;
+      ASSERT_EQ(other[i].angular_velocity_rad_s, reference[i].angular_velocity_rad_s) << threads << " " << skin;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace damprig::dem

@@ -13,9 +13,18 @@
 //   k_n = 16/15 sqrt(R*) E* (15 m* V^2 / (16 sqrt(R*) E*))^{1/5},  c_n = 2 |beta| sqrt(m* k_n),
 //   which gives exactly e; k_t = 2/7 k_n (the common choice that matches the normal and tangential
 //   periods of a solid sphere), c_t = 2 |beta| sqrt(m* k_t).
+// Rolling resistance (optional, ContactProperties::rolling_friction = mu_r, rolling radius R*), on the
+// relative rolling velocity w_r = (w_i - w_j) less its twist about the normal:
+//   constant directional torque (LIGGGHTS `cdt`): M_r = -mu_r R* |F_n| w_r / |w_r|;
+//   elastic-plastic spring (LIGGGHTS `epsd2`, no damping): incremental M_r -= k_r w_r dt with
+//   k_r = 2.25 k_n mu_r^2 R*^2, capped at mu_r R* |F_n| (the torque of the `cdt` law). As in
+//   LIGGGHTS the torque itself is the history, so when k_r falls with the overlap the stored
+//   M^2 / 2 k_r grows without work: the bookkeeping shows it as negative rolling dissipation.
 // Neither law clips the normal force at zero (as LIGGGHTS by default): the dashpot may pull briefly
 // before separation, which is what makes the linear law's restitution exact.
 #pragma once
+
+#include <cmath>
 
 namespace damprig::dem {
 
@@ -30,9 +39,16 @@ enum class NormalModel {
   kLinearSpringDashpot,
 };
 
+enum class RollingModel {
+  kNone,
+  kConstantTorque,  // cdt
+  kElasticPlastic,  // epsd2
+};
+
 struct ContactProperties {
-  double restitution = 0.8;  // e [-], 0 < e <= 1
-  double friction = 0.3;     // mu [-]
+  double restitution = 0.8;       // e [-], 0 < e <= 1
+  double friction = 0.3;          // mu [-]
+  double rolling_friction = 0.0;  // mu_r [-] (dimensionless: the lever is mu_r R*)
 };
 
 // Effective moduli of two materials.
@@ -56,8 +72,25 @@ class ContactLaw {
              const ContactProperties& properties,
              double reference_speed_m_s = 1.0);
 
-  // Coefficients at overlap delta [m] for R* [m] and m* [kg].
-  ContactCoefficients at(double overlap_m, double effective_radius_m, double effective_mass_kg) const;
+  // Coefficients at overlap delta [m] for R* [m] and m* [kg] (inline: it runs for every contact).
+  ContactCoefficients at(double overlap_m, double effective_radius_m, double effective_mass_kg) const {
+    ContactCoefficients c;
+    if (overlap_m <= 0.0) return c;
+    if (model_ == NormalModel::kHertzMindlin) {
+      const double root = std::sqrt(effective_radius_m * overlap_m);
+      const double damping_root = std::sqrt(root * effective_mass_kg);
+      c.normal_stiffness = normal_stiffness_factor_ * root;
+      c.normal_damping = normal_damping_factor_ * damping_root;
+      c.tangential_stiffness = tangential_stiffness_factor_ * root;
+      c.tangential_damping = tangential_damping_factor_ * damping_root;
+    } else {
+      c.normal_stiffness = linear_stiffness(effective_radius_m, effective_mass_kg);
+      c.normal_damping = 2.0 * std::abs(beta_) * std::sqrt(effective_mass_kg * c.normal_stiffness);
+      c.tangential_stiffness = 2.0 / 7.0 * c.normal_stiffness;
+      c.tangential_damping = 2.0 * std::abs(beta_) * std::sqrt(effective_mass_kg * c.tangential_stiffness);
+    }
+    return c;
+  }
 
   // Elastic energy stored at overlap delta: 8/15 E* sqrt(R*) delta^{5/2} (Hertz) or 1/2 k_n delta^2.
   double normal_elastic_energy(double overlap_m, double effective_radius_m, double effective_mass_kg) const;
@@ -65,6 +98,7 @@ class ContactLaw {
   // beta of the restitution coefficient.
   double beta() const { return beta_; }
   double friction() const { return properties_.friction; }
+  double rolling_friction() const { return properties_.rolling_friction; }
   NormalModel model() const { return model_; }
 
   // Hertz contact duration of an elastic impact at speed v: 2.87 (m*^2 / (R* E*^2 v))^{1/5} [s].
@@ -79,6 +113,9 @@ class ContactLaw {
   ContactProperties properties_;
   double reference_speed_;
   double beta_;
+  // Hertz-Mindlin: k_n, gamma_n, k_t, gamma_t per sqrt(R* delta) or sqrt(m* sqrt(R* delta)).
+  double normal_stiffness_factor_ = 0.0, normal_damping_factor_ = 0.0;
+  double tangential_stiffness_factor_ = 0.0, tangential_damping_factor_ = 0.0;
 };
 
 // Rayleigh time step pi R sqrt(rho / G) / (0.1631 nu + 0.8766) of a sphere [s].

@@ -32,6 +32,7 @@ struct DemCase {
   NormalModel model = NormalModel::kHertzMindlin;
   ContactProperties ball_ball{0.8, 0.3};
   ContactProperties ball_wall{0.8, 0.3};
+  RollingModel rolling = RollingModel::kNone;
   double reference_speed_m_s = 1.0;
   // Cavity at radius R from the rotation axis.
   double cavity_diameter_m = 0.012;
@@ -57,10 +58,20 @@ struct DemCase {
   double time_step_s = 0.0;       // 0: the stable step
   double output_interval_s = 2e-4;
   std::string container_id = "DEM";
+  // Output and execution.
+  double snapshot_interval_s = 0.0;  // particle states every this often (0: at the release and the end)
+  int threads = 1;
 };
 
 // Reads a case file; throws damprig::Error naming the file, line and key.
 DemCase read_dem_case(const std::filesystem::path& path);
+
+// The balls at one instant (world frame of the beam) [s, m, m/s, rad/s].
+struct Snapshot {
+  double time_s = 0.0;
+  double container_displacement_m = 0.0;
+  std::vector<Sphere> balls;
+};
 
 struct DemRunResult {
   double sample_rate_hz = 0.0;
@@ -68,15 +79,36 @@ struct DemRunResult {
   std::size_t release_index = 0;           // first sample after the release
   std::vector<double> kinetic_energy_j;    // balls, translational + rotational
   std::vector<double> dissipated_energy_j;  // since the hold, then since the release
+  std::vector<EnergyState> energy;          // the whole bookkeeping at every sample (since the start)
+  std::vector<double> granular_temperature_j;  // at every sample
+  std::vector<Snapshot> snapshots;          // every snapshot_interval_s from the hold on, or at the
+                                            // release and the end
   long steps = 0;
   double time_step_s = 0.0;
   double wall_time_s = 0.0;
   double particle_steps_per_second = 0.0;
   double energy_balance_error = 0.0;  // |E(end) + dissipated - E(release)| / E(release)
-  double fill_height_m = 0.0;         // bed height along the cavity axis after settling
-  double equivalent_layers = 0.0;     // fill height / ball diameter
+  double fill_height_m = 0.0;         // bed height along the cavity axis after settling (BedMeasure)
+  double equivalent_layers = 0.0;     // n_d = fill height / ball diameter
+  double packing_fraction = 0.0;
   std::vector<Sphere> final_balls;
 };
+
+// The walls, contact laws and frame of a case (container fixed), and its balls: the explicit ones
+// or N at random non-overlapping positions in the cavity (seeded).
+SimulationSetup simulation_setup(const DemCase& c);
+std::vector<Sphere> insert_balls(const DemCase& c);
+
+// A settled bed along the cavity axis, measured from the end cap the net body force presses it on:
+// fill height h = 2 <z> (twice the mean height of the ball centres, which is h/2 for a bed of
+// uniform density and does not depend on the roughness of the free surface), n_d = h/d and the
+// packing fraction (ball volume over the cavity volume below h).
+struct BedMeasure {
+  double fill_height_m = 0.0;
+  double equivalent_layers = 0.0;
+  double packing_fraction = 0.0;
+};
+BedMeasure measure_bed(const DemCase& c, const std::vector<Sphere>& balls);
 
 // Runs the procedure; `progress(fraction)` is called now and then (from this thread).
 DemRunResult run_dem_case(const DemCase& c, const std::function<void(double)>& progress = {});

@@ -8,10 +8,14 @@
 // Container: all walls move together along `vibration_axis` by y(t): fixed (y = 0), prescribed
 // (y = A sin 2 pi f t) or the mass of an equivalent SDOF oscillator m_e y'' + c_e y' + k_e y = F_walls,
 // driven by the sum of the ball-wall contact forces.
-// Contacts are found with a cell list (cells of the largest diameter), rebuilt every step.
+// Contacts: a Verlet neighbour list (pairs closer than r_i + r_j + skin, found with a cell list),
+// rebuilt when a ball has moved half the skin since the last build; the tangential and rolling
+// springs live beside the list and are carried over at each rebuild. Walls are checked every step.
 //
-// Status: the core of the bundled DEM (issue 4); rolling resistance, the full dissipation split and
-// the case files, CLI and LIGGGHTS comparison come next.
+// Threads (SimulationSetup::threads, OpenMP): pair forces are computed in parallel into per-pair
+// slots and each ball then sums its own slots in a fixed order (body force, pairs with larger
+// indices, pairs with smaller indices, walls), so that the result is the same bit for bit for any
+// number of threads. Dissipation is accumulated per ball and summed only when asked for.
 //
 // Integration: v(t + dt/2) = v(t) + a(t) dt/2; x(t + dt) = x(t) + v(t + dt/2) dt; forces at
 // x(t + dt) with the half-step velocities; v(t + dt) = v(t + dt/2) + a(t + dt) dt/2; likewise for the
@@ -19,8 +23,8 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <map>
-#include <utility>
+#include <array>
+#include <cstddef>
 #include <vector>
 
 #include "damprig/dem/contact_law.hpp"
@@ -69,6 +73,7 @@ struct SimulationSetup {
   Material particle_material;
   Material wall_material;
   NormalModel model = NormalModel::kHertzMindlin;
+  RollingModel rolling = RollingModel::kNone;
   ContactProperties particle_particle;
   ContactProperties particle_wall;
   double reference_speed_m_s = 1.0;                      // linear law only
@@ -80,6 +85,18 @@ struct SimulationSetup {
   Eigen::Vector3d rotation_axis = Eigen::Vector3d::UnitZ();
   Eigen::Vector3d rotation_centre_m = Eigen::Vector3d::Zero();
   ContainerSetup container;
+  // Neighbour-list skin [m]; negative: 0.1 of the largest diameter.
+  double neighbour_skin_m = -1.0;
+  int threads = 1;  // OpenMP threads; the result does not depend on it
+};
+
+// Energy dissipated by one kind of contact since the start [J].
+struct Dissipation {
+  double normal_damping_j = 0.0;      // normal dashpots
+  double tangential_damping_j = 0.0;  // tangential dashpots while sticking
+  double friction_j = 0.0;            // Coulomb sliding
+  double rolling_j = 0.0;             // rolling resistance
+  double total() const { return normal_damping_j + tangential_damping_j + friction_j + rolling_j; }
 };
 
 struct EnergyState {
@@ -87,19 +104,16 @@ struct EnergyState {
   double rotational_j = 0.0;
   double normal_elastic_j = 0.0;      // stored in the normal springs
   double tangential_elastic_j = 0.0;  // stored in the tangential springs
+  double rolling_elastic_j = 0.0;     // stored in the rolling springs (epsd2)
   double potential_j = 0.0;           // of the body and centrifugal forces, relative to the start
   double container_kinetic_j = 0.0;   // 1/2 m_e y'^2 (SDOF)
   double container_potential_j = 0.0;  // 1/2 k_e y^2 (SDOF)
   double container_damper_dissipated_j = 0.0;  // by c_e since the start
-  double normal_damping_dissipated_j = 0.0;     // by the normal dashpots since the start
-  double tangential_damping_dissipated_j = 0.0;  // by the tangential dashpots
-  double friction_dissipated_j = 0.0;           // by Coulomb sliding
-  double dissipated() const {
-    return container_damper_dissipated_j + normal_damping_dissipated_j + tangential_damping_dissipated_j +
-           friction_dissipated_j;
-  }
+  Dissipation ball_ball;                        // by ball-ball contacts since the start
+  Dissipation ball_wall;                        // by ball-wall contacts since the start
+  double dissipated() const { return container_damper_dissipated_j + ball_ball.total() + ball_wall.total(); }
   double total() const {
-    return translational_j + rotational_j + normal_elastic_j + tangential_elastic_j + potential_j +
+    return translational_j + rotational_j + normal_elastic_j + tangential_elastic_j + rolling_elastic_j + potential_j +
            container_kinetic_j + container_potential_j;
   }
 };
@@ -127,38 +141,66 @@ class Simulation {
   void set_container(const ContainerSetup& container, double displacement_m, double velocity_m_s);
   EnergyState energy() const;
   // Number of sphere-sphere and sphere-wall contacts at the last force evaluation.
-  std::size_t contacts() const { return contact_count_; }
+  std::size_t contacts() const;
+  // Granular temperature T_g = (1/N) sum 1/2 m_i |v_i - <v>|^2 [J] (dissertation eq. 2.5).
+  double granular_temperature_j() const;
+  // Neighbour-list rebuilds so far.
+  long neighbour_rebuilds() const { return rebuilds_; }
+  // Bytes held per ball by the particle, neighbour-list and contact-history arrays.
+  double memory_bytes_per_particle() const;
 
  private:
-  struct Contact {
+  // History of one contact: tangential spring, rolling torque, their stiffness at the last step.
+  struct ContactState {
     Eigen::Vector3d tangential_spring_m = Eigen::Vector3d::Zero();
-    double overlap_m = 0.0;
-    double effective_radius_m = 0.0;
-    double effective_mass_kg = 0.0;
+    Eigen::Vector3d rolling_torque_nm = Eigen::Vector3d::Zero();
     double tangential_stiffness = 0.0;
-    bool touched = false;
+    double rolling_stiffness = 0.0;
+    double overlap_m = 0.0;  // 0: not in contact
   };
-  using ContactKey = std::pair<int, int>;  // (i, j >= 0) sphere pair, (i, -1 - w) wall w
+  // What a ball-ball contact does to its two balls at the last evaluation.
+  struct PairLoad {
+    Eigen::Vector3d force_n;   // on i (the smaller index); -force_n on j
+    Eigen::Vector3d torque_i;  // [N m]
+    Eigen::Vector3d torque_j;
+  };
+  enum DissipationSlot { kNormal, kTangential, kFriction, kRolling, kSlots };
+  using DissipationRecord = std::array<double, 2 * kSlots>;  // ball-ball, then ball-wall
 
-  void compute_forces(double dt_s);
+  // Force and torque of one contact on ball i; updates `state` and the dissipation record.
+  // normal n points from the other body to i; v_rel is i's contact-point velocity relative to it.
+  void contact(const Eigen::Vector3d& n, double overlap, const Eigen::Vector3d& v_rel, const Eigen::Vector3d& w_rel,
+               double r_eff, double m_eff, const ContactLaw& law, double dt, ContactState& state, double* dissipated,
+               Eigen::Vector3d& force, Eigen::Vector3d& tangential, Eigen::Vector3d& rolling) const;
+  void build_neighbour_list();
+  void pair_forces(int i, double dt);
+  void gather_forces(int i, double dt);
+  void sum_wall_force();
   void update_container_kinematics(double t);
   Eigen::Vector3d body_acceleration(std::size_t i) const;
-  void add_contact(int i, int j, const Eigen::Vector3d& normal, double overlap, const Eigen::Vector3d& relative_velocity,
-                   double radius_i, double effective_radius, double effective_mass, const ContactLaw& law, double dt);
+  double skin_m() const;
 
   SimulationSetup setup_;
   std::vector<Sphere> spheres_;
   std::vector<double> mass_, inertia_;
   std::vector<Eigen::Vector3d> force_, torque_;
-  std::vector<Eigen::Vector3d> start_position_;
+  std::vector<Eigen::Vector3d> start_position_, build_position_;
   ContactLaw particle_law_, wall_law_;
-  std::map<ContactKey, Contact> contacts_;
-  std::size_t contact_count_ = 0;
+  // Half neighbour list (j > i) in compressed rows, with the contact history and load of each pair,
+  // and for each ball the pairs in which it is the larger index.
+  std::vector<int> pair_start_, pair_other_, reverse_start_, reverse_pair_;
+  std::vector<ContactState> pair_state_;
+  std::vector<PairLoad> pair_load_;
+  std::vector<ContactState> wall_state_;  // ball i, wall w at i * walls + w
+  std::vector<Eigen::Vector3d> ball_wall_force_;  // on ball i from all walls
+  std::vector<DissipationRecord> dissipated_;     // per ball, since the start
+  std::vector<int> cell_order_, cell_start_;
+  std::size_t walls_ = 0;
+  long rebuilds_ = 0;
   double time_s_ = 0.0;
   double y_ = 0.0, y_dot_ = 0.0, damper_dissipated_ = 0.0;
-  double normal_dissipated_ = 0.0, tangential_dissipated_ = 0.0, friction_dissipated_ = 0.0;
+  double stable_step_speed_ = -1.0, stable_step_ = 0.0;  // cache of stable_time_step_s
   Eigen::Vector3d wall_force_ = Eigen::Vector3d::Zero();
-  std::vector<int> cell_order_, cell_start_;
 };
 
 }  // namespace damprig::dem

@@ -24,6 +24,17 @@ struct Channel {
   std::vector<double> samples;
 };
 
+// An array stored beside the channels (the DEM's particle snapshots and energy series): a dataset
+// `name` in the group `group` ("dem/particles"), row-major with `shape`, with its unit. Readers of
+// recordings ignore them.
+struct ExtraArray {
+  std::string group;
+  std::string name;
+  std::string unit;
+  std::vector<std::size_t> shape;
+  std::vector<double> values;
+};
+
 struct Recording {
   double sample_rate_hz = 0.0;        // [Hz], common to all channels
   std::string start_time;             // ISO 8601, e.g. "2026-12-13T10:00:00Z"
@@ -31,6 +42,7 @@ struct Recording {
   Metadata metadata;                  // rig_id, container_id, ball_diameter_m, radius_m, ...
   Metadata truth;                     // true parameters of a synthetic recording (empty for real ones)
   Metadata provenance;                // tool, version, commit, source checksums
+  std::vector<ExtraArray> arrays;     // written only; read_recording leaves this empty
   std::filesystem::path source;       // the file it was read from (for messages)
 
   // The channel called `name`; throws damprig::Error naming the file and the channels present.

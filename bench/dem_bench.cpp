@@ -1,0 +1,117 @@
+// The DEM on the benchmark bed: 1000 x 3 mm steel balls (E = 200 GPa, nu = 0.3, e = 0.8,
+// mu = 0.3, Hertz-Mindlin with history), settled in a 28 mm cylinder, dt = 2.5e-7 s, skin 0.1 d.
+// BM_SettledBed: fixed walls, 1 and 2 threads. BM_BedOnBeam: the container on the SDOF beam
+// (m_e = 0.0943 kg, 10 Hz), released from 2 mm, so that the walls move every step.
+// The bed is poured once (random insertion in a tall cylinder, settled under gravity at the same
+// step) and kept in the file that DAMPRIG_DEM_BED names (default: the temporary folder), which the
+// LIGGGHTS scripts of bench/liggghts/ read too (bench/compare_with_liggghts.sh).
+#include <benchmark/benchmark.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "damprig/dem/dem_case.hpp"
+#include "damprig/dem/simulation.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace damprig::dem;
+
+constexpr double kStep = 2.5e-7;
+
+DemCase bed_case() {
+  DemCase c;
+  c.count = 1000;
+  c.ball_diameter_m = 0.003;
+  c.cavity_diameter_m = 0.028;
+  c.cavity_depth_m = 0.12;  // tall enough for the random insertion (~0.3 packing)
+  c.cavity_axis = CavityAxis::kVibration;
+  c.radius_m = 0.0;
+  c.ball_ball = {0.8, 0.3};
+  c.ball_wall = {0.8, 0.3};
+  c.seed = 7;
+  return c;
+}
+
+fs::path bed_file() {
+  if (const char* p = std::getenv("DAMPRIG_DEM_BED")) return p;
+  return fs::temp_directory_path() / "damprig_dem_bed_1000x3mm.csv";
+}
+
+std::vector<Sphere> poured_bed() {
+  const DemCase c = bed_case();
+  const fs::path file = bed_file();
+  std::vector<Sphere> balls;
+  if (std::ifstream in(file); in) {
+    std::string line;
+    std::getline(in, line);  // header
+    while (std::getline(in, line)) {
+      std::istringstream row(line);
+      Sphere s;
+      char comma = 0;
+      row >> s.position_m.x() >> comma >> s.position_m.y() >> comma >> s.position_m.z();
+      s.radius_m = 0.5 * c.ball_diameter_m;
+      balls.push_back(s);
+    }
+    if (balls.size() == static_cast<std::size_t>(c.count)) return balls;
+    balls.clear();
+  }
+  std::cerr << "pouring the 1000-ball bed into " << file << " (once)\n";
+  Simulation sim(simulation_setup(c), insert_balls(c));
+  for (int ms = 0; ms < 800; ++ms) {
+    sim.run(kStep, 4000, 2.0);
+    const EnergyState e = sim.energy();
+    if (ms > 200 && e.translational_j + e.rotational_j < 1e-9) break;
+  }
+  // Bottom of the cavity at z = 0 for the LIGGGHTS scripts.
+  {
+    std::ofstream out(file);
+    out.precision(17);
+    out << "x_m,y_m,z_m\n";
+    for (const Sphere& s : sim.spheres()) {
+      out << s.position_m.x() << ',' << s.position_m.y() << ',' << s.position_m.z() + 0.5 * c.cavity_depth_m << '\n';
+    }
+  }
+  return poured_bed();
+}
+
+SimulationSetup bench_setup(int threads, bool on_beam) {
+  DemCase c = bed_case();
+  SimulationSetup s = simulation_setup(c);
+  for (auto& p : s.planes) p.point_m.z() += 0.5 * c.cavity_depth_m;  // the file's frame: floor at z = 0
+  s.threads = threads;
+  s.neighbour_skin_m = 0.1 * c.ball_diameter_m;
+  if (on_beam) {
+    s.container.motion = ContainerMotion::kSdof;
+    s.container.mass_kg = 0.0943;
+    s.container.stiffness_n_m = 0.0943 * std::pow(2.0 * 3.141592653589793 * 10.0, 2);
+    s.container.initial_displacement_m = 0.002;
+  }
+  return s;
+}
+
+void run_bench(benchmark::State& state, bool on_beam) {
+  const int threads = static_cast<int>(state.range(0));
+  Simulation sim(bench_setup(threads, on_beam), poured_bed());
+  sim.run(kStep, 200, 2.0);  // contact history formed
+  const long steps = 2000;
+  for (auto _ : state) sim.run(kStep, steps, 2.0);
+  const double particle_steps = static_cast<double>(state.iterations()) * steps * static_cast<double>(sim.spheres().size());
+  state.counters["particle_steps_per_s"] = benchmark::Counter(particle_steps, benchmark::Counter::kIsRate);
+  state.counters["bytes_per_particle"] = sim.memory_bytes_per_particle();
+  state.counters["contacts"] = static_cast<double>(sim.contacts());
+}
+
+void BM_SettledBed(benchmark::State& state) { run_bench(state, false); }
+void BM_BedOnBeam(benchmark::State& state) { run_bench(state, true); }
+
+}  // namespace
+
+BENCHMARK(BM_SettledBed)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_BedOnBeam)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+
+BENCHMARK_MAIN();
