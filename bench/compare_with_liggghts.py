@@ -6,7 +6,7 @@
 Runs, on this machine, one after the other:
   * speed: the settled 1000 x 3 mm bed of bench/dem_bench.cpp (28 mm cylinder, Hertz-Mindlin with
     history, e 0.8, mu 0.3, dt 2.5e-7 s, skin 0.3 mm): ours on 1 and 2 threads with fixed walls and on
-    the SDOF beam; LIGGGHTS with fixed primitive walls and with the cavity as a wiggled mesh;
+    the SDOF beam; LIGGGHTS with fixed primitive walls and with the cavity as a mesh wiggled by 1 mm at 7 Hz (the swing of our SDOF container);
   * validation: a ball on a wall (restitution at 0.1-2 m/s), a poured bed (300 balls into a 20 mm
     cylinder, fill height and packing fraction after 0.5 s) and that bed shaken along z (granular
     temperature and the bed's mean height over the container).
@@ -129,7 +129,7 @@ def speed():
     cylinder_stl(os.path.join(WORK, "cavity.stl"), 0.014, 0.04)
     mesh = ("fix cavity all mesh/surface file ../cavity.stl type 2\n"
             "fix walls all wall/gran model hertz tangential history mesh n_meshes 1 meshes cavity\n"
-            "fix shake all move/mesh mesh cavity wiggle amplitude 0.0 0.0 0.002 period 0.1")
+            "fix shake all move/mesh mesh cavity wiggle amplitude 0.0 0.0 0.001 period 0.14")
     theirs = {"fixed": loop_rate(liggghts("bed_primitive", base + common.format(walls=primitive, steps=steps))),
               "mesh": loop_rate(liggghts("bed_mesh", base + common.format(walls=mesh, steps=steps)))}
     rows = [("settled bed, fixed walls, 1 thread", ours_rate["BM_SettledBed/1/min_time:2.000/real_time"], theirs["fixed"]),

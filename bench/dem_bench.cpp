@@ -1,7 +1,7 @@
 // The DEM on the benchmark bed: 1000 x 3 mm steel balls (E = 200 GPa, nu = 0.3, e = 0.8,
 // mu = 0.3, Hertz-Mindlin with history), settled in a 28 mm cylinder, dt = 2.5e-7 s, skin 0.1 d.
 // BM_SettledBed: fixed walls, 1 and 2 threads. BM_BedOnBeam: the container on the SDOF beam
-// (m_e = 0.0943 kg, 10 Hz), released from 2 mm, so that the walls move every step.
+// (m_e = 0.0943 kg, 10 Hz), released 1 mm from its sag, so that the walls move every step.
 // The bed is poured once (random insertion in a tall cylinder, settled under gravity at the same
 // step) and kept in the file that DAMPRIG_DEM_BED names (default: the temporary folder), which the
 // LIGGGHTS scripts of bench/liggghts/ read too (bench/compare_with_liggghts.sh).
@@ -89,14 +89,20 @@ SimulationSetup bench_setup(int threads, bool on_beam) {
     s.container.motion = ContainerMotion::kSdof;
     s.container.mass_kg = 0.0943;
     s.container.stiffness_n_m = 0.0943 * std::pow(2.0 * 3.141592653589793 * 10.0, 2);
-    s.container.initial_displacement_m = 0.002;
+    // Released 1 mm above its static sag under the bed: the container swings at ~7 Hz with peak
+    // accelerations below g, so that the bed stays seated as on the fixed-wall case.
+    const double bed_weight = 1000 * 7850.0 * 4.0 / 3.0 * 3.141592653589793 * std::pow(0.0015, 3) * 9.81;
+    s.container.initial_displacement_m = -bed_weight / s.container.stiffness_n_m + 0.001;
   }
   return s;
 }
 
 void run_bench(benchmark::State& state, bool on_beam) {
   const int threads = static_cast<int>(state.range(0));
-  Simulation sim(bench_setup(threads, on_beam), poured_bed());
+  const SimulationSetup setup = bench_setup(threads, on_beam);
+  std::vector<Sphere> balls = poured_bed();
+  for (Sphere& b : balls) b.position_m.z() += setup.container.initial_displacement_m;  // seated on the floor
+  Simulation sim(setup, balls);
   sim.run(kStep, 200, 2.0);  // contact history formed
   const long steps = 2000;
   for (auto _ : state) sim.run(kStep, steps, 2.0);

@@ -51,6 +51,12 @@ damprig_add_test(rig_cli_test SOURCES tools/rig_cli_test.cpp
   LIBRARIES damprig::rig nlohmann_json::nlohmann_json LABELS "cli")
 add_dependencies(rig_cli_test damprig)
 damprig_add_test(dem_simulation_test SOURCES dem/simulation_test.cpp LIBRARIES damprig::dem)
+# Long DEM runs (a poured bed): label slow, kept out of the sanitizer pass.
+damprig_add_test(dem_case_test SOURCES dem/dem_case_test.cpp LIBRARIES damprig::dem LABELS "slow")
 damprig_add_test(dem_rotating_frame_test SOURCES dem/rotating_frame_test.cpp LIBRARIES damprig::dem)
-damprig_add_test(dem_cli_test SOURCES tools/dem_cli_test.cpp LIBRARIES nlohmann_json::nlohmann_json LABELS "cli")
+# The DEM CLI test reads RUN.h5 with the HDF5 C API itself, not through the code under test.
+find_package(HDF5 REQUIRED COMPONENTS C)
+damprig_add_test(dem_cli_test SOURCES tools/dem_cli_test.cpp LIBRARIES nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES}
+  LABELS "cli")
+target_include_directories(dem_cli_test SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 add_dependencies(dem_cli_test damprig)

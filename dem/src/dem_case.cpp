@@ -1,6 +1,7 @@
 #include "damprig/dem/dem_case.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <numeric>
@@ -87,13 +88,28 @@ BedMeasure measure_bed(const DemCase& c, const std::vector<Sphere>& balls) {
   const double side = body.dot(axis) >= 0.0 ? 1.0 : -1.0;  // +1: the bed lies on the +axis cap
   const double floor = c.radius_m * axis.x() + side * 0.5 * c.cavity_depth_m;
   double sum = 0.0, solid = 0.0;
+  std::vector<double> height;
   for (const Sphere& s : balls) {
-    sum += side * (floor - s.position_m.dot(axis));
+    height.push_back(side * (floor - s.position_m.dot(axis)));
+    sum += height.back();
     solid += 4.0 / 3.0 * kPi * std::pow(s.radius_m, 3);
   }
+  const double area = 0.25 * kPi * c.cavity_diameter_m * c.cavity_diameter_m;
   out.fill_height_m = 2.0 * sum / static_cast<double>(balls.size());
   out.equivalent_layers = out.fill_height_m / c.ball_diameter_m;
-  out.packing_fraction = solid / (0.25 * kPi * c.cavity_diameter_m * c.cavity_diameter_m * out.fill_height_m);
+  out.packing_fraction = solid / (area * out.fill_height_m);
+  // Bulk: the ball volume inside the band [2d, h - 2d] (exact sphere-slab intersections).
+  const double low = 2.0 * c.ball_diameter_m, high = out.fill_height_m - 2.0 * c.ball_diameter_m;
+  if (high > low) {
+    double inside = 0.0;
+    for (std::size_t k = 0; k < balls.size(); ++k) {
+      const double r = balls[k].radius_m;
+      const auto integral = [r](double u) { return kPi * (r * r * u - u * u * u / 3.0); };
+      const double from = std::clamp(low - height[k], -r, r), to = std::clamp(high - height[k], -r, r);
+      inside += integral(to) - integral(from);
+    }
+    out.bulk_packing_fraction = inside / (area * (high - low));
+  }
   return out;
 }
 

@@ -54,6 +54,9 @@ Simulation::Simulation(SimulationSetup setup, std::vector<Sphere> spheres)
   wall_state_.assign(n * walls_, ContactState{});
   ball_wall_force_.assign(n, Eigen::Vector3d::Zero());
   dissipated_.assign(n, DissipationRecord{});
+  id_.resize(n);
+  slot_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) id_[i] = slot_[i] = static_cast<int>(i);
   build_neighbour_list();
   for (int i = 0; i < static_cast<int>(n); ++i) pair_forces(i, 0.0);
   for (int i = 0; i < static_cast<int>(n); ++i) gather_forces(i, 0.0);
@@ -146,13 +149,45 @@ void Simulation::build_neighbour_list() {
     ++cell_start_[index(cell_index[index(i)]) + 1];
   }
   for (int c = 0; c < cells; ++c) cell_start_[index(c) + 1] += cell_start_[index(c)];
-  cell_order_.assign(index(n), 0);
+  // Storage in cell order, so that each thread's share of the balls is a slab of space and the
+  // threads share data only across its faces. The arithmetic does not depend on this order: it
+  // follows the balls' ids (below).
+  std::vector<int> order(index(n));  // new slot -> old slot
   {
     std::vector<int> fill(cell_start_.begin(), cell_start_.end() - 1);
-    for (int i = 0; i < n; ++i) cell_order_[index(fill[index(cell_index[index(i)])]++)] = i;
+    for (int i = 0; i < n; ++i) order[index(fill[index(cell_index[index(i)])]++)] = i;
   }
+  std::vector<int> old_slot_of_id = slot_;
+  const auto permute = [&](auto& v, std::size_t stride = 1) {
+    auto copy = v;
+    for (std::size_t k = 0; k < index(n); ++k) {
+      for (std::size_t w = 0; w < stride; ++w) v[k * stride + w] = copy[index(order[k]) * stride + w];
+    }
+  };
+  permute(spheres_);
+  permute(mass_);
+  permute(inertia_);
+  permute(force_);
+  permute(torque_);
+  permute(start_position_);
+  permute(ball_wall_force_);
+  permute(dissipated_);
+  permute(id_);
+  if (walls_ > 0) permute(wall_state_, walls_);
+  for (int k = 0; k < n; ++k) slot_[index(id_[index(k)])] = k;
+  std::vector<int> cell_order(index(n));
+  for (int k = 0; k < n; ++k) cell_order[index(k)] = k;  // slots are in cell order now
 
-  // The new list, each row sorted, and the old history carried over by merging the sorted rows.
+  // Each pair is kept once, by the ball of the smaller id when the ids' sum is odd and by the larger
+  // one when it is even: every ball then owns about half of its pairs (with "the smaller id owns"
+  // the first balls would own all theirs and the threads' shares of the pair work would differ
+  // threefold). Rows are sorted by the other ball's id, and the history carried over by merging the
+  // old and new rows of each owner.
+  const auto owns = [this](int i, int j) {
+    const int a = id_[index(i)], b = id_[index(j)];
+    return a != b && ((a + b) % 2 == 1 ? a < b : a > b);
+  };
+  const auto by_id = [this](int i, int j) { return id_[index(i)] < id_[index(j)]; };
   std::vector<int> start(index(n) + 1, 0), other;
   other.reserve(pair_other_.size() + 16);
   std::vector<int> row;
@@ -167,46 +202,84 @@ void Simulation::build_neighbour_list() {
           if ((c.array() < 0).any() || (c.array() >= dims.array()).any()) continue;
           const int k = linear(c);
           for (int slot = cell_start_[index(k)]; slot < cell_start_[index(k) + 1]; ++slot) {
-            const int j = cell_order_[index(slot)];
-            if (j <= i) continue;
+            const int j = cell_order[index(slot)];
+            if (!owns(i, j)) continue;
             const double reach = a.radius_m + spheres_[index(j)].radius_m + skin;
             if ((a.position_m - spheres_[index(j)].position_m).squaredNorm() < reach * reach) row.push_back(j);
           }
         }
       }
     }
-    std::sort(row.begin(), row.end());
+    std::sort(row.begin(), row.end(), by_id);
     other.insert(other.end(), row.begin(), row.end());
     start[index(i) + 1] = static_cast<int>(other.size());
   }
   std::vector<ContactState> state(other.size());
+  std::vector<char> touching(other.size(), 0);
   if (!pair_start_.empty()) {
     for (int i = 0; i < n; ++i) {
-      int old = pair_start_[index(i)];
-      const int old_end = pair_start_[index(i) + 1];
+      const int was = old_slot_of_id[index(id_[index(i)])];
+      int old = pair_start_[index(was)];
+      const int old_end = pair_start_[index(was) + 1];
       for (int p = start[index(i)]; p < start[index(i) + 1]; ++p) {
-        while (old < old_end && pair_other_[index(old)] < other[index(p)]) ++old;
-        if (old < old_end && pair_other_[index(old)] == other[index(p)]) state[index(p)] = pair_state_[index(old)];
+        const int wanted = id_[index(other[index(p)])];
+        while (old < old_end && pair_other_id_[index(old)] < wanted) ++old;
+        if (old < old_end && pair_other_id_[index(old)] == wanted) {
+          state[index(p)] = pair_state_[index(old)];
+          touching[index(p)] = touching_[index(old)];
+        }
       }
     }
   }
   pair_start_ = std::move(start);
   pair_other_ = std::move(other);
   pair_state_ = std::move(state);
+  touching_ = std::move(touching);
+  pair_other_id_.resize(pair_other_.size());
+  pair_constants_.resize(pair_other_.size());
+  for (int i = 0; i < n; ++i) {
+    for (int p = pair_start_[index(i)]; p < pair_start_[index(i) + 1]; ++p) {
+      const std::size_t j = index(pair_other_[index(p)]);
+      pair_other_id_[index(p)] = id_[j];
+      const double ri = spheres_[index(i)].radius_m, rj = spheres_[j].radius_m;
+      pair_constants_[index(p)] = {ri * rj / (ri + rj), mass_[index(i)] * mass_[j] / (mass_[index(i)] + mass_[j])};
+    }
+  }
+  // The loads are all recomputed by the force pass that follows every build.
   pair_load_.assign(pair_other_.size(), PairLoad{});
-  // Reverse rows: the pairs (i, j) of each j, in ascending i.
-  reverse_start_.assign(index(n) + 1, 0);
-  for (int j : pair_other_) ++reverse_start_[index(j) + 1];
-  for (int i = 0; i < n; ++i) reverse_start_[index(i) + 1] += reverse_start_[index(i)];
-  reverse_pair_.assign(pair_other_.size(), 0);
+  // Each ball's contacts in the order of the other ball's id: p * 2 + 1 where it owns pair p, p * 2
+  // where the other does.
+  incident_start_.assign(index(n) + 1, 0);
+  for (int i = 0; i < n; ++i) {
+    incident_start_[index(i) + 1] += pair_start_[index(i) + 1] - pair_start_[index(i)];
+    for (int p = pair_start_[index(i)]; p < pair_start_[index(i) + 1]; ++p) ++incident_start_[index(pair_other_[index(p)]) + 1];
+  }
+  for (int i = 0; i < n; ++i) incident_start_[index(i) + 1] += incident_start_[index(i)];
+  incident_.assign(2 * pair_other_.size(), 0);
+  std::vector<int> partner(incident_.size());
   {
-    std::vector<int> fill(reverse_start_.begin(), reverse_start_.end() - 1);
+    std::vector<int> fill(incident_start_.begin(), incident_start_.end() - 1);
     for (int i = 0; i < n; ++i) {
-      for (int p = pair_start_[index(i)]; p < pair_start_[index(i) + 1]; ++p) reverse_pair_[index(fill[index(pair_other_[index(p)])]++)] = p;
+      for (int p = pair_start_[index(i)]; p < pair_start_[index(i) + 1]; ++p) {
+        const int j = pair_other_[index(p)];
+        const int at_i = fill[index(i)]++, at_j = fill[index(j)]++;
+        incident_[index(at_i)] = 2 * p + 1;
+        partner[index(at_i)] = id_[index(j)];
+        incident_[index(at_j)] = 2 * p;
+        partner[index(at_j)] = id_[index(i)];
+      }
+    }
+    std::vector<std::pair<int, int>> entries;
+    for (int i = 0; i < n; ++i) {
+      entries.clear();
+      for (int k = incident_start_[index(i)]; k < incident_start_[index(i) + 1]; ++k) entries.emplace_back(partner[index(k)], incident_[index(k)]);
+      std::sort(entries.begin(), entries.end());
+      for (std::size_t k = 0; k < entries.size(); ++k) incident_[index(incident_start_[index(i)]) + k] = entries[k].second;
     }
   }
   build_position_.resize(index(n));
   for (int i = 0; i < n; ++i) build_position_[index(i)] = spheres_[index(i)].position_m;
+  view_valid_ = false;
   ++rebuilds_;
 }
 
@@ -291,18 +364,22 @@ void Simulation::pair_forces(int i, double dt) {
     const double distance2 = d.squaredNorm();
     ContactState& state = pair_state_[index(p)];
     if (distance2 >= reach * reach) {
-      state = ContactState{};  // contacts that ended lose their history
+      if (touching_[index(p)] != 0) {  // a contact that ended loses its history
+        state = ContactState{};
+        touching_[index(p)] = 0;
+      }
       continue;
     }
+    touching_[index(p)] = 1;
     const double distance = std::sqrt(distance2);
     const Eigen::Vector3d normal = d / distance;  // from b to a
     const Eigen::Vector3d v_rel = a.velocity_m_s - b.velocity_m_s +
                                   a.angular_velocity_rad_s.cross(-a.radius_m * normal) -
                                   b.angular_velocity_rad_s.cross(b.radius_m * normal);
-    const double r_eff = a.radius_m * b.radius_m / reach;
-    const double m_eff = mass_[index(i)] * mass_[index(j)] / (mass_[index(i)] + mass_[index(j)]);
+    const PairConstants& k = pair_constants_[index(p)];
     Eigen::Vector3d force, tangential, rolling;
-    contact(normal, reach - distance, v_rel, a.angular_velocity_rad_s - b.angular_velocity_rad_s, r_eff, m_eff,
+    contact(normal, reach - distance, v_rel, a.angular_velocity_rad_s - b.angular_velocity_rad_s, k.effective_radius_m,
+            k.effective_mass_kg,
             particle_law_, dt, state, dissipated, force, tangential, rolling);
     PairLoad& load = pair_load_[index(p)];
     load.force_n = force;
@@ -316,16 +393,17 @@ void Simulation::gather_forces(int i, double dt) {
   Sphere& a = spheres_[s];
   Eigen::Vector3d f = mass_[s] * body_acceleration(s);
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
-  for (int p = pair_start_[s]; p < pair_start_[s + 1]; ++p) {
-    if (pair_state_[index(p)].overlap_m <= 0.0) continue;
-    f += pair_load_[index(p)].force_n;
-    t += pair_load_[index(p)].torque_i;
-  }
-  for (int r = reverse_start_[s]; r < reverse_start_[s + 1]; ++r) {
-    const int p = reverse_pair_[index(r)];
-    if (pair_state_[index(p)].overlap_m <= 0.0) continue;
-    f -= pair_load_[index(p)].force_n;
-    t += pair_load_[index(p)].torque_j;
+  for (int k = incident_start_[s]; k < incident_start_[s + 1]; ++k) {
+    const int entry = incident_[index(k)];
+    const std::size_t p = index(entry / 2);
+    if (touching_[p] == 0) continue;
+    if (entry % 2 == 1) {
+      f += pair_load_[p].force_n;
+      t += pair_load_[p].torque_i;
+    } else {
+      f -= pair_load_[p].force_n;
+      t += pair_load_[p].torque_j;
+    }
   }
   // Walls, which move together by y along the vibration axis.
   const Eigen::Vector3d wall_offset = y_ * setup_.container.vibration_axis;
@@ -336,7 +414,7 @@ void Simulation::gather_forces(int i, double dt) {
   const auto wall_contact = [&](const Eigen::Vector3d& normal, double overlap) {
     ContactState& state = wall_state_[s * walls_ + w];
     if (overlap <= 0.0) {
-      state = ContactState{};
+      if (state.overlap_m > 0.0) state = ContactState{};
       return;
     }
     const Eigen::Vector3d v_rel = a.velocity_m_s - wall_velocity + a.angular_velocity_rad_s.cross(-a.radius_m * normal);
@@ -354,6 +432,12 @@ void Simulation::gather_forces(int i, double dt) {
   for (const CylinderWall& c : setup_.cylinders) {
     Eigen::Vector3d radial = a.position_m - c.point_m - wall_offset;
     radial -= radial.dot(c.axis) * c.axis;
+    const double clear = c.radius_m - a.radius_m;
+    if (clear > 0.0 && radial.squaredNorm() < clear * clear) {  // clear of the side wall
+      wall_contact(radial, 0.0);
+      ++w;
+      continue;
+    }
     const double rho = radial.norm();
     wall_contact(rho > 0.0 ? Eigen::Vector3d(-radial / rho) : Eigen::Vector3d(c.axis.unitOrthogonal()),
                  rho > 0.0 ? a.radius_m - (c.radius_m - rho) : 0.0);  // normal points inwards
@@ -366,7 +450,7 @@ void Simulation::gather_forces(int i, double dt) {
 
 void Simulation::sum_wall_force() {
   wall_force_.setZero();
-  for (const Eigen::Vector3d& f : ball_wall_force_) wall_force_ += f;
+  for (int k : slot_) wall_force_ += ball_wall_force_[index(k)];  // in id order
 }
 
 void Simulation::run(double dt, long steps, double max_impact_speed_m_s) {
@@ -416,39 +500,73 @@ void Simulation::run(double dt, long steps, double max_impact_speed_m_s) {
       damper_dissipated_ += box.damping_n_s_m * half * half * dt;
     }
   };
-  if (setup_.threads == 1) {
+  if (steps <= 0) return;
+  view_valid_ = false;
+  // Below a few hundred balls a step is shorter than the threads' barriers: run serially (the result
+  // is the same either way).
+  const int threads = std::min(setup_.threads, std::max(1, n / std::max(1, setup_.min_balls_per_thread)));
+  // Each ball's second half-kick of one step and first half-kick and drift of the next are one loop
+  // (they need only that ball's force), so that a step has three synchronisation points: after the
+  // pair forces, after the balls' update, and after the container's update and any rebuild.
+  if (threads == 1) {
+    double moved2 = 0.0;
+    for (int i = 0; i < n; ++i) moved2 = std::max(moved2, first_half(i));
+    between(moved2);
     for (long step = 0; step < steps; ++step) {
-      double moved2 = 0.0;
-      for (int i = 0; i < n; ++i) moved2 = std::max(moved2, first_half(i));
-      between(moved2);
+      const bool last = step + 1 == steps;
       for (int i = 0; i < n; ++i) pair_forces(i, dt);
-      for (int i = 0; i < n; ++i) second_half(i);
+      moved2 = 0.0;
+      for (int i = 0; i < n; ++i) {
+        second_half(i);
+        if (!last) moved2 = std::max(moved2, first_half(i));
+      }
       finish();
+      if (!last) between(moved2);
     }
     return;
   }
-  // The same steps with the balls shared among the threads; each thread's largest displacement goes
-  // to its own slot (a max does not depend on the order).
-  std::vector<double> moved_by_thread(index(setup_.threads), 0.0);
-#pragma omp parallel num_threads(setup_.threads) default(shared)
+  // The same with the balls shared among the threads; each thread's largest displacement goes to its
+  // own slot (a max does not depend on the order).
+  std::vector<double> moved_by_thread(index(threads), 0.0);
+  const auto largest = [&] { return *std::max_element(moved_by_thread.begin(), moved_by_thread.end()); };
+#pragma omp parallel num_threads(threads) default(shared)
   {
     const std::size_t me = index(omp_get_thread_num());
+    double moved2 = 0.0;
+#pragma omp for schedule(static) nowait
+    for (int i = 0; i < n; ++i) moved2 = std::max(moved2, first_half(i));
+    moved_by_thread[me] = moved2;
+#pragma omp barrier
+#pragma omp single
+    between(largest());
     for (long step = 0; step < steps; ++step) {
-      double moved2 = 0.0;
+      const bool last = step + 1 == steps;
 #pragma omp for schedule(static)
-      for (int i = 0; i < n; ++i) moved2 = std::max(moved2, first_half(i));
+      for (int i = 0; i < n; ++i) pair_forces(i, dt);
+      moved2 = 0.0;
+#pragma omp for schedule(static) nowait
+      for (int i = 0; i < n; ++i) {
+        second_half(i);
+        if (!last) moved2 = std::max(moved2, first_half(i));
+      }
       moved_by_thread[me] = moved2;
 #pragma omp barrier
 #pragma omp single
-      between(*std::max_element(moved_by_thread.begin(), moved_by_thread.end()));
-#pragma omp for schedule(static)
-      for (int i = 0; i < n; ++i) pair_forces(i, dt);
-#pragma omp for schedule(static)
-      for (int i = 0; i < n; ++i) second_half(i);
-#pragma omp single
-      finish();
+      {
+        finish();
+        if (!last) between(largest());
+      }
     }
   }
+}
+
+const std::vector<Sphere>& Simulation::spheres() const {
+  if (!view_valid_) {
+    view_.resize(spheres_.size());
+    for (std::size_t e = 0; e < spheres_.size(); ++e) view_[e] = spheres_[index(slot_[e])];
+    view_valid_ = true;
+  }
+  return view_;
 }
 
 std::size_t Simulation::contacts() const {
@@ -461,10 +579,10 @@ std::size_t Simulation::contacts() const {
 double Simulation::granular_temperature_j() const {
   if (spheres_.empty()) return 0.0;
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const Sphere& s : spheres_) mean += s.velocity_m_s;
+  for (int k : slot_) mean += spheres_[index(k)].velocity_m_s;
   mean /= static_cast<double>(spheres_.size());
   double sum = 0.0;
-  for (std::size_t i = 0; i < spheres_.size(); ++i) sum += 0.5 * mass_[i] * (spheres_[i].velocity_m_s - mean).squaredNorm();
+  for (int k : slot_) sum += 0.5 * mass_[index(k)] * (spheres_[index(k)].velocity_m_s - mean).squaredNorm();
   return sum / static_cast<double>(spheres_.size());
 }
 
@@ -473,7 +591,7 @@ double Simulation::memory_bytes_per_particle() const {
   const auto bytes = [](const auto& v) { return static_cast<double>(v.capacity() * sizeof(v[0])); };
   const double total = bytes(spheres_) + bytes(mass_) + bytes(inertia_) + bytes(force_) + bytes(torque_) +
                        bytes(start_position_) + bytes(build_position_) + bytes(pair_start_) + bytes(pair_other_) +
-                       bytes(reverse_start_) + bytes(reverse_pair_) + bytes(pair_state_) + bytes(pair_load_) +
+                       bytes(pair_other_id_) + bytes(pair_constants_) + bytes(incident_start_) + bytes(incident_) + bytes(id_) + bytes(slot_) + bytes(pair_state_) + bytes(touching_) + bytes(pair_load_) +
                        bytes(wall_state_) + bytes(ball_wall_force_) + bytes(dissipated_) + bytes(cell_order_) +
                        bytes(cell_start_);
   return total / static_cast<double>(spheres_.size());
@@ -481,7 +599,8 @@ double Simulation::memory_bytes_per_particle() const {
 
 EnergyState Simulation::energy() const {
   EnergyState e;
-  for (std::size_t i = 0; i < spheres_.size(); ++i) {
+  for (const int k : slot_) {  // in id order
+    const std::size_t i = index(k);
     e.translational_j += 0.5 * mass_[i] * spheres_[i].velocity_m_s.squaredNorm();
     e.rotational_j += 0.5 * inertia_[i] * spheres_[i].angular_velocity_rad_s.squaredNorm();
     e.potential_j -= mass_[i] * setup_.body_acceleration_m_s2.dot(spheres_[i].position_m - start_position_[i]);
@@ -516,11 +635,11 @@ EnergyState Simulation::energy() const {
     e.tangential_elastic_j += 0.5 * c.tangential_stiffness * c.tangential_spring_m.squaredNorm();
     if (c.rolling_stiffness > 0.0) e.rolling_elastic_j += 0.5 * c.rolling_torque_nm.squaredNorm() / c.rolling_stiffness;
   };
-  for (std::size_t i = 0; i < spheres_.size(); ++i) {
+  for (const int k : slot_) {
+    const std::size_t i = index(k);
     for (int p = pair_start_[i]; p < pair_start_[i + 1]; ++p) {
-      const std::size_t j = index(pair_other_[index(p)]);
-      const double ri = spheres_[i].radius_m, rj = spheres_[j].radius_m;
-      stored(pair_state_[index(p)], particle_law_, ri * rj / (ri + rj), mass_[i] * mass_[j] / (mass_[i] + mass_[j]));
+      const PairConstants& c = pair_constants_[index(p)];
+      stored(pair_state_[index(p)], particle_law_, c.effective_radius_m, c.effective_mass_kg);
     }
     for (std::size_t w = 0; w < walls_; ++w) stored(wall_state_[i * walls_ + w], wall_law_, spheres_[i].radius_m, mass_[i]);
   }

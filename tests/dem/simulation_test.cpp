@@ -311,6 +311,7 @@ std::vector<Sphere> dropped_bed(int threads, double skin_m, long steps, EnergySt
   s.rolling = RollingModel::kElasticPlastic;
   s.particle_particle.rolling_friction = 0.02;
   s.threads = threads;
+  s.min_balls_per_thread = 1;  // threads even for this small bed
   s.neighbour_skin_m = skin_m;
   std::vector<Sphere> balls;
   for (int k = 0; k < 60; ++k) {

@@ -4,7 +4,11 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <hdf5.h>
+
 #include <nlohmann/json.hpp>
+#include <regex>
+#include <sstream>
 
 #include "support/process.hpp"
 
@@ -63,6 +67,153 @@ TEST(CliDem, RunWritesARecordingThatReduceAnalyses) {
   const double m_e = 0.0943, m_b = 7850.0 * 4.0 / 3.0 * 3.14159265358979 * std::pow(1.5e-3, 3);
   EXPECT_NEAR(decays[0]["natural_frequency_hz"].get<double>(), 20.0 * std::sqrt(m_e / (m_e + m_b)), 0.01);
   EXPECT_NEAR(decays[0]["damping_ratio"].get<double>(), 0.01 * std::sqrt(m_e / (m_e + m_b)), 5e-4);
+}
+
+// A dataset of RUN.h5, read with the HDF5 C API (not through damprig's reader), and its shape.
+std::vector<double> read_dataset(const fs::path& file, const std::string& name, std::vector<hsize_t>& shape) {
+  const hid_t f = H5Fopen(file.string().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  EXPECT_GE(f, 0) << file;
+  const hid_t d = H5Dopen2(f, name.c_str(), H5P_DEFAULT);
+  EXPECT_GE(d, 0) << name;
+  const hid_t space = H5Dget_space(d);
+  shape.assign(static_cast<std::size_t>(H5Sget_simple_extent_ndims(space)), 0);
+  H5Sget_simple_extent_dims(space, shape.data(), nullptr);
+  hsize_t count = 1;
+  for (hsize_t n : shape) count *= n;
+  std::vector<double> values(count);
+  H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data());
+  H5Sclose(space);
+  H5Dclose(d);
+  H5Fclose(f);
+  return values;
+}
+
+// Four balls in a 12 mm vibration-axis cavity, shaken by the container after the release.
+const char* kShakenCase = R"(
+[particles]
+count = 4
+diameter_m = 0.003
+seed = 3
+[cavity]
+diameter_m = 0.012
+depth_m = 0.012
+axis = "vibration"
+radius_m = 0.2
+[frame]
+rotation_speed_rev_s = 1.0
+[beam]
+motion = "prescribed"
+amplitude_m = 0.001
+frequency_hz = 30.0
+[procedure]
+settle_max_s = 0.05
+release_displacement_m = 0.0
+ramp_s = 0.001
+hold_max_s = 0.1
+decay_s = 0.05
+output_interval_s = 1e-3
+snapshot_interval_s = 0.01
+)";
+
+TEST(CliDem, SnapshotsGoToRunH5AndParaViewFilesAndThreadsDoNotChangeThem) {
+  const auto case_file = scratch("shaken.toml");
+  std::ofstream(case_file) << kShakenCase;
+  const auto one = scratch("shaken1.h5"), two = scratch("shaken2.h5");
+  const auto vtk = scratch("vtk");
+  fs::remove_all(vtk);
+  const auto r1 = run_damprig({"dem", "run", case_file.string(), "-o", one.string(), "--vtk", vtk.string(), "--json"});
+  ASSERT_EQ(r1.exit_code, 0) << r1.err;
+  const auto r2 = run_damprig({"dem", "run", case_file.string(), "-o", two.string(), "--threads", "2"});
+  ASSERT_EQ(r2.exit_code, 0) << r2.err;
+
+  std::vector<hsize_t> shape, shape2, time_shape;
+  const auto x = read_dataset(one, "dem/particles/position_m", shape);
+  const auto x2 = read_dataset(two, "dem/particles/position_m", shape2);
+  const auto t = read_dataset(one, "dem/particles/time_s", time_shape);
+  // Snapshots every 0.01 s (10 samples) of the record (the hold, at least 0.1 s, and 0.05 s of shaking).
+  const auto samples = read_dataset(one, "channels/tip_displacement", shape2).size();
+  const std::size_t snapshots = (samples + 9) / 10;
+  EXPECT_GE(snapshots, 15u);
+  ASSERT_EQ(shape.size(), 3u);
+  EXPECT_EQ(shape[0], snapshots);
+  EXPECT_EQ(shape[1], 4u);
+  EXPECT_EQ(shape[2], 3u);
+  ASSERT_EQ(t.size(), snapshots);
+  EXPECT_NEAR(t[1] - t[0], 0.01, 10 * 3.3e-7);  // a whole number of samples of whole steps (dt 3.3e-7 s)
+  EXPECT_EQ(x, x2);  // two threads: the same bits
+  // Every ball stays in the cavity (centre within the side wall less a radius, allowing the
+  // micrometre overlaps of steel contacts).
+  for (std::size_t k = 0; k < x.size(); k += 3) {
+    EXPECT_LT(std::hypot(x[k] - 0.2, x[k + 1]), 0.006 - 0.0015 + 1e-5);
+  }
+  // The energy series holds the split dissipation; the shaken balls lose energy on the walls.
+  std::vector<hsize_t> s;
+  const auto wall = read_dataset(one, "dem/energy/ball_wall_normal_damping_dissipated_j", s);
+  ASSERT_FALSE(wall.empty());
+  EXPECT_GT(wall.back(), wall.front());
+
+  // ParaView files: a .pvd naming 15 .vtp files, each with the 4 balls at the positions of RUN.h5.
+  const auto pvd = nlohmann::json::parse(r1.out)["vtk"].get<std::string>();
+  std::ifstream in(pvd);
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string series = text.str();
+  const std::regex dataset("file=\"([^\"]+\\.vtp)\"");
+  std::vector<std::string> files;
+  for (auto it = std::sregex_iterator(series.begin(), series.end(), dataset); it != std::sregex_iterator(); ++it) {
+    files.push_back((*it)[1]);
+  }
+  ASSERT_EQ(files.size(), snapshots);
+  std::ifstream last(vtk / files.back());
+  std::stringstream body;
+  body << last.rdbuf();
+  const std::string vtp = body.str();
+  EXPECT_NE(vtp.find("NumberOfPoints=\"4\""), std::string::npos);
+  const std::size_t points = vtp.find("Name=\"position_m\"");
+  ASSERT_NE(points, std::string::npos);
+  std::istringstream numbers(vtp.substr(vtp.find('>', points) + 1));
+  for (std::size_t k = 0; k < 12; ++k) {
+    double value = 0.0;
+    numbers >> value;
+    EXPECT_NEAR(value, x[(snapshots - 1) * 12 + k], 1e-9) << k;
+  }
+}
+
+TEST(CliDem, SweepWritesACampaignThatReduceAnalysesAtEverySpeed) {
+  // The one-ball case at 0 and 3 rev/s with Southwell stiffening S = 1.3: f^2 = 20^2 + S Omega^2,
+  // lowered by the ball's added mass (it stays on the cap: Gamma < 1 and the centrifugal field
+  // presses it sideways only).
+  const auto case_file = scratch("sweep_case.toml");
+  std::ofstream(case_file) << kCase;
+  const auto sweep = scratch("sweep.toml");
+  std::ofstream(sweep) << "name = \"test sweep\"\ncases = [\"sweep_case.toml\"]\nrotation_speeds_rev_s = [0.0, 3.0]\n"
+                          "southwell_coefficient = 1.3\ndecay_s = 1.0\n";
+  const auto dir = scratch("sweep_out");
+  fs::remove_all(dir);
+  const auto r = run_damprig({"dem", "sweep", sweep.string(), "-o", dir.string(), "--threads", "2"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_TRUE(fs::exists(dir / "campaign.toml"));
+  const auto reduced = run_damprig({"reduce", (dir / "campaign.toml").string(), "-o", scratch("sweep_results.h5").string(), "--json"});
+  ASSERT_EQ(reduced.exit_code, 0) << reduced.err;
+  const auto decays = nlohmann::json::parse(reduced.out)["decays"];
+  ASSERT_EQ(decays.size(), 2u);
+  const double m_e = 0.0943, m_b = 7850.0 * 4.0 / 3.0 * 3.14159265358979 * std::pow(1.5e-3, 3);
+  std::vector<double> found;
+  for (const auto& d : decays) found.push_back(d["natural_frequency_hz"].get<double>());
+  std::sort(found.begin(), found.end());
+  EXPECT_NEAR(found[0], 20.0 * std::sqrt(m_e / (m_e + m_b)), 0.01);
+  EXPECT_NEAR(found[1], std::sqrt(400.0 + 1.3 * 9.0) * std::sqrt(m_e / (m_e + m_b)), 0.01);
+}
+
+TEST(CliDem, SweepWithoutSpeedsIsRefusedWithNothingWritten) {
+  const auto sweep = scratch("bad_sweep.toml");
+  std::ofstream(sweep) << "cases = [\"missing.toml\"]\n";
+  const auto dir = scratch("bad_sweep_out");
+  fs::remove_all(dir);
+  const auto r = run_damprig({"dem", "sweep", sweep.string(), "-o", dir.string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("rotation_speeds_rev_s"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "campaign.toml"));
 }
 
 TEST(CliDem, BadCaseFileNamesTheKey) {

@@ -102,11 +102,14 @@ std::vector<Sphere> insert_balls(const DemCase& c);
 // A settled bed along the cavity axis, measured from the end cap the net body force presses it on:
 // fill height h = 2 <z> (twice the mean height of the ball centres, which is h/2 for a bed of
 // uniform density and does not depend on the roughness of the free surface), n_d = h/d and the
-// packing fraction (ball volume over the cavity volume below h).
+// packing fraction (ball volume over the cavity volume below h), and the bulk packing fraction in
+// the band from 2 d above the cap to 2 d below h (without the ordered first layers and the loose
+// free surface; 0 when the bed is too shallow).
 struct BedMeasure {
   double fill_height_m = 0.0;
   double equivalent_layers = 0.0;
   double packing_fraction = 0.0;
+  double bulk_packing_fraction = 0.0;
 };
 BedMeasure measure_bed(const DemCase& c, const std::vector<Sphere>& balls);
 

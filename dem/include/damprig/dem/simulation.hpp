@@ -13,8 +13,8 @@
 // springs live beside the list and are carried over at each rebuild. Walls are checked every step.
 //
 // Threads (SimulationSetup::threads, OpenMP): pair forces are computed in parallel into per-pair
-// slots and each ball then sums its own slots in a fixed order (body force, pairs with larger
-// indices, pairs with smaller indices, walls), so that the result is the same bit for bit for any
+// slots and each ball then sums its own slots in a fixed order (body force, the pairs it owns, the
+// pairs others own, walls), so that the result is the same bit for bit for any
 // number of threads. Dissipation is accumulated per ball and summed only when asked for.
 //
 // Integration: v(t + dt/2) = v(t) + a(t) dt/2; x(t + dt) = x(t) + v(t + dt/2) dt; forces at
@@ -88,6 +88,9 @@ struct SimulationSetup {
   // Neighbour-list skin [m]; negative: 0.1 of the largest diameter.
   double neighbour_skin_m = -1.0;
   int threads = 1;  // OpenMP threads; the result does not depend on it
+  // Fewer threads are used when each would get fewer balls than this: a smaller step is shorter
+  // than the threads' barriers.
+  int min_balls_per_thread = 128;
 };
 
 // Energy dissipated by one kind of contact since the start [J].
@@ -129,7 +132,8 @@ class Simulation {
   // Advances `steps` steps of dt [s]; throws damprig::Error when dt exceeds the stable step.
   void run(double dt_s, long steps, double max_impact_speed_m_s = 2.0);
 
-  const std::vector<Sphere>& spheres() const { return spheres_; }
+  // The balls in the order they were given.
+  const std::vector<Sphere>& spheres() const;
   double time_s() const { return time_s_; }
   // Container displacement y [m] and velocity [m/s] along the vibration axis.
   double container_displacement_m() const { return y_; }
@@ -160,7 +164,7 @@ class Simulation {
   };
   // What a ball-ball contact does to its two balls at the last evaluation.
   struct PairLoad {
-    Eigen::Vector3d force_n;   // on i (the smaller index); -force_n on j
+    Eigen::Vector3d force_n;   // on i (the ball that owns the pair); -force_n on j
     Eigen::Vector3d torque_i;  // [N m]
     Eigen::Vector3d torque_j;
   };
@@ -186,10 +190,21 @@ class Simulation {
   std::vector<Eigen::Vector3d> force_, torque_;
   std::vector<Eigen::Vector3d> start_position_, build_position_;
   ContactLaw particle_law_, wall_law_;
-  // Half neighbour list (j > i) in compressed rows, with the contact history and load of each pair,
-  // and for each ball the pairs in which it is the larger index.
-  std::vector<int> pair_start_, pair_other_, reverse_start_, reverse_pair_;
+  // Storage slots follow the cell order of the last rebuild; id_[slot] is the ball's index as given,
+  // slot_[id] its slot. Every sum runs in id order, so that the numbers do not depend on the slots.
+  std::vector<int> id_, slot_;
+  mutable std::vector<Sphere> view_;  // spheres() in id order
+  mutable bool view_valid_ = false;
+  // Half neighbour list (each pair once, under the ball that owns it) in compressed rows, with the
+  // contact history and load of each pair, and for each ball all its pairs in id order.
+  struct PairConstants {
+    double effective_radius_m, effective_mass_kg;
+  };
+  std::vector<int> pair_start_, pair_other_, pair_other_id_;
+  std::vector<PairConstants> pair_constants_;
+  std::vector<int> incident_start_, incident_;  // each ball's pairs, by the other ball's id
   std::vector<ContactState> pair_state_;
+  std::vector<char> touching_;  // 1 while the pair is in contact (a compact copy of overlap > 0)
   std::vector<PairLoad> pair_load_;
   std::vector<ContactState> wall_state_;  // ball i, wall w at i * walls + w
   std::vector<Eigen::Vector3d> ball_wall_force_;  // on ball i from all walls
