@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Side-by-side runs of the bundled DEM and LIGGGHTS 3.8.0 (Debian package `liggghts`).
 
-    /usr/bin/python3 bench/compare_with_liggghts.py BUILD_DIR [--quick]
+    [DAMPRIG_DEM_BED=bed.csv] /usr/bin/python3 bench/compare_with_liggghts.py BUILD_DIR [--quick]
 
 Runs, on this machine, one after the other:
   * speed: the settled 1000 x 3 mm bed of bench/dem_bench.cpp (28 mm cylinder, Hertz-Mindlin with
@@ -78,8 +78,12 @@ def ours(*args):
     return json.loads(out)
 
 
-def cylinder_stl(path, radius, height, segments=48, rows=12, rings=4):
-    """The cavity (side wall and floor, open top) as an ASCII STL with inward normals."""
+def cylinder_stl(path, radius, height, segments=96, rows=12, rings=4):
+    """The cavity (side wall and floor, open top) as an ASCII STL.
+
+    The polygon circumscribes the circle (its facets touch it at their middles): an inscribed one
+    would cut 20-30 um into the balls that a settled bed presses on the round wall, and steel
+    contacts at that overlap explode the bed."""
     def facet(f, a, b, c):
         f.write("facet normal 0 0 0\n outer loop\n")
         for p in (a, b, c):
@@ -87,14 +91,15 @@ def cylinder_stl(path, radius, height, segments=48, rows=12, rings=4):
         f.write(" endloop\nendfacet\n")
     with open(path, "w") as f:
         f.write("solid cavity\n")
+        outer = radius / math.cos(math.pi / segments)
         ring = lambda r, z, k: (r * math.cos(2 * math.pi * k / segments), r * math.sin(2 * math.pi * k / segments), z)
         for row in range(rows):
             z0, z1 = height * row / rows, height * (row + 1) / rows
             for k in range(segments):
-                facet(f, ring(radius, z0, k), ring(radius, z1, k), ring(radius, z0, k + 1))
-                facet(f, ring(radius, z1, k), ring(radius, z1, k + 1), ring(radius, z0, k + 1))
+                facet(f, ring(outer, z0, k), ring(outer, z1, k), ring(outer, z0, k + 1))
+                facet(f, ring(outer, z1, k), ring(outer, z1, k + 1), ring(outer, z0, k + 1))
         for q in range(rings):
-            r0, r1 = radius * q / rings, radius * (q + 1) / rings
+            r0, r1 = outer * q / rings, outer * (q + 1) / rings
             for k in range(segments):
                 if q == 0:
                     facet(f, (0, 0, 0), ring(r1, 0, k), ring(r1, 0, k + 1))
@@ -114,7 +119,8 @@ def bed_data(csv, data):
 
 
 def speed():
-    bed = os.path.join(WORK, "bed_1000x3mm.csv")
+    # The poured bed is kept where DAMPRIG_DEM_BED says (pouring it takes minutes), else poured here.
+    bed = os.environ.get("DAMPRIG_DEM_BED", os.path.join(WORK, "bed_1000x3mm.csv"))
     env = dict(os.environ, DAMPRIG_DEM_BED=bed)
     out = subprocess.run([os.path.join(BUILD, "bench", "dem_bench"), "--benchmark_format=json"], env=env, check=True,
                          capture_output=True, text=True).stdout

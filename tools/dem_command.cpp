@@ -87,6 +87,7 @@ rig::Recording recording_of(const dem::DemCase& c, const dem::DemRunResult& r, c
                   {"dem_fill_height_m", r.fill_height_m},
                   {"dem_equivalent_layers", r.equivalent_layers},
                   {"dem_packing_fraction", r.packing_fraction},
+                  {"dem_bulk_packing_fraction", r.bulk_packing_fraction},
                   {"dem_energy_balance_error", r.energy_balance_error},
                   {"dem_release_time_s", static_cast<double>(r.release_index) / r.sample_rate_hz}};
   rec.provenance = {{"tool", std::string("damprig dem run")},
@@ -166,6 +167,7 @@ int run_dem(const DemOptions& options) {
                            {"fill_height_m", r.fill_height_m},
                            {"equivalent_layers", r.equivalent_layers},
                            {"packing_fraction", r.packing_fraction},
+                           {"bulk_packing_fraction", r.bulk_packing_fraction},
                            {"snapshots", r.snapshots.size()},
                            {"output", options.output}};
   if (!pvd.empty()) report["vtk"] = pvd;

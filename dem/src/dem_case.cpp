@@ -148,6 +148,7 @@ DemRunResult run_dem_case(const DemCase& c, const std::function<void(double)>& p
   out.fill_height_m = bed.fill_height_m;
   out.equivalent_layers = bed.equivalent_layers;
   out.packing_fraction = bed.packing_fraction;
+  out.bulk_packing_fraction = bed.bulk_packing_fraction;
   // Quasi-static displacement of the tip, then hold.
   ContainerSetup held;
   held.motion = ContainerMotion::kFixed;

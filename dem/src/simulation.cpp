@@ -525,27 +525,65 @@ void Simulation::run(double dt, long steps, double max_impact_speed_m_s) {
     }
     return;
   }
-  // The same with the balls shared among the threads; each thread's largest displacement goes to its
-  // own slot (a max does not depend on the order).
+  // The same with the balls shared among the threads: contiguous runs of slots (slabs of space),
+  // cut so that each thread has about the same number of candidate pairs and contacts to visit
+  // (a bed's floor layers have more than its free surface), and recut after every rebuild. Each
+  // thread's largest displacement goes to its own slot (a max does not depend on the order).
   std::vector<double> moved_by_thread(index(threads), 0.0);
+  // Separate cuts for the pair phase (candidates, contacts of the pairs a ball owns) and the
+  // update phase (its pairs to sum, its wall contacts), each balanced on its own: the phases are
+  // separated by barriers.
+  std::vector<int> bounds(index(threads) + 1, 0), pair_bounds(index(threads) + 1, 0);
+  const auto cut_by = [&](std::vector<int>& at, const auto& weight) {
+    double total = 0.0;
+    for (int i = 0; i < n; ++i) total += weight(i);
+    double sum = 0.0;
+    int t = 1;
+    for (int i = 0; i < n && t < threads; ++i) {
+      sum += weight(i);
+      while (t < threads && sum >= total * t / threads) at[index(t++)] = i + 1;
+    }
+    while (t < threads) at[index(t++)] = n;
+    at[index(threads)] = n;
+  };
+  const auto cut = [&] {
+    cut_by(pair_bounds, [&](int i) {
+      double w = 1.0;
+      for (int p = pair_start_[index(i)]; p < pair_start_[index(i) + 1]; ++p) w += touching_[index(p)] != 0 ? 5.0 : 1.0;
+      return w;
+    });
+    cut_by(bounds, [&](int i) {
+      double w = 3.0 + (incident_start_[index(i) + 1] - incident_start_[index(i)]);
+      for (std::size_t k = 0; k < walls_; ++k) w += wall_state_[index(i) * walls_ + k].overlap_m > 0.0 ? 5.0 : 0.5;
+      return w;
+    });
+  };
+  cut();
+  long cut_at = rebuilds_;
   const auto largest = [&] { return *std::max_element(moved_by_thread.begin(), moved_by_thread.end()); };
+  const auto rebuild_and_cut = [&](double moved2) {
+    between(moved2);
+    if (rebuilds_ != cut_at) {
+      cut();
+      cut_at = rebuilds_;
+    }
+  };
 #pragma omp parallel num_threads(threads) default(shared)
   {
     const std::size_t me = index(omp_get_thread_num());
     double moved2 = 0.0;
-#pragma omp for schedule(static) nowait
-    for (int i = 0; i < n; ++i) moved2 = std::max(moved2, first_half(i));
+    for (int i = bounds[me]; i < bounds[me + 1]; ++i) moved2 = std::max(moved2, first_half(i));
     moved_by_thread[me] = moved2;
 #pragma omp barrier
 #pragma omp single
-    between(largest());
+    rebuild_and_cut(largest());
     for (long step = 0; step < steps; ++step) {
       const bool last = step + 1 == steps;
-#pragma omp for schedule(static)
-      for (int i = 0; i < n; ++i) pair_forces(i, dt);
+      for (int i = pair_bounds[me]; i < pair_bounds[me + 1]; ++i) pair_forces(i, dt);
+#pragma omp barrier
       moved2 = 0.0;
-#pragma omp for schedule(static) nowait
-      for (int i = 0; i < n; ++i) {
+      const int begin = bounds[me], end = bounds[me + 1];  // read before the single may recut them
+      for (int i = begin; i < end; ++i) {
         second_half(i);
         if (!last) moved2 = std::max(moved2, first_half(i));
       }
@@ -554,7 +592,7 @@ void Simulation::run(double dt, long steps, double max_impact_speed_m_s) {
 #pragma omp single
       {
         finish();
-        if (!last) between(largest());
+        if (!last) rebuild_and_cut(largest());
       }
     }
   }

@@ -11,10 +11,14 @@ namespace {
 
 TEST(PouredBed, FiveHundredThreeMillimetreBallsInATwentyMillimetreCylinder) {
   // 500 x 3 mm steel balls (mu = 0.3, e = 0.8) inserted at random into a 20 mm cylinder and settled
-  // under gravity for 0.4 s. D/d = 6.7: a strong wall effect. Expected mean packing fraction of a
-  // frictional monodisperse bed at this ratio: 0.55-0.59 (Dixon 1988: void fraction
-  // 0.4 + 0.05 d/D + 0.412 (d/D)^2 = 0.417 for dense beds; poured frictional beds sit a little looser,
-  // Silbert et al. 2002: 0.59-0.60 unconfined at mu >= 0.3). Band asserted: 0.53-0.61.
+  // under gravity for 0.4 s. D/d = 6.7: a strong wall effect. Expected packing fraction of the bulk
+  // (the band that leaves out the floor's ordered layers and the free surface, but still spans the
+  // whole cross-section): at most Dixon's (1988) dense-bed value for this d/D, void fraction
+  // 0.4 + 0.05 d/D + 0.412 (d/D)^2 = 0.417, i.e. 0.58; at least random loose packing of frictional
+  // spheres (~0.55, Silbert 2010) less a wall correction of up to 0.05 (half of this cross-section
+  // lies within one diameter of the side wall, where the bed is looser): 0.50-0.58. LIGGGHTS 3.8.0
+  // pours the 300-ball version of this bed to 0.547 against our 0.540 over the whole bed
+  // (docs/dem-validation.md). Over the whole bed height the loose free surface lowers it further.
   DemCase c;
   c.count = 500;
   c.ball_diameter_m = 0.003;
@@ -33,20 +37,23 @@ TEST(PouredBed, FiveHundredThreeMillimetreBallsInATwentyMillimetreCylinder) {
   const EnergyState e = sim.energy();
   EXPECT_LT(e.translational_j + e.rotational_j, 1e-7);  // settled: ~1e-4 of the potential energy released
   const BedMeasure bed = measure_bed(c, sim.spheres());
-  EXPECT_GT(bed.packing_fraction, 0.53);
-  EXPECT_LT(bed.packing_fraction, 0.61);
-  // Fill height: the solid height N V / A over the packing fraction, i.e. 22.5 mm / phi = 37-42 mm,
-  // n_d = 12-14 layers; and the highest ball top lies within one diameter and a half above it
+  EXPECT_GT(bed.bulk_packing_fraction, 0.50);
+  EXPECT_LT(bed.bulk_packing_fraction, 0.58);
+  EXPECT_GT(bed.packing_fraction, 0.48);
+  EXPECT_LT(bed.packing_fraction, bed.bulk_packing_fraction);
+  // Fill height: the solid height N V / A = 22.5 mm over the packing fraction, i.e. 39-47 mm or
+  // n_d = 13-15.6 layers; and the highest ball top lies within one diameter and a half above it
   // (a rough free surface).
   const double solid = 500.0 * std::pow(0.003, 3) / 6.0 / (0.25 * 0.02 * 0.02);
   EXPECT_NEAR(solid, 0.0225, 1e-4);
-  EXPECT_GT(bed.equivalent_layers, solid / 0.61 / 0.003);
-  EXPECT_LT(bed.equivalent_layers, solid / 0.53 / 0.003);
+  EXPECT_GT(bed.equivalent_layers, solid / 0.58 / 0.003);
+  EXPECT_LT(bed.equivalent_layers, solid / 0.48 / 0.003);
   double top = 0.0;
   for (const Sphere& s : sim.spheres()) top = std::max(top, s.position_m.z() + 0.04 + s.radius_m);
   EXPECT_GT(top, bed.fill_height_m);
   EXPECT_LT(top, bed.fill_height_m + 1.5 * 0.003);
-  std::cout << "poured bed: packing fraction " << bed.packing_fraction << ", fill height " << bed.fill_height_m
+  std::cout << "poured bed: bulk packing fraction " << bed.bulk_packing_fraction << ", packing fraction "
+            << bed.packing_fraction << ", fill height " << bed.fill_height_m
             << " m, n_d " << bed.equivalent_layers << ", highest top " << top << " m\n";
 }
 

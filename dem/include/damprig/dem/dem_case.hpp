@@ -91,6 +91,7 @@ struct DemRunResult {
   double fill_height_m = 0.0;         // bed height along the cavity axis after settling (BedMeasure)
   double equivalent_layers = 0.0;     // n_d = fill height / ball diameter
   double packing_fraction = 0.0;
+  double bulk_packing_fraction = 0.0;
   std::vector<Sphere> final_balls;
 };
 
