@@ -35,6 +35,8 @@ Simulation::Simulation(SimulationSetup setup, std::vector<Sphere> spheres)
     const double m = setup_.particle_material.density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * std::pow(s.radius_m, 3);
     mass_.push_back(m);
     inertia_.push_back(0.4 * m * s.radius_m * s.radius_m);
+    inverse_mass_.push_back(1.0 / mass_.back());
+    inverse_inertia_.push_back(1.0 / inertia_.back());
     start_position_.push_back(s.position_m);
   }
   for (auto& p : setup_.planes) p.normal.normalize();
@@ -167,6 +169,8 @@ void Simulation::build_neighbour_list() {
   permute(spheres_);
   permute(mass_);
   permute(inertia_);
+  permute(inverse_mass_);
+  permute(inverse_inertia_);
   permute(force_);
   permute(torque_);
   permute(start_position_);
@@ -311,7 +315,7 @@ void Simulation::contact(const Eigen::Vector3d& n, double overlap, const Eigen::
   if (sliding) {
     tangential *= limit / std::sqrt(tangential2);  // the spring follows the Coulomb force
     if (k.tangential_stiffness > 0.0) {
-      spring = -(tangential + k.tangential_damping * v_t) / k.tangential_stiffness;
+      spring = (-1.0 / k.tangential_stiffness) * (tangential + k.tangential_damping * v_t);
     } else {
       spring.setZero();
     }
@@ -372,10 +376,10 @@ void Simulation::pair_forces(int i, double dt) {
     }
     touching_[index(p)] = 1;
     const double distance = std::sqrt(distance2);
-    const Eigen::Vector3d normal = d / distance;  // from b to a
-    const Eigen::Vector3d v_rel = a.velocity_m_s - b.velocity_m_s +
-                                  a.angular_velocity_rad_s.cross(-a.radius_m * normal) -
-                                  b.angular_velocity_rad_s.cross(b.radius_m * normal);
+    const Eigen::Vector3d normal = (1.0 / distance) * d;  // from b to a
+    // w_a x (-r_a n) - w_b x (r_b n), as one cross product.
+    const Eigen::Vector3d v_rel = a.velocity_m_s - b.velocity_m_s -
+                                  (a.radius_m * a.angular_velocity_rad_s + b.radius_m * b.angular_velocity_rad_s).cross(normal);
     const PairConstants& k = pair_constants_[index(p)];
     Eigen::Vector3d force, tangential, rolling;
     contact(normal, reach - distance, v_rel, a.angular_velocity_rad_s - b.angular_velocity_rad_s, k.effective_radius_m,
@@ -383,8 +387,9 @@ void Simulation::pair_forces(int i, double dt) {
             particle_law_, dt, state, dissipated, force, tangential, rolling);
     PairLoad& load = pair_load_[index(p)];
     load.force_n = force;
-    load.torque_i = (-a.radius_m * normal).cross(tangential) + rolling;
-    load.torque_j = (-b.radius_m * normal).cross(tangential) - rolling;
+    const Eigen::Vector3d lever = normal.cross(tangential);  // (-r n) x t = -r (n x t) on either ball
+    load.torque_i = rolling - a.radius_m * lever;
+    load.torque_j = -rolling - b.radius_m * lever;
   }
 }
 
@@ -472,8 +477,8 @@ void Simulation::run(double dt, long steps, double max_impact_speed_m_s) {
   const double half_skin = 0.5 * skin_m();
   const auto first_half = [&](int i) {
     Sphere& s = spheres_[index(i)];
-    s.velocity_m_s += 0.5 * dt * force_[index(i)] / mass_[index(i)];
-    s.angular_velocity_rad_s += 0.5 * dt * torque_[index(i)] / inertia_[index(i)];
+    s.velocity_m_s += (0.5 * dt * inverse_mass_[index(i)]) * force_[index(i)];
+    s.angular_velocity_rad_s += (0.5 * dt * inverse_inertia_[index(i)]) * torque_[index(i)];
     s.position_m += dt * s.velocity_m_s;
     return (s.position_m - build_position_[index(i)]).squaredNorm();
   };
@@ -489,8 +494,8 @@ void Simulation::run(double dt, long steps, double max_impact_speed_m_s) {
   const auto second_half = [&](int i) {
     gather_forces(i, dt);
     Sphere& s = spheres_[index(i)];
-    s.velocity_m_s += 0.5 * dt * force_[index(i)] / mass_[index(i)];
-    s.angular_velocity_rad_s += 0.5 * dt * torque_[index(i)] / inertia_[index(i)];
+    s.velocity_m_s += (0.5 * dt * inverse_mass_[index(i)]) * force_[index(i)];
+    s.angular_velocity_rad_s += (0.5 * dt * inverse_inertia_[index(i)]) * torque_[index(i)];
   };
   const auto finish = [&] {
     sum_wall_force();
@@ -627,7 +632,7 @@ double Simulation::granular_temperature_j() const {
 double Simulation::memory_bytes_per_particle() const {
   if (spheres_.empty()) return 0.0;
   const auto bytes = [](const auto& v) { return static_cast<double>(v.capacity() * sizeof(v[0])); };
-  const double total = bytes(spheres_) + bytes(mass_) + bytes(inertia_) + bytes(force_) + bytes(torque_) +
+  const double total = bytes(spheres_) + bytes(mass_) + bytes(inertia_) + bytes(inverse_mass_) + bytes(inverse_inertia_) + bytes(force_) + bytes(torque_) +
                        bytes(start_position_) + bytes(build_position_) + bytes(pair_start_) + bytes(pair_other_) +
                        bytes(pair_other_id_) + bytes(pair_constants_) + bytes(incident_start_) + bytes(incident_) + bytes(id_) + bytes(slot_) + bytes(pair_state_) + bytes(touching_) + bytes(pair_load_) +
                        bytes(wall_state_) + bytes(ball_wall_force_) + bytes(dissipated_) + bytes(cell_order_) +

@@ -7,7 +7,6 @@
 #include <hdf5.h>
 
 #include <nlohmann/json.hpp>
-#include <regex>
 #include <sstream>
 
 #include "support/process.hpp"
@@ -158,10 +157,10 @@ TEST(CliDem, SnapshotsGoToRunH5AndParaViewFilesAndThreadsDoNotChangeThem) {
   std::stringstream text;
   text << in.rdbuf();
   const std::string series = text.str();
-  const std::regex dataset("file=\"([^\"]+\\.vtp)\"");
   std::vector<std::string> files;
-  for (auto it = std::sregex_iterator(series.begin(), series.end(), dataset); it != std::sregex_iterator(); ++it) {
-    files.push_back((*it)[1]);
+  for (std::size_t at = series.find("file=\""); at != std::string::npos; at = series.find("file=\"", at + 1)) {
+    const std::size_t begin = at + 6, end = series.find('"', begin);
+    files.push_back(series.substr(begin, end - begin));
   }
   ASSERT_EQ(files.size(), snapshots);
   std::ifstream last(vtk / files.back());

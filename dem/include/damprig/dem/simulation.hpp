@@ -186,7 +186,7 @@ class Simulation {
 
   SimulationSetup setup_;
   std::vector<Sphere> spheres_;
-  std::vector<double> mass_, inertia_;
+  std::vector<double> mass_, inertia_, inverse_mass_, inverse_inertia_;
   std::vector<Eigen::Vector3d> force_, torque_;
   std::vector<Eigen::Vector3d> start_position_, build_position_;
   ContactLaw particle_law_, wall_law_;
