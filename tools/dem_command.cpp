@@ -146,7 +146,7 @@ rig::Recording recording_of(const dem::DemCase& c, const dem::DemRunResult& r, c
 }
 
 int run_dem(const DemOptions& options) {
-  dem::DemCase c = dem::read_dem_case(options.input);
+  dem::DemCase c = dem::beam_at_speed(dem::read_dem_case(options.input));
   c.threads = options.threads;
   const bool terminal = ::isatty(STDERR_FILENO) != 0;
   const dem::DemRunResult r = dem::run_dem_case(c, [terminal](double fraction) {
@@ -247,7 +247,11 @@ int run_sweep(const DemOptions& options) {
       j.c.rotation_speed_rev_s = speed;
       j.c.threads = 1;
       if (sweep.decay_s > 0.0) j.c.decay_s = sweep.decay_s;
-      j.c.natural_frequency_hz = std::sqrt(base.natural_frequency_hz * base.natural_frequency_hz + sweep.southwell * speed * speed);
+      if (base.beam_table.empty()) {
+        j.c.natural_frequency_hz = std::sqrt(base.natural_frequency_hz * base.natural_frequency_hz + sweep.southwell * speed * speed);
+      } else {
+        j.c = dem::beam_at_speed(j.c);  // the case's own table wins over the sweep's Southwell term
+      }
       std::ostringstream name;
       name << file.stem().string() << '_' << std::fixed << std::setprecision(2) << std::setw(5) << std::setfill('0') << speed
            << "rps.h5";

@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
+#include <optional>
 #include <cmath>
 #include <numeric>
 #include <numbers>
@@ -77,6 +78,27 @@ std::vector<Sphere> insert_balls(const DemCase& c) {
     balls.push_back(s);
   }
   return balls;
+}
+
+DemCase beam_at_speed(const DemCase& c) {
+  if (c.beam_table.empty()) return c;
+  const auto& t = c.beam_table;
+  const double w = c.rotation_speed_rev_s;
+  if (w < t.front().rotation_speed_rev_s || w > t.back().rotation_speed_rev_s) {
+    throw Error(message(c.source.string(), ": rotation speed ", w, " rev/s lies outside the [[beam.table]] (",
+                        t.front().rotation_speed_rev_s, "-", t.back().rotation_speed_rev_s, " rev/s)"));
+  }
+  std::size_t k = 0;
+  while (k + 2 < t.size() && w > t[k + 1].rotation_speed_rev_s) ++k;
+  const BeamPoint& a = t[k];
+  const BeamPoint& b = t[std::min(k + 1, t.size() - 1)];
+  const double span = b.rotation_speed_rev_s - a.rotation_speed_rev_s;
+  const double u = span > 0.0 ? (w - a.rotation_speed_rev_s) / span : 0.0;
+  DemCase out = c;
+  out.equivalent_mass_kg = a.equivalent_mass_kg + u * (b.equivalent_mass_kg - a.equivalent_mass_kg);
+  out.natural_frequency_hz = a.natural_frequency_hz + u * (b.natural_frequency_hz - a.natural_frequency_hz);
+  out.damping_ratio = a.damping_ratio + u * (b.damping_ratio - a.damping_ratio);
+  return out;
 }
 
 BedMeasure measure_bed(const DemCase& c, const std::vector<Sphere>& balls) {
@@ -323,6 +345,26 @@ DemCase read_dem_case(const std::filesystem::path& path) {
   c.equivalent_mass_kg = number("beam", "equivalent_mass_kg", c.equivalent_mass_kg);
   c.natural_frequency_hz = number("beam", "natural_frequency_hz", c.natural_frequency_hz);
   c.damping_ratio = number("beam", "damping_ratio", c.damping_ratio);
+  if (const auto* rows = t["beam"]["table"].as_array()) {
+    for (const auto& node : *rows) {
+      const auto* row = node.as_table();
+      const auto value = [&](const char* key) {
+        const auto v = row != nullptr ? (*row)[key].value<double>() : std::nullopt;
+        if (!v || !std::isfinite(*v)) {
+          throw Error(message(path.string(), ":", node.source().begin.line, ": [[beam.table]] needs a number '", key, "'"));
+        }
+        return *v;
+      };
+      BeamPoint p{value("rotation_speed_rev_s"), value("equivalent_mass_kg"), value("natural_frequency_hz"),
+                  value("damping_ratio")};
+      if (!(p.equivalent_mass_kg > 0.0) || !(p.natural_frequency_hz > 0.0) || p.damping_ratio < 0.0 ||
+          (!c.beam_table.empty() && !(p.rotation_speed_rev_s > c.beam_table.back().rotation_speed_rev_s))) {
+        throw Error(message(path.string(), ":", node.source().begin.line,
+                            ": [[beam.table]] rows need rising rotation_speed_rev_s and positive m_e and f_n"));
+      }
+      c.beam_table.push_back(p);
+    }
+  }
   c.prescribed_amplitude_m = number("beam", "amplitude_m", 0.0);
   c.prescribed_frequency_hz = number("beam", "frequency_hz", 0.0);
   c.settle_max_s = number("procedure", "settle_max_s", c.settle_max_s);

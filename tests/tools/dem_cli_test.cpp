@@ -204,6 +204,43 @@ TEST(CliDem, SweepWritesACampaignThatReduceAnalysesAtEverySpeed) {
   EXPECT_NEAR(found[1], std::sqrt(400.0 + 1.3 * 9.0) * std::sqrt(m_e / (m_e + m_b)), 0.01);
 }
 
+TEST(CliDem, SweepInterpolatesTheCasesBeamTableInOmega) {
+  // The one-ball case with m_e, f_n, zeta given at 0 and 4 rev/s: at 2 rev/s the run must use the
+  // midpoint (22 Hz, zeta 0.015), lowered by the ball's added mass as above; a speed beyond the
+  // table is refused before anything runs.
+  const auto case_file = scratch("table_case.toml");
+  std::ofstream(case_file) << kCase << R"(
+[[beam.table]]
+rotation_speed_rev_s = 0.0
+equivalent_mass_kg = 0.0943
+natural_frequency_hz = 20.0
+damping_ratio = 0.01
+[[beam.table]]
+rotation_speed_rev_s = 4.0
+equivalent_mass_kg = 0.0943
+natural_frequency_hz = 24.0
+damping_ratio = 0.02
+)";
+  const auto sweep = scratch("table_sweep.toml");
+  std::ofstream(sweep) << "cases = [\"table_case.toml\"]\nrotation_speeds_rev_s = [2.0]\ndecay_s = 1.0\n";
+  const auto dir = scratch("table_out");
+  fs::remove_all(dir);
+  const auto r = run_damprig({"dem", "sweep", sweep.string(), "-o", dir.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto reduced = run_damprig({"reduce", (dir / "campaign.toml").string(), "-o", scratch("table_results.h5").string(), "--json"});
+  ASSERT_EQ(reduced.exit_code, 0) << reduced.err;
+  const auto decays = nlohmann::json::parse(reduced.out)["decays"];
+  ASSERT_EQ(decays.size(), 1u);
+  const double m_e = 0.0943, m_b = 7850.0 * 4.0 / 3.0 * 3.14159265358979 * std::pow(1.5e-3, 3);
+  EXPECT_NEAR(decays[0]["natural_frequency_hz"].get<double>(), 22.0 * std::sqrt(m_e / (m_e + m_b)), 0.01);
+  EXPECT_NEAR(decays[0]["damping_ratio"].get<double>(), 0.015 * std::sqrt(m_e / (m_e + m_b)), 5e-4);
+
+  std::ofstream(sweep) << "cases = [\"table_case.toml\"]\nrotation_speeds_rev_s = [5.0]\n";
+  const auto beyond = run_damprig({"dem", "sweep", sweep.string(), "-o", scratch("table_out2").string()});
+  EXPECT_EQ(beyond.exit_code, 2);
+  EXPECT_NE(beyond.err.find("outside the [[beam.table]]"), std::string::npos) << beyond.err;
+}
+
 TEST(CliDem, SweepWithoutSpeedsIsRefusedWithNothingWritten) {
   const auto sweep = scratch("bad_sweep.toml");
   std::ofstream(sweep) << "cases = [\"missing.toml\"]\n";

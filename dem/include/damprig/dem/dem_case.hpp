@@ -19,6 +19,14 @@ namespace damprig::dem {
 
 enum class CavityAxis { kRadial, kVibration };
 
+// The equivalent beam at one rotation speed (a row of a case's beam table).
+struct BeamPoint {
+  double rotation_speed_rev_s = 0.0;
+  double equivalent_mass_kg = 0.0;
+  double natural_frequency_hz = 0.0;
+  double damping_ratio = 0.0;
+};
+
 struct DemCase {
   std::filesystem::path source;
   // Particles.
@@ -46,6 +54,7 @@ struct DemCase {
   double equivalent_mass_kg = 0.0943;
   double natural_frequency_hz = 10.0;
   double damping_ratio = 0.003;
+  std::vector<BeamPoint> beam_table;  // m_e, f_n, zeta against Omega (empty: the constants above)
   double prescribed_amplitude_m = 0.0;
   double prescribed_frequency_hz = 0.0;
   // Procedure.
@@ -94,6 +103,11 @@ struct DemRunResult {
   double bulk_packing_fraction = 0.0;
   std::vector<Sphere> final_balls;
 };
+
+// The case with m_e, f_n and zeta interpolated (linearly) from its beam table at its rotation speed;
+// the case itself when it has no table. Throws damprig::Error naming the file when the speed lies
+// outside the table.
+DemCase beam_at_speed(const DemCase& c);
 
 // The walls, contact laws and frame of a case (container fixed), and its balls: the explicit ones
 // or N at random non-overlapping positions in the cavity (seeded).
