@@ -59,7 +59,9 @@ std::vector<DecaySegment> segment_decays(std::span<const double> x,
     // One period of margin before the release. The smoothed envelope falls a few periods after a
     // cam catch (an abrupt, forced end) has begun: stop four periods short of the fall.
     s.first = rise > period ? rise - period : 0;
-    s.last = fall > s.first + 5 * period ? fall - 4 * period : fall;
+    // A decay that runs to the record's end (a DEM run, a truncated recording) had no catch: keep
+    // all of it.
+    s.last = fall + 1 < n && fall > s.first + 5 * period ? fall - 4 * period : fall;
     const double cycles = static_cast<double>(fall - rise) * f0 / fs;
     if (rise == 0) {
       s.accepted = false;
