@@ -25,3 +25,11 @@ damprig_target_options(dem_bench)
 add_executable(dem_peer_cases dem_peer_cases.cpp)
 target_link_libraries(dem_peer_cases PRIVATE damprig::dem)
 damprig_target_options(dem_peer_cases)
+
+# Accuracy of the per-cycle estimators at a decay's edges, on the test suite's known decays
+# (docs/algorithms.md); needs the test support library.
+if(TARGET damprig_test_support)
+  add_executable(decay_edge_accuracy decay_edge_accuracy.cpp)
+  target_link_libraries(decay_edge_accuracy PRIVATE damprig::reduce damprig_test_support)
+  damprig_target_options(decay_edge_accuracy)
+endif()

@@ -2,6 +2,7 @@ configure_file(src/version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
 
 add_library(damprig_reduce
   src/analytic_signal.cpp
+  src/decay_cycles.cpp
   src/dimensionless_groups.cpp
   src/error.cpp
   src/fftw_plan_cache.cpp

@@ -34,6 +34,7 @@ damprig_add_test(viscous_decay_fit_test SOURCES reduce/viscous_decay_fit_test.cp
   LIBRARIES damprig::reduce Ceres::ceres)
 target_include_directories(viscous_decay_fit_test PRIVATE ${PROJECT_SOURCE_DIR}/libreduce/src)
 damprig_add_test(free_decay_test SOURCES reduce/free_decay_test.cpp LIBRARIES damprig::reduce)
+damprig_add_test(decay_cycles_test SOURCES reduce/decay_cycles_test.cpp LIBRARIES damprig::reduce)
 damprig_add_test(dimensionless_groups_test SOURCES reduce/dimensionless_groups_test.cpp
   LIBRARIES damprig::reduce)
 damprig_add_test(signal_table_test SOURCES reduce/signal_table_test.cpp LIBRARIES damprig::reduce)

@@ -1,9 +1,11 @@
 // damprig decay FILE: natural frequency and damping of one free decay.
 #include <iomanip>
+#include <map>
 #include <iostream>
 #include <memory>
 
 #include "cli_support.hpp"
+#include "damprig/reduce/error.hpp"
 #include "damprig/reduce/free_decay.hpp"
 
 namespace damprig::tools {
@@ -73,14 +75,15 @@ int run_decay(const DecayCommandOptions& options) {
                                 {"noise_floor_factor", a.noise_floor_factor},
                                 {"min_frequency_hz", a.min_frequency_hz},
                                 {"max_frequency_hz", a.max_frequency_hz},
-                                {"trim_cycles", a.trim_cycles}});
+                                {"trim_cycles", a.trim_cycles},
+                                {"window_cycles", a.window_cycles}});
   const bool usable = r.status == reduce::DecayStatus::kOk || r.status == reduce::DecayStatus::kFitNotConverged;
   if (!options.curves.empty() && usable) {
     write_output(options.curves, [&](std::ostream& out) {
       out << provenance_comment(meta);
-      out << "t,amplitude,natural_frequency_hz,damping_ratio\n";
+      out << "t,cycle,amplitude,natural_frequency_hz,damping_ratio\n";
       for (const auto& c : r.per_cycle) {
-        out << format_number(c.time_s) << ',' << format_number(c.amplitude) << ','
+        out << format_number(c.time_s) << ',' << c.cycle << ',' << format_number(c.amplitude) << ','
             << format_number(c.natural_frequency_hz) << ',' << format_number(c.damping_ratio) << '\n';
       }
     });
@@ -118,10 +121,28 @@ void register_decay_command(CLI::App& app, int& exit_code) {
       ->check(CLI::NonNegativeNumber);
   command->add_option("--max-frequency-hz", a.max_frequency_hz, "Upper edge of the search for f_n [Hz]")
       ->check(CLI::NonNegativeNumber);
+  command->add_option("--window-cycles", a.window_cycles,
+                      "Per-cycle curves: length of the local damped-sinusoid fit window [periods]")
+      ->capture_default_str()
+      ->check(CLI::Range(0.5, 10.0));
+  const std::map<std::string, reduce::CycleMethod> methods = {{"local-fit", reduce::CycleMethod::kLocalFit},
+                                                              {"crests", reduce::CycleMethod::kCrests},
+                                                              {"freevib", reduce::CycleMethod::kFreevib}};
+  command->add_option("--cycle-method", a.cycle_method, "Estimator of the per-cycle curves (docs/algorithms.md)")
+      ->transform(CLI::CheckedTransformer(methods, CLI::ignore_case))
+      ->default_str("local-fit");
   command->add_flag("--json", options->json, "Print the result as JSON");
   command->add_option("--curves", options->curves,
-                      "Write per-cycle curves CSV: t [s], amplitude, natural_frequency_hz [Hz], damping_ratio [-]");
-  command->callback([options, &exit_code] { exit_code = run_decay(*options); });
+                      "Write per-cycle curves CSV: t [s], cycle (after the release, from 0), amplitude, natural_frequency_hz [Hz], damping_ratio [-]");
+  command->callback([options, &exit_code] {
+    const auto& band = options->analysis;
+    if (band.min_frequency_hz > 0.0 && band.max_frequency_hz > 0.0 && band.min_frequency_hz >= band.max_frequency_hz) {
+      throw CLI::ValidationError("--min-frequency-hz", damprig::detail::message(
+          "the band [", band.min_frequency_hz, ", ", band.max_frequency_hz,
+          "] Hz is empty: the lower edge must be below the upper"));
+    }
+    exit_code = run_decay(*options);
+  });
 }
 
 }  // namespace damprig::tools

@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "damprig/reduce/analytic_signal.hpp"
+#include "damprig/reduce/decay_cycles.hpp"
 #include "damprig/reduce/error.hpp"
 #include "damprig/reduce/freevib.hpp"
 #include "damprig/reduce/hvd.hpp"
@@ -14,6 +15,15 @@
 
 namespace damprig::reduce {
 namespace {
+
+// The release is looked for this many periods before the band signal's largest excursion.
+constexpr double kReleaseSearchPeriods = 1.5;
+// The signal has left the hold when it moved by this many noise standard deviations, or by this
+// fraction of the decay's amplitude if that is more (rotation-line residue in the hold).
+constexpr double kReleaseNoiseMultiple = 6.0;
+constexpr double kReleaseAmplitudeFraction = 0.02;
+// Cycles after the start left out of the scalar FREEVIB estimates (start-up of its filters).
+constexpr std::size_t kFreevibStartCycles = 6;
 
 double median_of(std::vector<double> v) {
   if (v.empty()) return 0.0;
@@ -156,27 +166,56 @@ FreeDecayResult analyze_free_decay(std::span<const double> x,
   const std::ptrdiff_t to = std::min<std::ptrdiff_t>(static_cast<std::ptrdiff_t>(n), coarse + period);
   const auto largest = std::max_element(band.begin() + from, band.begin() + to,
                                         [](double a, double b) { return std::abs(a) < std::abs(b); });
-  const std::size_t start = static_cast<std::size_t>(largest - band.begin());
+  const auto coarse_start = static_cast<std::size_t>(largest - band.begin());
   // A hold before the release biases the lines fitted over the whole record: refit them after the
   // start and find the end on that envelope.
-  if (!r.line_frequency_hz.empty() && n - start > 2 * r.line_frequency_hz.size() + 8) {
-    const auto after = x.subspan(start);
+  if (!r.line_frequency_hz.empty() && n - coarse_start > 2 * r.line_frequency_hz.size() + 8) {
+    const auto after = x.subspan(coarse_start);
     const LineFit tail_lines = fit_lines(after, fs, r.line_frequency_hz);
     std::vector<double> tail_band;
     const auto tail_envelope = band_envelope(subtract_lines(after, fs, tail_lines, true), tail_band);
-    std::copy(tail_envelope.begin(), tail_envelope.end(), envelope.begin() + static_cast<std::ptrdiff_t>(start));
+    std::copy(tail_envelope.begin(), tail_envelope.end(), envelope.begin() + static_cast<std::ptrdiff_t>(coarse_start));
   }
   // The first periods after the start still carry the band-pass filter's start-up at the cut.
   std::size_t end = n - 1;
-  for (std::size_t k = std::min(n - 1, start + 2 * static_cast<std::size_t>(period)); k < n; ++k) {
+  for (std::size_t k = std::min(n - 1, coarse_start + 2 * static_cast<std::size_t>(period)); k < n; ++k) {
     if (envelope[k] < options.noise_floor_factor * r.noise_floor) {
       end = k;
       break;
     }
   }
+  // The band-passed signal's largest excursion lies up to a period after a release from a hold (the
+  // band-pass smears the kink). The release itself is where the signal leaves the hold level, once
+  // the offset and the rotation lines are removed as a fit of the decay after that excursion sees
+  // them (the lines over the hold are the same; over the whole record they are biased by the hold).
+  std::size_t start = coarse_start;
+  const auto search_periods = static_cast<std::size_t>(kReleaseSearchPeriods * static_cast<double>(period));
+  const std::size_t search_from = coarse_start > search_periods ? coarse_start - search_periods : 0;
+  if (search_from < coarse_start && end > coarse_start + 16) {
+    const ViscousDecayFit decay_fit = fit_viscous_decay(
+        x.subspan(coarse_start, end - coarse_start + 1), fs,
+        {envelope_decay_rate(std::span<const double>(envelope).subspan(coarse_start, end - coarse_start + 1), fs), f0},
+        r.line_frequency_hz);
+    if (decay_fit.status != FitStatus::kFailed) {
+      const std::size_t to_k = std::min(n, coarse_start + static_cast<std::size_t>(period));
+      std::vector<double> held(to_k - search_from);
+      for (std::size_t k = search_from; k < to_k; ++k) {
+        const double t = (static_cast<double>(k) - static_cast<double>(coarse_start)) / fs;
+        double v = x[k] - decay_fit.offset;
+        for (std::size_t j = 0; j < decay_fit.line_frequency_hz.size(); ++j) {
+          const double phase = 2.0 * std::numbers::pi * decay_fit.line_frequency_hz[j] * t;
+          v -= decay_fit.line_cosine[j] * std::cos(phase) + decay_fit.line_sine[j] * std::sin(phase);
+        }
+        held[k - search_from] = v;
+      }
+      const double threshold = std::max(kReleaseNoiseMultiple * noise_std, kReleaseAmplitudeFraction * peak_envelope);
+      const std::size_t release = locate_release(held, fs, f0, peak_envelope, threshold, 0);
+      if (release > 0 || search_from == 0) start = search_from + release;
+    }
+  }
   r.start_time_s = start_time_s + static_cast<double>(start) / fs;
   r.end_time_s = start_time_s + static_cast<double>(end) / fs;
-  r.initial_amplitude = peak_envelope;
+  r.initial_amplitude = peak_envelope;  // refined below from the cleaned segment
   const double cycles = static_cast<double>(end - start) / fs * f0;
   r.cycles = static_cast<std::size_t>(std::max(0.0, std::floor(cycles)));
   if (cycles < options.min_cycles + 2 * options.trim_cycles) {
@@ -217,6 +256,14 @@ FreeDecayResult analyze_free_decay(std::span<const double> x,
   fitted_lines.sine = r.fit.line_sine;
   fitted_lines.offset = r.fit.offset;
   const std::vector<double> clean_segment = subtract_lines(segment, fs, fitted_lines, true);
+  // The amplitude at the release: the first crest (the release itself when released from rest, a
+  // quarter period later after an impact) about the fitted offset.
+  {
+    const std::size_t half_period = std::min(clean_segment.size(), static_cast<std::size_t>(period) / 2 + 1);
+    double crest = 0.0;
+    for (std::size_t k = 0; k < half_period; ++k) crest = std::max(crest, std::abs(clean_segment[k]));
+    r.initial_amplitude = crest;
+  }
 
   // 5. Dominant component by HVD. The segment is extended at both ends by the fitted decay model
   // (model-based extension): the envelope then has no kink at the release for the low-pass to smear.
@@ -286,7 +333,7 @@ FreeDecayResult analyze_free_decay(std::span<const double> x,
       const long index = static_cast<long>(std::floor((c.phase_rad[k] - phase0) / (2.0 * std::numbers::pi)));
       if (index != current && count > 0) {
         const double m = static_cast<double>(count);
-        cycles_all.push_back({r.start_time_s + sum_t / m, sum_a / m, sum_f / m,
+        cycles_all.push_back({cycles_all.size(), r.start_time_s + sum_t / m, sum_a / m, sum_f / m,
                               sum_w0 > 0.0 ? sum_h / sum_w0 : 0.0});
         sum_t = sum_a = sum_f = sum_h = sum_w0 = 0.0;
         count = 0;
@@ -306,12 +353,18 @@ FreeDecayResult analyze_free_decay(std::span<const double> x,
                                       [floor](const DecayCycle& cycle) { return cycle.amplitude < floor; });
     cycles_all.erase(drowned, cycles_all.end());
     const std::size_t trim = static_cast<std::size_t>(std::max(options.trim_cycles, 0));
+    std::vector<DecayCycle> freevib_cycles;
     if (cycles_all.size() > 2 * trim) {
-      r.per_cycle.assign(cycles_all.begin() + static_cast<std::ptrdiff_t>(trim),
-                         cycles_all.end() - static_cast<std::ptrdiff_t>(trim));
+      freevib_cycles.assign(cycles_all.begin() + static_cast<std::ptrdiff_t>(trim),
+                            cycles_all.end() - static_cast<std::ptrdiff_t>(trim));
     }
+    // The scalar FREEVIB estimates leave out the cycles that its filters' start-up still reaches:
+    // after an impact start, zeta is 2.6 % off with three cycles dropped and 0.0 % with six.
     double w_sum = 0, zeta_sum = 0, f_sum = 0;
-    for (const DecayCycle& cycle : r.per_cycle) {
+    std::size_t head_cycles = std::max<std::size_t>(trim, kFreevibStartCycles);
+    if (freevib_cycles.empty() || freevib_cycles.back().cycle < head_cycles) head_cycles = 0;  // a short decay
+    for (const DecayCycle& cycle : freevib_cycles) {
+      if (cycle.cycle < head_cycles) continue;
       const double w = cycle.amplitude * cycle.amplitude;
       w_sum += w;
       zeta_sum += w * cycle.damping_ratio;
@@ -321,6 +374,19 @@ FreeDecayResult analyze_free_decay(std::span<const double> x,
       r.damping_ratio_freevib = zeta_sum / w_sum;
       r.natural_frequency_hz_freevib = f_sum / w_sum;
     }
+    if (options.cycle_method == CycleMethod::kFreevib) r.per_cycle = std::move(freevib_cycles);
+  }
+
+  // 5b. The per-cycle curves by a local estimator, from the release on, on the segment as HVD saw it
+  // (lines and offset removed, higher modes filtered out where there are any).
+  if (options.cycle_method != CycleMethod::kFreevib) {
+    const std::span<const double> filtered(extended.data() + extension, clean_segment.size());
+    const double floor = options.noise_floor_factor * r.noise_floor;
+    const double f_start = r.fit.damped_frequency_hz > 0.0 ? r.fit.damped_frequency_hz : f0;
+    r.per_cycle = options.cycle_method == CycleMethod::kLocalFit
+                      ? local_fit_cycles(filtered, fs, f_start, {options.window_cycles, floor})
+                      : crest_cycles(filtered, fs, f_start, floor);
+    for (DecayCycle& c : r.per_cycle) c.time_s += r.start_time_s;
   }
 
   // 6. Peak-based log decrement on the cleaned segment.

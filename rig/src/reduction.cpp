@@ -122,7 +122,8 @@ RecordingReduction reduce_recording(const Recording& recording,
     options.rotation_speed_rev_s = d.rotation_speed_rev_s;
     options.rotation_orders = settings.rotation_orders;
     options.noise_floor_factor = settings.noise_floor_factor;
-    // The high-damping zone lives in the first cycles after the release: keep all but one.
+    // The high-damping zone lives in the first cycles after the release: the per-cycle curves come
+    // from the local fit, which starts at the release; FREEVIB (its scalars) keeps all but one.
     options.trim_cycles = 1;
     d.analysis = reduce::analyze_free_decay(tip, fs, t0, options);
     d.segment_start_s = t0;
@@ -134,6 +135,7 @@ RecordingReduction reduce_recording(const Recording& recording,
     for (const reduce::DecayCycle& c : d.analysis.per_cycle) {
       DecayCurvePoint p;
       p.time_s = c.time_s;
+      p.cycle = c.cycle;
       p.amplitude_m = c.amplitude;
       p.natural_frequency_hz = c.natural_frequency_hz;
       p.damping_ratio = c.damping_ratio;
@@ -142,8 +144,11 @@ RecordingReduction reduce_recording(const Recording& recording,
       d.curve.push_back(p);
     }
     d.tip_displacement_m = std::move(tip);
-    // Release Gamma from the envelope at the start of the decay (the first cycles are trimmed).
-    d.release_gamma = reduce::peak_acceleration_factor(d.analysis.initial_amplitude, d.analysis.natural_frequency_hz);
+    // Release Gamma from the amplitude at the release and the first cycle's frequency (the
+    // whole-decay fit's frequency is an average over both zones).
+    const double release_frequency = d.analysis.per_cycle.empty() ? d.analysis.natural_frequency_hz
+                                                                  : d.analysis.per_cycle.front().natural_frequency_hz;
+    d.release_gamma = reduce::peak_acceleration_factor(d.analysis.initial_amplitude, release_frequency);
     out.decays.push_back(std::move(d));
   }
   return out;

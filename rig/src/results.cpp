@@ -69,8 +69,9 @@ void write_results(const std::filesystem::path& path,
                                {"damping_ratio_freevib", d.analysis.damping_ratio_freevib}};
         detail::write_attribute_group(file, decays_group.get(), decay_group_name(d), scalars);
         const auto dg = detail::open_group(file, decays_group.get(), decay_group_name(d));
-        std::vector<double> t, a, f, zeta, gamma, ratio;
+        std::vector<double> t, a, f, zeta, gamma, ratio, cycle;
         for (const DecayCurvePoint& p : d.curve) {
+          cycle.push_back(static_cast<double>(p.cycle));
           t.push_back(p.time_s);
           a.push_back(p.amplitude_m);
           f.push_back(p.natural_frequency_hz);
@@ -84,6 +85,7 @@ void write_results(const std::filesystem::path& path,
         detail::write_vector(file, dg.get(), "damping_ratio", zeta);
         detail::write_vector(file, dg.get(), "gamma", gamma);
         detail::write_vector(file, dg.get(), "gamma_over_gamma_r", ratio);
+        detail::write_vector(file, dg.get(), "cycle", cycle);
         detail::write_attribute(file, dg.get(), "segment_start_s", d.segment_start_s);
         detail::write_attribute(file, dg.get(), "sample_rate_hz", d.sample_rate_hz);
         detail::write_vector(file, dg.get(), "tip_displacement_m", d.tip_displacement_m);
@@ -149,9 +151,12 @@ ResultsFile read_results(const std::filesystem::path& path) {
     const auto zeta = detail::read_vector(file, g.get(), "damping_ratio");
     const auto gamma = detail::read_vector(file, g.get(), "gamma");
     const auto ratio = detail::read_vector(file, g.get(), "gamma_over_gamma_r");
+    // Files written before the curves carried their cycle number count the points instead.
+    const auto cycle = detail::has_link(g.get(), "cycle") ? detail::read_vector(file, g.get(), "cycle") : std::vector<double>{};
     for (std::size_t k = 0; k < t.size(); ++k) {
       d.curve.push_back({t[k], amp[k], f[k], zeta[k], gamma[k],
-                         ratio[k] < 0.0 ? std::numeric_limits<double>::infinity() : ratio[k]});
+                         ratio[k] < 0.0 ? std::numeric_limits<double>::infinity() : ratio[k],
+                         k < cycle.size() ? static_cast<std::size_t>(cycle[k]) : k});
     }
     out.decays.push_back(std::move(d));
   }

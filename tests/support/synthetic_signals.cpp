@@ -61,6 +61,43 @@ void add_white_noise(std::vector<double>& x, double std_dev, std::uint64_t seed)
   for (double& v : x) v += normal(generator);
 }
 
+KnownDecay known_decay(const KnownDecaySetup& s) {
+  const double w0 = 2.0 * std::numbers::pi * s.frequency_hz;
+  const auto factor = [&s](double a) { return s.frequency_factor ? s.frequency_factor(a) : 1.0; };
+  const double eps = 1e-4 * w0 * s.x0;  // tanh smoothing of sign(x') [unit/s]
+  const auto accel = [&](double x, double v) {
+    const double a = std::sqrt(x * x + (v / w0) * (v / w0));
+    const double w = w0 * factor(a);
+    return -2.0 * s.viscous_damping_ratio(a) * w * v - w * w * x -
+           w0 * w0 * s.friction_over_stiffness * std::tanh(v / eps);
+  };
+  const auto n = static_cast<std::size_t>(s.duration_s * s.sample_rate_hz);
+  const auto hold = static_cast<std::size_t>(s.hold_s * s.sample_rate_hz);
+  KnownDecay d;
+  d.sample_rate_hz = s.sample_rate_hz;
+  d.release_time_s = static_cast<double>(hold) / s.sample_rate_hz;
+  d.x.assign(hold, s.x0);
+  const auto decay = integrate_oscillator(s.sample_rate_hz, n - hold, s.x0, 0.0, accel, 16);
+  d.x.insert(d.x.end(), decay.begin(), decay.end());
+  if (s.noise > 0.0) add_white_noise(d.x, s.noise, s.seed);
+  const auto zeta = s.viscous_damping_ratio;
+  const double fk = s.friction_over_stiffness;
+  d.damping_ratio = [zeta, fk](double a) { return zeta(a) + 2.0 * fk / (std::numbers::pi * a); };
+  const auto ff = s.frequency_factor;
+  const double f0 = s.frequency_hz;
+  d.natural_frequency_hz = [ff, f0](double a) { return f0 * (ff ? ff(a) : 1.0); };
+  d.stick_amplitude = fk;
+  return d;
+}
+
+KnownDecaySetup high_damping_zone_setup(double high, double low, double a_t, double w, double shift) {
+  KnownDecaySetup s;
+  const auto logistic = [a_t, w](double a) { return 1.0 / (1.0 + std::exp(-(a - a_t) / w)); };
+  s.viscous_damping_ratio = [=](double a) { return low + (high - low) * logistic(a); };
+  s.frequency_factor = [=](double a) { return 1.0 - shift * logistic(a); };
+  return s;
+}
+
 double relative_error(double a, double b) { return std::abs(a - b) / std::abs(b); }
 
 }  // namespace damprig::testing

@@ -62,9 +62,11 @@ TEST(CliDecay, CurvesFollowTheAmplitudeDependentDampingLaw) {
   while (std::getline(lines, line)) {
     if (line.empty() || line[0] == '#' || line[0] == 't') continue;
     double time = 0, a = 0, f = 0, zeta = 0;
+    std::size_t cycle = 0;
     char comma = 0;
     std::istringstream row(line);
-    row >> time >> comma >> a >> comma >> f >> comma >> zeta;
+    row >> time >> comma >> cycle >> comma >> a >> comma >> f >> comma >> zeta;
+    EXPECT_EQ(cycle, rows);  // every cycle from the release on, none skipped
     EXPECT_GT(time, previous_t);
     previous_t = time;
     ++rows;

@@ -29,10 +29,18 @@
 #include <string>
 #include <vector>
 
+#include "damprig/reduce/decay_cycles.hpp"
 #include "damprig/reduce/log_decrement.hpp"
 #include "damprig/reduce/viscous_decay_fit.hpp"
 
 namespace damprig::reduce {
+
+// Estimator of the per-cycle curves (decay_cycles.hpp; the comparison is in docs/algorithms.md).
+enum class CycleMethod {
+  kLocalFit,  // damped sinusoid fitted over a sliding window of one to two periods (the default)
+  kCrests,    // per-half-cycle crests and swings
+  kFreevib,   // FREEVIB on the HVD component, averaged per cycle, trim_cycles dropped at each end
+};
 
 struct FreeDecayOptions {
   double rotation_speed_rev_s = 0.0;  // rotation speed [rev/s]; 0 removes no lines
@@ -41,8 +49,10 @@ struct FreeDecayOptions {
   double min_frequency_hz = 0.0;      // lower edge of the search for f0 [Hz]; 0: 3 / record length
   double max_frequency_hz = 0.0;      // upper edge [Hz]; 0: 0.45 fs
   double hvd_cutoff_hz = 0.0;         // HVD low-pass cut-off [Hz]; 0: f0 / 4
-  int trim_cycles = 3;                // cycles dropped at each end of the curves
+  int trim_cycles = 3;                // FREEVIB curves only: cycles dropped at each end (end effects)
   int min_cycles = 5;                 // fewer cycles in the decay give kTooFewCycles
+  CycleMethod cycle_method = CycleMethod::kLocalFit;  // estimator of the per-cycle curves
+  double window_cycles = 2.0;         // kLocalFit: window length [periods] (docs/algorithms.md)
 };
 
 // Meaning of each outcome (numerical outcomes are results, not exceptions).
@@ -57,12 +67,6 @@ enum class DecayStatus {
 // Stable lower-case name of a status for files and JSON: "ok", "too_short", ...
 const char* to_string(DecayStatus status);
 
-struct DecayCycle {
-  double time_s = 0.0;                // mid-cycle time [s]
-  double amplitude = 0.0;             // mean envelope [unit]
-  double natural_frequency_hz = 0.0;  // mean omega0 / 2 pi [Hz]
-  double damping_ratio = 0.0;         // mean h / mean omega0 [-]
-};
 
 struct FreeDecayResult {
   DecayStatus status = DecayStatus::kTooShort;

@@ -39,6 +39,7 @@ struct DecayCurvePoint {
   double damping_ratio = 0.0;
   double gamma = 0.0;        // A omega^2 / g0
   double gamma_ratio = 0.0;  // Gamma / Gamma_R (infinite at rest)
+  std::size_t cycle = 0;     // cycle of the decay after the release (0: the first full cycle)
 };
 
 struct DecayResult {
