@@ -16,6 +16,12 @@
 #include "damprig/rig/tacho.hpp"
 
 namespace damprig::rig {
+namespace {
+
+// 12 000 rpm: beyond the rotors of beam rigs (fan and turbine blade rigs run below 200 rev/s).
+constexpr double kMaxRotationSpeedRevS = 200.0;
+
+}  // namespace
 
 std::string configuration_name(const Recording& recording) {
   const std::string container = recording.text("container_id", "unknown");
@@ -59,6 +65,11 @@ RecordingReduction reduce_recording(const Recording& recording,
       throw Error(damprig::detail::message(source, ": channel 'tacho' has unit '", tacho.unit, "'; V is expected"));
     }
     pulses = tacho_pulses(tacho.samples, fs, source + " (channel 'tacho')");
+    const double nominal = recording.metadata.count("nominal_rotation_speed_rev_s") ? recording.number("nominal_rotation_speed_rev_s") : 0.0;
+    if (pulses->standstill && nominal > 0.0) {
+      throw Error(damprig::detail::message(source, ": the tacho channel holds no pulses above its noise (",
+                                           pulses->noise_v, " V), but the nominal rotation speed is ", nominal, " rev/s"));
+    }
   }
   // A speed channel [rev/s] is the alternative to a tacho: its mean over the window.
   const Channel* speed_channel = nullptr;
@@ -84,6 +95,14 @@ RecordingReduction reduce_recording(const Recording& recording,
     return sum / static_cast<double>(last - first + 1);
   };
   const double whole_speed = speed_between(0.0, 1e300);
+  // A tacho read from noise or glitches gives hundreds of rev/s: no rotor of a beam rig turns that
+  // fast, and fewer than 8 samples per revolution cannot resolve a once-per-revolution pulse.
+  if (!std::isfinite(whole_speed) || whole_speed < 0.0 || whole_speed > kMaxRotationSpeedRevS ||
+      whole_speed * 8.0 > fs) {
+    throw Error(damprig::detail::message(source, ": rotation speed ", whole_speed, " rev/s is not plausible for a beam rig (at most ",
+                                         std::min(kMaxRotationSpeedRevS, fs / 8.0), " rev/s at ", fs,
+                                         " Hz sampling); check the tacho or speed channel"));
+  }
   const double radius = recording.number("radius_m");
 
   SegmentationOptions segmentation;

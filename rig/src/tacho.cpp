@@ -8,6 +8,10 @@
 namespace damprig::rig {
 namespace {
 
+// A pulse must rise this many noise standard deviations above the baseline (the extremes of
+// Gaussian noise over a million samples reach about +-5 sigma).
+constexpr double kPulseOverNoise = 20.0;
+
 double percentile(std::vector<double> v, double p) {
   const auto k = static_cast<std::size_t>(p * static_cast<double>(v.size() - 1));
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
@@ -19,10 +23,24 @@ double percentile(std::vector<double> v, double p) {
 TachoPulses tacho_pulses(std::span<const double> tacho, double fs, const std::string& source) {
   TachoPulses out;
   if (tacho.size() < 4) throw Error(damprig::detail::message(source, ": the tacho channel is too short"));
+  if (!std::all_of(tacho.begin(), tacho.end(), [](double v) { return std::isfinite(v); })) {
+    throw Error(damprig::detail::message(source, ": the tacho channel holds non-finite samples"));
+  }
   std::vector<double> values(tacho.begin(), tacho.end());
   const double low = percentile(values, 0.05), high = percentile(values, 0.99);
-  const double swing = high - low;
-  if (!(swing > 0.0)) throw Error(damprig::detail::message(source, ": the tacho channel has no pulses (flat signal)"));
+  // The noise of the channel from the median absolute second difference: the flat tops and bottoms
+  // of a pulse train contribute nothing to it, white noise sqrt(6) sigma.
+  std::vector<double> second;
+  second.reserve(tacho.size());
+  for (std::size_t k = 1; k + 1 < tacho.size(); ++k) second.push_back(std::abs(tacho[k + 1] - 2.0 * tacho[k] + tacho[k - 1]));
+  const double noise = 1.4826 * percentile(second, 0.5) / std::sqrt(6.0);
+  out.noise_v = noise;
+  const double peak = *std::max_element(tacho.begin(), tacho.end());
+  // At standstill the channel is noise about a constant level: no pulse stands above it.
+  if (!(std::max(high, peak) - low > kPulseOverNoise * noise) || !(high - low >= 0.0) || peak == low) {
+    out.standstill = true;
+    return out;
+  }
   // A pulse train with a small duty cycle: the 99th percentile is the pulse level only if pulses
   // occupy at least 1 % of the record; otherwise use the maximum.
   const double top = std::max(high, *std::max_element(tacho.begin(), tacho.end()));
@@ -62,6 +80,7 @@ TachoPulses tacho_pulses(std::span<const double> tacho, double fs, const std::st
 }
 
 double rotation_speed_rev_s(const TachoPulses& pulses, double from_s, double to_s) {
+  if (pulses.standstill) return 0.0;
   std::size_t first = pulses.time_s.size(), last = 0;
   for (std::size_t i = 0; i < pulses.time_s.size(); ++i) {
     if (pulses.time_s[i] >= from_s && pulses.time_s[i] <= to_s) {

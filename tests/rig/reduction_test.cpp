@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 
 #include "damprig/reduce/error.hpp"
 #include "damprig/rig/damping_zones.hpp"
@@ -133,6 +134,60 @@ TEST(Reduction, SpeedChannelServesInsteadOfATacho) {
   const auto reduced = reduce_recording(rec, settings_for(c));
   ASSERT_FALSE(reduced.decays.empty());
   for (const auto& d : reduced.decays) EXPECT_DOUBLE_EQ(d.rotation_speed_rev_s, 2.0);
+}
+
+// A rig at rest whose tacho channel is noise about a constant level: Omega = 0 and every decay
+// analysed without rotation correction (noise crossings were read as hundreds of rev/s and every
+// decay of the run was lost). With a nominal speed above 0 the same channel is an error.
+TEST(Reduction, NoisyTachoAtStandstillGivesZeroSpeedAndTheDecays) {
+  const auto c = campaign();
+  const auto& run = run_of(c, "B-2mm_00.00");
+  Recording rec = synthesize_recording(c.beam, run.pd, run.test);
+  rec.source = "standstill.h5";
+  ASSERT_FALSE(rec.has_channel("tacho"));
+  std::vector<double> noise(rec.channels[0].samples.size());
+  std::uint64_t state = 11;
+  for (double& v : noise) {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    v = 0.05 + 0.01 * (static_cast<double>(state >> 11) / 9007199254740992.0 - 0.5);
+  }
+  rec.channels.push_back({"tacho", "tacho_voltage", "V", noise});
+  const auto reduced = reduce_recording(rec, settings_for(c));
+  std::size_t accepted = 0;
+  for (const auto& d : reduced.decays) {
+    EXPECT_EQ(d.rotation_speed_rev_s, 0.0);
+    EXPECT_EQ(d.gamma_r, 0.0);
+    if (d.accepted) ++accepted;
+  }
+  EXPECT_EQ(accepted, static_cast<std::size_t>(truth(rec, "releases")));
+  rec.metadata["nominal_rotation_speed_rev_s"] = 2.0;
+  try {
+    reduce_recording(rec, settings_for(c));
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("standstill.h5: the tacho channel holds no pulses"), std::string::npos) << e.what();
+  }
+}
+
+// The release of each decay within a tenth of a period of the virtual rig's release times.
+TEST(Reduction, ReleaseIsLocatedWithinATenthOfAPeriod) {
+  const auto c = campaign();
+  for (const char* name : {"B-2mm_00.00", "B-empty_01.00", "B-4mm_01.40"}) {
+    const auto& run = run_of(c, name);
+    Recording rec = synthesize_recording(c.beam, run.pd, run.test);
+    rec.source = std::string(name) + ".h5";
+    const auto reduced = reduce_recording(rec, settings_for(c));
+    const double first = truth(rec, "first_release_s"), interval = truth(rec, "release_interval_s");
+    std::size_t checked = 0;
+    for (const auto& d : reduced.decays) {
+      if (!d.accepted) continue;
+      const double period = 1.0 / d.analysis.natural_frequency_hz;
+      const double release = first + std::round((d.analysis.start_time_s - first) / interval) * interval;
+      EXPECT_NEAR(d.analysis.start_time_s, release, 0.1 * period) << name;
+      ++checked;
+    }
+    EXPECT_GT(checked, 0u) << name;
+  }
 }
 
 TEST(Reduction, WrongUnitsAndMissingChannelsAreClearErrors) {

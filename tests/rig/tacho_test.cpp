@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 
 #include "damprig/reduce/error.hpp"
 
@@ -39,13 +40,38 @@ TEST(Tacho, MissingAndDoubledPulsesAreRepaired) {
   EXPECT_NEAR(rotation_speed_rev_s(p, 0.0, 10.0), 2.0, 1e-3);
 }
 
-TEST(Tacho, NoPulsesIsAClearError) {
+// At standstill the tacho is a constant level, or noise about it: no pulses, speed 0 (noise
+// crossings used to be read as hundreds of rev/s).
+TEST(Tacho, FlatOrNoisyChannelIsAStandstill) {
   const std::vector<double> flat(10000, 0.01);
+  const TachoPulses a = tacho_pulses(flat, 5000.0, "run.h5 (channel 'tacho')");
+  EXPECT_TRUE(a.standstill);
+  EXPECT_EQ(rotation_speed_rev_s(a, 0.0, 2.0), 0.0);
+  std::vector<double> noisy(50000);
+  std::uint64_t state = 7;
+  for (double& v : noisy) {  // uniform noise of 0.02 V about 0.3 V, by a linear congruential generator
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    v = 0.3 + 0.02 * (static_cast<double>(state >> 11) / 9007199254740992.0 - 0.5);
+  }
+  const TachoPulses b = tacho_pulses(noisy, 5000.0, "run.h5 (channel 'tacho')");
+  EXPECT_TRUE(b.standstill);
+  EXPECT_EQ(rotation_speed_rev_s(b, 0.0, 10.0), 0.0);
+  // The same noise on a pulse train is no standstill.
+  auto train = pulse_train(3.0, 5000.0, 10.0);
+  for (std::size_t k = 0; k < train.size(); ++k) train[k] += noisy[k] - 0.3;
+  const TachoPulses c = tacho_pulses(train, 5000.0, "run.h5 (channel 'tacho')");
+  EXPECT_FALSE(c.standstill);
+  EXPECT_NEAR(rotation_speed_rev_s(c, 0.0, 10.0), 3.0, 1e-3);
+}
+
+TEST(Tacho, OnePulseIsAClearError) {
+  auto x = pulse_train(0.15, 5000.0, 8.0);  // one pulse in 8 s
   try {
-    tacho_pulses(flat, 5000.0, "run.h5 (channel 'tacho')");
+    tacho_pulses(x, 5000.0, "run.h5 (channel 'tacho')");
     FAIL();
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("run.h5 (channel 'tacho'): the tacho channel has no pulses"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("run.h5 (channel 'tacho'): the tacho channel has 1 pulse(s)"), std::string::npos)
+        << e.what();
   }
 }
 
