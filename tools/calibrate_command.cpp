@@ -52,7 +52,10 @@ void register_calibrate_command(CLI::App& app, int& exit_code) {
   statics->add_option("CAL", options->input, "Calibration points (CSV)")->required();
   statics->add_option("-o,--output", options->output, "CAL.json: gain_m_per_v [m/V], offset_m [m], r_squared, ...")->required();
   statics->add_flag("--json", options->json, "Print the result as JSON");
-  statics->callback([options, &exit_code] { exit_code = run_calibrate(*options); });
+  statics->callback([options, &exit_code] {
+    refuse_output_over_inputs({options->output}, {options->input});
+    exit_code = run_calibrate(*options);
+  });
 }
 
 }  // namespace damprig::tools

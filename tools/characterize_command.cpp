@@ -21,6 +21,11 @@ struct CharacterizeOptions {
 
 int run_characterize(const CharacterizeOptions& options) {
   const rig::Campaign campaign = rig::read_campaign(options.input);
+  {
+    std::vector<std::filesystem::path> inputs = {options.input};
+    for (const auto& entry : campaign.recordings) inputs.push_back(entry.file);
+    refuse_output_over_inputs({options.output}, inputs);
+  }
   if (campaign.calibration.empty() || campaign.beam.empty()) {
     throw Error(options.input + ": the manifest must name the calibration and the beam");
   }

@@ -51,6 +51,22 @@ std::string provenance_comment(const nlohmann::json& p) {
   return out;
 }
 
+void refuse_output_over_inputs(const std::vector<std::string>& outputs,
+                               const std::vector<std::filesystem::path>& inputs) {
+  namespace fs = std::filesystem;
+  for (const std::string& output : outputs) {
+    if (output.empty()) continue;
+    for (const fs::path& input : inputs) {
+      std::error_code error;
+      const bool same = fs::exists(output, error) && fs::exists(input, error) && fs::equivalent(output, input, error);
+      if (same || fs::weakly_canonical(output, error) == fs::weakly_canonical(input, error)) {
+        throw CLI::ValidationError("output", output + " is the input file " + input.string() +
+                                                 ": choose another output (raw recordings are never overwritten)");
+      }
+    }
+  }
+}
+
 void write_output(const std::string& path, const std::function<void(std::ostream&)>& write) {
   if (path.empty()) {
     write(std::cout);

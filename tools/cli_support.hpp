@@ -3,6 +3,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -40,6 +41,11 @@ nlohmann::json provenance(const std::string& command,
 
 // The same as '#' comment lines for the head of a CSV file.
 std::string provenance_comment(const nlohmann::json& provenance);
+
+// Refuses (CLI::ValidationError: exit 1, before any work) an output path that names one of the
+// input files, the same file by another name included.
+void refuse_output_over_inputs(const std::vector<std::string>& outputs,
+                               const std::vector<std::filesystem::path>& inputs);
 
 // Writes text output to `path` atomically, or to standard output when `path` is empty.
 void write_output(const std::string& path, const std::function<void(std::ostream&)>& write);

@@ -141,6 +141,7 @@ void register_decay_command(CLI::App& app, int& exit_code) {
           "the band [", band.min_frequency_hz, ", ", band.max_frequency_hz,
           "] Hz is empty: the lower edge must be below the upper"));
     }
+    refuse_output_over_inputs({options->curves}, {options->input.path});
     exit_code = run_decay(*options);
   });
 }

@@ -325,7 +325,10 @@ void register_dem_command(CLI::App& app, int& exit_code) {
   run->add_option("--threads", options->threads, "OpenMP threads (the result does not depend on them)")
       ->check(CLI::Range(1, 256));
   run->add_flag("--json", options->json, "Print steps, time step, speed and energy balance as JSON");
-  run->callback([options, &exit_code] { exit_code = run_dem(*options); });
+  run->callback([options, &exit_code] {
+    refuse_output_over_inputs({options->output}, {options->input});
+    exit_code = run_dem(*options);
+  });
 
   CLI::App* sweep = dem->add_subcommand("sweep", "Run cases over rotation speeds and write a campaign manifest");
   sweep->add_option("SWEEP", options->input, "SWEEP.toml: cases, rotation_speeds_rev_s [rev/s] (docs/dem-case.md)")->required();

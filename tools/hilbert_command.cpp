@@ -47,7 +47,10 @@ void register_hilbert_command(CLI::App& app, int& exit_code) {
   options->input.add_options(*command);
   command->add_option("-o,--output", options->output, "Output CSV (default: standard output)");
   command->add_flag("--mirror", options->mirror, "Mirror the record at both ends to reduce end effects");
-  command->callback([options, &exit_code] { exit_code = run_hilbert(*options); });
+  command->callback([options, &exit_code] {
+    refuse_output_over_inputs({options->output}, {options->input.path});
+    exit_code = run_hilbert(*options);
+  });
 }
 
 }  // namespace damprig::tools

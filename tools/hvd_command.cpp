@@ -79,7 +79,10 @@ void register_hvd_command(CLI::App& app, int& exit_code) {
   command->add_option("-o,--output", options->output, "Output CSV (default: standard output)");
   command->add_flag("--json", options->json,
                     "Print per component mean frequency [Hz] and energy fraction as JSON");
-  command->callback([options, &exit_code] { exit_code = run_hvd(*options); });
+  command->callback([options, &exit_code] {
+    refuse_output_over_inputs({options->output}, {options->input.path});
+    exit_code = run_hvd(*options);
+  });
 }
 
 }  // namespace damprig::tools

@@ -55,7 +55,10 @@ void register_import_command(CLI::App& app, int& exit_code) {
       ->check(CLI::PositiveNumber);
   command->add_option("--set", options->metadata,
                       "Metadata key=value (SI units in the key: radius_m=0.45, ball_diameter_m=0.003, container_id=B)");
-  command->callback([options, &exit_code] { exit_code = run_import(*options); });
+  command->callback([options, &exit_code] {
+    refuse_output_over_inputs({options->output}, {options->input});
+    exit_code = run_import(*options);
+  });
 }
 
 }  // namespace damprig::tools

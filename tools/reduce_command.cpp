@@ -40,6 +40,11 @@ int run_reduce(const ReduceOptions& options) {
   }
   if (!options.calibration.empty()) campaign.calibration = options.calibration;
   if (!options.beam.empty()) campaign.beam = options.beam;
+  {
+    std::vector<fs::path> inputs = {input, campaign.calibration, campaign.beam};
+    for (const auto& entry : campaign.recordings) inputs.push_back(entry.file);
+    refuse_output_over_inputs({options.output}, inputs);
+  }
   rig::ReductionSettings settings;
   // Without a calibration only recordings of tip displacement (DEM runs) can be reduced; the others
   // report the missing calibration.

@@ -182,5 +182,37 @@ TEST(CliImport, CsvExportImportsToTheSameDecaysAsTheRecording) {
   EXPECT_NE(bad.err.find("no column 'missing'"), std::string::npos) << bad.err;
 }
 
+// -o (or --curves) naming an input file: refused with exit 1 before any work, the input unchanged
+// (it used to be overwritten with exit 0). Each command gets its own copy of a sample input.
+TEST(CliOutputs, OutputNamingAnInputIsRefusedAndTheInputIsUntouched) {
+  const auto copy = [](const std::string& relative, const std::string& name) {
+    const auto to = scratch(name);
+    fs::copy_file(data_path(relative), to, fs::copy_options::overwrite_existing);
+    return to;
+  };
+  const auto signal = copy("decays/release_15hz.csv", "guard_signal.csv");
+  const auto calibration = copy("campaign/calibration.csv", "guard_calibration.csv");
+  const auto recording = copy("campaign/recordings/B-empty_01.00rps.h5", "guard_recording.h5");
+  const auto dem_case = copy("dem/B_3mm.toml", "guard_case.toml");
+  const std::vector<std::pair<fs::path, std::vector<std::string>>> cases = {
+      {signal, {"hilbert", signal.string(), "-o", signal.string()}},
+      {signal, {"hvd", signal.string(), "--components", "1", "-o", signal.string()}},
+      {signal, {"decay", signal.string(), "--curves", signal.string()}},
+      {calibration, {"calibrate", "static", calibration.string(), "-o", calibration.string()}},
+      {signal, {"import", signal.string(), "-o", signal.string(), "--channel", "strain=x", "--sample-rate-hz", "1000"}},
+      {recording, {"reduce", recording.string(), "-o", recording.string()}},
+      // The same file by another name.
+      {recording, {"reduce", recording.string(), "-o", (recording.parent_path() / "." / recording.filename()).string()}},
+      {dem_case, {"dem", "run", dem_case.string(), "-o", dem_case.string()}},
+  };
+  for (const auto& [input, arguments] : cases) {
+    const std::string before = reduce::sha256_file(input);
+    const auto r = run_damprig(arguments);
+    EXPECT_EQ(r.exit_code, 1) << arguments[0] << ": " << r.err;
+    EXPECT_NE(r.err.find("is the input file"), std::string::npos) << arguments[0] << ": " << r.err;
+    EXPECT_EQ(reduce::sha256_file(input), before) << arguments[0];
+  }
+}
+
 }  // namespace
 }  // namespace damprig::testing
