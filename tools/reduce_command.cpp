@@ -1,4 +1,5 @@
 // damprig reduce (REC.h5 | CAMPAIGN.toml) -o RESULTS.h5: decays, damping curves and damping zones.
+#include <algorithm>
 #include <unistd.h>
 
 #include <iostream>
@@ -75,6 +76,13 @@ int run_reduce(const ReduceOptions& options) {
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     meta["input_" + std::to_string(i) + "_path"] = inputs[i];
     meta["input_" + std::to_string(i) + "_sha256"] = reduce::sha256_file(inputs[i]);
+  }
+  // When no recording could be read there is nothing to write: an existing RESULTS.h5 stays as it was.
+  const bool all_failed = std::all_of(results.begin(), results.end(), [](const auto& r) { return !r.error.empty(); });
+  if (all_failed) {
+    for (const auto& r : results) std::cerr << "damprig reduce: error: " << r.error << "\n";
+    std::cerr << "damprig reduce: no recording could be reduced; " << options.output << " not written\n";
+    return kBadInput;
   }
   rig::write_results(options.output, results, zones, meta);
 

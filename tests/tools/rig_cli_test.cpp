@@ -214,5 +214,20 @@ TEST(CliOutputs, OutputNamingAnInputIsRefusedAndTheInputIsUntouched) {
   }
 }
 
+// A reduce that fails (exit 2: its only recording is not HDF5) leaves an existing RESULTS.h5 as it
+// was; it used to replace it with a file of 0 decays.
+TEST(CliOutputs, FailedReduceLeavesTheExistingResultsUntouched) {
+  const auto results = scratch("kept_results.h5");
+  std::ofstream(results) << "previous results";
+  const auto bad = scratch("not_hdf5.h5");
+  std::ofstream(bad) << "this is text, not HDF5\n";
+  const auto r = run_damprig({"reduce", bad.string(), "-o", results.string()});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("not_hdf5.h5"), std::string::npos) << r.err;
+  std::ifstream in(results);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text, "previous results");
+}
+
 }  // namespace
 }  // namespace damprig::testing
