@@ -63,10 +63,12 @@ void BM_Hvd3Components1e6(benchmark::State& state) {
   }
 }
 
+// state.range(0): the cycle method (0 local fit, the default; 2 FREEVIB curves only).
 void BM_FreeDecay20s5kHz(benchmark::State& state) {
   const auto x = rig_decay(5000.0, 20.0);
   damprig::reduce::FreeDecayOptions options;
   options.rotation_speed_rev_s = 5.0;
+  options.cycle_method = static_cast<damprig::reduce::CycleMethod>(state.range(0));
   for (auto _ : state) {
     auto r = damprig::reduce::analyze_free_decay(x, 5000.0, 0.0, options);
     benchmark::DoNotOptimize(r.damping_ratio);
@@ -96,7 +98,7 @@ void BM_ParseCsv20s5kHz(benchmark::State& state) {
 
 BENCHMARK(BM_AnalyticSignal1e6)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Hvd3Components1e6)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_FreeDecay20s5kHz)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_FreeDecay20s5kHz)->Arg(0)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_ParseCsv20s5kHz)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK_MAIN();

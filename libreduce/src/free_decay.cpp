@@ -22,6 +22,8 @@ constexpr double kReleaseSearchPeriods = 1.5;
 // fraction of the decay's amplitude if that is more (rotation-line residue in the hold).
 constexpr double kReleaseNoiseMultiple = 6.0;
 constexpr double kReleaseAmplitudeFraction = 0.02;
+// Periods after the coarse start over which the offset and lines near the release are fitted.
+constexpr std::size_t kReleaseFitPeriods = 20;
 // Cycles after the start left out of the scalar FREEVIB estimates (start-up of its filters).
 constexpr std::size_t kFreevibStartCycles = 6;
 
@@ -192,9 +194,12 @@ FreeDecayResult analyze_free_decay(std::span<const double> x,
   const auto search_periods = static_cast<std::size_t>(kReleaseSearchPeriods * static_cast<double>(period));
   const std::size_t search_from = coarse_start > search_periods ? coarse_start - search_periods : 0;
   if (search_from < coarse_start && end > coarse_start + 16) {
+    // The lines are needed near the release only: a fit over the first periods suffices, and costs
+    // a fraction of one over the whole decay.
+    const std::size_t fit_end = std::min(end, coarse_start + kReleaseFitPeriods * static_cast<std::size_t>(period));
     const ViscousDecayFit decay_fit = fit_viscous_decay(
-        x.subspan(coarse_start, end - coarse_start + 1), fs,
-        {envelope_decay_rate(std::span<const double>(envelope).subspan(coarse_start, end - coarse_start + 1), fs), f0},
+        x.subspan(coarse_start, fit_end - coarse_start + 1), fs,
+        {envelope_decay_rate(std::span<const double>(envelope).subspan(coarse_start, fit_end - coarse_start + 1), fs), f0},
         r.line_frequency_hz);
     if (decay_fit.status != FitStatus::kFailed) {
       const std::size_t to_k = std::min(n, coarse_start + static_cast<std::size_t>(period));

@@ -87,6 +87,8 @@ HvdComponent extract_dominant(std::span<const double> x, double fs, const HvdOpt
   return c;
 }
 
+constexpr double kOrthogonalityTolerance = 1.02;
+
 }  // namespace
 
 HvdResult hvd(std::span<const double> x, double sample_rate_hz, const HvdOptions& options) {
@@ -99,9 +101,18 @@ HvdResult hvd(std::span<const double> x, double sample_rate_hz, const HvdOptions
   const double total_energy = energy(x);
   if (total_energy <= 0.0) return result;
   for (int j = 0; j < options.max_components; ++j) {
-    if (energy(result.residual) < options.min_residual_energy_fraction * total_energy) break;
+    const double before = energy(result.residual);
+    if (before < options.min_residual_energy_fraction * total_energy) break;
     HvdComponent c = extract_dominant(result.residual, sample_rate_hz, options);
-    for (std::size_t k = 0; k < x.size(); ++k) result.residual[k] -= c.signal[k];
+    std::vector<double> next = result.residual;
+    for (std::size_t k = 0; k < x.size(); ++k) next[k] -= c.signal[k];
+    // A component must be (nearly) orthogonal to what it leaves, <r - c, c> >= 0, i.e. its energy at
+    // most the energy it removes: then the energy fractions partition the record's energy (they sum
+    // to at most 1). One that is not (more components asked for than a short record holds, white
+    // noise) is not in the record and ends the decomposition. 2 % allows for the envelope smoothing.
+    const double removed = before - energy(next);
+    if (!(removed > 0.0) || energy(c.signal) > kOrthogonalityTolerance * removed) break;
+    result.residual = std::move(next);
     c.energy_fraction = energy(c.signal) / total_energy;
     result.components.push_back(std::move(c));
   }

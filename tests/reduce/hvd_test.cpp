@@ -78,5 +78,29 @@ TEST(Hvd, StopsWhenTheResidualIsNegligible) {
   EXPECT_NEAR(result.components.front().mean_frequency_hz, 50.0, 0.05);
 }
 
+// More components than a 16-sample record holds (the case: 64 gave energy fractions that
+// summed to 5.8): the fractions must partition the record's energy, sum(c^2) + residual^2 <= x^2
+// (to the 2 % the stopping rule allows for the envelope smoothing).
+TEST(Hvd, EnergyFractionsOfAShortRecordSumToAtMostOne) {
+  // Seeds 48 and 160 gave sums of 2.2 and 2.4 before the stopping rule.
+  for (std::uint64_t seed : {1u, 2u, 3u, 48u, 160u}) {
+    std::vector<double> x(16, 0.0);
+    testing::add_white_noise(x, 1.0, seed);
+    const auto tone = testing::tone(100.0, 16, 7.0, 2.0);
+    for (std::size_t k = 0; k < x.size(); ++k) x[k] += tone[k];
+    HvdOptions options;
+    options.max_components = 64;
+    const HvdResult result = hvd(x, 100.0, options);
+    double total = 0.0, residual = 0.0, fractions = 0.0;
+    for (std::size_t k = 0; k < x.size(); ++k) {
+      total += x[k] * x[k];
+      residual += result.residual[k] * result.residual[k];
+    }
+    for (const HvdComponent& c : result.components) fractions += c.energy_fraction;
+    EXPECT_LE(fractions, 1.02 * (1.0 - residual / total) + 1e-12) << seed;
+    EXPECT_LE(fractions, 1.0 + 1e-12) << seed;
+  }
+}
+
 }  // namespace
 }  // namespace damprig::reduce
