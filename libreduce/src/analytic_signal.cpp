@@ -11,12 +11,39 @@
 namespace damprig::reduce {
 namespace {
 
+// Magnitudes beyond which sums of squares or products of two samples leave the range of a double.
+constexpr double kLargeValue = 1e150;
+constexpr double kSmallValue = 1e-150;
+
+// arg(a conj(b)), the phase advance from b to a, without overflowing the product for huge values.
+double phase_advance(std::complex<double> a, std::complex<double> b) {
+  const double m = std::max({std::abs(a.real()), std::abs(a.imag()), std::abs(b.real()), std::abs(b.imag())});
+  if (m > kLargeValue || (m > 0.0 && m < kSmallValue)) {
+    const int e = std::ilogb(m);
+    a = {std::ldexp(a.real(), -e), std::ldexp(a.imag(), -e)};
+    b = {std::ldexp(b.real(), -e), std::ldexp(b.imag(), -e)};
+  }
+  return std::arg(a * std::conj(b));
+}
+
 // Analytic signal of x without end treatment. The half spectrum is written straight into the output
 // buffer and the inverse transform runs in place there: the only extra memory is the output itself.
 std::vector<std::complex<double>> analytic_signal_periodic(std::span<const double> x) {
   const std::size_t n = x.size();
   std::vector<std::complex<double>> out(n);
   if (n == 0) return out;
+  // Values near the limits of a double overflow the transform's sums (1e308 x N) or lose their
+  // digits to underflow: such a record is scaled by a power of two (exact) and scaled back.
+  double largest = 0.0;
+  for (double v : x) largest = std::max(largest, std::abs(v));
+  if (largest > kLargeValue || (largest > 0.0 && largest < kSmallValue)) {
+    const int exponent = std::ilogb(largest);
+    std::vector<double> scaled(x.begin(), x.end());
+    for (double& v : scaled) v = std::ldexp(v, -exponent);
+    out = analytic_signal_periodic(scaled);
+    for (auto& z : out) z = {std::ldexp(z.real(), exponent), std::ldexp(z.imag(), exponent)};
+    return out;
+  }
   // FFTW's r2c does not write to its input (FFTW_PRESERVE_INPUT is its default for r2c).
   double* in = const_cast<double*>(x.data());
   auto* spectrum = reinterpret_cast<fftw_complex*>(out.data());
@@ -78,10 +105,12 @@ std::vector<std::complex<double>> analytic_signal(std::span<const double> x,
 
 std::vector<double> instantaneous_amplitude(std::span<const std::complex<double>> analytic) {
   std::vector<double> amplitude(analytic.size());
-  // sqrt(norm) rather than std::abs: hypot's overflow care costs several times more and the
-  // squares of signal values cannot overflow.
-  std::transform(analytic.begin(), analytic.end(), amplitude.begin(),
-                 [](const std::complex<double>& z) { return std::sqrt(std::norm(z)); });
+  // sqrt(norm) rather than std::abs: hypot's overflow care costs several times more; it is needed
+  // only where the squares overflow or underflow.
+  std::transform(analytic.begin(), analytic.end(), amplitude.begin(), [](const std::complex<double>& z) {
+    const double m = std::max(std::abs(z.real()), std::abs(z.imag()));
+    return (m > kLargeValue || m < kSmallValue) ? std::abs(z) : std::sqrt(std::norm(z));
+  });
   return amplitude;
 }
 
@@ -90,7 +119,7 @@ std::vector<double> unwrapped_phase(std::span<const std::complex<double>> analyt
   if (analytic.empty()) return phase;
   phase[0] = std::arg(analytic[0]);
   for (std::size_t k = 1; k < analytic.size(); ++k) {
-    phase[k] = phase[k - 1] + std::arg(analytic[k] * std::conj(analytic[k - 1]));
+    phase[k] = phase[k - 1] + phase_advance(analytic[k], analytic[k - 1]);
   }
   return phase;
 }
@@ -104,10 +133,10 @@ std::vector<double> instantaneous_frequency_hz(std::span<const std::complex<doub
   const double to_hz = sample_rate_hz / (2.0 * std::numbers::pi);
   // The phase advance from sample k to k + 1, carried along; each sample gets the mean of the
   // advances on its two sides.
-  double previous = std::arg(analytic[1] * std::conj(analytic[0]));
+  double previous = phase_advance(analytic[1], analytic[0]);
   frequency[0] = previous * to_hz;
   for (std::size_t k = 1; k + 1 < n; ++k) {
-    const double next = std::arg(analytic[k + 1] * std::conj(analytic[k]));
+    const double next = phase_advance(analytic[k + 1], analytic[k]);
     frequency[k] = 0.5 * (previous + next) * to_hz;
     previous = next;
   }

@@ -186,5 +186,26 @@ TEST(AnalyticSignal, ConcurrentCallsGiveTheSerialResult) {
   EXPECT_EQ(parallel_b, analytic_signal(b));
 }
 
+// Values at the limits of a double: a tone of amplitude 1e307 (the transform's sums overflowed and
+// the amplitude and frequency were NaN) or 1e-200 (its squares underflow) has the amplitude and the
+// frequency of the same tone at amplitude 1, scaled.
+TEST(AnalyticSignal, TonesNearTheLimitsOfADoubleKeepTheirAmplitudeAndFrequency) {
+  const double fs = 1000.0, f = 37.0;
+  const auto unit = analytic_signal(testing::tone(fs, 4096, f, 1.0), {EndTreatment::kMirror, 0});
+  const auto unit_amplitude = instantaneous_amplitude(unit);
+  const auto unit_frequency = instantaneous_frequency_hz(unit, fs);
+  for (double amplitude : {1e307, 1.7e308, 1e-200}) {
+    const auto x = testing::tone(fs, 4096, f, amplitude);
+    const auto z = analytic_signal(x, {EndTreatment::kMirror, 0});
+    const auto a = instantaneous_amplitude(z);
+    const auto freq = instantaneous_frequency_hz(z, fs);
+    for (std::size_t k = 0; k < x.size(); ++k) {
+      ASSERT_TRUE(std::isfinite(a[k]) && std::isfinite(freq[k])) << amplitude << " at " << k;
+      EXPECT_NEAR(a[k] / amplitude, unit_amplitude[k], 1e-9) << amplitude << " at " << k;
+      EXPECT_NEAR(freq[k], unit_frequency[k], 1e-6) << amplitude << " at " << k;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace damprig::reduce
