@@ -20,6 +20,9 @@ namespace {
 
 // 12 000 rpm: beyond the rotors of beam rigs (fan and turbine blade rigs run below 200 rev/s).
 constexpr double kMaxRotationSpeedRevS = 200.0;
+// Plausibility limits of the analysed channel: a strain bridge reads volts, a beam tip moves mm.
+constexpr double kMaxBridgeVoltageV = 1e3;
+constexpr double kMaxTipDisplacementM = 10.0;
 
 }  // namespace
 
@@ -56,6 +59,30 @@ RecordingReduction reduce_recording(const Recording& recording,
     throw Error(damprig::detail::message(source, ": no static calibration for the strain channel (give --calibration)"));
   }
   const double fs = recording.sample_rate_hz;
+  // Values no bridge or tip can give (a unit or export mistake) are refused, not analysed: the
+  // segmentation's filters and noise estimates lose every digit on them.
+  {
+    const double limit = direct ? kMaxTipDisplacementM : kMaxBridgeVoltageV;
+    double largest = 0.0;
+    for (double v : strain.samples) largest = std::max(largest, std::abs(v));
+    if (!(largest <= limit)) {
+      throw Error(damprig::detail::message(source, ": channel '", strain.name, "' reaches ", largest, " ", strain.unit,
+                                           "; more than ", limit, " ", strain.unit, " is not a plausible ",
+                                           direct ? "tip displacement" : "bridge voltage"));
+    }
+  }
+  {
+    const double radius = recording.number("radius_m");
+    if (!(radius >= 0.0) || !std::isfinite(radius)) {
+      throw Error(damprig::detail::message(source, ": metadata radius_m = ", radius, " m; the radius of the PD from the rotation axis must be >= 0"));
+    }
+    if (recording.metadata.count("ball_diameter_m") && std::holds_alternative<double>(recording.metadata.at("ball_diameter_m"))) {
+      const double d = recording.number("ball_diameter_m");
+      if (!(d >= 0.0) || !std::isfinite(d)) {
+        throw Error(damprig::detail::message(source, ": metadata ball_diameter_m = ", d, " m must be >= 0 (0: an empty container)"));
+      }
+    }
+  }
 
   // Rotation speed: tacho pulses, or a recording at rest without a tacho.
   std::optional<TachoPulses> pulses;

@@ -102,5 +102,15 @@ TEST(Recording, ChannelsOfDifferentLengthAreRejected) {
   EXPECT_NE(message_of(path).find("has 3 samples but"), std::string::npos);
 }
 
+// A sample rate of 1e308 Hz (it ended in an internal error inside the reduction) is refused when
+// the recording is read, with the file's name.
+TEST(Recording, ImplausibleSampleRateIsRefused) {
+  const auto path = scratch("rate.h5");
+  Recording r = example();
+  r.sample_rate_hz = 1e308;
+  write_recording(path, r);
+  EXPECT_NE(message_of(path).find("rate.h5: sample rate 1e+308 Hz is not plausible"), std::string::npos) << message_of(path);
+}
+
 }  // namespace
 }  // namespace damprig::rig

@@ -190,6 +190,37 @@ TEST(Reduction, ReleaseIsLocatedWithinATenthOfAPeriod) {
   }
 }
 
+// Absurd inputs are errors that name the recording, at once: a strain channel scaled by 1e160 (the
+// segmentation used to hang, its memory growing), a negative or NaN radius (Gamma_R negative or
+// NaN), a negative ball diameter (it used to make the run an empty container).
+TEST(Reduction, AbsurdValuesAreRefusedWithTheRecordingsName) {
+  const auto c = campaign();
+  const auto& run = run_of(c, "B-4mm_01.40");
+  const Recording good = synthesize_recording(c.beam, run.pd, run.test);
+  const auto message = [&](const Recording& rec) {
+    try {
+      reduce_recording(rec, settings_for(c));
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  Recording huge = good;
+  huge.source = "huge.h5";
+  for (double& v : huge.channels[0].samples) v *= 1e160;
+  EXPECT_NE(message(huge).find("huge.h5: channel 'strain' reaches"), std::string::npos) << message(huge);
+  for (double radius : {-0.45, std::nan("")}) {
+    Recording r = good;
+    r.source = "radius.h5";
+    r.metadata["radius_m"] = radius;
+    EXPECT_NE(message(r).find("radius.h5: metadata radius_m = "), std::string::npos) << message(r);
+  }
+  Recording d = good;
+  d.source = "diameter.h5";
+  d.metadata["ball_diameter_m"] = -0.002;
+  EXPECT_NE(message(d).find("diameter.h5: metadata ball_diameter_m = -0.002 m must be >= 0"), std::string::npos) << message(d);
+}
+
 TEST(Reduction, WrongUnitsAndMissingChannelsAreClearErrors) {
   const auto c = campaign();
   const auto& run = run_of(c, "B-4mm_01.40");
