@@ -127,6 +127,9 @@ std::map<std::string, AttributeValue> read_attributes(const File& file, hid_t ob
         char* text = nullptr;
         Handle memory(H5Tcopy(H5T_C_S1), H5Tclose);
         H5Tset_size(memory.get(), H5T_VARIABLE);
+        // h5py writes UTF-8 by default: the memory type must carry the file's character set, or
+        // HDF5 refuses the conversion.
+        H5Tset_cset(memory.get(), H5Tget_cset(type.get()));
         if (H5Aread(attribute.get(), memory.get(), &text) < 0) fail(file, "cannot read attribute '" + name + "'");
         out[name] = std::string(text != nullptr ? text : "");
         H5free_memory(text);

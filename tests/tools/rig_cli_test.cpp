@@ -1,6 +1,7 @@
 // The rig commands of the real damprig binary on the sample campaign in data/campaign/.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -227,6 +228,40 @@ TEST(CliOutputs, FailedReduceLeavesTheExistingResultsUntouched) {
   std::ifstream in(results);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_EQ(text, "previous results");
+}
+
+// A recording written from Python by h5py with its defaults (variable-length UTF-8 string
+// attributes, which used to be refused: "cannot read attribute 'unit'"): a 0.5 s hold at 3 mm, then
+// x = 3 mm e^{-0.5 t} cos(2 pi 8 t). The reduction must find 8 Hz and zeta = 0.5 / (2 pi 8).
+TEST(CliInterop, RecordingWrittenByH5pyIsReduced) {
+  if (std::system("/usr/bin/python3 -c 'import h5py' 2>/dev/null") != 0) GTEST_SKIP() << "python3-h5py is not installed";
+  const auto script = scratch("write_recording.py");
+  const auto recording = scratch("h5py_recording.h5");
+  std::ofstream(script) << R"(import sys, h5py, numpy as np
+with h5py.File(sys.argv[1], 'w') as f:
+    f.attrs['format'] = 'damprig-recording'
+    f.attrs['format_version'] = 1.0
+    f.attrs['sample_rate_hz'] = 5000.0
+    f.attrs['start_time'] = '2026-12-15T10:00:00Z'
+    t = np.arange(20000) / 5000.0
+    x = np.where(t < 0.5, 0.003, 0.003 * np.exp(-0.5 * (t - 0.5)) * np.cos(2 * np.pi * 8 * (t - 0.5)))
+    d = f.create_dataset('channels/tip_displacement', data=x)
+    d.attrs['unit'] = 'm'
+    d.attrs['quantity'] = 'tip_displacement'
+    m = f.create_group('metadata')
+    m.attrs['radius_m'] = 0.45
+    m.attrs['container_id'] = 'B'
+    m.attrs['ball_diameter_m'] = 0.0
+)";
+  ASSERT_EQ(std::system(("/usr/bin/python3 " + script.string() + " " + recording.string()).c_str()), 0);
+  const auto r = run_damprig({"reduce", recording.string(), "-o", scratch("h5py_results.h5").string(), "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto decays = nlohmann::json::parse(r.out)["decays"];
+  ASSERT_EQ(decays.size(), 1u);
+  const double fd = 8.0, sigma = 0.5, fn = std::hypot(2.0 * 3.14159265358979 * fd, sigma) / (2.0 * 3.14159265358979);
+  EXPECT_NEAR(decays[0]["natural_frequency_hz"].get<double>(), fn, 1e-4 * fn);
+  EXPECT_NEAR(decays[0]["damping_ratio"].get<double>(), sigma / (2.0 * 3.14159265358979 * fn), 1e-3 * sigma / (2.0 * 3.14159265358979 * fn));
+  EXPECT_NEAR(decays[0]["start_time_s"].get<double>(), 0.5, 0.1 / fd);
 }
 
 }  // namespace
