@@ -10,7 +10,7 @@ target_include_directories(damprig_dem PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 find_package(tomlplusplus REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
-target_link_libraries(damprig_dem PUBLIC damprig::reduce Eigen3::Eigen PRIVATE tomlplusplus::tomlplusplus OpenMP::OpenMP_CXX)
+target_link_libraries(damprig_dem PUBLIC damprig::core Eigen3::Eigen PRIVATE tomlplusplus::tomlplusplus OpenMP::OpenMP_CXX)
 damprig_target_options(damprig_dem)
 # sqrt without the errno branch (the DEM never takes the root of a negative number).
 target_compile_options(damprig_dem PRIVATE -fno-math-errno)

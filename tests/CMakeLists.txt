@@ -38,7 +38,8 @@ damprig_add_test(decay_cycles_test SOURCES reduce/decay_cycles_test.cpp LIBRARIE
 damprig_add_test(dimensionless_groups_test SOURCES reduce/dimensionless_groups_test.cpp
   LIBRARIES damprig::reduce)
 damprig_add_test(signal_table_test SOURCES reduce/signal_table_test.cpp LIBRARIES damprig::reduce)
-damprig_add_test(output_file_test SOURCES reduce/output_file_test.cpp LIBRARIES damprig::reduce)
+damprig_add_test(output_file_test SOURCES core/output_file_test.cpp LIBRARIES damprig::core)
+damprig_add_test(config_keys_test SOURCES core/config_keys_test.cpp LIBRARIES damprig::core)
 damprig_add_test(cli_test SOURCES tools/cli_test.cpp
   LIBRARIES damprig::reduce nlohmann_json::nlohmann_json LABELS "cli")
 add_dependencies(cli_test damprig)

@@ -4,8 +4,8 @@
 #include <thread>
 
 #include "cli_support.hpp"
-#include "damprig/reduce/error.hpp"
-#include "damprig/reduce/output_file.hpp"
+#include "damprig/core/error.hpp"
+#include "damprig/core/output_file.hpp"
 #include "damprig/rig/campaign.hpp"
 #include "damprig/rig/strain_calibration.hpp"
 #include "damprig/rig/system_characterization.hpp"
@@ -51,7 +51,7 @@ int run_characterize(const CharacterizeOptions& options) {
   const rig::SystemCharacterization system = rig::characterize_system(reductions, *settings.beam);
   rig::Metadata meta{{"command", std::string("characterize")},
                      {"input_0_path", options.input},
-                     {"input_0_sha256", reduce::sha256_file(options.input)},
+                     {"input_0_sha256", damprig::sha256_file(options.input)},
                      {"method", std::string("equivalent mass from the beam model's modal mass (unit tip)")}};
   rig::write_system(options.output, system, meta);
   nlohmann::json points = nlohmann::json::array();

@@ -5,9 +5,9 @@
 #include <filesystem>
 #include <iostream>
 
-#include "damprig/reduce/error.hpp"
-#include "damprig/reduce/output_file.hpp"
-#include "damprig/reduce/version.hpp"
+#include "damprig/core/error.hpp"
+#include "damprig/core/output_file.hpp"
+#include "damprig/core/version.hpp"
 
 namespace damprig::tools {
 
@@ -30,7 +30,7 @@ nlohmann::json provenance(const std::string& command,
                           const nlohmann::json& parameters) {
   nlohmann::json files = nlohmann::json::array();
   for (const auto& input : inputs) {
-    files.push_back({{"path", input}, {"sha256", reduce::sha256_file(input)}});
+    files.push_back({{"path", input}, {"sha256", damprig::sha256_file(input)}});
   }
   return {{"tool", "damprig"},
           {"version", damprig::version()},
@@ -73,7 +73,7 @@ void write_output(const std::string& path, const std::function<void(std::ostream
     std::cout.flush();
     return;
   }
-  reduce::write_file_atomically(path, write);
+  damprig::write_file_atomically(path, write);
 }
 
 std::string format_number(double value) {

@@ -5,7 +5,7 @@
 #include <memory>
 
 #include "cli_support.hpp"
-#include "damprig/reduce/error.hpp"
+#include "damprig/core/error.hpp"
 #include "damprig/reduce/free_decay.hpp"
 
 namespace damprig::tools {

@@ -20,8 +20,8 @@
 #include "cli_support.hpp"
 #include "damprig/dem/dem_case.hpp"
 #include "damprig/dem/vtk_output.hpp"
-#include "damprig/reduce/error.hpp"
-#include "damprig/reduce/output_file.hpp"
+#include "damprig/core/error.hpp"
+#include "damprig/core/output_file.hpp"
 #include "damprig/rig/recording.hpp"
 
 namespace damprig::tools {
@@ -292,7 +292,7 @@ int run_sweep(const DemOptions& options) {
   }
   // The manifest, named after the sweep; `damprig reduce DIR/campaign.toml` analyses every run.
   const fs::path manifest = fs::path(options.output) / "campaign.toml";
-  reduce::write_file_atomically(manifest, [&](std::ostream& out) {
+  damprig::write_file_atomically(manifest, [&](std::ostream& out) {
     out << "# DEM sweep written by damprig dem sweep from " << options.input << "\n";
     out << "name = " << quoted(sweep.name) << "\n";
     for (const Job& j : jobs) {

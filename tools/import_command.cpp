@@ -3,7 +3,7 @@
 #include <memory>
 
 #include "cli_support.hpp"
-#include "damprig/reduce/error.hpp"
+#include "damprig/core/error.hpp"
 #include "damprig/rig/daq_import.hpp"
 
 namespace damprig::tools {

@@ -3,8 +3,8 @@
 #include <iostream>
 
 #include "cli_support.hpp"
-#include "damprig/reduce/error.hpp"
-#include "damprig/reduce/version.hpp"
+#include "damprig/core/error.hpp"
+#include "damprig/core/version.hpp"
 
 int main(int argc, char** argv) {
   using namespace damprig::tools;

@@ -12,8 +12,8 @@
 #include <set>
 
 #include "cli_support.hpp"
-#include "damprig/reduce/error.hpp"
-#include "damprig/reduce/output_file.hpp"
+#include "damprig/core/error.hpp"
+#include "damprig/core/output_file.hpp"
 #include "damprig/rig/results.hpp"
 #include "damprig/rig/system_characterization.hpp"
 
@@ -92,7 +92,7 @@ int run_plot_decay(const PlotOptions& options, const std::string& id) {
     }
   }
   if (used > 0) offset /= static_cast<double>(used);
-  reduce::write_file_atomically(data, [&](std::ostream& out) {
+  damprig::write_file_atomically(data, [&](std::ostream& out) {
     out << "# damprig plot decay " << id << ": t_s tip_displacement_m (mean over the decay removed)\n";
     for (std::size_t k = 0; k < decay->tip_displacement_m.size(); ++k) {
       out << format_number(decay->segment_start_s + static_cast<double>(k) / decay->sample_rate_hz) << ' '
@@ -105,7 +105,7 @@ int run_plot_decay(const PlotOptions& options, const std::string& id) {
     }
   });
   const std::string d = data.filename().string();
-  reduce::write_file_atomically(script, [&](std::ostream& out) {
+  damprig::write_file_atomically(script, [&](std::ostream& out) {
     out << "# damprig plot decay: edit and rerun with `gnuplot " << script.filename().string() << "`\n";
     out << "set terminal " << terminal << "\nset output '" << image.filename().string() << "'\n";
     char title[256];
@@ -134,7 +134,7 @@ int run_plot_system(const PlotOptions& options) {
   const fs::path data = fs::path(image).replace_extension(".dat");
   const fs::path script = fs::path(image).replace_extension(".gp");
   const rig::SystemCharacterization system = rig::read_system(options.input);
-  reduce::write_file_atomically(data, [&](std::ostream& out) {
+  damprig::write_file_atomically(data, [&](std::ostream& out) {
     out << "# damprig plot system: rotation_speed_rev_s natural_frequency_hz damping_ratio equivalent_mass_kg "
            "equivalent_stiffness_n_m equivalent_damping_n_s_m\n";
     for (const auto& p : system.points) {
@@ -144,7 +144,7 @@ int run_plot_system(const PlotOptions& options) {
     }
   });
   const std::string d = data.filename().string();
-  reduce::write_file_atomically(script, [&](std::ostream& out) {
+  damprig::write_file_atomically(script, [&](std::ostream& out) {
     out << "# damprig plot system: edit and rerun with `gnuplot " << script.filename().string() << "`\n";
     out << "set terminal " << terminal << "\nset output '" << image.filename().string() << "'\n";
     char title[256];
@@ -184,7 +184,7 @@ int run_plot_zones(const PlotOptions& options) {
 
   // Data: one gnuplot index per container for the cycles, then one per container for the release
   // values; columns documented in the file.
-  reduce::write_file_atomically(data, [&](std::ostream& out) {
+  damprig::write_file_atomically(data, [&](std::ostream& out) {
     out << "# damprig plot zones: " << options.input << "\n";
     for (const auto& [container, decays] : by_container) {
       out << "# container " << container << ": gamma_over_gamma_r damping_ratio gamma_r ball_diameter_mm\n";
@@ -211,7 +211,7 @@ int run_plot_zones(const PlotOptions& options) {
     }
   });
 
-  reduce::write_file_atomically(script, [&](std::ostream& out) {
+  damprig::write_file_atomically(script, [&](std::ostream& out) {
     out << "# damprig plot zones: edit and rerun with `gnuplot " << script.filename().string() << "`\n";
     out << "set terminal " << terminal << "\n";
     out << "set output '" << image.filename().string() << "'\n";

@@ -7,8 +7,8 @@
 #include <thread>
 
 #include "cli_support.hpp"
-#include "damprig/reduce/error.hpp"
-#include "damprig/reduce/output_file.hpp"
+#include "damprig/core/error.hpp"
+#include "damprig/core/output_file.hpp"
 #include "damprig/rig/campaign.hpp"
 #include "damprig/rig/damping_zones.hpp"
 #include "damprig/rig/results.hpp"
@@ -75,7 +75,7 @@ int run_reduce(const ReduceOptions& options) {
                                         .dump()}};
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     meta["input_" + std::to_string(i) + "_path"] = inputs[i];
-    meta["input_" + std::to_string(i) + "_sha256"] = reduce::sha256_file(inputs[i]);
+    meta["input_" + std::to_string(i) + "_sha256"] = damprig::sha256_file(inputs[i]);
   }
   // When no recording could be read there is nothing to write: an existing RESULTS.h5 stays as it was.
   const bool all_failed = std::all_of(results.begin(), results.end(), [](const auto& r) { return !r.error.empty(); });

@@ -7,7 +7,7 @@
 #include <unistd.h>
 
 #include "cli_support.hpp"
-#include "damprig/reduce/output_file.hpp"
+#include "damprig/core/output_file.hpp"
 #include "damprig/rig/virtual_rig.hpp"
 
 namespace damprig::tools {
@@ -19,7 +19,7 @@ struct SynthOptions {
 };
 
 void write_beam_toml(const std::filesystem::path& path, const rig::BeamDescription& b) {
-  reduce::write_file_atomically(path, [&](std::ostream& out) {
+  damprig::write_file_atomically(path, [&](std::ostream& out) {
     out << "# Beam description (all SI units), written by damprig synth\n";
     out << "length_m = " << format_number(b.length_m) << "\n";
     out << "hub_radius_m = " << format_number(b.hub_radius_m) << "\n";
@@ -40,7 +40,7 @@ int run_synth(const SynthOptions& options) {
   const auto calibration = rig::synthesize_static_calibration(campaign.calibration_gain_m_per_v,
                                                               campaign.bridge_offset_v, 5e-3, 10, 4e-3, 3e-4,
                                                               options.seed);
-  reduce::write_file_atomically(dir / "calibration.csv", [&](std::ostream& out) {
+  damprig::write_file_atomically(dir / "calibration.csv", [&](std::ostream& out) {
     out << "# static calibration at rest, loading then unloading; true gain "
         << format_number(campaign.calibration_gain_m_per_v) << " m/V\n";
     out << "tip_displacement_m,bridge_voltage_v\n";
@@ -57,7 +57,7 @@ int run_synth(const SynthOptions& options) {
     if (terminal) std::cerr << "\rdamprig synth: " << ++done << "/" << campaign.runs.size() << " recordings" << std::flush;
   }
   if (terminal) std::cerr << "\n";
-  reduce::write_file_atomically(dir / "campaign.toml", [&](std::ostream& out) { out << manifest; });
+  damprig::write_file_atomically(dir / "campaign.toml", [&](std::ostream& out) { out << manifest; });
   std::cout << "damprig synth: " << campaign.runs.size() << " recordings, calibration.csv, beam.toml and campaign.toml in "
             << dir.string() << "\n";
   return kSuccess;

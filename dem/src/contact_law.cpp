@@ -3,7 +3,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "damprig/reduce/error.hpp"
+#include "damprig/core/error.hpp"
 
 namespace damprig::dem {
 

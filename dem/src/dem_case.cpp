@@ -10,7 +10,7 @@
 #include <random>
 #include <toml++/toml.h>
 
-#include "damprig/reduce/error.hpp"
+#include "damprig/core/error.hpp"
 
 namespace damprig::dem {
 namespace {

@@ -8,7 +8,7 @@
 #include <limits>
 #include <numbers>
 
-#include "damprig/reduce/error.hpp"
+#include "damprig/core/error.hpp"
 
 namespace damprig::dem {
 namespace {

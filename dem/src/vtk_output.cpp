@@ -4,8 +4,8 @@
 #include <ostream>
 #include <sstream>
 
-#include "damprig/reduce/error.hpp"
-#include "damprig/reduce/output_file.hpp"
+#include "damprig/core/error.hpp"
+#include "damprig/core/output_file.hpp"
 
 namespace damprig::dem {
 namespace {
@@ -55,10 +55,10 @@ std::filesystem::path write_vtk_series(const std::filesystem::path& dir, const s
     std::ostringstream name;
     name << stem << '_' << std::setw(6) << std::setfill('0') << k << ".vtp";
     names.push_back(name.str());
-    reduce::write_file_atomically(dir / names.back(), [&](std::ostream& out) { write_snapshot(out, snapshots[k]); });
+    damprig::write_file_atomically(dir / names.back(), [&](std::ostream& out) { write_snapshot(out, snapshots[k]); });
   }
   const std::filesystem::path collection = dir / (stem + ".pvd");
-  reduce::write_file_atomically(collection, [&](std::ostream& out) {
+  damprig::write_file_atomically(collection, [&](std::ostream& out) {
     out << std::setprecision(10) << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n <Collection>\n";
     for (std::size_t k = 0; k < snapshots.size(); ++k) {
       out << "  <DataSet timestep=\"" << snapshots[k].time_s << "\" group=\"\" part=\"0\" file=\"" << names[k] << "\"/>\n";

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "damprig/reduce/error.hpp"
+#include "damprig/core/error.hpp"
 #include "fftw_plan_cache.hpp"
 
 namespace damprig::reduce {

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "damprig/reduce/error.hpp"
+#include "damprig/core/error.hpp"
 #include "damprig/reduce/viscous_decay_fit.hpp"
 
 namespace damprig::reduce {

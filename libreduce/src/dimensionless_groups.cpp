@@ -2,7 +2,7 @@
 
 #include <numbers>
 
-#include "damprig/reduce/error.hpp"
+#include "damprig/core/error.hpp"
 
 namespace damprig::reduce {
 

@@ -5,7 +5,7 @@
 #include <mutex>
 #include <tuple>
 
-#include "damprig/reduce/error.hpp"
+#include "damprig/core/error.hpp"
 
 namespace damprig::reduce::detail {
 namespace {

@@ -6,7 +6,7 @@
 
 #include "damprig/reduce/analytic_signal.hpp"
 #include "damprig/reduce/decay_cycles.hpp"
-#include "damprig/reduce/error.hpp"
+#include "damprig/core/error.hpp"
 #include "damprig/reduce/freevib.hpp"
 #include "damprig/reduce/hvd.hpp"
 #include "damprig/reduce/rotation_lines.hpp"

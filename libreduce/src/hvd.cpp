@@ -6,7 +6,7 @@
 #include <numbers>
 #include <numeric>
 
-#include "damprig/reduce/error.hpp"
+#include "damprig/core/error.hpp"
 #include "damprig/reduce/zero_phase_filter.hpp"
 
 namespace damprig::reduce {

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "damprig/reduce/error.hpp"
+#include "damprig/core/error.hpp"
 #include "damprig/reduce/zero_phase_filter.hpp"
 
 namespace damprig::reduce {

@@ -5,7 +5,7 @@
 #include <complex>
 #include <numbers>
 
-#include "damprig/reduce/error.hpp"
+#include "damprig/core/error.hpp"
 
 namespace damprig::reduce {
 namespace {

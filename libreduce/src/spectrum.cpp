@@ -8,7 +8,7 @@
 #include <numbers>
 #include <numeric>
 
-#include "damprig/reduce/error.hpp"
+#include "damprig/core/error.hpp"
 #include "fftw_plan_cache.hpp"
 
 namespace damprig::reduce {

@@ -7,7 +7,7 @@
 #include <toml++/toml.h>
 
 #include "damprig/reduce/dimensionless_groups.hpp"
-#include "damprig/reduce/error.hpp"
+#include "damprig/core/error.hpp"
 
 namespace damprig::rig {
 namespace {

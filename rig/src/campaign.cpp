@@ -2,7 +2,7 @@
 
 #include <toml++/toml.h>
 
-#include "damprig/reduce/error.hpp"
+#include "damprig/core/error.hpp"
 
 namespace damprig::rig {
 

@@ -2,10 +2,10 @@
 
 #include <charconv>
 
-#include "damprig/reduce/error.hpp"
-#include "damprig/reduce/output_file.hpp"
+#include "damprig/core/error.hpp"
+#include "damprig/core/output_file.hpp"
 #include "damprig/reduce/signal_table.hpp"
-#include "damprig/reduce/version.hpp"
+#include "damprig/core/version.hpp"
 
 namespace damprig::rig {
 namespace {
@@ -74,7 +74,7 @@ Recording import_daq_table(const std::filesystem::path& csv,
                   {"version", std::string(damprig::version())},
                   {"commit", std::string(damprig::git_commit())},
                   {"source", csv.string()},
-                  {"source_sha256", reduce::sha256_file(csv)}};
+                  {"source_sha256", damprig::sha256_file(csv)}};
   return r;
 }
 

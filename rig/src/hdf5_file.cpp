@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "damprig/reduce/error.hpp"
-#include "damprig/reduce/output_file.hpp"
+#include "damprig/core/error.hpp"
+#include "damprig/core/output_file.hpp"
 
 namespace damprig::rig::detail {
 namespace {
@@ -200,7 +200,7 @@ void write_attribute_group(const File& file, hid_t location, const std::string& 
 }
 
 void write_file_atomically(const std::filesystem::path& path, const std::function<void(File&)>& write) {
-  const auto temporary = reduce::temporary_path_for(path);
+  const auto temporary = damprig::temporary_path_for(path);
   try {
     auto file = File::create(temporary, path);
     write(file);
@@ -210,7 +210,7 @@ void write_file_atomically(const std::filesystem::path& path, const std::functio
     std::filesystem::remove(temporary, ignored);
     throw;
   }
-  reduce::commit_temporary(temporary, path);
+  damprig::commit_temporary(temporary, path);
 }
 
 double attribute_number(const std::map<std::string, AttributeValue>& attributes, const std::string& key) {

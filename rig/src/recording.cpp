@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "damprig/reduce/error.hpp"
+#include "damprig/core/error.hpp"
 #include "hdf5_file.hpp"
 
 namespace damprig::rig {

@@ -10,8 +10,8 @@
 #include <thread>
 
 #include "damprig/reduce/dimensionless_groups.hpp"
-#include "damprig/reduce/error.hpp"
-#include "damprig/reduce/output_file.hpp"
+#include "damprig/core/error.hpp"
+#include "damprig/core/output_file.hpp"
 #include "damprig/rig/segmentation.hpp"
 #include "damprig/rig/tacho.hpp"
 
@@ -218,7 +218,7 @@ std::vector<RecordingReduction> reduce_campaign(const Campaign& campaign,
       r.recording = entry.file.filename().string();
       r.path = entry.file;
       try {
-        r.sha256 = reduce::sha256_file(entry.file);
+        r.sha256 = damprig::sha256_file(entry.file);
         const Recording recording = read_recording(entry.file);
         const std::string sha = r.sha256;
         r = reduce_recording(recording, settings, entry.configuration);

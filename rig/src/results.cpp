@@ -4,9 +4,9 @@
 #include <limits>
 #include <sstream>
 
-#include "damprig/reduce/error.hpp"
-#include "damprig/reduce/output_file.hpp"
-#include "damprig/reduce/version.hpp"
+#include "damprig/core/error.hpp"
+#include "damprig/core/output_file.hpp"
+#include "damprig/core/version.hpp"
 #include "hdf5_file.hpp"
 
 namespace damprig::rig {

@@ -5,7 +5,7 @@
 #include <numeric>
 
 #include "damprig/reduce/analytic_signal.hpp"
-#include "damprig/reduce/error.hpp"
+#include "damprig/core/error.hpp"
 #include "damprig/reduce/spectrum.hpp"
 #include "damprig/reduce/zero_phase_filter.hpp"
 

@@ -6,7 +6,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "damprig/reduce/error.hpp"
+#include "damprig/core/error.hpp"
 #include "damprig/reduce/signal_table.hpp"
 
 namespace damprig::rig {

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "damprig/reduce/error.hpp"
+#include "damprig/core/error.hpp"
 
 namespace damprig::rig {
 namespace {

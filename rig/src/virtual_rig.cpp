@@ -7,8 +7,8 @@
 #include <random>
 
 #include "damprig/reduce/dimensionless_groups.hpp"
-#include "damprig/reduce/error.hpp"
-#include "damprig/reduce/version.hpp"
+#include "damprig/core/error.hpp"
+#include "damprig/core/version.hpp"
 
 namespace damprig::rig {
 namespace {

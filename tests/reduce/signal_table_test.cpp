@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "damprig/reduce/error.hpp"
+#include "damprig/core/error.hpp"
 
 namespace damprig::reduce {
 namespace {

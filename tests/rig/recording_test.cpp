@@ -5,8 +5,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "damprig/reduce/error.hpp"
-#include "damprig/reduce/output_file.hpp"
+#include "damprig/core/error.hpp"
+#include "damprig/core/output_file.hpp"
 #include "support/process.hpp"
 
 namespace damprig::rig {
@@ -54,10 +54,10 @@ TEST(Recording, RoundTripKeepsChannelsUnitsAndMetadata) {
 TEST(Recording, ReadingNeverModifiesTheFile) {
   const auto path = scratch("untouched.h5");
   write_recording(path, example());
-  const auto before = reduce::sha256_file(path);
+  const auto before = damprig::sha256_file(path);
   const auto time_before = fs::last_write_time(path);
   for (int i = 0; i < 3; ++i) read_recording(path);
-  EXPECT_EQ(reduce::sha256_file(path), before);
+  EXPECT_EQ(damprig::sha256_file(path), before);
   EXPECT_EQ(fs::last_write_time(path), time_before);
 }
 

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <cstdint>
 
-#include "damprig/reduce/error.hpp"
+#include "damprig/core/error.hpp"
 #include "damprig/rig/damping_zones.hpp"
 #include "damprig/rig/segmentation.hpp"
 #include "damprig/rig/virtual_rig.hpp"

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <cstdint>
 
-#include "damprig/reduce/error.hpp"
+#include "damprig/core/error.hpp"
 
 namespace damprig::rig {
 namespace {

@@ -8,7 +8,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "damprig/reduce/output_file.hpp"
+#include "damprig/core/output_file.hpp"
 #include "damprig/rig/recording.hpp"
 #include "support/process.hpp"
 
@@ -45,7 +45,7 @@ TEST(CliBeam, PrintsTheDocumentedKeys) {
 TEST(CliReduce, CampaignGivesZonesLeavesRawFilesUntouchedAndIsDeterministic) {
   const fs::path recordings = data_path("campaign/recordings");
   std::map<std::string, std::string> before;
-  for (const auto& entry : fs::directory_iterator(recordings)) before[entry.path().string()] = reduce::sha256_file(entry.path());
+  for (const auto& entry : fs::directory_iterator(recordings)) before[entry.path().string()] = damprig::sha256_file(entry.path());
 
   const auto out1 = scratch("results1.h5"), out2 = scratch("results2.h5");
   const auto a = run_damprig({"reduce", data_path("campaign/campaign.toml"), "-o", out1.string(), "--json", "--threads", "2"});
@@ -56,8 +56,8 @@ TEST(CliReduce, CampaignGivesZonesLeavesRawFilesUntouchedAndIsDeterministic) {
   // The same command twice: byte-identical results (the thread count is a recorded parameter).
   const auto out3 = scratch("results3.h5");
   ASSERT_EQ(run_damprig({"reduce", data_path("campaign/campaign.toml"), "-o", out3.string(), "--threads", "1"}).exit_code, 0);
-  EXPECT_EQ(reduce::sha256_file(out2), reduce::sha256_file(out3)) << "results files must be identical";
-  for (const auto& [path, sha] : before) EXPECT_EQ(reduce::sha256_file(path), sha) << path << " was modified";
+  EXPECT_EQ(damprig::sha256_file(out2), damprig::sha256_file(out3)) << "results files must be identical";
+  for (const auto& [path, sha] : before) EXPECT_EQ(damprig::sha256_file(path), sha) << path << " was modified";
 
   const auto j = nlohmann::json::parse(a.out);
   ASSERT_GT(j["decays"].size(), 40u);
@@ -207,11 +207,11 @@ TEST(CliOutputs, OutputNamingAnInputIsRefusedAndTheInputIsUntouched) {
       {dem_case, {"dem", "run", dem_case.string(), "-o", dem_case.string()}},
   };
   for (const auto& [input, arguments] : cases) {
-    const std::string before = reduce::sha256_file(input);
+    const std::string before = damprig::sha256_file(input);
     const auto r = run_damprig(arguments);
     EXPECT_EQ(r.exit_code, 1) << arguments[0] << ": " << r.err;
     EXPECT_NE(r.err.find("is the input file"), std::string::npos) << arguments[0] << ": " << r.err;
-    EXPECT_EQ(reduce::sha256_file(input), before) << arguments[0];
+    EXPECT_EQ(damprig::sha256_file(input), before) << arguments[0];
   }
 }
 

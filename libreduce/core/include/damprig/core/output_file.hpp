@@ -9,7 +9,7 @@
 #include <iosfwd>
 #include <string>
 
-namespace damprig::reduce {
+namespace damprig {
 
 // Writes `path` through `write` atomically: a temporary file in the same folder, flushed and checked,
 // then renamed. Throws damprig::Error naming the file when anything fails (the temporary is removed).
@@ -26,4 +26,4 @@ void commit_temporary(const std::filesystem::path& temporary, const std::filesys
 // cannot be read.
 std::string sha256_file(const std::filesystem::path& path);
 
-}  // namespace damprig::reduce
+}  // namespace damprig

@@ -1,4 +1,4 @@
-#include "damprig/reduce/error.hpp"
+#include "damprig/core/error.hpp"
 
 namespace damprig::detail {
 

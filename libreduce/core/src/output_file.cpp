@@ -1,4 +1,4 @@
-#include "damprig/reduce/output_file.hpp"
+#include "damprig/core/output_file.hpp"
 
 #include <openssl/evp.h>
 #include <unistd.h>
@@ -8,9 +8,9 @@
 #include <fstream>
 #include <memory>
 
-#include "damprig/reduce/error.hpp"
+#include "damprig/core/error.hpp"
 
-namespace damprig::reduce {
+namespace damprig {
 
 std::filesystem::path temporary_path_for(const std::filesystem::path& path) {
   static std::atomic<unsigned> counter{0};
@@ -80,4 +80,4 @@ std::string sha256_file(const std::filesystem::path& path) {
   return hex;
 }
 
-}  // namespace damprig::reduce
+}  // namespace damprig

@@ -1,4 +1,4 @@
-#include "damprig/reduce/output_file.hpp"
+#include "damprig/core/output_file.hpp"
 
 #include <gtest/gtest.h>
 
@@ -6,10 +6,10 @@
 #include <fstream>
 #include <sstream>
 
-#include "damprig/reduce/error.hpp"
+#include "damprig/core/error.hpp"
 #include "support/process.hpp"
 
-namespace damprig::reduce {
+namespace damprig {
 namespace {
 
 namespace fs = std::filesystem;
@@ -73,4 +73,4 @@ TEST(AtomicWrite, MissingFolderIsAClearError) {
 }
 
 }  // namespace
-}  // namespace damprig::reduce
+}  // namespace damprig
