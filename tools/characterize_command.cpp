@@ -25,6 +25,7 @@ int run_characterize(const CharacterizeOptions& options) {
     std::vector<std::filesystem::path> inputs = {options.input};
     for (const auto& entry : campaign.recordings) inputs.push_back(entry.file);
     refuse_output_over_inputs({options.output}, inputs);
+    check_output_file(options.output);
   }
   if (campaign.calibration.empty() || campaign.beam.empty()) {
     throw Error(options.input + ": the manifest must name the calibration and the beam");

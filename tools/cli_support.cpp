@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <iostream>
 
+#include <unistd.h>
+
 #include "damprig/core/error.hpp"
 #include "damprig/core/output_file.hpp"
 #include "damprig/core/version.hpp"
@@ -65,6 +67,41 @@ void refuse_output_over_inputs(const std::vector<std::string>& outputs,
       }
     }
   }
+}
+
+namespace {
+
+// The nearest folder on the way up from `path` that exists, and whether we may write into it.
+bool writable_from(const std::filesystem::path& path) {
+  std::filesystem::path existing = path.empty() ? std::filesystem::path(".") : path;
+  std::error_code error;
+  while (!std::filesystem::exists(existing, error) && existing.has_parent_path() && existing != existing.parent_path()) {
+    existing = existing.parent_path();
+  }
+  if (existing.empty()) existing = ".";
+  return std::filesystem::is_directory(existing, error) && ::access(existing.c_str(), W_OK) == 0;
+}
+
+}  // namespace
+
+void check_output_file(const std::filesystem::path& file) {
+  namespace fs = std::filesystem;
+  std::error_code error;
+  if (fs::is_directory(file, error)) throw Error(file.string() + ": is a folder; an output file is expected");
+  const fs::path folder = file.has_parent_path() ? file.parent_path() : fs::path(".");
+  if (fs::exists(folder, error) && !fs::is_directory(folder, error)) {
+    throw Error(file.string() + ": " + folder.string() + " is not a folder");
+  }
+  if (!writable_from(folder)) throw Error(file.string() + ": cannot write there (the folder is not writable)");
+}
+
+void check_output_folder(const std::filesystem::path& folder) {
+  namespace fs = std::filesystem;
+  std::error_code error;
+  if (fs::exists(folder, error) && !fs::is_directory(folder, error)) {
+    throw Error(folder.string() + ": is a file; an output folder is expected");
+  }
+  if (!writable_from(folder)) throw Error(folder.string() + ": cannot write there (not writable)");
 }
 
 void write_output(const std::string& path, const std::function<void(std::ostream&)>& write) {

@@ -47,6 +47,13 @@ std::string provenance_comment(const nlohmann::json& provenance);
 void refuse_output_over_inputs(const std::vector<std::string>& outputs,
                                const std::vector<std::filesystem::path>& inputs);
 
+// Checks, before any work, that `file` can be written: not a folder, in a folder that exists (or can
+// be made) and is writable. Throws damprig::Error naming the path.
+void check_output_file(const std::filesystem::path& file);
+
+// The same for an output folder: not a file, writable where it exists, creatable where it does not.
+void check_output_folder(const std::filesystem::path& folder);
+
 // Writes text output to `path` atomically, or to standard output when `path` is empty.
 void write_output(const std::string& path, const std::function<void(std::ostream&)>& write);
 

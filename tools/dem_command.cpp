@@ -3,6 +3,7 @@
 // bookkeeping and the particle snapshots beside it (docs/dem-case.md).
 // damprig dem sweep SWEEP.toml -o DIR: a case (or several) over rotation speeds, one run per thread,
 // and a campaign manifest DIR/campaign.toml for `damprig reduce`.
+#include <algorithm>
 #include <unistd.h>
 
 #include <atomic>
@@ -18,6 +19,7 @@
 #include <toml++/toml.h>
 
 #include "cli_support.hpp"
+#include "damprig/core/config_keys.hpp"
 #include "damprig/dem/dem_case.hpp"
 #include "damprig/dem/vtk_output.hpp"
 #include "damprig/core/error.hpp"
@@ -147,6 +149,9 @@ rig::Recording recording_of(const dem::DemCase& c, const dem::DemRunResult& r, c
 
 int run_dem(const DemOptions& options) {
   dem::DemCase c = dem::beam_at_speed(dem::read_dem_case(options.input));
+  // Where the results go is checked before the simulation, not after it.
+  check_output_file(options.output);
+  if (!options.vtk.empty()) check_output_folder(options.vtk);
   c.threads = options.threads;
   const bool terminal = ::isatty(STDERR_FILENO) != 0;
   const dem::DemRunResult r = dem::run_dem_case(c, [terminal](double fraction) {
@@ -154,9 +159,10 @@ int run_dem(const DemOptions& options) {
   });
   if (terminal) std::cerr << "\n";
   const auto meta = provenance("dem run", {options.input}, {{"threads", options.threads}, {"vtk", options.vtk}});
-  rig::write_recording(options.output, recording_of(c, r, meta));
+  // The ParaView files first: if they cannot be written, no RUN.h5 claims a complete run.
   std::string pvd;
   if (!options.vtk.empty()) pvd = dem::write_vtk_series(options.vtk, r.snapshots).string();
+  rig::write_recording(options.output, recording_of(c, r, meta));
   nlohmann::json report = {{"steps", r.steps},
                            {"time_step_s", r.time_step_s},
                            {"particle_steps_per_second", r.particle_steps_per_second},
@@ -208,6 +214,8 @@ Sweep read_sweep(const fs::path& path) {
   } catch (const toml::parse_error& e) {
     throw Error(message(path.string(), ":", e.source().begin.line, ": ", e.description()));
   }
+  static constexpr std::string_view kKeys[] = {"name", "cases", "rotation_speeds_rev_s", "southwell_coefficient", "decay_s"};
+  refuse_unknown_keys(t, path.string(), "", kKeys);
   Sweep s;
   s.name = t["name"].value_or(path.stem().string());
   const auto* cases = t["cases"].as_array();
@@ -219,12 +227,23 @@ Sweep read_sweep(const fs::path& path) {
   for (const auto& node : *cases) {
     const auto file = node.value<std::string>();
     if (!file) throw Error(message(path.string(), ": 'cases' must be file names"));
-    s.cases.push_back(fs::path(*file).is_absolute() ? fs::path(*file) : path.parent_path() / *file);
+    const fs::path resolved = fs::path(*file).is_absolute() ? fs::path(*file) : path.parent_path() / *file;
+    for (const fs::path& other : s.cases) {
+      if (other.stem() == resolved.stem()) {
+        throw Error(message(path.string(), ":", node.source().begin.line, ": case ", *file,
+                            " is listed twice (or two cases share the name ", resolved.stem().string(), ")"));
+      }
+    }
+    s.cases.push_back(resolved);
   }
   for (const auto& node : *speeds) {
     const auto v = node.value<double>();
     if (!v || !std::isfinite(*v) || *v < 0.0) {
       throw Error(message(path.string(), ": 'rotation_speeds_rev_s' must be non-negative numbers [rev/s]"));
+    }
+    if (std::find(s.speeds_rev_s.begin(), s.speeds_rev_s.end(), *v) != s.speeds_rev_s.end()) {
+      throw Error(message(path.string(), ":", node.source().begin.line, ": rotation speed ", *v,
+                          " rev/s is listed twice (its two runs would write one file)"));
     }
     s.speeds_rev_s.push_back(*v);
   }
@@ -235,6 +254,7 @@ Sweep read_sweep(const fs::path& path) {
 
 int run_sweep(const DemOptions& options) {
   const Sweep sweep = read_sweep(options.input);
+  check_output_folder(options.output);
   struct Job {
     dem::DemCase c;
     fs::path output;

@@ -45,6 +45,7 @@ int run_reduce(const ReduceOptions& options) {
     std::vector<fs::path> inputs = {input, campaign.calibration, campaign.beam};
     for (const auto& entry : campaign.recordings) inputs.push_back(entry.file);
     refuse_output_over_inputs({options.output}, inputs);
+    check_output_file(options.output);
   }
   rig::ReductionSettings settings;
   // Without a calibration only recordings of tip displacement (DEM runs) can be reduced; the others

@@ -8,8 +8,11 @@
 #include <numeric>
 #include <numbers>
 #include <random>
+#include <span>
+#include <string_view>
 #include <toml++/toml.h>
 
+#include "damprig/core/config_keys.hpp"
 #include "damprig/core/error.hpp"
 
 namespace damprig::dem {
@@ -17,6 +20,33 @@ namespace {
 
 using damprig::detail::message;
 constexpr double kPi = std::numbers::pi;
+
+// Limits of a case: beyond them a run is a mistake (2e9 balls hung the insertion), not a slow run.
+constexpr int kMaxBalls = 100000;
+constexpr double kMaxRotationSpeedRevS = 200.0;
+
+// The keys of a case file, by table (docs/dem-case.md).
+constexpr std::string_view kCaseTables[] = {"particles", "walls", "contact", "cavity", "frame", "beam", "procedure"};
+constexpr std::string_view kParticleKeys[] = {"count", "diameter_m", "density_kg_m3", "youngs_modulus_pa",
+                                              "poisson_ratio", "seed", "ball"};
+constexpr std::string_view kWallKeys[] = {"youngs_modulus_pa", "poisson_ratio", "density_kg_m3"};
+constexpr std::string_view kContactKeys[] = {"model", "restitution_ball_ball", "restitution_ball_wall",
+                                             "friction_ball_ball", "friction_ball_wall", "reference_speed_m_s",
+                                             "rolling_model", "rolling_friction_ball_ball",
+                                             "rolling_friction_ball_wall"};
+constexpr std::string_view kCavityKeys[] = {"diameter_m", "depth_m", "axis", "radius_m", "container_id"};
+constexpr std::string_view kFrameKeys[] = {"rotation_speed_rev_s", "gravity_m_s2"};
+constexpr std::string_view kBeamKeys[] = {"motion", "equivalent_mass_kg", "natural_frequency_hz", "damping_ratio",
+                                          "table", "amplitude_m", "frequency_hz"};
+constexpr std::string_view kProcedureKeys[] = {"settle_max_s", "settle_kinetic_energy_j", "release_displacement_m",
+                                               "ramp_s", "hold_max_s", "decay_s", "time_step_s",
+                                               "output_interval_s", "snapshot_interval_s"};
+constexpr std::string_view kBallKeys[] = {"position_m", "velocity_m_s", "angular_velocity_rad_s"};
+constexpr std::string_view kBeamTableKeys[] = {"rotation_speed_rev_s", "equivalent_mass_kg", "natural_frequency_hz",
+                                               "damping_ratio"};
+const std::pair<std::string_view, std::span<const std::string_view>> kCaseKeys[] = {
+    {"particles", kParticleKeys}, {"walls", kWallKeys},   {"contact", kContactKeys},    {"cavity", kCavityKeys},
+    {"frame", kFrameKeys},        {"beam", kBeamKeys},    {"procedure", kProcedureKeys}};
 
 // The cavity's walls, centred at (R, 0, 0) in the beam frame; the vibration axis is z.
 Eigen::Vector3d cavity_axis_vector(const DemCase& c) {
@@ -142,6 +172,7 @@ double kinetic(const EnergyState& e) { return e.translational_j + e.rotational_j
 }  // namespace
 
 DemRunResult run_dem_case(const DemCase& c, const std::function<void(double)>& progress) {
+  validate_dem_case(c);  // every way a case is built (file, sweep, tests, benches) passes here
   const auto started = std::chrono::steady_clock::now();
   Simulation sim(simulation_setup(c), insert_balls(c));
   const double omega_n = 2.0 * kPi * c.natural_frequency_hz;
@@ -259,11 +290,32 @@ DemCase read_dem_case(const std::filesystem::path& path) {
   }
   DemCase c;
   c.source = path;
+  // Unknown tables and keys are refused with the nearest known one: a mistyped key would otherwise
+  // fall back to its default without a word.
+  const auto refuse_unknown = [&](const toml::table& table, const std::string& name, std::span<const std::string_view> known) {
+    refuse_unknown_keys(table, path.string(), name, known);
+  };
+  refuse_unknown(t, "", kCaseTables);
+  for (const auto& [name, keys] : kCaseKeys) {
+    if (const auto* table = t[name].as_table()) refuse_unknown(*table, std::string(name), keys);
+  }
+  if (const auto* balls = t["particles"]["ball"].as_array()) {
+    for (const auto& node : *balls) {
+      if (const auto* entry = node.as_table()) refuse_unknown(*entry, "[particles.ball]", kBallKeys);
+    }
+  }
+  if (const auto* rows = t["beam"]["table"].as_array()) {
+    for (const auto& node : *rows) {
+      if (const auto* row = node.as_table()) refuse_unknown(*row, "[beam.table]", kBeamTableKeys);
+    }
+  }
   const auto number = [&](const char* table, const char* key, double fallback) {
     const auto node = t[table][key];
     if (!node) return fallback;
     const auto v = node.value<double>();
-    if (!v) throw Error(message(path.string(), ":", node.node()->source().begin.line, ": [", table, "] ", key, " must be a number"));
+    if (!v || !std::isfinite(*v)) {
+      throw Error(message(path.string(), ":", node.node()->source().begin.line, ": [", table, "] ", key, " must be a finite number"));
+    }
     return *v;
   };
   const auto text = [&](const char* table, const char* key, const std::string& fallback) {
@@ -273,7 +325,14 @@ DemCase read_dem_case(const std::filesystem::path& path) {
     if (!v) throw Error(message(path.string(), ": [", table, "] ", key, " must be text"));
     return *v;
   };
-  c.count = static_cast<int>(number("particles", "count", c.count));
+  {
+    const double count = number("particles", "count", c.count);
+    if (!(count >= 1.0 && count <= kMaxBalls && count == std::floor(count))) {
+      throw Error(message(path.string(), ": [particles] count = ", count, " must be a whole number of balls from 1 to ",
+                          kMaxBalls));
+    }
+    c.count = static_cast<int>(count);
+  }
   c.ball_diameter_m = number("particles", "diameter_m", c.ball_diameter_m);
   c.ball_material = {number("particles", "youngs_modulus_pa", 200e9), number("particles", "poisson_ratio", 0.3),
                      number("particles", "density_kg_m3", 7850.0)};
@@ -284,10 +343,18 @@ DemCase read_dem_case(const std::filesystem::path& path) {
       Sphere s;
       s.radius_m = 0.5 * c.ball_diameter_m;
       const auto vector = [&](const char* key, Eigen::Vector3d& v) {
-        if (entry == nullptr) return;
-        if (const auto* a = (*entry)[key].as_array(); a != nullptr && a->size() == 3) {
-          for (std::size_t k = 0; k < 3; ++k) v[static_cast<Eigen::Index>(k)] = (*a)[k].value<double>().value_or(0.0);
+        if (entry == nullptr || !(*entry)[key]) return;
+        const auto* a = (*entry)[key].as_array();
+        const bool three = a != nullptr && a->size() == 3 &&
+                           std::all_of(a->begin(), a->end(), [](const toml::node& e) {
+                             const auto d = e.value<double>();
+                             return d && std::isfinite(*d);
+                           });
+        if (!three) {
+          throw Error(message(path.string(), ":", (*entry)[key].node()->source().begin.line, ": [[particles.ball]] ", key,
+                              " must be three finite numbers [x, y, z]"));
         }
+        for (std::size_t k = 0; k < 3; ++k) v[static_cast<Eigen::Index>(k)] = *(*a)[k].value<double>();
       };
       vector("position_m", s.position_m);
       vector("velocity_m_s", s.velocity_m_s);
@@ -376,13 +443,55 @@ DemCase read_dem_case(const std::filesystem::path& path) {
   c.time_step_s = number("procedure", "time_step_s", 0.0);
   c.output_interval_s = number("procedure", "output_interval_s", c.output_interval_s);
   c.snapshot_interval_s = number("procedure", "snapshot_interval_s", 0.0);
-  if (c.snapshot_interval_s < 0.0) throw Error(message(path.string(), ": [procedure] snapshot_interval_s must not be negative"));
-  if (c.count < 0 || !(c.ball_diameter_m > 0.0) || !(c.decay_s > 0.0) || !(c.output_interval_s > 0.0) ||
-      !(c.equivalent_mass_kg > 0.0) || !(c.natural_frequency_hz > 0.0)) {
-    throw Error(message(path.string(), ": count, diameter_m, decay_s, output_interval_s, equivalent_mass_kg and "
-                                       "natural_frequency_hz must be positive"));
-  }
+  validate_dem_case(c);
   return c;
+}
+
+void validate_dem_case(const DemCase& c) {
+  const std::string file = c.source.empty() ? std::string("DEM case") : c.source.string();
+  const auto require = [&](bool ok, const char* table, const char* key, double value, const char* rule) {
+    if (!ok) throw Error(message(file, ": [", table, "] ", key, " = ", value, ": ", rule));
+  };
+  require(c.count >= 1 && c.count <= kMaxBalls, "particles", "count", c.count, "must be from 1 to 100000 balls");
+  require(c.ball_diameter_m > 0.0 && c.ball_diameter_m < 1.0, "particles", "diameter_m", c.ball_diameter_m,
+          "must be positive and below 1 m");
+  for (const auto& [table, m] : {std::pair<const char*, const Material&>{"particles", c.ball_material},
+                                 std::pair<const char*, const Material&>{"walls", c.wall_material}}) {
+    require(m.youngs_modulus_pa > 0.0, table, "youngs_modulus_pa", m.youngs_modulus_pa, "must be positive");
+    require(m.poisson_ratio > -1.0 && m.poisson_ratio < 0.5, table, "poisson_ratio", m.poisson_ratio,
+            "must lie in (-1, 0.5): an isotropic material");
+    require(m.density_kg_m3 > 0.0, table, "density_kg_m3", m.density_kg_m3, "must be positive");
+  }
+  for (const auto& [which, p] : {std::pair<const char*, const ContactProperties&>{"ball_ball", c.ball_ball},
+                                 std::pair<const char*, const ContactProperties&>{"ball_wall", c.ball_wall}}) {
+    const std::string e = std::string("restitution_") + which, mu = std::string("friction_") + which,
+                      mr = std::string("rolling_friction_") + which;
+    require(p.restitution > 0.0 && p.restitution <= 1.0, "contact", e.c_str(), p.restitution,
+            "must lie in (0, 1]");
+    require(p.friction >= 0.0, "contact", mu.c_str(), p.friction, "must not be negative");
+    require(p.rolling_friction >= 0.0, "contact", mr.c_str(), p.rolling_friction, "must not be negative");
+  }
+  require(c.reference_speed_m_s > 0.0, "contact", "reference_speed_m_s", c.reference_speed_m_s, "must be positive");
+  require(c.cavity_diameter_m > 0.0, "cavity", "diameter_m", c.cavity_diameter_m, "must be positive");
+  require(c.cavity_depth_m > 0.0, "cavity", "depth_m", c.cavity_depth_m, "must be positive");
+  require(c.radius_m >= 0.0, "cavity", "radius_m", c.radius_m, "must not be negative");
+  require(c.rotation_speed_rev_s >= 0.0 && c.rotation_speed_rev_s <= kMaxRotationSpeedRevS, "frame",
+          "rotation_speed_rev_s", c.rotation_speed_rev_s, "must lie in [0, 200] rev/s");
+  require(std::isfinite(c.gravity_m_s2), "frame", "gravity_m_s2", c.gravity_m_s2, "must be finite");
+  require(c.equivalent_mass_kg > 0.0, "beam", "equivalent_mass_kg", c.equivalent_mass_kg, "must be positive");
+  require(c.natural_frequency_hz > 0.0, "beam", "natural_frequency_hz", c.natural_frequency_hz, "must be positive");
+  require(c.damping_ratio >= 0.0 && c.damping_ratio < 1.0, "beam", "damping_ratio", c.damping_ratio,
+          "must lie in [0, 1) (an underdamped beam)");
+  require(c.prescribed_frequency_hz >= 0.0, "beam", "frequency_hz", c.prescribed_frequency_hz, "must not be negative");
+  require(c.settle_max_s >= 0.0, "procedure", "settle_max_s", c.settle_max_s, "must not be negative");
+  require(c.settle_kinetic_energy_j >= 0.0, "procedure", "settle_kinetic_energy_j", c.settle_kinetic_energy_j,
+          "must not be negative");
+  require(c.ramp_s > 0.0, "procedure", "ramp_s", c.ramp_s, "must be positive (the cam ramps the tip to its displacement)");
+  require(c.hold_max_s >= 0.0, "procedure", "hold_max_s", c.hold_max_s, "must not be negative");
+  require(c.decay_s > 0.0, "procedure", "decay_s", c.decay_s, "must be positive");
+  require(c.time_step_s >= 0.0, "procedure", "time_step_s", c.time_step_s, "must not be negative (0: the stable step)");
+  require(c.output_interval_s > 0.0, "procedure", "output_interval_s", c.output_interval_s, "must be positive");
+  require(c.snapshot_interval_s >= 0.0, "procedure", "snapshot_interval_s", c.snapshot_interval_s, "must not be negative");
 }
 
 }  // namespace damprig::dem

@@ -1,3 +1,4 @@
+#include "damprig/core/config_keys.hpp"
 #include "damprig/rig/beam_model.hpp"
 
 #include <Eigen/Dense>
@@ -180,6 +181,9 @@ BeamDescription read_beam_description(const std::filesystem::path& path) {
     if (!std::filesystem::exists(path)) throw Error(message(path.string(), ": no such file"));
     throw Error(message(path.string(), ":", e.source().begin.line, ": ", e.description()));
   }
+  static constexpr std::string_view kKeys[] = {"length_m", "hub_radius_m", "bending_stiffness_n_m2", "mass_per_length_kg_m",
+                                               "tip_mass_kg", "tip_mass_offset_m", "gauge_position_m"};
+  refuse_unknown_keys(table, path.string(), "", kKeys);
   const auto number = [&](const char* key, bool required, double fallback) {
     const auto node = table[key];
     if (!node) {

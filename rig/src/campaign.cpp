@@ -1,3 +1,4 @@
+#include "damprig/core/config_keys.hpp"
 #include "damprig/rig/campaign.hpp"
 
 #include <toml++/toml.h>
@@ -20,6 +21,9 @@ Campaign read_campaign(const std::filesystem::path& manifest) {
     const std::filesystem::path path(p);
     return path.is_absolute() ? path : folder / path;
   };
+  static constexpr std::string_view kKeys[] = {"name", "calibration", "beam", "recording"};
+  static constexpr std::string_view kRecordingKeys[] = {"file", "configuration"};
+  refuse_unknown_keys(table, manifest.string(), "", kKeys);
   Campaign c;
   c.manifest = manifest;
   c.name = table["name"].value_or(manifest.stem().string());
@@ -35,7 +39,16 @@ Campaign read_campaign(const std::filesystem::path& manifest) {
     if (!file) {
       throw Error(message(manifest.string(), ":", node.source().begin.line, ": a [[recording]] has no 'file'"));
     }
-    c.recordings.push_back({resolve(*file), (*entry)["configuration"].value_or(std::string())});
+    refuse_unknown_keys(*entry, manifest.string(), "[recording]", kRecordingKeys);
+    const auto resolved = resolve(*file);
+    // Results are kept by recording name: two entries of one name would overwrite each other.
+    for (const auto& other : c.recordings) {
+      if (other.file.filename() == resolved.filename()) {
+        throw Error(message(manifest.string(), ":", node.source().begin.line, ": recording ", resolved.filename().string(),
+                            " is listed twice (entries must have distinct file names)"));
+      }
+    }
+    c.recordings.push_back({resolved, (*entry)["configuration"].value_or(std::string())});
   }
   return c;
 }

@@ -260,5 +260,75 @@ TEST(CliDem, BadCaseFileNamesTheKey) {
   EXPECT_NE(r.err.find("[contact] model 'glue'"), std::string::npos) << r.err;
 }
 
+// User mistakes in a case file: exit 2 at once with a sentence naming the file and the key (several
+// ended as internal errors, exit 4, a count of 2e9 hung, and a mistyped key or a bad position was
+// ignored), and no output written.
+TEST(CliDem, CaseValuesOutsideTheirPhysicalRangeAreRefusedByKey) {
+  const std::string base = kCase;
+  const auto replaced = [&](const std::string& from, const std::string& to) {
+    std::string text = base;
+    const auto at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return text.replace(at, from.size(), to);
+  };
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {replaced("count = 1\n", "count = 0\n"), "[particles] count = 0"},
+      {replaced("count = 1\n", "count = 2e9\n"), "[particles] count = 2000000000"},
+      {replaced("count = 1\n", "count = 1\nposition_typo = 1\n"), "unknown key 'position_typo' in [particles]"},
+      {replaced("diameter_m = 0.003\n", "diamter_m = 0.003\n"), "did you mean 'diameter_m'?"},
+      {replaced("diameter_m = 0.003\n", "diameter_m = 0.003\npoisson_ratio = 0.6\n"), "[particles] poisson_ratio = 0.6"},
+      {base + "[contact]\nrestitution_ball_ball = 0.0\n", "[contact] restitution_ball_ball = 0"},
+      {base + "[contact]\nrestitution_ball_wall = 1.5\n", "[contact] restitution_ball_wall = 1.5"},
+      {base + "[contact]\nfriction_ball_ball = -0.1\n", "[contact] friction_ball_ball = -0.1"},
+      {replaced("decay_s = 1.2\n", "decay_s = 1.2\ntime_step_s = -1e-7\n"), "[procedure] time_step_s = -1e-07"},
+      {replaced("rotation_speed_rev_s = 0.0\n", "rotation_speed_rev_s = inf\n"), "rotation_speed_rev_s must be a finite number"},
+      {replaced("diameter_m = 0.003\n[cavity]", "diameter_m = 0.003\n[[particles.ball]]\nposition_m = [0.45, 0.0]\n[cavity]"),
+       "position_m must be three finite numbers"},
+      {base + "[extras]\nx = 1\n", "unknown key 'extras'"},
+  };
+  for (const auto& [text, expected] : cases) {
+    const auto case_file = scratch("invalid_case.toml");
+    const auto out = scratch("invalid_run.h5");
+    fs::remove(out);
+    std::ofstream(case_file) << text;
+    const auto r = run_damprig({"dem", "run", case_file.string(), "-o", out.string()});
+    EXPECT_EQ(r.exit_code, 2) << expected << ": " << r.err;
+    EXPECT_NE(r.err.find("invalid_case.toml"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(expected), std::string::npos) << expected << ": " << r.err;
+    EXPECT_FALSE(fs::exists(out)) << expected;
+  }
+}
+
+// Output paths are checked before the simulation: an -o below a regular file, a --vtk folder that
+// is a file. A sweep whose -o names a file, or that lists a speed twice, is refused before any run.
+TEST(CliDem, BadOutputPathsAndRepeatedSweepEntriesAreRefusedBeforeRunning) {
+  const auto case_file = scratch("paths_case.toml");
+  std::ofstream(case_file) << kCase;
+  const auto a_file = scratch("a_regular_file");
+  std::ofstream(a_file) << "x";
+  const auto out = scratch("paths_run.h5");
+  fs::remove(out);
+  auto r = run_damprig({"dem", "run", case_file.string(), "-o", (a_file / "run.h5").string()});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("not a folder"), std::string::npos) << r.err;
+  r = run_damprig({"dem", "run", case_file.string(), "-o", out.string(), "--vtk", a_file.string()});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("is a file; an output folder is expected"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  const auto sweep = scratch("paths_sweep.toml");
+  std::ofstream(sweep) << "cases = [\"paths_case.toml\"]\nrotation_speeds_rev_s = [1.0]\n";
+  r = run_damprig({"dem", "sweep", sweep.string(), "-o", a_file.string()});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("is a file; an output folder is expected"), std::string::npos) << r.err;
+  std::ofstream(sweep) << "cases = [\"paths_case.toml\"]\nrotation_speeds_rev_s = [1.0, 2.0, 1.0]\n";
+  r = run_damprig({"dem", "sweep", sweep.string(), "-o", scratch("paths_sweep_out").string()});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("rotation speed 1 rev/s is listed twice"), std::string::npos) << r.err;
+  std::ofstream(sweep) << "cases = [\"paths_case.toml\"]\nrotation_speed_rev_s = [1.0]\n";
+  r = run_damprig({"dem", "sweep", sweep.string(), "-o", scratch("paths_sweep_out").string()});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("did you mean 'rotation_speeds_rev_s'?"), std::string::npos) << r.err;
+}
+
 }  // namespace
 }  // namespace damprig::testing

@@ -264,5 +264,27 @@ with h5py.File(sys.argv[1], 'w') as f:
   EXPECT_NEAR(decays[0]["start_time_s"].get<double>(), 0.5, 0.1 / fd);
 }
 
+// A campaign listing one recording twice (it was processed, then the results were lost in an
+// HDF5 dump), a campaign or beam file with a mistyped key: refused up front, naming file and key.
+TEST(CliInputs, DuplicateRecordingsAndUnknownKeysAreRefusedUpFront) {
+  const auto dir = scratch("dup_campaign");
+  fs::create_directories(dir);
+  const std::string recording = data_path("campaign/recordings/B-empty_01.00rps.h5");
+  std::ofstream(dir / "campaign.toml") << "[[recording]]\nfile = '" << recording << "'\n[[recording]]\nfile = '" << recording << "'\n";
+  auto r = run_damprig({"reduce", (dir / "campaign.toml").string(), "-o", (dir / "results.h5").string()});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("campaign.toml:3: recording B-empty_01.00rps.h5 is listed twice"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "results.h5"));
+  std::ofstream(dir / "campaign.toml") << "calibraton = 'cal.json'\n[[recording]]\nfile = '" << recording << "'\n";
+  r = run_damprig({"reduce", (dir / "campaign.toml").string(), "-o", (dir / "results.h5").string()});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("campaign.toml:1: unknown key 'calibraton' (did you mean 'calibration'?"), std::string::npos) << r.err;
+  std::ofstream(dir / "beam.toml") << "length_m = 0.4\nhub_radius_m = 0.05\nbending_stiffness_n_m2 = 3.5\n"
+                                      "mass_per_length_kg_m = 0.39\ntip_mass_kg = 0.04\ngauge_positon_m = 0.02\n";
+  r = run_damprig({"beam", (dir / "beam.toml").string()});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("beam.toml:6: unknown key 'gauge_positon_m' (did you mean 'gauge_position_m'?"), std::string::npos) << r.err;
+}
+
 }  // namespace
 }  // namespace damprig::testing

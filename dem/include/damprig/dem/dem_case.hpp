@@ -72,8 +72,14 @@ struct DemCase {
   int threads = 1;
 };
 
-// Reads a case file; throws damprig::Error naming the file, line and key.
+// Reads a case file; throws damprig::Error naming the file, line and key (unknown keys included,
+// with the nearest known one), then validates it.
 DemCase read_dem_case(const std::filesystem::path& path);
+
+// Checks every value of a case against its physical range (restitution in (0, 1], Poisson ratio in
+// (-1, 0.5), 1 to 100000 balls, ...); throws damprig::Error naming the file, table and key. Every
+// way a case is built (file, sweep, tests, benches) passes here: run_dem_case calls it.
+void validate_dem_case(const DemCase& c);
 
 // The balls at one instant (world frame of the beam) [s, m, m/s, rad/s].
 struct Snapshot {

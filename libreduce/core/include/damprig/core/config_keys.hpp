@@ -6,6 +6,8 @@
 #include <string>
 #include <string_view>
 
+#include "damprig/core/error.hpp"
+
 namespace damprig {
 
 // Levenshtein distance: insertions, deletions and substitutions, one edit each.
@@ -17,5 +19,20 @@ std::string nearest_key(std::string_view key, std::span<const std::string_view> 
 // "unknown key 'diamter_m' in [particles] (did you mean 'diameter_m'?; known: count, diameter_m, ...)".
 std::string unknown_key_message(std::string_view key, std::string_view table,
                                 std::span<const std::string_view> known);
+
+// Throws damprig::Error "FILE:LINE: unknown key ..." for the first key of a parsed TOML table
+// (toml++'s toml::table; a template so that core does not depend on the parser) not in `known`.
+template <typename TomlTable>
+void refuse_unknown_keys(const TomlTable& table, const std::string& file, std::string_view table_name,
+                         std::span<const std::string_view> known) {
+  for (const auto& [key, node] : table) {
+    bool found = false;
+    for (std::string_view k : known) found = found || k == key.str();
+    if (!found) {
+      throw Error(file + ":" + std::to_string(key.source().begin.line) + ": " +
+                  unknown_key_message(key.str(), table_name, known));
+    }
+  }
+}
 
 }  // namespace damprig
