@@ -27,6 +27,15 @@ int run_characterize(const CharacterizeOptions& options) {
     refuse_output_over_inputs({options.output}, inputs);
     check_output_file(options.output);
   }
+  // Every listed recording must exist, also those this command does not analyse: a campaign with a
+  // missing file is a broken campaign.
+  {
+    std::string missing;
+    for (const auto& entry : campaign.recordings) {
+      if (!std::filesystem::exists(entry.file)) missing += (missing.empty() ? "" : ", ") + entry.file.string();
+    }
+    if (!missing.empty()) throw Error(options.input + ": recording(s) not found: " + missing);
+  }
   if (campaign.calibration.empty() || campaign.beam.empty()) {
     throw Error(options.input + ": the manifest must name the calibration and the beam");
   }
@@ -41,6 +50,10 @@ int run_characterize(const CharacterizeOptions& options) {
     if (name.find("empty") != std::string::npos) references.recordings.push_back(entry);
   }
   if (references.recordings.empty()) throw Error(options.input + ": no empty-container recordings in the campaign");
+  if (references.recordings.size() < campaign.recordings.size()) {
+    std::cerr << "damprig characterize: " << campaign.recordings.size() - references.recordings.size()
+              << " recording(s) with balls not used (the system is characterised from the empty-container runs)\n";
+  }
   const auto reductions = rig::reduce_campaign(references, settings, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   int failed = 0;
   for (const auto& r : reductions) {
@@ -50,6 +63,12 @@ int run_characterize(const CharacterizeOptions& options) {
     }
   }
   const rig::SystemCharacterization system = rig::characterize_system(reductions, *settings.beam);
+  // Without a Southwell fit there is no system to write: an existing SYSTEM.h5 stays as it was.
+  if (system.status != "ok") {
+    std::cerr << "damprig characterize: error: " << options.input << ": " << system.status << " (found "
+              << system.points.size() << "); " << options.output << " not written\n";
+    return failed > 0 ? kBadInput : kNumericalFailure;
+  }
   rig::Metadata meta{{"command", std::string("characterize")},
                      {"input_0_path", options.input},
                      {"input_0_sha256", damprig::sha256_file(options.input)},

@@ -1,6 +1,8 @@
 #include "damprig/core/output_file.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -70,6 +72,28 @@ TEST(AtomicWrite, MissingFolderIsAClearError) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent_damprig_dir/out.csv"), std::string::npos);
   }
+}
+
+// A writer killed during its write leaves .NAME.tmp.<pid>.<n>; the next write of NAME removes it
+// when that process is gone, and leaves the temporaries of a live writer alone.
+TEST(AtomicWrite, StaleTemporariesOfDeadWritersAreRemoved) {
+  const fs::path dir = fs::temp_directory_path() / "damprig_output_file_test_stale";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  ASSERT_GT(child, 0);
+  ::waitpid(child, nullptr, 0);  // a process id that no longer runs
+  const fs::path stale = dir / (".out.csv.tmp." + std::to_string(child) + ".0");
+  const fs::path live = dir / (".out.csv.tmp." + std::to_string(::getppid()) + ".0");
+  const fs::path other = dir / (".other.csv.tmp." + std::to_string(child) + ".0");
+  for (const auto& p : {stale, live, other}) std::ofstream(p) << "partial";
+  write_file_atomically(dir / "out.csv", [](std::ostream& out) { out << "x\n"; });
+  EXPECT_FALSE(fs::exists(stale));
+  EXPECT_TRUE(fs::exists(live));   // the parent process is alive
+  EXPECT_TRUE(fs::exists(other));  // another output's temporary is not ours to judge now
+  EXPECT_TRUE(fs::exists(dir / "out.csv"));
+  fs::remove_all(dir);
 }
 
 }  // namespace

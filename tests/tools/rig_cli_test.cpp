@@ -286,5 +286,28 @@ TEST(CliInputs, DuplicateRecordingsAndUnknownKeysAreRefusedUpFront) {
   EXPECT_NE(r.err.find("beam.toml:6: unknown key 'gauge_positon_m' (did you mean 'gauge_position_m'?"), std::string::npos) << r.err;
 }
 
+// characterize with a missing recording (exit 3 with nothing on stderr before) or a single rotation
+// speed (exit 3 without a reason): exit 2 naming the file, or 3 with the reason; SYSTEM.h5 untouched.
+TEST(CliCharacterize, MissingRecordingOrOneSpeedSaysWhyAndLeavesTheSystemFileUntouched) {
+  const auto dir = scratch("char_campaign");
+  fs::create_directories(dir);
+  const auto system = dir / "system.h5";
+  std::ofstream(system) << "previous system";
+  const std::string head = "calibration = '" + data_path("campaign/calibration.csv") + "'\nbeam = '" +
+                           data_path("campaign/beam.toml") + "'\n";
+  std::ofstream(dir / "campaign.toml") << head << "[[recording]]\nfile = '" << data_path("campaign/recordings/B-empty_01.00rps.h5")
+                                       << "'\n[[recording]]\nfile = 'B-2mm_missing.h5'\n";
+  auto r = run_damprig({"characterize", (dir / "campaign.toml").string(), "-o", system.string()});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("recording(s) not found: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("B-2mm_missing.h5"), std::string::npos) << r.err;
+  std::ofstream(dir / "campaign.toml") << head << "[[recording]]\nfile = '" << data_path("campaign/recordings/B-empty_01.00rps.h5") << "'\n";
+  r = run_damprig({"characterize", (dir / "campaign.toml").string(), "-o", system.string()});
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_NE(r.err.find("fewer than three rotation speeds"), std::string::npos) << r.err;
+  std::ifstream in(system);
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()), "previous system");
+}
+
 }  // namespace
 }  // namespace damprig::testing
