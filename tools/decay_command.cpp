@@ -131,6 +131,14 @@ void register_decay_command(CLI::App& app, int& exit_code) {
   command->add_option("--cycle-method", a.cycle_method, "Estimator of the per-cycle curves (docs/algorithms.md)")
       ->transform(CLI::CheckedTransformer(methods, CLI::ignore_case))
       ->default_str("local-fit");
+  const std::map<std::string, reduce::SignalQuantity> quantities = {
+      {"displacement", reduce::SignalQuantity::kDisplacement},
+      {"velocity", reduce::SignalQuantity::kVelocity},
+      {"acceleration", reduce::SignalQuantity::kAcceleration}};
+  command->add_option("--quantity", a.quantity,
+                      "What the signal measures; the analysed mode is the dominant one of the displacement")
+      ->transform(CLI::CheckedTransformer(quantities, CLI::ignore_case))
+      ->default_str("displacement");
   command->add_flag("--json", options->json, "Print the result as JSON");
   command->add_option("--curves", options->curves,
                       "Write per-cycle curves CSV: t [s], cycle (after the release, from 0), amplitude, natural_frequency_hz [Hz], damping_ratio [-]");

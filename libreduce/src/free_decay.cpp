@@ -110,7 +110,10 @@ FreeDecayResult analyze_free_decay(std::span<const double> x,
   std::size_t psd_length = n;
   while (psd_length > 8 * n / 9 && fast_fft_length(psd_length) != psd_length) --psd_length;
   const PowerSpectrum psd = welch_psd(cleaned, fs, psd_length, 0.0, SpectralWindow::kRectangular);
-  const double f0 = prominent_peak_hz(psd, f_min, f_max, r.line_frequency_hz, 2.0 * psd.resolution_hz);
+  const double weight = options.quantity == SignalQuantity::kAcceleration ? 4.0
+                        : options.quantity == SignalQuantity::kVelocity   ? 2.0
+                                                                          : 0.0;
+  const double f0 = prominent_peak_hz(psd, f_min, f_max, r.line_frequency_hz, 2.0 * psd.resolution_hz, weight);
   r.dominant_frequency_hz = f0;
   if (f0 <= 0.0) {
     r.status = DecayStatus::kNoDecayFound;

@@ -129,11 +129,15 @@ double spectral_peak_hz(const PowerSpectrum& spectrum,
   return refine_peak(spectrum, best);
 }
 
+// A maximum this many times above the median PSD of its octave is a resonance, not noise or leakage.
+constexpr double kResonanceProminence = 30.0;
+
 double prominent_peak_hz(const PowerSpectrum& spectrum,
                          double min_hz,
                          double max_hz,
                          std::span<const double> exclude_hz,
-                         double exclude_width_hz) {
+                         double exclude_width_hz,
+                         double power_weight_exponent) {
   const auto& f = spectrum.frequency_hz;
   const auto& p = spectrum.psd;
   std::vector<std::size_t> maxima;
@@ -153,7 +157,10 @@ double prominent_peak_hz(const PowerSpectrum& spectrum,
                       [&p](std::size_t a, std::size_t b) { return p[a] > p[b]; });
     maxima.resize(kCandidates);
   }
-  std::size_t best = 0;
+  // Of the maxima that are resonances (kResonanceProminence times their octave's median), the one of
+  // most power: the dominant mode, not a weaker mode that happens to stand in a quieter octave. Where
+  // none is (short or noisy records), the most prominent maximum.
+  std::size_t best = 0, strongest = 0;
   double best_score = -1.0;
   for (std::size_t k : maxima) {
     if (p[k] < 1e-3 * largest) continue;
@@ -162,7 +169,10 @@ double prominent_peak_hz(const PowerSpectrum& spectrum,
       best_score = score;
       best = k;
     }
+    const auto weighted = [&](std::size_t bin) { return p[bin] * std::pow(f[bin], -power_weight_exponent); };
+    if (score >= kResonanceProminence && (strongest == 0 || weighted(k) > weighted(strongest))) strongest = k;
   }
+  if (strongest != 0) best = strongest;
   if (best == 0) return 0.0;
   return refine_peak(spectrum, best);
 }

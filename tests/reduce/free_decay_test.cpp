@@ -155,5 +155,25 @@ TEST(FreeDecay, SameInputGivesIdenticalResults) {
   EXPECT_EQ(a.per_cycle.size(), b.per_cycle.size());
 }
 
+// Two modes, 8 Hz and 50 Hz, the second with a tenth of the first's displacement: in acceleration
+// it has 3.9 times the amplitude (15 times the power). The analysed mode is the dominant one of the
+// displacement: 8 Hz when the record is declared an acceleration, 50 Hz when it is taken as a
+// displacement (what it then is: a record whose 50 Hz mode dominates).
+TEST(FreeDecay, AnalysedModeIsTheDominantOneOfTheDisplacement) {
+  const double fs = 2048.0, f1 = 8.0, f2 = 50.0;
+  std::vector<double> a(static_cast<std::size_t>(10.0 * fs));
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    const double t = static_cast<double>(k) / fs;
+    const double w1 = 2.0 * kPi * f1, w2 = 2.0 * kPi * f2;
+    a[k] = -w1 * w1 * std::exp(-0.01 * w1 * t) * std::cos(w1 * t) - w2 * w2 * 0.1 * std::exp(-0.002 * w2 * t) * std::cos(w2 * t);
+  }
+  testing::add_white_noise(a, 1.0, 9);
+  FreeDecayOptions options;
+  options.quantity = SignalQuantity::kAcceleration;
+  EXPECT_NEAR(analyze_free_decay(a, fs, 0.0, options).dominant_frequency_hz, f1, 0.05);
+  options.quantity = SignalQuantity::kDisplacement;
+  EXPECT_NEAR(analyze_free_decay(a, fs, 0.0, options).dominant_frequency_hz, f2, 0.05);
+}
+
 }  // namespace
 }  // namespace damprig::reduce

@@ -193,5 +193,17 @@ TEST(CliDecay, NoDecayExitsThree) {
   EXPECT_EQ(nlohmann::json::parse(result.out)["status"], "no_decay_found");
 }
 
+// data/decays/two_modes.csv: 10 Hz with 11 times the power of a 23 Hz mode (truth.json). The
+// dominant mode is analysed (the most prominent peak picked 23 Hz); a band names the other.
+TEST(CliDecay, TwoModesGiveTheDominantOneOrTheOneInTheBand) {
+  const auto t = truth()["two_modes.csv"];
+  auto r = run_damprig({"decay", data_path("decays/two_modes.csv"), "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NEAR(nlohmann::json::parse(r.out)["natural_frequency_hz"].get<double>(), t["modes_hz"][0].get<double>(), 0.01);
+  r = run_damprig({"decay", data_path("decays/two_modes.csv"), "--json", "--min-frequency-hz", "15", "--max-frequency-hz", "40"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NEAR(nlohmann::json::parse(r.out)["natural_frequency_hz"].get<double>(), t["modes_hz"][1].get<double>(), 0.02);
+}
+
 }  // namespace
 }  // namespace damprig::testing

@@ -42,6 +42,10 @@ enum class CycleMethod {
   kFreevib,   // FREEVIB on the HVD component, averaged per cycle, trim_cycles dropped at each end
 };
 
+// What the record measures: the analysed mode is the dominant one of the displacement, so a
+// velocity or acceleration record's spectrum is weighted by 1/omega^2 or 1/omega^4 to choose it.
+enum class SignalQuantity { kDisplacement, kVelocity, kAcceleration };
+
 struct FreeDecayOptions {
   double rotation_speed_rev_s = 0.0;  // rotation speed [rev/s]; 0 removes no lines
   int rotation_orders = 2;            // orders 1..k removed when a rotation speed is given
@@ -52,6 +56,7 @@ struct FreeDecayOptions {
   int trim_cycles = 3;                // FREEVIB curves only: cycles dropped at each end (end effects)
   int min_cycles = 5;                 // fewer cycles in the decay give kTooFewCycles
   CycleMethod cycle_method = CycleMethod::kLocalFit;  // estimator of the per-cycle curves
+  SignalQuantity quantity = SignalQuantity::kDisplacement;  // what x measures (choice of the mode)
   double window_cycles = 2.0;         // kLocalFit: window length [periods] (docs/algorithms.md)
 };
 

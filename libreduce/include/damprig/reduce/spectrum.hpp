@@ -43,16 +43,20 @@ double spectral_peak_hz(const PowerSpectrum& spectrum,
                         std::span<const double> exclude_hz = {},
                         double exclude_width_hz = 0.0);
 
-// Frequency [Hz] of the most prominent resonance with min_hz <= f <= max_hz: among the 32 highest
-// local maxima, those within 30 dB of the largest one, the one that stands highest above the median PSD of the octave
-// around it ([f/sqrt 2, f sqrt 2]), refined like spectral_peak_hz(). Unlike the largest bin, this is not
+// Frequency [Hz] of the dominant resonance with min_hz <= f <= max_hz: among the 32 highest local
+// maxima within 30 dB of the largest one, those that stand at least 30 times above the median PSD of
+// the octave around them ([f/sqrt 2, f sqrt 2]) are resonances, and the one of most power wins;
+// when none does, the most prominent maximum. Power is compared as PSD / f^power_weight_exponent, so
+// that a velocity (2) or acceleration (4) record is judged by the displacement it stands for.
+// Refined like spectral_peak_hz(). Unlike the largest bin, this is not
 // fooled by the 1/f^2 spectrum of a step (a cam hold and release) or by drift. Bins near `exclude_hz`
 // are skipped. Returns 0 when no bin qualifies.
 double prominent_peak_hz(const PowerSpectrum& spectrum,
                          double min_hz,
                          double max_hz,
                          std::span<const double> exclude_hz = {},
-                         double exclude_width_hz = 0.0);
+                         double exclude_width_hz = 0.0,
+                         double power_weight_exponent = 0.0);
 
 // PSD at the bin nearest frequency_hz over the median PSD of the octave around it: about 1 for noise
 // or smooth leakage, large for a resonance or a line.
