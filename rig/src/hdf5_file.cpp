@@ -10,9 +10,11 @@ namespace {
 
 using damprig::detail::message;
 
-// Silences HDF5's automatic error printing; damprig reports errors itself.
+// Silences HDF5's automatic error printing; damprig reports errors itself. The thread-safe HDF5
+// keeps an error stack per thread: each thread that touches a file silences its own (a once-only
+// switch left every other thread of a parallel reduction printing HDF5-DIAG dumps).
 void silence_hdf5() {
-  static const bool done = [] {
+  thread_local const bool done = [] {
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
     return true;
   }();

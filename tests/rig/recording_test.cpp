@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <thread>
+
 #include <filesystem>
 #include <fstream>
 
@@ -110,6 +112,22 @@ TEST(Recording, ImplausibleSampleRateIsRefused) {
   r.sample_rate_hz = 1e308;
   write_recording(path, r);
   EXPECT_NE(message_of(path).find("rate.h5: sample rate 1e+308 Hz is not plausible"), std::string::npos) << message_of(path);
+}
+
+// A corrupt file read from two fresh threads in turn: each gets damprig's message, and no HDF5-DIAG
+// stack dump reaches stderr (HDF5 keeps one error stack per thread).
+TEST(Recording, CorruptFileGivesNoHdf5DiagnosticsOnAnyThread) {
+  const auto path = scratch("truncated.h5");
+  write_recording(path, example());
+  std::filesystem::resize_file(path, 3000);
+  ::testing::internal::CaptureStderr();
+  std::string first, second;
+  std::thread([&] { first = message_of(path); }).join();
+  std::thread([&] { second = message_of(path); }).join();
+  const std::string printed = ::testing::internal::GetCapturedStderr();
+  EXPECT_NE(first.find("truncated.h5: cannot open the HDF5 file"), std::string::npos) << first;
+  EXPECT_EQ(first, second);
+  EXPECT_EQ(printed.find("HDF5-DIAG"), std::string::npos) << printed;
 }
 
 }  // namespace
