@@ -1,5 +1,7 @@
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(tomlplusplus REQUIRED)
+# MATLAB v5 and v7.3 recordings (damprig import): Debian's libmatio-dev.
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET GLOBAL matio)
 
 add_library(damprig_rig
   src/beam_model.cpp
@@ -22,7 +24,7 @@ target_include_directories(damprig_rig PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # HDF5 and toml++ stay behind src/.
 target_include_directories(damprig_rig SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
-target_link_libraries(damprig_rig PUBLIC damprig::reduce Threads::Threads PRIVATE ${HDF5_C_LIBRARIES} tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+target_link_libraries(damprig_rig PUBLIC damprig::reduce Threads::Threads PRIVATE ${HDF5_C_LIBRARIES} PkgConfig::MATIO tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 damprig_target_options(damprig_rig)
 
 install(TARGETS damprig_rig EXPORT damprigTargets

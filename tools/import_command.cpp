@@ -1,4 +1,5 @@
 // damprig import RAW.csv -o REC.h5 --channel strain=COL --channel tacho=COL: DAQ export to recording.
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
@@ -15,6 +16,7 @@ struct ImportOptions {
   std::vector<std::string> channels;
   std::optional<double> sample_rate_hz;
   std::vector<std::string> metadata;
+  std::string time_variable;
 };
 
 int run_import(const ImportOptions& options) {
@@ -31,7 +33,13 @@ int run_import(const ImportOptions& options) {
     }
     specs.push_back(spec);
   }
-  const rig::Recording recording = rig::import_daq_table(options.input, specs, options.sample_rate_hz, options.metadata);
+  const bool mat = std::filesystem::path(options.input).extension() == ".mat";
+  if (!mat && !options.time_variable.empty()) {
+    throw Error(options.input + ": --time names a variable of a MATLAB file; a CSV's time is its first column");
+  }
+  const rig::Recording recording =
+      mat ? rig::import_mat_file(options.input, specs, options.sample_rate_hz, options.time_variable, options.metadata)
+          : rig::import_daq_table(options.input, specs, options.sample_rate_hz, options.metadata);
   if (!recording.metadata.count("radius_m")) {
     std::cerr << "damprig import: warning: no radius_m given (--set radius_m=...); damprig reduce needs it\n";
   }
@@ -45,12 +53,17 @@ int run_import(const ImportOptions& options) {
 
 void register_import_command(CLI::App& app, int& exit_code) {
   auto options = std::make_shared<ImportOptions>();
-  CLI::App* command = app.add_subcommand("import", "Convert a DAQ text/CSV export into a recording (HDF5)");
-  command->add_option("RAW", options->input, "DAQ export: text/CSV, time [s] in the first column")->required();
+  CLI::App* command = app.add_subcommand("import", "Convert a DAQ export (text/CSV or MATLAB .mat) into a recording (HDF5)");
+  command->add_option("RAW", options->input,
+                      "DAQ export: text/CSV (time [s] in the first column) or MATLAB .mat (v5 or v7.3)")
+      ->required();
   command->add_option("-o,--output", options->output, "REC.h5")->required();
   command->add_option("--channel", options->channels,
-                      "NAME=COLUMN[:UNIT], e.g. strain=2 (V), tacho=bridge_tacho (V), speed=3 (rev/s)")
+                      "NAME=COLUMN[:UNIT], e.g. strain=2 (V), tacho=bridge_tacho (V), speed=3 (rev/s); for a .mat "
+                      "file COLUMN is a variable: name, struct.field, matrix(K) for its row K")
       ->required();
+  command->add_option("--time", options->time_variable,
+                      "MATLAB file: the variable holding the time [s] (uniform); else give --sample-rate-hz");
   command->add_option("--sample-rate-hz", options->sample_rate_hz, "Sample rate [Hz] for files without a time column")
       ->check(CLI::PositiveNumber);
   command->add_option("--set", options->metadata,

@@ -1,6 +1,10 @@
 #include "damprig/rig/daq_import.hpp"
 
+#include <matio.h>
+
 #include <charconv>
+#include <cmath>
+#include <cstdint>
 
 #include "damprig/core/error.hpp"
 #include "damprig/core/output_file.hpp"
@@ -23,41 +27,30 @@ constexpr KnownChannel kKnown[] = {{"strain", "bridge_voltage", "V"},
                                    {"speed", "rotation_speed", "rev/s"},
                                    {"acceleration", "acceleration", "m/s^2"}};
 
-}  // namespace
-
-Recording import_daq_table(const std::filesystem::path& csv,
-                           const std::vector<ChannelSpec>& channels,
-                           std::optional<double> sample_rate_hz,
-                           const std::vector<std::string>& metadata_assignments) {
-  if (channels.empty()) throw Error(message(csv.string(), ": no channels given (--channel strain=COLUMN)"));
-  const auto table = reduce::read_signal_table(csv);
-  Recording r;
-  r.source = csv;
-  for (const ChannelSpec& spec : channels) {
-    const auto signal = reduce::select_signal(table, spec.column, sample_rate_hz);
-    if (r.sample_rate_hz == 0.0) {
-      r.sample_rate_hz = signal.sample_rate_hz;
+Channel channel_of(const std::filesystem::path& file, const ChannelSpec& spec, std::vector<double> samples) {
+  Channel c;
+  c.name = spec.name;
+  c.unit = spec.unit;
+  for (const KnownChannel& known : kKnown) {
+    if (spec.name == known.name) {
+      c.quantity = known.quantity;
+      if (c.unit.empty()) c.unit = known.unit;
     }
-    Channel c;
-    c.name = spec.name;
-    c.unit = spec.unit;
-    for (const KnownChannel& known : kKnown) {
-      if (spec.name == known.name) {
-        c.quantity = known.quantity;
-        if (c.unit.empty()) c.unit = known.unit;
-      }
-    }
-    if (c.unit.empty()) {
-      throw Error(message(csv.string(), ": the unit of channel '", spec.name, "' is unknown; give it as ", spec.name, "=",
-                          spec.column, ":UNIT"));
-    }
-    c.samples = signal.samples;
-    r.channels.push_back(std::move(c));
   }
+  if (c.unit.empty()) {
+    throw Error(message(file.string(), ": the unit of channel '", spec.name, "' is unknown; give it as ", spec.name, "=",
+                        spec.column, ":UNIT"));
+  }
+  c.samples = std::move(samples);
+  return c;
+}
+
+// Metadata key=value (numbers stored as numbers), the start time, and the provenance of the import.
+void finish_import(Recording& r, const std::filesystem::path& file, const std::vector<std::string>& metadata_assignments) {
   for (const std::string& assignment : metadata_assignments) {
     const auto equals = assignment.find('=');
     if (equals == std::string::npos || equals == 0) {
-      throw Error(message(csv.string(), ": metadata '", assignment, "' is not key=value"));
+      throw Error(message(file.string(), ": metadata '", assignment, "' is not key=value"));
     }
     const std::string key = assignment.substr(0, equals), value = assignment.substr(equals + 1);
     double number = 0.0;
@@ -73,8 +66,149 @@ Recording import_daq_table(const std::filesystem::path& csv,
   r.provenance = {{"tool", std::string("damprig import")},
                   {"version", std::string(damprig::version())},
                   {"commit", std::string(damprig::git_commit())},
-                  {"source", csv.string()},
-                  {"source_sha256", damprig::sha256_file(csv)}};
+                  {"source", file.string()},
+                  {"source_sha256", damprig::sha256_file(file)}};
+}
+
+// The matio handle and the variables read from it, freed on every path.
+struct MatFile {
+  mat_t* file = nullptr;
+  std::vector<matvar_t*> variables;
+  ~MatFile() {
+    for (matvar_t* v : variables) Mat_VarFree(v);
+    if (file != nullptr) Mat_Close(file);
+  }
+};
+
+// The samples of `path` ("a.b.c", "a.b(2)") as doubles.
+std::vector<double> mat_samples(MatFile& mat, const std::filesystem::path& source, const std::string& path) {
+  std::string spec = path;
+  long index = 0;  // 1-based row or column of a matrix; 0: a vector
+  if (const auto open = spec.find('('); open != std::string::npos) {
+    const auto close = spec.find(')', open);
+    const std::string inside = close == std::string::npos ? "" : spec.substr(open + 1, close - open - 1);
+    const auto [ptr, ec] = std::from_chars(inside.data(), inside.data() + inside.size(), index);
+    if (close != spec.size() - 1 || ec != std::errc() || ptr != inside.data() + inside.size() || index < 1) {
+      throw Error(message(source.string(), ": variable '", path, "': a row is selected as NAME(K), K = 1, 2, ..."));
+    }
+    spec = spec.substr(0, open);
+  }
+  std::vector<std::string> parts;
+  for (std::size_t from = 0;;) {
+    const auto dot = spec.find('.', from);
+    parts.push_back(spec.substr(from, dot == std::string::npos ? std::string::npos : dot - from));
+    if (dot == std::string::npos) break;
+    from = dot + 1;
+  }
+  Mat_Rewind(mat.file);
+  matvar_t* v = Mat_VarRead(mat.file, parts.front().c_str());
+  if (v == nullptr) throw Error(message(source.string(), ": no variable '", parts.front(), "'"));
+  mat.variables.push_back(v);
+  for (std::size_t k = 1; k < parts.size(); ++k) {
+    if (v->class_type != MAT_C_STRUCT) {
+      throw Error(message(source.string(), ": variable '", path, "': '", parts[k - 1], "' is not a struct"));
+    }
+    v = Mat_VarGetStructFieldByName(v, parts[k].c_str(), 0);
+    if (v == nullptr) throw Error(message(source.string(), ": variable '", path, "': no field '", parts[k], "'"));
+  }
+  if (v->isComplex || v->rank != 2 || v->data == nullptr) {
+    throw Error(message(source.string(), ": variable '", path, "' is not a real vector or matrix"));
+  }
+  const std::size_t rows = v->dims[0], columns = v->dims[1];
+  const bool vector = rows == 1 || columns == 1;
+  const std::size_t channels = vector ? 1 : std::min(rows, columns);
+  const std::size_t length = vector ? rows * columns : std::max(rows, columns);
+  if (index == 0 && !vector) {
+    throw Error(message(source.string(), ": variable '", path, "' is a ", rows, " x ", columns,
+                        " matrix: select a row as ", path, "(K)"));
+  }
+  if (index > static_cast<long>(channels)) {
+    throw Error(message(source.string(), ": variable '", path, "' has ", channels, " row(s), not ", index));
+  }
+  const std::size_t channel = index == 0 ? 0 : static_cast<std::size_t>(index - 1);
+  // MATLAB stores column-major: element (i, j) at i + rows j.
+  const auto at = [&](std::size_t k) {
+    if (vector) return k;
+    return rows < columns ? channel + rows * k : k + rows * channel;
+  };
+  std::vector<double> out(length);
+  const auto copy = [&](const auto* data) {
+    for (std::size_t k = 0; k < length; ++k) out[k] = static_cast<double>(data[at(k)]);
+  };
+  switch (v->class_type) {
+    case MAT_C_DOUBLE: copy(static_cast<const double*>(v->data)); break;
+    case MAT_C_SINGLE: copy(static_cast<const float*>(v->data)); break;
+    case MAT_C_INT16: copy(static_cast<const std::int16_t*>(v->data)); break;
+    case MAT_C_INT32: copy(static_cast<const std::int32_t*>(v->data)); break;
+    case MAT_C_UINT16: copy(static_cast<const std::uint16_t*>(v->data)); break;
+    default:
+      throw Error(message(source.string(), ": variable '", path, "' is not double, single or 16/32-bit integer data"));
+  }
+  for (std::size_t k = 0; k < length; ++k) {
+    if (!std::isfinite(out[k])) throw Error(message(source.string(), ": variable '", path, "' sample ", k, " is not finite"));
+  }
+  return out;
+}
+
+}  // namespace
+
+Recording import_mat_file(const std::filesystem::path& path,
+                          const std::vector<ChannelSpec>& channels,
+                          std::optional<double> sample_rate_hz,
+                          const std::string& time_variable,
+                          const std::vector<std::string>& metadata_assignments) {
+  if (channels.empty()) throw Error(message(path.string(), ": no channels given (--channel strain=VARIABLE)"));
+  if (!std::filesystem::exists(path)) throw Error(message(path.string(), ": no such file"));
+  MatFile mat;
+  mat.file = Mat_Open(path.c_str(), MAT_ACC_RDONLY);
+  if (mat.file == nullptr) throw Error(message(path.string(), ": not a MATLAB file matio can read (v4, v5 or v7.3)"));
+  Recording r;
+  r.source = path;
+  if (!time_variable.empty()) {
+    const std::vector<double> t = mat_samples(mat, path, time_variable);
+    if (t.size() < 2) throw Error(message(path.string(), ": time variable '", time_variable, "' has fewer than two samples"));
+    const double step = (t.back() - t.front()) / static_cast<double>(t.size() - 1);
+    for (std::size_t k = 1; k < t.size(); ++k) {
+      if (!(std::abs(t[k] - t[k - 1] - step) <= 0.01 * std::abs(step)) || !(step > 0.0)) {
+        throw Error(message(path.string(), ": time variable '", time_variable, "': uneven sampling at sample ", k,
+                            " (step ", t[k] - t[k - 1], " s against a mean of ", step, " s)"));
+      }
+    }
+    r.sample_rate_hz = 1.0 / step;
+    if (sample_rate_hz && std::abs(*sample_rate_hz - r.sample_rate_hz) > 0.01 * r.sample_rate_hz) {
+      throw Error(message(path.string(), ": --sample-rate-hz ", *sample_rate_hz, " disagrees with the time variable's ",
+                          r.sample_rate_hz, " Hz"));
+    }
+  } else if (sample_rate_hz) {
+    r.sample_rate_hz = *sample_rate_hz;
+  } else {
+    throw Error(message(path.string(), ": give the sample rate (--sample-rate-hz) or a time variable (--time NAME)"));
+  }
+  for (const ChannelSpec& spec : channels) {
+    r.channels.push_back(channel_of(path, spec, mat_samples(mat, path, spec.column)));
+    if (r.channels.back().samples.size() != r.channels.front().samples.size()) {
+      throw Error(message(path.string(), ": variable '", spec.column, "' has ", r.channels.back().samples.size(),
+                          " samples, '", channels.front().column, "' ", r.channels.front().samples.size()));
+    }
+  }
+  finish_import(r, path, metadata_assignments);
+  return r;
+}
+
+Recording import_daq_table(const std::filesystem::path& csv,
+                           const std::vector<ChannelSpec>& channels,
+                           std::optional<double> sample_rate_hz,
+                           const std::vector<std::string>& metadata_assignments) {
+  if (channels.empty()) throw Error(message(csv.string(), ": no channels given (--channel strain=COLUMN)"));
+  const auto table = reduce::read_signal_table(csv);
+  Recording r;
+  r.source = csv;
+  for (const ChannelSpec& spec : channels) {
+    const auto signal = reduce::select_signal(table, spec.column, sample_rate_hz);
+    if (r.sample_rate_hz == 0.0) r.sample_rate_hz = signal.sample_rate_hz;
+    r.channels.push_back(channel_of(csv, spec, signal.samples));
+  }
+  finish_import(r, csv, metadata_assignments);
   return r;
 }
 

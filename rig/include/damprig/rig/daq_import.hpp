@@ -28,4 +28,15 @@ Recording import_daq_table(const std::filesystem::path& csv,
                            std::optional<double> sample_rate_hz,
                            const std::vector<std::string>& metadata_assignments);
 
+// Builds a recording from a MATLAB file, v5 or v7.3 (HDF5), through matio. A channel's `column`
+// names its variable: `name`, a field path into structs `Fe.Out.Acc`, and for a matrix the row (or
+// column, along its shorter side) `Fe.Out.Acc(2)`, 1-based. The sample rate is given, or comes from
+// a time variable (`time_variable`, same syntax) whose step is constant within 1 %. Real double,
+// single or integer data only. Throws damprig::Error naming the file and the variable.
+Recording import_mat_file(const std::filesystem::path& mat,
+                          const std::vector<ChannelSpec>& channels,
+                          std::optional<double> sample_rate_hz,
+                          const std::string& time_variable,
+                          const std::vector<std::string>& metadata_assignments);
+
 }  // namespace damprig::rig

@@ -1,0 +1,124 @@
+// DAQ exports into recordings: MATLAB files written here by matio itself (v5 and v7.3), and a CSV.
+#include "damprig/rig/daq_import.hpp"
+
+#include <gtest/gtest.h>
+#include <matio.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+
+#include "damprig/core/error.hpp"
+#include "support/process.hpp"
+
+namespace damprig::rig {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path scratch(const std::string& name) { return damprig::testing::scratch_path("damprig_daq_import_test", name); }
+
+constexpr std::size_t kSamples = 1000;
+constexpr double kRate = 2048.0;
+
+double strain_at(std::size_t k) { return 0.1 * std::cos(2.0 * std::numbers::pi * 8.0 * static_cast<double>(k) / kRate); }
+double tacho_at(std::size_t k) { return (k % 200) < 4 ? 5.0 : 0.0; }
+
+// A struct `Rig` with `Out.Data` (2 x N: strain, tacho, as a DAQ app stores channels) and `Out.Time`
+// (1 x N), plus a plain vector `speed` (N x 1), in the given MATLAB version.
+void write_mat(const fs::path& path, mat_ft version) {
+  mat_t* mat = Mat_CreateVer(path.c_str(), nullptr, version);
+  ASSERT_NE(mat, nullptr);
+  std::vector<double> data(2 * kSamples), time(kSamples), speed(kSamples, 3.5);
+  for (std::size_t k = 0; k < kSamples; ++k) {
+    data[2 * k] = strain_at(k);  // column-major: (1, k) then (2, k)
+    data[2 * k + 1] = tacho_at(k);
+    time[k] = static_cast<double>(k) / kRate;
+  }
+  std::size_t data_dims[2] = {2, kSamples}, time_dims[2] = {1, kSamples}, speed_dims[2] = {kSamples, 1}, one[2] = {1, 1};
+  const char* out_fields[] = {"Data", "Time"};
+  const char* rig_fields[] = {"Out"};
+  matvar_t* out = Mat_VarCreateStruct("Out", 2, one, out_fields, 2);
+  Mat_VarSetStructFieldByName(out, "Data", 0, Mat_VarCreate(nullptr, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, data_dims, data.data(), 0));
+  Mat_VarSetStructFieldByName(out, "Time", 0, Mat_VarCreate(nullptr, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, time_dims, time.data(), 0));
+  matvar_t* rig = Mat_VarCreateStruct("Rig", 2, one, rig_fields, 1);
+  Mat_VarSetStructFieldByName(rig, "Out", 0, out);
+  ASSERT_EQ(Mat_VarWrite(mat, rig, MAT_COMPRESSION_NONE), 0);
+  matvar_t* s = Mat_VarCreate("speed", MAT_C_DOUBLE, MAT_T_DOUBLE, 2, speed_dims, speed.data(), 0);
+  ASSERT_EQ(Mat_VarWrite(mat, s, MAT_COMPRESSION_NONE), 0);
+  Mat_VarFree(s);
+  Mat_VarFree(rig);
+  Mat_Close(mat);
+}
+
+std::string error_of(const fs::path& path, const std::vector<ChannelSpec>& channels, const std::string& time) {
+  try {
+    import_mat_file(path, channels, std::nullopt, time, {});
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(MatImport, Version5And73FilesGiveTheirChannelsAndRateExactly) {
+  for (const auto& [version, name] : {std::pair{MAT_FT_MAT5, "v5.mat"}, std::pair{MAT_FT_MAT73, "v73.mat"}}) {
+    SCOPED_TRACE(name);
+    const auto path = scratch(name);
+    write_mat(path, version);
+    const Recording r = import_mat_file(path, {{"strain", "Rig.Out.Data(1)", ""}, {"tacho", "Rig.Out.Data(2)", ""}, {"speed", "speed", ""}},
+                                        std::nullopt, "Rig.Out.Time", {"radius_m=0.45", "container_id=B"});
+    EXPECT_NEAR(r.sample_rate_hz, kRate, 1e-9 * kRate);
+    ASSERT_EQ(r.channels.size(), 3u);
+    EXPECT_EQ(r.channels[0].unit, "V");
+    EXPECT_EQ(r.channels[2].unit, "rev/s");
+    for (std::size_t k = 0; k < kSamples; ++k) {
+      ASSERT_EQ(r.channels[0].samples[k], strain_at(k)) << k;
+      ASSERT_EQ(r.channels[1].samples[k], tacho_at(k)) << k;
+      ASSERT_EQ(r.channels[2].samples[k], 3.5) << k;
+    }
+    EXPECT_EQ(std::get<double>(r.metadata.at("radius_m")), 0.45);
+    EXPECT_EQ(std::get<std::string>(r.metadata.at("container_id")), "B");
+    EXPECT_EQ(std::get<std::string>(r.provenance.at("source_sha256")).size(), 64u);
+  }
+}
+
+TEST(MatImport, MistakesNameTheFileAndTheVariable) {
+  const auto path = scratch("mistakes.mat");
+  write_mat(path, MAT_FT_MAT5);
+  EXPECT_NE(error_of(path, {{"strain", "Rig.Out.Dta(1)", ""}}, "Rig.Out.Time").find("mistakes.mat: variable 'Rig.Out.Dta(1)': no field 'Dta'"),
+            std::string::npos);
+  EXPECT_NE(error_of(path, {{"strain", "Rig.Out.Data", ""}}, "Rig.Out.Time").find("is a 2 x 1000 matrix: select a row"),
+            std::string::npos);
+  EXPECT_NE(error_of(path, {{"strain", "Rig.Out.Data(3)", ""}}, "Rig.Out.Time").find("has 2 row(s), not 3"), std::string::npos);
+  EXPECT_NE(error_of(path, {{"strain", "nothing", ""}}, "Rig.Out.Time").find("mistakes.mat: no variable 'nothing'"), std::string::npos);
+  EXPECT_NE(error_of(path, {{"strain", "speed", ""}}, "").find("give the sample rate"), std::string::npos);
+  // The tacho row as a time base is not uniform.
+  EXPECT_NE(error_of(path, {{"strain", "speed", ""}}, "Rig.Out.Data(2)").find("uneven sampling"), std::string::npos);
+  const auto text = scratch("text.mat");
+  std::ofstream(text) << "not a mat file\n";
+  EXPECT_NE(error_of(text, {{"strain", "speed", ""}}, "").find("text.mat: not a MATLAB file"), std::string::npos);
+}
+
+TEST(CsvImport, ChannelsFollowTheirColumnsAndUnits) {
+  const auto path = scratch("export.csv");
+  {
+    std::ofstream out(path);
+    out << "time_s,bridge_v,tacho_v\n";
+    for (std::size_t k = 0; k < kSamples; ++k) out << static_cast<double>(k) / 1000.0 << ',' << strain_at(k) << ',' << tacho_at(k) << '\n';
+  }
+  const Recording r = import_daq_table(path, {{"strain", "bridge_v", ""}, {"tacho", "3", ""}}, std::nullopt, {"radius_m=0.3"});
+  EXPECT_NEAR(r.sample_rate_hz, 1000.0, 1e-6);
+  ASSERT_EQ(r.channels.size(), 2u);
+  EXPECT_NEAR(r.channels[0].samples[10], strain_at(10), 1e-6);  // the CSV holds 6 significant digits
+  EXPECT_EQ(r.channels[1].samples[2], 5.0);
+  try {
+    import_daq_table(path, {{"position", "2", ""}}, std::nullopt, {});
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("the unit of channel 'position' is unknown"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace damprig::rig
