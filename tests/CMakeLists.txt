@@ -49,6 +49,12 @@ damprig_add_test(recording_test SOURCES rig/recording_test.cpp LIBRARIES damprig
 damprig_add_test(strain_calibration_test SOURCES rig/strain_calibration_test.cpp LIBRARIES damprig::rig)
 damprig_add_test(tacho_test SOURCES rig/tacho_test.cpp LIBRARIES damprig::rig)
 damprig_add_test(reduction_test SOURCES rig/reduction_test.cpp LIBRARIES damprig::rig)
+damprig_add_test(segmentation_test SOURCES rig/segmentation_test.cpp LIBRARIES damprig::rig)
+damprig_add_test(campaign_test SOURCES rig/campaign_test.cpp LIBRARIES damprig::rig)
+damprig_add_test(damping_zones_test SOURCES rig/damping_zones_test.cpp LIBRARIES damprig::rig)
+damprig_add_test(results_test SOURCES rig/results_test.cpp LIBRARIES damprig::rig)
+damprig_add_test(system_characterization_test SOURCES rig/system_characterization_test.cpp LIBRARIES damprig::rig)
+damprig_add_test(virtual_rig_test SOURCES rig/virtual_rig_test.cpp LIBRARIES damprig::rig)
 # The MATLAB import test writes its .mat files with matio itself.
 damprig_add_test(daq_import_test SOURCES rig/daq_import_test.cpp LIBRARIES damprig::rig PkgConfig::MATIO)
 damprig_add_test(rig_cli_test SOURCES tools/rig_cli_test.cpp

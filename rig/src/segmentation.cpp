@@ -48,13 +48,28 @@ std::vector<DecaySegment> segment_decays(std::span<const double> x,
   const double threshold = std::max(options.threshold_factor * floor, 0.05 * peak);
   const auto period = static_cast<std::size_t>(std::ceil(fs / f0));
 
+  // Peak-to-peak of the raw record over [from, to).
+  const auto swing = [&x](std::size_t from, std::size_t to) {
+    const auto [low, high] = std::minmax_element(x.begin() + static_cast<std::ptrdiff_t>(from), x.begin() + static_cast<std::ptrdiff_t>(to));
+    return *high - *low;
+  };
   std::size_t k = 0;
   while (k < n) {
     while (k < n && envelope[k] < threshold) ++k;
     if (k >= n) break;
     const std::size_t rise = k;
     while (k < n && envelope[k] >= threshold) ++k;
-    const std::size_t fall = k - 1;
+    std::size_t fall = k - 1;
+    // The smoothed envelope's end effects can drop it below the threshold in the record's last two
+    // periods: a run that gets there ran to the end (it was not caught).
+    // (The raw record is judged there, by its swing over the last period: the band-passed one has end
+    // effects of its own.)
+    if (fall + 1 < n && fall + 1 + 2 * period >= n && swing(fall + 1 - std::min(fall + 1, period), n) > 2.0 * threshold) {
+      fall = n - 1;
+    }
+    // Likewise at the start: a record that swings by more than the threshold's double within its
+    // first period begins while the tip vibrates, whatever the envelope's start-up says.
+    const bool vibrating_at_start = rise == 0 || (rise <= 2 * period && swing(0, std::min(n, period)) > 2.0 * threshold);
     DecaySegment s;
     // One period of margin before the release. The smoothed envelope falls a few periods after a
     // cam catch (an abrupt, forced end) has begun: stop four periods short of the fall.
@@ -63,7 +78,7 @@ std::vector<DecaySegment> segment_decays(std::span<const double> x,
     // all of it.
     s.last = fall + 1 < n && fall > s.first + 5 * period ? fall - 4 * period : fall;
     const double cycles = static_cast<double>(fall - rise) * f0 / fs;
-    if (rise == 0) {
+    if (vibrating_at_start) {
       s.accepted = false;
       s.reason = "partial: vibrating when the recording starts";
     } else if (fall + 1 >= n && cycles >= options.min_cycles) {

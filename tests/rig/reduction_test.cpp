@@ -9,7 +9,6 @@
 
 #include "damprig/core/error.hpp"
 #include "damprig/rig/damping_zones.hpp"
-#include "damprig/rig/segmentation.hpp"
 #include "damprig/rig/virtual_rig.hpp"
 
 namespace damprig::rig {
@@ -32,27 +31,6 @@ const VirtualCampaign::Run& run_of(const VirtualCampaign& c, const std::string& 
 }
 
 double truth(const Recording& r, const std::string& key) { return std::get<double>(r.truth.at(key)); }
-
-TEST(Segmentation, FindsEachReleaseOfAVirtualRecording) {
-  const auto c = campaign();
-  const auto& run = run_of(c, "B-4mm_01.40");
-  const Recording rec = synthesize_recording(c.beam, run.pd, run.test);
-  const auto segments = segment_decays(rec.channel("strain").samples, rec.sample_rate_hz);
-  std::vector<DecaySegment> accepted;
-  for (const auto& s : segments) {
-    if (s.accepted) accepted.push_back(s);
-  }
-  ASSERT_EQ(accepted.size(), 2u);
-  for (int i = 0; i < 2; ++i) {
-    const double release = truth(rec, "first_release_s") + i * truth(rec, "release_interval_s");
-    // The zero-phase band-pass spreads the release backwards by ~1/f_low, and the segment starts a
-    // period before the threshold: within 0.5 s before the release (the decay analysis then finds
-    // the release itself).
-    const double first = static_cast<double>(accepted[static_cast<std::size_t>(i)].first) / rec.sample_rate_hz;
-    EXPECT_GT(first, release - 0.5);
-    EXPECT_LT(first, release + 0.05);
-  }
-}
 
 TEST(Reduction, EmptyContainerRunRecoversFrequencySpeedAndStructuralDamping) {
   const auto c = campaign();

@@ -6,9 +6,11 @@
 // the envelope's 10th percentile, or the white-noise estimate when the record is mostly active): it
 // starts at the release (the envelope rising through the threshold, moved back by one period) and ends
 // four periods before the envelope falls back (the noise floor, or the cam catching the tip: the
-// smoothed envelope lags the catch). A run touching the start of the record is a partial decay and is
-// rejected with that reason, as are runs shorter than min_cycles periods; a run cut by the end of the
-// record is analysed and marked as truncated.
+// smoothed envelope lags the catch). A run touching the start of the record (or rising within its
+// first two periods while the raw record swings by more than twice the threshold in its first
+// period) is a partial decay and is rejected with that reason, as are runs shorter than min_cycles
+// periods; a run cut by the end of the record (or falling within its last two periods while the
+// record still swings) is analysed and marked as truncated.
 #pragma once
 
 #include <span>
