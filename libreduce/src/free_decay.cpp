@@ -24,6 +24,9 @@ constexpr double kReleaseNoiseMultiple = 6.0;
 constexpr double kReleaseAmplitudeFraction = 0.02;
 // Periods after the coarse start over which the offset and lines near the release are fitted.
 constexpr std::size_t kReleaseFitPeriods = 20;
+// The band envelope is smoothed by a zero-phase low-pass at this fraction of f0 (a quarter period
+// of ripple left at twice f0 is removed, a decay of a few percent per cycle kept).
+constexpr double kEnvelopeSmoothing = 0.25;
 // Cycles after the start left out of the scalar FREEVIB estimates (start-up of its filters).
 constexpr std::size_t kFreevibStartCycles = 6;
 
@@ -79,6 +82,93 @@ const char* to_string(DecayStatus status) {
   return "unknown";
 }
 
+BandEnvelope band_envelope(std::span<const double> x, double fs, double f0) {
+  BandEnvelope out;
+  out.band = zero_phase_bandpass(x, 0.5 * f0, std::min(1.5 * f0, 0.45 * fs), fs);
+  out.envelope = zero_phase_lowpass(instantaneous_amplitude(analytic_signal(out.band, {EndTreatment::kMirror, 0})),
+                                    kEnvelopeSmoothing * f0, fs);
+  return out;
+}
+
+std::size_t coarse_decay_start(std::span<const double> band, double fs, double f0, std::size_t envelope_peak) {
+  // The smoothed envelope peaks up to a few periods late: the largest excursion of the band-passed
+  // signal within two periods before and one after.
+  const auto period = static_cast<std::ptrdiff_t>(std::ceil(fs / f0));
+  const auto peak = static_cast<std::ptrdiff_t>(envelope_peak);
+  const std::ptrdiff_t from = std::max<std::ptrdiff_t>(0, peak - 2 * period);
+  const std::ptrdiff_t to = std::min<std::ptrdiff_t>(static_cast<std::ptrdiff_t>(band.size()), peak + period);
+  const auto largest = std::max_element(band.begin() + from, band.begin() + to,
+                                        [](double a, double b) { return std::abs(a) < std::abs(b); });
+  return static_cast<std::size_t>(largest - band.begin());
+}
+
+std::size_t decay_end(std::span<const double> envelope, std::size_t from, double threshold) {
+  for (std::size_t k = from; k < envelope.size(); ++k) {
+    if (envelope[k] < threshold) return k;
+  }
+  return envelope.empty() ? 0 : envelope.size() - 1;
+}
+
+std::size_t release_start(std::span<const double> x,
+                          double fs,
+                          double f0,
+                          std::span<const double> line_frequency_hz,
+                          std::size_t coarse_start,
+                          std::size_t end,
+                          std::span<const double> envelope,
+                          double amplitude,
+                          double noise_std) {
+  const std::size_t n = x.size();
+  const auto period = static_cast<std::size_t>(std::ceil(fs / f0));
+  // The band-passed signal's largest excursion lies up to a period after a release from a hold (the
+  // band-pass smears the kink). The release itself is where the signal leaves the hold level, once
+  // the offset and the rotation lines are removed as a fit of the decay after that excursion sees
+  // them (the lines over the hold are the same; over the whole record they are biased by the hold).
+  const auto search_periods = static_cast<std::size_t>(kReleaseSearchPeriods * static_cast<double>(period));
+  const std::size_t search_from = coarse_start > search_periods ? coarse_start - search_periods : 0;
+  if (search_from >= coarse_start || end <= coarse_start + 16) return coarse_start;
+  // The lines are needed near the release only: a fit over the first periods suffices, and costs a
+  // fraction of one over the whole decay.
+  const std::size_t fit_end = std::min(end, coarse_start + kReleaseFitPeriods * period);
+  const ViscousDecayFit decay_fit = fit_viscous_decay(
+      x.subspan(coarse_start, fit_end - coarse_start + 1), fs,
+      {envelope_decay_rate(envelope.subspan(coarse_start, fit_end - coarse_start + 1), fs), f0}, line_frequency_hz);
+  if (decay_fit.status == FitStatus::kFailed) return coarse_start;
+  const std::size_t to_k = std::min(n, coarse_start + period);
+  std::vector<double> held(to_k - search_from);
+  for (std::size_t k = search_from; k < to_k; ++k) {
+    const double t = (static_cast<double>(k) - static_cast<double>(coarse_start)) / fs;
+    double v = x[k] - decay_fit.offset;
+    for (std::size_t j = 0; j < decay_fit.line_frequency_hz.size(); ++j) {
+      const double phase = 2.0 * std::numbers::pi * decay_fit.line_frequency_hz[j] * t;
+      v -= decay_fit.line_cosine[j] * std::cos(phase) + decay_fit.line_sine[j] * std::sin(phase);
+    }
+    held[k - search_from] = v;
+  }
+  const double threshold = std::max(kReleaseNoiseMultiple * noise_std, kReleaseAmplitudeFraction * amplitude);
+  const std::size_t release = locate_release(held, fs, f0, amplitude, threshold, 0);
+  return (release > 0 || search_from == 0) ? search_from + release : coarse_start;
+}
+
+std::vector<double> extend_by_models(std::span<const double> segment,
+                                     double fs,
+                                     const ViscousDecayFit& before,
+                                     const ViscousDecayFit& after,
+                                     std::size_t extension) {
+  const auto model = [](const ViscousDecayFit& fit, double t) {
+    const double omega = 2.0 * std::numbers::pi * fit.damped_frequency_hz;
+    return std::exp(-fit.decay_rate_1_s * t) *
+           (fit.cosine_amplitude * std::cos(omega * t) + fit.sine_amplitude * std::sin(omega * t));
+  };
+  std::vector<double> extended;
+  extended.reserve(segment.size() + 2 * extension);
+  for (std::size_t k = extension; k >= 1; --k) extended.push_back(model(before, -static_cast<double>(k) / fs));
+  extended.insert(extended.end(), segment.begin(), segment.end());
+  const double segment_s = static_cast<double>(segment.size()) / fs;
+  for (std::size_t k = 0; k < extension; ++k) extended.push_back(model(after, segment_s + static_cast<double>(k) / fs));
+  return extended;
+}
+
 FreeDecayResult analyze_free_decay(std::span<const double> x,
                                    double sample_rate_hz,
                                    double start_time_s,
@@ -124,13 +214,9 @@ FreeDecayResult analyze_free_decay(std::span<const double> x,
   // 3. Envelope in the band around f0, noise floor, start and end.
   const double band_low = 0.5 * f0;
   const double band_high = std::min(1.5 * f0, 0.45 * fs);
-  const auto band_envelope = [&](std::span<const double> signal, std::vector<double>& band) {
-    band = zero_phase_bandpass(signal, band_low, band_high, fs);
-    return zero_phase_lowpass(instantaneous_amplitude(analytic_signal(band, {EndTreatment::kMirror, 0})),
-                              0.25 * f0, fs);
-  };
-  std::vector<double> band;
-  std::vector<double> envelope = band_envelope(cleaned, band);
+  BandEnvelope banded = band_envelope(cleaned, fs, f0);
+  const std::vector<double>& band = banded.band;
+  std::vector<double>& envelope = banded.envelope;
   const double noise_std = white_noise_std(x);
   r.noise_floor = noise_std * std::sqrt(2.0 * (band_high - band_low) / fs) * std::sqrt(std::numbers::pi / 2.0);
 
@@ -163,64 +249,22 @@ FreeDecayResult analyze_free_decay(std::span<const double> x,
                                 options.noise_floor_factor, " x the noise floor ", r.noise_floor);
     return r;
   }
-  // The smoothed envelope peaks up to a few periods late; the release is the largest excursion of the
-  // band-passed signal within two periods before and one after.
   const auto period = static_cast<std::ptrdiff_t>(std::ceil(fs / f0));
-  const std::ptrdiff_t coarse = peak_it - envelope.begin();
-  const std::ptrdiff_t from = std::max<std::ptrdiff_t>(0, coarse - 2 * period);
-  const std::ptrdiff_t to = std::min<std::ptrdiff_t>(static_cast<std::ptrdiff_t>(n), coarse + period);
-  const auto largest = std::max_element(band.begin() + from, band.begin() + to,
-                                        [](double a, double b) { return std::abs(a) < std::abs(b); });
-  const auto coarse_start = static_cast<std::size_t>(largest - band.begin());
+  const std::size_t coarse_start =
+      coarse_decay_start(band, fs, f0, static_cast<std::size_t>(peak_it - envelope.begin()));
   // A hold before the release biases the lines fitted over the whole record: refit them after the
   // start and find the end on that envelope.
   if (!r.line_frequency_hz.empty() && n - coarse_start > 2 * r.line_frequency_hz.size() + 8) {
     const auto after = x.subspan(coarse_start);
     const LineFit tail_lines = fit_lines(after, fs, r.line_frequency_hz);
-    std::vector<double> tail_band;
-    const auto tail_envelope = band_envelope(subtract_lines(after, fs, tail_lines, true), tail_band);
-    std::copy(tail_envelope.begin(), tail_envelope.end(), envelope.begin() + static_cast<std::ptrdiff_t>(coarse_start));
+    const auto tail = band_envelope(subtract_lines(after, fs, tail_lines, true), fs, f0);
+    std::copy(tail.envelope.begin(), tail.envelope.end(), envelope.begin() + static_cast<std::ptrdiff_t>(coarse_start));
   }
   // The first periods after the start still carry the band-pass filter's start-up at the cut.
-  std::size_t end = n - 1;
-  for (std::size_t k = std::min(n - 1, coarse_start + 2 * static_cast<std::size_t>(period)); k < n; ++k) {
-    if (envelope[k] < options.noise_floor_factor * r.noise_floor) {
-      end = k;
-      break;
-    }
-  }
-  // The band-passed signal's largest excursion lies up to a period after a release from a hold (the
-  // band-pass smears the kink). The release itself is where the signal leaves the hold level, once
-  // the offset and the rotation lines are removed as a fit of the decay after that excursion sees
-  // them (the lines over the hold are the same; over the whole record they are biased by the hold).
-  std::size_t start = coarse_start;
-  const auto search_periods = static_cast<std::size_t>(kReleaseSearchPeriods * static_cast<double>(period));
-  const std::size_t search_from = coarse_start > search_periods ? coarse_start - search_periods : 0;
-  if (search_from < coarse_start && end > coarse_start + 16) {
-    // The lines are needed near the release only: a fit over the first periods suffices, and costs
-    // a fraction of one over the whole decay.
-    const std::size_t fit_end = std::min(end, coarse_start + kReleaseFitPeriods * static_cast<std::size_t>(period));
-    const ViscousDecayFit decay_fit = fit_viscous_decay(
-        x.subspan(coarse_start, fit_end - coarse_start + 1), fs,
-        {envelope_decay_rate(std::span<const double>(envelope).subspan(coarse_start, fit_end - coarse_start + 1), fs), f0},
-        r.line_frequency_hz);
-    if (decay_fit.status != FitStatus::kFailed) {
-      const std::size_t to_k = std::min(n, coarse_start + static_cast<std::size_t>(period));
-      std::vector<double> held(to_k - search_from);
-      for (std::size_t k = search_from; k < to_k; ++k) {
-        const double t = (static_cast<double>(k) - static_cast<double>(coarse_start)) / fs;
-        double v = x[k] - decay_fit.offset;
-        for (std::size_t j = 0; j < decay_fit.line_frequency_hz.size(); ++j) {
-          const double phase = 2.0 * std::numbers::pi * decay_fit.line_frequency_hz[j] * t;
-          v -= decay_fit.line_cosine[j] * std::cos(phase) + decay_fit.line_sine[j] * std::sin(phase);
-        }
-        held[k - search_from] = v;
-      }
-      const double threshold = std::max(kReleaseNoiseMultiple * noise_std, kReleaseAmplitudeFraction * peak_envelope);
-      const std::size_t release = locate_release(held, fs, f0, peak_envelope, threshold, 0);
-      if (release > 0 || search_from == 0) start = search_from + release;
-    }
-  }
+  const std::size_t end = decay_end(envelope, std::min(n - 1, coarse_start + 2 * static_cast<std::size_t>(period)),
+                                    options.noise_floor_factor * r.noise_floor);
+  const std::size_t start =
+      release_start(x, fs, f0, r.line_frequency_hz, coarse_start, end, envelope, peak_envelope, noise_std);
   r.start_time_s = start_time_s + static_cast<double>(start) / fs;
   r.end_time_s = start_time_s + static_cast<double>(end) / fs;
   r.initial_amplitude = peak_envelope;  // refined below from the cleaned segment
@@ -281,25 +325,12 @@ FreeDecayResult analyze_free_decay(std::span<const double> x,
   const std::size_t extension = static_cast<std::size_t>(std::ceil(2.0 * fs / hvd_options.cutoff_hz));
   // Backwards, the model is a fit to the first cycles only: with amplitude-dependent frequency or
   // damping the whole-decay fit would not join the record smoothly where the amplitude is largest.
-  const auto model_of = [](const ViscousDecayFit& fit) {
-    const double omega = 2.0 * std::numbers::pi * fit.damped_frequency_hz;
-    return [fit, omega](double t) {
-      return std::exp(-fit.decay_rate_1_s * t) *
-             (fit.cosine_amplitude * std::cos(omega * t) + fit.sine_amplitude * std::sin(omega * t));
-    };
-  };
   const std::size_t head = std::min(clean_segment.size(), static_cast<std::size_t>(std::ceil(6.0 * fs / f0)));
   const ViscousDecayFit head_fit = fit_viscous_decay(
       std::span<const double>(clean_segment).first(head), fs,
       {r.fit.decay_rate_1_s, r.fit.damped_frequency_hz});
-  const auto before_model = model_of(head_fit.status == FitStatus::kFailed ? r.fit : head_fit);
-  const auto after_model = model_of(r.fit);
-  std::vector<double> extended;
-  extended.reserve(clean_segment.size() + 2 * extension);
-  for (std::size_t k = extension; k >= 1; --k) extended.push_back(before_model(-static_cast<double>(k) / fs));
-  extended.insert(extended.end(), clean_segment.begin(), clean_segment.end());
-  const double segment_s = static_cast<double>(clean_segment.size()) / fs;
-  for (std::size_t k = 0; k < extension; ++k) extended.push_back(after_model(segment_s + static_cast<double>(k) / fs));
+  std::vector<double> extended = extend_by_models(clean_segment, fs, head_fit.status == FitStatus::kFailed ? r.fit : head_fit,
+                                                  r.fit, extension);
   // Only the mode at f0 is wanted: a higher mode (an accelerometer favours them) would win HVD's
   // "largest component" wherever it is stronger. A sharp low-pass at 1.6 f0 (8th order: -0.02 dB at
   // 1.15 f0, -30 dB at 2 f0, as in a 1:2 internal resonance) removes them; a band-pass would

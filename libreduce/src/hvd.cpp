@@ -100,18 +100,27 @@ HvdResult hvd(std::span<const double> x, double sample_rate_hz, const HvdOptions
   result.residual.assign(x.begin(), x.end());
   const double total_energy = energy(x);
   if (total_energy <= 0.0) return result;
+  double components_energy = 0.0;
   for (int j = 0; j < options.max_components; ++j) {
     const double before = energy(result.residual);
     if (before < options.min_residual_energy_fraction * total_energy) break;
     HvdComponent c = extract_dominant(result.residual, sample_rate_hz, options);
     std::vector<double> next = result.residual;
     for (std::size_t k = 0; k < x.size(); ++k) next[k] -= c.signal[k];
-    // A component must be (nearly) orthogonal to what it leaves, <r - c, c> >= 0, i.e. its energy at
-    // most the energy it removes: then the energy fractions partition the record's energy (they sum
-    // to at most 1). One that is not (more components asked for than a short record holds, white
-    // noise) is not in the record and ends the decomposition. 2 % allows for the envelope smoothing.
+    // The first component (the dominant one) is kept when it holds no more than 1.02 x the record's
+    // energy (decays reach 1.004 through the envelope smoothing; junk components of 16 noise samples 1.5).
+    // Each further one must remove energy, and the components' energies together must not exceed
+    // the energy they removed from the record (2 % allowed for the envelope smoothing): then the
+    // energy fractions partition the record's energy and sum to at most 1.02. One that does not (more
+    // components asked for than a short record holds, white noise) is not in the record and ends
+    // the decomposition.
     const double removed = before - energy(next);
-    if (!(removed > 0.0) || energy(c.signal) > kOrthogonalityTolerance * removed) break;
+    const double component = energy(c.signal);
+    const bool kept = j == 0 ? component <= kOrthogonalityTolerance * total_energy
+                             : removed > 0.0 && components_energy + component <=
+                                                    kOrthogonalityTolerance * (total_energy - energy(next));
+    if (!kept) break;
+    components_energy += component;
     result.residual = std::move(next);
     c.energy_fraction = energy(c.signal) / total_energy;
     result.components.push_back(std::move(c));

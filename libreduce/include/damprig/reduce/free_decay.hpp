@@ -94,6 +94,47 @@ struct FreeDecayResult {
   PeakDecayEstimate peaks;
 };
 
+// The steps of analyze_free_decay, each testable on its own (sample indices into the record).
+
+// Step 3a: x band-passed to [f0/2, 3 f0/2] and the Hilbert envelope of that, smoothed by a zero-phase
+// low-pass at f0/4.
+struct BandEnvelope {
+  std::vector<double> band;
+  std::vector<double> envelope;
+};
+BandEnvelope band_envelope(std::span<const double> x, double sample_rate_hz, double f0_hz);
+
+// Step 3b: the coarse start, the band signal's largest excursion within two periods before and one
+// after the envelope's peak.
+std::size_t coarse_decay_start(std::span<const double> band, double sample_rate_hz, double f0_hz,
+                               std::size_t envelope_peak);
+
+// Step 3c: the first sample at or after `from` where the envelope is below `threshold` (the last
+// sample when it never is).
+std::size_t decay_end(std::span<const double> envelope, std::size_t from, double threshold);
+
+// Step 3d: the release, searched 1.5 periods before the coarse start on x with the offset and the
+// lines (line_frequency_hz) of a decay fit over the 20 periods after the coarse start removed
+// (locate_release, threshold max(6 noise std, 0.02 amplitude)); the coarse start when that fit
+// fails or x is not still before it.
+std::size_t release_start(std::span<const double> x,
+                          double sample_rate_hz,
+                          double f0_hz,
+                          std::span<const double> line_frequency_hz,
+                          std::size_t coarse_start,
+                          std::size_t end,
+                          std::span<const double> envelope,
+                          double amplitude,
+                          double noise_std);
+
+// Step 5a: the segment extended by `extension` samples at each end by the decay models of two fits
+// (before: the model at negative times, after: beyond the last sample), without offset or lines.
+std::vector<double> extend_by_models(std::span<const double> segment,
+                                     double sample_rate_hz,
+                                     const ViscousDecayFit& before,
+                                     const ViscousDecayFit& after,
+                                     std::size_t extension);
+
 // Analyses x sampled at sample_rate_hz [Hz] whose first sample is at start_time_s [s].
 FreeDecayResult analyze_free_decay(std::span<const double> x,
                                    double sample_rate_hz,

@@ -9,8 +9,10 @@
 //      Z = lowpass(X e^{-i phi_r}), i.e. the low-passed x cos phi_r + H[x] sin phi_r and
 //      H[x] cos phi_r - x sin phi_r; |Z| is the envelope and arg Z the phase offset;
 //   3. the component is Re(Z e^{i phi_r}); subtract it and repeat.
-// It stops after max_components or when the residual holds less than min_residual_energy_fraction of
-// the record's energy.
+// It stops after max_components, when the residual holds less than min_residual_energy_fraction of
+// the record's energy, or when a component is not in the record: the first holding more than 1.02 x
+// the record's energy, a later one that removes no energy or makes the components together hold
+// more than 1.02 x the energy they removed. The energy fractions thus sum to at most 1.02.
 //
 // Known limits: components closer in frequency than the cut-off are not separated; amplitude and
 // frequency are distorted within about one period of 1/f_p at each end (end effects of the Hilbert
