@@ -175,5 +175,72 @@ TEST(FreeDecay, AnalysedModeIsTheDominantOneOfTheDisplacement) {
   EXPECT_NEAR(analyze_free_decay(a, fs, 0.0, options).dominant_frequency_hz, f2, 0.05);
 }
 
+// The steps of analyze_free_decay, each on a record of known shape.
+
+// The band is [f0/2, 3 f0/2] of order-4 Butterworth passes run forward and backward: at f0 its gain
+// is the closed form |H|^2 = 1/(1 + (t(f0)/t(3f0/2))^8) x 1/(1 + (t(f0/2)/t(f0))^8), t(f) = tan(pi f/fs)
+// (zero_phase_filter.hpp), 0.959 here: the band and the envelope of a tone are the tone times it.
+TEST(FreeDecaySteps, BandEnvelopeOfAToneIsItsAmplitudeTimesTheBandsGain) {
+  const double f0 = 20.0;
+  const auto x = testing::tone(kFs, 8000, f0, 0.3);
+  const BandEnvelope b = band_envelope(x, kFs, f0);
+  const auto t = [](double f) { return std::tan(kPi * f / kFs); };
+  const double gain = 1.0 / (1.0 + std::pow(t(f0) / t(1.5 * f0), 8)) / (1.0 + std::pow(t(0.5 * f0) / t(f0), 8));
+  for (std::size_t k = 1000; k < 7000; ++k) {
+    // The Hilbert envelope of a tone that is not periodic in the record ripples by ~0.1 %.
+    EXPECT_NEAR(b.envelope[k], 0.3 * gain, 1e-3 * 0.3) << k;
+    EXPECT_NEAR(b.band[k], x[k] * gain, 1e-4) << k;
+  }
+}
+
+TEST(FreeDecaySteps, DecayEndIsTheFirstSampleBelowTheThreshold) {
+  std::vector<double> envelope(100);
+  for (std::size_t k = 0; k < envelope.size(); ++k) envelope[k] = std::exp(-0.05 * static_cast<double>(k));
+  // e^{-0.05 k} < 0.1 from k = 47 (0.0954) on; from = 50 gives 50; a threshold never reached, the last.
+  EXPECT_EQ(decay_end(envelope, 0, 0.1), 47u);
+  EXPECT_EQ(decay_end(envelope, 50, 0.1), 50u);
+  EXPECT_EQ(decay_end(envelope, 0, 1e-9), 99u);
+}
+
+// A hold at 1, released from rest at sample 3000, with rotation lines (1 and 2 rev/s, 5 % and 2 %
+// of the amplitude) over the whole record: the coarse start lies within a period after the
+// release, release_start finds it to a hundredth of a period.
+TEST(FreeDecaySteps, CoarseStartThenReleaseStartWithRotationLinesInTheHold) {
+  const double fs = 5000.0, fn = 20.0, zeta = 0.02;
+  std::vector<double> x(3000, 1.0);
+  const auto decay = testing::sdof_release(fs, 17000, fn, zeta, 1.0);
+  x.insert(x.end(), decay.begin(), decay.end());
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    const double t = static_cast<double>(k) / fs;
+    x[k] += 0.05 * std::cos(2.0 * kPi * 1.0 * t + 0.4) + 0.02 * std::cos(2.0 * kPi * 2.0 * t + 1.1);
+  }
+  testing::add_white_noise(x, 1e-4, 8);
+  const BandEnvelope b = band_envelope(x, fs, fn);
+  const auto peak = static_cast<std::size_t>(std::max_element(b.envelope.begin() + 500, b.envelope.end() - 500) - b.envelope.begin());
+  const std::size_t coarse = coarse_decay_start(b.band, fs, fn, peak);
+  const double period = fs / fn;
+  EXPECT_GE(static_cast<double>(coarse), 3000.0 - 0.1 * period);
+  EXPECT_LE(static_cast<double>(coarse), 3000.0 + 1.0 * period);
+  const double lines[] = {1.0, 2.0};
+  const std::size_t release = release_start(x, fs, fn, lines, coarse, x.size() - 1, b.envelope, 1.0, 1e-4);
+  EXPECT_NEAR(static_cast<double>(release), 3000.0, 0.01 * period);
+}
+
+// The extension of an exact viscous decay by its own fit continues the closed form both ways.
+TEST(FreeDecaySteps, ExtensionByTheFittedModelContinuesTheClosedForm) {
+  const double fn = 12.0, zeta = 0.03;
+  const auto x = testing::sdof_release(kFs, 4000, fn, zeta, 1.0);
+  const ViscousDecayFit fit = fit_viscous_decay(x, kFs, {zeta * 2.0 * kPi * fn, fn});
+  const std::size_t extension = 300;
+  const auto extended = extend_by_models(x, kFs, fit, fit, extension);
+  ASSERT_EQ(extended.size(), x.size() + 2 * extension);
+  const double wn = 2.0 * kPi * fn, wd = wn * std::sqrt(1.0 - zeta * zeta), sigma = zeta * wn;
+  for (std::size_t k = 0; k < extended.size(); ++k) {
+    const double t = (static_cast<double>(k) - static_cast<double>(extension)) / kFs;
+    const double closed = std::exp(-sigma * t) * (std::cos(wd * t) + sigma / wd * std::sin(wd * t));
+    EXPECT_NEAR(extended[k], closed, 1e-6) << k;
+  }
+}
+
 }  // namespace
 }  // namespace damprig::reduce
