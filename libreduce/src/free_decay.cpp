@@ -27,6 +27,23 @@ constexpr std::size_t kReleaseFitPeriods = 20;
 // The band envelope is smoothed by a zero-phase low-pass at this fraction of f0 (a quarter period
 // of ripple left at twice f0 is removed, a decay of a few percent per cycle kept).
 constexpr double kEnvelopeSmoothing = 0.25;
+// The band-pass and envelope end effects reach this many periods into the record: the envelope's
+// maximum is looked for inside them.
+constexpr double kEdgePeriods = 2.0;
+// An envelope whose 10th percentile is above this fraction of its 90th is stationary vibration; a
+// decay whose envelope never falls below this fraction of its peak is no decay (a cam may catch a
+// lightly damped decay early, but it must have lost 15 %).
+constexpr double kStationaryRatio = 0.85;
+// The backward model extension is a fit to this many first periods (a nonlinear decay joins it
+// smoothly where the amplitude is largest).
+constexpr double kHeadFitPeriods = 6.0;
+// A higher mode is filtered out (8th-order low-pass at kHigherModeCut f0) when the spectrum holds a
+// peak above that cut this many times over its octave's median, within 30 dB of the mode's level.
+constexpr double kHigherModeCut = 1.6;
+constexpr double kHigherModeProminence = 30.0;
+constexpr double kHigherModeLevel = 1e-3;
+// Crests within this many noise floors are left out of the log decrement (ln of a noisy value).
+constexpr double kCrestNoiseMultiple = 10.0;
 // Cycles after the start left out of the scalar FREEVIB estimates (start-up of its filters).
 constexpr std::size_t kFreevibStartCycles = 6;
 
@@ -222,7 +239,7 @@ FreeDecayResult analyze_free_decay(std::span<const double> x,
 
   // The band-pass and envelope end effects can lift the first and last two periods; the maximum is
   // looked for between them (the refinement below can still move the start back to the first sample).
-  const auto edge = std::min(static_cast<std::ptrdiff_t>(n) / 4, static_cast<std::ptrdiff_t>(2.0 * fs / f0));
+  const auto edge = std::min(static_cast<std::ptrdiff_t>(n) / 4, static_cast<std::ptrdiff_t>(kEdgePeriods * fs / f0));
   const auto peak_it = std::max_element(envelope.begin() + edge, envelope.end() - edge);
   // A record whose envelope hardly changes between its edges holds stationary vibration, not a decay
   // (checked only when the interior spans at least four periods).
@@ -235,7 +252,7 @@ FreeDecayResult analyze_free_decay(std::span<const double> x,
       return *k;
     };
     const double low = at(0.1), high = at(0.9);
-    if (low > 0.85 * high) {
+    if (low > kStationaryRatio * high) {
       r.status = DecayStatus::kNoDecayFound;
       r.message = detail::message("the amplitude never decreases (envelope percentiles 10 %: ", low, ", 90 %: ", high,
                                   "): stationary vibration, not a decay");
@@ -287,7 +304,7 @@ FreeDecayResult analyze_free_decay(std::span<const double> x,
     const std::size_t to_k = std::max(from_k, std::min(end, n > 2 * p ? n - 2 * p : 0));
     double lowest = peak_envelope;
     for (std::size_t k = from_k; k <= to_k; ++k) lowest = std::min(lowest, envelope[k]);
-    if (lowest > 0.85 * peak_envelope && end == n - 1) {
+    if (lowest > kStationaryRatio * peak_envelope && end == n - 1) {
       r.status = DecayStatus::kNoDecayFound;
       r.message = detail::message("amplitude does not decrease after ", r.start_time_s, " s (envelope stays above ",
                                   lowest, " against ", peak_envelope, " at the start)");
@@ -325,7 +342,7 @@ FreeDecayResult analyze_free_decay(std::span<const double> x,
   const std::size_t extension = static_cast<std::size_t>(std::ceil(2.0 * fs / hvd_options.cutoff_hz));
   // Backwards, the model is a fit to the first cycles only: with amplitude-dependent frequency or
   // damping the whole-decay fit would not join the record smoothly where the amplitude is largest.
-  const std::size_t head = std::min(clean_segment.size(), static_cast<std::size_t>(std::ceil(6.0 * fs / f0)));
+  const std::size_t head = std::min(clean_segment.size(), static_cast<std::size_t>(std::ceil(kHeadFitPeriods * fs / f0)));
   const ViscousDecayFit head_fit = fit_viscous_decay(
       std::span<const double>(clean_segment).first(head), fs,
       {r.fit.decay_rate_1_s, r.fit.damped_frequency_hz});
@@ -339,14 +356,15 @@ FreeDecayResult analyze_free_decay(std::span<const double> x,
   // The filter's own start-up costs accuracy on strongly damped decays, so it runs only when the
   // spectrum holds a real peak above 1.6 f0: 30 times above the median level of its octave (noise
   // and leakage are not) and within 30 dB of the mode's.
-  if (1.6 * f0 < 0.4 * fs) {
-    const double higher_hz = prominent_peak_hz(psd, 1.6 * f0, f_max, r.line_frequency_hz, 2.0 * psd.resolution_hz);
+  if (kHigherModeCut * f0 < 0.4 * fs) {
+    const double higher_hz = prominent_peak_hz(psd, kHigherModeCut * f0, f_max, r.line_frequency_hz, 2.0 * psd.resolution_hz);
     const auto level_at = [&](double f) {
       const auto k = static_cast<std::size_t>(std::lround(f / psd.resolution_hz));
       return psd.psd[std::min(k, psd.psd.size() - 1)];
     };
-    if (higher_hz > 0.0 && peak_prominence(psd, higher_hz) > 30.0 && level_at(higher_hz) > 1e-3 * level_at(f0)) {
-      extended = zero_phase_lowpass(extended, 1.6 * f0, fs, 8);
+    if (higher_hz > 0.0 && peak_prominence(psd, higher_hz) > kHigherModeProminence &&
+        level_at(higher_hz) > kHigherModeLevel * level_at(f0)) {
+      extended = zero_phase_lowpass(extended, kHigherModeCut * f0, fs, 8);
     }
   }
   // The model extensions already keep the Hilbert wrap away from the record: a short mirror suffices.
@@ -431,7 +449,7 @@ FreeDecayResult analyze_free_decay(std::span<const double> x,
   // 6. Peak-based log decrement on the cleaned segment.
   // Crests within 10x of the noise floor would bias the log-slope (ln of a noisy value); leave them out.
   r.peaks = log_decrement(clean_segment, fs, r.fit.damped_frequency_hz > 0.0 ? r.fit.damped_frequency_hz : f0,
-                          0.0, 10.0 * r.noise_floor);
+                          0.0, kCrestNoiseMultiple * r.noise_floor);
   r.damping_ratio_logdec = r.peaks.damping_ratio;
   r.natural_frequency_hz_logdec = r.peaks.natural_frequency_hz;
 
