@@ -21,7 +21,14 @@ void silence_hdf5() {
   (void)done;
 }
 
-[[noreturn]] void fail(const File& file, const std::string& what) { throw Error(message(file.name(), ": ", what)); }
+// Throws damprig's message after emptying this thread's HDF5 error stack: the library frees the
+// stack's strings only when it is cleared, not when a thread ends (LeakSanitizer saw them).
+[[noreturn]] void throw_clean(const std::string& text) {
+  H5Eclear2(H5E_DEFAULT);
+  throw Error(text);
+}
+
+[[noreturn]] void fail(const File& file, const std::string& what) { throw_clean(message(file.name(), ": ", what)); }
 
 }  // namespace
 
@@ -45,10 +52,10 @@ File File::open_read_only(const std::filesystem::path& path) {
   f.name_ = path.string();
   if (!std::filesystem::exists(path)) throw Error(message(f.name_, ": no such file"));
   if (H5Fis_hdf5(path.c_str()) <= 0) {
-    throw Error(message(f.name_, ": not an HDF5 file (or truncated or corrupt)"));
+    throw_clean(message(f.name_, ": not an HDF5 file (or truncated or corrupt)"));
   }
   const hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (id < 0) throw Error(message(f.name_, ": cannot open the HDF5 file (truncated or corrupt?)"));
+  if (id < 0) throw_clean(message(f.name_, ": cannot open the HDF5 file (truncated or corrupt?)"));
   f.file_ = Handle(id, H5Fclose);
   return f;
 }
@@ -58,7 +65,7 @@ File File::create(const std::filesystem::path& path, const std::filesystem::path
   File f;
   f.name_ = shown_as.string();
   const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  if (id < 0) throw Error(message(f.name_, ": cannot create the HDF5 file"));
+  if (id < 0) throw_clean(message(f.name_, ": cannot create the HDF5 file"));
   f.file_ = Handle(id, H5Fclose);
   return f;
 }
