@@ -202,20 +202,22 @@ DemRunResult run_dem_case(const DemCase& c, const std::function<void(double)>& p
   out.equivalent_layers = bed.equivalent_layers;
   out.packing_fraction = bed.packing_fraction;
   out.bulk_packing_fraction = bed.bulk_packing_fraction;
-  // Quasi-static displacement of the tip, then hold.
+  // Quasi-static displacement of the tip, then hold. Only the beam (SDOF) is displaced by the cam: a
+  // fixed or prescribed container stays where it is until its motion starts.
   ContainerSetup held;
   held.motion = ContainerMotion::kFixed;
+  const double displacement = c.motion == ContainerMotion::kSdof ? c.release_displacement_m : 0.0;
   const long ramp_steps = std::max(1L, static_cast<long>(c.ramp_s / dt));
   for (long k = 1; k <= ramp_steps; ++k) {
     const double phase = kPi * static_cast<double>(k) / static_cast<double>(ramp_steps);
-    const double y = c.release_displacement_m * 0.5 * (1.0 - std::cos(phase));
-    const double v = c.release_displacement_m * 0.5 * std::sin(phase) * kPi / c.ramp_s;
+    const double y = displacement * 0.5 * (1.0 - std::cos(phase));
+    const double v = displacement * 0.5 * std::sin(phase) * kPi / c.ramp_s;
     sim.set_container(held, y, v);
     sim.run(dt, 1, max_speed);
     ++out.steps;
     if (k % chunk == 0) report();
   }
-  sim.set_container(held, c.release_displacement_m, 0.0);
+  sim.set_container(held, displacement, 0.0);
   // The record starts with the hold, as on the rig (the segmentation looks for the release), at least
   // 0.1 s of it and until the bed is quiet or hold_max_s has passed.
   const long per_sample = std::max(1L, static_cast<long>(std::lround(c.output_interval_s / dt)));
@@ -259,6 +261,7 @@ DemRunResult run_dem_case(const DemCase& c, const std::function<void(double)>& p
   beam.damping_n_s_m = 2.0 * c.damping_ratio * c.equivalent_mass_kg * omega_n;
   beam.amplitude_m = c.prescribed_amplitude_m;
   beam.frequency_hz = c.prescribed_frequency_hz;
+  beam.start_time_s = sim.time_s();  // the prescribed motion's phase 0 is the release
   sim.set_container(beam, c.motion == ContainerMotion::kSdof ? c.release_displacement_m : 0.0, 0.0);
   if (per_snapshot == 0) snapshot();
   const EnergyState at_release = sim.energy();

@@ -70,13 +70,17 @@ void Simulation::set_container(const ContainerSetup& container, double displacem
   setup_.container.vibration_axis.normalize();
   y_ = displacement_m;
   y_dot_ = velocity_m_s;
+  update_container_kinematics(time_s_);
 }
 
 void Simulation::update_container_kinematics(double t) {
   if (setup_.container.motion != ContainerMotion::kPrescribed) return;
+  // The motion counts time from its own start (the release), not from the run's: started later, it
+  // would otherwise begin at A sin(2 pi f t_release) in one step.
   const double w = 2.0 * std::numbers::pi * setup_.container.frequency_hz;
-  y_ = setup_.container.amplitude_m * std::sin(w * t);
-  y_dot_ = setup_.container.amplitude_m * w * std::cos(w * t);
+  const double since = t - setup_.container.start_time_s;
+  y_ = setup_.container.amplitude_m * std::sin(w * since);
+  y_dot_ = setup_.container.amplitude_m * w * std::cos(w * since);
 }
 
 Eigen::Vector3d Simulation::body_acceleration(std::size_t i) const {

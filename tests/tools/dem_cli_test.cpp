@@ -330,5 +330,44 @@ TEST(CliDem, BadOutputPathsAndRepeatedSweepEntriesAreRefusedBeforeRunning) {
   EXPECT_NE(r.err.find("did you mean 'rotation_speeds_rev_s'?"), std::string::npos) << r.err;
 }
 
+// A prescribed motion starts at its own phase 0 at the release, y = A sin 2 pi f (t - t_release)
+// (it counted t from the start of the run, so the walls jumped to A sin(2 pi f t_release) in one
+// step); the container is not displaced by the cam before (only the beam is). A fixed container
+// with the default release displacement never moves (it was ramped 4 mm and jumped back).
+TEST(CliDem, PrescribedMotionStartsAtItsOwnPhaseZeroAndFixedWallsNeverMove) {
+  const auto case_file = scratch("phase.toml");
+  std::ofstream(case_file) << kShakenCase;
+  const auto out = scratch("phase.h5");
+  auto r = run_damprig({"dem", "run", case_file.string(), "-o", out.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::vector<hsize_t> shape;
+  const auto y = read_dataset(out, "channels/tip_displacement", shape);
+  const std::size_t decay_samples = 50;  // decay_s / output_interval_s
+  ASSERT_GT(y.size(), decay_samples);
+  const std::size_t release = y.size() - decay_samples;
+  for (std::size_t k = 0; k < release; ++k) ASSERT_EQ(y[k], 0.0) << k;
+  // The sampling is the output interval rounded to whole steps: the file's root attribute.
+  double fs = 0.0;
+  {
+    const hid_t f = H5Fopen(out.string().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    const hid_t a = H5Aopen(f, "sample_rate_hz", H5P_DEFAULT);
+    H5Aread(a, H5T_NATIVE_DOUBLE, &fs);
+    H5Aclose(a);
+    H5Fclose(f);
+  }
+  ASSERT_NEAR(fs, 1000.0, 1.0);
+  for (std::size_t k = 0; k < decay_samples; ++k) {
+    const double expected = 0.001 * std::sin(2.0 * 3.14159265358979 * 30.0 * static_cast<double>(k) / fs);
+    EXPECT_NEAR(y[release + k], expected, 1e-9) << k;
+  }
+  std::string fixed = kShakenCase;
+  fixed.replace(fixed.find("motion = \"prescribed\""), std::string("motion = \"prescribed\"").size(), "motion = \"fixed\"");
+  fixed.replace(fixed.find("release_displacement_m = 0.0\n"), std::string("release_displacement_m = 0.0\n").size(), "");
+  std::ofstream(case_file) << fixed;
+  r = run_damprig({"dem", "run", case_file.string(), "-o", out.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (double v : read_dataset(out, "channels/tip_displacement", shape)) ASSERT_EQ(v, 0.0);
+}
+
 }  // namespace
 }  // namespace damprig::testing

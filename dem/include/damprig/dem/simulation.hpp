@@ -67,6 +67,7 @@ struct ContainerSetup {
   double damping_n_s_m = 0.0;          // c_e
   double initial_displacement_m = 0.0;  // y(0)
   double initial_velocity_m_s = 0.0;    // y'(0)
+  double start_time_s = 0.0;            // prescribed: y = A sin 2 pi f (t - start_time_s), its own phase 0
 };
 
 struct SimulationSetup {
