@@ -47,22 +47,6 @@ constexpr double kCrestNoiseMultiple = 10.0;
 // Cycles after the start left out of the scalar FREEVIB estimates (start-up of its filters).
 constexpr std::size_t kFreevibStartCycles = 6;
 
-double median_of(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  auto middle = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), middle, v.end());
-  return *middle;
-}
-
-// Standard deviation of white noise in x from the median absolute second difference: a smooth,
-// oversampled signal contributes almost nothing to the second difference, white noise sqrt(6) s.
-double white_noise_std(std::span<const double> x) {
-  std::vector<double> d;
-  d.reserve(x.size());
-  for (std::size_t k = 1; k + 1 < x.size(); ++k) d.push_back(std::abs(x[k + 1] - 2.0 * x[k] + x[k - 1]));
-  return 1.4826 * median_of(std::move(d)) / std::sqrt(6.0);
-}
-
 // sigma from a weighted regression of ln(envelope) on time (weights envelope^2).
 double envelope_decay_rate(std::span<const double> envelope, double fs) {
   double sw = 0, st = 0, sy = 0, stt = 0, sty = 0;

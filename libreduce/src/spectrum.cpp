@@ -102,6 +102,16 @@ double prominence_of_bin(const PowerSpectrum& spectrum, std::size_t k) {
 
 }  // namespace
 
+double white_noise_std(std::span<const double> x) {
+  if (x.size() < 3) return 0.0;
+  std::vector<double> d;
+  d.reserve(x.size() - 2);
+  for (std::size_t k = 1; k + 1 < x.size(); ++k) d.push_back(std::abs(x[k + 1] - 2.0 * x[k] + x[k - 1]));
+  const auto middle = d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2);
+  std::nth_element(d.begin(), middle, d.end());
+  return 1.4826 * *middle / std::sqrt(6.0);
+}
+
 double peak_prominence(const PowerSpectrum& spectrum, double frequency_hz) {
   if (spectrum.frequency_hz.size() < 3 || spectrum.resolution_hz <= 0.0) return 0.0;
   const auto k = static_cast<std::size_t>(std::clamp(std::round(frequency_hz / spectrum.resolution_hz), 1.0,

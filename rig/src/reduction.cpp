@@ -71,8 +71,8 @@ RecordingReduction reduce_recording(const Recording& recording,
                                            direct ? "tip displacement" : "bridge voltage"));
     }
   }
+  const double radius = recording.number("radius_m");
   {
-    const double radius = recording.number("radius_m");
     if (!(radius >= 0.0) || !std::isfinite(radius)) {
       throw Error(damprig::detail::message(source, ": metadata radius_m = ", radius, " m; the radius of the PD from the rotation axis must be >= 0"));
     }
@@ -130,7 +130,6 @@ RecordingReduction reduce_recording(const Recording& recording,
                                          std::min(kMaxRotationSpeedRevS, fs / 8.0), " rev/s at ", fs,
                                          " Hz sampling); check the tacho or speed channel"));
   }
-  const double radius = recording.number("radius_m");
 
   SegmentationOptions segmentation;
   if (settings.beam) segmentation.expected_frequency_hz = settings.beam->at(whole_speed).natural_frequency_hz;

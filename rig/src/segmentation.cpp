@@ -37,11 +37,7 @@ std::vector<DecaySegment> segment_decays(std::span<const double> x,
   // The floor is the envelope's 10th percentile (a record that holds mostly cam holds), or the
   // in-band level of the white noise (median absolute second difference) when that is lower (a
   // record that is mostly decay, as a DEM run).
-  std::vector<double> second;
-  for (std::size_t k = 1; k + 1 < n; ++k) second.push_back(std::abs(x[k + 1] - 2.0 * x[k] + x[k - 1]));
-  const auto middle = second.begin() + static_cast<std::ptrdiff_t>(second.size() / 2);
-  std::nth_element(second.begin(), middle, second.end());
-  const double noise = 1.4826 * *middle / std::sqrt(6.0) * std::sqrt(2.0 * f0 / fs) * 1.25;
+  const double noise = reduce::white_noise_std(x) * std::sqrt(2.0 * f0 / fs) * 1.25;
   const double floor = std::min(sorted[static_cast<std::size_t>(tenth)], noise);
   const double peak = *std::max_element(envelope.begin(), envelope.end());
   // At least a tenth of the largest envelope, so that a slowly decaying tail does not merge decays.

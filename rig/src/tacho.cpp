@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "damprig/core/error.hpp"
+#include "damprig/reduce/spectrum.hpp"
 
 namespace damprig::rig {
 namespace {
@@ -28,16 +29,12 @@ TachoPulses tacho_pulses(std::span<const double> tacho, double fs, const std::st
   }
   std::vector<double> values(tacho.begin(), tacho.end());
   const double low = percentile(values, 0.05), high = percentile(values, 0.99);
-  // The noise of the channel from the median absolute second difference: the flat tops and bottoms
-  // of a pulse train contribute nothing to it, white noise sqrt(6) sigma.
-  std::vector<double> second;
-  second.reserve(tacho.size());
-  for (std::size_t k = 1; k + 1 < tacho.size(); ++k) second.push_back(std::abs(tacho[k + 1] - 2.0 * tacho[k] + tacho[k - 1]));
-  const double noise = 1.4826 * percentile(second, 0.5) / std::sqrt(6.0);
+  // The noise of the channel: the flat tops and bottoms of a pulse train add nothing to it.
+  const double noise = reduce::white_noise_std(tacho);
   out.noise_v = noise;
   const double peak = *std::max_element(tacho.begin(), tacho.end());
-  // At standstill the channel is noise about a constant level: no pulse stands above it.
-  if (!(std::max(high, peak) - low > kPulseOverNoise * noise) || !(high - low >= 0.0) || peak == low) {
+  // At standstill the channel is noise about a constant level (or flat): no pulse stands above it.
+  if (!(std::max(high, peak) - low > kPulseOverNoise * noise)) {
     out.standstill = true;
     return out;
   }

@@ -74,8 +74,8 @@ TEST(AtomicWrite, MissingFolderIsAClearError) {
   }
 }
 
-// A writer killed during its write leaves .NAME.tmp.<pid>.<n>; the next write of NAME removes it
-// when that process is gone, and leaves the temporaries of a live writer alone.
+// A writer killed during its write leaves .NAME.tmp.<pid>.<n>; the first write into that folder
+// removes the temporaries of writers that are gone, and leaves those of a live writer alone.
 TEST(AtomicWrite, StaleTemporariesOfDeadWritersAreRemoved) {
   const fs::path dir = fs::temp_directory_path() / "damprig_output_file_test_stale";
   fs::remove_all(dir);
@@ -91,7 +91,7 @@ TEST(AtomicWrite, StaleTemporariesOfDeadWritersAreRemoved) {
   write_file_atomically(dir / "out.csv", [](std::ostream& out) { out << "x\n"; });
   EXPECT_FALSE(fs::exists(stale));
   EXPECT_TRUE(fs::exists(live));   // the parent process is alive
-  EXPECT_TRUE(fs::exists(other));  // another output's temporary is not ours to judge now
+  EXPECT_FALSE(fs::exists(other));  // any output's temporary, its writer gone
   EXPECT_TRUE(fs::exists(dir / "out.csv"));
   fs::remove_all(dir);
 }

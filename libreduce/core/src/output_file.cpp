@@ -10,22 +10,23 @@
 #include <atomic>
 #include <fstream>
 #include <memory>
+#include <mutex>
+#include <set>
 
 #include "damprig/core/error.hpp"
 
 namespace damprig {
 
-void remove_stale_temporaries(const std::filesystem::path& path) {
+void remove_stale_temporaries(const std::filesystem::path& folder) {
   namespace fs = std::filesystem;
-  std::string prefix(1, '.');
-  prefix.append(path.filename().string()).append(".tmp.");
-  const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
   std::error_code error;
-  for (fs::directory_iterator it(folder, error), end; !error && it != end; it.increment(error)) {
-    const std::string name = it->path().filename().string();
-    if (name.rfind(prefix, 0) != 0) continue;
+  for (fs::directory_iterator it(folder.empty() ? fs::path(".") : folder, error), end; !error && it != end;
+       it.increment(error)) {
     // .NAME.tmp.<pid>.<n>: the writer's process id; a process that no longer exists left it.
-    const std::string rest = name.substr(prefix.size());
+    const std::string name = it->path().filename().string();
+    const auto tag = name.rfind(".tmp.");
+    if (name.empty() || name[0] != '.' || tag == std::string::npos || tag == 0) continue;
+    const std::string rest = name.substr(tag + 5);
     const auto dot = rest.find('.');
     if (dot == std::string::npos || dot == 0) continue;
     pid_t pid = 0;
@@ -43,7 +44,15 @@ void remove_stale_temporaries(const std::filesystem::path& path) {
 
 std::filesystem::path temporary_path_for(const std::filesystem::path& path) {
   static std::atomic<unsigned> counter{0};
-  remove_stale_temporaries(path);
+  // Each folder is cleaned once per process: a series of writes into one folder (VTK snapshots)
+  // would otherwise scan it once per file.
+  {
+    static std::mutex mutex;
+    static std::set<std::filesystem::path> cleaned;
+    const auto folder = path.parent_path();
+    const std::lock_guard<std::mutex> lock(mutex);
+    if (cleaned.insert(folder).second) remove_stale_temporaries(folder);
+  }
   auto name = path.filename().string();
   name = "." + name + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
   return path.parent_path() / name;

@@ -58,6 +58,11 @@ double prominent_peak_hz(const PowerSpectrum& spectrum,
                          double exclude_width_hz = 0.0,
                          double power_weight_exponent = 0.0);
 
+// Standard deviation of white noise in x from the median absolute second difference (x 1.4826 /
+// sqrt 6): a smooth, oversampled signal (a decay, the flat parts of a pulse train) contributes
+// almost nothing to the second difference. 0 for fewer than three samples.
+double white_noise_std(std::span<const double> x);
+
 // PSD at the bin nearest frequency_hz over the median PSD of the octave around it: about 1 for noise
 // or smooth leakage, large for a resonance or a line.
 double peak_prominence(const PowerSpectrum& spectrum, double frequency_hz);

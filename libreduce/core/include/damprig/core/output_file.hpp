@@ -16,9 +16,9 @@ namespace damprig {
 void write_file_atomically(const std::filesystem::path& path,
                            const std::function<void(std::ostream&)>& write);
 
-// Removes the temporaries .NAME.tmp.<pid>.* beside `path` that processes which no longer exist left
-// behind (a run killed during its write). temporary_path_for calls it.
-void remove_stale_temporaries(const std::filesystem::path& path);
+// Removes the temporaries .NAME.tmp.<pid>.* in `folder` that processes which no longer exist left
+// behind (a run killed during its write). temporary_path_for calls it once per folder and process.
+void remove_stale_temporaries(const std::filesystem::path& folder);
 
 // Temporary name beside `path` used for atomic writes (unique per process and call).
 std::filesystem::path temporary_path_for(const std::filesystem::path& path);
