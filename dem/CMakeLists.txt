@@ -1,4 +1,5 @@
 add_library(damprig_dem
+  src/bed_state.cpp
   src/contact_law.cpp
   src/dem_case.cpp
   src/simulation.cpp
@@ -10,7 +11,11 @@ target_include_directories(damprig_dem PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 find_package(tomlplusplus REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
-target_link_libraries(damprig_dem PUBLIC damprig::core Eigen3::Eigen PRIVATE tomlplusplus::tomlplusplus OpenMP::OpenMP_CXX)
+find_package(HDF5 REQUIRED COMPONENTS C)
+# Bed files are written with damprig::core's private HDF5 layer; hid_t stays behind src/.
+target_include_directories(damprig_dem SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+target_include_directories(damprig_dem PRIVATE ${DAMPRIG_CORE_PRIVATE_INCLUDE_DIR})
+target_link_libraries(damprig_dem PUBLIC damprig::core Eigen3::Eigen PRIVATE tomlplusplus::tomlplusplus OpenMP::OpenMP_CXX ${HDF5_C_LIBRARIES})
 damprig_target_options(damprig_dem)
 # sqrt without the errno branch (the DEM never takes the root of a negative number).
 target_compile_options(damprig_dem PRIVATE -fno-math-errno)

@@ -10,7 +10,6 @@ add_library(damprig_rig
   src/reduction.cpp
   src/results.cpp
   src/daq_import.cpp
-  src/hdf5_file.cpp
   src/segmentation.cpp
   src/strain_calibration.cpp
   src/system_characterization.cpp
@@ -24,6 +23,7 @@ target_include_directories(damprig_rig PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # HDF5 and toml++ stay behind src/.
 target_include_directories(damprig_rig SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+target_include_directories(damprig_rig PRIVATE ${DAMPRIG_CORE_PRIVATE_INCLUDE_DIR})
 target_link_libraries(damprig_rig PUBLIC damprig::reduce Threads::Threads PRIVATE ${HDF5_C_LIBRARIES} PkgConfig::MATIO tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 damprig_target_options(damprig_rig)
 

@@ -64,8 +64,11 @@ damprig_add_test(dem_simulation_test SOURCES dem/simulation_test.cpp LIBRARIES d
 # Long DEM runs (a poured bed): label slow, kept out of the sanitizer pass.
 damprig_add_test(dem_case_test SOURCES dem/dem_case_test.cpp LIBRARIES damprig::dem LABELS "slow")
 damprig_add_test(dem_rotating_frame_test SOURCES dem/rotating_frame_test.cpp LIBRARIES damprig::dem)
-# The DEM CLI test reads RUN.h5 with the HDF5 C API itself, not through the code under test.
+# The DEM CLI test reads RUN.h5 with the HDF5 C API itself, not through the code under test; the
+# bed-state test writes a file that is not a bed with it.
 find_package(HDF5 REQUIRED COMPONENTS C)
+damprig_add_test(dem_bed_state_test SOURCES dem/bed_state_test.cpp LIBRARIES damprig::dem ${HDF5_C_LIBRARIES})
+target_include_directories(dem_bed_state_test SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 damprig_add_test(dem_cli_test SOURCES tools/dem_cli_test.cpp LIBRARIES nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES}
   LABELS "cli")
 target_include_directories(dem_cli_test SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})

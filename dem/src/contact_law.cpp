@@ -21,12 +21,14 @@ ContactLaw::ContactLaw(NormalModel model,
                        double effective_youngs_pa,
                        double effective_shear_pa,
                        const ContactProperties& properties,
-                       double reference_speed_m_s)
+                       double reference_speed_m_s,
+                       RollingModel rolling)
     : model_(model),
       e_star_(effective_youngs_pa),
       g_star_(effective_shear_pa),
       properties_(properties),
-      reference_speed_(reference_speed_m_s) {
+      reference_speed_(reference_speed_m_s),
+      rolling_(rolling) {
   DAMPRIG_CHECK(properties.restitution > 0.0 && properties.restitution <= 1.0, "restitution ", properties.restitution,
                 " must lie in (0, 1]");
   DAMPRIG_CHECK(properties.friction >= 0.0, "friction ", properties.friction, " must not be negative");

@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -15,19 +16,124 @@ namespace {
 
 ContactLaw make_law(const SimulationSetup& s, const Material& other, const ContactProperties& properties) {
   return ContactLaw(s.model, effective_youngs_modulus(s.particle_material, other),
-                    effective_shear_modulus(s.particle_material, other), properties, s.reference_speed_m_s);
+                    effective_shear_modulus(s.particle_material, other), properties, s.reference_speed_m_s,
+                    s.rolling);
 }
+
+// A contact that ends takes the energy still held by its tangential spring and rolling torque with
+// it: it is lost, counted as friction and rolling dissipation. (While sliding, the spring is set so
+// that its force with the dashpot's is the Coulomb force, -(F_t + c_t v_t) / k_t; at separation it
+// still holds c_t^2 v_t^2 / 2 k_t, which does not vanish as the overlap does. Without this the books
+// of a low-restitution, frictionless bed were off by a third of its dissipation.)
+void end_contact(ContactHistory& c, double* d) {
+  d[2] += 0.5 * c.tangential_stiffness_n_m * c.tangential_spring_m.squaredNorm();
+  if (c.rolling_stiffness_nm_rad > 0.0) d[3] += 0.5 * c.rolling_torque_nm.squaredNorm() / c.rolling_stiffness_nm_rad;
+  c = ContactHistory{};
+}
+
+// Steps per timed block when the threads are adaptive, and how often the slower choice is timed
+// again (the machine's load changes).
+constexpr long kTimedBlockSteps = 1000;
+constexpr long kRetimeEvery = 32;
 
 std::size_t index(int i) { return static_cast<std::size_t>(i); }
 
+// Adds one contact update's dissipation to a ball's record (slots: normal, tangential, friction,
+// rolling). Adding the zero of the mechanism that did not act leaves the sums' bits unchanged.
+void add_dissipation(double* d, const ContactResult& r) {
+  d[0] += r.normal_damping_j;
+  d[1] += r.tangential_damping_j;
+  d[2] += r.friction_j;
+  d[3] += r.rolling_j;
+}
+
 }  // namespace
+
+ContactParameters SimulationSetup::contact_parameters() const {
+  ContactParameters p;
+  p.model = model;
+  p.rolling = rolling;
+  p.particle_youngs_modulus_pa = particle_material.youngs_modulus_pa;
+  p.particle_poisson_ratio = particle_material.poisson_ratio;
+  p.wall_youngs_modulus_pa = wall_material.youngs_modulus_pa;
+  p.wall_poisson_ratio = wall_material.poisson_ratio;
+  p.particle_particle = particle_particle;
+  p.particle_wall = particle_wall;
+  p.reference_speed_m_s = reference_speed_m_s;
+  return p;
+}
 
 Simulation::Simulation(SimulationSetup setup, std::vector<Sphere> spheres)
     : setup_(std::move(setup)),
-      spheres_(std::move(spheres)),
       particle_law_(make_law(setup_, setup_.particle_material, setup_.particle_particle)),
       wall_law_(make_law(setup_, setup_.wall_material, setup_.particle_wall)) {
+  BedState state = bed_of(std::move(spheres));
+  if (setup_.container.motion == ContainerMotion::kSdof) {
+    state.container_displacement_m = setup_.container.initial_displacement_m;
+    state.container_velocity_m_s = setup_.container.initial_velocity_m_s;
+  }
+  initialise(state);
+  // The first forces, at rest: velocity Verlet's first half-kick needs them.
+  const int n = static_cast<int>(spheres_.size());
+  for (int i = 0; i < n; ++i) pair_forces(i, 0.0);
+  for (int i = 0; i < n; ++i) gather_forces(i, 0.0);
+  sum_wall_force();
+  container_power_ = -wall_force_.dot(setup_.container.vibration_axis) * y_dot_;
+}
+
+Simulation Simulation::restore(SimulationSetup setup, const BedState& state) {
+  return Simulation(std::move(setup), state, Restoring{});
+}
+
+Simulation::Simulation(SimulationSetup setup, const BedState& state, Restoring)
+    : setup_(std::move(setup)),
+      particle_law_(make_law(setup_, setup_.particle_material, setup_.particle_particle)),
+      wall_law_(make_law(setup_, setup_.wall_material, setup_.particle_wall)) {
+  const std::size_t n = state.balls.size();
+  const auto fail = [](const auto&... what) { throw Error(damprig::detail::message("bed state: ", what...)); };
+  if (state.force_n.size() != n || state.torque_nm.size() != n || state.wall_force_n.size() != n ||
+      state.reference_position_m.size() != n || state.dissipated_j.size() != n) {
+    fail("the per-ball arrays do not all hold ", n, " balls");
+  }
+  initialise(state);
+  // The forces of the last evaluation, as they were (re-evaluating them would move the springs).
+  for (std::size_t id = 0; id < n; ++id) {
+    const std::size_t k = index(slot_[id]);
+    force_[k] = state.force_n[id];
+    torque_[k] = state.torque_nm[id];
+    ball_wall_force_[k] = state.wall_force_n[id];
+    dissipated_[k] = state.dissipated_j[id];
+  }
+  for (const WallHistory& w : state.walls) {
+    if (w.ball < 0 || index(w.ball) >= n || w.wall < 0 || index(w.wall) >= walls_) {
+      fail("wall contact (ball ", w.ball, ", wall ", w.wall, ") lies outside the ", n, " balls and ", walls_, " walls");
+    }
+    wall_state_[index(slot_[index(w.ball)]) * walls_ + index(w.wall)] = w.history;
+  }
+  // Each pair's history goes to the row of the ball that owns it (build_neighbour_list).
+  for (const PairHistory& p : state.pairs) {
+    if (p.first < 0 || p.second < 0 || index(p.first) >= n || index(p.second) >= n || p.first == p.second) {
+      fail("pair (", p.first, ", ", p.second, ") is not two of the ", n, " balls");
+    }
+    const bool first_owns = (p.first + p.second) % 2 == 1 ? p.first < p.second : p.first > p.second;
+    const int owner = slot_[index(first_owns ? p.first : p.second)];
+    const int other = first_owns ? p.second : p.first;
+    bool found = false;
+    for (int q = pair_start_[index(owner)]; q < pair_start_[index(owner) + 1]; ++q) {
+      if (pair_other_id_[index(q)] != other) continue;
+      pair_state_[index(q)] = p.history;
+      touching_[index(q)] = p.history.overlap_m > 0.0 ? 1 : 0;
+      found = true;
+    }
+    if (!found) fail("pair (", p.first, ", ", p.second, ") has a contact history but its balls are apart");
+  }
+  sum_wall_force();
+  container_power_ = -wall_force_.dot(setup_.container.vibration_axis) * y_dot_;
+}
+
+void Simulation::initialise(const BedState& state) {
   DAMPRIG_CHECK(setup_.threads >= 1, "threads ", setup_.threads, " must be at least 1");
+  spheres_ = state.balls;
   for (const Sphere& s : spheres_) {
     DAMPRIG_CHECK(s.radius_m > 0.0, "sphere radius ", s.radius_m, " m must be positive");
     DAMPRIG_CHECK(s.position_m.allFinite() && s.velocity_m_s.allFinite() && s.angular_velocity_rad_s.allFinite(),
@@ -37,20 +143,23 @@ Simulation::Simulation(SimulationSetup setup, std::vector<Sphere> spheres)
     inertia_.push_back(0.4 * m * s.radius_m * s.radius_m);
     inverse_mass_.push_back(1.0 / mass_.back());
     inverse_inertia_.push_back(1.0 / inertia_.back());
-    start_position_.push_back(s.position_m);
   }
+  start_position_ = state.reference_position_m;
   for (auto& p : setup_.planes) p.normal.normalize();
   for (auto& c : setup_.cylinders) c.axis.normalize();
   setup_.rotation_axis.normalize();
   setup_.container.vibration_axis.normalize();
   if (setup_.container.motion == ContainerMotion::kSdof) {
     DAMPRIG_CHECK(setup_.container.mass_kg > 0.0, "container mass ", setup_.container.mass_kg, " kg must be positive");
-    y_ = setup_.container.initial_displacement_m;
-    y_dot_ = setup_.container.initial_velocity_m_s;
   }
+  time_s_ = state.time_s;
+  y_ = state.container_displacement_m;
+  y_dot_ = state.container_velocity_m_s;
+  damper_dissipated_ = state.container_damper_dissipated_j;
+  container_work_ = state.container_work_j;
   walls_ = setup_.planes.size() + setup_.cylinders.size();
   const std::size_t n = spheres_.size();
-  update_container_kinematics(0.0);
+  update_container_kinematics(time_s_);
   force_.assign(n, Eigen::Vector3d::Zero());
   torque_.assign(n, Eigen::Vector3d::Zero());
   wall_state_.assign(n * walls_, ContactState{});
@@ -60,9 +169,53 @@ Simulation::Simulation(SimulationSetup setup, std::vector<Sphere> spheres)
   slot_.resize(n);
   for (std::size_t i = 0; i < n; ++i) id_[i] = slot_[i] = static_cast<int>(i);
   build_neighbour_list();
-  for (int i = 0; i < static_cast<int>(n); ++i) pair_forces(i, 0.0);
-  for (int i = 0; i < static_cast<int>(n); ++i) gather_forces(i, 0.0);
-  sum_wall_force();
+}
+
+BedState Simulation::state() const {
+  BedState s;
+  s.time_s = time_s_;
+  s.container_displacement_m = y_;
+  s.container_velocity_m_s = y_dot_;
+  s.container_damper_dissipated_j = damper_dissipated_;
+  s.container_work_j = container_work_;
+  for (const int k : slot_) {  // in id order
+    const std::size_t i = index(k);
+    s.balls.push_back(spheres_[i]);
+    s.force_n.push_back(force_[i]);
+    s.torque_nm.push_back(torque_[i]);
+    s.wall_force_n.push_back(ball_wall_force_[i]);
+    s.reference_position_m.push_back(start_position_[i]);
+    s.dissipated_j.push_back(dissipated_[i]);
+    for (std::size_t w = 0; w < walls_; ++w) {
+      const ContactState& c = wall_state_[i * walls_ + w];
+      if (c.overlap_m > 0.0) s.walls.push_back({id_[i], static_cast<int>(w), c});
+    }
+  }
+  for (std::size_t i = 0; i < spheres_.size(); ++i) {
+    for (int p = pair_start_[i]; p < pair_start_[i + 1]; ++p) {
+      if (touching_[index(p)] == 0) continue;
+      const int a = id_[i], b = pair_other_id_[index(p)];
+      s.pairs.push_back({std::min(a, b), std::max(a, b), pair_state_[index(p)]});
+    }
+  }
+  std::sort(s.pairs.begin(), s.pairs.end(),
+            [](const PairHistory& x, const PairHistory& y) { return std::pair(x.first, x.second) < std::pair(y.first, y.second); });
+  return s;
+}
+
+void Simulation::set_contact_parameters(const ContactParameters& p) {
+  setup_.model = p.model;
+  setup_.rolling = p.rolling;
+  setup_.particle_material.youngs_modulus_pa = p.particle_youngs_modulus_pa;
+  setup_.particle_material.poisson_ratio = p.particle_poisson_ratio;
+  setup_.wall_material.youngs_modulus_pa = p.wall_youngs_modulus_pa;
+  setup_.wall_material.poisson_ratio = p.wall_poisson_ratio;
+  setup_.particle_particle = p.particle_particle;
+  setup_.particle_wall = p.particle_wall;
+  setup_.reference_speed_m_s = p.reference_speed_m_s;
+  particle_law_ = make_law(setup_, setup_.particle_material, setup_.particle_particle);
+  wall_law_ = make_law(setup_, setup_.wall_material, setup_.particle_wall);
+  stable_step_speed_ = -1.0;  // the stable step depends on the moduli
 }
 
 void Simulation::set_container(const ContainerSetup& container, double displacement_m, double velocity_m_s) {
@@ -71,6 +224,7 @@ void Simulation::set_container(const ContainerSetup& container, double displacem
   y_ = displacement_m;
   y_dot_ = velocity_m_s;
   update_container_kinematics(time_s_);
+  container_power_ = -wall_force_.dot(setup_.container.vibration_axis) * y_dot_;
 }
 
 void Simulation::update_container_kinematics(double t) {
@@ -291,76 +445,6 @@ void Simulation::build_neighbour_list() {
   ++rebuilds_;
 }
 
-void Simulation::contact(const Eigen::Vector3d& n, double overlap, const Eigen::Vector3d& v_rel,
-                         const Eigen::Vector3d& w_rel, double r_eff, double m_eff, const ContactLaw& law, double dt,
-                         ContactState& c, double* dissipated, Eigen::Vector3d& force, Eigen::Vector3d& tangential,
-                         Eigen::Vector3d& rolling) const {
-  // Spring energies at the end of the previous step, with their stiffness then.
-  const double tangential_before = 0.5 * c.tangential_stiffness * c.tangential_spring_m.squaredNorm();
-  const ContactCoefficients k = law.at(overlap, r_eff, m_eff);
-  c.overlap_m = overlap;
-  c.tangential_stiffness = k.tangential_stiffness;
-  const double v_n = v_rel.dot(n);  // separation rate (negative while approaching)
-  const double normal_force = k.normal_stiffness * overlap - k.normal_damping * v_n;
-  const Eigen::Vector3d v_t = v_rel - v_n * n;
-  // Keep the spring in the current tangent plane (rotate it, preserving its length), then extend it.
-  Eigen::Vector3d& spring = c.tangential_spring_m;
-  const double length2 = spring.squaredNorm();
-  if (length2 > 0.0) {
-    spring -= spring.dot(n) * n;
-    const double projected2 = spring.squaredNorm();
-    if (projected2 > 0.0) spring *= std::sqrt(length2 / projected2);
-  }
-  spring += v_t * dt;
-  tangential = -k.tangential_stiffness * spring - k.tangential_damping * v_t;
-  const double limit = law.friction() * std::abs(normal_force);
-  const double tangential2 = tangential.squaredNorm();
-  const bool sliding = tangential2 > limit * limit;
-  if (sliding) {
-    tangential *= limit / std::sqrt(tangential2);  // the spring follows the Coulomb force
-    if (k.tangential_stiffness > 0.0) {
-      spring = (-1.0 / k.tangential_stiffness) * (tangential + k.tangential_damping * v_t);
-    } else {
-      spring.setZero();
-    }
-  }
-  // Dissipation: the normal dashpot's power; in the tangent plane, the work of the tangential force
-  // on the relative motion that the spring did not store (dashpot while sticking, Coulomb sliding).
-  dissipated[kNormal] += k.normal_damping * v_n * v_n * dt;
-  const double tangential_after = 0.5 * k.tangential_stiffness * spring.squaredNorm();
-  dissipated[sliding ? kFriction : kTangential] += -tangential.dot(v_t) * dt - (tangential_after - tangential_before);
-  force = normal_force * n + tangential;
-
-  rolling.setZero();
-  const double mu_r = law.rolling_friction();
-  if (setup_.rolling == RollingModel::kNone || mu_r <= 0.0) return;
-  const Eigen::Vector3d w_r = w_rel - w_rel.dot(n) * n;  // no twist about the normal
-  const double cap = mu_r * r_eff * std::abs(normal_force);
-  if (setup_.rolling == RollingModel::kConstantTorque) {
-    const double speed = w_r.norm();
-    if (speed > 0.0) rolling = -cap / speed * w_r;
-    dissipated[kRolling] += -rolling.dot(w_r) * dt;
-    return;
-  }
-  // Elastic-plastic spring: rotate into the tangent plane, extend, cap; work not stored is lost.
-  const double rolling_before = c.rolling_stiffness > 0.0 ? 0.5 * c.rolling_torque_nm.squaredNorm() / c.rolling_stiffness : 0.0;
-  const double k_r = 2.25 * k.normal_stiffness * mu_r * mu_r * r_eff * r_eff;
-  Eigen::Vector3d& torque = c.rolling_torque_nm;
-  const double size2 = torque.squaredNorm();
-  if (size2 > 0.0) {
-    torque -= torque.dot(n) * n;
-    const double projected2 = torque.squaredNorm();
-    if (projected2 > 0.0) torque *= std::sqrt(size2 / projected2);
-  }
-  torque -= k_r * dt * w_r;
-  const double torque2 = torque.squaredNorm();
-  if (torque2 > cap * cap) torque *= cap / std::sqrt(torque2);
-  c.rolling_stiffness = k_r;
-  rolling = torque;
-  const double rolling_after = k_r > 0.0 ? 0.5 * torque.squaredNorm() / k_r : 0.0;
-  dissipated[kRolling] += -rolling.dot(w_r) * dt - (rolling_after - rolling_before);
-}
-
 void Simulation::pair_forces(int i, double dt) {
   const Sphere& a = spheres_[index(i)];
   double* dissipated = dissipated_[index(i)].data();
@@ -373,7 +457,7 @@ void Simulation::pair_forces(int i, double dt) {
     ContactState& state = pair_state_[index(p)];
     if (distance2 >= reach * reach) {
       if (touching_[index(p)] != 0) {  // a contact that ended loses its history
-        state = ContactState{};
+        end_contact(state, dissipated);
         touching_[index(p)] = 0;
       }
       continue;
@@ -385,15 +469,16 @@ void Simulation::pair_forces(int i, double dt) {
     const Eigen::Vector3d v_rel = a.velocity_m_s - b.velocity_m_s -
                                   (a.radius_m * a.angular_velocity_rad_s + b.radius_m * b.angular_velocity_rad_s).cross(normal);
     const PairConstants& k = pair_constants_[index(p)];
-    Eigen::Vector3d force, tangential, rolling;
-    contact(normal, reach - distance, v_rel, a.angular_velocity_rad_s - b.angular_velocity_rad_s, k.effective_radius_m,
-            k.effective_mass_kg,
-            particle_law_, dt, state, dissipated, force, tangential, rolling);
+    ContactResult r;
+    particle_law_.update({normal, reach - distance, v_rel, a.angular_velocity_rad_s - b.angular_velocity_rad_s,
+                          k.effective_radius_m, k.effective_mass_kg, dt},
+                         state, r);
+    add_dissipation(dissipated, r);
     PairLoad& load = pair_load_[index(p)];
-    load.force_n = force;
-    const Eigen::Vector3d lever = normal.cross(tangential);  // (-r n) x t = -r (n x t) on either ball
-    load.torque_i = rolling - a.radius_m * lever;
-    load.torque_j = -rolling - b.radius_m * lever;
+    load.force_n = r.force_n;
+    const Eigen::Vector3d lever = normal.cross(r.tangential_force_n);  // (-r n) x t = -r (n x t) on either ball
+    load.torque_i = r.rolling_torque_nm - a.radius_m * lever;
+    load.torque_j = -r.rolling_torque_nm - b.radius_m * lever;
   }
 }
 
@@ -423,16 +508,16 @@ void Simulation::gather_forces(int i, double dt) {
   const auto wall_contact = [&](const Eigen::Vector3d& normal, double overlap) {
     ContactState& state = wall_state_[s * walls_ + w];
     if (overlap <= 0.0) {
-      if (state.overlap_m > 0.0) state = ContactState{};
+      if (state.overlap_m > 0.0) end_contact(state, dissipated);
       return;
     }
     const Eigen::Vector3d v_rel = a.velocity_m_s - wall_velocity + a.angular_velocity_rad_s.cross(-a.radius_m * normal);
-    Eigen::Vector3d force, tangential, rolling;
-    contact(normal, overlap, v_rel, a.angular_velocity_rad_s, a.radius_m, mass_[s], wall_law_, dt, state, dissipated,
-            force, tangential, rolling);
-    f += force;
-    t += (-a.radius_m * normal).cross(tangential) + rolling;
-    on_walls -= force;
+    ContactResult r;
+    wall_law_.update({normal, overlap, v_rel, a.angular_velocity_rad_s, a.radius_m, mass_[s], dt}, state, r);
+    add_dissipation(dissipated, r);
+    f += r.force_n;
+    t += (-a.radius_m * normal).cross(r.tangential_force_n) + r.rolling_torque_nm;
+    on_walls -= r.force_n;
   };
   for (const PlaneWall& p : setup_.planes) {
     wall_contact(p.normal, a.radius_m - (a.position_m - p.point_m - wall_offset).dot(p.normal));
@@ -471,6 +556,54 @@ void Simulation::run(double dt, long steps, double max_impact_speed_m_s) {
     throw Error(damprig::detail::message("time step ", dt, " s exceeds the stability limit ", stable_step_,
                                          " s (0.2 Rayleigh step, 1/20 of the contact time)"));
   }
+  if (steps <= 0) return;
+  view_valid_ = false;
+  const int n = static_cast<int>(spheres_.size());
+  // Below a few hundred balls a step is shorter than the threads' barriers: run serially (the result
+  // is the same either way).
+  const int threads = std::min(setup_.threads, std::max(1, n / std::max(1, setup_.min_balls_per_thread)));
+  if (threads == 1) {
+    step_loop<false>(dt, steps, 1);
+    serial_steps_ += steps;
+    return;
+  }
+  if (!setup_.adaptive_threads) {
+    step_loop<true>(dt, steps, threads);
+    threaded_steps_ += steps;
+    return;
+  }
+  // Blocks of steps, each timed: the first with one thread, the next with the team, then whichever
+  // was faster, timing the other again now and then. The numbers do not depend on the choice.
+  using Clock = std::chrono::steady_clock;
+  for (long done = 0; done < steps;) {
+    const long block = std::min(kTimedBlockSteps, steps - done);
+    bool threaded = false;
+    if (serial_step_s_ < 0.0) {
+      threaded = false;
+    } else if (threaded_step_s_ < 0.0) {
+      threaded = true;
+    } else {
+      threaded = threaded_step_s_ < serial_step_s_;
+      if (timed_blocks_ % kRetimeEvery == kRetimeEvery - 1) threaded = !threaded;
+    }
+    const auto started = Clock::now();
+    if (threaded) {
+      step_loop<true>(dt, block, threads);
+      threaded_steps_ += block;
+    } else {
+      step_loop<false>(dt, block, 1);
+      serial_steps_ += block;
+    }
+    const double per_step = std::chrono::duration<double>(Clock::now() - started).count() / static_cast<double>(block);
+    // Only whole blocks are timed: a short one (the end of a run) includes the start's overhead.
+    if (block == kTimedBlockSteps) (threaded ? threaded_step_s_ : serial_step_s_) = per_step;
+    ++timed_blocks_;
+    done += block;
+  }
+}
+
+template <bool kParallel>
+void Simulation::step_loop(double dt, long steps, int threads) {
   const ContainerSetup& box = setup_.container;
   const bool sdof = box.motion == ContainerMotion::kSdof;
   const auto container_acceleration = [&] {
@@ -507,42 +640,22 @@ void Simulation::run(double dt, long steps, double max_impact_speed_m_s) {
       const double half = y_dot_;
       y_dot_ += 0.5 * dt * container_acceleration();
       damper_dissipated_ += box.damping_n_s_m * half * half * dt;
+    } else {
+      // A driven container's work on the balls, -F_walls . v_walls, by the trapezoidal rule.
+      const double power = -wall_force_.dot(box.vibration_axis) * y_dot_;
+      container_work_ += 0.5 * dt * (container_power_ + power);
+      container_power_ = power;
     }
   };
-  if (steps <= 0) return;
-  view_valid_ = false;
-  // Below a few hundred balls a step is shorter than the threads' barriers: run serially (the result
-  // is the same either way).
-  const int threads = std::min(setup_.threads, std::max(1, n / std::max(1, setup_.min_balls_per_thread)));
-  // Each ball's second half-kick of one step and first half-kick and drift of the next are one loop
-  // (they need only that ball's force), so that a step has three synchronisation points: after the
-  // pair forces, after the balls' update, and after the container's update and any rebuild.
-  if (threads == 1) {
-    double moved2 = 0.0;
-    for (int i = 0; i < n; ++i) moved2 = std::max(moved2, first_half(i));
-    between(moved2);
-    for (long step = 0; step < steps; ++step) {
-      const bool last = step + 1 == steps;
-      for (int i = 0; i < n; ++i) pair_forces(i, dt);
-      moved2 = 0.0;
-      for (int i = 0; i < n; ++i) {
-        second_half(i);
-        if (!last) moved2 = std::max(moved2, first_half(i));
-      }
-      finish();
-      if (!last) between(moved2);
-    }
-    return;
-  }
-  // The same with the balls shared among the threads: contiguous runs of slots (slabs of space),
-  // cut so that each thread has about the same number of candidate pairs and contacts to visit
-  // (a bed's floor layers have more than its free surface), and recut after every rebuild. Each
-  // thread's largest displacement goes to its own slot (a max does not depend on the order).
+  // The balls are shared among the threads as contiguous runs of slots (slabs of space), cut so
+  // that each thread has about the same number of candidate pairs and contacts to visit (a bed's
+  // floor layers have more than its free surface), and recut after every rebuild; separate cuts for
+  // the pair phase (candidates, contacts of the pairs a ball owns) and the update phase (its pairs to
+  // sum, its wall contacts), which barriers separate. Each thread's largest displacement goes to its
+  // own slot (a max does not depend on the order). Without the threads it is one run of all balls.
   std::vector<double> moved_by_thread(index(threads), 0.0);
-  // Separate cuts for the pair phase (candidates, contacts of the pairs a ball owns) and the
-  // update phase (its pairs to sum, its wall contacts), each balanced on its own: the phases are
-  // separated by barriers.
-  std::vector<int> bounds(index(threads) + 1, 0), pair_bounds(index(threads) + 1, 0);
+  std::vector<int> bounds(index(threads) + 1, n), pair_bounds(index(threads) + 1, n);
+  bounds[0] = pair_bounds[0] = 0;
   const auto cut_by = [&](std::vector<int>& at, const auto& weight) {
     double total = 0.0;
     for (int i = 0; i < n; ++i) total += weight(i);
@@ -556,6 +669,7 @@ void Simulation::run(double dt, long steps, double max_impact_speed_m_s) {
     at[index(threads)] = n;
   };
   const auto cut = [&] {
+    if (threads == 1) return;
     cut_by(pair_bounds, [&](int i) {
       double w = 1.0;
       for (int p = pair_start_[index(i)]; p < pair_start_[index(i) + 1]; ++p) w += touching_[index(p)] != 0 ? 5.0 : 1.0;
@@ -577,19 +691,34 @@ void Simulation::run(double dt, long steps, double max_impact_speed_m_s) {
       cut_at = rebuilds_;
     }
   };
-#pragma omp parallel num_threads(threads) default(shared)
-  {
-    const std::size_t me = index(omp_get_thread_num());
+  // Each ball's second half-kick of one step and first half-kick and drift of the next are one loop
+  // (they need only that ball's force), so that a step has three synchronisation points: after the
+  // pair forces, after the balls' update, and after the container's update and any rebuild.
+  const auto team = [&] {
+    std::size_t me = 0;
+    if constexpr (kParallel) me = index(omp_get_thread_num());
+    const auto barrier = [] {
+      if constexpr (kParallel) {
+#pragma omp barrier
+      }
+    };
+    const auto by_one = [](const auto& work) {  // one thread works, the others wait for it
+      if constexpr (kParallel) {
+#pragma omp single
+        work();
+      } else {
+        work();
+      }
+    };
     double moved2 = 0.0;
     for (int i = bounds[me]; i < bounds[me + 1]; ++i) moved2 = std::max(moved2, first_half(i));
     moved_by_thread[me] = moved2;
-#pragma omp barrier
-#pragma omp single
-    rebuild_and_cut(largest());
+    barrier();
+    by_one([&] { rebuild_and_cut(largest()); });
     for (long step = 0; step < steps; ++step) {
       const bool last = step + 1 == steps;
       for (int i = pair_bounds[me]; i < pair_bounds[me + 1]; ++i) pair_forces(i, dt);
-#pragma omp barrier
+      barrier();
       moved2 = 0.0;
       const int begin = bounds[me], end = bounds[me + 1];  // read before the single may recut them
       for (int i = begin; i < end; ++i) {
@@ -597,13 +726,18 @@ void Simulation::run(double dt, long steps, double max_impact_speed_m_s) {
         if (!last) moved2 = std::max(moved2, first_half(i));
       }
       moved_by_thread[me] = moved2;
-#pragma omp barrier
-#pragma omp single
-      {
+      barrier();
+      by_one([&] {
         finish();
         if (!last) rebuild_and_cut(largest());
-      }
+      });
     }
+  };
+  if constexpr (kParallel) {
+#pragma omp parallel num_threads(threads) default(shared)
+    team();
+  } else {
+    team();
   }
 }
 
@@ -676,11 +810,12 @@ EnergyState Simulation::energy() const {
     e.container_potential_j = 0.5 * setup_.container.stiffness_n_m * y_ * y_;
   }
   e.container_damper_dissipated_j = damper_dissipated_;
+  e.container_work_j = container_work_;
   const auto stored = [&e](const ContactState& c, const ContactLaw& law, double r_eff, double m_eff) {
     if (c.overlap_m <= 0.0) return;
     e.normal_elastic_j += law.normal_elastic_energy(c.overlap_m, r_eff, m_eff);
-    e.tangential_elastic_j += 0.5 * c.tangential_stiffness * c.tangential_spring_m.squaredNorm();
-    if (c.rolling_stiffness > 0.0) e.rolling_elastic_j += 0.5 * c.rolling_torque_nm.squaredNorm() / c.rolling_stiffness;
+    e.tangential_elastic_j += 0.5 * c.tangential_stiffness_n_m * c.tangential_spring_m.squaredNorm();
+    if (c.rolling_stiffness_nm_rad > 0.0) e.rolling_elastic_j += 0.5 * c.rolling_torque_nm.squaredNorm() / c.rolling_stiffness_nm_rad;
   };
   for (const int k : slot_) {
     const std::size_t i = index(k);

@@ -1,10 +1,12 @@
 # damprig::core: what every damprig library shares and none owns: the error type and checks, the
-# version for provenance, atomic result files with input checksums, unknown-key messages.
+# version for provenance, atomic result files with input checksums, unknown-key messages, and (private
+# to the project) the RAII layer over the HDF5 C API that rig and dem write their files with.
 configure_file(src/version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
 
 add_library(damprig_core
   src/config_keys.cpp
   src/error.cpp
+  src/hdf5_file.cpp
   src/output_file.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
 add_library(damprig::core ALIAS damprig_core)
@@ -13,8 +15,12 @@ target_include_directories(damprig_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(damprig_core PUBLIC cxx_std_20)
-# OpenSSL (SHA-256) stays behind src/.
-target_link_libraries(damprig_core PRIVATE OpenSSL::Crypto)
+# OpenSSL (SHA-256) and HDF5 stay behind src/.
+find_package(HDF5 REQUIRED COMPONENTS C)
+target_include_directories(damprig_core SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+target_link_libraries(damprig_core PRIVATE OpenSSL::Crypto ${HDF5_C_LIBRARIES})
+# src/hdf5_file.hpp is shared with rig and dem through this (build-tree only) folder.
+set(DAMPRIG_CORE_PRIVATE_INCLUDE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/src CACHE INTERNAL "damprig::core's private headers")
 damprig_target_options(damprig_core)
 
 install(TARGETS damprig_core EXPORT damprigTargets

@@ -49,11 +49,11 @@ std::string Recording::text(std::string_view key, const std::string& fallback) c
 }
 
 Recording read_recording(const std::filesystem::path& path) {
-  const auto file = detail::File::open_read_only(path);
+  const auto file = hdf5::File::open_read_only(path);
   const std::string name = path.string();
   Recording r;
   r.source = path;
-  auto root = detail::read_attributes(file, file.root(), "the root group");
+  auto root = hdf5::read_attributes(file, file.root(), "the root group");
   const auto format = root.find("format");
   if (format == root.end() || !std::holds_alternative<std::string>(format->second) ||
       std::get<std::string>(format->second) != kFormat) {
@@ -74,25 +74,25 @@ Recording read_recording(const std::filesystem::path& path) {
   if (const auto start = root.find("start_time"); start != root.end() && std::holds_alternative<std::string>(start->second)) {
     r.start_time = std::get<std::string>(start->second);
   }
-  if (detail::has_link(file.root(), "metadata")) {
-    const auto group = detail::open_group(file, file.root(), "metadata");
-    r.metadata = detail::read_attributes(file, group.get(), "/metadata");
+  if (hdf5::has_link(file.root(), "metadata")) {
+    const auto group = hdf5::open_group(file, file.root(), "metadata");
+    r.metadata = hdf5::read_attributes(file, group.get(), "/metadata");
   }
-  if (detail::has_link(file.root(), "truth")) {
-    const auto group = detail::open_group(file, file.root(), "truth");
-    r.truth = detail::read_attributes(file, group.get(), "/truth");
+  if (hdf5::has_link(file.root(), "truth")) {
+    const auto group = hdf5::open_group(file, file.root(), "truth");
+    r.truth = hdf5::read_attributes(file, group.get(), "/truth");
   }
-  if (detail::has_link(file.root(), "provenance")) {
-    const auto group = detail::open_group(file, file.root(), "provenance");
-    r.provenance = detail::read_attributes(file, group.get(), "/provenance");
+  if (hdf5::has_link(file.root(), "provenance")) {
+    const auto group = hdf5::open_group(file, file.root(), "provenance");
+    r.provenance = hdf5::read_attributes(file, group.get(), "/provenance");
   }
-  const auto channels = detail::open_group(file, file.root(), "channels");
-  for (const auto& channel_name : detail::link_names(file, channels.get(), "/channels")) {
+  const auto channels = hdf5::open_group(file, file.root(), "channels");
+  for (const auto& channel_name : hdf5::link_names(file, channels.get(), "/channels")) {
     Channel c;
     c.name = channel_name;
-    c.samples = detail::read_vector(file, channels.get(), channel_name);
-    detail::Handle dataset(H5Dopen2(channels.get(), channel_name.c_str(), H5P_DEFAULT), H5Dclose);
-    const auto attributes = detail::read_attributes(file, dataset.get(), "/channels/" + channel_name);
+    c.samples = hdf5::read_vector(file, channels.get(), channel_name);
+    hdf5::Handle dataset(H5Dopen2(channels.get(), channel_name.c_str(), H5P_DEFAULT), H5Dclose);
+    const auto attributes = hdf5::read_attributes(file, dataset.get(), "/channels/" + channel_name);
     const auto unit = attributes.find("unit");
     if (unit == attributes.end() || !std::holds_alternative<std::string>(unit->second)) {
       throw Error(message(name, ": channel '", channel_name, "' has no unit attribute"));
@@ -117,37 +117,37 @@ Recording read_recording(const std::filesystem::path& path) {
 
 void write_recording(const std::filesystem::path& path, const Recording& recording) {
   DAMPRIG_CHECK(recording.sample_rate_hz > 0.0, "sample rate ", recording.sample_rate_hz, " Hz");
-  detail::write_file_atomically(path, [&](detail::File& file) {
-    detail::write_attribute(file, file.root(), "format", std::string(kFormat));
-    detail::write_attribute(file, file.root(), "format_version", kFormatVersion);
-    detail::write_attribute(file, file.root(), "sample_rate_hz", recording.sample_rate_hz);
-    detail::write_attribute(file, file.root(), "start_time", recording.start_time);
-    const auto channels = detail::create_group(file, file.root(), "channels");
+  hdf5::write_file_atomically(path, [&](hdf5::File& file) {
+    hdf5::write_attribute(file, file.root(), "format", std::string(kFormat));
+    hdf5::write_attribute(file, file.root(), "format_version", kFormatVersion);
+    hdf5::write_attribute(file, file.root(), "sample_rate_hz", recording.sample_rate_hz);
+    hdf5::write_attribute(file, file.root(), "start_time", recording.start_time);
+    const auto channels = hdf5::create_group(file, file.root(), "channels");
     for (const Channel& c : recording.channels) {
-      detail::write_vector(file, channels.get(), c.name, c.samples);
-      detail::Handle dataset(H5Dopen2(channels.get(), c.name.c_str(), H5P_DEFAULT), H5Dclose);
-      detail::write_attribute(file, dataset.get(), "unit", c.unit);
-      detail::write_attribute(file, dataset.get(), "quantity", c.quantity);
+      hdf5::write_vector(file, channels.get(), c.name, c.samples);
+      hdf5::Handle dataset(H5Dopen2(channels.get(), c.name.c_str(), H5P_DEFAULT), H5Dclose);
+      hdf5::write_attribute(file, dataset.get(), "unit", c.unit);
+      hdf5::write_attribute(file, dataset.get(), "quantity", c.quantity);
     }
     for (const ExtraArray& a : recording.arrays) {
       // Nested groups, created once each.
       hid_t at = file.root();
-      std::vector<detail::Handle> groups;
+      std::vector<hdf5::Handle> groups;
       std::size_t from = 0;
       while (from < a.group.size()) {
         const std::size_t to = std::min(a.group.find('/', from), a.group.size());
         const std::string part = a.group.substr(from, to - from);
-        groups.push_back(detail::has_link(at, part) ? detail::open_group(file, at, part) : detail::create_group(file, at, part));
+        groups.push_back(hdf5::has_link(at, part) ? hdf5::open_group(file, at, part) : hdf5::create_group(file, at, part));
         at = groups.back().get();
         from = to + 1;
       }
-      detail::write_array(file, at, a.name, a.shape, a.values);
-      detail::Handle dataset(H5Dopen2(at, a.name.c_str(), H5P_DEFAULT), H5Dclose);
-      detail::write_attribute(file, dataset.get(), "unit", a.unit);
+      hdf5::write_array(file, at, a.name, a.shape, a.values);
+      hdf5::Handle dataset(H5Dopen2(at, a.name.c_str(), H5P_DEFAULT), H5Dclose);
+      hdf5::write_attribute(file, dataset.get(), "unit", a.unit);
     }
-    detail::write_attribute_group(file, file.root(), "metadata", recording.metadata);
-    if (!recording.truth.empty()) detail::write_attribute_group(file, file.root(), "truth", recording.truth);
-    detail::write_attribute_group(file, file.root(), "provenance", recording.provenance);
+    hdf5::write_attribute_group(file, file.root(), "metadata", recording.metadata);
+    if (!recording.truth.empty()) hdf5::write_attribute_group(file, file.root(), "truth", recording.truth);
+    hdf5::write_attribute_group(file, file.root(), "provenance", recording.provenance);
   });
 }
 

@@ -31,18 +31,18 @@ void write_results(const std::filesystem::path& path,
   provenance["tool"] = std::string("damprig");
   provenance["version"] = std::string(damprig::version());
   provenance["commit"] = std::string(damprig::git_commit());
-  detail::write_file_atomically(path, [&](detail::File& file) {
-    detail::write_attribute(file, file.root(), "format", std::string(kFormat));
-    detail::write_attribute(file, file.root(), "format_version", 1.0);
-    detail::write_attribute_group(file, file.root(), "provenance", provenance);
-    const auto recordings_group = detail::create_group(file, file.root(), "recordings");
-    const auto decays_group = detail::create_group(file, file.root(), "decays");
+  hdf5::write_file_atomically(path, [&](hdf5::File& file) {
+    hdf5::write_attribute(file, file.root(), "format", std::string(kFormat));
+    hdf5::write_attribute(file, file.root(), "format_version", 1.0);
+    hdf5::write_attribute_group(file, file.root(), "provenance", provenance);
+    const auto recordings_group = hdf5::create_group(file, file.root(), "recordings");
+    const auto decays_group = hdf5::create_group(file, file.root(), "decays");
     for (const RecordingReduction& r : recordings) {
-      const auto g = detail::create_group(file, recordings_group.get(), r.recording);
-      detail::write_attribute(file, g.get(), "path", r.path.string());
-      detail::write_attribute(file, g.get(), "sha256", r.sha256);
-      detail::write_attribute(file, g.get(), "error", r.error);
-      detail::write_attribute(file, g.get(), "decays", static_cast<double>(r.decays.size()));
+      const auto g = hdf5::create_group(file, recordings_group.get(), r.recording);
+      hdf5::write_attribute(file, g.get(), "path", r.path.string());
+      hdf5::write_attribute(file, g.get(), "sha256", r.sha256);
+      hdf5::write_attribute(file, g.get(), "error", r.error);
+      hdf5::write_attribute(file, g.get(), "decays", static_cast<double>(r.decays.size()));
       for (const DecayResult& d : r.decays) {
         const Metadata scalars{{"recording", d.recording},
                                {"index", static_cast<double>(d.index)},
@@ -67,8 +67,8 @@ void write_results(const std::filesystem::path& path,
                                {"damping_ratio_logdec", d.analysis.damping_ratio_logdec},
                                {"natural_frequency_hz_freevib", d.analysis.natural_frequency_hz_freevib},
                                {"damping_ratio_freevib", d.analysis.damping_ratio_freevib}};
-        detail::write_attribute_group(file, decays_group.get(), decay_group_name(d), scalars);
-        const auto dg = detail::open_group(file, decays_group.get(), decay_group_name(d));
+        hdf5::write_attribute_group(file, decays_group.get(), decay_group_name(d), scalars);
+        const auto dg = hdf5::open_group(file, decays_group.get(), decay_group_name(d));
         std::vector<double> t, a, f, zeta, gamma, ratio, cycle;
         for (const DecayCurvePoint& p : d.curve) {
           cycle.push_back(static_cast<double>(p.cycle));
@@ -79,19 +79,19 @@ void write_results(const std::filesystem::path& path,
           gamma.push_back(p.gamma);
           ratio.push_back(std::isfinite(p.gamma_ratio) ? p.gamma_ratio : -1.0);
         }
-        detail::write_vector(file, dg.get(), "t_s", t);
-        detail::write_vector(file, dg.get(), "amplitude_m", a);
-        detail::write_vector(file, dg.get(), "natural_frequency_hz", f);
-        detail::write_vector(file, dg.get(), "damping_ratio", zeta);
-        detail::write_vector(file, dg.get(), "gamma", gamma);
-        detail::write_vector(file, dg.get(), "gamma_over_gamma_r", ratio);
-        detail::write_vector(file, dg.get(), "cycle", cycle);
-        detail::write_attribute(file, dg.get(), "segment_start_s", d.segment_start_s);
-        detail::write_attribute(file, dg.get(), "sample_rate_hz", d.sample_rate_hz);
-        detail::write_vector(file, dg.get(), "tip_displacement_m", d.tip_displacement_m);
+        hdf5::write_vector(file, dg.get(), "t_s", t);
+        hdf5::write_vector(file, dg.get(), "amplitude_m", a);
+        hdf5::write_vector(file, dg.get(), "natural_frequency_hz", f);
+        hdf5::write_vector(file, dg.get(), "damping_ratio", zeta);
+        hdf5::write_vector(file, dg.get(), "gamma", gamma);
+        hdf5::write_vector(file, dg.get(), "gamma_over_gamma_r", ratio);
+        hdf5::write_vector(file, dg.get(), "cycle", cycle);
+        hdf5::write_attribute(file, dg.get(), "segment_start_s", d.segment_start_s);
+        hdf5::write_attribute(file, dg.get(), "sample_rate_hz", d.sample_rate_hz);
+        hdf5::write_vector(file, dg.get(), "tip_displacement_m", d.tip_displacement_m);
       }
     }
-    const auto zones_group = detail::create_group(file, file.root(), "zones");
+    const auto zones_group = hdf5::create_group(file, file.root(), "zones");
     for (const DampingZones& z : zones) {
       const Metadata values{{"status", z.status},
                             {"points", static_cast<double>(z.points)},
@@ -102,57 +102,57 @@ void write_results(const std::filesystem::path& path,
                             {"high_zone_limit_gamma_r", z.high_zone_limit_gamma_r},
                             {"low_zone_limit_gamma_r", z.low_zone_limit_gamma_r},
                             {"reference_damping_ratio", z.reference_damping_ratio}};
-      detail::write_attribute_group(file, zones_group.get(), z.configuration, values);
+      hdf5::write_attribute_group(file, zones_group.get(), z.configuration, values);
     }
   });
 }
 
 ResultsFile read_results(const std::filesystem::path& path) {
-  const auto file = detail::File::open_read_only(path);
-  const auto root = detail::read_attributes(file, file.root(), "the root group");
-  if (detail::attribute_text(root, "format") != kFormat) {
+  const auto file = hdf5::File::open_read_only(path);
+  const auto root = hdf5::read_attributes(file, file.root(), "the root group");
+  if (hdf5::attribute_text(root, "format") != kFormat) {
     throw Error(message(path.string(), ": not a damprig results file (root attribute format != '", kFormat, "')"));
   }
   ResultsFile out;
   {
-    const auto g = detail::open_group(file, file.root(), "provenance");
-    out.provenance = detail::read_attributes(file, g.get(), "/provenance");
+    const auto g = hdf5::open_group(file, file.root(), "provenance");
+    out.provenance = hdf5::read_attributes(file, g.get(), "/provenance");
   }
-  const auto decays = detail::open_group(file, file.root(), "decays");
-  for (const auto& name : detail::link_names(file, decays.get(), "/decays")) {
-    const auto g = detail::open_group(file, decays.get(), name);
-    const auto a = detail::read_attributes(file, g.get(), "/decays/" + name);
+  const auto decays = hdf5::open_group(file, file.root(), "decays");
+  for (const auto& name : hdf5::link_names(file, decays.get(), "/decays")) {
+    const auto g = hdf5::open_group(file, decays.get(), name);
+    const auto a = hdf5::read_attributes(file, g.get(), "/decays/" + name);
     DecayResult d;
-    d.recording = detail::attribute_text(a, "recording");
-    d.index = static_cast<std::size_t>(detail::attribute_number(a, "index"));
-    d.configuration = detail::attribute_text(a, "configuration");
-    d.container_id = detail::attribute_text(a, "container_id");
-    d.ball_diameter_m = detail::attribute_number(a, "ball_diameter_m");
-    d.radius_m = detail::attribute_number(a, "radius_m");
-    d.accepted = detail::attribute_number(a, "accepted") > 0.5;
-    d.reason = detail::attribute_text(a, "reason");
-    d.rotation_speed_rev_s = detail::attribute_number(a, "rotation_speed_rev_s");
-    d.gamma_r = detail::attribute_number(a, "gamma_r");
-    d.strain_to_tip_ratio = detail::attribute_number(a, "strain_to_tip_ratio");
-    d.release_gamma = detail::attribute_number(a, "release_gamma");
-    d.analysis.start_time_s = detail::attribute_number(a, "start_time_s");
-    d.analysis.end_time_s = detail::attribute_number(a, "end_time_s");
-    d.analysis.natural_frequency_hz = detail::attribute_number(a, "natural_frequency_hz");
-    d.analysis.damping_ratio = detail::attribute_number(a, "damping_ratio");
-    d.analysis.damping_ratio_logdec = detail::attribute_number(a, "damping_ratio_logdec");
-    d.analysis.damping_ratio_freevib = detail::attribute_number(a, "damping_ratio_freevib");
-    d.analysis.initial_amplitude = detail::attribute_number(a, "initial_amplitude_m");
-    d.segment_start_s = detail::attribute_number(a, "segment_start_s");
-    d.sample_rate_hz = detail::attribute_number(a, "sample_rate_hz");
-    d.tip_displacement_m = detail::read_vector(file, g.get(), "tip_displacement_m");
-    const auto t = detail::read_vector(file, g.get(), "t_s");
-    const auto amp = detail::read_vector(file, g.get(), "amplitude_m");
-    const auto f = detail::read_vector(file, g.get(), "natural_frequency_hz");
-    const auto zeta = detail::read_vector(file, g.get(), "damping_ratio");
-    const auto gamma = detail::read_vector(file, g.get(), "gamma");
-    const auto ratio = detail::read_vector(file, g.get(), "gamma_over_gamma_r");
+    d.recording = hdf5::attribute_text(a, "recording");
+    d.index = static_cast<std::size_t>(hdf5::attribute_number(a, "index"));
+    d.configuration = hdf5::attribute_text(a, "configuration");
+    d.container_id = hdf5::attribute_text(a, "container_id");
+    d.ball_diameter_m = hdf5::attribute_number(a, "ball_diameter_m");
+    d.radius_m = hdf5::attribute_number(a, "radius_m");
+    d.accepted = hdf5::attribute_number(a, "accepted") > 0.5;
+    d.reason = hdf5::attribute_text(a, "reason");
+    d.rotation_speed_rev_s = hdf5::attribute_number(a, "rotation_speed_rev_s");
+    d.gamma_r = hdf5::attribute_number(a, "gamma_r");
+    d.strain_to_tip_ratio = hdf5::attribute_number(a, "strain_to_tip_ratio");
+    d.release_gamma = hdf5::attribute_number(a, "release_gamma");
+    d.analysis.start_time_s = hdf5::attribute_number(a, "start_time_s");
+    d.analysis.end_time_s = hdf5::attribute_number(a, "end_time_s");
+    d.analysis.natural_frequency_hz = hdf5::attribute_number(a, "natural_frequency_hz");
+    d.analysis.damping_ratio = hdf5::attribute_number(a, "damping_ratio");
+    d.analysis.damping_ratio_logdec = hdf5::attribute_number(a, "damping_ratio_logdec");
+    d.analysis.damping_ratio_freevib = hdf5::attribute_number(a, "damping_ratio_freevib");
+    d.analysis.initial_amplitude = hdf5::attribute_number(a, "initial_amplitude_m");
+    d.segment_start_s = hdf5::attribute_number(a, "segment_start_s");
+    d.sample_rate_hz = hdf5::attribute_number(a, "sample_rate_hz");
+    d.tip_displacement_m = hdf5::read_vector(file, g.get(), "tip_displacement_m");
+    const auto t = hdf5::read_vector(file, g.get(), "t_s");
+    const auto amp = hdf5::read_vector(file, g.get(), "amplitude_m");
+    const auto f = hdf5::read_vector(file, g.get(), "natural_frequency_hz");
+    const auto zeta = hdf5::read_vector(file, g.get(), "damping_ratio");
+    const auto gamma = hdf5::read_vector(file, g.get(), "gamma");
+    const auto ratio = hdf5::read_vector(file, g.get(), "gamma_over_gamma_r");
     // Files written before the curves carried their cycle number count the points instead.
-    const auto cycle = detail::has_link(g.get(), "cycle") ? detail::read_vector(file, g.get(), "cycle") : std::vector<double>{};
+    const auto cycle = hdf5::has_link(g.get(), "cycle") ? hdf5::read_vector(file, g.get(), "cycle") : std::vector<double>{};
     for (std::size_t k = 0; k < t.size(); ++k) {
       d.curve.push_back({t[k], amp[k], f[k], zeta[k], gamma[k],
                          ratio[k] < 0.0 ? std::numeric_limits<double>::infinity() : ratio[k],
@@ -160,21 +160,21 @@ ResultsFile read_results(const std::filesystem::path& path) {
     }
     out.decays.push_back(std::move(d));
   }
-  const auto zones = detail::open_group(file, file.root(), "zones");
-  for (const auto& name : detail::link_names(file, zones.get(), "/zones")) {
-    const auto g = detail::open_group(file, zones.get(), name);
-    const auto a = detail::read_attributes(file, g.get(), "/zones/" + name);
+  const auto zones = hdf5::open_group(file, file.root(), "zones");
+  for (const auto& name : hdf5::link_names(file, zones.get(), "/zones")) {
+    const auto g = hdf5::open_group(file, zones.get(), name);
+    const auto a = hdf5::read_attributes(file, g.get(), "/zones/" + name);
     DampingZones z;
     z.configuration = name;
-    z.status = detail::attribute_text(a, "status");
-    z.points = static_cast<std::size_t>(detail::attribute_number(a, "points"));
-    z.transition_gamma_ratio = detail::attribute_number(a, "transition_gamma_ratio");
-    z.low_zone_damping_ratio = detail::attribute_number(a, "low_zone_damping_ratio");
-    z.high_zone_damping_ratio = detail::attribute_number(a, "high_zone_damping_ratio");
-    z.release_gamma = detail::attribute_number(a, "release_gamma");
-    z.high_zone_limit_gamma_r = detail::attribute_number(a, "high_zone_limit_gamma_r");
-    z.low_zone_limit_gamma_r = detail::attribute_number(a, "low_zone_limit_gamma_r");
-    z.reference_damping_ratio = detail::attribute_number(a, "reference_damping_ratio");
+    z.status = hdf5::attribute_text(a, "status");
+    z.points = static_cast<std::size_t>(hdf5::attribute_number(a, "points"));
+    z.transition_gamma_ratio = hdf5::attribute_number(a, "transition_gamma_ratio");
+    z.low_zone_damping_ratio = hdf5::attribute_number(a, "low_zone_damping_ratio");
+    z.high_zone_damping_ratio = hdf5::attribute_number(a, "high_zone_damping_ratio");
+    z.release_gamma = hdf5::attribute_number(a, "release_gamma");
+    z.high_zone_limit_gamma_r = hdf5::attribute_number(a, "high_zone_limit_gamma_r");
+    z.low_zone_limit_gamma_r = hdf5::attribute_number(a, "low_zone_limit_gamma_r");
+    z.reference_damping_ratio = hdf5::attribute_number(a, "reference_damping_ratio");
     out.zones.push_back(z);
   }
   return out;

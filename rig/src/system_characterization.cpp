@@ -82,15 +82,15 @@ void write_system(const std::filesystem::path& path, const SystemCharacterizatio
   provenance["tool"] = std::string("damprig");
   provenance["version"] = std::string(damprig::version());
   provenance["commit"] = std::string(damprig::git_commit());
-  detail::write_file_atomically(path, [&](detail::File& file) {
-    detail::write_attribute(file, file.root(), "format", std::string("damprig-system"));
-    detail::write_attribute(file, file.root(), "format_version", 1.0);
-    detail::write_attribute(file, file.root(), "status", s.status);
-    detail::write_attribute(file, file.root(), "natural_frequency_at_rest_hz", s.natural_frequency_at_rest_hz);
-    detail::write_attribute(file, file.root(), "southwell_coefficient", s.southwell_coefficient);
-    detail::write_attribute(file, file.root(), "southwell_standard_error", s.southwell_standard_error);
-    detail::write_attribute(file, file.root(), "model_southwell_coefficient", s.model_southwell_coefficient);
-    detail::write_attribute_group(file, file.root(), "provenance", provenance);
+  hdf5::write_file_atomically(path, [&](hdf5::File& file) {
+    hdf5::write_attribute(file, file.root(), "format", std::string("damprig-system"));
+    hdf5::write_attribute(file, file.root(), "format_version", 1.0);
+    hdf5::write_attribute(file, file.root(), "status", s.status);
+    hdf5::write_attribute(file, file.root(), "natural_frequency_at_rest_hz", s.natural_frequency_at_rest_hz);
+    hdf5::write_attribute(file, file.root(), "southwell_coefficient", s.southwell_coefficient);
+    hdf5::write_attribute(file, file.root(), "southwell_standard_error", s.southwell_standard_error);
+    hdf5::write_attribute(file, file.root(), "model_southwell_coefficient", s.model_southwell_coefficient);
+    hdf5::write_attribute_group(file, file.root(), "provenance", provenance);
     std::vector<double> omega, f, zeta, m, k, c, count;
     for (const auto& p : s.points) {
       omega.push_back(p.rotation_speed_rev_s);
@@ -101,21 +101,21 @@ void write_system(const std::filesystem::path& path, const SystemCharacterizatio
       c.push_back(p.equivalent_damping_n_s_m);
       count.push_back(static_cast<double>(p.decays));
     }
-    detail::write_vector(file, file.root(), "rotation_speed_rev_s", omega);
-    detail::write_vector(file, file.root(), "natural_frequency_hz", f);
-    detail::write_vector(file, file.root(), "damping_ratio", zeta);
-    detail::write_vector(file, file.root(), "equivalent_mass_kg", m);
-    detail::write_vector(file, file.root(), "equivalent_stiffness_n_m", k);
-    detail::write_vector(file, file.root(), "equivalent_damping_n_s_m", c);
-    detail::write_vector(file, file.root(), "decays", count);
+    hdf5::write_vector(file, file.root(), "rotation_speed_rev_s", omega);
+    hdf5::write_vector(file, file.root(), "natural_frequency_hz", f);
+    hdf5::write_vector(file, file.root(), "damping_ratio", zeta);
+    hdf5::write_vector(file, file.root(), "equivalent_mass_kg", m);
+    hdf5::write_vector(file, file.root(), "equivalent_stiffness_n_m", k);
+    hdf5::write_vector(file, file.root(), "equivalent_damping_n_s_m", c);
+    hdf5::write_vector(file, file.root(), "decays", count);
   });
 }
 
 SystemCharacterization read_system(const std::filesystem::path& path) {
-  const auto file = detail::File::open_read_only(path);
-  const auto root = detail::read_attributes(file, file.root(), "the root group");
-  const auto text = [&](const char* key) { return detail::attribute_text(root, key); };
-  const auto number = [&](const char* key) { return detail::attribute_number(root, key); };
+  const auto file = hdf5::File::open_read_only(path);
+  const auto root = hdf5::read_attributes(file, file.root(), "the root group");
+  const auto text = [&](const char* key) { return hdf5::attribute_text(root, key); };
+  const auto number = [&](const char* key) { return hdf5::attribute_number(root, key); };
   if (text("format") != "damprig-system") {
     throw Error(damprig::detail::message(path.string(), ": not a damprig system file (from damprig characterize)"));
   }
@@ -125,13 +125,13 @@ SystemCharacterization read_system(const std::filesystem::path& path) {
   s.southwell_coefficient = number("southwell_coefficient");
   s.southwell_standard_error = number("southwell_standard_error");
   s.model_southwell_coefficient = number("model_southwell_coefficient");
-  const auto omega = detail::read_vector(file, file.root(), "rotation_speed_rev_s");
-  const auto f = detail::read_vector(file, file.root(), "natural_frequency_hz");
-  const auto zeta = detail::read_vector(file, file.root(), "damping_ratio");
-  const auto m = detail::read_vector(file, file.root(), "equivalent_mass_kg");
-  const auto k = detail::read_vector(file, file.root(), "equivalent_stiffness_n_m");
-  const auto c = detail::read_vector(file, file.root(), "equivalent_damping_n_s_m");
-  const auto count = detail::read_vector(file, file.root(), "decays");
+  const auto omega = hdf5::read_vector(file, file.root(), "rotation_speed_rev_s");
+  const auto f = hdf5::read_vector(file, file.root(), "natural_frequency_hz");
+  const auto zeta = hdf5::read_vector(file, file.root(), "damping_ratio");
+  const auto m = hdf5::read_vector(file, file.root(), "equivalent_mass_kg");
+  const auto k = hdf5::read_vector(file, file.root(), "equivalent_stiffness_n_m");
+  const auto c = hdf5::read_vector(file, file.root(), "equivalent_damping_n_s_m");
+  const auto count = hdf5::read_vector(file, file.root(), "decays");
   for (std::size_t i = 0; i < omega.size(); ++i) {
     s.points.push_back({omega[i], f[i], zeta[i], m[i], k[i], c[i], static_cast<std::size_t>(count[i])});
   }

@@ -196,6 +196,32 @@ TEST(Simulation, EnergyBalanceClosesWithDampingAndFriction) {
   EXPECT_NEAR(e.total() + e.dissipated(), initial, 0.01 * initial);
 }
 
+TEST(Simulation, FrictionlessLowRestitutionBedKeepsItsBooks) {
+  // 40 balls dropped into a cylinder, e = 0.3, no friction: every contact slides, and the spring the
+  // sliding law keeps (-c_t v_t / k_t) still holds energy when the contact ends. That energy is
+  // lost, and counted: before, the books of this bed were off by more than its whole dissipation
+  // (which came out negative); the integrator's own first-order error is 2 % at the stable step.
+  SimulationSetup s = wall_setup(NormalModel::kHertzMindlin, 0.3, 0.0);
+  s.planes = {{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()}, {Eigen::Vector3d(0, 0, 0.03), -Eigen::Vector3d::UnitZ()}};
+  s.cylinders = {{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), 0.008}};
+  s.body_acceleration_m_s2 = {0.0, 0.0, -9.81};
+  std::vector<Sphere> balls;
+  for (int k = 0; k < 40; ++k) {
+    Sphere b;
+    b.radius_m = kRadius;
+    b.position_m = {-0.004 + 0.004 * (k % 3) + 0.0001 * (k % 7), -0.004 + 0.004 * ((k / 3) % 3), 0.002 + 0.0035 * (k / 9)};
+    b.velocity_m_s = {0.05 * ((k * 7) % 5 - 2), 0.05 * ((k * 3) % 5 - 2), -0.2};
+    balls.push_back(b);
+  }
+  Simulation sim(s, balls);
+  const double initial = sim.energy().total();
+  const double dt = sim.stable_time_step_s(2.0);
+  sim.run(dt, static_cast<long>(0.05 / dt), 2.0);
+  const EnergyState e = sim.energy();
+  ASSERT_GT(e.dissipated(), 0.0);
+  EXPECT_NEAR(e.total() + e.dissipated(), initial, 0.04 * e.dissipated());
+}
+
 TEST(Simulation, TooLargeATimeStepIsRefusedWithTheLimit) {
   Sphere ball;
   ball.radius_m = kRadius;
@@ -312,6 +338,7 @@ std::vector<Sphere> dropped_bed(int threads, double skin_m, long steps, EnergySt
   s.particle_particle.rolling_friction = 0.02;
   s.threads = threads;
   s.min_balls_per_thread = 1;  // threads even for this small bed
+  s.adaptive_threads = false;  // the team at every step, not only while it is faster
   s.neighbour_skin_m = skin_m;
   std::vector<Sphere> balls;
   for (int k = 0; k < 60; ++k) {

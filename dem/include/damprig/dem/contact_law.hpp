@@ -24,6 +24,7 @@
 // before separation, which is what makes the linear law's restitution exact.
 #pragma once
 
+#include <Eigen/Core>
 #include <cmath>
 
 namespace damprig::dem {
@@ -63,6 +64,43 @@ struct ContactCoefficients {
   double tangential_damping = 0.0;     // gamma_t [N s/m]
 };
 
+// The memory of one contact between two steps: the incremental tangential spring, the rolling
+// torque (the epsd2 law's history) and the stiffnesses they were stored with (for the energy
+// bookkeeping). A default one is a contact that has just begun.
+struct ContactHistory {
+  Eigen::Vector3d tangential_spring_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d rolling_torque_nm = Eigen::Vector3d::Zero();
+  double tangential_stiffness_n_m = 0.0;
+  double rolling_stiffness_nm_rad = 0.0;
+  double overlap_m = 0.0;  // 0: not in contact
+};
+
+// What a contact update needs to know about the two bodies at this step: the unit normal from the
+// other body to body i, the overlap, i's contact-point velocity relative to the other body, the
+// relative spin w_i - w_j, R* and m*, and the time step.
+struct ContactKinematics {
+  Eigen::Vector3d normal;
+  double overlap_m;
+  Eigen::Vector3d relative_velocity_m_s;
+  Eigen::Vector3d relative_spin_rad_s;
+  double effective_radius_m;
+  double effective_mass_kg;
+  double time_step_s;
+};
+
+// What a contact update gives: the force on body i (normal plus tangential), the tangential part
+// alone (its lever arm makes the torques), the rolling torque on i, and the energy this step
+// dissipated by each mechanism [J].
+struct ContactResult {
+  Eigen::Vector3d force_n;
+  Eigen::Vector3d tangential_force_n;
+  Eigen::Vector3d rolling_torque_nm;
+  double normal_damping_j = 0.0;
+  double tangential_damping_j = 0.0;
+  double friction_j = 0.0;
+  double rolling_j = 0.0;
+};
+
 class ContactLaw {
  public:
   // reference_speed_m_s sets the linear law's stiffness (ignored by Hertz-Mindlin).
@@ -70,7 +108,13 @@ class ContactLaw {
              double effective_youngs_pa,
              double effective_shear_pa,
              const ContactProperties& properties,
-             double reference_speed_m_s = 1.0);
+             double reference_speed_m_s = 1.0,
+             RollingModel rolling = RollingModel::kNone);
+
+  // One whole contact update for a step: normal spring and dashpot, the tangential spring kept in
+  // the current tangent plane and capped at Coulomb's mu |F_n|, the rolling resistance; `history`
+  // goes from the previous step's to this step's. Inline: it runs for every contact at every step.
+  void update(const ContactKinematics& in, ContactHistory& history, ContactResult& out) const;
 
   // Coefficients at overlap delta [m] for R* [m] and m* [kg] (inline: it runs for every contact).
   ContactCoefficients at(double overlap_m, double effective_radius_m, double effective_mass_kg) const {
@@ -100,6 +144,7 @@ class ContactLaw {
   double friction() const { return properties_.friction; }
   double rolling_friction() const { return properties_.rolling_friction; }
   NormalModel model() const { return model_; }
+  RollingModel rolling_model() const { return rolling_; }
 
   // Hertz contact duration of an elastic impact at speed v: 2.87 (m*^2 / (R* E*^2 v))^{1/5} [s].
   double hertz_contact_time_s(double effective_radius_m, double effective_mass_kg, double speed_m_s) const;
@@ -112,11 +157,87 @@ class ContactLaw {
   double g_star_;
   ContactProperties properties_;
   double reference_speed_;
+  RollingModel rolling_;
   double beta_;
   // Hertz-Mindlin: k_n, gamma_n, k_t, gamma_t per sqrt(R* delta) or sqrt(m* sqrt(R* delta)).
   double normal_stiffness_factor_ = 0.0, normal_damping_factor_ = 0.0;
   double tangential_stiffness_factor_ = 0.0, tangential_damping_factor_ = 0.0;
 };
+
+inline void ContactLaw::update(const ContactKinematics& in, ContactHistory& c, ContactResult& out) const {
+  const Eigen::Vector3d& n = in.normal;
+  const double dt = in.time_step_s;
+  // Spring energies at the end of the previous step, with their stiffness then.
+  const double tangential_before = 0.5 * c.tangential_stiffness_n_m * c.tangential_spring_m.squaredNorm();
+  const ContactCoefficients k = at(in.overlap_m, in.effective_radius_m, in.effective_mass_kg);
+  c.overlap_m = in.overlap_m;
+  c.tangential_stiffness_n_m = k.tangential_stiffness;
+  const double v_n = in.relative_velocity_m_s.dot(n);  // separation rate (negative while approaching)
+  const double normal_force = k.normal_stiffness * in.overlap_m - k.normal_damping * v_n;
+  const Eigen::Vector3d v_t = in.relative_velocity_m_s - v_n * n;
+  // Keep the spring in the current tangent plane (rotate it, preserving its length), then extend it.
+  Eigen::Vector3d& spring = c.tangential_spring_m;
+  const double length2 = spring.squaredNorm();
+  if (length2 > 0.0) {
+    spring -= spring.dot(n) * n;
+    const double projected2 = spring.squaredNorm();
+    if (projected2 > 0.0) spring *= std::sqrt(length2 / projected2);
+  }
+  spring += v_t * dt;
+  Eigen::Vector3d& tangential = out.tangential_force_n;
+  tangential = -k.tangential_stiffness * spring - k.tangential_damping * v_t;
+  const double limit = properties_.friction * std::abs(normal_force);
+  const double tangential2 = tangential.squaredNorm();
+  const bool sliding = tangential2 > limit * limit;
+  if (sliding) {
+    tangential *= limit / std::sqrt(tangential2);  // the spring follows the Coulomb force
+    if (k.tangential_stiffness > 0.0) {
+      spring = (-1.0 / k.tangential_stiffness) * (tangential + k.tangential_damping * v_t);
+    } else {
+      spring.setZero();
+    }
+  }
+  // Dissipation: the normal dashpot's power; in the tangent plane, the work of the tangential force
+  // on the relative motion that the spring did not store (dashpot while sticking, Coulomb sliding).
+  out.normal_damping_j = k.normal_damping * v_n * v_n * dt;
+  const double tangential_after = 0.5 * k.tangential_stiffness * spring.squaredNorm();
+  const double lost = -tangential.dot(v_t) * dt - (tangential_after - tangential_before);
+  out.tangential_damping_j = sliding ? 0.0 : lost;
+  out.friction_j = sliding ? lost : 0.0;
+  out.force_n = normal_force * n + tangential;
+
+  Eigen::Vector3d& rolling = out.rolling_torque_nm;
+  rolling.setZero();
+  out.rolling_j = 0.0;
+  const double mu_r = properties_.rolling_friction;
+  if (rolling_ == RollingModel::kNone || mu_r <= 0.0) return;
+  const Eigen::Vector3d w_r = in.relative_spin_rad_s - in.relative_spin_rad_s.dot(n) * n;  // no twist
+  const double cap = mu_r * in.effective_radius_m * std::abs(normal_force);
+  if (rolling_ == RollingModel::kConstantTorque) {
+    const double speed = w_r.norm();
+    if (speed > 0.0) rolling = -cap / speed * w_r;
+    out.rolling_j = -rolling.dot(w_r) * dt;
+    return;
+  }
+  // Elastic-plastic spring: rotate into the tangent plane, extend, cap; work not stored is lost.
+  const double rolling_before =
+      c.rolling_stiffness_nm_rad > 0.0 ? 0.5 * c.rolling_torque_nm.squaredNorm() / c.rolling_stiffness_nm_rad : 0.0;
+  const double k_r = 2.25 * k.normal_stiffness * mu_r * mu_r * in.effective_radius_m * in.effective_radius_m;
+  Eigen::Vector3d& torque = c.rolling_torque_nm;
+  const double size2 = torque.squaredNorm();
+  if (size2 > 0.0) {
+    torque -= torque.dot(n) * n;
+    const double projected2 = torque.squaredNorm();
+    if (projected2 > 0.0) torque *= std::sqrt(size2 / projected2);
+  }
+  torque -= k_r * dt * w_r;
+  const double torque2 = torque.squaredNorm();
+  if (torque2 > cap * cap) torque *= cap / std::sqrt(torque2);
+  c.rolling_stiffness_nm_rad = k_r;
+  rolling = torque;
+  const double rolling_after = k_r > 0.0 ? 0.5 * torque.squaredNorm() / k_r : 0.0;
+  out.rolling_j = -rolling.dot(w_r) * dt - (rolling_after - rolling_before);
+}
 
 // Rayleigh time step pi R sqrt(rho / G) / (0.1631 nu + 0.8766) of a sphere [s].
 double rayleigh_time_step_s(double radius_m, const Material& material);

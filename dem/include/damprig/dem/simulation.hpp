@@ -12,10 +12,16 @@
 // rebuilt when a ball has moved half the skin since the last build; the tangential and rolling
 // springs live beside the list and are carried over at each rebuild. Walls are checked every step.
 //
+// State (bed_state.hpp): a simulation starts from a BedState and gives its state at any instant;
+// continuing from a saved state gives the same bits as an uninterrupted run. The contact laws can
+// be changed between two runs (set_contact_parameters), the balls and walls cannot.
+//
 // Threads (SimulationSetup::threads, OpenMP): pair forces are computed in parallel into per-pair
 // slots and each ball then sums its own slots in a fixed order (body force, the pairs it owns, the
 // pairs others own, walls), so that the result is the same bit for bit for any
-// number of threads. Dissipation is accumulated per ball and summed only when asked for.
+// number of threads. Dissipation is accumulated per ball and summed only when asked for. Threads are
+// used only while they pay: run() times blocks of steps with and without them and keeps the faster
+// (on a machine whose cores are busy, spinning threads made a run 12 times slower than one thread).
 //
 // Integration: v(t + dt/2) = v(t) + a(t) dt/2; x(t + dt) = x(t) + v(t + dt/2) dt; forces at
 // x(t + dt) with the half-step velocities; v(t + dt) = v(t + dt/2) + a(t + dt) dt/2; likewise for the
@@ -27,16 +33,10 @@
 #include <cstddef>
 #include <vector>
 
+#include "damprig/dem/bed_state.hpp"
 #include "damprig/dem/contact_law.hpp"
 
 namespace damprig::dem {
-
-struct Sphere {
-  double radius_m = 0.0;
-  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
-  Eigen::Vector3d velocity_m_s = Eigen::Vector3d::Zero();
-  Eigen::Vector3d angular_velocity_rad_s = Eigen::Vector3d::Zero();
-};
 
 // A plane wall through `point_m` whose unit normal points into the granular space.
 struct PlaneWall {
@@ -70,6 +70,19 @@ struct ContainerSetup {
   double start_time_s = 0.0;            // prescribed: y = A sin 2 pi f (t - start_time_s), its own phase 0
 };
 
+// The contact laws' parameters: what a calibration changes between two runs of one bed.
+struct ContactParameters {
+  NormalModel model = NormalModel::kHertzMindlin;
+  RollingModel rolling = RollingModel::kNone;
+  double particle_youngs_modulus_pa = 200e9;
+  double particle_poisson_ratio = 0.3;
+  double wall_youngs_modulus_pa = 200e9;
+  double wall_poisson_ratio = 0.3;
+  ContactProperties particle_particle;
+  ContactProperties particle_wall;
+  double reference_speed_m_s = 1.0;  // linear law only
+};
+
 struct SimulationSetup {
   Material particle_material;
   Material wall_material;
@@ -92,6 +105,11 @@ struct SimulationSetup {
   // Fewer threads are used when each would get fewer balls than this: a smaller step is shorter
   // than the threads' barriers.
   int min_balls_per_thread = 128;
+  // Time blocks of steps with and without the threads and use them only while they are faster
+  // (false: always use them, as the thread-independence tests do).
+  bool adaptive_threads = true;
+
+  ContactParameters contact_parameters() const;
 };
 
 // Energy dissipated by one kind of contact since the start [J].
@@ -113,6 +131,7 @@ struct EnergyState {
   double container_kinetic_j = 0.0;   // 1/2 m_e y'^2 (SDOF)
   double container_potential_j = 0.0;  // 1/2 k_e y^2 (SDOF)
   double container_damper_dissipated_j = 0.0;  // by c_e since the start
+  double container_work_j = 0.0;  // done on the balls by a driven (fixed-path) container since the start
   Dissipation ball_ball;                        // by ball-ball contacts since the start
   Dissipation ball_wall;                        // by ball-wall contacts since the start
   double dissipated() const { return container_damper_dissipated_j + ball_ball.total() + ball_wall.total(); }
@@ -124,7 +143,18 @@ struct EnergyState {
 
 class Simulation {
  public:
+  // Balls at rest (or with the velocities given), no contact history; the forces are evaluated.
   Simulation(SimulationSetup setup, std::vector<Sphere> spheres);
+  // Continues from `state` (a saved bed, or state() of another simulation with the same balls):
+  // throws damprig::Error when the state does not fit the setup (a wall index beyond the walls, a
+  // contact whose balls are apart).
+  static Simulation restore(SimulationSetup setup, const BedState& state);
+
+  // Everything needed to continue from now (balls in id order, contacts sorted by their ids).
+  BedState state() const;
+  // New contact laws from now on (restitution, friction, rolling friction, moduli, model); the
+  // contact histories are kept. The density stays (the balls' masses are state).
+  void set_contact_parameters(const ContactParameters& parameters);
 
   // The largest time step accepted: 0.2 of the Rayleigh step and 1/20 of the Hertz contact time at
   // `max_impact_speed_m_s` (or of the linear law's contact time), the smaller one [s].
@@ -153,16 +183,12 @@ class Simulation {
   long neighbour_rebuilds() const { return rebuilds_; }
   // Bytes held per ball by the particle, neighbour-list and contact-history arrays.
   double memory_bytes_per_particle() const;
+  // Steps run so far with the threads and without them (adaptive_threads chooses).
+  long threaded_steps() const { return threaded_steps_; }
+  long serial_steps() const { return serial_steps_; }
 
  private:
-  // History of one contact: tangential spring, rolling torque, their stiffness at the last step.
-  struct ContactState {
-    Eigen::Vector3d tangential_spring_m = Eigen::Vector3d::Zero();
-    Eigen::Vector3d rolling_torque_nm = Eigen::Vector3d::Zero();
-    double tangential_stiffness = 0.0;
-    double rolling_stiffness = 0.0;
-    double overlap_m = 0.0;  // 0: not in contact
-  };
+  using ContactState = ContactHistory;
   // What a ball-ball contact does to its two balls at the last evaluation.
   struct PairLoad {
     Eigen::Vector3d force_n;   // on i (the ball that owns the pair); -force_n on j
@@ -170,13 +196,13 @@ class Simulation {
     Eigen::Vector3d torque_j;
   };
   enum DissipationSlot { kNormal, kTangential, kFriction, kRolling, kSlots };
-  using DissipationRecord = std::array<double, 2 * kSlots>;  // ball-ball, then ball-wall
+  struct Restoring {};
+  Simulation(SimulationSetup setup, const BedState& state, Restoring);
 
-  // Force and torque of one contact on ball i; updates `state` and the dissipation record.
-  // normal n points from the other body to i; v_rel is i's contact-point velocity relative to it.
-  void contact(const Eigen::Vector3d& n, double overlap, const Eigen::Vector3d& v_rel, const Eigen::Vector3d& w_rel,
-               double r_eff, double m_eff, const ContactLaw& law, double dt, ContactState& state, double* dissipated,
-               Eigen::Vector3d& force, Eigen::Vector3d& tangential, Eigen::Vector3d& rolling) const;
+  void initialise(const BedState& state);
+  // One block of steps, the same code with and without the threads.
+  template <bool kParallel>
+  void step_loop(double dt, long steps, int threads);
   void build_neighbour_list();
   void pair_forces(int i, double dt);
   void gather_forces(int i, double dt);
@@ -215,6 +241,9 @@ class Simulation {
   long rebuilds_ = 0;
   double time_s_ = 0.0;
   double y_ = 0.0, y_dot_ = 0.0, damper_dissipated_ = 0.0;
+  double container_work_ = 0.0, container_power_ = 0.0;  // on the balls by a driven container [J, W]
+  double serial_step_s_ = -1.0, threaded_step_s_ = -1.0;  // measured wall time per step
+  long timed_blocks_ = 0, threaded_steps_ = 0, serial_steps_ = 0;
   double stable_step_speed_ = -1.0, stable_step_ = 0.0;  // cache of stable_time_step_s
   Eigen::Vector3d wall_force_ = Eigen::Vector3d::Zero();
 };

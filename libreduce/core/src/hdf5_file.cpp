@@ -5,7 +5,7 @@
 #include "damprig/core/error.hpp"
 #include "damprig/core/output_file.hpp"
 
-namespace damprig::rig::detail {
+namespace damprig::hdf5 {
 namespace {
 
 using damprig::detail::message;
@@ -187,18 +187,29 @@ void write_array(const File& file, hid_t location, const std::string& name, cons
   }
 }
 
-std::vector<double> read_vector(const File& file, hid_t location, const std::string& name) {
+std::vector<double> read_array(const File& file, hid_t location, const std::string& name, std::vector<std::size_t>& shape) {
   if (!has_link(location, name)) fail(file, "missing dataset '" + name + "'");
   Handle dataset(H5Dopen2(location, name.c_str(), H5P_DEFAULT), H5Dclose);
   if (!dataset.valid()) fail(file, "cannot open dataset '" + name + "'");
   Handle space(H5Dget_space(dataset.get()), H5Sclose);
-  if (H5Sget_simple_extent_ndims(space.get()) != 1) fail(file, "dataset '" + name + "' is not one-dimensional");
-  hsize_t size = 0;
-  H5Sget_simple_extent_dims(space.get(), &size, nullptr);
-  std::vector<double> values(static_cast<std::size_t>(size));
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  if (rank < 0 || rank > 8) fail(file, "dataset '" + name + "' has an unreadable shape");
+  std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
+  if (rank > 0) H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+  shape.assign(dims.begin(), dims.end());
+  std::size_t size = 1;
+  for (const hsize_t d : dims) size *= static_cast<std::size_t>(d);
+  std::vector<double> values(size);
   if (size > 0 && H5Dread(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) < 0) {
     fail(file, "cannot read dataset '" + name + "' (truncated or corrupt file?)");
   }
+  return values;
+}
+
+std::vector<double> read_vector(const File& file, hid_t location, const std::string& name) {
+  std::vector<std::size_t> shape;
+  std::vector<double> values = read_array(file, location, name, shape);
+  if (shape.size() != 1) fail(file, "dataset '" + name + "' is not one-dimensional");
   return values;
 }
 
@@ -249,4 +260,4 @@ std::vector<std::string> link_names(const File& file, hid_t group, const std::st
   return names;
 }
 
-}  // namespace damprig::rig::detail
+}  // namespace damprig::hdf5

@@ -1,4 +1,5 @@
-// Private: small RAII layer over the HDF5 C API (hid_t never leaves rig/src).
+// Private to the project: a small RAII layer over the HDF5 C API, shared by rig and dem (hid_t never
+// leaves their src/ folders; this header is not installed).
 //
 // Every failure throws damprig::Error naming the file and the object; HDF5's own error stack printing
 // is switched off while damprig works.
@@ -13,7 +14,7 @@
 #include <variant>
 #include <vector>
 
-namespace damprig::rig::detail {
+namespace damprig::hdf5 {
 
 using AttributeValue = std::variant<double, std::string>;
 
@@ -62,6 +63,8 @@ void write_vector(const File& file, hid_t location, const std::string& name, con
 void write_array(const File& file, hid_t location, const std::string& name, const std::vector<std::size_t>& shape,
                  const std::vector<double>& values);
 std::vector<double> read_vector(const File& file, hid_t location, const std::string& name);
+// Any numeric dataset, row-major, with its shape.
+std::vector<double> read_array(const File& file, hid_t location, const std::string& name, std::vector<std::size_t>& shape);
 
 // A group `name` under `location` holding one attribute per entry.
 void write_attribute_group(const File& file, hid_t location, const std::string& name,
@@ -78,4 +81,4 @@ std::string attribute_text(const std::map<std::string, AttributeValue>& attribut
 // Names of the links directly under a group, in creation-independent (name) order.
 std::vector<std::string> link_names(const File& file, hid_t group, const std::string& what);
 
-}  // namespace damprig::rig::detail
+}  // namespace damprig::hdf5
