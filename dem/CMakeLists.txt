@@ -23,3 +23,6 @@ target_compile_options(damprig_dem PRIVATE -fno-math-errno)
 install(TARGETS damprig_dem EXPORT damprigTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+
+# Where the DEM meets the rig's formats (a target of its own: dem and rig stay independent).
+add_subdirectory(recording)

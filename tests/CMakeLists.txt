@@ -40,6 +40,7 @@ damprig_add_test(dimensionless_groups_test SOURCES reduce/dimensionless_groups_t
 damprig_add_test(signal_table_test SOURCES reduce/signal_table_test.cpp LIBRARIES damprig::reduce)
 damprig_add_test(output_file_test SOURCES core/output_file_test.cpp LIBRARIES damprig::core)
 damprig_add_test(config_keys_test SOURCES core/config_keys_test.cpp LIBRARIES damprig::core)
+damprig_add_test(parallel_jobs_test SOURCES core/parallel_jobs_test.cpp LIBRARIES damprig::core)
 damprig_add_test(cli_test SOURCES tools/cli_test.cpp
   LIBRARIES damprig::reduce nlohmann_json::nlohmann_json LABELS "cli")
 add_dependencies(cli_test damprig)

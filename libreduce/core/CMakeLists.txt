@@ -8,6 +8,7 @@ add_library(damprig_core
   src/error.cpp
   src/hdf5_file.cpp
   src/output_file.cpp
+  src/parallel_jobs.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
 add_library(damprig::core ALIAS damprig_core)
 set_target_properties(damprig_core PROPERTIES OUTPUT_NAME damprig_core EXPORT_NAME core)
@@ -18,7 +19,8 @@ target_compile_features(damprig_core PUBLIC cxx_std_20)
 # OpenSSL (SHA-256) and HDF5 stay behind src/.
 find_package(HDF5 REQUIRED COMPONENTS C)
 target_include_directories(damprig_core SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
-target_link_libraries(damprig_core PRIVATE OpenSSL::Crypto ${HDF5_C_LIBRARIES})
+find_package(Threads REQUIRED)
+target_link_libraries(damprig_core PUBLIC Threads::Threads PRIVATE OpenSSL::Crypto ${HDF5_C_LIBRARIES})
 # src/hdf5_file.hpp is shared with rig and dem through this (build-tree only) folder.
 set(DAMPRIG_CORE_PRIVATE_INCLUDE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/src CACHE INTERNAL "damprig::core's private headers")
 damprig_target_options(damprig_core)

@@ -1,17 +1,15 @@
 #include "damprig/rig/reduction.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <limits>
-#include <mutex>
 #include <numbers>
 #include <sstream>
-#include <thread>
 
 #include "damprig/reduce/dimensionless_groups.hpp"
 #include "damprig/core/error.hpp"
 #include "damprig/core/output_file.hpp"
+#include "damprig/core/parallel_jobs.hpp"
 #include "damprig/rig/segmentation.hpp"
 #include "damprig/rig/tacho.hpp"
 
@@ -205,38 +203,22 @@ std::vector<RecordingReduction> reduce_campaign(const Campaign& campaign,
                                                 const std::function<void(std::size_t, std::size_t)>& progress) {
   const std::size_t total = campaign.recordings.size();
   std::vector<RecordingReduction> results(total);
-  std::atomic<std::size_t> next{0};
-  std::atomic<std::size_t> done{0};
-  std::mutex progress_mutex;
-  const auto work = [&] {
-    while (true) {
-      const std::size_t i = next.fetch_add(1);
-      if (i >= total) return;
-      const CampaignEntry& entry = campaign.recordings[i];
-      RecordingReduction& r = results[i];
-      r.recording = entry.file.filename().string();
-      r.path = entry.file;
-      try {
-        r.sha256 = damprig::sha256_file(entry.file);
-        const Recording recording = read_recording(entry.file);
-        const std::string sha = r.sha256;
-        r = reduce_recording(recording, settings, entry.configuration);
-        r.sha256 = sha;
-      } catch (const Error& e) {
-        r.error = e.what();
-      }
-      const std::size_t finished = done.fetch_add(1) + 1;
-      if (progress) {
-        std::lock_guard<std::mutex> lock(progress_mutex);
-        progress(finished, total);
-      }
+  // Each job keeps its own error: one bad recording does not stop the others.
+  damprig::run_jobs(total, threads, [&](std::size_t i) {
+    const CampaignEntry& entry = campaign.recordings[i];
+    RecordingReduction& r = results[i];
+    r.recording = entry.file.filename().string();
+    r.path = entry.file;
+    try {
+      r.sha256 = damprig::sha256_file(entry.file);
+      const Recording recording = read_recording(entry.file);
+      const std::string sha = r.sha256;
+      r = reduce_recording(recording, settings, entry.configuration);
+      r.sha256 = sha;
+    } catch (const Error& e) {
+      r.error = e.what();
     }
-  };
-  const int workers = std::max(1, std::min<int>(threads, static_cast<int>(total)));
-  std::vector<std::thread> pool;
-  for (int t = 1; t < workers; ++t) pool.emplace_back(work);
-  work();
-  for (auto& thread : pool) thread.join();
+  }, progress);
   return results;
 }
 

@@ -1,0 +1,30 @@
+// A DEM run in the recording format: the tip displacement and a constant speed channel for
+// `damprig reduce`, the case and run as metadata, the energy bookkeeping (dem/energy) and the
+// particle snapshots (dem/particles) beside them. Every time in it counts from the record's first
+// sample (the start of the hold); dem_record_start_s says when that was since the insertion.
+#pragma once
+
+#include <string>
+
+#include "damprig/dem/dem_case.hpp"
+#include "damprig/rig/recording.hpp"
+
+namespace damprig::dem_recording {
+
+// Where a run came from, written to the recording's provenance group.
+struct RunProvenance {
+  std::string tool = "damprig dem run";
+  std::string version;
+  std::string commit;
+  std::string case_sha256;
+  std::string bed_file;    // the saved bed it started from ("" when it settled its own)
+  std::string bed_sha256;
+};
+
+rig::Recording run_recording(const dem::DemCase& c, const dem::DemRunResult& r, const RunProvenance& provenance);
+
+// The case's contact model and rolling model as the case file spells them.
+const char* normal_model_name(dem::NormalModel m);
+const char* rolling_model_name(dem::RollingModel m);
+
+}  // namespace damprig::dem_recording
