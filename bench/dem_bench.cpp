@@ -13,7 +13,7 @@
 #include <iostream>
 #include <sstream>
 
-#include "damprig/dem/dem_case.hpp"
+#include "damprig/dem/procedure.hpp"
 #include "damprig/dem/simulation.hpp"
 
 namespace {

@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "damprig/dem/dem_case.hpp"
+#include "damprig/dem/procedure.hpp"
 #include "damprig/dem/simulation.hpp"
 
 namespace {

@@ -2,6 +2,7 @@ add_library(damprig_dem
   src/bed_state.cpp
   src/contact_law.cpp
   src/dem_case.cpp
+  src/procedure.cpp
   src/simulation.cpp
   src/vtk_output.cpp)
 add_library(damprig::dem ALIAS damprig_dem)

@@ -65,6 +65,7 @@ damprig_add_test(dem_simulation_test SOURCES dem/simulation_test.cpp LIBRARIES d
 # Long DEM runs (a poured bed): label slow, kept out of the sanitizer pass.
 damprig_add_test(dem_case_test SOURCES dem/dem_case_test.cpp LIBRARIES damprig::dem LABELS "slow")
 damprig_add_test(dem_rotating_frame_test SOURCES dem/rotating_frame_test.cpp LIBRARIES damprig::dem)
+damprig_add_test(dem_procedure_test SOURCES dem/procedure_test.cpp LIBRARIES damprig::dem)
 # The DEM CLI test reads RUN.h5 with the HDF5 C API itself, not through the code under test; the
 # bed-state test writes a file that is not a bed with it.
 find_package(HDF5 REQUIRED COMPONENTS C)

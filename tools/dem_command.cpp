@@ -19,7 +19,7 @@
 #include "damprig/core/output_file.hpp"
 #include "damprig/core/version.hpp"
 #include "damprig/dem/bed_state.hpp"
-#include "damprig/dem/dem_case.hpp"
+#include "damprig/dem/procedure.hpp"
 #include "damprig/dem/vtk_output.hpp"
 #include "damprig/dem_recording/run_recording.hpp"
 #include "damprig/dem_recording/sweep.hpp"

@@ -1,5 +1,5 @@
 // Case files and the rig procedure's building blocks: random insertion and the settled bed.
-#include "damprig/dem/dem_case.hpp"
+#include "damprig/dem/procedure.hpp"
 
 #include <gtest/gtest.h>
 

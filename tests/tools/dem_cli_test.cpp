@@ -369,5 +369,97 @@ TEST(CliDem, PrescribedMotionStartsAtItsOwnPhaseZeroAndFixedWallsNeverMove) {
   for (double v : read_dataset(out, "channels/tip_displacement", shape)) ASSERT_EQ(v, 0.0);
 }
 
+
+// A few balls that rattle in the container on the beam: a bed worth saving.
+const char* kRattleCase = R"(
+[particles]
+count = 8
+diameter_m = 0.003
+[cavity]
+diameter_m = 0.012
+depth_m = 0.012
+axis = "vibration"
+radius_m = 0.45
+[frame]
+rotation_speed_rev_s = 0.0
+[beam]
+motion = "sdof"
+equivalent_mass_kg = 0.0943
+natural_frequency_hz = 20.0
+damping_ratio = 0.01
+[procedure]
+settle_max_s = 0.05
+release_displacement_m = 0.002
+ramp_s = 0.01
+hold_min_s = 0.02
+hold_max_s = 0.02
+decay_s = 0.1
+output_interval_s = 2e-4
+)";
+
+TEST(CliDem, SavedBedsRestartTheRunBitForBit) {
+  const auto case_file = scratch("rattle.toml");
+  std::ofstream(case_file) << kRattleCase;
+  const auto settled = scratch("settled_bed.h5"), release = scratch("release_bed.h5");
+  const auto a = scratch("rattle_a.h5"), b = scratch("rattle_b.h5"), c = scratch("rattle_c.h5");
+  for (const auto& f : {settled, release, a, b, c}) fs::remove(f);
+  auto r = run_damprig({"dem", "run", case_file.string(), "-o", a.string(), "--save-settled", settled.string(),
+                        "--save-release", release.string(), "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto ja = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(fs::exists(settled) && fs::exists(release));
+  // From the settled bed: ramp, hold and decay again, the same bits.
+  r = run_damprig({"dem", "run", case_file.string(), "-o", b.string(), "--from-bed", settled.string(), "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto jb = nlohmann::json::parse(r.out);
+  EXPECT_EQ(jb["provenance"]["inputs"][1]["path"].get<std::string>(), settled.string());
+  std::vector<hsize_t> sa, sb, sc;
+  const auto ya = read_dataset(a, "channels/tip_displacement", sa);
+  const auto yb = read_dataset(b, "channels/tip_displacement", sb);
+  ASSERT_EQ(ya.size(), yb.size());
+  for (std::size_t k = 0; k < ya.size(); ++k) ASSERT_EQ(ya[k], yb[k]) << k;
+  EXPECT_EQ(ja["record_start_s"].get<double>(), jb["record_start_s"].get<double>());
+  // From the bed at the release: the record starts at the release and is the first run's decay.
+  r = run_damprig({"dem", "run", case_file.string(), "-o", c.string(), "--from-bed", release.string(), "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto jc = nlohmann::json::parse(r.out);
+  EXPECT_EQ(jc["release_time_s"].get<double>(), 0.0);
+  const auto yc = read_dataset(c, "channels/tip_displacement", sc);
+  const std::size_t release_index = static_cast<std::size_t>(std::lround(ja["release_time_s"].get<double>() / 2e-4));
+  ASSERT_EQ(yc.size(), ya.size() - release_index);
+  for (std::size_t k = 0; k < yc.size(); ++k) ASSERT_EQ(yc[k], ya[release_index + k]) << k;
+  // The rattling balls did move relative to the container (the record is more than the beam).
+  double lowest = 0.0;
+  for (double y : ya) lowest = std::min(lowest, y);
+  EXPECT_LT(lowest, -0.001);
+}
+
+TEST(CliDem, ABedThatDoesNotFitOrIsNotABedIsRefusedWithNothingWritten) {
+  const auto case_file = scratch("rattle_fit.toml");
+  std::ofstream(case_file) << kRattleCase;
+  const auto bed = scratch("fit_bed.h5"), run = scratch("fit_run.h5");
+  fs::remove(bed);
+  auto r = run_damprig({"dem", "run", case_file.string(), "-o", run.string(), "--save-settled", bed.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // Nine balls in the case, eight in the bed.
+  std::string text = kRattleCase;
+  text.replace(text.find("count = 8"), 9, "count = 9");
+  const auto other_case = scratch("rattle_nine.toml");
+  std::ofstream(other_case) << text;
+  const auto out = scratch("fit_out.h5");
+  fs::remove(out);
+  r = run_damprig({"dem", "run", other_case.string(), "-o", out.string(), "--from-bed", bed.string()});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("rattle_nine.toml"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("8 balls"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  // A recording is not a bed.
+  r = run_damprig({"dem", "run", case_file.string(), "-o", out.string(), "--from-bed", run.string()});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find(run.string()), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("not a damprig bed file"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
 }  // namespace
 }  // namespace damprig::testing

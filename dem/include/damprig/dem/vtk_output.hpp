@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "damprig/dem/dem_case.hpp"
+#include "damprig/dem/procedure.hpp"
 
 namespace damprig::dem {
 

@@ -6,7 +6,7 @@
 
 #include <string>
 
-#include "damprig/dem/dem_case.hpp"
+#include "damprig/dem/procedure.hpp"
 #include "damprig/rig/recording.hpp"
 
 namespace damprig::dem_recording {

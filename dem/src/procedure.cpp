@@ -1,0 +1,288 @@
+#include "damprig/dem/procedure.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <numeric>
+
+#include "damprig/core/error.hpp"
+
+namespace damprig::dem {
+namespace {
+
+using damprig::detail::message;
+constexpr double kPi = std::numbers::pi;
+
+}  // namespace
+
+namespace {
+
+double kinetic(const EnergyState& e) { return e.translational_j + e.rotational_j; }
+
+// The fastest impact to expect: the beam swinging from its release displacement, and 1 m/s.
+double impact_speed_bound_m_s(const DemCase& c) {
+  const double omega_n = 2.0 * kPi * c.natural_frequency_hz;
+  return std::max(1.0, 2.0 * omega_n * c.release_displacement_m + 1.0);
+}
+
+// How far the cam displaces the container: only the beam (SDOF) is displaced; a fixed or prescribed
+// container stays where it is until its motion starts.
+double cam_displacement_m(const DemCase& c) { return c.motion == ContainerMotion::kSdof ? c.release_displacement_m : 0.0; }
+
+// The phases' simulation: a fresh bed or a saved one, the container held where the bed has it.
+Simulation held_simulation(const DemCase& c, const BedState& bed) {
+  Simulation sim = Simulation::restore(simulation_setup(c), bed);
+  ContainerSetup held;
+  held.motion = ContainerMotion::kFixed;
+  sim.set_container(held, bed.container_displacement_m, bed.container_velocity_m_s);
+  return sim;
+}
+
+// A saved bed must be the case's balls in the case's cavity (its contact laws and beam may differ).
+void check_bed_fits(const DemCase& c, const BedState& bed) {
+  const std::string file = c.source.empty() ? std::string("DEM case") : c.source.string();
+  if (static_cast<int>(bed.balls.size()) != c.count) {
+    throw Error(message(file, ": the saved bed holds ", bed.balls.size(), " balls, the case [particles] count = ", c.count));
+  }
+  for (const Sphere& b : bed.balls) {
+    if (std::abs(2.0 * b.radius_m - c.ball_diameter_m) > 1e-9 * c.ball_diameter_m) {
+      throw Error(message(file, ": the saved bed's balls are ", 2.0 * b.radius_m, " m across, the case's diameter_m = ",
+                          c.ball_diameter_m));
+    }
+  }
+}
+
+}  // namespace
+
+double case_time_step_s(const DemCase& c) {
+  validate_dem_case(c);
+  // The stable step depends on the ball and the contact laws only: one ball in the cavity's centre.
+  Sphere ball;
+  ball.radius_m = 0.5 * c.ball_diameter_m;
+  for (const Sphere& b : c.explicit_balls) ball.radius_m = std::min(ball.radius_m, b.radius_m);  // the smallest is stiffest
+  ball.position_m = {c.radius_m, 0.0, 0.0};
+  const Simulation probe(simulation_setup(c), std::vector<Sphere>{ball});
+  const double stable = probe.stable_time_step_s(impact_speed_bound_m_s(c));
+  const double dt = c.time_step_s > 0.0 ? c.time_step_s : stable;
+  if (dt > stable) {
+    throw Error(message(c.source.string(), ": time_step_s = ", dt, " s exceeds the stability limit ", stable, " s"));
+  }
+  return dt;
+}
+
+BedPhase settle_bed(const DemCase& c, const std::function<void(double)>& progress) {
+  const double dt = case_time_step_s(c);
+  const auto started = std::chrono::steady_clock::now();
+  Simulation sim(simulation_setup(c), insert_balls(c));
+  const double speed = impact_speed_bound_m_s(c);
+  const long chunk = std::max(1L, static_cast<long>(1e-3 / dt));
+  BedPhase out;
+  while (sim.time_s() < c.settle_max_s) {
+    sim.run(dt, chunk, speed);
+    out.steps += chunk;
+    if (progress) progress(std::min(1.0, sim.time_s() / c.settle_max_s));
+    if (kinetic(sim.energy()) < c.settle_kinetic_energy_j) break;
+  }
+  out.bed = sim.state();
+  out.bed.stage = BedStage::kSettled;
+  out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  return out;
+}
+
+BedPhase ramp_bed(const DemCase& c, const BedState& settled, const std::function<void(double)>& progress) {
+  validate_dem_case(c);
+  check_bed_fits(c, settled);
+  const double displacement = cam_displacement_m(c);
+  BedPhase out;
+  out.bed = settled;
+  if (displacement == 0.0 || c.ramp_s == 0.0) return out;  // nothing to ramp: no time passes
+  const double dt = case_time_step_s(c);
+  const auto started = std::chrono::steady_clock::now();
+  Simulation sim = held_simulation(c, settled);
+  const double speed = impact_speed_bound_m_s(c);
+  const long chunk = std::max(1L, static_cast<long>(1e-3 / dt));
+  // A cosine ramp from where the container is to the release displacement, quasi-static.
+  ContainerSetup held;
+  held.motion = ContainerMotion::kFixed;
+  const double from = settled.container_displacement_m;
+  const long ramp_steps = std::max(1L, static_cast<long>(c.ramp_s / dt));
+  for (long k = 1; k <= ramp_steps; ++k) {
+    const double phase = kPi * static_cast<double>(k) / static_cast<double>(ramp_steps);
+    const double y = from + (displacement - from) * 0.5 * (1.0 - std::cos(phase));
+    const double v = (displacement - from) * 0.5 * std::sin(phase) * kPi / c.ramp_s;
+    sim.set_container(held, y, v);
+    sim.run(dt, 1, speed);
+    ++out.steps;
+    if (progress && k % chunk == 0) progress(static_cast<double>(k) / static_cast<double>(ramp_steps));
+  }
+  sim.set_container(held, displacement, 0.0);
+  out.bed = sim.state();
+  out.bed.stage = BedStage::kSettled;
+  out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  return out;
+}
+
+DemRunResult record_release(const DemCase& c, const BedState& start, const std::function<void(double)>& progress,
+                            BedState* at_release) {
+  const double dt = case_time_step_s(c);
+  check_bed_fits(c, start);
+  const auto started = std::chrono::steady_clock::now();
+  Simulation sim = held_simulation(c, start);
+  const double speed = impact_speed_bound_m_s(c);
+  DemRunResult out;
+  out.time_step_s = dt;
+  const BedMeasure measure = measure_bed(c, sim.spheres());
+  out.fill_height_m = measure.fill_height_m;
+  out.equivalent_layers = measure.equivalent_layers;
+  out.packing_fraction = measure.packing_fraction;
+  out.bulk_packing_fraction = measure.bulk_packing_fraction;
+  const long per_sample = std::max(1L, static_cast<long>(std::lround(c.output_interval_s / dt)));
+  out.sample_rate_hz = 1.0 / (static_cast<double>(per_sample) * dt);
+  // Snapshots every per_snapshot steps (0: only at the release and the end); the samples and
+  // snapshots fall on multiples of `unit` steps.
+  const long per_snapshot =
+      c.snapshot_interval_s > 0.0 ? std::max(1L, static_cast<long>(std::lround(c.snapshot_interval_s / dt))) : 0;
+  const long unit = per_snapshot > 0 ? std::gcd(per_sample, per_snapshot) : per_sample;
+  long recorded_steps = 0;
+  // Every time of the record counts from its first sample (the start of the hold).
+  out.record_start_time_s = sim.time_s();
+  const auto snapshot = [&] {
+    out.snapshots.push_back({sim.time_s() - out.record_start_time_s, sim.container_displacement_m(), sim.spheres()});
+  };
+  double d0 = 0.0;
+  const auto sample = [&] {
+    const EnergyState e = sim.energy();
+    out.tip_displacement_m.push_back(sim.container_displacement_m());
+    out.kinetic_energy_j.push_back(kinetic(e));
+    out.dissipated_energy_j.push_back(e.dissipated() - d0);
+    out.energy.push_back(e);
+    out.granular_temperature_j.push_back(sim.granular_temperature_j());
+    for (long done = 0; done < per_sample; done += unit) {
+      if (per_snapshot > 0 && recorded_steps % per_snapshot == 0) snapshot();
+      sim.run(dt, unit, speed);
+      recorded_steps += unit;
+    }
+    out.steps += per_sample;
+  };
+  const double expected_s = c.hold_max_s + c.decay_s;
+  const auto report = [&] {
+    if (progress) progress(std::min(1.0, (sim.time_s() - out.record_start_time_s) / expected_s));
+  };
+  // The hold, recorded as on the rig (the segmentation looks for the release after it): at least
+  // hold_min_s (or hold_max_s, when shorter), then until the bed is quiet or hold_max_s has passed.
+  // A saved bed at the release is released at once.
+  if (start.stage != BedStage::kAtRelease) {
+    const double hold_min = std::min(c.hold_min_s, c.hold_max_s);
+    d0 = sim.energy().dissipated();
+    const double hold_start = sim.time_s();
+    const double sample_s = static_cast<double>(per_sample) * dt;
+    while (sim.time_s() - hold_start + 0.5 * sample_s < c.hold_max_s) {
+      sample();
+      if (sim.time_s() - hold_start + 0.5 * sample_s >= hold_min && kinetic(sim.energy()) < c.settle_kinetic_energy_j) break;
+    }
+    report();
+  }
+  if (at_release != nullptr) {
+    *at_release = sim.state();
+    at_release->stage = BedStage::kAtRelease;
+  }
+
+  // Release onto the beam (or the validation motions).
+  const double omega_n = 2.0 * kPi * c.natural_frequency_hz;
+  ContainerSetup beam;
+  beam.motion = c.motion;
+  beam.mass_kg = c.equivalent_mass_kg;
+  beam.stiffness_n_m = c.equivalent_mass_kg * omega_n * omega_n;
+  beam.damping_n_s_m = 2.0 * c.damping_ratio * c.equivalent_mass_kg * omega_n;
+  beam.amplitude_m = c.prescribed_amplitude_m;
+  beam.frequency_hz = c.prescribed_frequency_hz;
+  beam.start_time_s = sim.time_s();  // the prescribed motion's phase 0 is the release
+  sim.set_container(beam, c.motion == ContainerMotion::kSdof ? sim.container_displacement_m() : 0.0, 0.0);
+  out.release_index = out.tip_displacement_m.size();
+  out.release_time_s = sim.time_s() - out.record_start_time_s;
+  if (per_snapshot == 0) snapshot();
+  const EnergyState at = sim.energy();
+  d0 = at.dissipated();
+  // The decay until decay_s, or after decay_cycles cycles, or once a cycle's amplitude (half its
+  // peak-to-peak) is below stop_amplitude_m. Cycles are counted between confirmed extremes: a
+  // maximum once y has fallen 1 % of the release displacement below it, a minimum likewise.
+  const long samples = static_cast<long>(c.decay_s * out.sample_rate_hz);
+  const double hysteresis = 0.01 * std::abs(c.release_displacement_m);
+  double high = -std::numeric_limits<double>::infinity(), low = std::numeric_limits<double>::infinity();
+  double last_min = std::numeric_limits<double>::quiet_NaN();
+  bool rising = false;  // the release is at a maximum: the first extreme to find is a minimum
+  out.stop_reason = "decay_s";
+  for (long k = 0; k < samples; ++k) {
+    sample();
+    if (k % 50 == 0) report();
+    if (c.motion != ContainerMotion::kSdof || (c.decay_cycles == 0 && c.stop_amplitude_m == 0.0)) continue;
+    const double y = sim.container_displacement_m();
+    high = std::max(high, y);
+    low = std::min(low, y);
+    if (!rising && y > low + hysteresis) {  // a minimum is confirmed
+      last_min = low;
+      rising = true;
+      high = y;
+    } else if (rising && y < high - hysteresis) {  // a maximum after a minimum: one more cycle
+      ++out.decay_cycles;
+      rising = false;
+      low = y;
+      const double amplitude = 0.5 * (high - last_min);
+      if (c.decay_cycles > 0 && out.decay_cycles >= c.decay_cycles) {
+        out.stop_reason = "decay_cycles";
+        break;
+      }
+      if (c.stop_amplitude_m > 0.0 && amplitude < c.stop_amplitude_m) {
+        out.stop_reason = "stop_amplitude_m";
+        break;
+      }
+    }
+  }
+  if (per_snapshot == 0) snapshot();
+  const EnergyState end = sim.energy();
+  // The balance over the decay: what the bed and beam lost is what was dissipated less the work of
+  // a driven container, relative to the mechanical energy at the release or the energy that passed
+  // through, whichever is larger (the potential energy's origin is arbitrary: it is left out of the
+  // scale).
+  const double imbalance = (end.total() - at.total()) + (end.dissipated() - at.dissipated()) -
+                           (end.container_work_j - at.container_work_j);
+  const double mechanical = at.translational_j + at.rotational_j + at.normal_elastic_j + at.tangential_elastic_j +
+                            at.rolling_elastic_j + at.container_kinetic_j + at.container_potential_j;
+  const double scale = std::max({mechanical, end.dissipated() - at.dissipated(), std::abs(end.container_work_j - at.container_work_j)});
+  out.energy_balance_error = scale > 0.0 ? std::abs(imbalance) / scale : 0.0;
+  out.final_balls = sim.spheres();
+  out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  out.particle_steps_per_second =
+      out.wall_time_s > 0.0 ? static_cast<double>(out.steps) * static_cast<double>(sim.spheres().size()) / out.wall_time_s : 0.0;
+  return out;
+}
+
+DemRunResult run_dem_case(const DemCase& c, const std::function<void(double)>& progress) {
+  validate_dem_case(c);  // every way a case is built (file, sweep, tests, benches) passes here
+  const auto started = std::chrono::steady_clock::now();
+  // Progress by simulated time over the three phases.
+  const double total = c.settle_max_s + c.ramp_s + c.hold_max_s + c.decay_s;
+  const auto share = [&](double before, double length) {
+    return [&progress, before, length, total](double f) {
+      if (progress) progress((before + f * length) / total);
+    };
+  };
+  const BedPhase settled = settle_bed(c, share(0.0, c.settle_max_s));
+  const BedPhase ramped = ramp_bed(c, settled.bed, share(c.settle_max_s, c.ramp_s));
+  DemRunResult out = record_release(c, ramped.bed, share(c.settle_max_s + c.ramp_s, c.hold_max_s + c.decay_s));
+  // The bed as it settled (the ramp may move it a little).
+  const BedMeasure bed = measure_bed(c, settled.bed.balls);
+  out.fill_height_m = bed.fill_height_m;
+  out.equivalent_layers = bed.equivalent_layers;
+  out.packing_fraction = bed.packing_fraction;
+  out.bulk_packing_fraction = bed.bulk_packing_fraction;
+  out.steps += settled.steps + ramped.steps;
+  out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  out.particle_steps_per_second =
+      out.wall_time_s > 0.0 ? static_cast<double>(out.steps) * static_cast<double>(c.count) / out.wall_time_s : 0.0;
+  return out;
+}
+
+}  // namespace damprig::dem

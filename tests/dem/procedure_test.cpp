@@ -1,0 +1,204 @@
+// The rig's procedure in phases: a validation case without settling or hold, the stop rules of the
+// decay against the damped oscillator's closed form, one time origin, the energy balance of fixed
+// and prescribed containers, and a bed settled once, saved and released equal to a run in one go.
+#include "damprig/dem/procedure.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+
+#include "damprig/core/error.hpp"
+
+namespace damprig::dem {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// One 3 mm ball in a radial cavity (axis x), gravity along -z: it lies on the side wall.
+DemCase one_ball_on_beam() {
+  DemCase c;
+  c.count = 1;
+  c.ball_diameter_m = 0.003;
+  c.cavity_diameter_m = 0.012;
+  c.cavity_depth_m = 0.012;
+  c.radius_m = 0.0;  // no rotation: the radius does not matter
+  c.rotation_speed_rev_s = 0.0;
+  c.motion = ContainerMotion::kSdof;
+  c.equivalent_mass_kg = 0.0943;
+  c.natural_frequency_hz = 10.0;
+  c.damping_ratio = 0.02;
+  c.release_displacement_m = 0.001;  // peak acceleration 0.4 g: the ball stays on the wall
+  c.settle_max_s = 0.05;
+  c.ramp_s = 0.02;
+  c.hold_min_s = 0.02;
+  c.hold_max_s = 0.02;
+  c.decay_s = 3.0;
+  c.output_interval_s = 5e-4;
+  return c;
+}
+
+TEST(Procedure, ValidationCaseRunsWithoutSettlingOrHold) {
+  // A ball in free fall from rest in a fixed container: no settling, no ramp, no hold, so the
+  // record starts at the release with the ball where it was placed, and velocity Verlet is exact
+  // for a constant force: z(t) = z0 - g t^2 / 2.
+  DemCase c;
+  c.count = 1;
+  c.ball_diameter_m = 0.003;
+  c.cavity_diameter_m = 0.02;
+  c.cavity_depth_m = 0.02;
+  c.cavity_axis = CavityAxis::kVibration;  // axis z: the ball falls along it
+  c.radius_m = 0.0;
+  c.motion = ContainerMotion::kFixed;
+  Sphere ball;
+  ball.radius_m = 0.0015;
+  ball.position_m = {0.0, 0.0, 0.008};  // 8 mm above the centre, 16.5 mm above the lower cap
+  c.explicit_balls = {ball};
+  c.settle_max_s = 0.0;
+  c.ramp_s = 0.0;
+  c.hold_min_s = 0.0;
+  c.hold_max_s = 0.0;
+  c.decay_s = 0.02;  // falls 2 mm
+  c.output_interval_s = 1e-3;
+  const DemRunResult r = run_dem_case(c);
+  EXPECT_EQ(r.release_index, 0u);
+  EXPECT_EQ(r.release_time_s, 0.0);
+  EXPECT_EQ(r.record_start_time_s, 0.0);
+  ASSERT_EQ(r.snapshots.size(), 2u);
+  EXPECT_EQ(r.snapshots.front().time_s, 0.0);
+  EXPECT_EQ(r.snapshots.front().balls[0].position_m.z(), 0.008);
+  const double t = static_cast<double>(r.steps) * r.time_step_s;
+  EXPECT_NEAR(t, 0.02, 1e-3);
+  EXPECT_NEAR(r.final_balls[0].position_m.z(), 0.008 - 0.5 * 9.81 * t * t, 1e-12);
+}
+
+TEST(Procedure, DecayStopsAfterTheCyclesAsked) {
+  DemCase c = one_ball_on_beam();
+  c.decay_cycles = 5;
+  const DemRunResult r = run_dem_case(c);
+  EXPECT_EQ(r.stop_reason, "decay_cycles");
+  EXPECT_EQ(r.decay_cycles, 5);
+  // The fifth maximum after the release lies 5 damped periods on; it is confirmed once the tip has
+  // fallen 1 % of the release displacement below it, acos(0.99) / 2 pi = 0.0225 of a period later.
+  const double period = 1.0 / (10.0 * std::sqrt(1.0 - 0.02 * 0.02));
+  const double decay = static_cast<double>(r.tip_displacement_m.size() - r.release_index) / r.sample_rate_hz;
+  EXPECT_NEAR(decay, (5.0 + 0.0225) * period, 0.01 * period + 1.0 / r.sample_rate_hz);
+}
+
+TEST(Procedure, DecayStopsBelowTheAmplitudeAsked) {
+  DemCase c = one_ball_on_beam();
+  c.stop_amplitude_m = 0.5e-3;
+  const DemRunResult r = run_dem_case(c);
+  EXPECT_EQ(r.stop_reason, "stop_amplitude_m");
+  // Cycle k's amplitude (from its minimum to its maximum) is about A0 exp(-zeta w_n (k - 1/4) T):
+  // below half of A0 from (k - 1/4) T > ln 2 / (zeta w_n) = 0.5516 s = 5.52 T, the sixth cycle.
+  EXPECT_EQ(r.decay_cycles, 6);
+  // Without a stop rule it runs the whole decay_s.
+  DemCase whole = one_ball_on_beam();
+  whole.decay_s = 0.3;
+  const DemRunResult w = run_dem_case(whole);
+  EXPECT_EQ(w.stop_reason, "decay_s");
+  EXPECT_EQ(w.tip_displacement_m.size() - w.release_index, static_cast<std::size_t>(0.3 * w.sample_rate_hz));
+}
+
+TEST(Procedure, EveryTimeCountsFromTheRecordsFirstSample) {
+  DemCase c = one_ball_on_beam();
+  c.decay_s = 0.1;
+  c.snapshot_interval_s = 0.01;
+  const DemRunResult r = run_dem_case(c);
+  // The record starts after settling (at most settle_max_s) and the ramp.
+  EXPECT_GT(r.record_start_time_s, c.ramp_s);
+  EXPECT_LE(r.record_start_time_s, c.settle_max_s + c.ramp_s + 2e-3);
+  EXPECT_NEAR(r.release_time_s, static_cast<double>(r.release_index) / r.sample_rate_hz, 1e-9);
+  EXPECT_NEAR(r.release_time_s, c.hold_max_s, 1.0 / r.sample_rate_hz);
+  ASSERT_GT(r.snapshots.size(), 5u);
+  EXPECT_NEAR(r.snapshots.front().time_s, 0.0, 1e-12);
+  EXPECT_NEAR(r.snapshots[1].time_s, 0.01, r.time_step_s);  // a whole number of steps
+  // The tip is held at the release displacement until the release, then swings from it.
+  EXPECT_DOUBLE_EQ(r.tip_displacement_m[r.release_index - 1], 0.001);
+  EXPECT_LT(r.tip_displacement_m[r.release_index + 20], 0.001);
+}
+
+TEST(Procedure, EnergyBalanceIsMeaningfulForEveryMotion) {
+  // A shallow bed shaken by a prescribed container, and the same bed poured in a fixed one: before,
+  // both reported 0 (the energy at the release of a poured bed is negative, and the container's work
+  // was missing); now the books close to the integrator's first-order error and are not 0.
+  DemCase c;
+  c.count = 30;
+  c.ball_diameter_m = 0.003;
+  c.cavity_diameter_m = 0.014;
+  c.cavity_depth_m = 0.02;
+  c.cavity_axis = CavityAxis::kVibration;
+  c.radius_m = 0.0;
+  c.ball_ball = {0.7, 0.3};
+  c.ball_wall = {0.7, 0.3};
+  c.settle_max_s = 0.08;
+  c.hold_min_s = 0.0;
+  c.hold_max_s = 0.0;
+  c.decay_s = 0.05;
+  c.motion = ContainerMotion::kPrescribed;
+  c.prescribed_amplitude_m = 1e-3;
+  c.prescribed_frequency_hz = 60.0;  // 14 g
+  const DemRunResult shaken = run_dem_case(c);
+  EXPECT_GT(shaken.energy_balance_error, 0.0);
+  EXPECT_LT(shaken.energy_balance_error, 0.03);
+  const double work = shaken.energy.back().container_work_j - shaken.energy.front().container_work_j;
+  EXPECT_GT(work, 1e-4);
+  c.motion = ContainerMotion::kFixed;
+  const DemRunResult fixed = run_dem_case(c);
+  EXPECT_GT(fixed.energy_balance_error, 0.0);
+  EXPECT_LT(fixed.energy_balance_error, 0.05);
+}
+
+TEST(Procedure, ASavedSettledBedGivesTheRunInOneGo) {
+  DemCase c = one_ball_on_beam();
+  c.count = 12;
+  c.release_displacement_m = 0.004;  // the balls rattle
+  c.decay_s = 0.15;
+  const DemRunResult whole = run_dem_case(c);
+  const BedPhase settled = settle_bed(c);
+  const auto file = std::filesystem::temp_directory_path() / "damprig_procedure_test_settled.h5";
+  save_bed_state(file, settled.bed);
+  const BedState loaded = load_bed_state(file);
+  EXPECT_EQ(loaded.stage, BedStage::kSettled);
+  const DemRunResult parts = record_release(c, ramp_bed(c, loaded).bed);
+  ASSERT_EQ(parts.tip_displacement_m.size(), whole.tip_displacement_m.size());
+  for (std::size_t k = 0; k < whole.tip_displacement_m.size(); ++k) {
+    ASSERT_EQ(parts.tip_displacement_m[k], whole.tip_displacement_m[k]) << k;
+  }
+  EXPECT_EQ(parts.release_index, whole.release_index);
+  EXPECT_EQ(parts.energy_balance_error, whole.energy_balance_error);
+  // The same bed released with other contact parameters damps differently.
+  DemCase softer = c;
+  softer.ball_ball.restitution = 0.3;
+  softer.ball_wall.restitution = 0.3;
+  const DemRunResult other = record_release(softer, ramp_bed(softer, loaded).bed);
+  EXPECT_NE(other.tip_displacement_m.back(), whole.tip_displacement_m.back());
+  // A bed of other balls is refused, naming the case.
+  DemCase more = c;
+  more.count = 13;
+  more.source = "more.toml";
+  try {
+    ramp_bed(more, loaded);
+    ADD_FAILURE() << "a 12-ball bed was accepted for a 13-ball case";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("more.toml"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Procedure, RampIsRefusedOnlyWhereTheBeamIsDisplaced) {
+  DemCase c = one_ball_on_beam();
+  c.ramp_s = 0.0;
+  EXPECT_THROW(validate_dem_case(c), Error);  // a jump of the tip: refused
+  c.release_displacement_m = 0.0;
+  EXPECT_NO_THROW(validate_dem_case(c));
+  c.motion = ContainerMotion::kFixed;
+  c.release_displacement_m = 0.004;
+  EXPECT_NO_THROW(validate_dem_case(c));  // a fixed container is never displaced by the cam
+  c.decay_cycles = 3;
+  EXPECT_THROW(validate_dem_case(c), Error);  // cycles of a fixed container do not exist
+}
+
+}  // namespace
+}  // namespace damprig::dem
