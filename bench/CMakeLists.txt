@@ -19,6 +19,7 @@ damprig_target_options(rig_reduce_bench)
 # The DEM on the 1000-ball bed, side by side with LIGGGHTS in bench/compare_with_liggghts.sh.
 add_executable(dem_bench dem_bench.cpp)
 target_link_libraries(dem_bench PRIVATE damprig::dem benchmark::benchmark)
+target_compile_definitions(dem_bench PRIVATE DAMPRIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 damprig_target_options(dem_bench)
 
 # Our side of the LIGGGHTS validation cases (docs/dem-validation.md).

@@ -1,7 +1,13 @@
 // The DEM on the benchmark bed: 1000 x 3 mm steel balls (E = 200 GPa, nu = 0.3, e = 0.8,
 // mu = 0.3, Hertz-Mindlin with history), settled in a 28 mm cylinder, dt = 2.5e-7 s, skin 0.1 d.
 // BM_SettledBed: fixed walls, 1 and 2 threads. BM_BedOnBeam: the container on the SDOF beam
-// (m_e = 0.0943 kg, 10 Hz), released 1 mm from its sag, so that the walls move every step.
+// (m_e = 0.0943 kg, 10 Hz), released 1 mm from its sag, so that the walls move every step. The
+// 2-thread runs use the team at every step (adaptive_threads off): they measure the threads'
+// speed-up, not the choice.
+// BM_CaseDecay: the calibration's workload, data/dem/B_3mm.toml (54 balls, rotating frame, SDOF
+// beam): the release and 0.2 s of decay from a settled, ramped bed, in simulated seconds per
+// second. BM_CaseWholeRun and BM_CaseFromSettledBed: the whole procedure against the release and
+// decay alone from a bed settled once (the saving of reusing a bed).
 // The bed is poured once (random insertion in a tall cylinder, settled under gravity at the same
 // step) and kept in the file that DAMPRIG_DEM_BED names (default: the temporary folder), which the
 // LIGGGHTS scripts of bench/liggghts/ read too (bench/compare_with_liggghts.sh).
@@ -84,6 +90,7 @@ SimulationSetup bench_setup(int threads, bool on_beam) {
   SimulationSetup s = simulation_setup(c);
   for (auto& p : s.planes) p.point_m.z() += 0.5 * c.cavity_depth_m;  // the file's frame: floor at z = 0
   s.threads = threads;
+  s.adaptive_threads = false;
   s.neighbour_skin_m = 0.1 * c.ball_diameter_m;
   if (on_beam) {
     s.container.motion = ContainerMotion::kSdof;
@@ -119,5 +126,68 @@ void BM_BedOnBeam(benchmark::State& state) { run_bench(state, true); }
 
 BENCHMARK(BM_SettledBed)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 BENCHMARK(BM_BedOnBeam)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+
+DemCase sample_case(double decay_s) {
+  DemCase c = beam_at_speed(read_dem_case(DAMPRIG_SOURCE_DIR "/data/dem/B_3mm.toml"));
+  c.decay_s = decay_s;
+  return c;
+}
+
+const BedState& ramped_sample_bed() {
+  static const BedState bed = [] {
+    const DemCase c = sample_case(0.2);
+    return ramp_bed(c, settle_bed(c).bed).bed;
+  }();
+  return bed;
+}
+
+void report_case(benchmark::State& state, double simulated_s, double particle_steps, const DemRunResult& last) {
+  state.counters["simulated_s_per_s"] = benchmark::Counter(simulated_s, benchmark::Counter::kIsRate);
+  state.counters["particle_steps_per_s"] = benchmark::Counter(particle_steps, benchmark::Counter::kIsRate);
+  state.counters["time_step_s"] = last.time_step_s;
+}
+
+void BM_CaseDecay(benchmark::State& state) {
+  DemCase c = sample_case(0.2);
+  c.hold_min_s = c.hold_max_s = 0.0;  // the release and the decay only
+  const BedState& bed = ramped_sample_bed();
+  double simulated = 0.0, particle_steps = 0.0;
+  DemRunResult r;
+  for (auto _ : state) {
+    r = record_release(c, bed);
+    simulated += static_cast<double>(r.steps) * r.time_step_s;
+    particle_steps += static_cast<double>(r.steps) * c.count;
+  }
+  report_case(state, simulated, particle_steps, r);
+}
+
+void BM_CaseWholeRun(benchmark::State& state) {
+  const DemCase c = sample_case(0.5);
+  double simulated = 0.0, particle_steps = 0.0;
+  DemRunResult r;
+  for (auto _ : state) {
+    r = run_dem_case(c);
+    simulated += static_cast<double>(r.steps) * r.time_step_s;
+    particle_steps += static_cast<double>(r.steps) * c.count;
+  }
+  report_case(state, simulated, particle_steps, r);
+}
+
+void BM_CaseFromSettledBed(benchmark::State& state) {
+  const DemCase c = sample_case(0.5);
+  const BedState& bed = ramped_sample_bed();
+  double simulated = 0.0, particle_steps = 0.0;
+  DemRunResult r;
+  for (auto _ : state) {
+    r = record_release(c, bed);
+    simulated += static_cast<double>(r.steps) * r.time_step_s;
+    particle_steps += static_cast<double>(r.steps) * c.count;
+  }
+  report_case(state, simulated, particle_steps, r);
+}
+
+BENCHMARK(BM_CaseDecay)->Unit(benchmark::kSecond)->UseRealTime()->MinTime(5.0);
+BENCHMARK(BM_CaseWholeRun)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_CaseFromSettledBed)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
 
 BENCHMARK_MAIN();

@@ -505,7 +505,7 @@ void Simulation::gather_forces(int i, double dt) {
   Eigen::Vector3d on_walls = Eigen::Vector3d::Zero();
   double* dissipated = dissipated_[s].data() + kSlots;
   std::size_t w = 0;
-  const auto wall_contact = [&](const Eigen::Vector3d& normal, double overlap) {
+  const auto wall_contact = [&](const Eigen::Vector3d& normal, double overlap) __attribute__((always_inline)) {
     ContactState& state = wall_state_[s * walls_ + w];
     if (overlap <= 0.0) {
       if (state.overlap_m > 0.0) end_contact(state, dissipated);

@@ -164,11 +164,32 @@ class ContactLaw {
   double tangential_stiffness_factor_ = 0.0, tangential_damping_factor_ = 0.0;
 };
 
-inline void ContactLaw::update(const ContactKinematics& in, ContactHistory& c, ContactResult& out) const {
+// Removes v's component along the unit normal n and restores its length (|v|^2 = length2): the
+// history rotates with the contact. The normal turns little in a step, so the factor
+// sqrt(L / (L - (v.n)^2)) is taken from its series 1 + x/2 + 3x^2/8 (x = (v.n)^2 / L < 1e-6, error
+// below 1e-18): a square root and a division fewer per contact, which were a fifth of its time.
+[[gnu::always_inline]] inline void keep_in_tangent_plane(Eigen::Vector3d& v, double length2, const Eigen::Vector3d& n) {
+  const double along = v.dot(n);
+  const double removed = along * along;
+  v -= along * n;
+  if (removed < 1e-6 * length2) {
+    const double x = removed / length2;
+    v *= 1.0 + x * (0.5 + 0.375 * x);
+    return;
+  }
+  const double projected2 = v.squaredNorm();
+  if (projected2 > 0.0) v *= std::sqrt(length2 / projected2);
+}
+
+// Inlined into both callers (ball-ball, ball-wall): GCC left it a call, and with it the branches on
+// the model and rolling law that inlining folds.
+[[gnu::always_inline]] inline void ContactLaw::update(const ContactKinematics& in, ContactHistory& c,
+                                                      ContactResult& out) const {
   const Eigen::Vector3d& n = in.normal;
   const double dt = in.time_step_s;
   // Spring energies at the end of the previous step, with their stiffness then.
-  const double tangential_before = 0.5 * c.tangential_stiffness_n_m * c.tangential_spring_m.squaredNorm();
+  const double length2 = c.tangential_spring_m.squaredNorm();
+  const double tangential_before = 0.5 * c.tangential_stiffness_n_m * length2;
   const ContactCoefficients k = at(in.overlap_m, in.effective_radius_m, in.effective_mass_kg);
   c.overlap_m = in.overlap_m;
   c.tangential_stiffness_n_m = k.tangential_stiffness;
@@ -177,12 +198,7 @@ inline void ContactLaw::update(const ContactKinematics& in, ContactHistory& c, C
   const Eigen::Vector3d v_t = in.relative_velocity_m_s - v_n * n;
   // Keep the spring in the current tangent plane (rotate it, preserving its length), then extend it.
   Eigen::Vector3d& spring = c.tangential_spring_m;
-  const double length2 = spring.squaredNorm();
-  if (length2 > 0.0) {
-    spring -= spring.dot(n) * n;
-    const double projected2 = spring.squaredNorm();
-    if (projected2 > 0.0) spring *= std::sqrt(length2 / projected2);
-  }
+  if (length2 > 0.0) keep_in_tangent_plane(spring, length2, n);
   spring += v_t * dt;
   Eigen::Vector3d& tangential = out.tangential_force_n;
   tangential = -k.tangential_stiffness * spring - k.tangential_damping * v_t;
@@ -225,11 +241,7 @@ inline void ContactLaw::update(const ContactKinematics& in, ContactHistory& c, C
   const double k_r = 2.25 * k.normal_stiffness * mu_r * mu_r * in.effective_radius_m * in.effective_radius_m;
   Eigen::Vector3d& torque = c.rolling_torque_nm;
   const double size2 = torque.squaredNorm();
-  if (size2 > 0.0) {
-    torque -= torque.dot(n) * n;
-    const double projected2 = torque.squaredNorm();
-    if (projected2 > 0.0) torque *= std::sqrt(size2 / projected2);
-  }
+  if (size2 > 0.0) keep_in_tangent_plane(torque, size2, n);
   torque -= k_r * dt * w_r;
   const double torque2 = torque.squaredNorm();
   if (torque2 > cap * cap) torque *= cap / std::sqrt(torque2);
