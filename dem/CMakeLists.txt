@@ -1,6 +1,7 @@
 add_library(damprig_dem
   src/bed_state.cpp
   src/contact_law.cpp
+  src/neighbour_list.cpp
   src/dem_case.cpp
   src/procedure.cpp
   src/simulation.cpp

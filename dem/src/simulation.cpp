@@ -115,14 +115,14 @@ Simulation::Simulation(SimulationSetup setup, const BedState& state, Restoring)
     if (p.first < 0 || p.second < 0 || index(p.first) >= n || index(p.second) >= n || p.first == p.second) {
       fail("pair (", p.first, ", ", p.second, ") is not two of the ", n, " balls");
     }
-    const bool first_owns = (p.first + p.second) % 2 == 1 ? p.first < p.second : p.first > p.second;
+    const bool first_owns = NeighbourList::owns(p.first, p.second);
     const int owner = slot_[index(first_owns ? p.first : p.second)];
     const int other = first_owns ? p.second : p.first;
     bool found = false;
-    for (int q = pair_start_[index(owner)]; q < pair_start_[index(owner) + 1]; ++q) {
-      if (pair_other_id_[index(q)] != other) continue;
-      pair_state_[index(q)] = p.history;
-      touching_[index(q)] = p.history.overlap_m > 0.0 ? 1 : 0;
+    for (int q = list_.start[index(owner)]; q < list_.start[index(owner) + 1]; ++q) {
+      if (list_.other_id[index(q)] != other) continue;
+      list_.history[index(q)] = p.history;
+      list_.touching[index(q)] = p.history.overlap_m > 0.0 ? 1 : 0;
       found = true;
     }
     if (!found) fail("pair (", p.first, ", ", p.second, ") has a contact history but its balls are apart");
@@ -192,10 +192,10 @@ BedState Simulation::state() const {
     }
   }
   for (std::size_t i = 0; i < spheres_.size(); ++i) {
-    for (int p = pair_start_[i]; p < pair_start_[i + 1]; ++p) {
-      if (touching_[index(p)] == 0) continue;
-      const int a = id_[i], b = pair_other_id_[index(p)];
-      s.pairs.push_back({std::min(a, b), std::max(a, b), pair_state_[index(p)]});
+    for (int p = list_.start[i]; p < list_.start[i + 1]; ++p) {
+      if (list_.touching[index(p)] == 0) continue;
+      const int a = id_[i], b = list_.other_id[index(p)];
+      s.pairs.push_back({std::min(a, b), std::max(a, b), list_.history[index(p)]});
     }
   }
   std::sort(s.pairs.begin(), s.pairs.end(),
@@ -277,47 +277,11 @@ double Simulation::stable_time_step_s(double max_impact_speed_m_s) const {
 void Simulation::build_neighbour_list() {
   const int n = static_cast<int>(spheres_.size());
   const double skin = skin_m();
-  // Cubic cells of the largest interaction range over the balls' bounding box; coarser when a ball
-  // has strayed so far that the grid would outgrow the ball count.
-  double cell = 0.0;
-  Eigen::Vector3d low = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
-  Eigen::Vector3d high = -low;
-  for (const Sphere& p : spheres_) {
-    cell = std::max(cell, 2.0 * p.radius_m + skin);
-    low = low.cwiseMin(p.position_m);
-    high = high.cwiseMax(p.position_m);
-  }
-  Eigen::Vector3i dims = Eigen::Vector3i::Ones();
-  if (n > 0) {
-    while (true) {
-      for (int d = 0; d < 3; ++d) dims[d] = std::max(1, static_cast<int>(std::floor((high[d] - low[d]) / cell)) + 1);
-      if (static_cast<double>(dims[0]) * dims[1] * dims[2] <= 8.0 * n + 64.0) break;
-      cell *= 2.0;
-    }
-  }
-  const auto cell_of = [&](const Eigen::Vector3d& x) {
-    Eigen::Vector3i c;
-    for (int d = 0; d < 3; ++d) c[d] = std::clamp(static_cast<int>(std::floor((x[d] - low[d]) / cell)), 0, dims[d] - 1);
-    return c;
-  };
-  const auto linear = [&](const Eigen::Vector3i& c) { return (c[2] * dims[1] + c[1]) * dims[0] + c[0]; };
-  const int cells = dims[0] * dims[1] * dims[2];
-  cell_start_.assign(index(cells) + 1, 0);
-  std::vector<int> cell_index(index(n));
-  for (int i = 0; i < n; ++i) {
-    cell_index[index(i)] = linear(cell_of(spheres_[index(i)].position_m));
-    ++cell_start_[index(cell_index[index(i)]) + 1];
-  }
-  for (int c = 0; c < cells; ++c) cell_start_[index(c) + 1] += cell_start_[index(c)];
   // Storage in cell order, so that each thread's share of the balls is a slab of space and the
   // threads share data only across its faces. The arithmetic does not depend on this order: it
-  // follows the balls' ids (below).
-  std::vector<int> order(index(n));  // new slot -> old slot
-  {
-    std::vector<int> fill(cell_start_.begin(), cell_start_.end() - 1);
-    for (int i = 0; i < n; ++i) order[index(fill[index(cell_index[index(i)])]++)] = i;
-  }
-  std::vector<int> old_slot_of_id = slot_;
+  // follows the balls' ids.
+  const std::vector<int> order = list_.sort_into_cells(spheres_, skin);  // new slot -> old slot
+  const std::vector<int> old_slot_of_id = slot_;
   const auto permute = [&](auto& v, std::size_t stride = 1) {
     auto copy = v;
     for (std::size_t k = 0; k < index(n); ++k) {
@@ -337,108 +301,7 @@ void Simulation::build_neighbour_list() {
   permute(id_);
   if (walls_ > 0) permute(wall_state_, walls_);
   for (int k = 0; k < n; ++k) slot_[index(id_[index(k)])] = k;
-  std::vector<int> cell_order(index(n));
-  for (int k = 0; k < n; ++k) cell_order[index(k)] = k;  // slots are in cell order now
-
-  // Each pair is kept once, by the ball of the smaller id when the ids' sum is odd and by the larger
-  // one when it is even: every ball then owns about half of its pairs (with "the smaller id owns"
-  // the first balls would own all theirs and the threads' shares of the pair work would differ
-  // threefold). Rows are sorted by the other ball's id, and the history carried over by merging the
-  // old and new rows of each owner.
-  const auto owns = [this](int i, int j) {
-    const int a = id_[index(i)], b = id_[index(j)];
-    return a != b && ((a + b) % 2 == 1 ? a < b : a > b);
-  };
-  const auto by_id = [this](int i, int j) { return id_[index(i)] < id_[index(j)]; };
-  std::vector<int> start(index(n) + 1, 0), other;
-  other.reserve(pair_other_.size() + 16);
-  std::vector<int> row;
-  for (int i = 0; i < n; ++i) {
-    const Sphere& a = spheres_[index(i)];
-    const Eigen::Vector3i home = cell_of(a.position_m);
-    row.clear();
-    for (int dz = -1; dz <= 1; ++dz) {
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) {
-          const Eigen::Vector3i c = home + Eigen::Vector3i(dx, dy, dz);
-          if ((c.array() < 0).any() || (c.array() >= dims.array()).any()) continue;
-          const int k = linear(c);
-          for (int slot = cell_start_[index(k)]; slot < cell_start_[index(k) + 1]; ++slot) {
-            const int j = cell_order[index(slot)];
-            if (!owns(i, j)) continue;
-            const double reach = a.radius_m + spheres_[index(j)].radius_m + skin;
-            if ((a.position_m - spheres_[index(j)].position_m).squaredNorm() < reach * reach) row.push_back(j);
-          }
-        }
-      }
-    }
-    std::sort(row.begin(), row.end(), by_id);
-    other.insert(other.end(), row.begin(), row.end());
-    start[index(i) + 1] = static_cast<int>(other.size());
-  }
-  std::vector<ContactState> state(other.size());
-  std::vector<char> touching(other.size(), 0);
-  if (!pair_start_.empty()) {
-    for (int i = 0; i < n; ++i) {
-      const int was = old_slot_of_id[index(id_[index(i)])];
-      int old = pair_start_[index(was)];
-      const int old_end = pair_start_[index(was) + 1];
-      for (int p = start[index(i)]; p < start[index(i) + 1]; ++p) {
-        const int wanted = id_[index(other[index(p)])];
-        while (old < old_end && pair_other_id_[index(old)] < wanted) ++old;
-        if (old < old_end && pair_other_id_[index(old)] == wanted) {
-          state[index(p)] = pair_state_[index(old)];
-          touching[index(p)] = touching_[index(old)];
-        }
-      }
-    }
-  }
-  pair_start_ = std::move(start);
-  pair_other_ = std::move(other);
-  pair_state_ = std::move(state);
-  touching_ = std::move(touching);
-  pair_other_id_.resize(pair_other_.size());
-  pair_constants_.resize(pair_other_.size());
-  for (int i = 0; i < n; ++i) {
-    for (int p = pair_start_[index(i)]; p < pair_start_[index(i) + 1]; ++p) {
-      const std::size_t j = index(pair_other_[index(p)]);
-      pair_other_id_[index(p)] = id_[j];
-      const double ri = spheres_[index(i)].radius_m, rj = spheres_[j].radius_m;
-      pair_constants_[index(p)] = {ri * rj / (ri + rj), mass_[index(i)] * mass_[j] / (mass_[index(i)] + mass_[j])};
-    }
-  }
-  // The loads are all recomputed by the force pass that follows every build.
-  pair_load_.assign(pair_other_.size(), PairLoad{});
-  // Each ball's contacts in the order of the other ball's id: p * 2 + 1 where it owns pair p, p * 2
-  // where the other does.
-  incident_start_.assign(index(n) + 1, 0);
-  for (int i = 0; i < n; ++i) {
-    incident_start_[index(i) + 1] += pair_start_[index(i) + 1] - pair_start_[index(i)];
-    for (int p = pair_start_[index(i)]; p < pair_start_[index(i) + 1]; ++p) ++incident_start_[index(pair_other_[index(p)]) + 1];
-  }
-  for (int i = 0; i < n; ++i) incident_start_[index(i) + 1] += incident_start_[index(i)];
-  incident_.assign(2 * pair_other_.size(), 0);
-  std::vector<int> partner(incident_.size());
-  {
-    std::vector<int> fill(incident_start_.begin(), incident_start_.end() - 1);
-    for (int i = 0; i < n; ++i) {
-      for (int p = pair_start_[index(i)]; p < pair_start_[index(i) + 1]; ++p) {
-        const int j = pair_other_[index(p)];
-        const int at_i = fill[index(i)]++, at_j = fill[index(j)]++;
-        incident_[index(at_i)] = 2 * p + 1;
-        partner[index(at_i)] = id_[index(j)];
-        incident_[index(at_j)] = 2 * p;
-        partner[index(at_j)] = id_[index(i)];
-      }
-    }
-    std::vector<std::pair<int, int>> entries;
-    for (int i = 0; i < n; ++i) {
-      entries.clear();
-      for (int k = incident_start_[index(i)]; k < incident_start_[index(i) + 1]; ++k) entries.emplace_back(partner[index(k)], incident_[index(k)]);
-      std::sort(entries.begin(), entries.end());
-      for (std::size_t k = 0; k < entries.size(); ++k) incident_[index(incident_start_[index(i)]) + k] = entries[k].second;
-    }
-  }
+  list_.build(spheres_, id_, mass_, skin, old_slot_of_id);
   build_position_.resize(index(n));
   for (int i = 0; i < n; ++i) build_position_[index(i)] = spheres_[index(i)].position_m;
   view_valid_ = false;
@@ -448,33 +311,33 @@ void Simulation::build_neighbour_list() {
 void Simulation::pair_forces(int i, double dt) {
   const Sphere& a = spheres_[index(i)];
   double* dissipated = dissipated_[index(i)].data();
-  for (int p = pair_start_[index(i)]; p < pair_start_[index(i) + 1]; ++p) {
-    const int j = pair_other_[index(p)];
+  for (int p = list_.start[index(i)]; p < list_.start[index(i) + 1]; ++p) {
+    const int j = list_.other[index(p)];
     const Sphere& b = spheres_[index(j)];
     const Eigen::Vector3d d = a.position_m - b.position_m;
     const double reach = a.radius_m + b.radius_m;
     const double distance2 = d.squaredNorm();
-    ContactState& state = pair_state_[index(p)];
+    ContactState& state = list_.history[index(p)];
     if (distance2 >= reach * reach) {
-      if (touching_[index(p)] != 0) {  // a contact that ended loses its history
+      if (list_.touching[index(p)] != 0) {  // a contact that ended loses its history
         end_contact(state, dissipated);
-        touching_[index(p)] = 0;
+        list_.touching[index(p)] = 0;
       }
       continue;
     }
-    touching_[index(p)] = 1;
+    list_.touching[index(p)] = 1;
     const double distance = std::sqrt(distance2);
     const Eigen::Vector3d normal = (1.0 / distance) * d;  // from b to a
     // w_a x (-r_a n) - w_b x (r_b n), as one cross product.
     const Eigen::Vector3d v_rel = a.velocity_m_s - b.velocity_m_s -
                                   (a.radius_m * a.angular_velocity_rad_s + b.radius_m * b.angular_velocity_rad_s).cross(normal);
-    const PairConstants& k = pair_constants_[index(p)];
+    const PairConstants& k = list_.constants[index(p)];
     ContactResult r;
     particle_law_.update({normal, reach - distance, v_rel, a.angular_velocity_rad_s - b.angular_velocity_rad_s,
                           k.effective_radius_m, k.effective_mass_kg, dt},
                          state, r);
     add_dissipation(dissipated, r);
-    PairLoad& load = pair_load_[index(p)];
+    PairLoad& load = list_.load[index(p)];
     load.force_n = r.force_n;
     const Eigen::Vector3d lever = normal.cross(r.tangential_force_n);  // (-r n) x t = -r (n x t) on either ball
     load.torque_i = r.rolling_torque_nm - a.radius_m * lever;
@@ -487,16 +350,16 @@ void Simulation::gather_forces(int i, double dt) {
   Sphere& a = spheres_[s];
   Eigen::Vector3d f = mass_[s] * body_acceleration(s);
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
-  for (int k = incident_start_[s]; k < incident_start_[s + 1]; ++k) {
-    const int entry = incident_[index(k)];
+  for (int k = list_.incident_start[s]; k < list_.incident_start[s + 1]; ++k) {
+    const int entry = list_.incident[index(k)];
     const std::size_t p = index(entry / 2);
-    if (touching_[p] == 0) continue;
+    if (list_.touching[p] == 0) continue;
     if (entry % 2 == 1) {
-      f += pair_load_[p].force_n;
-      t += pair_load_[p].torque_i;
+      f += list_.load[p].force_n;
+      t += list_.load[p].torque_i;
     } else {
-      f -= pair_load_[p].force_n;
-      t += pair_load_[p].torque_j;
+      f -= list_.load[p].force_n;
+      t += list_.load[p].torque_j;
     }
   }
   // Walls, which move together by y along the vibration axis.
@@ -672,11 +535,11 @@ void Simulation::step_loop(double dt, long steps, int threads) {
     if (threads == 1) return;
     cut_by(pair_bounds, [&](int i) {
       double w = 1.0;
-      for (int p = pair_start_[index(i)]; p < pair_start_[index(i) + 1]; ++p) w += touching_[index(p)] != 0 ? 5.0 : 1.0;
+      for (int p = list_.start[index(i)]; p < list_.start[index(i) + 1]; ++p) w += list_.touching[index(p)] != 0 ? 5.0 : 1.0;
       return w;
     });
     cut_by(bounds, [&](int i) {
-      double w = 3.0 + (incident_start_[index(i) + 1] - incident_start_[index(i)]);
+      double w = 3.0 + (list_.incident_start[index(i) + 1] - list_.incident_start[index(i)]);
       for (std::size_t k = 0; k < walls_; ++k) w += wall_state_[index(i) * walls_ + k].overlap_m > 0.0 ? 5.0 : 0.5;
       return w;
     });
@@ -752,7 +615,7 @@ const std::vector<Sphere>& Simulation::spheres() const {
 
 std::size_t Simulation::contacts() const {
   std::size_t count = 0;
-  for (const ContactState& c : pair_state_) count += c.overlap_m > 0.0 ? 1 : 0;
+  for (const ContactState& c : list_.history) count += c.overlap_m > 0.0 ? 1 : 0;
   for (const ContactState& c : wall_state_) count += c.overlap_m > 0.0 ? 1 : 0;
   return count;
 }
@@ -770,11 +633,10 @@ double Simulation::granular_temperature_j() const {
 double Simulation::memory_bytes_per_particle() const {
   if (spheres_.empty()) return 0.0;
   const auto bytes = [](const auto& v) { return static_cast<double>(v.capacity() * sizeof(v[0])); };
-  const double total = bytes(spheres_) + bytes(mass_) + bytes(inertia_) + bytes(inverse_mass_) + bytes(inverse_inertia_) + bytes(force_) + bytes(torque_) +
-                       bytes(start_position_) + bytes(build_position_) + bytes(pair_start_) + bytes(pair_other_) +
-                       bytes(pair_other_id_) + bytes(pair_constants_) + bytes(incident_start_) + bytes(incident_) + bytes(id_) + bytes(slot_) + bytes(pair_state_) + bytes(touching_) + bytes(pair_load_) +
-                       bytes(wall_state_) + bytes(ball_wall_force_) + bytes(dissipated_) + bytes(cell_order_) +
-                       bytes(cell_start_);
+  const double total = bytes(spheres_) + bytes(mass_) + bytes(inertia_) + bytes(inverse_mass_) + bytes(inverse_inertia_) +
+                       bytes(force_) + bytes(torque_) + bytes(start_position_) + bytes(build_position_) +
+                       list_.memory_bytes() + bytes(id_) + bytes(slot_) + bytes(wall_state_) + bytes(ball_wall_force_) +
+                       bytes(dissipated_);
   return total / static_cast<double>(spheres_.size());
 }
 
@@ -819,9 +681,9 @@ EnergyState Simulation::energy() const {
   };
   for (const int k : slot_) {
     const std::size_t i = index(k);
-    for (int p = pair_start_[i]; p < pair_start_[i + 1]; ++p) {
-      const PairConstants& c = pair_constants_[index(p)];
-      stored(pair_state_[index(p)], particle_law_, c.effective_radius_m, c.effective_mass_kg);
+    for (int p = list_.start[i]; p < list_.start[i + 1]; ++p) {
+      const PairConstants& c = list_.constants[index(p)];
+      stored(list_.history[index(p)], particle_law_, c.effective_radius_m, c.effective_mass_kg);
     }
     for (std::size_t w = 0; w < walls_; ++w) stored(wall_state_[i * walls_ + w], wall_law_, spheres_[i].radius_m, mass_[i]);
   }

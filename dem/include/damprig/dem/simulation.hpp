@@ -35,6 +35,7 @@
 
 #include "damprig/dem/bed_state.hpp"
 #include "damprig/dem/contact_law.hpp"
+#include "damprig/dem/neighbour_list.hpp"
 
 namespace damprig::dem {
 
@@ -189,12 +190,6 @@ class Simulation {
 
  private:
   using ContactState = ContactHistory;
-  // What a ball-ball contact does to its two balls at the last evaluation.
-  struct PairLoad {
-    Eigen::Vector3d force_n;   // on i (the ball that owns the pair); -force_n on j
-    Eigen::Vector3d torque_i;  // [N m]
-    Eigen::Vector3d torque_j;
-  };
   enum DissipationSlot { kNormal, kTangential, kFriction, kRolling, kSlots };
   struct Restoring {};
   Simulation(SimulationSetup setup, const BedState& state, Restoring);
@@ -222,21 +217,10 @@ class Simulation {
   std::vector<int> id_, slot_;
   mutable std::vector<Sphere> view_;  // spheres() in id order
   mutable bool view_valid_ = false;
-  // Half neighbour list (each pair once, under the ball that owns it) in compressed rows, with the
-  // contact history and load of each pair, and for each ball all its pairs in id order.
-  struct PairConstants {
-    double effective_radius_m, effective_mass_kg;
-  };
-  std::vector<int> pair_start_, pair_other_, pair_other_id_;
-  std::vector<PairConstants> pair_constants_;
-  std::vector<int> incident_start_, incident_;  // each ball's pairs, by the other ball's id
-  std::vector<ContactState> pair_state_;
-  std::vector<char> touching_;  // 1 while the pair is in contact (a compact copy of overlap > 0)
-  std::vector<PairLoad> pair_load_;
+  NeighbourList list_;
   std::vector<ContactState> wall_state_;  // ball i, wall w at i * walls + w
   std::vector<Eigen::Vector3d> ball_wall_force_;  // on ball i from all walls
   std::vector<DissipationRecord> dissipated_;     // per ball, since the start
-  std::vector<int> cell_order_, cell_start_;
   std::size_t walls_ = 0;
   long rebuilds_ = 0;
   double time_s_ = 0.0;
