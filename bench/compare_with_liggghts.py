@@ -2,6 +2,7 @@
 """Side-by-side runs of the bundled DEM and LIGGGHTS 3.8.0 (Debian package `liggghts`).
 
     [DAMPRIG_DEM_BED=bed.csv] /usr/bin/python3 bench/compare_with_liggghts.py BUILD_DIR [--quick]
+    [DAMPRIG_DEM_BED=bed.csv] /usr/bin/python3 bench/compare_with_liggghts.py BUILD_DIR --speed-rounds N
 
 Runs, on this machine, one after the other:
   * speed: the settled 1000 x 3 mm bed of bench/dem_bench.cpp (28 mm cylinder, Hertz-Mindlin with
@@ -10,7 +11,13 @@ Runs, on this machine, one after the other:
   * validation: a ball on a wall (restitution at 0.1-2 m/s), a poured bed (300 balls into a 20 mm
     cylinder, fill height and packing fraction after 0.5 s) and that bed shaken along z (granular
     temperature and the bed's mean height over the container).
-Prints the tables of docs/dem-validation.md and the README's DEM rows (markdown). LIGGGHTS runs
+Prints the tables of docs/dem-validation.md and the README's DEM rows (markdown).
+With --speed-rounds N only the speed is measured, N rounds in which the two codes run alternately
+(this machine's timings drift by tens of per cent between runs: a ratio is taken within a round):
+the 1000-ball bed (ours on 1 thread, LIGGGHTS, ours on 2 threads) and the calibration's small bed,
+data/dem/B_3mm.toml's 54 balls after settling (ours: the release and decay on the SDOF beam in the
+rotating frame; LIGGGHTS: the same bed in a fixed container under the same body force, primitive
+walls, at our time step), in simulated seconds per second. LIGGGHTS runs
 through `mpirun --allow-run-as-root -np 1` with its screen output sent to a file (`-screen none`
 crashes 3.8.0); `hard_particles yes` admits the steel modulus. The tests never need LIGGGHTS.
 """
@@ -216,8 +223,61 @@ def beds():
           f"{(b['centre_height_m'] - zc) / zc * 100:+.2f} % |")
 
 
+def ours_bench(env, pattern):
+    out = subprocess.run([os.path.join(BUILD, "bench", "dem_bench"), "--benchmark_format=json",
+                          f"--benchmark_filter={pattern}"], env=env, check=True, capture_output=True, text=True).stdout
+    return json.loads(out)["benchmarks"][0]
+
+
+def speed_rounds(rounds):
+    bed = os.environ.get("DAMPRIG_DEM_BED", os.path.join(WORK, "bed_1000x3mm.csv"))
+    sample = os.path.join(WORK, "sample_bed.csv")
+    env = dict(os.environ, DAMPRIG_DEM_BED=bed, DAMPRIG_DEM_SAMPLE_BED=sample)
+    first = ours_bench(env, "BM_CaseDecay")  # settles the sample bed and writes it (and pours the big one once)
+    dt = first["time_step_s"]
+    big_memory = ours_bench(env, "BM_SettledBed/1/")["bytes_per_particle"]
+    bed_data(bed, os.path.join(WORK, "bed.data"))
+    rows = [list(map(float, line.split(","))) for line in open(sample).read().split("\n")[1:] if line]
+    with open(os.path.join(WORK, "sample.data"), "w") as f:
+        f.write(f"damprig B_3mm bed\n\n{len(rows)} atoms\n2 atom types\n\n")
+        f.write("0.440 0.460 xlo xhi\n-0.011 0.011 ylo yhi\n-0.011 0.011 zlo zhi\n\nAtoms\n\n")
+        for i, (x, y, z) in enumerate(rows, 1):
+            f.write(f"{i} 1 0.003 7850 {x:.17g} {y:.17g} {z:.17g}\n")
+    big = HEADER.format(box="read_data ../bed.data", e=0.8, mu=0.3, dt=2.5e-7) + (
+        "fix gravi all gravity 9.81 vector 0.0 0.0 -1.0\n"
+        "fix floor all wall/gran model hertz tangential history primitive type 2 zplane 0.0\n"
+        "fix side all wall/gran model hertz tangential history primitive type 2 zcylinder 0.014 0.0 0.0\n"
+        "fix integr all nve/sphere\nthermo 1000\nrun 200\nrun 20000\n")
+    # The body force of the rotating frame at 2 rev/s and R = 0.45 m plus gravity: (Omega^2 R, 0, -g).
+    omega2r = (2 * math.pi * 2.0) ** 2 * 0.45
+    g = math.hypot(omega2r, 9.81)
+    small_steps = 200000
+    small = HEADER.format(box="read_data ../sample.data", e=0.8, mu=0.3, dt=dt) + (
+        f"fix gravi all gravity {g:.6g} vector {omega2r / g:.6g} 0.0 {-9.81 / g:.6g}\n"
+        "fix inner all wall/gran model hertz tangential history primitive type 2 xplane 0.442\n"
+        "fix outer all wall/gran model hertz tangential history primitive type 2 xplane 0.458\n"
+        "fix side all wall/gran model hertz tangential history primitive type 2 xcylinder 0.01 0.0 0.0\n"
+        f"fix integr all nve/sphere\nthermo 10000\nrun 200\nrun {small_steps}\n")
+    print("| round | 1000 balls: damprig 1 thread | LIGGGHTS | ratio | damprig 2 threads | 1 -> 2 threads "
+          "| 54 balls (B_3mm): damprig [simulated s/s] | LIGGGHTS [simulated s/s] | ratio |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for r in range(1, rounds + 1):
+        one = ours_bench(env, "BM_SettledBed/1/")["particle_steps_per_s"]
+        theirs = loop_rate(liggghts(f"bed_{r}", big))
+        two = ours_bench(env, "BM_SettledBed/2/")["particle_steps_per_s"]
+        ours_small = ours_bench(env, "BM_CaseDecay")["simulated_s_per_s"]
+        theirs_small = loop_rate(liggghts(f"sample_{r}", small)) / len(rows) * dt
+        print(f"| {r} | {one / 1e6:.2f} M | {theirs / 1e6:.2f} M | {one / theirs:.2f}x | {two / 1e6:.2f} M | "
+              f"{two / one:.2f}x | {ours_small:.4f} | {theirs_small:.4f} | {ours_small / theirs_small:.2f}x |", flush=True)
+    print(f"\nmemory (ours): {big_memory:.0f} B per ball on the 1000-ball bed, {first['bytes_per_particle']:.0f} B per "
+          f"ball on the 54-ball bed; the small bed's time step {dt:.4g} s")
+
+
 if __name__ == "__main__":
     print(f"(work folder {WORK})\n")
+    if "--speed-rounds" in sys.argv:
+        speed_rounds(int(sys.argv[sys.argv.index("--speed-rounds") + 1]))
+        sys.exit(0)
     impacts()
     beds()
     speed()

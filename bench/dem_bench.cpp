@@ -133,10 +133,21 @@ DemCase sample_case(double decay_s) {
   return c;
 }
 
+// Settled and ramped once; written to DAMPRIG_DEM_SAMPLE_BED (x, y, z in the beam frame [m]) when
+// set, for LIGGGHTS to run the same bed (bench/compare_with_liggghts.py --speed-rounds).
 const BedState& ramped_sample_bed() {
   static const BedState bed = [] {
     const DemCase c = sample_case(0.2);
-    return ramp_bed(c, settle_bed(c).bed).bed;
+    BedState b = ramp_bed(c, settle_bed(c).bed).bed;
+    if (const char* file = std::getenv("DAMPRIG_DEM_SAMPLE_BED")) {
+      std::ofstream out(file);
+      out.precision(17);
+      out << "x_m,y_m,z_m\n";
+      for (const Sphere& s : b.balls) {
+        out << s.position_m.x() << ',' << s.position_m.y() << ',' << s.position_m.z() - b.container_displacement_m << '\n';
+      }
+    }
+    return b;
   }();
   return bed;
 }
@@ -159,6 +170,7 @@ void BM_CaseDecay(benchmark::State& state) {
     particle_steps += static_cast<double>(r.steps) * c.count;
   }
   report_case(state, simulated, particle_steps, r);
+  state.counters["bytes_per_particle"] = Simulation::restore(simulation_setup(c), bed).memory_bytes_per_particle();
 }
 
 void BM_CaseWholeRun(benchmark::State& state) {
@@ -186,7 +198,7 @@ void BM_CaseFromSettledBed(benchmark::State& state) {
   report_case(state, simulated, particle_steps, r);
 }
 
-BENCHMARK(BM_CaseDecay)->Unit(benchmark::kSecond)->UseRealTime()->MinTime(5.0);
+BENCHMARK(BM_CaseDecay)->Unit(benchmark::kSecond)->UseRealTime()->MinTime(3.0);
 BENCHMARK(BM_CaseWholeRun)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
 BENCHMARK(BM_CaseFromSettledBed)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
 

@@ -3,6 +3,7 @@ add_library(damprig_dem
   src/contact_law.cpp
   src/neighbour_list.cpp
   src/dem_case.cpp
+  src/diagnostics.cpp
   src/procedure.cpp
   src/simulation.cpp
   src/vtk_output.cpp)

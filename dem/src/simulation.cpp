@@ -10,6 +10,7 @@
 #include <numbers>
 
 #include "damprig/core/error.hpp"
+#include "damprig/dem/diagnostics.hpp"
 
 namespace damprig::dem {
 namespace {
@@ -138,7 +139,7 @@ void Simulation::initialise(const BedState& state) {
     DAMPRIG_CHECK(s.radius_m > 0.0, "sphere radius ", s.radius_m, " m must be positive");
     DAMPRIG_CHECK(s.position_m.allFinite() && s.velocity_m_s.allFinite() && s.angular_velocity_rad_s.allFinite(),
                   "sphere position, velocity and spin must be finite");
-    const double m = setup_.particle_material.density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * std::pow(s.radius_m, 3);
+    const double m = ball_mass_kg(s.radius_m, setup_.particle_material);
     mass_.push_back(m);
     inertia_.push_back(0.4 * m * s.radius_m * s.radius_m);
     inverse_mass_.push_back(1.0 / mass_.back());
@@ -613,22 +614,9 @@ const std::vector<Sphere>& Simulation::spheres() const {
   return view_;
 }
 
-std::size_t Simulation::contacts() const {
-  std::size_t count = 0;
-  for (const ContactState& c : list_.history) count += c.overlap_m > 0.0 ? 1 : 0;
-  for (const ContactState& c : wall_state_) count += c.overlap_m > 0.0 ? 1 : 0;
-  return count;
-}
+std::size_t Simulation::contacts() const { return contact_count(state()); }
 
-double Simulation::granular_temperature_j() const {
-  if (spheres_.empty()) return 0.0;
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (int k : slot_) mean += spheres_[index(k)].velocity_m_s;
-  mean /= static_cast<double>(spheres_.size());
-  double sum = 0.0;
-  for (int k : slot_) sum += 0.5 * mass_[index(k)] * (spheres_[index(k)].velocity_m_s - mean).squaredNorm();
-  return sum / static_cast<double>(spheres_.size());
-}
+double Simulation::granular_temperature_j() const { return dem::granular_temperature_j(state(), setup_.particle_material); }
 
 double Simulation::memory_bytes_per_particle() const {
   if (spheres_.empty()) return 0.0;
@@ -640,54 +628,6 @@ double Simulation::memory_bytes_per_particle() const {
   return total / static_cast<double>(spheres_.size());
 }
 
-EnergyState Simulation::energy() const {
-  EnergyState e;
-  for (const int k : slot_) {  // in id order
-    const std::size_t i = index(k);
-    e.translational_j += 0.5 * mass_[i] * spheres_[i].velocity_m_s.squaredNorm();
-    e.rotational_j += 0.5 * inertia_[i] * spheres_[i].angular_velocity_rad_s.squaredNorm();
-    e.potential_j -= mass_[i] * setup_.body_acceleration_m_s2.dot(spheres_[i].position_m - start_position_[i]);
-    if (setup_.rotation_speed_rad_s != 0.0) {
-      // Centrifugal potential -1/2 m Omega^2 r_perp^2 (the Coriolis force does no work).
-      const auto perp2 = [&](const Eigen::Vector3d& x) {
-        Eigen::Vector3d r = x - setup_.rotation_centre_m;
-        r -= r.dot(setup_.rotation_axis) * setup_.rotation_axis;
-        return r.squaredNorm();
-      };
-      const double w2 = setup_.rotation_speed_rad_s * setup_.rotation_speed_rad_s;
-      e.potential_j -= 0.5 * mass_[i] * w2 * (perp2(spheres_[i].position_m) - perp2(start_position_[i]));
-    }
-    const DissipationRecord& d = dissipated_[i];
-    for (int part = 0; part < 2; ++part) {
-      Dissipation& to = part == 0 ? e.ball_ball : e.ball_wall;
-      const double* from = d.data() + part * kSlots;
-      to.normal_damping_j += from[kNormal];
-      to.tangential_damping_j += from[kTangential];
-      to.friction_j += from[kFriction];
-      to.rolling_j += from[kRolling];
-    }
-  }
-  if (setup_.container.motion == ContainerMotion::kSdof) {
-    e.container_kinetic_j = 0.5 * setup_.container.mass_kg * y_dot_ * y_dot_;
-    e.container_potential_j = 0.5 * setup_.container.stiffness_n_m * y_ * y_;
-  }
-  e.container_damper_dissipated_j = damper_dissipated_;
-  e.container_work_j = container_work_;
-  const auto stored = [&e](const ContactState& c, const ContactLaw& law, double r_eff, double m_eff) {
-    if (c.overlap_m <= 0.0) return;
-    e.normal_elastic_j += law.normal_elastic_energy(c.overlap_m, r_eff, m_eff);
-    e.tangential_elastic_j += 0.5 * c.tangential_stiffness_n_m * c.tangential_spring_m.squaredNorm();
-    if (c.rolling_stiffness_nm_rad > 0.0) e.rolling_elastic_j += 0.5 * c.rolling_torque_nm.squaredNorm() / c.rolling_stiffness_nm_rad;
-  };
-  for (const int k : slot_) {
-    const std::size_t i = index(k);
-    for (int p = list_.start[i]; p < list_.start[i + 1]; ++p) {
-      const PairConstants& c = list_.constants[index(p)];
-      stored(list_.history[index(p)], particle_law_, c.effective_radius_m, c.effective_mass_kg);
-    }
-    for (std::size_t w = 0; w < walls_; ++w) stored(wall_state_[i * walls_ + w], wall_law_, spheres_[i].radius_m, mass_[i]);
-  }
-  return e;
-}
+EnergyState Simulation::energy() const { return bed_energy(state(), setup_); }
 
 }  // namespace damprig::dem
