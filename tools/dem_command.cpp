@@ -13,6 +13,8 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <utility>
+#include <vector>
 
 #include "cli_support.hpp"
 #include "damprig/core/error.hpp"
@@ -74,6 +76,15 @@ int run_dem(const DemOptions& options) {
   if (from_bed) {
     start = dem::load_bed_state(options.from_bed);
     inputs.push_back(options.from_bed);
+    // A bed that does not fit the case is refused now, naming the bed file, not after settling.
+    try {
+      if (static_cast<int>(start.balls.size()) != c.count) {
+        throw Error(message("it holds ", start.balls.size(), " balls, ", options.input, " has [particles] count = ", c.count));
+      }
+      (void)dem::Simulation::restore(dem::simulation_setup(c), start);
+    } catch (const Error& e) {
+      throw Error(message(options.from_bed, ": does not fit ", options.input, ": ", e.what()));
+    }
   }
   const bool terminal = ::isatty(STDERR_FILENO) != 0;
   const auto show = [terminal](const char* phase) {
@@ -209,6 +220,19 @@ void register_dem_command(CLI::App& app, int& exit_code) {
   run->callback([options, &exit_code] {
     refuse_output_over_inputs({options->output, options->save_settled, options->save_release, options->vtk},
                               {options->input, options->from_bed});
+    // Two outputs in one file: the later would overwrite the earlier.
+    const std::vector<std::pair<const char*, std::string>> outputs = {
+        {"-o", options->output}, {"--save-settled", options->save_settled}, {"--save-release", options->save_release}};
+    for (std::size_t a = 0; a < outputs.size(); ++a) {
+      for (std::size_t b = a + 1; b < outputs.size(); ++b) {
+        if (outputs[a].second.empty() || outputs[b].second.empty()) continue;
+        std::error_code ignored;
+        if (fs::weakly_canonical(outputs[a].second, ignored) == fs::weakly_canonical(outputs[b].second, ignored)) {
+          throw CLI::ValidationError(outputs[b].first, outputs[b].second + " is also the file of " + outputs[a].first +
+                                                           ": each output needs its own file");
+        }
+      }
+    }
     exit_code = run_dem(*options);
   });
 

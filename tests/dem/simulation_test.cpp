@@ -329,7 +329,8 @@ TEST(Simulation, GranularTemperatureIsTheMeanFluctuationEnergy) {
 }
 
 // A frictional bed of 60 balls dropped into the cylinder, returned after `steps` steps.
-std::vector<Sphere> dropped_bed(int threads, double skin_m, long steps, EnergyState* energy = nullptr) {
+std::vector<Sphere> dropped_bed(int threads, double skin_m, long steps, EnergyState* energy = nullptr,
+                                bool adaptive = false, long* threaded_steps = nullptr) {
   SimulationSetup s = wall_setup(NormalModel::kHertzMindlin, 0.6, 0.3);
   s.planes = {{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()}, {Eigen::Vector3d(0, 0, 0.03), -Eigen::Vector3d::UnitZ()}};
   s.cylinders = {{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), 0.008}};
@@ -338,7 +339,7 @@ std::vector<Sphere> dropped_bed(int threads, double skin_m, long steps, EnergySt
   s.particle_particle.rolling_friction = 0.02;
   s.threads = threads;
   s.min_balls_per_thread = 1;  // threads even for this small bed
-  s.adaptive_threads = false;  // the team at every step, not only while it is faster
+  s.adaptive_threads = adaptive;  // false: the team at every step, not only while it is faster
   s.neighbour_skin_m = skin_m;
   std::vector<Sphere> balls;
   for (int k = 0; k < 60; ++k) {
@@ -351,6 +352,10 @@ std::vector<Sphere> dropped_bed(int threads, double skin_m, long steps, EnergySt
   Simulation sim(s, balls);
   sim.run(sim.stable_time_step_s(2.0), steps, 2.0);
   if (energy != nullptr) *energy = sim.energy();
+  if (threaded_steps != nullptr) {
+    *threaded_steps = sim.threaded_steps();
+    EXPECT_EQ(sim.threaded_steps() + sim.serial_steps(), steps);
+  }
   return sim.spheres();
 }
 
@@ -370,6 +375,21 @@ TEST(Simulation, ThreadsAndNeighbourSkinDoNotChangeTheTrajectoriesBitForBit) {
       ASSERT_EQ(other[i].position_m, reference[i].position_m) << threads << " threads, skin " << skin << ", ball " << i;
       ASSERT_EQ(other[i].angular_velocity_rad_s, reference[i].angular_velocity_rad_s) << threads << " " << skin;
     }
+  }
+}
+
+TEST(Simulation, AdaptiveThreadsTimeBothWaysAndGiveTheSameBits) {
+  // The run times blocks of 1000 steps with one thread and with the team and keeps the faster:
+  // both were timed, every step was run by one of them, and the bits are those of one thread.
+  const long steps = 12000;
+  const std::vector<Sphere> reference = dropped_bed(1, 3e-4, steps);
+  long threaded = 0;
+  const std::vector<Sphere> adaptive = dropped_bed(2, 3e-4, steps, nullptr, true, &threaded);
+  EXPECT_GE(threaded, 1000);
+  EXPECT_LE(threaded, steps - 1000);
+  for (std::size_t i = 0; i < reference.size(); ++i) {
+    ASSERT_EQ(adaptive[i].position_m, reference[i].position_m) << "ball " << i;
+    ASSERT_EQ(adaptive[i].velocity_m_s, reference[i].velocity_m_s) << "ball " << i;
   }
 }
 

@@ -451,7 +451,12 @@ TEST(CliDem, ABedThatDoesNotFitOrIsNotABedIsRefusedWithNothingWritten) {
   r = run_damprig({"dem", "run", other_case.string(), "-o", out.string(), "--from-bed", bed.string()});
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("rattle_nine.toml"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(bed.string()), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("8 balls"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  // A bed file and the recording in one file would overwrite each other.
+  r = run_damprig({"dem", "run", case_file.string(), "-o", out.string(), "--save-settled", out.string()});
+  EXPECT_NE(r.exit_code, 0);
   EXPECT_FALSE(fs::exists(out));
   // A recording is not a bed.
   r = run_damprig({"dem", "run", case_file.string(), "-o", out.string(), "--from-bed", run.string()});
