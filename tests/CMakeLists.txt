@@ -64,6 +64,7 @@ add_dependencies(rig_cli_test damprig)
 damprig_add_test(dem_simulation_test SOURCES dem/simulation_test.cpp LIBRARIES damprig::dem)
 damprig_add_test(dem_neighbour_list_test SOURCES dem/neighbour_list_test.cpp LIBRARIES damprig::dem)
 damprig_add_test(dem_diagnostics_test SOURCES dem/diagnostics_test.cpp LIBRARIES damprig::dem)
+damprig_add_test(dem_container_motion_test SOURCES dem/container_motion_test.cpp LIBRARIES damprig::dem)
 # Long DEM runs (a poured bed): label slow, kept out of the sanitizer pass.
 damprig_add_test(dem_case_test SOURCES dem/dem_case_test.cpp LIBRARIES damprig::dem LABELS "slow")
 damprig_add_test(dem_rotating_frame_test SOURCES dem/rotating_frame_test.cpp LIBRARIES damprig::dem)

@@ -150,8 +150,9 @@ void Simulation::initialise(const BedState& state) {
   for (auto& c : setup_.cylinders) c.axis.normalize();
   setup_.rotation_axis.normalize();
   setup_.container.vibration_axis.normalize();
-  if (setup_.container.motion == ContainerMotion::kSdof) {
-    DAMPRIG_CHECK(setup_.container.mass_kg > 0.0, "container mass ", setup_.container.mass_kg, " kg must be positive");
+  container_law_ = motion_law(setup_.container);
+  if (const auto* sdof = std::get_if<SdofMotion>(&container_law_)) {
+    DAMPRIG_CHECK(sdof->mass_kg > 0.0, "container mass ", sdof->mass_kg, " kg must be positive");
   }
   time_s_ = state.time_s;
   y_ = state.container_displacement_m;
@@ -222,20 +223,31 @@ void Simulation::set_contact_parameters(const ContactParameters& p) {
 void Simulation::set_container(const ContainerSetup& container, double displacement_m, double velocity_m_s) {
   setup_.container = container;
   setup_.container.vibration_axis.normalize();
+  container_law_ = motion_law(setup_.container);
+  if (const auto* sdof = std::get_if<SdofMotion>(&container_law_)) {
+    DAMPRIG_CHECK(sdof->mass_kg > 0.0, "container mass ", sdof->mass_kg, " kg must be positive");
+  }
   y_ = displacement_m;
   y_dot_ = velocity_m_s;
   update_container_kinematics(time_s_);
   container_power_ = -wall_force_.dot(setup_.container.vibration_axis) * y_dot_;
 }
 
+ContainerMotionLaw motion_law(const ContainerSetup& c) {
+  switch (c.motion) {
+    case ContainerMotion::kPrescribed: return HarmonicMotion{c.amplitude_m, c.frequency_hz, c.start_time_s};
+    case ContainerMotion::kSdof: return SdofMotion{c.mass_kg, c.stiffness_n_m, c.damping_n_s_m};
+    default: return HeldMotion{};
+  }
+}
+
 void Simulation::update_container_kinematics(double t) {
-  if (setup_.container.motion != ContainerMotion::kPrescribed) return;
-  // The motion counts time from its own start (the release), not from the run's: started later, it
-  // would otherwise begin at A sin(2 pi f t_release) in one step.
-  const double w = 2.0 * std::numbers::pi * setup_.container.frequency_hz;
-  const double since = t - setup_.container.start_time_s;
-  y_ = setup_.container.amplitude_m * std::sin(w * since);
-  y_dot_ = setup_.container.amplitude_m * w * std::cos(w * since);
+  // A harmonic motion counts time from its own start (the release), not from the run's: started
+  // later, it would otherwise begin at A sin(2 pi f t_release) in one step.
+  const auto* harmonic = std::get_if<HarmonicMotion>(&container_law_);
+  if (harmonic == nullptr) return;
+  y_ = harmonic->displacement_m(t);
+  y_dot_ = harmonic->velocity_m_s(t);
 }
 
 Eigen::Vector3d Simulation::body_acceleration(std::size_t i) const {
@@ -468,11 +480,9 @@ void Simulation::run(double dt, long steps, double max_impact_speed_m_s) {
 
 template <bool kParallel>
 void Simulation::step_loop(double dt, long steps, int threads) {
-  const ContainerSetup& box = setup_.container;
-  const bool sdof = box.motion == ContainerMotion::kSdof;
-  const auto container_acceleration = [&] {
-    return (wall_force_.dot(box.vibration_axis) - box.damping_n_s_m * y_dot_ - box.stiffness_n_m * y_) / box.mass_kg;
-  };
+  const Eigen::Vector3d& axis = setup_.container.vibration_axis;
+  const SdofMotion* sdof = std::get_if<SdofMotion>(&container_law_);
+  const auto container_acceleration = [&] { return sdof->acceleration_m_s2(wall_force_.dot(axis), y_, y_dot_); };
   const int n = static_cast<int>(spheres_.size());
   // A rebuild is due once two balls may have closed the skin: each moved more than half of it.
   const double half_skin = 0.5 * skin_m();
@@ -503,10 +513,10 @@ void Simulation::step_loop(double dt, long steps, int threads) {
     if (sdof) {
       const double half = y_dot_;
       y_dot_ += 0.5 * dt * container_acceleration();
-      damper_dissipated_ += box.damping_n_s_m * half * half * dt;
+      damper_dissipated_ += sdof->damping_n_s_m * half * half * dt;
     } else {
       // A driven container's work on the balls, -F_walls . v_walls, by the trapezoidal rule.
-      const double power = -wall_force_.dot(box.vibration_axis) * y_dot_;
+      const double power = -wall_force_.dot(axis) * y_dot_;
       container_work_ += 0.5 * dt * (container_power_ + power);
       container_power_ = power;
     }

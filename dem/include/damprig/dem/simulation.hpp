@@ -35,6 +35,7 @@
 
 #include "damprig/dem/bed_state.hpp"
 #include "damprig/dem/contact_law.hpp"
+#include "damprig/dem/container_motion.hpp"
 #include "damprig/dem/neighbour_list.hpp"
 
 namespace damprig::dem {
@@ -207,6 +208,7 @@ class Simulation {
   double skin_m() const;
 
   SimulationSetup setup_;
+  ContainerMotionLaw container_law_;  // setup_.container as its law
   std::vector<Sphere> spheres_;
   std::vector<double> mass_, inertia_, inverse_mass_, inverse_inertia_;
   std::vector<Eigen::Vector3d> force_, torque_;
