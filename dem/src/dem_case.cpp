@@ -392,6 +392,9 @@ void validate_dem_case(const DemCase& c) {
   require((c.decay_cycles == 0 && c.stop_amplitude_m == 0.0) || c.motion == ContainerMotion::kSdof, "procedure",
           c.decay_cycles != 0 ? "decay_cycles" : "stop_amplitude_m", c.decay_cycles != 0 ? static_cast<double>(c.decay_cycles) : c.stop_amplitude_m,
           "stops a free decay: it needs [beam] motion = \"sdof\"");
+  require((c.decay_cycles == 0 && c.stop_amplitude_m == 0.0) || c.release_displacement_m != 0.0, "procedure",
+          c.decay_cycles != 0 ? "decay_cycles" : "stop_amplitude_m", c.decay_cycles != 0 ? static_cast<double>(c.decay_cycles) : c.stop_amplitude_m,
+          "counts the cycles of a free decay: it needs a release_displacement_m");
   require(c.decay_s > 0.0, "procedure", "decay_s", c.decay_s, "must be positive");
   require(c.time_step_s >= 0.0, "procedure", "time_step_s", c.time_step_s, "must not be negative (0: the stable step)");
   require(c.output_interval_s > 0.0, "procedure", "output_interval_s", c.output_interval_s, "must be positive");

@@ -198,6 +198,10 @@ TEST(Procedure, RampIsRefusedOnlyWhereTheBeamIsDisplaced) {
   EXPECT_NO_THROW(validate_dem_case(c));  // a fixed container is never displaced by the cam
   c.decay_cycles = 3;
   EXPECT_THROW(validate_dem_case(c), Error);  // cycles of a fixed container do not exist
+  DemCase still = one_ball_on_beam();
+  still.release_displacement_m = 0.0;
+  still.stop_amplitude_m = 1e-4;
+  EXPECT_THROW(validate_dem_case(still), Error);  // a beam never released has no cycles to count
 }
 
 }  // namespace
