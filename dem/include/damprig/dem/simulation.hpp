@@ -5,12 +5,13 @@
 // through `rotation_centre_m`. Every ball feels its body acceleration (gravity), the centrifugal
 // acceleration Omega^2 r_perp (its own distance from the axis) and the Coriolis acceleration
 // -2 Omega x v.
-// Container: all walls move together along `vibration_axis` by y(t): fixed (y = 0), prescribed
-// (y = A sin 2 pi f t) or the mass of an equivalent SDOF oscillator m_e y'' + c_e y' + k_e y = F_walls,
-// driven by the sum of the ball-wall contact forces.
-// Contacts: a Verlet neighbour list (pairs closer than r_i + r_j + skin, found with a cell list),
-// rebuilt when a ball has moved half the skin since the last build; the tangential and rolling
-// springs live beside the list and are carried over at each rebuild. Walls are checked every step.
+// Container: all walls move together along `vibration_axis` by y(t) (container_motion.hpp): held,
+// prescribed (y = A sin 2 pi f (t - t0), its own phase origin) or the mass of an equivalent SDOF
+// oscillator m_e y'' + c_e y' + k_e y = F_walls, driven by the sum of the ball-wall contact forces.
+// Contacts: a Verlet neighbour list (neighbour_list.hpp: pairs closer than r_i + r_j + skin, found
+// with a cell grid), rebuilt when a ball has moved half the skin since the last build; the tangential
+// and rolling springs live beside the list and are carried over at each rebuild. Walls are checked
+// every step. Each contact is one ContactLaw::update.
 //
 // State (bed_state.hpp): a simulation starts from a BedState and gives its state at any instant;
 // continuing from a saved state gives the same bits as an uninterrupted run. The contact laws can
@@ -21,7 +22,7 @@
 // pairs others own, walls), so that the result is the same bit for bit for any
 // number of threads. Dissipation is accumulated per ball and summed only when asked for. Threads are
 // used only while they pay: run() times blocks of steps with and without them and keeps the faster
-// (on a machine whose cores are busy, spinning threads made a run 12 times slower than one thread).
+// (on a machine whose cores are busy, spinning threads made a run 4 to 12 times slower than one).
 //
 // Integration: v(t + dt/2) = v(t) + a(t) dt/2; x(t + dt) = x(t) + v(t + dt/2) dt; forces at
 // x(t + dt) with the half-step velocities; v(t + dt) = v(t + dt/2) + a(t + dt) dt/2; likewise for the
@@ -55,7 +56,7 @@ struct CylinderWall {
 
 enum class ContainerMotion {
   kFixed,       // walls at rest
-  kPrescribed,  // y = amplitude sin(2 pi frequency t)
+  kPrescribed,  // y = amplitude sin(2 pi frequency (t - start_time_s))
   kSdof,        // m_e y'' + c_e y' + k_e y = F_walls . vibration_axis
 };
 
