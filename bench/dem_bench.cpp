@@ -152,50 +152,39 @@ const BedState& ramped_sample_bed() {
   return bed;
 }
 
-void report_case(benchmark::State& state, double simulated_s, double particle_steps, const DemRunResult& last) {
-  state.counters["simulated_s_per_s"] = benchmark::Counter(simulated_s, benchmark::Counter::kIsRate);
+// Times `run()` (one DemRunResult per iteration) in simulated seconds and particle-steps per second.
+template <typename Run>
+DemRunResult time_runs(benchmark::State& state, const DemCase& c, const Run& run) {
+  double simulated = 0.0, particle_steps = 0.0;
+  DemRunResult r;
+  for (auto _ : state) {
+    r = run();
+    simulated += static_cast<double>(r.steps) * r.time_step_s;
+    particle_steps += static_cast<double>(r.steps) * c.count;
+  }
+  state.counters["simulated_s_per_s"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
   state.counters["particle_steps_per_s"] = benchmark::Counter(particle_steps, benchmark::Counter::kIsRate);
-  state.counters["time_step_s"] = last.time_step_s;
+  state.counters["time_step_s"] = r.time_step_s;
+  return r;
 }
 
 void BM_CaseDecay(benchmark::State& state) {
   DemCase c = sample_case(0.2);
   c.hold_min_s = c.hold_max_s = 0.0;  // the release and the decay only
   const BedState& bed = ramped_sample_bed();
-  double simulated = 0.0, particle_steps = 0.0;
-  DemRunResult r;
-  for (auto _ : state) {
-    r = record_release(c, bed);
-    simulated += static_cast<double>(r.steps) * r.time_step_s;
-    particle_steps += static_cast<double>(r.steps) * c.count;
-  }
-  report_case(state, simulated, particle_steps, r);
+  time_runs(state, c, [&] { return record_release(c, bed); });
   state.counters["bytes_per_particle"] = Simulation::restore(simulation_setup(c), bed).memory_bytes_per_particle();
 }
 
 void BM_CaseWholeRun(benchmark::State& state) {
   const DemCase c = sample_case(0.5);
-  double simulated = 0.0, particle_steps = 0.0;
-  DemRunResult r;
-  for (auto _ : state) {
-    r = run_dem_case(c);
-    simulated += static_cast<double>(r.steps) * r.time_step_s;
-    particle_steps += static_cast<double>(r.steps) * c.count;
-  }
-  report_case(state, simulated, particle_steps, r);
+  time_runs(state, c, [&] { return run_dem_case(c); });
 }
 
 void BM_CaseFromSettledBed(benchmark::State& state) {
   const DemCase c = sample_case(0.5);
   const BedState& bed = ramped_sample_bed();
-  double simulated = 0.0, particle_steps = 0.0;
-  DemRunResult r;
-  for (auto _ : state) {
-    r = record_release(c, bed);
-    simulated += static_cast<double>(r.steps) * r.time_step_s;
-    particle_steps += static_cast<double>(r.steps) * c.count;
-  }
-  report_case(state, simulated, particle_steps, r);
+  time_runs(state, c, [&] { return record_release(c, bed); });
 }
 
 BENCHMARK(BM_CaseDecay)->Unit(benchmark::kSecond)->UseRealTime()->MinTime(3.0);

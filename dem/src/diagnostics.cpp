@@ -76,14 +76,14 @@ EnergyState bed_energy(const BedState& bed, const SimulationSetup& setup) {
   return e;
 }
 
-double granular_temperature_j(const BedState& bed, const Material& material) {
-  if (bed.balls.empty()) return 0.0;
+double granular_temperature_j(const std::vector<Sphere>& balls, const Material& material) {
+  if (balls.empty()) return 0.0;
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const Sphere& b : bed.balls) mean += b.velocity_m_s;
-  mean /= static_cast<double>(bed.balls.size());
+  for (const Sphere& b : balls) mean += b.velocity_m_s;
+  mean /= static_cast<double>(balls.size());
   double sum = 0.0;
-  for (const Sphere& b : bed.balls) sum += 0.5 * ball_mass_kg(b.radius_m, material) * (b.velocity_m_s - mean).squaredNorm();
-  return sum / static_cast<double>(bed.balls.size());
+  for (const Sphere& b : balls) sum += 0.5 * ball_mass_kg(b.radius_m, material) * (b.velocity_m_s - mean).squaredNorm();
+  return sum / static_cast<double>(balls.size());
 }
 
 std::size_t contact_count(const BedState& bed) { return bed.pairs.size() + bed.walls.size(); }

@@ -624,9 +624,16 @@ const std::vector<Sphere>& Simulation::spheres() const {
   return view_;
 }
 
-std::size_t Simulation::contacts() const { return contact_count(state()); }
+// Both without copying the state: they are asked for at every sample (and contacts() at every
+// step by the impact tests).
+std::size_t Simulation::contacts() const {
+  std::size_t count = 0;
+  for (const char touching : list_.touching) count += touching != 0 ? 1 : 0;
+  for (const ContactState& c : wall_state_) count += c.overlap_m > 0.0 ? 1 : 0;
+  return count;
+}
 
-double Simulation::granular_temperature_j() const { return dem::granular_temperature_j(state(), setup_.particle_material); }
+double Simulation::granular_temperature_j() const { return dem::granular_temperature_j(spheres(), setup_.particle_material); }
 
 double Simulation::memory_bytes_per_particle() const {
   if (spheres_.empty()) return 0.0;

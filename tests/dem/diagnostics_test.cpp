@@ -41,18 +41,18 @@ TEST(Diagnostics, EnergiesOfAHandMadeBedAreTheirClosedForms) {
   EXPECT_DOUBLE_EQ(e.ball_wall.friction_j, 5e-6);
   EXPECT_EQ(contact_count(bed), 1u);
   // T_g: mean velocity (0.1, 0, 0.1); fluctuations (0.2, 0, -0.1) and (-0.2, 0, 0.1).
-  EXPECT_NEAR(granular_temperature_j(bed, s.particle_material), 0.5 * m * 0.05, 1e-18);
+  EXPECT_NEAR(granular_temperature_j(bed.balls, s.particle_material), 0.5 * m * 0.05, 1e-18);
 }
 
 TEST(Diagnostics, AnEmptyOrRestingBedHasNoEnergyAndNoTemperature) {
   BedState bed;
-  EXPECT_EQ(granular_temperature_j(bed, Material{}), 0.0);
+  EXPECT_EQ(granular_temperature_j(bed.balls, Material{}), 0.0);
   EXPECT_EQ(bed_energy(bed, SimulationSetup{}).total(), 0.0);
   Sphere still;
   still.radius_m = 1e-3;
   const BedState one = bed_of({still});
   EXPECT_EQ(bed_energy(one, SimulationSetup{}).total(), 0.0);
-  EXPECT_EQ(granular_temperature_j(one, Material{}), 0.0);
+  EXPECT_EQ(granular_temperature_j(one.balls, Material{}), 0.0);
 }
 
 }  // namespace

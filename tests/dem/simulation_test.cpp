@@ -196,6 +196,20 @@ TEST(Simulation, EnergyBalanceClosesWithDampingAndFriction) {
   EXPECT_NEAR(e.total() + e.dissipated(), initial, 0.01 * initial);
 }
 
+// `count` balls in columns of nine above the floor of a 16 mm cylinder, falling at 0.2 m/s with
+// some sideways scatter.
+std::vector<Sphere> dropped_balls(int count) {
+  std::vector<Sphere> balls;
+  for (int k = 0; k < count; ++k) {
+    Sphere b;
+    b.radius_m = kRadius;
+    b.position_m = {-0.004 + 0.004 * (k % 3) + 0.0001 * (k % 7), -0.004 + 0.004 * ((k / 3) % 3), 0.002 + 0.0035 * (k / 9)};
+    b.velocity_m_s = {0.05 * ((k * 7) % 5 - 2), 0.05 * ((k * 3) % 5 - 2), -0.2};
+    balls.push_back(b);
+  }
+  return balls;
+}
+
 TEST(Simulation, FrictionlessLowRestitutionBedKeepsItsBooks) {
   // 40 balls dropped into a cylinder, e = 0.3, no friction: every contact slides, and the spring the
   // sliding law keeps (-c_t v_t / k_t) still holds energy when the contact ends. That energy is
@@ -205,15 +219,7 @@ TEST(Simulation, FrictionlessLowRestitutionBedKeepsItsBooks) {
   s.planes = {{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()}, {Eigen::Vector3d(0, 0, 0.03), -Eigen::Vector3d::UnitZ()}};
   s.cylinders = {{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), 0.008}};
   s.body_acceleration_m_s2 = {0.0, 0.0, -9.81};
-  std::vector<Sphere> balls;
-  for (int k = 0; k < 40; ++k) {
-    Sphere b;
-    b.radius_m = kRadius;
-    b.position_m = {-0.004 + 0.004 * (k % 3) + 0.0001 * (k % 7), -0.004 + 0.004 * ((k / 3) % 3), 0.002 + 0.0035 * (k / 9)};
-    b.velocity_m_s = {0.05 * ((k * 7) % 5 - 2), 0.05 * ((k * 3) % 5 - 2), -0.2};
-    balls.push_back(b);
-  }
-  Simulation sim(s, balls);
+  Simulation sim(s, dropped_balls(40));
   const double initial = sim.energy().total();
   const double dt = sim.stable_time_step_s(2.0);
   sim.run(dt, static_cast<long>(0.05 / dt), 2.0);
@@ -341,15 +347,7 @@ std::vector<Sphere> dropped_bed(int threads, double skin_m, long steps, EnergySt
   s.min_balls_per_thread = 1;  // threads even for this small bed
   s.adaptive_threads = adaptive;  // false: the team at every step, not only while it is faster
   s.neighbour_skin_m = skin_m;
-  std::vector<Sphere> balls;
-  for (int k = 0; k < 60; ++k) {
-    Sphere b;
-    b.radius_m = kRadius;
-    b.position_m = {-0.004 + 0.004 * (k % 3) + 0.0001 * (k % 7), -0.004 + 0.004 * ((k / 3) % 3), 0.002 + 0.0035 * (k / 9)};
-    b.velocity_m_s = {0.05 * ((k * 7) % 5 - 2), 0.05 * ((k * 3) % 5 - 2), -0.2};
-    balls.push_back(b);
-  }
-  Simulation sim(s, balls);
+  Simulation sim(s, dropped_balls(60));
   sim.run(sim.stable_time_step_s(2.0), steps, 2.0);
   if (energy != nullptr) *energy = sim.energy();
   if (threaded_steps != nullptr) {

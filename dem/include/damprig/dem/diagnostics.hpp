@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstddef>
+#include <vector>
 
 #include "damprig/dem/bed_state.hpp"
 #include "damprig/dem/simulation.hpp"
@@ -17,7 +18,7 @@ namespace damprig::dem {
 EnergyState bed_energy(const BedState& bed, const SimulationSetup& setup);
 
 // Granular temperature T_g = (1/N) sum 1/2 m_i |v_i - <v>|^2 [J] (dissertation eq. 2.5).
-double granular_temperature_j(const BedState& bed, const Material& particle_material);
+double granular_temperature_j(const std::vector<Sphere>& balls, const Material& particle_material);
 
 // Ball-ball and ball-wall contacts (overlap > 0).
 std::size_t contact_count(const BedState& bed);
