@@ -29,3 +29,6 @@ install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
 # Where the DEM meets the rig's formats (a target of its own: dem and rig stay independent).
 add_subdirectory(recording)
+
+# The calibration against measured decays (Ceres; depends on dem_recording).
+add_subdirectory(fit)

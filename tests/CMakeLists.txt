@@ -78,3 +78,8 @@ damprig_add_test(dem_cli_test SOURCES tools/dem_cli_test.cpp LIBRARIES nlohmann_
   LABELS "cli")
 target_include_directories(dem_cli_test SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 add_dependencies(dem_cli_test damprig)
+
+# The calibration (dem_fit): the config file, the amplitude bins, and the twin experiment.
+damprig_add_test(dem_fit_config_test SOURCES dem_fit/fit_config_test.cpp LIBRARIES damprig::dem_fit)
+damprig_add_test(dem_fit_damping_curve_test SOURCES dem_fit/damping_curve_test.cpp LIBRARIES damprig::dem_fit)
+damprig_add_test(dem_fit_calibration_test SOURCES dem_fit/calibration_test.cpp LIBRARIES damprig::dem_fit)

@@ -4,6 +4,7 @@ add_executable(damprig
   cli_support.cpp
   decay_command.cpp
   dem_command.cpp
+  dem_fit_command.cpp
   hilbert_command.cpp
   hvd_command.cpp
   import_command.cpp
@@ -13,7 +14,7 @@ add_executable(damprig
   plot_command.cpp
   reduce_command.cpp
   synth_command.cpp)
-target_link_libraries(damprig PRIVATE damprig::reduce damprig::rig damprig::dem damprig::dem_recording CLI11::CLI11 nlohmann_json::nlohmann_json
+target_link_libraries(damprig PRIVATE damprig::reduce damprig::rig damprig::dem damprig::dem_recording damprig::dem_fit CLI11::CLI11 nlohmann_json::nlohmann_json
   tomlplusplus::tomlplusplus)
 damprig_target_options(damprig)
 install(TARGETS damprig EXPORT damprigTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -75,10 +75,14 @@ namespace {
 bool writable_from(const std::filesystem::path& path) {
   std::filesystem::path existing = path.empty() ? std::filesystem::path(".") : path;
   std::error_code error;
-  while (!std::filesystem::exists(existing, error) && existing.has_parent_path() && existing != existing.parent_path()) {
+  // A relative name without a folder ("cache") lives in the working folder.
+  while (!std::filesystem::exists(existing, error)) {
+    if (!existing.has_parent_path() || existing == existing.parent_path()) {
+      existing = ".";
+      break;
+    }
     existing = existing.parent_path();
   }
-  if (existing.empty()) existing = ".";
   return std::filesystem::is_directory(existing, error) && ::access(existing.c_str(), W_OK) == 0;
 }
 

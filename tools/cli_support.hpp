@@ -72,5 +72,6 @@ void register_plot_command(CLI::App& app, int& exit_code);
 void register_import_command(CLI::App& app, int& exit_code);
 void register_characterize_command(CLI::App& app, int& exit_code);
 void register_dem_command(CLI::App& app, int& exit_code);
+void register_dem_fit_commands(CLI::App& dem, int& exit_code);  // under `damprig dem`
 
 }  // namespace damprig::tools

@@ -242,6 +242,7 @@ void register_dem_command(CLI::App& app, int& exit_code) {
   sweep->add_option("--threads", options->threads, "Runs in parallel (one run per thread)")->check(CLI::Range(1, 256));
   sweep->add_flag("--json", options->json, "Print the number of runs and the manifest as JSON");
   sweep->callback([options, &exit_code] { exit_code = run_sweep(*options); });
+  register_dem_fit_commands(*dem, exit_code);
 }
 
 }  // namespace damprig::tools

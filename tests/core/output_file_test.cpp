@@ -34,6 +34,14 @@ TEST(Sha256, MatchesThePublishedTestVectors) {
   fs::remove(empty);
 }
 
+TEST(Sha256, OfATextMatchesThePublishedTestVectors) {
+  EXPECT_EQ(sha256_text("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  EXPECT_EQ(sha256_text(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  // FIPS 180-2's two-block message.
+  EXPECT_EQ(sha256_text("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
+            "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
+}
+
 TEST(AtomicWrite, CompleteFileAppearsAndNoTemporaryStays) {
   const auto target = scratch("result.csv");
   fs::remove(target);

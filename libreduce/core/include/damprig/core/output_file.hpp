@@ -8,6 +8,7 @@
 #include <functional>
 #include <iosfwd>
 #include <string>
+#include <string_view>
 
 namespace damprig {
 
@@ -29,5 +30,8 @@ void commit_temporary(const std::filesystem::path& temporary, const std::filesys
 // SHA-256 of a file's bytes as 64 lower-case hex digits (OpenSSL). Throws damprig::Error if the file
 // cannot be read.
 std::string sha256_file(const std::filesystem::path& path);
+
+// SHA-256 of a text's bytes, the same hex form (cache keys).
+std::string sha256_text(std::string_view text);
 
 }  // namespace damprig

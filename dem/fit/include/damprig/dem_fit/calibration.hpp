@@ -1,0 +1,147 @@
+// Calibration of the DEM's contact parameters against measured decays (docs/dem-fit.md).
+//
+// For every target the case is simulated with the trial parameters, the simulated decay is reduced
+// by the same rig/libreduce code as the measurement, and on the measured amplitude bins the
+// residuals are
+//   w_zeta (zeta_sim - zeta_meas) / sigma_zeta,   w_f (f_sim - f_meas) / f_meas / sigma_f,
+// each sigma the root sum of squares of the measurement's scatter (standard error of the bin's mean)
+// and the DEM's seed-to-seed scatter (standard deviation over `noise_repeats` insertion seeds at
+// the start point). The solver explores a Sobol design over the box, then runs Levenberg-Marquardt
+// (Ceres) on the transformed parameters with a forward-difference Jacobian whose 1 + n runs are
+// launched together, and stops at the noise floor. Every run is cached on disk under a key of its
+// inputs, seed and code version.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "damprig/dem_fit/damping_curve.hpp"
+#include "damprig/dem_fit/fit_config.hpp"
+
+namespace damprig::dem_fit {
+
+// One DEM run of a target, reduced.
+struct SimulatedDecay {
+  std::size_t target = 0;
+  std::vector<double> parameters;  // physical values, in the config's order
+  std::uint64_t seed = 0;
+  bool ok = false;
+  std::string error;               // why not ok (unstable, no decay found, too short)
+  std::vector<double> amplitude_m;  // per cycle, from the reduction
+  std::vector<double> frequency_hz;
+  std::vector<double> damping_ratio;
+  long steps = 0;
+  double wall_time_s = 0.0;
+  double cost = 0.0;               // 0.5 sum r^2 of this target's residuals (infinite: failed)
+  bool from_cache = false;
+  std::string key;                 // the cache key (SHA-256 of the inputs)
+};
+
+// A target ready to simulate: the case with the beam at the target's speed, the measured curve.
+struct PreparedTarget {
+  FitTarget target;
+  dem::DemCase base;              // the case file's case, beam and speed set
+  std::string case_sha256;
+  std::vector<rig::DecayCurvePoint> measured_points;
+  std::size_t measured_decays = 0;
+  double rotation_speed_rev_s = 0.0;  // measured
+  BinnedCurve measured;
+  std::vector<std::size_t> used_bins;  // bins with enough measured points
+  // The residual vector's layout: per used bin zeta, then f / f_meas - 1 (the kinds whose weight is
+  // not 0). Its noise: the measurement's variance plus the DEM's seed-to-seed covariance (from the
+  // noise repeats, over the seeds a point averages), over the weights; its Cholesky factor L
+  // (row-major) whitens the residuals, r = L^-1 (sim - meas).
+  std::vector<double> noise_cholesky;
+  std::vector<double> noise_sigma;         // sqrt of the covariance's diagonal (without the weights)
+  std::vector<double> dem_sigma;           // the DEM's part of it
+  std::vector<double> dem_whitened_noise;  // L^-1 S_dem L^-T
+};
+
+struct FitProgress {
+  std::string phase;  // "noise", "explore", "solve", "uncertainty"
+  int iteration = 0;
+  double cost = 0.0;
+  std::vector<double> parameters;
+  std::size_t simulations_done = 0;
+  std::size_t simulations_running = 0;
+  double elapsed_s = 0.0;
+};
+
+struct FitOptions {
+  int threads = 1;
+  std::filesystem::path cache;  // "" : no cache on disk
+  std::function<void(const FitProgress&)> progress;
+};
+
+struct ExploredPoint {
+  std::vector<double> parameters;
+  double cost = 0.0;  // 0.5 sum r^2; infinite when a run failed
+};
+
+struct TargetResiduals {
+  std::string name;
+  std::vector<double> amplitude_m;            // used bins' centres
+  std::vector<double> measured_damping_ratio;
+  std::vector<double> simulated_damping_ratio;
+  std::vector<double> damping_sigma;          // the noise (measurement and DEM)
+  std::vector<double> dem_damping_sigma;      // the DEM's seed-to-seed part
+  std::vector<double> measured_frequency_hz;
+  std::vector<double> simulated_frequency_hz;
+  std::vector<double> frequency_sigma;        // relative
+  std::vector<double> dem_frequency_sigma;
+  std::vector<double> residuals;              // whitened (layout of PreparedTarget)
+};
+
+struct FitResult {
+  std::string status;  // "converged", "no_convergence", "noise_floor"
+  std::vector<std::string> names;
+  std::vector<double> start;
+  std::vector<double> values;
+  std::vector<double> std_errors;
+  std::vector<double> correlation;       // n x n, row-major
+  std::vector<double> singular_values;   // of the whitened Jacobian in u, descending
+  std::vector<double> right_singular_vectors;  // n x n, row-major, column k goes with value k
+  std::vector<double> seed_scatter;      // standard deviation over the seed refits (empty: none)
+  std::vector<double> sensitivity;       // per parameter: share of the explored cost's variance its
+                                         // quadratic alone explains (empty: no exploration)
+  double cost = 0.0;
+  double reduced_chi_square = 0.0;       // 2 cost / (m - n)
+  int iterations = 0;
+  std::string solver_report;             // Ceres' brief report, its message and the iterations
+  std::vector<double> iteration_cost;    // Ceres' cost at each iteration
+  std::vector<ExploredPoint> explored;
+  std::vector<TargetResiduals> targets;
+  std::vector<SimulatedDecay> simulations;  // every run asked for, in order
+  std::vector<std::string> calibrated_cases;  // TOML text per target
+  double wall_time_s = 0.0;
+};
+
+// Reads the results (and system) file and the cases, and puts the measurement on its bins; throws
+// damprig::Error naming FIT.toml, the target and what is missing (no such decay, too few cycles in
+// the amplitude range, a speed outside SYSTEM.h5's range).
+std::vector<PreparedTarget> prepare_targets(const FitConfig& config);
+
+// The case a target runs with `values` (physical, the config's order) and insertion `seed`.
+dem::DemCase trial_case(const FitConfig& config, const PreparedTarget& target, const std::vector<double>& values,
+                        std::uint64_t seed);
+
+// The whole calibration. A run that fails at the start point, in the noise repeats or at the
+// solution stops the fit with damprig::Error naming the target and the parameters; during the
+// search a failed run makes the optimiser step back.
+FitResult run_fit(const FitConfig& config, const FitOptions& options = {});
+
+// The calibrated case file of a target: the case file's keys with the fitted values (TOML).
+std::string calibrated_case_text(const FitConfig& config, const PreparedTarget& target, const std::vector<double>& values);
+
+// Writes FIT.h5 atomically (docs/dem-fit.md, "FIT.h5"), with provenance.
+void write_fit(const std::filesystem::path& path, const FitConfig& config, const FitResult& result,
+               const std::string& version, const std::string& commit);
+
+// The fitted parameters of a FIT.h5: key -> value, for `damprig dem predict`; throws damprig::Error
+// naming the file when it is not one.
+std::vector<std::pair<std::string, double>> read_fitted_keys(const std::filesystem::path& path);
+
+}  // namespace damprig::dem_fit

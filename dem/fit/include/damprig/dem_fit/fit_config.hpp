@@ -1,0 +1,97 @@
+// The calibration file FIT.toml (documented key by key in docs/dem-fit.md): the measured decays to
+// fit (a RESULTS.h5 of `damprig reduce`, one decay or one configuration and speed per target), the
+// DEM case that models each target, the beam from a SYSTEM.h5 of `damprig characterize`, the
+// contact parameters to fit with their bounds, the residuals' amplitude bins and weights, and the
+// solver's settings.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "damprig/dem/dem_case.hpp"
+
+namespace damprig::dem_fit {
+
+// How a parameter is mapped onto the unbounded variable u the optimiser moves: coefficients in an
+// interval by the logit u = ln((p - lower) / (upper - p)), moduli and scales by u = ln p (the box
+// then bounds u).
+enum class Transform { kLogit, kLog };
+
+// A fitted parameter: one value written to every key it ties (one restitution for ball-ball and
+// ball-wall, say).
+struct FitParameter {
+  std::string name;
+  std::vector<std::string> keys;  // case-file keys, "contact.restitution_ball_ball", ...
+  double start = 0.0;
+  double lower = 0.0;
+  double upper = 0.0;
+  Transform transform = Transform::kLogit;
+  int line = 0;  // in FIT.toml, for messages
+};
+
+// A measured decay to reproduce: by configuration and speed (every accepted decay of the results
+// file at that configuration and within 2 % of that speed) or by recording file name and decay index.
+struct FitTarget {
+  std::string name;
+  std::filesystem::path case_file;
+  std::string configuration;
+  double rotation_speed_rev_s = -1.0;  // < 0: selected by recording and decay
+  std::string recording;
+  std::size_t decay = 0;  // 1-based
+  int line = 0;
+};
+
+struct ResidualSettings {
+  double amplitude_min_m = 0.0;
+  double amplitude_max_m = 0.0;
+  int bins = 8;                    // logarithmically spaced between the two amplitudes
+  int min_points_per_bin = 3;      // measured cycles a bin needs to take part
+  double damping_weight = 1.0;     // multiplies the whitened damping residuals
+  double frequency_weight = 1.0;   // multiplies the whitened frequency residuals
+};
+
+struct SolverSettings {
+  int explore_points_per_parameter = 10;  // Sobol design over the box (0: none)
+  int noise_repeats = 4;                  // insertion seeds at the start point for the DEM's scatter (>= 2)
+  int seeds_per_point = 1;                // seeds each point's simulated curve averages
+  int max_iterations = 15;
+  double jacobian_step = 0.1;             // forward-difference step in u, lengthened while under the noise
+  int seed_refits = 0;                    // refits with other seeds, for the parameters' scatter
+  bool reuse_settled_bed = true;          // settle once per target and seed with the start values
+};
+
+struct FitConfig {
+  std::filesystem::path source;
+  std::string name;
+  std::filesystem::path results;  // RESULTS.h5
+  std::filesystem::path system;   // SYSTEM.h5 ("" : the cases' own beams)
+  std::uint64_t seed = 1;
+  std::vector<FitTarget> targets;
+  std::vector<FitParameter> parameters;
+  ResidualSettings residuals;
+  SolverSettings solver;
+};
+
+// Reads FIT.toml and checks it against itself and the file system (the results and system files
+// exist, the cases read and validate, every key is fittable, lower < start < upper, ...) before any
+// simulation; throws damprig::Error naming the file, line and key.
+FitConfig read_fit_config(const std::filesystem::path& path);
+
+// The keys a parameter may tie, and whether a key is a coefficient (logit) or a modulus (log).
+// contact.youngs_modulus_scale multiplies the balls' and the walls' moduli of the case file.
+bool is_fittable_key(const std::string& key);
+Transform transform_of(const std::string& key);
+
+// The case with `value` written to `key` (a fittable key); the case's own moduli are the base of
+// contact.youngs_modulus_scale.
+void apply_parameter(dem::DemCase& c, const std::string& key, double value, const dem::DemCase& base);
+
+// p -> u and back, for a parameter's transform and box.
+double to_unbounded(const FitParameter& p, double value);
+double from_unbounded(const FitParameter& p, double u);
+// dp/du at u (for the covariance of p from that of u).
+double derivative_from_unbounded(const FitParameter& p, double u);
+
+}  // namespace damprig::dem_fit

@@ -1,0 +1,62 @@
+#include "run_cache.hpp"
+
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "damprig/core/error.hpp"
+#include "damprig/core/output_file.hpp"
+
+namespace damprig::dem_fit::detail {
+
+namespace fs = std::filesystem;
+
+RunCache::RunCache(fs::path folder) : folder_(std::move(folder)) {
+  if (folder_.empty()) return;
+  std::error_code ec;
+  fs::create_directories(folder_, ec);
+  if (ec || !fs::is_directory(folder_)) throw Error(damprig::detail::message(folder_.string(), ": cannot make the cache folder"));
+}
+
+std::string exact(double value) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%a", value);
+  return buffer;
+}
+
+std::optional<SimulatedDecay> RunCache::find(const std::string& key) const {
+  if (folder_.empty()) return std::nullopt;
+  const fs::path file = folder_ / (key + ".json");
+  std::ifstream in(file);
+  if (!in) return std::nullopt;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(in);
+    if (j.at("format") != "damprig-fit-run" || j.at("format_version") != 1 || j.at("key") != key) return std::nullopt;
+    SimulatedDecay s;
+    s.key = key;
+    s.ok = j.at("ok").get<bool>();
+    s.error = j.at("error").get<std::string>();
+    s.amplitude_m = j.at("amplitude_m").get<std::vector<double>>();
+    s.frequency_hz = j.at("frequency_hz").get<std::vector<double>>();
+    s.damping_ratio = j.at("damping_ratio").get<std::vector<double>>();
+    s.steps = j.at("steps").get<long>();
+    s.wall_time_s = j.at("wall_time_s").get<double>();
+    if (s.amplitude_m.size() != s.frequency_hz.size() || s.amplitude_m.size() != s.damping_ratio.size()) return std::nullopt;
+    s.from_cache = true;
+    return s;
+  } catch (const std::exception&) {
+    return std::nullopt;  // damaged or foreign: run again
+  }
+}
+
+void RunCache::store(const SimulatedDecay& run) const {
+  if (folder_.empty()) return;
+  const nlohmann::json j = {{"format", "damprig-fit-run"},       {"format_version", 1},
+                            {"key", run.key},                   {"ok", run.ok},
+                            {"error", run.error},               {"amplitude_m", run.amplitude_m},
+                            {"frequency_hz", run.frequency_hz}, {"damping_ratio", run.damping_ratio},
+                            {"steps", run.steps},               {"wall_time_s", run.wall_time_s}};
+  damprig::write_file_atomically(folder_ / (run.key + ".json"), [&](std::ostream& out) { out << j.dump() << "\n"; });
+}
+
+}  // namespace damprig::dem_fit::detail
