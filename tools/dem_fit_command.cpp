@@ -29,6 +29,7 @@ struct FitOptions {
   std::string input;
   std::string output;
   std::string cache;
+  std::string results;
   std::string sweep;
   bool json = false;
   int threads = 1;
@@ -37,7 +38,7 @@ struct FitOptions {
 nlohmann::json finite_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
 
 int run_fit(const FitOptions& options) {
-  const dem_fit::FitConfig config = dem_fit::read_fit_config(options.input);
+  const dem_fit::FitConfig config = dem_fit::read_fit_config(options.input, options.results);
   std::vector<fs::path> inputs{options.input, config.results};
   if (!config.system.empty()) inputs.push_back(config.system);
   for (const auto& t : config.targets) inputs.push_back(t.case_file);
@@ -73,12 +74,16 @@ int run_fit(const FitOptions& options) {
     nlohmann::json parameters = nlohmann::json::object();
     for (std::size_t k = 0; k < r.names.size(); ++k) {
       parameters[r.names[k]] = {{"value", r.values[k]}, {"std_error", finite_or_null(r.std_errors[k])}};
-      if (!r.seed_scatter.empty()) parameters[r.names[k]]["seed_scatter"] = r.seed_scatter[k];
+      if (!r.seed_scatter.empty()) {
+        parameters[r.names[k]]["seed_scatter"] = r.seed_scatter[k];
+        parameters[r.names[k]]["uncertainty"] = finite_or_null(std::hypot(r.std_errors[k], r.seed_scatter[k]));
+      }
     }
     const nlohmann::json report = {{"status", r.status},
                                    {"parameters", parameters},
                                    {"cost", r.cost},
                                    {"reduced_chi_square", r.reduced_chi_square},
+                                   {"consistent_with_noise", r.consistent_with_noise},
                                    {"iterations", r.iterations},
                                    {"simulations", r.simulations.size()},
                                    {"simulations_run", ran},
@@ -90,10 +95,22 @@ int run_fit(const FitOptions& options) {
     std::cout << "damprig dem fit: " << r.status << " after " << r.iterations << " iterations, cost " << r.cost
               << " (reduced chi-square " << r.reduced_chi_square << "), " << r.simulations.size() << " simulations ("
               << ran << " run), " << std::fixed << std::setprecision(1) << r.wall_time_s << " s\n"
-              << std::defaultfloat;
+              << std::defaultfloat << std::setprecision(4);
+    if (!r.consistent_with_noise) {
+      std::cout << "  warning: the misfit is larger than the noise explains (a local minimum, or the model misses the "
+                   "data); the errors below say little\n";
+    }
+    std::cout << "  singular values of the whitened Jacobian:";
+    for (double v : r.singular_values) std::cout << " " << v;
+    std::cout << "\n";
     for (std::size_t k = 0; k < r.names.size(); ++k) {
-      std::cout << "  " << r.names[k] << " = " << r.values[k] << " +- " << r.std_errors[k];
-      if (!r.seed_scatter.empty()) std::cout << " (seed scatter " << r.seed_scatter[k] << ")";
+      std::cout << "  " << r.names[k] << " = " << r.values[k];
+      if (r.seed_scatter.empty()) {
+        std::cout << " +- " << r.std_errors[k] << " (standard error)";
+      } else {
+        std::cout << " +- " << std::hypot(r.std_errors[k], r.seed_scatter[k]) << " (standard error " << r.std_errors[k]
+                  << ", seed scatter " << r.seed_scatter[k] << ")";
+      }
       std::cout << "\n";
     }
     std::cout << "  written to " << options.output << "\n";
@@ -143,6 +160,7 @@ void register_dem_fit_commands(CLI::App& dem, int& exit_code) {
                   "FIT.h5: fitted parameters, standard errors, correlations, every simulation (SI units)")
       ->required();
   fit->add_option("--threads", options->threads, "DEM runs in parallel (one run per thread)")->check(CLI::Range(1, 256));
+  fit->add_option("--results", options->results, "RESULTS.h5 to fit instead of the one FIT.toml names");
   fit->add_option("--cache", options->cache, "Folder keeping every DEM run (a repeated or resumed fit reuses them)");
   fit->add_flag("--json", options->json, "Print status, parameters (value, std_error), cost, iterations as JSON");
   fit->callback([options, &exit_code] { exit_code = run_fit(*options); });

@@ -39,7 +39,11 @@ std::string case_text(double restitution, double decay_s = 0.6) {
          "\noutput_interval_s = 2e-4\n";
 }
 
-fs::path folder() { return scratch_path("calibration_test", "x").parent_path(); }
+// A folder per test: ctest runs the tests of this file as separate processes, side by side.
+fs::path folder() {
+  return scratch_path(std::string("calibration_test_") + ::testing::UnitTest::GetInstance()->current_test_info()->name(), "x")
+      .parent_path();
+}
 
 // The "measurement": four releases (insertion seeds 7 to 10) at the true restitution, reduced as
 // damprig reduce does, in one results file.
@@ -94,8 +98,11 @@ TEST(Calibration, TwinExperimentRecoversTheRestitutionWithinItsUncertainty) {
   // Not absurdly large: a twentieth of the box, and the fit is as good as the noise says.
   EXPECT_LT(uncertainty, 0.05 * (0.97 - 0.6));
   EXPECT_GT(uncertainty, 0.0);
-  EXPECT_LT(r.reduced_chi_square, 3.0);
-  EXPECT_TRUE(r.status == "noise_floor" || r.status == "converged") << r.status;
+  EXPECT_TRUE(r.consistent_with_noise) << r.reduced_chi_square;
+  std::cout << "twin: e = " << r.values[0] << " +- " << r.std_errors[0] << " (seed scatter " << r.seed_scatter[0]
+            << "), chi^2/dof " << r.reduced_chi_square << ", " << r.simulations.size() << " simulations\n";
+  EXPECT_TRUE(r.status == "noise_floor" || r.status == "converged")
+      << r.status << " after " << r.iterations << " iterations, chi^2/dof " << r.reduced_chi_square << "\n" << r.solver_report;
   ASSERT_EQ(r.singular_values.size(), 1u);
   EXPECT_GT(r.singular_values[0], 0.0);
   // The start was 0.65, the explored points spread over the box, and the per-target report fits.

@@ -18,8 +18,11 @@ using damprig::testing::scratch_path;
 
 // A folder with a case file and a (stand-in) results file: read_fit_config only checks that the
 // results file exists; prepare_targets reads it (calibration_test).
+// A folder per test: ctest runs the tests of this file as separate processes, side by side.
 fs::path folder() {
-  const fs::path dir = scratch_path("fit_config_test", "x").parent_path();
+  const fs::path dir =
+      scratch_path(std::string("fit_config_test_") + ::testing::UnitTest::GetInstance()->current_test_info()->name(), "x")
+          .parent_path();
   std::ofstream(dir / "results.h5") << "stand-in";
   std::ofstream(dir / "case.toml") << "[particles]\ncount = 1\n";
   return dir;

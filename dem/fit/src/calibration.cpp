@@ -605,9 +605,9 @@ class DemCost final : public ceres::CostFunction {
   std::vector<double> upper_;
 };
 
-// Stops the search at the noise floor, and reports each iteration: once an accepted step gains
-// less than the DEM's chaos could give between two nearby points (or less than 1 in chi^2), or once
-// the trust region's model promises less than that for a rejected step.
+// Stops the search at the noise floor, and reports each iteration: once the fit is as good as the
+// noise allows (chi^2 / dof consistent with 1) and a step is rejected or gains less than the DEM's
+// chaos could give between two nearby points (or less than 1 in chi^2).
 class NoiseFloor final : public ceres::IterationCallback {
  public:
   NoiseFloor(const FitConfig& config, Evaluator& evaluator, const double* u, std::uint64_t seed)
@@ -620,8 +620,15 @@ class NoiseFloor final : public ceres::IterationCallback {
     std::vector<std::string> errors;
     evaluator_.residuals({values}, seed_, r, errors);  // known by now: costs no run
     const double noise = errors[0].empty() ? std::max(0.5, evaluator_.cost_noise(r[0])) : 0.5;
-    const double promised = s.relative_decrease != 0.0 ? s.cost_change / s.relative_decrease : 0.0;
-    if ((s.step_is_successful && s.cost_change < noise) || (!s.step_is_successful && std::abs(promised) < noise)) {
+    // Only a fit the noise could explain is at the floor: chi^2 / dof within 3 of its standard
+    // deviations (sqrt(2 / dof)) above 1. A worse one goes on (a rejected step shrinks the region).
+    const double dof = static_cast<double>(evaluator_.residual_count() - config_.parameters.size());
+    // (For a rejected step Ceres reports the rejected point's cost; the current one is that plus the change.)
+    const double current = s.step_is_successful ? s.cost : s.cost + s.cost_change;
+    const bool explained = 2.0 * current / dof <= 1.0 + 3.0 * std::sqrt(2.0 / dof);
+    // There, a rejected step is no information: the point it left may have been a lucky draw of
+    // the noise (every accepted point is, a little), so a step from it is rejected by chance.
+    if (explained && (!s.step_is_successful || s.cost_change < noise)) {
       reached = true;
       return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
     }
@@ -688,7 +695,7 @@ Solve solve(const FitConfig& config, Evaluator& evaluator, std::vector<double> u
   std::ostringstream report;
   report << summary.BriefReport() << "\n" << summary.message << "\n";
   for (const auto& it : summary.iterations) {
-    report << "iteration " << it.iteration << ": cost " << it.cost << ", change " << it.cost_change << ", |step| "
+    report << "iteration " << it.iteration << ": cost " << it.cost << " (of the point tried), change " << it.cost_change << ", |step| "
            << it.step_norm << ", radius " << it.trust_region_radius << (it.step_is_successful ? "" : " (rejected)") << "\n";
     out.iteration_cost.push_back(it.cost);
   }
@@ -881,7 +888,7 @@ FitResult run_fit(const FitConfig& config, const FitOptions& options) {
   // measurement's scatter alone (the DEM's is measured next, where the search starts).
   for (std::size_t t = 0; t < targets.size(); ++t) evaluator.set_noise(t, {});
   std::vector<double> u0(n);
-  for (std::size_t k = 0; k < n; ++k) u0[k] = to_unbounded(config.parameters[k], config.parameters[k].start);
+  std::vector<std::vector<double>> starts;  // the best explored points, best first
   {
     std::vector<std::vector<double>> points{result.start};
     const std::size_t count = static_cast<std::size_t>(config.solver.explore_points_per_parameter) * n;
@@ -891,15 +898,19 @@ FitResult run_fit(const FitConfig& config, const FitOptions& options) {
     std::vector<std::string> errors;
     evaluator.residuals(points, config.seed, r, errors);
     if (!errors[0].empty()) require_all({errors[0]}, config, {points[0]}, "the start point");
-    double best = kInfinity;
+    std::vector<std::pair<double, std::size_t>> ranked;
     for (std::size_t p = 0; p < points.size(); ++p) {
       const double cost = errors[p].empty() ? half_sum_of_squares(r[p]) : kInfinity;
       if (p > 0) result.explored.push_back({points[p], cost});
-      if (cost < best) {
-        best = cost;
-        for (std::size_t k = 0; k < n; ++k) u0[k] = to_unbounded(config.parameters[k], points[p][k]);
-      }
+      if (std::isfinite(cost)) ranked.emplace_back(cost, p);
     }
+    std::stable_sort(ranked.begin(), ranked.end());
+    for (std::size_t i = 0; i < ranked.size() && static_cast<int>(i) < config.solver.starts; ++i) {
+      std::vector<double> u(n);
+      for (std::size_t k = 0; k < n; ++k) u[k] = to_unbounded(config.parameters[k], points[ranked[i].second][k]);
+      starts.push_back(std::move(u));
+    }
+    u0 = starts.front();
     if (!result.explored.empty()) result.sensitivity = sensitivity(config, result.explored);
   }
 
@@ -928,8 +939,14 @@ FitResult run_fit(const FitConfig& config, const FitOptions& options) {
     }
   }
 
-  // 3. Levenberg-Marquardt from the best point, with the covariance at the solution.
-  const Solve fit = solve(config, evaluator, u0, config.seed, true);
+  // 3. Levenberg-Marquardt from the best `starts` points (a chaotic objective has local minima of
+  // its own), the lowest final cost kept, with the covariance at its solution.
+  Solve fit;
+  fit.cost = kInfinity;
+  for (const auto& u : starts) {
+    Solve candidate = solve(config, evaluator, u, config.seed, true);
+    if (candidate.cost < fit.cost) fit = std::move(candidate);
+  }
   result.values = to_values(config, fit.u.data());
   result.cost = fit.cost;
   result.iterations = fit.iterations;
@@ -938,6 +955,7 @@ FitResult run_fit(const FitConfig& config, const FitOptions& options) {
   result.iteration_cost = fit.iteration_cost;
   const std::size_t m = evaluator.residual_count();
   result.reduced_chi_square = 2.0 * fit.cost / static_cast<double>(m - n);
+  result.consistent_with_noise = result.reduced_chi_square <= 1.0 + 3.0 * std::sqrt(2.0 / static_cast<double>(m - n));
 
   // The whitened Jacobian at the solution (its runs are known by now) and its singular values.
   evaluator.set_phase("uncertainty", result.iterations, fit.cost, result.values);
@@ -984,7 +1002,7 @@ FitResult run_fit(const FitConfig& config, const FitOptions& options) {
   if (config.solver.seed_refits > 0) {
     std::vector<std::vector<double>> fits{result.values};
     for (int k = 1; k <= config.solver.seed_refits; ++k) {
-      const Solve refit = solve(config, evaluator, fit.u, config.seed + 1000u * static_cast<std::uint64_t>(k), false);
+      const Solve refit = solve(config, evaluator, starts.front(), config.seed + 1000u * static_cast<std::uint64_t>(k), false);
       fits.push_back(to_values(config, refit.u.data()));
     }
     for (std::size_t a = 0; a < n; ++a) {

@@ -18,7 +18,7 @@ constexpr std::string_view kTargetKeys[] = {"name", "case", "configuration", "ro
 constexpr std::string_view kParameterKeys[] = {"name", "keys", "start", "lower", "upper"};
 constexpr std::string_view kResidualKeys[] = {"amplitude_min_m", "amplitude_max_m",  "bins",
                                               "min_points_per_bin", "damping_weight", "frequency_weight"};
-constexpr std::string_view kSolverKeys[] = {"explore_points_per_parameter", "noise_repeats", "seeds_per_point", "max_iterations",
+constexpr std::string_view kSolverKeys[] = {"explore_points_per_parameter", "noise_repeats", "seeds_per_point", "starts", "max_iterations",
                                             "jacobian_step", "seed_refits", "reuse_settled_bed"};
 constexpr std::string_view kCoefficientKeys[] = {
     "contact.restitution_ball_ball", "contact.restitution_ball_wall",       "contact.friction_ball_ball",
@@ -89,7 +89,7 @@ double derivative_from_unbounded(const FitParameter& p, double u) {
   return (p.upper - p.lower) * s * (1.0 - s);
 }
 
-FitConfig read_fit_config(const fs::path& path) {
+FitConfig read_fit_config(const fs::path& path, const fs::path& results_override) {
   const std::string file = path.string();
   if (!fs::exists(path)) throw Error(message(file, ": no such file"));
   toml::table t;
@@ -119,10 +119,15 @@ FitConfig read_fit_config(const fs::path& path) {
   f.name = text(ct["name"], "name");
   if (f.name.empty()) f.name = path.stem().string();
   const std::string results = text(ct["results"], "results");
-  if (results.empty()) throw Error(message(file, ": 'results' must name the RESULTS.h5 of damprig reduce"));
-  f.results = resolve(path, results);
-  if (!fs::is_regular_file(f.results)) {
-    fail(line_of(*ct["results"].node()), "results file " + f.results.string() + " does not exist");
+  if (!results_override.empty()) {
+    f.results = results_override;
+    if (!fs::is_regular_file(f.results)) throw Error(message(f.results.string(), ": no such results file"));
+  } else {
+    if (results.empty()) throw Error(message(file, ": 'results' must name the RESULTS.h5 of damprig reduce"));
+    f.results = resolve(path, results);
+    if (!fs::is_regular_file(f.results)) {
+      fail(line_of(*ct["results"].node()), "results file " + f.results.string() + " does not exist");
+    }
   }
   const std::string system = text(ct["system"], "system");
   if (!system.empty()) {
@@ -276,6 +281,7 @@ FitConfig read_fit_config(const fs::path& path) {
     s.explore_points_per_parameter = static_cast<int>(number(v["explore_points_per_parameter"], "explore_points_per_parameter", s.explore_points_per_parameter, 0));
     s.noise_repeats = static_cast<int>(number(v["noise_repeats"], "noise_repeats", s.noise_repeats, 0));
     s.seeds_per_point = static_cast<int>(number(v["seeds_per_point"], "seeds_per_point", s.seeds_per_point, 0));
+    s.starts = static_cast<int>(number(v["starts"], "starts", s.starts, 0));
     s.max_iterations = static_cast<int>(number(v["max_iterations"], "max_iterations", s.max_iterations, 0));
     s.jacobian_step = number(v["jacobian_step"], "jacobian_step", s.jacobian_step, 0);
     s.seed_refits = static_cast<int>(number(v["seed_refits"], "seed_refits", s.seed_refits, 0));
@@ -287,6 +293,7 @@ FitConfig read_fit_config(const fs::path& path) {
     if (s.explore_points_per_parameter < 0 || s.explore_points_per_parameter > 1000) fail(line, "[solver] 'explore_points_per_parameter' must be from 0 to 1000");
     if (s.noise_repeats < 2 || s.noise_repeats > 100) fail(line, "[solver] 'noise_repeats' must be from 2 to 100 (a scatter needs two seeds)");
     if (s.seeds_per_point < 1 || s.seeds_per_point > 100) fail(line, "[solver] 'seeds_per_point' must be from 1 to 100");
+    if (s.starts < 1 || s.starts > 20) fail(line, "[solver] 'starts' must be from 1 to 20");
     if (s.max_iterations < 0 || s.max_iterations > 1000) fail(line, "[solver] 'max_iterations' must be from 0 to 1000");
     if (!(s.jacobian_step > 0.0 && s.jacobian_step <= 2.0)) fail(line, "[solver] 'jacobian_step' must be in (0, 2] (a step in the transformed parameter)");
     if (s.seed_refits < 0 || s.seed_refits > 20) fail(line, "[solver] 'seed_refits' must be from 0 to 20");

@@ -81,6 +81,7 @@ void write_fit(const fs::path& path, const FitConfig& config, const FitResult& r
     hdf5::write_attribute(file, root, "status", r.status);
     hdf5::write_attribute(file, root, "cost", r.cost);
     hdf5::write_attribute(file, root, "reduced_chi_square", r.reduced_chi_square);
+    hdf5::write_attribute(file, root, "consistent_with_noise", r.consistent_with_noise ? 1.0 : 0.0);
     hdf5::write_attribute(file, root, "iterations", static_cast<double>(r.iterations));
     hdf5::write_attribute(file, root, "seed", static_cast<double>(config.seed));
     hdf5::write_attribute(file, root, "simulations", static_cast<double>(r.simulations.size()));

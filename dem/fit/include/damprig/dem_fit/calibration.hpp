@@ -109,6 +109,10 @@ struct FitResult {
                                          // quadratic alone explains (empty: no exploration)
   double cost = 0.0;
   double reduced_chi_square = 0.0;       // 2 cost / (m - n)
+  // Whether the misfit is what the noise gives: chi^2 / dof within 3 standard deviations
+  // (sqrt(2 / dof)) of 1. When not, the model misses the data or the search stopped in a local
+  // minimum (a chaotic objective has many): the standard errors then say little.
+  bool consistent_with_noise = false;
   int iterations = 0;
   std::string solver_report;             // Ceres' brief report, its message and the iterations
   std::vector<double> iteration_cost;    // Ceres' cost at each iteration

@@ -56,8 +56,9 @@ struct SolverSettings {
   int explore_points_per_parameter = 10;  // Sobol design over the box (0: none)
   int noise_repeats = 4;                  // insertion seeds at the start point for the DEM's scatter (>= 2)
   int seeds_per_point = 1;                // seeds each point's simulated curve averages
+  int starts = 3;                         // searches from the best explored points, best result kept
   int max_iterations = 15;
-  double jacobian_step = 0.1;             // forward-difference step in u, lengthened while under the noise
+  double jacobian_step = 0.3;             // forward-difference step in u, lengthened while under the noise
   int seed_refits = 0;                    // refits with other seeds, for the parameters' scatter
   bool reuse_settled_bed = true;          // settle once per target and seed with the start values
 };
@@ -76,8 +77,9 @@ struct FitConfig {
 
 // Reads FIT.toml and checks it against itself and the file system (the results and system files
 // exist, the cases read and validate, every key is fittable, lower < start < upper, ...) before any
-// simulation; throws damprig::Error naming the file, line and key.
-FitConfig read_fit_config(const std::filesystem::path& path);
+// simulation; throws damprig::Error naming the file, line and key. `results_override`, when given,
+// replaces the results file FIT.toml names (which then need not exist).
+FitConfig read_fit_config(const std::filesystem::path& path, const std::filesystem::path& results_override = {});
 
 // The keys a parameter may tie, and whether a key is a coefficient (logit) or a modulus (log).
 // contact.youngs_modulus_scale multiplies the balls' and the walls' moduli of the case file.
