@@ -83,3 +83,7 @@ add_dependencies(dem_cli_test damprig)
 damprig_add_test(dem_fit_config_test SOURCES dem_fit/fit_config_test.cpp LIBRARIES damprig::dem_fit)
 damprig_add_test(dem_fit_damping_curve_test SOURCES dem_fit/damping_curve_test.cpp LIBRARIES damprig::dem_fit)
 damprig_add_test(dem_fit_calibration_test SOURCES dem_fit/calibration_test.cpp LIBRARIES damprig::dem_fit)
+damprig_add_test(dem_fit_cli_test SOURCES tools/dem_fit_cli_test.cpp LIBRARIES nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES}
+  LABELS "cli")
+target_include_directories(dem_fit_cli_test SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+add_dependencies(dem_fit_cli_test damprig)
