@@ -1,5 +1,6 @@
 // damprig plot zones RESULTS.h5 -o zones.svg: damping-zone plots rendered by gnuplot from a script
-// and a data file written beside the image (so that a user can restyle them).
+// and a data file written beside the image (so that a user can restyle them); also one decay, the
+// system characterisation and a DEM calibration (plot fit).
 #include <spawn.h>
 #include <sys/wait.h>
 
@@ -14,6 +15,7 @@
 #include "cli_support.hpp"
 #include "damprig/core/error.hpp"
 #include "damprig/core/output_file.hpp"
+#include "damprig/dem_fit/calibration.hpp"
 #include "damprig/rig/results.hpp"
 #include "damprig/rig/system_characterization.hpp"
 
@@ -279,6 +281,73 @@ int run_plot_zones(const PlotOptions& options) {
   return kSuccess;
 }
 
+// damprig plot fit FIT.h5: per target the measured zeta(A) and f_n(A) with their noise beside the
+// calibrated model's, and the explored points' cost against each parameter.
+int run_plot_fit(const PlotOptions& options) {
+  namespace fs = std::filesystem;
+  const fs::path image(options.output);
+  const std::string terminal = terminal_for(image);
+  const dem_fit::FitSummary fit = dem_fit::read_fit(options.input);
+  const fs::path data = fs::path(image).replace_extension(".dat");
+  const fs::path script = fs::path(image).replace_extension(".gp");
+  damprig::write_file_atomically(data, [&](std::ostream& out) {
+    for (const auto& t : fit.targets) {
+      out << "# target " << t.name
+          << ": amplitude_m measured_damping_ratio simulated_damping_ratio damping_sigma measured_frequency_hz "
+             "simulated_frequency_hz frequency_sigma_hz\n";
+      for (std::size_t k = 0; k < t.amplitude_m.size(); ++k) {
+        out << format_number(t.amplitude_m[k]) << ' ' << format_number(t.measured_damping_ratio[k]) << ' '
+            << format_number(t.simulated_damping_ratio[k]) << ' ' << format_number(t.damping_sigma[k]) << ' '
+            << format_number(t.measured_frequency_hz[k]) << ' ' << format_number(t.simulated_frequency_hz[k]) << ' '
+            << format_number(t.frequency_sigma[k] * t.measured_frequency_hz[k]) << '\n';
+      }
+      out << "\n\n";
+    }
+    out << "# explored points: cost then the parameters (" << fit.names.size() << ")\n";
+    for (const auto& e : fit.explored) {
+      if (!std::isfinite(e.cost)) continue;
+      out << format_number(e.cost);
+      for (double v : e.parameters) out << ' ' << format_number(v);
+      out << '\n';
+    }
+    out << "\n\n# fitted: cost placeholder 0 then the values\n0";
+    for (double v : fit.values) out << ' ' << format_number(v);
+    out << '\n';
+  });
+  const std::string d = data.filename().string();
+  const std::size_t rows = fit.targets.size() + 1;
+  const std::size_t columns = std::max<std::size_t>(2, fit.names.size());
+  damprig::write_file_atomically(script, [&](std::ostream& out) {
+    out << "# damprig plot fit: edit and rerun with `gnuplot " << script.filename().string() << "`\n";
+    out << "set terminal " << terminal << "\nset output '" << image.filename().string() << "'\n";
+    char title[256];
+    std::snprintf(title, sizeof title, "%s: %s, chi^2/dof = %.3g", fit.name.c_str(), fit.status.c_str(), fit.reduced_chi_square);
+    out << "set multiplot layout " << rows << "," << columns << " title '" << title << "' noenhanced\n";
+    out << "set grid\nset format y '%g'\nset logscale x\nset xlabel 'amplitude A [m]'\n";
+    for (std::size_t t = 0; t < fit.targets.size(); ++t) {
+      out << "set title '" << fit.targets[t].name << ": damping' noenhanced\nset ylabel 'damping ratio'\n";
+      out << "plot '" << d << "' index " << t << " using 1:2:4 with yerrorbars pt 7 lc rgb 'black' title 'measured', '" << d
+          << "' index " << t << " using 1:3 with linespoints pt 5 lc rgb 'red' title 'calibrated DEM'\n";
+      out << "set title '" << fit.targets[t].name << ": backbone' noenhanced\nset ylabel 'f_n [Hz]'\n";
+      out << "plot '" << d << "' index " << t << " using 1:5:7 with yerrorbars pt 7 lc rgb 'black' title 'measured', '" << d
+          << "' index " << t << " using 1:6 with linespoints pt 5 lc rgb 'red' title 'calibrated DEM'\n";
+      for (std::size_t k = 2; k < columns; ++k) out << "set multiplot next\n";
+    }
+    out << "unset logscale x\nset logscale y\nset ylabel 'cost'\n";
+    for (std::size_t k = 0; k < fit.names.size(); ++k) {
+      out << "set title 'explored points' noenhanced\nset xlabel '" << fit.names[k] << "' noenhanced\n";
+      out << "set arrow 1 from " << format_number(fit.values[k]) << ", graph 0 to " << format_number(fit.values[k])
+          << ", graph 1 nohead dt 2 lc rgb 'red'\n";
+      out << "plot '" << d << "' index " << fit.targets.size() << " using " << k + 2
+          << ":1 with points pt 7 lc rgb 'blue' title 'Sobol design (the fit: dashed)'\nunset arrow 1\n";
+    }
+    out << "unset multiplot\n";
+  });
+  render_beside(script);
+  std::cout << "damprig plot fit: " << image.string() << " (script " << script.string() << ", data " << data.string() << ")\n";
+  return kSuccess;
+}
+
 }  // namespace
 
 void register_plot_command(CLI::App& app, int& exit_code) {
@@ -303,6 +372,12 @@ void register_plot_command(CLI::App& app, int& exit_code) {
   system->add_option("SYSTEM", system_options->input, "SYSTEM.h5")->required();
   system->add_option("-o,--output", system_options->output, "Image: .svg, .png or .pdf")->required();
   system->callback([system_options, &exit_code] { exit_code = run_plot_system(*system_options); });
+
+  auto fit_options = std::make_shared<PlotOptions>();
+  CLI::App* fit = plot->add_subcommand("fit", "Measured against calibrated zeta(A) and f_n(A) per target, explored costs");
+  fit->add_option("FIT", fit_options->input, "FIT.h5 from damprig dem fit")->required();
+  fit->add_option("-o,--output", fit_options->output, "Image: .svg, .png or .pdf")->required();
+  fit->callback([fit_options, &exit_code] { exit_code = run_plot_fit(*fit_options); });
 }
 
 }  // namespace damprig::tools

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "support/process.hpp"
@@ -78,6 +79,18 @@ TEST(CliDemFit, FitsTheSampleCampaignAndWritesFitH5) {
   H5Gclose(g);
   EXPECT_EQ(read_attribute(f, "simulations"), j["simulations"].get<double>());
   H5Fclose(f);
+  // plot fit draws it (gnuplot), and refuses a file that is not a FIT.h5.
+  const fs::path image = scratch("fit.svg");
+  fs::remove(image);
+  const auto plot = run_damprig({"plot", "fit", out.string(), "-o", image.string()});
+  ASSERT_EQ(plot.exit_code, 0) << plot.err;
+  std::ifstream svg(image);
+  const std::string head((std::istreambuf_iterator<char>(svg)), std::istreambuf_iterator<char>());
+  EXPECT_NE(head.find("<svg"), std::string::npos);
+  EXPECT_NE(head.find("restitution"), std::string::npos);
+  const auto refused = run_damprig({"plot", "fit", scratch("results.h5").string(), "-o", scratch("bad.svg").string()});
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.err.find("not a FIT.h5"), std::string::npos) << refused.err;
   // Without --json: the parameters with their errors.
   const auto text = run_damprig({"dem", "fit", small_fit().string(), "-o", out.string()});
   ASSERT_EQ(text.exit_code, 0) << text.err;

@@ -195,6 +195,61 @@ void write_fit(const fs::path& path, const FitConfig& config, const FitResult& r
   });
 }
 
+FitSummary read_fit(const fs::path& path) {
+  if (!fs::exists(path)) throw Error(message(path.string(), ": no such file"));
+  const hdf5::File file = hdf5::File::open_read_only(path);
+  const auto top = hdf5::read_attributes(file, file.root(), "/");
+  if (hdf5::attribute_text(top, "format") != "damprig-fit") {
+    throw Error(message(path.string(), ": not a FIT.h5 of damprig dem fit (no format 'damprig-fit')"));
+  }
+  FitSummary f;
+  f.name = hdf5::attribute_text(top, "name");
+  f.status = hdf5::attribute_text(top, "status");
+  f.reduced_chi_square = hdf5::attribute_number(top, "reduced_chi_square");
+  const auto parameters = hdf5::open_group(file, file.root(), "parameters");
+  for (const auto& name : hdf5::link_names(file, parameters.get(), "/parameters")) {
+    if (name.rfind('p', 0) != 0 || name.size() != 4) continue;
+    const auto g = hdf5::open_group(file, parameters.get(), name);
+    const auto a = hdf5::read_attributes(file, g.get(), "/parameters/" + name);
+    f.names.push_back(hdf5::attribute_text(a, "name"));
+    f.values.push_back(hdf5::attribute_number(a, "value"));
+    f.std_errors.push_back(hdf5::attribute_number(a, "std_error"));
+  }
+  const std::size_t n = f.names.size();
+  if (n == 0) throw Error(message(path.string(), ": /parameters holds no fitted parameter"));
+  const auto explored = hdf5::open_group(file, file.root(), "explored");
+  std::vector<std::size_t> shape;
+  const auto points = hdf5::read_array(file, explored.get(), "parameters", shape);
+  const auto costs = hdf5::read_vector(file, explored.get(), "cost");
+  if (!costs.empty() && (shape.size() != 2 || shape[0] != costs.size() || shape[1] != n)) {
+    throw Error(message(path.string(), ": /explored/parameters does not match its costs and parameters"));
+  }
+  for (std::size_t k = 0; k < costs.size(); ++k) {
+    f.explored.push_back({std::vector<double>(points.begin() + static_cast<std::ptrdiff_t>(k * n),
+                                              points.begin() + static_cast<std::ptrdiff_t>((k + 1) * n)),
+                          costs[k]});
+  }
+  const auto targets = hdf5::open_group(file, file.root(), "targets");
+  for (const auto& name : hdf5::link_names(file, targets.get(), "/targets")) {
+    const auto g = hdf5::open_group(file, targets.get(), name);
+    TargetResiduals t;
+    t.name = hdf5::attribute_text(hdf5::read_attributes(file, g.get(), "/targets/" + name), "name");
+    t.amplitude_m = hdf5::read_vector(file, g.get(), "amplitude_m");
+    t.measured_damping_ratio = hdf5::read_vector(file, g.get(), "measured_damping_ratio");
+    t.simulated_damping_ratio = hdf5::read_vector(file, g.get(), "simulated_damping_ratio");
+    t.damping_sigma = hdf5::read_vector(file, g.get(), "damping_sigma");
+    t.measured_frequency_hz = hdf5::read_vector(file, g.get(), "measured_frequency_hz");
+    t.simulated_frequency_hz = hdf5::read_vector(file, g.get(), "simulated_frequency_hz");
+    t.frequency_sigma = hdf5::read_vector(file, g.get(), "relative_frequency_sigma");
+    for (const auto* v : {&t.measured_damping_ratio, &t.simulated_damping_ratio, &t.damping_sigma, &t.measured_frequency_hz,
+                          &t.simulated_frequency_hz, &t.frequency_sigma}) {
+      if (v->size() != t.amplitude_m.size()) throw Error(message(path.string(), ": /targets/", name, " has columns of unequal length"));
+    }
+    f.targets.push_back(std::move(t));
+  }
+  return f;
+}
+
 std::vector<std::pair<std::string, double>> read_fitted_keys(const fs::path& path) {
   if (!fs::exists(path)) throw Error(message(path.string(), ": no such file"));
   const hdf5::File file = hdf5::File::open_read_only(path);

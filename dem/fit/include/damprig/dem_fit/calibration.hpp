@@ -144,6 +144,20 @@ std::string calibrated_case_text(const FitConfig& config, const PreparedTarget& 
 void write_fit(const std::filesystem::path& path, const FitConfig& config, const FitResult& result,
                const std::string& version, const std::string& commit);
 
+// What `damprig plot fit` shows of a FIT.h5: the parameters, the explored points and the per-target
+// curves; throws damprig::Error naming the file when it is not one.
+struct FitSummary {
+  std::string name;
+  std::string status;
+  double reduced_chi_square = 0.0;
+  std::vector<std::string> names;
+  std::vector<double> values;
+  std::vector<double> std_errors;
+  std::vector<ExploredPoint> explored;
+  std::vector<TargetResiduals> targets;
+};
+FitSummary read_fit(const std::filesystem::path& path);
+
 // The fitted parameters of a FIT.h5: key -> value, for `damprig dem predict`; throws damprig::Error
 // naming the file when it is not one.
 std::vector<std::pair<std::string, double>> read_fitted_keys(const std::filesystem::path& path);
