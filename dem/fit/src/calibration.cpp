@@ -76,9 +76,7 @@ double number_from(const nlohmann::json& j, const char* key, double fallback) {
   return j.contains(key) && j[key].is_number() ? j[key].get<double>() : fallback;
 }
 
-// The measurement's reduction settings, from the results file's provenance: the simulated decays
-// are reduced with the same ones.
-rig::ReductionSettings settings_of(const rig::ResultsFile& results) {
+rig::ReductionSettings settings_from(const rig::ResultsFile& results) {
   rig::ReductionSettings s;
   const auto it = results.provenance.find("parameters");
   if (it != results.provenance.end() && std::holds_alternative<std::string>(it->second)) {
@@ -103,19 +101,15 @@ double standard_deviation(const std::vector<double>& v) {
   return std::sqrt(s / static_cast<double>(v.size() - 1));
 }
 
-struct Request {
-  std::size_t target = 0;
-  std::vector<double> values;
-  std::uint64_t seed = 0;
-};
+using Request = RunRequest;
 
 // Runs, caches and logs the DEM simulations of a fit and turns them into residuals.
 class Evaluator {
  public:
   Evaluator(const FitConfig& config, std::vector<PreparedTarget>& targets, const FitOptions& options,
-            rig::ReductionSettings settings)
-      : config_(config), targets_(targets), options_(options), settings_(std::move(settings)), cache_(options.cache),
-        start_(Clock::now()) {
+            rig::ReductionSettings settings, const TrialSimulator& simulator)
+      : config_(config), targets_(targets), options_(options), settings_(std::move(settings)), simulator_(simulator),
+        cache_(options.cache), start_(Clock::now()) {
     for (const auto& p : config_.parameters) start_values_.push_back(p.start);
   }
 
@@ -150,18 +144,33 @@ class Evaluator {
       const bool seen = std::any_of(unique.begin(), unique.end(), [&](std::size_t u) { return out[u].key == out[k].key; });
       if (!seen) unique.push_back(k);
     }
-    if (config_.solver.reuse_settled_bed) settle_beds(requests, unique, out);
     running_ = unique.size();
     report_progress();
-    damprig::run_jobs(unique.size(), options_.threads, [&](std::size_t j) {
-      const std::size_t k = unique[j];
-      simulate(requests[k], out[k]);
-    }, [&](std::size_t done, std::size_t) {
+    std::vector<RunRequest> batch;
+    for (std::size_t k : unique) batch.push_back(requests[k]);
+    std::vector<SimulatedDecay> results(batch.size());
+    const auto done = [&] {
       std::lock_guard<std::mutex> lock(progress_mutex_);
-      running_ = unique.size() - done;
+      --running_;
       ++done_;
       report_progress();
-    });
+    };
+    if (options_.runner) {
+      options_.runner(batch, results, done);
+    } else {
+      damprig::run_jobs(batch.size(), options_.threads, [&](std::size_t j) {
+        results[j] = simulator_.simulate(batch[j]);
+        done();
+      });
+    }
+    for (std::size_t j = 0; j < unique.size(); ++j) {
+      const std::string key = out[unique[j]].key;
+      out[unique[j]] = std::move(results[j]);
+      out[unique[j]].key = key;
+      out[unique[j]].target = requests[unique[j]].target;
+      out[unique[j]].parameters = requests[unique[j]].values;
+      out[unique[j]].seed = requests[unique[j]].seed;
+    }
     running_ = 0;
     for (std::size_t k : unique) {
       cache_.store(out[k]);
@@ -376,12 +385,6 @@ class Evaluator {
   }
 
  private:
-  std::string bed_key(std::size_t target, std::uint64_t seed) const {
-    std::ostringstream k;
-    k << target << ' ' << seed;
-    return k.str();
-  }
-
   std::string key_of(const Request& r) const {
     const PreparedTarget& t = targets_[r.target];
     std::ostringstream k;
@@ -401,80 +404,6 @@ class Evaluator {
     return damprig::sha256_text(k.str());
   }
 
-  void settle_beds(const std::vector<Request>& requests, const std::vector<std::size_t>& unique,
-                   const std::vector<SimulatedDecay>&) {
-    std::vector<std::pair<std::size_t, std::uint64_t>> needed;
-    for (std::size_t k : unique) {
-      const auto id = std::make_pair(requests[k].target, requests[k].seed);
-      if (beds_.count(bed_key(id.first, id.second)) == 0 && std::find(needed.begin(), needed.end(), id) == needed.end()) {
-        needed.push_back(id);
-      }
-    }
-    std::vector<dem::BedState> beds(needed.size());
-    damprig::run_jobs(needed.size(), options_.threads, [&](std::size_t j) {
-      const dem::DemCase c = trial_case(config_, targets_[needed[j].first], start_values_, needed[j].second);
-      try {
-        beds[j] = dem::settle_bed(c).bed;
-      } catch (const std::exception& e) {
-        throw Error(message(config_.source.string(), ": target '", targets_[needed[j].first].target.name,
-                            "': settling the bed (seed ", needed[j].second, ") failed: ", e.what()));
-      }
-    });
-    for (std::size_t j = 0; j < needed.size(); ++j) beds_[bed_key(needed[j].first, needed[j].second)] = std::move(beds[j]);
-  }
-
-  // One run: simulate, write as a recording in memory, reduce as the measurement was.
-  void simulate(const Request& r, SimulatedDecay& s) const {
-    const PreparedTarget& t = targets_[r.target];
-    const auto started = Clock::now();
-    try {
-      const dem::DemCase c = trial_case(config_, t, r.values, r.seed);
-      dem::DemRunResult run;
-      if (config_.solver.reuse_settled_bed) {
-        const dem::BedState& settled = beds_.at(bed_key(r.target, r.seed));
-        const dem::BedPhase held = dem::ramp_bed(c, settled);
-        run = dem::record_release(c, held.bed);
-        run.steps += held.steps;
-      } else {
-        run = dem::run_dem_case(c);
-      }
-      s.steps = run.steps;
-      dem_recording::RunProvenance provenance;
-      provenance.tool = "damprig dem fit";
-      provenance.version = damprig::version();
-      provenance.commit = damprig::git_commit();
-      provenance.case_sha256 = t.case_sha256;
-      const rig::Recording recording = dem_recording::run_recording(c, run, provenance);
-      const rig::RecordingReduction reduced = rig::reduce_recording(recording, settings_, t.target.configuration);
-      const rig::DecayResult* decay = nullptr;
-      std::string why = "the reduction found no decay";
-      for (const auto& d : reduced.decays) {
-        if (d.accepted && d.curve.size() >= 2) {
-          decay = &d;
-          break;
-        }
-        if (!d.reason.empty()) why = "the decay was rejected: " + d.reason;
-      }
-      if (decay == nullptr) {
-        s.ok = false;
-        s.error = why;
-      } else {
-        for (const auto& p : decay->curve) {
-          if (!std::isfinite(p.amplitude_m) || !std::isfinite(p.natural_frequency_hz) || !std::isfinite(p.damping_ratio)) continue;
-          s.amplitude_m.push_back(p.amplitude_m);
-          s.frequency_hz.push_back(p.natural_frequency_hz);
-          s.damping_ratio.push_back(p.damping_ratio);
-        }
-        s.ok = s.amplitude_m.size() >= 2;
-        if (!s.ok) s.error = "the simulated decay has fewer than two usable cycles";
-      }
-    } catch (const std::exception& e) {
-      s.ok = false;
-      s.error = e.what();
-    }
-    s.wall_time_s = std::chrono::duration<double>(Clock::now() - started).count();
-  }
-
   void report_progress() const {
     if (!options_.progress) return;
     FitProgress p;
@@ -492,11 +421,11 @@ class Evaluator {
   std::vector<PreparedTarget>& targets_;
   const FitOptions& options_;
   rig::ReductionSettings settings_;
+  const TrialSimulator& simulator_;
   detail::RunCache cache_;
   Clock::time_point start_;
   std::vector<double> start_values_;
   std::map<std::string, SimulatedDecay> known_;
-  std::map<std::string, dem::BedState> beds_;
   std::vector<SimulatedDecay> log_;
   std::mutex progress_mutex_;
   std::string phase_ = "noise";
@@ -779,6 +708,96 @@ void require_all(const std::vector<std::string>& errors, const FitConfig& config
 
 }  // namespace
 
+struct TrialSimulator::Beds {
+  struct Entry {
+    std::once_flag once;
+    dem::BedState bed;
+    std::string error;
+  };
+  std::mutex mutex;
+  std::map<std::pair<std::size_t, std::uint64_t>, std::unique_ptr<Entry>> entries;
+};
+
+TrialSimulator::TrialSimulator(const FitConfig& config, const std::vector<PreparedTarget>& targets)
+    : config_(config), targets_(targets), settings_(reduction_settings(config)), beds_(std::make_unique<Beds>()) {}
+
+TrialSimulator::~TrialSimulator() = default;
+
+// One run: simulate, write as a recording in memory, reduce as the measurement was.
+SimulatedDecay TrialSimulator::simulate(const RunRequest& r) const {
+  SimulatedDecay s;
+  s.target = r.target;
+  s.parameters = r.values;
+  s.seed = r.seed;
+  const PreparedTarget& t = targets_.at(r.target);
+  const auto started = Clock::now();
+  try {
+    const dem::DemCase c = trial_case(config_, t, r.values, r.seed);
+    dem::DemRunResult run;
+    if (config_.solver.reuse_settled_bed) {
+      Beds::Entry* entry = nullptr;
+      {
+        std::lock_guard<std::mutex> lock(beds_->mutex);
+        auto& slot = beds_->entries[{r.target, r.seed}];
+        if (!slot) slot = std::make_unique<Beds::Entry>();
+        entry = slot.get();
+      }
+      std::call_once(entry->once, [&] {
+        std::vector<double> start;
+        for (const auto& p : config_.parameters) start.push_back(p.start);
+        try {
+          entry->bed = dem::settle_bed(trial_case(config_, t, start, r.seed)).bed;
+        } catch (const std::exception& e) {
+          entry->error = message("settling the bed (seed ", r.seed, ") failed: ", e.what());
+        }
+      });
+      if (!entry->error.empty()) throw Error(entry->error);
+      const dem::BedPhase held = dem::ramp_bed(c, entry->bed);
+      run = dem::record_release(c, held.bed);
+      run.steps += held.steps;
+    } else {
+      run = dem::run_dem_case(c);
+    }
+    s.steps = run.steps;
+    dem_recording::RunProvenance provenance;
+    provenance.tool = "damprig dem fit";
+    provenance.version = damprig::version();
+    provenance.commit = damprig::git_commit();
+    provenance.case_sha256 = t.case_sha256;
+    const rig::Recording recording = dem_recording::run_recording(c, run, provenance);
+    const rig::RecordingReduction reduced = rig::reduce_recording(recording, settings_, t.target.configuration);
+    const rig::DecayResult* decay = nullptr;
+    std::string why = "the reduction found no decay";
+    for (const auto& d : reduced.decays) {
+      if (d.accepted && d.curve.size() >= 2) {
+        decay = &d;
+        break;
+      }
+      if (!d.reason.empty()) why = "the decay was rejected: " + d.reason;
+    }
+    if (decay == nullptr) {
+      s.ok = false;
+      s.error = why;
+    } else {
+      for (const auto& p : decay->curve) {
+        if (!std::isfinite(p.amplitude_m) || !std::isfinite(p.natural_frequency_hz) || !std::isfinite(p.damping_ratio)) continue;
+        s.amplitude_m.push_back(p.amplitude_m);
+        s.frequency_hz.push_back(p.natural_frequency_hz);
+        s.damping_ratio.push_back(p.damping_ratio);
+      }
+      s.ok = s.amplitude_m.size() >= 2;
+      if (!s.ok) s.error = "the simulated decay has fewer than two usable cycles";
+    }
+  } catch (const std::exception& e) {
+    s.ok = false;
+    s.error = e.what();
+  }
+  s.wall_time_s = std::chrono::duration<double>(Clock::now() - started).count();
+  return s;
+}
+
+rig::ReductionSettings reduction_settings(const FitConfig& config) { return settings_from(rig::read_results(config.results)); }
+
 std::vector<PreparedTarget> prepare_targets(const FitConfig& config) {
   const std::string file = config.source.string();
   const rig::ResultsFile results = rig::read_results(config.results);
@@ -871,8 +890,9 @@ dem::DemCase trial_case(const FitConfig& config, const PreparedTarget& target, c
 FitResult run_fit(const FitConfig& config, const FitOptions& options) {
   const auto started = Clock::now();
   std::vector<PreparedTarget> targets = prepare_targets(config);
-  const rig::ReductionSettings settings = settings_of(rig::read_results(config.results));
-  Evaluator evaluator(config, targets, options, settings);
+  const rig::ReductionSettings settings = reduction_settings(config);
+  const TrialSimulator simulator(config, targets);
+  Evaluator evaluator(config, targets, options, settings, simulator);
   const std::size_t n = config.parameters.size();
   FitResult result;
   for (const auto& p : config.parameters) {

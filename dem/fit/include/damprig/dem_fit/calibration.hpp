@@ -15,11 +15,13 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "damprig/dem_fit/damping_curve.hpp"
 #include "damprig/dem_fit/fit_config.hpp"
+#include "damprig/rig/reduction.hpp"
 
 namespace damprig::dem_fit {
 
@@ -70,10 +72,25 @@ struct FitProgress {
   double elapsed_s = 0.0;
 };
 
+// One DEM run a fit asks for: a target at physical parameter values (the config's order) and an
+// insertion seed.
+struct RunRequest {
+  std::size_t target = 0;
+  std::vector<double> values;
+  std::uint64_t seed = 0;
+};
+
+// Runs a batch of requests somewhere: results[k] for requests[k] (`results` comes sized), `done()`
+// after each run finishes. The default runs them on the threads of this process; `damprig dem fit`
+// under mpirun sends them to the other ranks, which run them with a TrialSimulator of their own.
+using RunBatch = std::function<void(const std::vector<RunRequest>& requests, std::vector<SimulatedDecay>& results,
+                                    const std::function<void()>& done)>;
+
 struct FitOptions {
   int threads = 1;
   std::filesystem::path cache;  // "" : no cache on disk
   std::function<void(const FitProgress&)> progress;
+  RunBatch runner;              // empty: `threads` threads of this process
 };
 
 struct ExploredPoint {
@@ -127,6 +144,30 @@ struct FitResult {
 // damprig::Error naming FIT.toml, the target and what is missing (no such decay, too few cycles in
 // the amplitude range, a speed outside SYSTEM.h5's range).
 std::vector<PreparedTarget> prepare_targets(const FitConfig& config);
+
+// The reduction settings of the measurement (rotation orders, noise floor), from the results
+// file's provenance: the simulated decays are reduced with the same.
+rig::ReductionSettings reduction_settings(const FitConfig& config);
+
+// Simulates and reduces the runs of a fit: the trial case, the DEM (from the target's bed settled
+// once per seed with the start values, when the config asks), the recording in memory and its
+// reduction. A run that fails is returned with ok = false and the reason; settling a bed is
+// thread-safe and happens once. The same request gives the same result in any process.
+class TrialSimulator {
+ public:
+  TrialSimulator(const FitConfig& config, const std::vector<PreparedTarget>& targets);
+  ~TrialSimulator();
+  TrialSimulator(const TrialSimulator&) = delete;
+  TrialSimulator& operator=(const TrialSimulator&) = delete;
+  SimulatedDecay simulate(const RunRequest& request) const;
+
+ private:
+  struct Beds;
+  const FitConfig& config_;
+  const std::vector<PreparedTarget>& targets_;
+  rig::ReductionSettings settings_;
+  std::unique_ptr<Beds> beds_;
+};
 
 // The case a target runs with `values` (physical, the config's order) and insertion `seed`.
 dem::DemCase trial_case(const FitConfig& config, const PreparedTarget& target, const std::vector<double>& values,
