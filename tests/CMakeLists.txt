@@ -87,3 +87,7 @@ damprig_add_test(dem_fit_cli_test SOURCES tools/dem_fit_cli_test.cpp LIBRARIES n
   LABELS "cli")
 target_include_directories(dem_fit_cli_test SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 add_dependencies(dem_fit_cli_test damprig)
+find_package(MPI COMPONENTS CXX)
+if(MPI_CXX_FOUND)
+  target_compile_definitions(dem_fit_cli_test PRIVATE DAMPRIG_HAVE_MPI=1)  # damprig runs under mpirun
+endif()

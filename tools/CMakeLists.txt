@@ -5,6 +5,7 @@ add_executable(damprig
   decay_command.cpp
   dem_command.cpp
   dem_fit_command.cpp
+  mpi_runs.cpp
   hilbert_command.cpp
   hvd_command.cpp
   import_command.cpp
@@ -18,3 +19,11 @@ target_link_libraries(damprig PRIVATE damprig::reduce damprig::rig damprig::dem 
   tomlplusplus::tomlplusplus)
 damprig_target_options(damprig)
 install(TARGETS damprig EXPORT damprigTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# MPI (Open MPI, libopenmpi-dev) spreads the DEM runs of `damprig dem fit` over ranks; without it the
+# fit runs on threads.
+find_package(MPI COMPONENTS CXX)
+if(MPI_CXX_FOUND)
+  target_link_libraries(damprig PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(damprig PRIVATE DAMPRIG_HAVE_MPI=1)
+endif()

@@ -18,6 +18,7 @@
 #include "damprig/core/version.hpp"
 #include "damprig/dem_fit/calibration.hpp"
 #include "damprig/dem_recording/sweep.hpp"
+#include "mpi_runs.hpp"
 
 namespace damprig::tools {
 namespace {
@@ -38,7 +39,16 @@ struct FitOptions {
 nlohmann::json finite_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
 
 int run_fit(const FitOptions& options) {
+  // Under mpirun every rank reads the same files; rank 0 fits, the others run its simulations.
+  std::unique_ptr<MpiRuns> mpi;
+  if (started_by_mpirun()) mpi = std::make_unique<MpiRuns>();
   const dem_fit::FitConfig config = dem_fit::read_fit_config(options.input, options.results);
+  if (mpi && mpi->rank() != 0) {
+    const std::vector<dem_fit::PreparedTarget> targets = dem_fit::prepare_targets(config);
+    const dem_fit::TrialSimulator simulator(config, targets);
+    mpi->serve(simulator);
+    return kSuccess;
+  }
   std::vector<fs::path> inputs{options.input, config.results};
   if (!config.system.empty()) inputs.push_back(config.system);
   for (const auto& t : config.targets) inputs.push_back(t.case_file);
@@ -51,6 +61,7 @@ int run_fit(const FitOptions& options) {
   dem_fit::FitOptions fit;
   fit.threads = std::max(1, options.threads);
   fit.cache = options.cache;
+  if (mpi) fit.runner = mpi->runner();
   if (terminal) {
     fit.progress = [&](const dem_fit::FitProgress& p) {
       std::lock_guard<std::mutex> lock(print);
@@ -89,6 +100,7 @@ int run_fit(const FitOptions& options) {
                                    {"simulations_run", ran},
                                    {"singular_values", r.singular_values},
                                    {"wall_time_s", r.wall_time_s},
+                                   {"ranks", mpi ? mpi->size() : 1},
                                    {"output", options.output}};
     std::cout << report.dump(2) << "\n";
   } else {

@@ -27,6 +27,12 @@ std::string drain(int fd) {
 }  // namespace
 
 ProcessResult run_damprig(const std::vector<std::string>& arguments) {
+  std::vector<std::string> all{DAMPRIG_EXECUTABLE};
+  all.insert(all.end(), arguments.begin(), arguments.end());
+  return run_program(all);
+}
+
+ProcessResult run_program(const std::vector<std::string>& command) {
   // stdout and stderr go to temporary files, which avoids pipe deadlocks for large outputs.
   char out_name[] = "/tmp/damprig_test_out_XXXXXX";
   char err_name[] = "/tmp/damprig_test_err_XXXXXX";
@@ -34,8 +40,7 @@ ProcessResult run_damprig(const std::vector<std::string>& arguments) {
   const int err_fd = ::mkstemp(err_name);
   if (out_fd < 0 || err_fd < 0) throw std::runtime_error("cannot create temporary files");
 
-  std::vector<std::string> argv_strings{DAMPRIG_EXECUTABLE};
-  argv_strings.insert(argv_strings.end(), arguments.begin(), arguments.end());
+  std::vector<std::string> argv_strings = command;
   std::vector<char*> argv;
   for (auto& s : argv_strings) argv.push_back(s.data());
   argv.push_back(nullptr);
@@ -46,7 +51,7 @@ ProcessResult run_damprig(const std::vector<std::string>& arguments) {
   posix_spawn_file_actions_adddup2(&actions, err_fd, STDERR_FILENO);
   posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
   pid_t pid = 0;
-  const int spawned = ::posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  const int spawned = ::posix_spawnp(&pid, argv[0], &actions, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   if (spawned != 0) throw std::runtime_error("cannot start " + argv_strings[0]);
   int status = 0;

@@ -16,6 +16,10 @@ struct ProcessResult {
 // Runs DAMPRIG_EXECUTABLE with the arguments (no shell involved).
 ProcessResult run_damprig(const std::vector<std::string>& arguments);
 
+// Runs a program found on PATH (command[0]) with its arguments; a program that cannot be started
+// throws std::runtime_error.
+ProcessResult run_program(const std::vector<std::string>& command);
+
 // A file name in a per-test-suite folder under the system's temporary directory (created).
 std::filesystem::path scratch_path(const std::string& folder, const std::string& name);
 

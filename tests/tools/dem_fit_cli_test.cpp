@@ -161,5 +161,35 @@ TEST(CliDemFit, PredictRunsTheSweepWithTheFittedParametersAsACampaign) {
   for (const auto& d : reduced["decays"]) EXPECT_TRUE(d["accepted"].get<bool>()) << d.dump();
 }
 
+TEST(CliDemFit, MpirunWithThreeRanksGivesTheThreadedResult) {
+#ifndef DAMPRIG_HAVE_MPI
+  GTEST_SKIP() << "built without MPI";
+#else
+  sample_results();
+  const auto threaded = run_damprig({"dem", "fit", small_fit().string(), "-o", scratch("threads.h5").string(), "--json",
+                                     "--threads", "2"});
+  ASSERT_EQ(threaded.exit_code, 0) << threaded.err;
+  // Rank 0 fits, ranks 1 and 2 simulate. The sanitizer build's leak check would count Open MPI's
+  // own allocations at exit, so it is off for the ranks.
+  ::setenv("ASAN_OPTIONS", "detect_leaks=0", 1);
+  const auto ranks = run_program({"mpirun", "--allow-run-as-root", "--oversubscribe", "-x", "ASAN_OPTIONS", "-np", "3",
+                                  DAMPRIG_EXECUTABLE, "dem", "fit", small_fit().string(), "-o", scratch("mpi.h5").string(),
+                                  "--json"});
+  ASSERT_EQ(ranks.exit_code, 0) << ranks.err;
+  const auto a = nlohmann::json::parse(threaded.out);
+  const auto b = nlohmann::json::parse(ranks.out);  // rank 0 alone prints
+  EXPECT_EQ(b["ranks"].get<int>(), 3);
+  EXPECT_EQ(a["parameters"], b["parameters"]);
+  EXPECT_EQ(a["cost"].get<double>(), b["cost"].get<double>());
+  EXPECT_EQ(a["simulations"], b["simulations"]);
+  // The same FIT.h5, byte for byte.
+  std::ifstream fa(scratch("threads.h5"), std::ios::binary);
+  std::ifstream fb(scratch("mpi.h5"), std::ios::binary);
+  const std::string ca((std::istreambuf_iterator<char>(fa)), std::istreambuf_iterator<char>());
+  const std::string cb((std::istreambuf_iterator<char>(fb)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(ca, cb);
+#endif
+}
+
 }  // namespace
 }  // namespace damprig::testing

@@ -3,11 +3,13 @@
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 
 #include "damprig/core/error.hpp"
 #include "damprig/core/output_file.hpp"
 
-namespace damprig::dem_fit::detail {
+namespace damprig::dem_fit {
+namespace detail {
 
 namespace fs = std::filesystem;
 
@@ -33,15 +35,8 @@ std::optional<SimulatedDecay> RunCache::find(const std::string& key) const {
     const nlohmann::json j = nlohmann::json::parse(in);
     if (j.at("format") != "damprig-fit-run" || j.at("format_version") != 1 || j.at("key") != key) return std::nullopt;
     SimulatedDecay s;
+    run_from_json(j.at("run").dump(), s);
     s.key = key;
-    s.ok = j.at("ok").get<bool>();
-    s.error = j.at("error").get<std::string>();
-    s.amplitude_m = j.at("amplitude_m").get<std::vector<double>>();
-    s.frequency_hz = j.at("frequency_hz").get<std::vector<double>>();
-    s.damping_ratio = j.at("damping_ratio").get<std::vector<double>>();
-    s.steps = j.at("steps").get<long>();
-    s.wall_time_s = j.at("wall_time_s").get<double>();
-    if (s.amplitude_m.size() != s.frequency_hz.size() || s.amplitude_m.size() != s.damping_ratio.size()) return std::nullopt;
     s.from_cache = true;
     return s;
   } catch (const std::exception&) {
@@ -51,12 +46,38 @@ std::optional<SimulatedDecay> RunCache::find(const std::string& key) const {
 
 void RunCache::store(const SimulatedDecay& run) const {
   if (folder_.empty()) return;
-  const nlohmann::json j = {{"format", "damprig-fit-run"},       {"format_version", 1},
-                            {"key", run.key},                   {"ok", run.ok},
-                            {"error", run.error},               {"amplitude_m", run.amplitude_m},
-                            {"frequency_hz", run.frequency_hz}, {"damping_ratio", run.damping_ratio},
-                            {"steps", run.steps},               {"wall_time_s", run.wall_time_s}};
+  const nlohmann::json j = {{"format", "damprig-fit-run"},
+                            {"format_version", 1},
+                            {"key", run.key},
+                            {"run", nlohmann::json::parse(run_to_json(run))}};
   damprig::write_file_atomically(folder_ / (run.key + ".json"), [&](std::ostream& out) { out << j.dump() << "\n"; });
 }
 
-}  // namespace damprig::dem_fit::detail
+}  // namespace detail
+
+std::string run_to_json(const SimulatedDecay& run) {
+  return nlohmann::json({{"ok", run.ok},
+                         {"error", run.error},
+                         {"amplitude_m", run.amplitude_m},
+                         {"frequency_hz", run.frequency_hz},
+                         {"damping_ratio", run.damping_ratio},
+                         {"steps", run.steps},
+                         {"wall_time_s", run.wall_time_s}})
+      .dump();
+}
+
+void run_from_json(const std::string& text, SimulatedDecay& s) {
+  const nlohmann::json j = nlohmann::json::parse(text);
+  s.ok = j.at("ok").get<bool>();
+  s.error = j.at("error").get<std::string>();
+  s.amplitude_m = j.at("amplitude_m").get<std::vector<double>>();
+  s.frequency_hz = j.at("frequency_hz").get<std::vector<double>>();
+  s.damping_ratio = j.at("damping_ratio").get<std::vector<double>>();
+  s.steps = j.at("steps").get<long>();
+  s.wall_time_s = j.at("wall_time_s").get<double>();
+  if (s.amplitude_m.size() != s.frequency_hz.size() || s.amplitude_m.size() != s.damping_ratio.size()) {
+    throw std::runtime_error("a run's curve columns differ in length");
+  }
+}
+
+}  // namespace damprig::dem_fit

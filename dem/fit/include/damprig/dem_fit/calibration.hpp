@@ -42,6 +42,12 @@ struct SimulatedDecay {
   std::string key;                 // the cache key (SHA-256 of the inputs)
 };
 
+// A run's outcome (ok, error, the reduced curve, steps, wall time) as the text of a JSON object, and
+// back into `run` (its other fields untouched); numbers round-trip exactly. The run cache keeps runs
+// so, and MPI ranks send them so. run_from_json throws std::exception on a malformed text.
+std::string run_to_json(const SimulatedDecay& run);
+void run_from_json(const std::string& text, SimulatedDecay& run);
+
 // A target ready to simulate: the case with the beam at the target's speed, the measured curve.
 struct PreparedTarget {
   FitTarget target;
