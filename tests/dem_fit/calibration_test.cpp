@@ -69,7 +69,13 @@ const fs::path& measured_results() {
   return path;
 }
 
-fs::path fit_file(const std::string& name, const std::string& solver = "", double decay_s = 0.6,
+// The twin experiment's solver; the tests of the machinery (threads, cache) use a lighter one.
+const std::string kTwinSolver =
+    "explore_points_per_parameter = 4\nnoise_repeats = 4\nseeds_per_point = 4\nmax_iterations = 10\n";
+const std::string kLightSolver =
+    "explore_points_per_parameter = 2\nnoise_repeats = 2\nseeds_per_point = 2\nstarts = 1\nmax_iterations = 3\n";
+
+fs::path fit_file(const std::string& name, const std::string& solver = kLightSolver, double decay_s = 0.6,
                   const std::string& configuration = "T-3mm") {
   const fs::path case_file = folder() / (name + ".case.toml");
   std::ofstream(case_file) << case_text(0.5, decay_s);  // the case's own restitution is replaced
@@ -81,13 +87,12 @@ fs::path fit_file(const std::string& name, const std::string& solver = "", doubl
                    << "keys = [\"contact.restitution_ball_ball\", \"contact.restitution_ball_wall\"]\n"
                    << "start = 0.65\nlower = 0.6\nupper = 0.97\n"
                    << "[residuals]\nbins = 4\n"
-                   << "[solver]\nexplore_points_per_parameter = 4\nnoise_repeats = 4\nseeds_per_point = 4\n"
-                   << "max_iterations = 10\n" << solver;
+                   << "[solver]\n" << solver;
   return p;
 }
 
 TEST(Calibration, TwinExperimentRecoversTheRestitutionWithinItsUncertainty) {
-  const FitConfig config = read_fit_config(fit_file("twin", "seed_refits = 2\n"));
+  const FitConfig config = read_fit_config(fit_file("twin", kTwinSolver + "seed_refits = 2\n"));
   FitOptions options;
   options.threads = 2;
   const FitResult r = run_fit(config, options);
@@ -163,7 +168,7 @@ TEST(Calibration, TheRunCacheMakesARepeatedFitFreeAndSurvivesADamagedEntry) {
 
 TEST(Calibration, AFailedRunStopsTheFitNamingTheTargetAndTheParameters) {
   // 0.02 s of decay: half a cycle, the reduction finds no decay to compare.
-  const FitConfig config = read_fit_config(fit_file("too_short", "", 0.02));
+  const FitConfig config = read_fit_config(fit_file("too_short", kLightSolver, 0.02));
   try {
     run_fit(config);
     FAIL() << "the fit went on";
@@ -176,7 +181,7 @@ TEST(Calibration, AFailedRunStopsTheFitNamingTheTargetAndTheParameters) {
 }
 
 TEST(Calibration, AMissingDecayIsRefusedBeforeAnyRun) {
-  const FitConfig config = read_fit_config(fit_file("missing", "", 0.6, "B-4mm"));
+  const FitConfig config = read_fit_config(fit_file("missing", kLightSolver, 0.6, "B-4mm"));
   try {
     prepare_targets(config);
     FAIL() << "no error";
