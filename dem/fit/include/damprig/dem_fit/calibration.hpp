@@ -2,14 +2,13 @@
 //
 // For every target the case is simulated with the trial parameters, the simulated decay is reduced
 // by the same rig/libreduce code as the measurement, and on the measured amplitude bins the
-// residuals are
-//   w_zeta (zeta_sim - zeta_meas) / sigma_zeta,   w_f (f_sim - f_meas) / f_meas / sigma_f,
-// each sigma the root sum of squares of the measurement's scatter (standard error of the bin's mean)
-// and the DEM's seed-to-seed scatter (standard deviation over `noise_repeats` insertion seeds at
-// the start point). The solver explores a Sobol design over the box, then runs Levenberg-Marquardt
-// (Ceres) on the transformed parameters with a forward-difference Jacobian whose 1 + n runs are
-// launched together, and stops at the noise floor. Every run is cached on disk under a key of its
-// inputs, seed and code version.
+// residuals zeta_sim - zeta_meas and f_sim / f_meas - 1 are whitened by their noise: the
+// measurement's variance (standard error of each bin's mean) plus the DEM's seed-to-seed covariance
+// across the bins (from `noise_repeats` insertion seeds where the search starts), over the weights.
+// The solver explores a Sobol design over the box, then runs Levenberg-Marquardt (Ceres) on the
+// transformed parameters from the best explored points, with a forward-difference Jacobian whose
+// 1 + n runs are launched together, and stops at the noise floor. Every run is cached on disk
+// under a key of its inputs, seed and code version.
 #pragma once
 
 #include <cstdint>
