@@ -45,7 +45,7 @@ int run_fit(const FitOptions& options) {
   const dem_fit::FitConfig config = dem_fit::read_fit_config(options.input, options.results);
   if (mpi && mpi->rank() != 0) {
     const std::vector<dem_fit::PreparedTarget> targets = dem_fit::prepare_targets(config);
-    const dem_fit::TrialSimulator simulator(config, targets);
+    const dem_fit::TrialSimulator simulator(config, targets, dem_fit::reduction_settings(config));
     mpi->serve(simulator);
     return kSuccess;
   }

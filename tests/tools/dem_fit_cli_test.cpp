@@ -62,10 +62,11 @@ TEST(CliDemFit, FitsTheSampleCampaignAndWritesFitH5) {
   for (const char* key : {"status", "parameters", "cost", "iterations", "simulations", "wall_time_s"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
+  // (The value lies in the box by construction of the logit; whether it is right is the twin
+  // experiment's question, calibration_test.)
   const double e = j["parameters"]["restitution"]["value"].get<double>();
   const double se = j["parameters"]["restitution"]["std_error"].get<double>();
-  EXPECT_GT(e, 0.5);
-  EXPECT_LT(e, 0.97);
+  EXPECT_TRUE(std::isfinite(se));
   EXPECT_GT(se, 0.0);
   EXPECT_GT(j["simulations"].get<int>(), 0);
   // FIT.h5, read independently: the format tag and the same fitted value, bit for bit.

@@ -107,8 +107,8 @@ using Request = RunRequest;
 class Evaluator {
  public:
   Evaluator(const FitConfig& config, std::vector<PreparedTarget>& targets, const FitOptions& options,
-            rig::ReductionSettings settings, const TrialSimulator& simulator)
-      : config_(config), targets_(targets), options_(options), settings_(std::move(settings)), simulator_(simulator),
+            const TrialSimulator& simulator)
+      : config_(config), targets_(targets), options_(options), simulator_(simulator),
         cache_(options.cache), start_(Clock::now()) {
     for (const auto& p : config_.parameters) start_values_.push_back(p.start);
   }
@@ -395,7 +395,8 @@ class Evaluator {
     for (std::size_t p = 0; p < r.values.size(); ++p) {
       for (const auto& key : config_.parameters[p].keys) k << key << " = " << detail::exact(r.values[p]) << "\n";
     }
-    k << "reduction " << settings_.rotation_orders << ' ' << detail::exact(settings_.noise_floor_factor) << "\n";
+    const rig::ReductionSettings& settings = simulator_.settings();
+    k << "reduction " << settings.rotation_orders << ' ' << detail::exact(settings.noise_floor_factor) << "\n";
     if (config_.solver.reuse_settled_bed) {
       k << "settled with";
       for (double v : start_values_) k << ' ' << detail::exact(v);
@@ -420,7 +421,6 @@ class Evaluator {
   const FitConfig& config_;
   std::vector<PreparedTarget>& targets_;
   const FitOptions& options_;
-  rig::ReductionSettings settings_;
   const TrialSimulator& simulator_;
   detail::RunCache cache_;
   Clock::time_point start_;
@@ -435,6 +435,23 @@ class Evaluator {
   std::size_t done_ = 0;
   std::size_t running_ = 0;
 };
+
+// The box in u: ln lower .. ln upper for moduli and scales, unbounded for coefficients (the logit).
+struct UnboundedBox {
+  std::vector<double> lower;
+  std::vector<double> upper;
+};
+UnboundedBox unbounded_box(const FitConfig& config) {
+  const std::size_t n = config.parameters.size();
+  UnboundedBox box{std::vector<double>(n, -kInfinity), std::vector<double>(n, kInfinity)};
+  for (std::size_t k = 0; k < n; ++k) {
+    if (config.parameters[k].transform == Transform::kLog) {
+      box.lower[k] = std::log(config.parameters[k].lower);
+      box.upper[k] = std::log(config.parameters[k].upper);
+    }
+  }
+  return box;
+}
 
 std::vector<double> to_values(const FitConfig& config, const double* u) {
   std::vector<double> v(config.parameters.size());
@@ -585,14 +602,9 @@ struct Solve {
 
 Solve solve(const FitConfig& config, Evaluator& evaluator, std::vector<double> u, std::uint64_t seed, bool with_covariance) {
   const std::size_t n = config.parameters.size();
-  std::vector<double> lower(n, -kInfinity);
-  std::vector<double> upper(n, kInfinity);
-  for (std::size_t k = 0; k < n; ++k) {
-    if (config.parameters[k].transform == Transform::kLog) {
-      lower[k] = std::log(config.parameters[k].lower);
-      upper[k] = std::log(config.parameters[k].upper);
-    }
-  }
+  const UnboundedBox box = unbounded_box(config);
+  const std::vector<double>& lower = box.lower;
+  const std::vector<double>& upper = box.upper;
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
@@ -718,8 +730,9 @@ struct TrialSimulator::Beds {
   std::map<std::pair<std::size_t, std::uint64_t>, std::unique_ptr<Entry>> entries;
 };
 
-TrialSimulator::TrialSimulator(const FitConfig& config, const std::vector<PreparedTarget>& targets)
-    : config_(config), targets_(targets), settings_(reduction_settings(config)), beds_(std::make_unique<Beds>()) {}
+TrialSimulator::TrialSimulator(const FitConfig& config, const std::vector<PreparedTarget>& targets,
+                               rig::ReductionSettings settings)
+    : config_(config), targets_(targets), settings_(std::move(settings)), beds_(std::make_unique<Beds>()) {}
 
 TrialSimulator::~TrialSimulator() = default;
 
@@ -890,9 +903,8 @@ dem::DemCase trial_case(const FitConfig& config, const PreparedTarget& target, c
 FitResult run_fit(const FitConfig& config, const FitOptions& options) {
   const auto started = Clock::now();
   std::vector<PreparedTarget> targets = prepare_targets(config);
-  const rig::ReductionSettings settings = reduction_settings(config);
-  const TrialSimulator simulator(config, targets);
-  Evaluator evaluator(config, targets, options, settings, simulator);
+  const TrialSimulator simulator(config, targets, reduction_settings(config));
+  Evaluator evaluator(config, targets, options, simulator);
   const std::size_t n = config.parameters.size();
   FitResult result;
   for (const auto& p : config.parameters) {
@@ -980,12 +992,8 @@ FitResult run_fit(const FitConfig& config, const FitOptions& options) {
   // The whitened Jacobian at the solution (its runs are known by now) and its singular values.
   evaluator.set_phase("uncertainty", result.iterations, fit.cost, result.values);
   {
-    std::vector<double> lower(n, -kInfinity);
-    std::vector<double> upper(n, kInfinity);
-    for (std::size_t k = 0; k < n; ++k) {
-      if (config.parameters[k].transform == Transform::kLog) upper[k] = std::log(config.parameters[k].upper);
-    }
-    DemCost cost(config, evaluator, config.seed, lower, upper);
+    const UnboundedBox box = unbounded_box(config);
+    DemCost cost(config, evaluator, config.seed, box.lower, box.upper);
     std::vector<double> r(m);
     std::vector<double> jac(m * n);
     const double* blocks[] = {fit.u.data()};

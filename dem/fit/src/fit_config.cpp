@@ -100,11 +100,10 @@ FitConfig read_fit_config(const fs::path& path, const fs::path& results_override
   }
   refuse_unknown_keys(t, file, "", kTopKeys);
   auto fail = [&](int line, const std::string& what) { throw Error(message(file, ":", line, ": ", what)); };
-  auto number = [&](const toml::node_view<const toml::node>& v, const std::string& key, double fallback, int line) {
+  auto number = [&](const toml::node_view<const toml::node>& v, const std::string& key, double fallback) {
     if (!v) return fallback;
     const auto x = v.value<double>();
     if (!x || !std::isfinite(*x)) fail(line_of(*v.node()), "'" + key + "' must be a finite number");
-    (void)line;
     return *x;
   };
   auto text = [&](const toml::node_view<const toml::node>& v, const std::string& key) -> std::string {
@@ -136,7 +135,7 @@ FitConfig read_fit_config(const fs::path& path, const fs::path& results_override
       fail(line_of(*ct["system"].node()), "system file " + f.system.string() + " does not exist");
     }
   }
-  const double seed = number(ct["seed"], "seed", 1.0, 0);
+  const double seed = number(ct["seed"], "seed", 1.0);
   if (seed < 1.0 || seed != std::floor(seed) || seed > 1e15) fail(line_of(*ct["seed"].node()), "'seed' must be a whole number >= 1");
   f.seed = static_cast<std::uint64_t>(seed);
 
@@ -158,10 +157,10 @@ FitConfig read_fit_config(const fs::path& path, const fs::path& results_override
     target.configuration = text(v["configuration"], "configuration");
     target.recording = text(v["recording"], "recording");
     if (v["rotation_speed_rev_s"]) {
-      target.rotation_speed_rev_s = number(v["rotation_speed_rev_s"], "rotation_speed_rev_s", 0.0, 0);
+      target.rotation_speed_rev_s = number(v["rotation_speed_rev_s"], "rotation_speed_rev_s", 0.0);
       if (target.rotation_speed_rev_s < 0.0) fail(line_of(*v["rotation_speed_rev_s"].node()), "'rotation_speed_rev_s' must be >= 0 [rev/s]");
     }
-    const double decay = number(v["decay"], "decay", 0.0, 0);
+    const double decay = number(v["decay"], "decay", 0.0);
     if (decay < 0.0 || decay != std::floor(decay)) fail(line_of(*v["decay"].node()), "'decay' must be a 1-based index");
     target.decay = static_cast<std::size_t>(decay);
     const bool by_speed = !target.configuration.empty() && target.rotation_speed_rev_s >= 0.0;
@@ -221,9 +220,9 @@ FitConfig read_fit_config(const fs::path& path, const fs::path& results_override
     for (const char* key : {"start", "lower", "upper"}) {
       if (!v[key]) fail(p.line, std::string("[[parameter]] '") + p.name + "' needs '" + key + "'");
     }
-    p.start = number(v["start"], "start", 0.0, 0);
-    p.lower = number(v["lower"], "lower", 0.0, 0);
-    p.upper = number(v["upper"], "upper", 0.0, 0);
+    p.start = number(v["start"], "start", 0.0);
+    p.lower = number(v["lower"], "lower", 0.0);
+    p.upper = number(v["upper"], "upper", 0.0);
     if (!(p.lower < p.upper)) fail(line_of(*v["lower"].node()), "parameter '" + p.name + "': 'lower' must be below 'upper'");
     if (!(p.lower < p.start && p.start < p.upper)) {
       fail(line_of(*v["start"].node()), "parameter '" + p.name + "': 'start' must lie strictly between 'lower' and 'upper'");
@@ -256,12 +255,12 @@ FitConfig read_fit_config(const fs::path& path, const fs::path& results_override
     refuse_unknown_keys(*rt, file, "residuals", kResidualKeys);
     const toml::node_view<const toml::node> v(rt);
     auto& r = f.residuals;
-    r.amplitude_min_m = number(v["amplitude_min_m"], "amplitude_min_m", 0.0, 0);
-    r.amplitude_max_m = number(v["amplitude_max_m"], "amplitude_max_m", 0.0, 0);
-    r.bins = static_cast<int>(number(v["bins"], "bins", r.bins, 0));
-    r.min_points_per_bin = static_cast<int>(number(v["min_points_per_bin"], "min_points_per_bin", r.min_points_per_bin, 0));
-    r.damping_weight = number(v["damping_weight"], "damping_weight", r.damping_weight, 0);
-    r.frequency_weight = number(v["frequency_weight"], "frequency_weight", r.frequency_weight, 0);
+    r.amplitude_min_m = number(v["amplitude_min_m"], "amplitude_min_m", 0.0);
+    r.amplitude_max_m = number(v["amplitude_max_m"], "amplitude_max_m", 0.0);
+    r.bins = static_cast<int>(number(v["bins"], "bins", r.bins));
+    r.min_points_per_bin = static_cast<int>(number(v["min_points_per_bin"], "min_points_per_bin", r.min_points_per_bin));
+    r.damping_weight = number(v["damping_weight"], "damping_weight", r.damping_weight);
+    r.frequency_weight = number(v["frequency_weight"], "frequency_weight", r.frequency_weight);
     const int line = line_of(*rt);
     if (r.amplitude_min_m < 0.0 || r.amplitude_max_m < 0.0) fail(line, "[residuals] amplitudes must be >= 0 [m]");
     if (r.amplitude_max_m > 0.0 && r.amplitude_min_m >= r.amplitude_max_m) {
@@ -278,13 +277,13 @@ FitConfig read_fit_config(const fs::path& path, const fs::path& results_override
     const toml::node_view<const toml::node> v(st);
     auto& s = f.solver;
     const int line = line_of(*st);
-    s.explore_points_per_parameter = static_cast<int>(number(v["explore_points_per_parameter"], "explore_points_per_parameter", s.explore_points_per_parameter, 0));
-    s.noise_repeats = static_cast<int>(number(v["noise_repeats"], "noise_repeats", s.noise_repeats, 0));
-    s.seeds_per_point = static_cast<int>(number(v["seeds_per_point"], "seeds_per_point", s.seeds_per_point, 0));
-    s.starts = static_cast<int>(number(v["starts"], "starts", s.starts, 0));
-    s.max_iterations = static_cast<int>(number(v["max_iterations"], "max_iterations", s.max_iterations, 0));
-    s.jacobian_step = number(v["jacobian_step"], "jacobian_step", s.jacobian_step, 0);
-    s.seed_refits = static_cast<int>(number(v["seed_refits"], "seed_refits", s.seed_refits, 0));
+    s.explore_points_per_parameter = static_cast<int>(number(v["explore_points_per_parameter"], "explore_points_per_parameter", s.explore_points_per_parameter));
+    s.noise_repeats = static_cast<int>(number(v["noise_repeats"], "noise_repeats", s.noise_repeats));
+    s.seeds_per_point = static_cast<int>(number(v["seeds_per_point"], "seeds_per_point", s.seeds_per_point));
+    s.starts = static_cast<int>(number(v["starts"], "starts", s.starts));
+    s.max_iterations = static_cast<int>(number(v["max_iterations"], "max_iterations", s.max_iterations));
+    s.jacobian_step = number(v["jacobian_step"], "jacobian_step", s.jacobian_step);
+    s.seed_refits = static_cast<int>(number(v["seed_refits"], "seed_refits", s.seed_refits));
     if (v["reuse_settled_bed"]) {
       const auto b = v["reuse_settled_bed"].value<bool>();
       if (!b) fail(line_of(*v["reuse_settled_bed"].node()), "'reuse_settled_bed' must be true or false");

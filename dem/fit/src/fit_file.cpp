@@ -214,6 +214,11 @@ FitSummary read_fit(const fs::path& path) {
     f.names.push_back(hdf5::attribute_text(a, "name"));
     f.values.push_back(hdf5::attribute_number(a, "value"));
     f.std_errors.push_back(hdf5::attribute_number(a, "std_error"));
+    if (!std::isfinite(f.values.back())) throw Error(message(path.string(), ": /parameters/", name, " has no finite value"));
+    f.keys.push_back(split(hdf5::attribute_text(a, "keys"), ';'));
+    for (const auto& key : f.keys.back()) {
+      if (!is_fittable_key(key)) throw Error(message(path.string(), ": /parameters/", name, " names an unknown key '", key, "'"));
+    }
   }
   const std::size_t n = f.names.size();
   if (n == 0) throw Error(message(path.string(), ": /parameters holds no fitted parameter"));
@@ -251,26 +256,11 @@ FitSummary read_fit(const fs::path& path) {
 }
 
 std::vector<std::pair<std::string, double>> read_fitted_keys(const fs::path& path) {
-  if (!fs::exists(path)) throw Error(message(path.string(), ": no such file"));
-  const hdf5::File file = hdf5::File::open_read_only(path);
-  const auto top = hdf5::read_attributes(file, file.root(), "/");
-  if (hdf5::attribute_text(top, "format") != "damprig-fit") {
-    throw Error(message(path.string(), ": not a FIT.h5 of damprig dem fit (no format 'damprig-fit')"));
-  }
-  const auto parameters = hdf5::open_group(file, file.root(), "parameters");
+  const FitSummary f = read_fit(path);
   std::vector<std::pair<std::string, double>> out;
-  for (const auto& name : hdf5::link_names(file, parameters.get(), "/parameters")) {
-    if (name.rfind('p', 0) != 0 || name.size() != 4) continue;
-    const auto g = hdf5::open_group(file, parameters.get(), name);
-    const auto a = hdf5::read_attributes(file, g.get(), "/parameters/" + name);
-    const double value = hdf5::attribute_number(a, "value");
-    if (!std::isfinite(value)) throw Error(message(path.string(), ": /parameters/", name, " has no finite value"));
-    for (const auto& key : split(hdf5::attribute_text(a, "keys"), ';')) {
-      if (!is_fittable_key(key)) throw Error(message(path.string(), ": /parameters/", name, " names an unknown key '", key, "'"));
-      out.emplace_back(key, value);
-    }
+  for (std::size_t k = 0; k < f.values.size(); ++k) {
+    for (const auto& key : f.keys[k]) out.emplace_back(key, f.values[k]);
   }
-  if (out.empty()) throw Error(message(path.string(), ": /parameters holds no fitted parameter"));
   return out;
 }
 

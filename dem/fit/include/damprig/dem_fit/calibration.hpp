@@ -160,11 +160,12 @@ rig::ReductionSettings reduction_settings(const FitConfig& config);
 // thread-safe and happens once. The same request gives the same result in any process.
 class TrialSimulator {
  public:
-  TrialSimulator(const FitConfig& config, const std::vector<PreparedTarget>& targets);
+  TrialSimulator(const FitConfig& config, const std::vector<PreparedTarget>& targets, rig::ReductionSettings settings);
   ~TrialSimulator();
   TrialSimulator(const TrialSimulator&) = delete;
   TrialSimulator& operator=(const TrialSimulator&) = delete;
   SimulatedDecay simulate(const RunRequest& request) const;
+  const rig::ReductionSettings& settings() const { return settings_; }
 
  private:
   struct Beds;
@@ -197,6 +198,7 @@ struct FitSummary {
   std::string status;
   double reduced_chi_square = 0.0;
   std::vector<std::string> names;
+  std::vector<std::vector<std::string>> keys;  // the case-file keys each parameter sets
   std::vector<double> values;
   std::vector<double> std_errors;
   std::vector<ExploredPoint> explored;
