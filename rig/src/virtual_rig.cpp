@@ -37,6 +37,45 @@ double virtual_frequency_factor(const ParticleDamperConfiguration& pd, double ga
   return 1.0 + pd.high_zone_frequency_shift * zone_weight(pd, gamma_ratio);
 }
 
+std::vector<Channel> instrument_tip_displacement(const BeamDescription& beam,
+                                                 const std::vector<double>& tip_m,
+                                                 const VirtualTest& test) {
+  const BeamState state = BeamModel(beam).at(test.rotation_speed_rev_s);
+  const double fs = test.sample_rate_hz;
+  const std::size_t n = tip_m.size();
+  // One generator in a fixed order (line phases, strain noise, tacho noise): the same test, the same bits.
+  std::mt19937_64 generator(test.seed);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::uniform_real_distribution<double> phase(0.0, 2.0 * kPi);
+  const double phase1 = phase(generator), phase2 = phase(generator);
+
+  std::vector<Channel> channels;
+  Channel strain{"strain", "bridge_voltage", "V", std::vector<double>(n)};
+  for (std::size_t k = 0; k < n; ++k) {
+    const double t = static_cast<double>(k) / fs;
+    const double omega_t = 2.0 * kPi * test.rotation_speed_rev_s * t;
+    const double lines = test.rotation_speed_rev_s > 0.0
+                             ? test.once_per_rev_m * std::cos(omega_t + phase1) +
+                                   test.twice_per_rev_m * std::cos(2.0 * omega_t + phase2)
+                             : 0.0;
+    // The gauge reads curvature: the vibrating part scales with the strain-to-tip ratio.
+    const double reading = state.strain_to_tip_ratio * (tip_m[k] + lines) + state.static_tip_offset_m;
+    strain.samples[k] = reading / test.calibration_gain_m_per_v + test.bridge_offset_v + test.strain_noise_v * noise(generator);
+  }
+  channels.push_back(std::move(strain));
+  if (test.rotation_speed_rev_s > 0.0) {
+    Channel tacho{"tacho", "tacho_voltage", "V", std::vector<double>(n)};
+    const double pulse_fraction = 0.02;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double revolutions = test.rotation_speed_rev_s * static_cast<double>(k) / fs + 0.3;
+      const bool high = revolutions - std::floor(revolutions) < pulse_fraction;
+      tacho.samples[k] = (high ? 5.0 : 0.0) + 0.02 * noise(generator);
+    }
+    channels.push_back(std::move(tacho));
+  }
+  return channels;
+}
+
 Recording synthesize_recording(const BeamDescription& beam_in,
                                const ParticleDamperConfiguration& pd,
                                const VirtualTest& test) {
@@ -48,11 +87,6 @@ Recording synthesize_recording(const BeamDescription& beam_in,
   const double omega_n = 2.0 * kPi * state.natural_frequency_hz;
   const double gamma_r = reduce::centrifugal_acceleration_factor(pd.radius_m, test.rotation_speed_rev_s);
   const double g = reduce::kStandardGravity;
-
-  std::mt19937_64 generator(test.seed);
-  std::normal_distribution<double> noise(0.0, 1.0);
-  std::uniform_real_distribution<double> phase(0.0, 2.0 * kPi);
-  const double phase1 = phase(generator), phase2 = phase(generator);
 
   // Tip displacement from the static position (gravity sag is added to the measured strain below).
   const auto acceleration = [&](double x, double v) {
@@ -113,30 +147,7 @@ Recording synthesize_recording(const BeamDescription& beam_in,
   Recording rec;
   rec.sample_rate_hz = fs;
   rec.start_time = "2026-12-13T10:00:00Z";
-  Channel strain{"strain", "bridge_voltage", "V", std::vector<double>(n)};
-  for (std::size_t k = 0; k < n; ++k) {
-    const double t = static_cast<double>(k) / fs;
-    const double omega_t = 2.0 * kPi * test.rotation_speed_rev_s * t;
-    const double lines = test.rotation_speed_rev_s > 0.0
-                             ? test.once_per_rev_m * std::cos(omega_t + phase1) +
-                                   test.twice_per_rev_m * std::cos(2.0 * omega_t + phase2)
-                             : 0.0;
-    // The gauge reads curvature: the vibrating part scales with the strain-to-tip ratio.
-    const double reading = state.strain_to_tip_ratio * (tip[k] + lines) + state.static_tip_offset_m;
-    strain.samples[k] = reading / test.calibration_gain_m_per_v + test.bridge_offset_v + test.strain_noise_v * noise(generator);
-  }
-  rec.channels.push_back(std::move(strain));
-  if (test.rotation_speed_rev_s > 0.0) {
-    Channel tacho{"tacho", "tacho_voltage", "V", std::vector<double>(n)};
-    const double pulse_fraction = 0.02;
-    for (std::size_t k = 0; k < n; ++k) {
-      const double revolutions = test.rotation_speed_rev_s * static_cast<double>(k) / fs + 0.3;
-      const bool high = revolutions - std::floor(revolutions) < pulse_fraction;
-      tacho.samples[k] = (high ? 5.0 : 0.0) + 0.02 * noise(generator);
-    }
-    rec.channels.push_back(std::move(tacho));
-  }
-
+  rec.channels = instrument_tip_displacement(beam, tip, test);
   rec.metadata = {{"rig_id", std::string("virtual-rig")},
                   {"beam_id", std::string("virtual-beam")},
                   {"container_id", pd.container_id},

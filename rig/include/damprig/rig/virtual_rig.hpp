@@ -62,6 +62,16 @@ Recording synthesize_recording(const BeamDescription& beam,
                                const ParticleDamperConfiguration& pd,
                                const VirtualTest& test);
 
+// The virtual rig's instruments on a given tip displacement (from the static position, sampled at
+// test.sample_rate_hz; a DEM run's, for a campaign with a known contact law): the root gauge's
+// bridge voltage through the beam's strain-to-tip ratio and gravity sag at the test's speed, the
+// once- and twice-per-revolution lines, the calibration gain, the bridge offset and the noise, and
+// the tacho when rotating. synthesize_recording uses it on its own oscillator. Returns the channels
+// "strain" [V] and, when rotating, "tacho" [V].
+std::vector<Channel> instrument_tip_displacement(const BeamDescription& beam,
+                                                 const std::vector<double>& tip_m,
+                                                 const VirtualTest& test);
+
 // A static calibration at rest: displacements 0 -> max -> 0 in `steps` steps each way, with a small
 // loading/unloading hysteresis. Returns (tip_displacement_m, bridge_voltage_v) rows in order.
 std::vector<std::pair<double, double>> synthesize_static_calibration(double gain_m_per_v,
