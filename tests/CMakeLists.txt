@@ -72,20 +72,22 @@ damprig_add_test(dem_procedure_test SOURCES dem/procedure_test.cpp LIBRARIES dam
 # The DEM CLI test reads RUN.h5 with the HDF5 C API itself, not through the code under test; the
 # bed-state test writes a file that is not a bed with it.
 find_package(HDF5 REQUIRED COMPONENTS C)
+add_library(damprig_test_hdf5 STATIC support/hdf5_peek.cpp)
+target_link_libraries(damprig_test_hdf5 PUBLIC damprig_test_support ${HDF5_C_LIBRARIES})
+target_include_directories(damprig_test_hdf5 SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
+damprig_target_options(damprig_test_hdf5)
 damprig_add_test(dem_bed_state_test SOURCES dem/bed_state_test.cpp LIBRARIES damprig::dem ${HDF5_C_LIBRARIES})
 target_include_directories(dem_bed_state_test SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
-damprig_add_test(dem_cli_test SOURCES tools/dem_cli_test.cpp LIBRARIES nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES}
+damprig_add_test(dem_cli_test SOURCES tools/dem_cli_test.cpp LIBRARIES nlohmann_json::nlohmann_json damprig_test_hdf5
   LABELS "cli")
-target_include_directories(dem_cli_test SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 add_dependencies(dem_cli_test damprig)
 
 # The calibration (dem_fit): the config file, the amplitude bins, and the twin experiment.
 damprig_add_test(dem_fit_config_test SOURCES dem_fit/fit_config_test.cpp LIBRARIES damprig::dem_fit)
 damprig_add_test(dem_fit_damping_curve_test SOURCES dem_fit/damping_curve_test.cpp LIBRARIES damprig::dem_fit)
 damprig_add_test(dem_fit_calibration_test SOURCES dem_fit/calibration_test.cpp LIBRARIES damprig::dem_fit)
-damprig_add_test(dem_fit_cli_test SOURCES tools/dem_fit_cli_test.cpp LIBRARIES nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES}
+damprig_add_test(dem_fit_cli_test SOURCES tools/dem_fit_cli_test.cpp LIBRARIES nlohmann_json::nlohmann_json damprig_test_hdf5
   LABELS "cli")
-target_include_directories(dem_fit_cli_test SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 add_dependencies(dem_fit_cli_test damprig)
 find_package(MPI COMPONENTS CXX)
 if(MPI_CXX_FOUND)

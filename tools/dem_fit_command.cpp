@@ -10,6 +10,7 @@
 #include <iostream>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -31,6 +32,7 @@ struct FitOptions {
   std::string output;
   std::string cache;
   std::string results;
+  std::string system;
   std::string sweep;
   bool json = false;
   int threads = 1;
@@ -42,7 +44,7 @@ int run_fit(const FitOptions& options) {
   // Under mpirun every rank reads the same files; rank 0 fits, the others run its simulations.
   std::unique_ptr<MpiRuns> mpi;
   if (started_by_mpirun()) mpi = std::make_unique<MpiRuns>();
-  const dem_fit::FitConfig config = dem_fit::read_fit_config(options.input, options.results);
+  const dem_fit::FitConfig config = dem_fit::read_fit_config(options.input, options.results, options.system);
   if (mpi && mpi->rank() != 0) {
     const std::vector<dem_fit::PreparedTarget> targets = dem_fit::prepare_targets(config);
     const dem_fit::TrialSimulator simulator(config, targets, dem_fit::reduction_settings(config));
@@ -133,9 +135,17 @@ int run_fit(const FitOptions& options) {
 int run_predict(const FitOptions& options) {
   const auto fitted = dem_fit::read_fitted_keys(options.input);
   const dem_recording::Sweep sweep = dem_recording::read_sweep(options.sweep);
+  std::optional<rig::SystemCharacterization> system;
+  if (!options.system.empty()) system = rig::read_system(options.system);
+  std::vector<fs::path> inputs{options.input, options.sweep};
+  if (system) inputs.push_back(options.system);
+  for (const auto& c : sweep.cases) inputs.push_back(c);
+  refuse_output_over_inputs({options.output}, inputs);
   check_output_folder(options.output);
   auto runs = dem_recording::sweep_runs(sweep, options.output);
   for (auto& run : runs) {
+    // The beam at each speed from the system characterisation when given: no number typed twice.
+    if (system) dem_fit::apply_system_beam(run.c, *system, options.system + " for " + run.c.source.string());
     const dem::DemCase base = run.c;
     for (const auto& [key, value] : fitted) dem_fit::apply_parameter(run.c, key, value, base);
     try {
@@ -173,6 +183,7 @@ void register_dem_fit_commands(CLI::App& dem, int& exit_code) {
       ->required();
   fit->add_option("--threads", options->threads, "DEM runs in parallel (one run per thread)")->check(CLI::Range(1, 256));
   fit->add_option("--results", options->results, "RESULTS.h5 to fit instead of the one FIT.toml names");
+  fit->add_option("--system", options->system, "SYSTEM.h5 (damprig characterize) instead of the one FIT.toml names");
   fit->add_option("--cache", options->cache, "Folder keeping every DEM run (a repeated or resumed fit reuses them)");
   fit->add_flag("--json", options->json, "Print status, parameters (value, std_error), cost, iterations as JSON");
   fit->callback([options, &exit_code] { exit_code = run_fit(*options); });
@@ -183,6 +194,8 @@ void register_dem_fit_commands(CLI::App& dem, int& exit_code) {
   predict->add_option("SWEEP", predict_options->sweep, "SWEEP.toml: cases and rotation_speeds_rev_s [rev/s]")->required();
   predict->add_option("-o,--output", predict_options->output, "Folder for the runs and campaign.toml")->required();
   predict->add_option("--threads", predict_options->threads, "Runs in parallel")->check(CLI::Range(1, 256));
+  predict->add_option("--system", predict_options->system,
+                      "SYSTEM.h5 of damprig characterize: m_e, f_n and zeta of each run at its speed (default: the cases' beams)");
   predict->add_flag("--json", predict_options->json, "Print the runs, the manifest and the parameters as JSON");
   predict->callback([predict_options, &exit_code] { exit_code = run_predict(*predict_options); });
 }

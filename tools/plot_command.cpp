@@ -4,11 +4,13 @@
 #include <spawn.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <memory>
 #include <set>
 
@@ -168,63 +170,105 @@ int run_plot_system(const PlotOptions& options) {
   return kSuccess;
 }
 
-int run_plot_zones(const PlotOptions& options) {
-  namespace fs = std::filesystem;
-  const rig::ResultsFile results = rig::read_results(options.input);
-  const fs::path image(options.output);
-  const std::string terminal = terminal_for(image);
-  const fs::path data = fs::path(image).replace_extension(".dat");
-  const fs::path script = fs::path(image).replace_extension(".gp");
-
+// The decays of one results file that the zones plot shows, by container.
+struct ZoneSet {
+  std::string label;  // legend prefix: "" for the measured set, e.g. "DEM, calibrated: " beside it
   std::map<std::string, std::vector<const rig::DecayResult*>> by_container;
-  for (const auto& d : results.decays) {
-    if (d.accepted && d.ball_diameter_m > 0.0 && d.gamma_r > 0.0) by_container[d.container_id].push_back(&d);
-  }
-  if (by_container.empty()) throw Error(options.input + ": no analysed decays with balls in a rotating test to plot");
-  std::map<std::string, const rig::DampingZones*> zones;
-  for (const auto& z : results.zones) zones[z.configuration] = &z;
+};
 
-  // Data: one gnuplot index per container for the cycles, then one per container for the release
-  // values; columns documented in the file.
-  damprig::write_file_atomically(data, [&](std::ostream& out) {
-    out << "# damprig plot zones: " << options.input << "\n";
-    for (const auto& [container, decays] : by_container) {
-      out << "# container " << container << ": gamma_over_gamma_r damping_ratio gamma_r ball_diameter_mm\n";
-      for (const auto* d : decays) {
+ZoneSet zone_set(const rig::ResultsFile& results, std::string label) {
+  ZoneSet set{std::move(label), {}};
+  for (const auto& d : results.decays) {
+    if (d.accepted && d.ball_diameter_m > 0.0 && d.gamma_r > 0.0) set.by_container[d.container_id].push_back(&d);
+  }
+  return set;
+}
+
+// Data blocks of one set: its cycles per container, then its release values per container (one
+// gnuplot index each; containers without decays in this set get an empty block so that the
+// indices of both sets line up).
+void write_zone_blocks(std::ostream& out, const ZoneSet& set, const std::set<std::string>& containers) {
+  for (const auto& container : containers) {
+    out << "# " << set.label << "container " << container << ": gamma_over_gamma_r damping_ratio gamma_r ball_diameter_mm\n";
+    const auto it = set.by_container.find(container);
+    if (it != set.by_container.end()) {
+      for (const auto* d : it->second) {
         for (const auto& p : d->curve) {
           out << format_number(p.gamma_ratio) << ' ' << format_number(p.damping_ratio) << ' ' << format_number(d->gamma_r)
               << ' ' << format_number(d->ball_diameter_m * 1e3) << '\n';
         }
       }
-      out << "\n\n";
+    } else {
+      out << "NaN NaN NaN NaN\n";
     }
-    for (const auto& [container, decays] : by_container) {
-      out << "# container " << container << " at release: gamma_r damping_ratio ball_diameter_mm\n";
-      std::map<double, std::vector<std::pair<double, double>>> by_ball;
-      for (const auto* d : decays) {
+    out << "\n\n";
+  }
+  for (const auto& container : containers) {
+    out << "# " << set.label << "container " << container << " at release: gamma_r damping_ratio ball_diameter_mm\n";
+    std::map<double, std::vector<std::pair<double, double>>> by_ball;
+    const auto it = set.by_container.find(container);
+    if (it != set.by_container.end()) {
+      for (const auto* d : it->second) {
         if (!d->curve.empty()) by_ball[d->ball_diameter_m].push_back({d->gamma_r, d->curve.front().damping_ratio});
       }
-      for (auto& [ball, rows] : by_ball) {
-        std::sort(rows.begin(), rows.end());
-        for (const auto& [gr, zeta] : rows) out << format_number(gr) << ' ' << format_number(zeta) << ' ' << format_number(ball * 1e3) << '\n';
-        out << '\n';
-      }
-      out << "\n";
     }
+    if (by_ball.empty()) out << "NaN NaN NaN\n";
+    for (auto& [ball, rows] : by_ball) {
+      std::sort(rows.begin(), rows.end());
+      for (const auto& [gr, zeta] : rows) out << format_number(gr) << ' ' << format_number(zeta) << ' ' << format_number(ball * 1e3) << '\n';
+      out << '\n';
+    }
+    out << "\n";
+  }
+}
+
+int run_plot_zones(const PlotOptions& options, const std::string& beside, const std::string& beside_title) {
+  namespace fs = std::filesystem;
+  const fs::path image(options.output);
+  const std::string terminal = terminal_for(image);
+  const rig::ResultsFile results = rig::read_results(options.input);
+  std::vector<ZoneSet> sets{zone_set(results, "")};
+  if (sets.front().by_container.empty()) throw Error(options.input + ": no analysed decays with balls in a rotating test to plot");
+  std::optional<rig::ResultsFile> other;
+  if (!beside.empty()) {
+    other = rig::read_results(beside);
+    sets.push_back(zone_set(*other, beside_title + ": "));
+    if (sets.back().by_container.empty()) throw Error(beside + ": no analysed decays with balls in a rotating test to plot");
+  }
+  const fs::path data = fs::path(image).replace_extension(".dat");
+  const fs::path script = fs::path(image).replace_extension(".gp");
+  std::set<std::string> containers;
+  for (const auto& set : sets) {
+    for (const auto& [container, decays] : set.by_container) containers.insert(container);
+  }
+  std::map<std::string, const rig::DampingZones*> zones;
+  for (const auto& z : results.zones) zones[z.configuration] = &z;
+
+  // Data: per set, one gnuplot index per container for the cycles, then one per container for the
+  // release values; columns documented in the file.
+  damprig::write_file_atomically(data, [&](std::ostream& out) {
+    out << "# damprig plot zones: " << options.input << (beside.empty() ? "" : " beside " + beside) << "\n";
+    for (const auto& set : sets) write_zone_blocks(out, set, containers);
   });
+  const std::size_t per_set = 2 * containers.size();
+  // The measured set in filled markers coloured by Gamma_R; the set beside it in open markers and
+  // dashed lines, so that the two read apart in one panel.
+  const auto series_name = [&](std::size_t s, double ball) {
+    return (s == 0 ? std::string(beside.empty() ? "" : "measured, ") : beside_title + ", ") + format_number(ball * 1e3) + " mm balls";
+  };
 
   damprig::write_file_atomically(script, [&](std::ostream& out) {
     out << "# damprig plot zones: edit and rerun with `gnuplot " << script.filename().string() << "`\n";
+    if (!beside.empty()) out << "# 'beside': " << beside << " (open markers, dashed lines)\n";
     out << "set terminal " << terminal << "\n";
     out << "set output '" << image.filename().string() << "'\n";
-    out << "set multiplot layout " << by_container.size() << ",2 title 'Damping zones: " << fs::path(options.input).filename().string() << "'\n";
+    out << "set multiplot layout " << containers.size() << ",2 title 'Damping zones: " << fs::path(options.input).filename().string()
+        << (beside.empty() ? "" : " beside " + fs::path(beside).filename().string()) << "'\n";
     out << "set grid\nset key top left box opaque\nset palette rgb 33,13,10\nset logscale cb\nset cblabel 'Gamma_R'\n";
     out << "# dashed black: transition Gamma/Gamma_R; red dashed: Gamma_R beyond which the high zone no longer\n"
            "# occurs at the release amplitude; blue dotted: Gamma_R beyond which the low zone stops working\n";
-    int block = 0;
-    for (const auto& [container, decays] : by_container) {
-      std::set<double> balls;
-      for (const auto* d : decays) balls.insert(d->ball_diameter_m);
+    std::size_t block = 0;
+    for (const auto& container : containers) {
       out << "set title 'Container " << container << ": damping ratio against Gamma/Gamma_R'\n";
       out << "set logscale x\nset xlabel 'Gamma / Gamma_R'\nset ylabel 'damping ratio zeta'\nunset arrow\n";
       int arrow = 1;
@@ -237,14 +281,20 @@ int run_plot_zones(const PlotOptions& options) {
         }
       }
       out << "plot ";
-      int pt = 5;
       bool first = true;
-      for (double ball : balls) {
-        out << (first ? "" : ", ") << "'" << data.filename().string() << "' index " << block << " using 1:($4 == "
-            << format_number(ball * 1e3) << " ? $2 : NaN):3 with points pt " << pt << " ps 0.6 lc palette title '"
-            << format_number(ball * 1e3) << " mm balls'";
-        pt += 2;
-        first = false;
+      for (std::size_t s = 0; s < sets.size(); ++s) {
+        const auto it = sets[s].by_container.find(container);
+        if (it == sets[s].by_container.end()) continue;
+        std::set<double> balls;
+        for (const auto* d : it->second) balls.insert(d->ball_diameter_m);
+        int pt = s == 0 ? 5 : 4;
+        for (double ball : balls) {
+          out << (first ? "" : ", ") << "'" << data.filename().string() << "' index " << s * per_set + block
+              << " using 1:($4 == " << format_number(ball * 1e3) << " ? $2 : NaN):3 with points pt " << pt
+              << " ps 0.6 lc palette title '" << series_name(s, ball) << "'";
+          pt += 2;
+          first = false;
+        }
       }
       out << "\n";
       out << "unset label\nunset arrow\n";
@@ -263,12 +313,21 @@ int run_plot_zones(const PlotOptions& options) {
         }
       }
       out << "unset colorbox\nplot ";
-      int line = 1;
-      for (double ball : balls) {
-        out << (line > 1 ? ", " : "") << "'" << data.filename().string() << "' index "
-            << by_container.size() + static_cast<std::size_t>(block) << " using 1:($3 == " << format_number(ball * 1e3)
-            << " ? $2 : NaN) with linespoints pt 7 lc " << line << " title '" << format_number(ball * 1e3) << " mm balls'";
-        ++line;
+      first = true;
+      for (std::size_t s = 0; s < sets.size(); ++s) {
+        const auto it = sets[s].by_container.find(container);
+        if (it == sets[s].by_container.end()) continue;
+        std::set<double> balls;
+        for (const auto* d : it->second) balls.insert(d->ball_diameter_m);
+        int line = 1;
+        for (double ball : balls) {
+          out << (first ? "" : ", ") << "'" << data.filename().string() << "' index "
+              << s * per_set + containers.size() + block << " using 1:($3 == " << format_number(ball * 1e3)
+              << " ? $2 : NaN) with linespoints pt " << (s == 0 ? 7 : 6) << " dt " << (s == 0 ? 1 : 2) << " lc " << line
+              << " title '" << series_name(s, ball) << "'";
+          ++line;
+          first = false;
+        }
       }
       out << "\nset colorbox\n";
       out << "unset arrow\n";
@@ -357,7 +416,13 @@ void register_plot_command(CLI::App& app, int& exit_code) {
   CLI::App* zones = plot->add_subcommand("zones", "Damping ratio against Gamma/Gamma_R and against Gamma_R, with zone limits");
   zones->add_option("RESULTS", options->input, "RESULTS.h5 from damprig reduce")->required();
   zones->add_option("-o,--output", options->output, "Image: .svg, .png or .pdf")->required();
-  zones->callback([options, &exit_code] { exit_code = run_plot_zones(*options); });
+  auto beside = std::make_shared<std::string>();
+  zones->add_option("--beside", *beside,
+                    "A second RESULTS.h5 drawn beside the first (open markers, dashed): e.g. the reduced runs of "
+                    "damprig dem predict beside the measured campaign");
+  auto beside_title = std::make_shared<std::string>("beside");
+  zones->add_option("--beside-title", *beside_title, "Legend name of the --beside results")->capture_default_str();
+  zones->callback([options, beside, beside_title, &exit_code] { exit_code = run_plot_zones(*options, *beside, *beside_title); });
 
   auto decay_options = std::make_shared<PlotOptions>();
   auto decay_id = std::make_shared<std::string>();

@@ -55,7 +55,8 @@ int run_reduce(const ReduceOptions& options) {
   if (!campaign.beam.empty()) {
     settings.beam = rig::BeamModel(rig::read_beam_description(campaign.beam));
   } else {
-    std::cerr << "damprig reduce: warning: no beam description, the tip displacement is not rotation-corrected\n";
+    std::cerr << "damprig reduce: warning: no beam description, so strain recordings are not rotation-corrected "
+                 "(tip displacement recordings, such as DEM runs, need no correction)\n";
   }
   const int threads = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const bool terminal = ::isatty(STDERR_FILENO) != 0;

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "support/hdf5_peek.hpp"
 #include "support/process.hpp"
 
 namespace damprig::testing {
@@ -66,25 +67,6 @@ TEST(CliDem, RunWritesARecordingThatReduceAnalyses) {
   const double m_e = 0.0943, m_b = 7850.0 * 4.0 / 3.0 * 3.14159265358979 * std::pow(1.5e-3, 3);
   EXPECT_NEAR(decays[0]["natural_frequency_hz"].get<double>(), 20.0 * std::sqrt(m_e / (m_e + m_b)), 0.01);
   EXPECT_NEAR(decays[0]["damping_ratio"].get<double>(), 0.01 * std::sqrt(m_e / (m_e + m_b)), 5e-4);
-}
-
-// A dataset of RUN.h5, read with the HDF5 C API (not through damprig's reader), and its shape.
-std::vector<double> read_dataset(const fs::path& file, const std::string& name, std::vector<hsize_t>& shape) {
-  const hid_t f = H5Fopen(file.string().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  EXPECT_GE(f, 0) << file;
-  const hid_t d = H5Dopen2(f, name.c_str(), H5P_DEFAULT);
-  EXPECT_GE(d, 0) << name;
-  const hid_t space = H5Dget_space(d);
-  shape.assign(static_cast<std::size_t>(H5Sget_simple_extent_ndims(space)), 0);
-  H5Sget_simple_extent_dims(space, shape.data(), nullptr);
-  hsize_t count = 1;
-  for (hsize_t n : shape) count *= n;
-  std::vector<double> values(count);
-  H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data());
-  H5Sclose(space);
-  H5Dclose(d);
-  H5Fclose(f);
-  return values;
 }
 
 // Four balls in a 12 mm vibration-axis cavity, shaken by the container after the release.

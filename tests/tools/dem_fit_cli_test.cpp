@@ -2,7 +2,6 @@
 // report against FIT.h5 read with the HDF5 C API itself, bad inputs refused with exit 2 before any
 // run and without an output, and a prediction that damprig reduce reads.
 #include <gtest/gtest.h>
-#include <hdf5.h>
 
 #include <cmath>
 #include <filesystem>
@@ -10,6 +9,7 @@
 #include <iterator>
 #include <nlohmann/json.hpp>
 
+#include "support/hdf5_peek.hpp"
 #include "support/process.hpp"
 
 namespace damprig::testing {
@@ -44,12 +44,27 @@ fs::path small_fit(const std::string& extra = "") {
   return p;
 }
 
-double read_attribute(hid_t object, const char* name) {
-  const hid_t a = H5Aopen(object, name, H5P_DEFAULT);
-  double v = std::nan("");
-  H5Aread(a, H5T_NATIVE_DOUBLE, &v);
-  H5Aclose(a);
-  return v;
+
+// The beam model of the DEM sample campaign at a speed, from `damprig beam --json`.
+nlohmann::json beam_at(double speed) {
+  const auto r = run_damprig({"beam", data_path("dem-campaign/beam.toml"), "--rotation-speed-rev-s", std::to_string(speed), "--json"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return nlohmann::json::parse(r.out);
+}
+
+// The sample case at one speed and seed with the beam `beam_section` instead of its table.
+fs::path sample_case_with(const std::string& name, double speed, int seed, const std::string& beam_section) {
+  std::ifstream in(data_path("dem-campaign/T_1ball.toml"));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto beam = text.find("[beam]");
+  const auto procedure = text.find("[procedure]");
+  text = text.substr(0, beam) + beam_section + "\n" + text.substr(procedure);
+  const std::string speed_key = "rotation_speed_rev_s = 0.0";
+  text.replace(text.find(speed_key), speed_key.size(), "rotation_speed_rev_s = " + std::to_string(speed));
+  text.replace(text.find("seed = 7"), 8, "seed = " + std::to_string(seed));
+  const fs::path p = scratch(name);
+  std::ofstream(p) << text;
+  return p;
 }
 
 TEST(CliDemFit, FitsTheSampleCampaignAndWritesFitH5) {
@@ -71,15 +86,9 @@ TEST(CliDemFit, FitsTheSampleCampaignAndWritesFitH5) {
   EXPECT_GT(j["simulations"].get<int>(), 0);
   // FIT.h5, read independently: the format tag and the same fitted value, bit for bit.
   ASSERT_TRUE(fs::exists(out));
-  const hid_t f = H5Fopen(out.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  ASSERT_GE(f, 0);
-  const hid_t g = H5Gopen(f, "/parameters/p000", H5P_DEFAULT);
-  ASSERT_GE(g, 0);
-  EXPECT_EQ(read_attribute(g, "value"), e);
-  EXPECT_EQ(read_attribute(g, "std_error"), se);
-  H5Gclose(g);
-  EXPECT_EQ(read_attribute(f, "simulations"), j["simulations"].get<double>());
-  H5Fclose(f);
+  EXPECT_EQ(read_number_attribute(out, "/parameters/p000", "value"), e);
+  EXPECT_EQ(read_number_attribute(out, "/parameters/p000", "std_error"), se);
+  EXPECT_EQ(read_number_attribute(out, "/", "simulations"), j["simulations"].get<double>());
   // plot fit draws it (gnuplot), and refuses a file that is not a FIT.h5.
   const fs::path image = scratch("fit.svg");
   fs::remove(image);
@@ -147,19 +156,123 @@ TEST(CliDemFit, PredictRunsTheSweepWithTheFittedParametersAsACampaign) {
                                                  .out)["parameters"]["restitution"]["value"]
                            .get<double>();
   for (const char* file : {"T_1ball_01.00rps.h5", "T_1ball_03.00rps.h5"}) {
-    const hid_t f = H5Fopen((folder / file).c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-    ASSERT_GE(f, 0) << file;
-    const hid_t g = H5Gopen(f, "/metadata", H5P_DEFAULT);
-    EXPECT_EQ(read_attribute(g, "dem_restitution_ball_ball"), fitted) << file;
-    EXPECT_EQ(read_attribute(g, "dem_restitution_ball_wall"), fitted) << file;
-    H5Gclose(g);
-    H5Fclose(f);
+    EXPECT_EQ(read_number_attribute(folder / file, "/metadata", "dem_restitution_ball_ball"), fitted) << file;
+    EXPECT_EQ(read_number_attribute(folder / file, "/metadata", "dem_restitution_ball_wall"), fitted) << file;
   }
   r = run_damprig({"reduce", (folder / "campaign.toml").string(), "-o", (folder / "results.h5").string(), "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto reduced = nlohmann::json::parse(r.out.substr(r.out.find('{')));
   ASSERT_EQ(reduced["decays"].size(), 2u);
   for (const auto& d : reduced["decays"]) EXPECT_TRUE(d["accepted"].get<bool>()) << d.dump();
+
+  // With --system each run's beam is SYSTEM.h5's at its speed (the sweep's 1 and 3 rev/s are points
+  // of it), not the case's table.
+  r = run_damprig({"characterize", data_path("dem-campaign/campaign.toml"), "-o", scratch("system.h5").string(), "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto system = nlohmann::json::parse(r.out.substr(r.out.find('{')));
+  const fs::path beside = scratch("predicted_with_system");
+  fs::remove_all(beside);
+  r = run_damprig({"dem", "predict", fit.string(), data_path("dem-campaign/sweep.toml"), "-o", beside.string(), "--system",
+                   scratch("system.h5").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  int matched = 0;
+  for (const auto& p : system["points"]) {
+    const double speed = p["rotation_speed_rev_s"].get<double>();
+    const fs::path file = beside / (std::abs(speed - 1.0) < 0.05 ? "T_1ball_01.00rps.h5" : "T_1ball_03.00rps.h5");
+    if (std::abs(speed - 1.0) >= 0.05 && std::abs(speed - 3.0) >= 0.05) continue;
+    // The measured speed is within 0.5 % of the nominal one: interpolation moves f_n by far less.
+    EXPECT_NEAR(read_number_attribute(file, "/metadata", "dem_natural_frequency_hz"), p["natural_frequency_hz"].get<double>(),
+                1e-4 * p["natural_frequency_hz"].get<double>());
+    EXPECT_NEAR(read_number_attribute(file, "/metadata", "dem_equivalent_mass_kg"), p["equivalent_mass_kg"].get<double>(), 1e-9);
+    EXPECT_NEAR(read_number_attribute(file, "/metadata", "dem_damping_ratio"), p["damping_ratio"].get<double>(), 1e-4);
+    ++matched;
+  }
+  EXPECT_EQ(matched, 2);
+}
+
+// damprig synth dem-campaign: the strain channel is the DEM's tip seen through the bridge (checked
+// against `damprig dem run` of the same case and `damprig beam`'s ratio and sag), the tacho gives the
+// speed, and characterize finds the beam model's f0 and Southwell coefficient in the empty runs.
+TEST(CliDemCampaign, TheRigRecordsTheDemTipThroughTheBridgeAndCharacterizeFindsTheBeam) {
+  const fs::path dir = scratch("campaign");
+  fs::remove_all(dir);
+  auto r = run_damprig({"synth", "dem-campaign", data_path("dem-campaign/T_1ball.toml"), "--beam",
+                        data_path("dem-campaign/beam.toml"), "-o", dir.string(), "--speeds", "0,1,2", "--seeds", "7",
+                        "--threads", "2"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"recordings/T-3mm_0.00rps_s7.h5", "recordings/T-3mm_2.00rps_s7.h5", "recordings/T-empty_1.00rps.h5",
+                        "calibration.csv", "campaign.toml", "truth.json"}) {
+    EXPECT_TRUE(fs::exists(dir / f)) << f;
+  }
+
+  // The same case run by `dem run`, its beam the model's values at rest (printed exactly by JSON).
+  const auto b0 = beam_at(0.0);
+  const fs::path rest = sample_case_with("rest.toml", 0.0, 7,
+                                         "[beam]\nmotion = \"sdof\"\nequivalent_mass_kg = " + b0["modal_mass_kg"].dump() +
+                                             "\nnatural_frequency_hz = " + b0["natural_frequency_hz"].dump() +
+                                             "\ndamping_ratio = 0.003\n");
+  r = run_damprig({"dem", "run", rest.string(), "-o", scratch("rest.h5").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::vector<hsize_t> shape;
+  const std::vector<double> tip = read_dataset(scratch("rest.h5"), "channels/tip_displacement", shape);
+  const fs::path recording = dir / "recordings/T-3mm_0.00rps_s7.h5";
+  const std::vector<double> strain = read_dataset(recording, "channels/strain", shape);
+  const double gain = read_number_attribute(recording, "/truth", "calibration_gain_m_per_v");
+  const double offset = read_number_attribute(recording, "/truth", "bridge_offset_v");
+  const auto lead = static_cast<std::size_t>(std::llround(read_number_attribute(recording, "/metadata", "dem_lead_in_s") *
+                                                       read_number_attribute(recording, "/", "sample_rate_hz")));
+  ASSERT_GT(lead, 0u);
+  ASSERT_EQ(strain.size(), tip.size() + lead);
+  const double ratio = b0["strain_to_tip_ratio"].get<double>();
+  const double sag = b0["static_tip_offset_m"].get<double>();
+  // The bridge noise is 2e-4 V, 0.5 um at 2.5 mm/V: six deviations.
+  double largest = 0.0;
+  for (std::size_t k = 0; k < strain.size(); ++k) {
+    const double y = tip[k < lead ? 0 : k - lead];
+    ASSERT_NEAR((strain[k] - offset) * gain, ratio * y + sag, 3e-6) << "sample " << k;
+    largest = std::max(largest, std::abs(y));
+  }
+  EXPECT_GT(largest, 2.5e-3);  // the 3 mm release is in it
+
+  // reduce: the speed from the tacho; characterize: the beam model's f0 and S from the empty runs.
+  r = run_damprig({"reduce", (dir / "campaign.toml").string(), "-o", (dir / "results.h5").string(), "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto reduced = nlohmann::json::parse(r.out.substr(r.out.find('{')));
+  ASSERT_EQ(reduced["decays"].size(), 6u);
+  for (const auto& d : reduced["decays"]) {
+    EXPECT_TRUE(d["accepted"].get<bool>()) << d.dump();
+    const double nominal = std::round(d["rotation_speed_rev_s"].get<double>());
+    EXPECT_NEAR(d["rotation_speed_rev_s"].get<double>(), nominal, 0.005 * std::max(1.0, nominal)) << d.dump();
+  }
+  r = run_damprig({"characterize", (dir / "campaign.toml").string(), "-o", (dir / "system.h5").string(), "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto system = nlohmann::json::parse(r.out.substr(r.out.find('{')));
+  EXPECT_NEAR(system["natural_frequency_at_rest_hz"].get<double>(), b0["natural_frequency_hz"].get<double>(),
+              1e-3 * b0["natural_frequency_hz"].get<double>());
+  EXPECT_NEAR(system["southwell_coefficient"].get<double>(), b0["southwell_coefficient"].get<double>(),
+              0.02 * b0["southwell_coefficient"].get<double>());
+  for (const auto& p : system["points"]) EXPECT_NEAR(p["damping_ratio"].get<double>(), 0.003, 3e-4) << p.dump();
+}
+
+TEST(CliDemCampaign, RefusesAHeldContainerRepeatedSpeedsAndAMissingBeamWithoutOutput) {
+  const fs::path dir = scratch("campaign");
+  fs::remove_all(dir);
+  const fs::path held = sample_case_with("held.toml", 0.0, 7, "[beam]\nmotion = \"fixed\"\n");
+  auto r = run_damprig({"synth", "dem-campaign", held.string(), "--beam", data_path("dem-campaign/beam.toml"), "-o", dir.string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("held.toml: the campaign records the beam's tip, so [beam] motion must be \"sdof\""), std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(dir));
+  r = run_damprig({"synth", "dem-campaign", data_path("dem-campaign/T_1ball.toml"), "--beam", data_path("dem-campaign/beam.toml"),
+                   "-o", dir.string(), "--speeds", "0,1,0"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("speed 0 listed twice"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir));
+  r = run_damprig({"synth", "dem-campaign", data_path("dem-campaign/T_1ball.toml"), "--beam", scratch("nowhere.toml").string(),
+                   "-o", dir.string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("nowhere.toml"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir));
 }
 
 TEST(CliDemFit, MpirunWithThreeRanksGivesTheThreadedResult) {

@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <cmath>
 #include <sstream>
@@ -113,6 +114,25 @@ TEST(CliPlot, ZonesPlotIsRenderedWithItsScriptAndData) {
   EXPECT_TRUE(fs::exists(scratch("zones.gp")));
   EXPECT_TRUE(fs::exists(scratch("zones.dat")));
   EXPECT_EQ(run_damprig({"plot", "zones", results.string(), "-o", scratch("zones.bmp").string()}).exit_code, 2);
+  // --beside: a second results file in the same panels (here the same campaign reduced again), its
+  // blocks after the first set's in the data file and named in the legend; a missing one is refused.
+  const auto beside_image = scratch("beside.svg");
+  auto b = run_damprig({"plot", "zones", results.string(), "--beside", results.string(), "--beside-title", "again", "-o",
+                        beside_image.string()});
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  std::ifstream dat(scratch("beside.dat"));
+  const std::string data((std::istreambuf_iterator<char>(dat)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(data.find("# again: container B"), data.rfind("# again: container B: "));  // one cycle block
+  EXPECT_NE(data.find("# again: container B at release"), std::string::npos);
+  EXPECT_LT(data.find("# container B at release"), data.find("# again: container B:"));
+  std::ifstream svg(beside_image);
+  const std::string picture((std::istreambuf_iterator<char>(svg)), std::istreambuf_iterator<char>());
+  EXPECT_NE(picture.find("again, 2 mm balls"), std::string::npos);
+  EXPECT_NE(picture.find("measured, 4 mm balls"), std::string::npos);
+  fs::remove(scratch("missing.svg"));
+  b = run_damprig({"plot", "zones", results.string(), "--beside", scratch("nowhere.h5").string(), "-o", scratch("missing.svg").string()});
+  EXPECT_EQ(b.exit_code, 2);
+  EXPECT_FALSE(fs::exists(scratch("missing.svg")));
 
   const auto decay = scratch("decay.png");
   ASSERT_EQ(run_damprig({"plot", "decay", results.string(), "--decay", "B-4mm_00.50rps_decay1", "-o", decay.string()}).exit_code, 0);

@@ -43,35 +43,6 @@ std::string describe(const FitConfig& config, const std::vector<double>& values)
   return out.str();
 }
 
-// The linear interpolation of SYSTEM.h5's points at speed `omega`; a speed beyond the table by
-// more than 2 % of its span is refused.
-rig::SystemPoint system_at(const rig::SystemCharacterization& s, double omega, const std::string& where) {
-  const auto& p = s.points;
-  if (p.empty()) throw Error(message(where, ": the system file has no points"));
-  if (p.size() == 1) {
-    if (std::abs(p.front().rotation_speed_rev_s - omega) > 0.02 * std::max(1.0, omega)) {
-      throw Error(message(where, ": the system file has only the speed ", p.front().rotation_speed_rev_s, " rev/s, not ", omega));
-    }
-    return p.front();
-  }
-  const double span = p.back().rotation_speed_rev_s - p.front().rotation_speed_rev_s;
-  if (omega < p.front().rotation_speed_rev_s - 0.02 * span || omega > p.back().rotation_speed_rev_s + 0.02 * span) {
-    throw Error(message(where, ": rotation speed ", omega, " rev/s lies outside the system file's ",
-                        p.front().rotation_speed_rev_s, " to ", p.back().rotation_speed_rev_s, " rev/s"));
-  }
-  std::size_t k = 1;
-  while (k + 1 < p.size() && p[k].rotation_speed_rev_s < omega) ++k;
-  const auto& a = p[k - 1];
-  const auto& b = p[k];
-  const double w = std::clamp((omega - a.rotation_speed_rev_s) / (b.rotation_speed_rev_s - a.rotation_speed_rev_s), 0.0, 1.0);
-  rig::SystemPoint out = a;
-  out.rotation_speed_rev_s = omega;
-  out.natural_frequency_hz = a.natural_frequency_hz + w * (b.natural_frequency_hz - a.natural_frequency_hz);
-  out.damping_ratio = a.damping_ratio + w * (b.damping_ratio - a.damping_ratio);
-  out.equivalent_mass_kg = a.equivalent_mass_kg + w * (b.equivalent_mass_kg - a.equivalent_mass_kg);
-  return out;
-}
-
 double number_from(const nlohmann::json& j, const char* key, double fallback) {
   return j.contains(key) && j[key].is_number() ? j[key].get<double>() : fallback;
 }
@@ -720,6 +691,42 @@ void require_all(const std::vector<std::string>& errors, const FitConfig& config
 
 }  // namespace
 
+rig::SystemPoint system_at(const rig::SystemCharacterization& s, double omega, const std::string& where) {
+  const auto& p = s.points;
+  if (p.empty()) throw Error(message(where, ": the system file has no points"));
+  if (p.size() == 1) {
+    if (std::abs(p.front().rotation_speed_rev_s - omega) > 0.02 * std::max(1.0, omega)) {
+      throw Error(message(where, ": the system file has only the speed ", p.front().rotation_speed_rev_s, " rev/s, not ", omega));
+    }
+    return p.front();
+  }
+  const double span = p.back().rotation_speed_rev_s - p.front().rotation_speed_rev_s;
+  if (omega < p.front().rotation_speed_rev_s - 0.02 * span || omega > p.back().rotation_speed_rev_s + 0.02 * span) {
+    throw Error(message(where, ": rotation speed ", omega, " rev/s lies outside the system file's ",
+                        p.front().rotation_speed_rev_s, " to ", p.back().rotation_speed_rev_s, " rev/s"));
+  }
+  std::size_t k = 1;
+  while (k + 1 < p.size() && p[k].rotation_speed_rev_s < omega) ++k;
+  const auto& a = p[k - 1];
+  const auto& b = p[k];
+  const double w = std::clamp((omega - a.rotation_speed_rev_s) / (b.rotation_speed_rev_s - a.rotation_speed_rev_s), 0.0, 1.0);
+  rig::SystemPoint out = a;
+  out.rotation_speed_rev_s = omega;
+  out.natural_frequency_hz = a.natural_frequency_hz + w * (b.natural_frequency_hz - a.natural_frequency_hz);
+  out.damping_ratio = a.damping_ratio + w * (b.damping_ratio - a.damping_ratio);
+  out.equivalent_mass_kg = a.equivalent_mass_kg + w * (b.equivalent_mass_kg - a.equivalent_mass_kg);
+  return out;
+}
+
+void apply_system_beam(dem::DemCase& c, const rig::SystemCharacterization& system, const std::string& where) {
+  const rig::SystemPoint s = system_at(system, c.rotation_speed_rev_s, where);
+  c.beam_table.clear();
+  c.equivalent_mass_kg = s.equivalent_mass_kg;
+  c.natural_frequency_hz = s.natural_frequency_hz;
+  c.damping_ratio = s.damping_ratio;
+}
+
+
 struct TrialSimulator::Beds {
   struct Entry {
     std::once_flag once;
@@ -850,11 +857,7 @@ std::vector<PreparedTarget> prepare_targets(const FitConfig& config) {
     c.rotation_speed_rev_s = p.rotation_speed_rev_s;
     c.threads = 1;
     if (system) {
-      const rig::SystemPoint s = system_at(*system, p.rotation_speed_rev_s, where);
-      c.beam_table.clear();
-      c.equivalent_mass_kg = s.equivalent_mass_kg;
-      c.natural_frequency_hz = s.natural_frequency_hz;
-      c.damping_ratio = s.damping_ratio;
+      apply_system_beam(c, *system, where);
     } else {
       c = dem::beam_at_speed(c);
     }

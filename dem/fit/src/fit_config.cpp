@@ -89,7 +89,7 @@ double derivative_from_unbounded(const FitParameter& p, double u) {
   return (p.upper - p.lower) * s * (1.0 - s);
 }
 
-FitConfig read_fit_config(const fs::path& path, const fs::path& results_override) {
+FitConfig read_fit_config(const fs::path& path, const fs::path& results_override, const fs::path& system_override) {
   const std::string file = path.string();
   if (!fs::exists(path)) throw Error(message(file, ": no such file"));
   toml::table t;
@@ -129,7 +129,10 @@ FitConfig read_fit_config(const fs::path& path, const fs::path& results_override
     }
   }
   const std::string system = text(ct["system"], "system");
-  if (!system.empty()) {
+  if (!system_override.empty()) {
+    f.system = system_override;
+    if (!fs::is_regular_file(f.system)) throw Error(message(f.system.string(), ": no such system file"));
+  } else if (!system.empty()) {
     f.system = resolve(path, system);
     if (!fs::is_regular_file(f.system)) {
       fail(line_of(*ct["system"].node()), "system file " + f.system.string() + " does not exist");

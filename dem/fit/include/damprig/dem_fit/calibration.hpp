@@ -21,6 +21,7 @@
 #include "damprig/dem_fit/damping_curve.hpp"
 #include "damprig/dem_fit/fit_config.hpp"
 #include "damprig/rig/reduction.hpp"
+#include "damprig/rig/system_characterization.hpp"
 
 namespace damprig::dem_fit {
 
@@ -153,6 +154,12 @@ std::vector<PreparedTarget> prepare_targets(const FitConfig& config);
 // The reduction settings of the measurement (rotation orders, noise floor), from the results
 // file's provenance: the simulated decays are reduced with the same.
 rig::ReductionSettings reduction_settings(const FitConfig& config);
+
+// The beam of SYSTEM.h5 at a speed: its points interpolated linearly (a speed beyond them by more
+// than 2 % of their span is refused with `where` in the message); apply_system_beam puts m_e, f_n
+// and zeta at the case's rotation speed into the case (its beam table cleared).
+rig::SystemPoint system_at(const rig::SystemCharacterization& system, double rotation_speed_rev_s, const std::string& where);
+void apply_system_beam(dem::DemCase& c, const rig::SystemCharacterization& system, const std::string& where);
 
 // Simulates and reduces the runs of a fit: the trial case, the DEM (from the target's bed settled
 // once per seed with the start values, when the config asks), the recording in memory and its

@@ -78,8 +78,10 @@ struct FitConfig {
 // Reads FIT.toml and checks it against itself and the file system (the results and system files
 // exist, the cases read and validate, every key is fittable, lower < start < upper, ...) before any
 // simulation; throws damprig::Error naming the file, line and key. `results_override`, when given,
-// replaces the results file FIT.toml names (which then need not exist).
-FitConfig read_fit_config(const std::filesystem::path& path, const std::filesystem::path& results_override = {});
+// replaces the results file FIT.toml names (which then need not exist); `system_override` the same
+// for the system file.
+FitConfig read_fit_config(const std::filesystem::path& path, const std::filesystem::path& results_override = {},
+                          const std::filesystem::path& system_override = {});
 
 // The keys a parameter may tie, and whether a key is a coefficient (logit) or a modulus (log).
 // contact.youngs_modulus_scale multiplies the balls' and the walls' moduli of the case file.
