@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Cost control of a DEM calibration (docs/dem-fit.md, "Cost control"): data/dem/B_3mm.toml at rest
 # with 1.5 s of decay, as shipped and with each lever (a softer modulus, a bed settled with other
-# contact parameters, the first cycles only), seeds 1 and 2; prints steps, wall time and zeta per
-# cycle at 3.8, 3.3 and 3.0 mm. Usage: bench/dem_cost_control.sh [build folder] (about 5 min).
+# contact parameters, a coarser time step, the first cycles only), seeds 1 and 2; prints steps, wall time and zeta per
+# cycle at 3.8, 3.3 and 3.0 mm. Usage: bench/dem_cost_control.sh [build folder] (about 7 min).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 damprig="$(cd "${1:-$root/build}" && pwd)/tools/damprig"
@@ -42,5 +42,7 @@ for s in 1 2; do
     -e 's/^restitution_ball_ball = 0.8$/restitution_ball_ball = 0.6/' -e 's/^restitution_ball_wall = 0.8$/restitution_ball_wall = 0.6/'
   "$damprig" dem run "settle06_s$s.toml" -o "settle06_s$s.h5" --save-settled "bed06_s$s.h5" > /dev/null
   cp "base_s$s.toml" "reused_s$s.toml"; run "reused_s$s" --from-bed "bed06_s$s.h5"
+  mk "coarse15_s$s" -e "s/^seed = 1$/seed = $s/" -e 's/^decay_s = 2.0$/decay_s = 1.5\ntime_step_factor = 1.5/'; run "coarse15_s$s"
+  mk "coarse2_s$s" -e "s/^seed = 1$/seed = $s/" -e 's/^decay_s = 2.0$/decay_s = 1.5\ntime_step_factor = 2/'; run "coarse2_s$s"
 done
 mk cycles9 -e 's/^decay_s = 2.0$/decay_s = 1.5\ndecay_cycles = 9/'; run cycles9

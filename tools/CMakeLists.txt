@@ -18,6 +18,9 @@ add_executable(damprig
 target_link_libraries(damprig PRIVATE damprig::reduce damprig::rig damprig::dem damprig::dem_recording damprig::dem_fit CLI11::CLI11 nlohmann_json::nlohmann_json
   tomlplusplus::tomlplusplus)
 damprig_target_options(damprig)
+# Every command includes CLI11 and nlohmann/json, header-only: compiled one by one, each file paid
+# for them again (about a minute per file in the sanitizer build). Two batches keep both cores busy.
+set_target_properties(damprig PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
 install(TARGETS damprig EXPORT damprigTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # MPI (Open MPI, libopenmpi-dev) spreads the DEM runs of `damprig dem fit` over ranks; without it the

@@ -8,7 +8,9 @@
 #ifdef DAMPRIG_HAVE_MPI
 #include <mpi.h>
 
+#include <chrono>
 #include <nlohmann/json.hpp>
+#include <thread>
 #endif
 
 namespace damprig::tools {
@@ -32,8 +34,20 @@ void send_text(const std::string& text, int to, int tag) {
   MPI_Send(text.data(), static_cast<int>(text.size()), MPI_CHAR, to, tag, MPI_COMM_WORLD);
 }
 
+// Waits for a message without spinning: Open MPI's blocking probe polls at full speed, which on a
+// machine with as many cores as ranks took a core from the simulations while rank 0 only waited.
+// A run lasts tens of milliseconds, so looking every 0.2 ms costs nothing measurable.
+void wait_for_message(int from, int tag, MPI_Status& status) {
+  int arrived = 0;
+  for (;;) {
+    MPI_Iprobe(from, tag, MPI_COMM_WORLD, &arrived, &status);
+    if (arrived != 0) return;
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+}
+
 std::string receive_text(int from, int tag, MPI_Status& status) {
-  MPI_Probe(from, tag, MPI_COMM_WORLD, &status);
+  wait_for_message(from, tag, status);
   int count = 0;
   MPI_Get_count(&status, MPI_CHAR, &count);
   std::string text(static_cast<std::size_t>(count), '\0');
@@ -95,7 +109,7 @@ dem_fit::RunBatch MpiRuns::runner() {
 void MpiRuns::serve(const dem_fit::TrialSimulator& simulator) {
   for (;;) {
     MPI_Status status;
-    MPI_Probe(0, MPI_ANY_TAG, MPI_COMM_WORLD, &status);
+    wait_for_message(0, MPI_ANY_TAG, status);
     if (status.MPI_TAG == kStop) {
       MPI_Recv(nullptr, 0, MPI_CHAR, 0, kStop, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
       return;

@@ -41,7 +41,7 @@ constexpr std::string_view kBeamKeys[] = {"motion", "equivalent_mass_kg", "natur
                                           "table", "amplitude_m", "frequency_hz"};
 constexpr std::string_view kProcedureKeys[] = {"settle_max_s", "settle_kinetic_energy_j", "release_displacement_m",
                                                "ramp_s", "hold_min_s", "hold_max_s", "decay_s", "decay_cycles",
-                                               "stop_amplitude_m", "time_step_s",
+                                               "stop_amplitude_m", "time_step_s", "time_step_factor",
                                                "output_interval_s", "snapshot_interval_s"};
 constexpr std::string_view kBallKeys[] = {"position_m", "velocity_m_s", "angular_velocity_rad_s"};
 constexpr std::string_view kBeamTableKeys[] = {"rotation_speed_rev_s", "equivalent_mass_kg", "natural_frequency_hz",
@@ -76,6 +76,7 @@ SimulationSetup simulation_setup(const DemCase& c) {
   s.container.vibration_axis = Eigen::Vector3d::UnitZ();
   s.rolling = c.rolling;
   s.threads = c.threads;
+  s.time_step_factor = c.time_step_factor;
   return s;
 }
 
@@ -337,6 +338,7 @@ DemCase read_dem_case(const std::filesystem::path& path) {
   }
   c.decay_s = number("procedure", "decay_s", c.decay_s);
   c.time_step_s = number("procedure", "time_step_s", 0.0);
+  c.time_step_factor = number("procedure", "time_step_factor", c.time_step_factor);
   c.output_interval_s = number("procedure", "output_interval_s", c.output_interval_s);
   c.snapshot_interval_s = number("procedure", "snapshot_interval_s", 0.0);
   validate_dem_case(c);
@@ -397,6 +399,8 @@ void validate_dem_case(const DemCase& c) {
           "counts the cycles of a free decay: it needs a release_displacement_m");
   require(c.decay_s > 0.0, "procedure", "decay_s", c.decay_s, "must be positive");
   require(c.time_step_s >= 0.0, "procedure", "time_step_s", c.time_step_s, "must not be negative (0: the stable step)");
+  require(c.time_step_factor > 0.0 && c.time_step_factor <= 2.0, "procedure", "time_step_factor", c.time_step_factor,
+          "must lie in (0, 2] (stable steps)");
   require(c.output_interval_s > 0.0, "procedure", "output_interval_s", c.output_interval_s, "must be positive");
   require(c.snapshot_interval_s >= 0.0, "procedure", "snapshot_interval_s", c.snapshot_interval_s, "must not be negative");
 }

@@ -64,10 +64,13 @@ double case_time_step_s(const DemCase& c) {
   for (const Sphere& b : c.explicit_balls) ball.radius_m = std::min(ball.radius_m, b.radius_m);  // the smallest is stiffest
   ball.position_m = {c.radius_m, 0.0, 0.0};
   const Simulation probe(simulation_setup(c), std::vector<Sphere>{ball});
-  const double stable = probe.stable_time_step_s(impact_speed_bound_m_s(c));
+  // time_step_factor scales the limit and the default step alike (coarser than 1: a checked
+  // approximation, see dem_case.hpp).
+  const double stable = probe.stable_time_step_s(impact_speed_bound_m_s(c)) * c.time_step_factor;
   const double dt = c.time_step_s > 0.0 ? c.time_step_s : stable;
   if (dt > stable) {
-    throw Error(message(c.source.string(), ": time_step_s = ", dt, " s exceeds the stability limit ", stable, " s"));
+    throw Error(message(c.source.string(), ": time_step_s = ", dt, " s exceeds the stability limit ", stable, " s (",
+                        c.time_step_factor, " x the stable step)"));
   }
   return dt;
 }

@@ -428,9 +428,11 @@ void Simulation::run(double dt, long steps, double max_impact_speed_m_s) {
     stable_step_ = stable_time_step_s(max_impact_speed_m_s);
     stable_step_speed_ = max_impact_speed_m_s;
   }
-  if (!(dt > 0.0) || dt > stable_step_) {
-    throw Error(damprig::detail::message("time step ", dt, " s exceeds the stability limit ", stable_step_,
-                                         " s (0.2 Rayleigh step, 1/20 of the contact time)"));
+  const double limit = stable_step_ * setup_.time_step_factor;
+  if (!(dt > 0.0) || dt > limit) {
+    throw Error(damprig::detail::message("time step ", dt, " s exceeds the stability limit ", limit, " s (",
+                                         setup_.time_step_factor,
+                                         " x the stable step: 0.2 Rayleigh step, 1/20 of the contact time)"));
   }
   if (steps <= 0) return;
   view_valid_ = false;

@@ -204,5 +204,48 @@ TEST(Procedure, RampIsRefusedOnlyWhereTheBeamIsDisplaced) {
   EXPECT_THROW(validate_dem_case(still), Error);  // a beam never released has no cycles to count
 }
 
+// time_step_factor scales the step limit and the default step: the free fall of the validation case
+// at twice the stable step takes half the steps and is still exact (velocity Verlet integrates a
+// constant force exactly); beyond the factor, or a factor beyond 2, is refused.
+TEST(Procedure, TimeStepFactorScalesTheStepAndItsLimit) {
+  DemCase c;
+  c.count = 1;
+  c.cavity_diameter_m = 0.02;
+  c.cavity_depth_m = 0.02;
+  c.cavity_axis = CavityAxis::kVibration;
+  c.radius_m = 0.0;
+  c.motion = ContainerMotion::kFixed;
+  Sphere ball;
+  ball.radius_m = 0.0015;
+  ball.position_m = {0.0, 0.0, 0.008};
+  c.explicit_balls = {ball};
+  c.settle_max_s = 0.0;
+  c.ramp_s = 0.0;
+  c.hold_min_s = 0.0;
+  c.hold_max_s = 0.0;
+  c.decay_s = 0.02;
+  c.output_interval_s = 1e-3;
+  const double stable = case_time_step_s(c);
+  DemCase coarse = c;
+  coarse.time_step_factor = 2.0;
+  EXPECT_EQ(case_time_step_s(coarse), 2.0 * stable);
+  const DemRunResult fine = run_dem_case(c);
+  const DemRunResult r = run_dem_case(coarse);
+  EXPECT_EQ(r.time_step_s, 2.0 * fine.time_step_s);
+  EXPECT_NEAR(static_cast<double>(r.steps), 0.5 * static_cast<double>(fine.steps), 1.0);
+  const double t = static_cast<double>(r.steps) * r.time_step_s;
+  EXPECT_NEAR(r.final_balls[0].position_m.z(), 0.008 - 0.5 * 9.81 * t * t, 1e-12);
+
+  coarse.time_step_s = 2.01 * stable;
+  EXPECT_THROW(case_time_step_s(coarse), Error);
+  coarse.time_step_s = 1.99 * stable;
+  EXPECT_EQ(case_time_step_s(coarse), 1.99 * stable);
+  for (double factor : {0.0, 2.5, -1.0}) {
+    DemCase bad = c;
+    bad.time_step_factor = factor;
+    EXPECT_THROW(validate_dem_case(bad), Error) << factor;
+  }
+}
+
 }  // namespace
 }  // namespace damprig::dem

@@ -61,7 +61,11 @@ struct DemCase {
   double decay_s = 1.0;
   long decay_cycles = 0;          // stop after this many cycles of the decay (0: no limit)
   double stop_amplitude_m = 0.0;  // stop once a cycle's amplitude is below this (0: no limit)
-  double time_step_s = 0.0;       // 0: the stable step
+  double time_step_s = 0.0;       // 0: the stable step (times time_step_factor)
+  // The step limit in stable steps (0.2 Rayleigh time, 1/20 of the contact time), in (0, 2]: above
+  // 1 a coarser step than the accuracy rule, a cost control whose effect on the damping the user
+  // checks (docs/dem-fit.md, "Cost control").
+  double time_step_factor = 1.0;
   double output_interval_s = 2e-4;
   std::string container_id = "DEM";
   // Output and execution.

@@ -111,6 +111,10 @@ struct SimulationSetup {
   // Time blocks of steps with and without the threads and use them only while they are faster
   // (false: always use them, as the thread-independence tests do).
   bool adaptive_threads = true;
+  // The largest step advance() accepts, in stable steps (0.2 Rayleigh time, 1/20 of the contact
+  // time). Above 1 the step is coarser than the accuracy rule: an approximation the caller has
+  // checked against the damping it changes (docs/dem-fit.md, "Cost control"); at most 2.
+  double time_step_factor = 1.0;
 
   ContactParameters contact_parameters() const;
 };
