@@ -99,6 +99,14 @@ std::string speed_tag(double speed) {
   return tag;
 }
 
+// The contact values a DEM campaign is made with: its truth.
+rig::Metadata contact_truth(const dem::DemCase& c) {
+  return {{"restitution_ball_ball", c.ball_ball.restitution}, {"restitution_ball_wall", c.ball_wall.restitution},
+          {"friction_ball_ball", c.ball_ball.friction},       {"friction_ball_wall", c.ball_wall.friction},
+          {"rolling_friction_ball_ball", c.ball_ball.rolling_friction},
+          {"rolling_friction_ball_wall", c.ball_wall.rolling_friction}};
+}
+
 // The DEM's tip displacement as the rig records it: the cam holds the tip for `lead_in_s` before
 // the DEM's recorded hold begins (the segmentation wants a hold of a few periods, the DEM needs only
 // a short one; lengthened at slow speeds, see below), then the instruments of the virtual rig. The DEM's metadata stays (its release time
@@ -126,13 +134,8 @@ rig::Recording instrumented(const rig::Recording& run, const dem::DemCase& c, co
   rec.metadata["dem_lead_in_s"] = static_cast<double>(lead) / run.sample_rate_hz;
   rec.metadata["operator_notes"] = std::string("DEM decay recorded through the virtual rig's strain bridge, tacho and noise");
   const rig::BeamState state = rig::BeamModel(beam).at(test.rotation_speed_rev_s);
-  rec.truth = {{"restitution_ball_ball", c.ball_ball.restitution},
-               {"restitution_ball_wall", c.ball_wall.restitution},
-               {"friction_ball_ball", c.ball_ball.friction},
-               {"friction_ball_wall", c.ball_wall.friction},
-               {"rolling_friction_ball_ball", c.ball_ball.rolling_friction},
-               {"rolling_friction_ball_wall", c.ball_wall.rolling_friction},
-               {"equivalent_mass_kg", c.equivalent_mass_kg},
+  rec.truth = contact_truth(c);
+  rec.truth.insert({{"equivalent_mass_kg", c.equivalent_mass_kg},
                {"natural_frequency_hz", c.natural_frequency_hz},
                {"damping_ratio", c.damping_ratio},
                {"strain_to_tip_ratio", state.strain_to_tip_ratio},
@@ -141,7 +144,7 @@ rig::Recording instrumented(const rig::Recording& run, const dem::DemCase& c, co
                {"calibration_gain_m_per_v", test.calibration_gain_m_per_v},
                {"bridge_offset_v", test.bridge_offset_v},
                {"strain_noise_v", test.strain_noise_v},
-               {"noise_seed", static_cast<double>(test.seed)}};
+               {"noise_seed", static_cast<double>(test.seed)}});
   rec.provenance = {{"tool", std::string("damprig synth dem-campaign")},
                     {"version", std::string(damprig::version())},
                     {"commit", std::string(damprig::git_commit())},
@@ -272,14 +275,9 @@ int run_synth_dem_campaign(const DemCampaignOptions& o) {
   });
   nlohmann::json truth = {{"case", case_from_dir.generic_string()},
                           {"beam", beam_from_dir.generic_string()},
-                          {"restitution_ball_ball", base.ball_ball.restitution},
-                          {"restitution_ball_wall", base.ball_wall.restitution},
-                          {"friction_ball_ball", base.ball_ball.friction},
-                          {"friction_ball_wall", base.ball_wall.friction},
-                          {"rolling_friction_ball_ball", base.ball_ball.rolling_friction},
-                          {"rolling_friction_ball_wall", base.ball_wall.rolling_friction},
                           {"damping_ratio", o.damping_ratio},
                           {"calibration_gain_m_per_v", instruments.calibration_gain_m_per_v}};
+  for (const auto& [key, value] : contact_truth(base)) truth[key] = std::get<double>(value);
   nlohmann::json table = nlohmann::json::array();
   for (double speed : o.speeds) {
     const rig::BeamState state = model.at(speed);

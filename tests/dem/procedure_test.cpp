@@ -39,10 +39,9 @@ DemCase one_ball_on_beam() {
   return c;
 }
 
-TEST(Procedure, ValidationCaseRunsWithoutSettlingOrHold) {
-  // A ball in free fall from rest in a fixed container: no settling, no ramp, no hold, so the
-  // record starts at the release with the ball where it was placed, and velocity Verlet is exact
-  // for a constant force: z(t) = z0 - g t^2 / 2.
+// A ball in free fall from rest in a fixed container: no settling, no ramp, no hold, so the record
+// starts at the release with the ball where it was placed.
+DemCase free_fall() {
   DemCase c;
   c.count = 1;
   c.ball_diameter_m = 0.003;
@@ -61,6 +60,12 @@ TEST(Procedure, ValidationCaseRunsWithoutSettlingOrHold) {
   c.hold_max_s = 0.0;
   c.decay_s = 0.02;  // falls 2 mm
   c.output_interval_s = 1e-3;
+  return c;
+}
+
+TEST(Procedure, ValidationCaseRunsWithoutSettlingOrHold) {
+  // Velocity Verlet is exact for a constant force: z(t) = z0 - g t^2 / 2.
+  const DemCase c = free_fall();
   const DemRunResult r = run_dem_case(c);
   EXPECT_EQ(r.release_index, 0u);
   EXPECT_EQ(r.release_time_s, 0.0);
@@ -208,23 +213,7 @@ TEST(Procedure, RampIsRefusedOnlyWhereTheBeamIsDisplaced) {
 // at twice the stable step takes half the steps and is still exact (velocity Verlet integrates a
 // constant force exactly); beyond the factor, or a factor beyond 2, is refused.
 TEST(Procedure, TimeStepFactorScalesTheStepAndItsLimit) {
-  DemCase c;
-  c.count = 1;
-  c.cavity_diameter_m = 0.02;
-  c.cavity_depth_m = 0.02;
-  c.cavity_axis = CavityAxis::kVibration;
-  c.radius_m = 0.0;
-  c.motion = ContainerMotion::kFixed;
-  Sphere ball;
-  ball.radius_m = 0.0015;
-  ball.position_m = {0.0, 0.0, 0.008};
-  c.explicit_balls = {ball};
-  c.settle_max_s = 0.0;
-  c.ramp_s = 0.0;
-  c.hold_min_s = 0.0;
-  c.hold_max_s = 0.0;
-  c.decay_s = 0.02;
-  c.output_interval_s = 1e-3;
+  const DemCase c = free_fall();
   const double stable = case_time_step_s(c);
   DemCase coarse = c;
   coarse.time_step_factor = 2.0;
