@@ -10,6 +10,7 @@
 #include <iostream>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <unistd.h>
 
 #include "cli_support.hpp"
@@ -99,6 +100,15 @@ std::string speed_tag(double speed) {
   return tag;
 }
 
+// The index of the first value that an earlier one repeats.
+template <typename T>
+std::optional<std::size_t> first_repeat(const std::vector<T>& values) {
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (std::find(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(i), values[i]) != values.begin() + static_cast<std::ptrdiff_t>(i)) return i;
+  }
+  return std::nullopt;
+}
+
 // The contact values a DEM campaign is made with: its truth.
 rig::Metadata contact_truth(const dem::DemCase& c) {
   return {{"restitution_ball_ball", c.ball_ball.restitution}, {"restitution_ball_wall", c.ball_wall.restitution},
@@ -162,15 +172,11 @@ int run_synth_dem_campaign(const DemCampaignOptions& o) {
   if (base.motion != dem::ContainerMotion::kSdof) {
     throw Error(o.case_file + ": the campaign records the beam's tip, so [beam] motion must be \"sdof\"");
   }
-  for (std::size_t i = 0; i < o.speeds.size(); ++i) {
-    for (std::size_t j = 0; j < i; ++j) {
-      if (o.speeds[i] == o.speeds[j]) throw CLI::ValidationError("--speeds", "speed " + format_number(o.speeds[i]) + " listed twice");
-    }
+  if (const auto k = first_repeat(o.speeds)) {
+    throw CLI::ValidationError("--speeds", "speed " + format_number(o.speeds[*k]) + " listed twice");
   }
-  for (std::size_t i = 0; i < o.seeds.size(); ++i) {
-    for (std::size_t j = 0; j < i; ++j) {
-      if (o.seeds[i] == o.seeds[j]) throw CLI::ValidationError("--seeds", "seed " + std::to_string(o.seeds[i]) + " listed twice");
-    }
+  if (const auto k = first_repeat(o.seeds)) {
+    throw CLI::ValidationError("--seeds", "seed " + std::to_string(o.seeds[*k]) + " listed twice");
   }
   const std::string case_sha256 = damprig::sha256_file(o.case_file);
   const std::string beam_sha256 = damprig::sha256_file(o.beam);
