@@ -20,8 +20,10 @@ target_include_directories(damprig_dem SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 target_include_directories(damprig_dem PRIVATE ${DAMPRIG_CORE_PRIVATE_INCLUDE_DIR})
 target_link_libraries(damprig_dem PUBLIC damprig::core Eigen3::Eigen PRIVATE tomlplusplus::tomlplusplus OpenMP::OpenMP_CXX ${HDF5_C_LIBRARIES})
 damprig_target_options(damprig_dem)
-# sqrt without the errno branch (the DEM never takes the root of a negative number).
-target_compile_options(damprig_dem PRIVATE -fno-math-errno)
+# sqrt without the errno branch (the DEM never takes the root of a negative number), and no
+# floating-point traps (nothing enables them): GCC may then compute both sides of a select, which
+# is what lets it vectorise the contact blocks (ContactLaw::update_block). Neither changes a value.
+target_compile_options(damprig_dem PRIVATE -fno-math-errno -fno-trapping-math)
 
 install(TARGETS damprig_dem EXPORT damprigTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -62,6 +62,7 @@ damprig_add_test(rig_cli_test SOURCES tools/rig_cli_test.cpp
   LIBRARIES damprig::rig nlohmann_json::nlohmann_json LABELS "cli")
 add_dependencies(rig_cli_test damprig)
 damprig_add_test(dem_simulation_test SOURCES dem/simulation_test.cpp LIBRARIES damprig::dem)
+damprig_add_test(dem_contact_law_test SOURCES dem/contact_law_test.cpp LIBRARIES damprig::dem)
 damprig_add_test(dem_neighbour_list_test SOURCES dem/neighbour_list_test.cpp LIBRARIES damprig::dem)
 damprig_add_test(dem_diagnostics_test SOURCES dem/diagnostics_test.cpp LIBRARIES damprig::dem)
 damprig_add_test(dem_container_motion_test SOURCES dem/container_motion_test.cpp LIBRARIES damprig::dem)

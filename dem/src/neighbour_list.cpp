@@ -127,8 +127,6 @@ void NeighbourList::build(const std::vector<Sphere>& balls, const std::vector<in
       constants[index(p)] = {ri * rj / (ri + rj), mass_kg[index(i)] * mass_kg[j] / (mass_kg[index(i)] + mass_kg[j])};
     }
   }
-  // The loads are all recomputed by the force pass that follows every build.
-  load.assign(other.size(), PairLoad{});
   // Each ball's contacts in the order of the other ball's id: p * 2 + 1 where it owns pair p, p * 2
   // where the other does.
   incident_start.assign(index(n) + 1, 0);
@@ -159,11 +157,20 @@ void NeighbourList::build(const std::vector<Sphere>& balls, const std::vector<in
       for (std::size_t k = 0; k < entries.size(); ++k) incident[index(incident_start[index(i)]) + k] = entries[k].second;
     }
   }
+  owner_end.assign(other.size(), 0);
+  other_end.assign(other.size(), 0);
+  for (std::size_t k = 0; k < incident.size(); ++k) {
+    const std::size_t p = index(incident[k] / 2);
+    (incident[k] % 2 == 1 ? owner_end : other_end)[p] = static_cast<int>(k);
+  }
+  // The loads of the touching pairs are all recomputed by the force pass that follows every build.
+  end_load.assign(incident.size(), EndLoad{});
 }
 
 double NeighbourList::memory_bytes() const {
   const auto bytes = [](const auto& v) { return static_cast<double>(v.capacity() * sizeof(v[0])); };
-  return bytes(start) + bytes(other) + bytes(other_id) + bytes(constants) + bytes(history) + bytes(touching) + bytes(load) +
+  return bytes(start) + bytes(other) + bytes(other_id) + bytes(constants) + bytes(history) + bytes(touching) + bytes(end_load) +
+         bytes(owner_end) + bytes(other_end) +
          bytes(incident_start) + bytes(incident) + bytes(cell_start_);
 }
 

@@ -50,6 +50,21 @@ void add_dissipation(double* d, const ContactResult& r) {
 
 }  // namespace
 
+// Ball-ball contacts waiting for their update, with what the update and its write-back need.
+struct Simulation::PairBlock {
+  static constexpr int kCapacity = ContactBlock::kCapacity;
+  ContactBlock law;
+  int pair[kCapacity];
+  int owner[kCapacity];
+  double offset_m[3][kCapacity];  // x_i - x_j
+  double distance2_m2[kCapacity];
+  double reach_m[kCapacity];        // r_i + r_j
+  double velocity_m_s[3][kCapacity];  // v_i - v_j
+  double spin_arm_m_s[3][kCapacity];  // r_i w_i + r_j w_j
+  double radius_i_m[kCapacity];
+  double radius_j_m[kCapacity];
+};
+
 ContactParameters SimulationSetup::contact_parameters() const {
   ContactParameters p;
   p.model = model;
@@ -76,7 +91,10 @@ Simulation::Simulation(SimulationSetup setup, std::vector<Sphere> spheres)
   initialise(state);
   // The first forces, at rest: velocity Verlet's first half-kick needs them.
   const int n = static_cast<int>(spheres_.size());
-  for (int i = 0; i < n; ++i) pair_forces(i, 0.0);
+  {
+    PairBlock block;
+    pair_forces(0, n, 0.0, block);
+  }
   for (int i = 0; i < n; ++i) gather_forces(i, 0.0);
   sum_wall_force();
   container_power_ = -wall_force_.dot(setup_.container.vibration_axis) * y_dot_;
@@ -321,41 +339,122 @@ void Simulation::build_neighbour_list() {
   ++rebuilds_;
 }
 
-void Simulation::pair_forces(int i, double dt) {
-  const Sphere& a = spheres_[index(i)];
-  double* dissipated = dissipated_[index(i)].data();
-  for (int p = list_.start[index(i)]; p < list_.start[index(i) + 1]; ++p) {
-    const int j = list_.other[index(p)];
-    const Sphere& b = spheres_[index(j)];
-    const Eigen::Vector3d d = a.position_m - b.position_m;
-    const double reach = a.radius_m + b.radius_m;
-    const double distance2 = d.squaredNorm();
-    ContactState& state = list_.history[index(p)];
-    if (distance2 >= reach * reach) {
-      if (list_.touching[index(p)] != 0) {  // a contact that ended loses its history
-        end_contact(state, dissipated);
-        list_.touching[index(p)] = 0;
-      }
-      continue;
-    }
-    list_.touching[index(p)] = 1;
-    const double distance = std::sqrt(distance2);
-    const Eigen::Vector3d normal = (1.0 / distance) * d;  // from b to a
+// The kinematics of the waiting contacts (vectorised across them), their update, and the
+// write-back in the order they were found, so that each ball's dissipation sums run as before.
+void Simulation::flush_pairs(PairBlock& b, double dt) {
+  const int n = b.law.size;
+  if (n == 0) return;
+  ContactBlock& k = b.law;
+#pragma omp simd
+  for (int c = 0; c < n; ++c) {
+    const double distance = std::sqrt(b.distance2_m2[c]);
+    const double inverse = 1.0 / distance;
+    const double nx = inverse * b.offset_m[0][c], ny = inverse * b.offset_m[1][c], nz = inverse * b.offset_m[2][c];
+    const double ux = b.spin_arm_m_s[0][c], uy = b.spin_arm_m_s[1][c], uz = b.spin_arm_m_s[2][c];
+    k.normal[0][c] = nx;
+    k.normal[1][c] = ny;
+    k.normal[2][c] = nz;
     // w_a x (-r_a n) - w_b x (r_b n), as one cross product.
-    const Eigen::Vector3d v_rel = a.velocity_m_s - b.velocity_m_s -
-                                  (a.radius_m * a.angular_velocity_rad_s + b.radius_m * b.angular_velocity_rad_s).cross(normal);
-    const PairConstants& k = list_.constants[index(p)];
-    ContactResult r;
-    particle_law_.update({normal, reach - distance, v_rel, a.angular_velocity_rad_s - b.angular_velocity_rad_s,
-                          k.effective_radius_m, k.effective_mass_kg, dt},
-                         state, r);
-    add_dissipation(dissipated, r);
-    PairLoad& load = list_.load[index(p)];
-    load.force_n = r.force_n;
-    const Eigen::Vector3d lever = normal.cross(r.tangential_force_n);  // (-r n) x t = -r (n x t) on either ball
-    load.torque_i = r.rolling_torque_nm - a.radius_m * lever;
-    load.torque_j = -r.rolling_torque_nm - b.radius_m * lever;
+    k.velocity_m_s[0][c] = b.velocity_m_s[0][c] - (uy * nz - uz * ny);
+    k.velocity_m_s[1][c] = b.velocity_m_s[1][c] - (uz * nx - ux * nz);
+    k.velocity_m_s[2][c] = b.velocity_m_s[2][c] - (ux * ny - uy * nx);
+    k.overlap_m[c] = b.reach_m[c] - distance;
   }
+  particle_law_.update_block(k, dt);
+  for (int c = 0; c < n; ++c) {
+    const std::size_t p = index(b.pair[c]);
+    ContactState& state = list_.history[p];
+    state.tangential_spring_m = {k.spring_m[0][c], k.spring_m[1][c], k.spring_m[2][c]};
+    state.tangential_stiffness_n_m = k.tangential_stiffness_n_m[c];
+    state.overlap_m = k.overlap_m[c];
+    double* d = dissipated_[index(b.owner[c])].data();
+    d[0] += k.normal_damping_j[c];
+    d[1] += k.tangential_damping_j[c];
+    d[2] += k.friction_j[c];
+    d[3] += 0.0;  // rolling: as update() adds its zero (the bits of a -0 sum)
+    const Eigen::Vector3d normal(k.normal[0][c], k.normal[1][c], k.normal[2][c]);
+    const Eigen::Vector3d tangential(k.tangential_force_n[0][c], k.tangential_force_n[1][c], k.tangential_force_n[2][c]);
+    const Eigen::Vector3d force(k.force_n[0][c], k.force_n[1][c], k.force_n[2][c]);
+    const Eigen::Vector3d lever = normal.cross(tangential);  // (-r n) x t = -r (n x t) on either ball
+    set_pair_load(p, force, Eigen::Vector3d::Zero() - b.radius_i_m[c] * lever,
+                  -Eigen::Vector3d::Zero() - b.radius_j_m[c] * lever);
+  }
+  k.size = 0;
+}
+
+void Simulation::set_pair_load(std::size_t p, const Eigen::Vector3d& force_on_owner, const Eigen::Vector3d& torque_on_owner,
+                               const Eigen::Vector3d& torque_on_other) {
+  EndLoad& mine = list_.end_load[index(list_.owner_end[p])];
+  mine.force_n = force_on_owner;
+  mine.torque_nm = torque_on_owner;
+  EndLoad& theirs = list_.end_load[index(list_.other_end[p])];
+  theirs.force_n = -force_on_owner;
+  theirs.torque_nm = torque_on_other;
+}
+
+void Simulation::pair_forces(int begin, int end, double dt, PairBlock& block) {
+  const bool batched = particle_law_.blockable();
+  block.law.size = 0;
+  for (int i = begin; i < end; ++i) {
+    const Sphere& a = spheres_[index(i)];
+    double* dissipated = dissipated_[index(i)].data();
+    for (int p = list_.start[index(i)]; p < list_.start[index(i) + 1]; ++p) {
+      const int j = list_.other[index(p)];
+      const Sphere& b = spheres_[index(j)];
+      const Eigen::Vector3d d = a.position_m - b.position_m;
+      const double reach = a.radius_m + b.radius_m;
+      const double distance2 = d.squaredNorm();
+      ContactState& state = list_.history[index(p)];
+      if (distance2 >= reach * reach) {
+        if (list_.touching[index(p)] != 0) {  // a contact that ended loses its history
+          flush_pairs(block, dt);              // the waiting ones add their dissipation first
+          end_contact(state, dissipated);
+          list_.touching[index(p)] = 0;
+          list_.end_load[index(list_.owner_end[index(p)])] = EndLoad{};
+          list_.end_load[index(list_.other_end[index(p)])] = EndLoad{};
+        }
+        continue;
+      }
+      list_.touching[index(p)] = 1;
+      const PairConstants& k = list_.constants[index(p)];
+      if (batched) {
+        const int c = block.law.size++;
+        block.pair[c] = p;
+        block.owner[c] = i;
+        const Eigen::Vector3d dv = a.velocity_m_s - b.velocity_m_s;
+        const Eigen::Vector3d arm = a.radius_m * a.angular_velocity_rad_s + b.radius_m * b.angular_velocity_rad_s;
+        for (int x = 0; x < 3; ++x) {
+          block.offset_m[x][c] = d[x];
+          block.velocity_m_s[x][c] = dv[x];
+          block.spin_arm_m_s[x][c] = arm[x];
+          block.law.spring_m[x][c] = state.tangential_spring_m[x];
+        }
+        block.distance2_m2[c] = distance2;
+        block.reach_m[c] = reach;
+        block.radius_i_m[c] = a.radius_m;
+        block.radius_j_m[c] = b.radius_m;
+        block.law.tangential_stiffness_n_m[c] = state.tangential_stiffness_n_m;
+        block.law.effective_radius_m[c] = k.effective_radius_m;
+        block.law.effective_mass_kg[c] = k.effective_mass_kg;
+        if (block.law.size == PairBlock::kCapacity) flush_pairs(block, dt);
+        continue;
+      }
+      const double distance = std::sqrt(distance2);
+      const Eigen::Vector3d normal = (1.0 / distance) * d;  // from b to a
+      // w_a x (-r_a n) - w_b x (r_b n), as one cross product.
+      const Eigen::Vector3d v_rel = a.velocity_m_s - b.velocity_m_s -
+                                    (a.radius_m * a.angular_velocity_rad_s + b.radius_m * b.angular_velocity_rad_s).cross(normal);
+      ContactResult r;
+      particle_law_.update({normal, reach - distance, v_rel, a.angular_velocity_rad_s - b.angular_velocity_rad_s,
+                            k.effective_radius_m, k.effective_mass_kg, dt},
+                           state, r);
+      add_dissipation(dissipated, r);
+      const Eigen::Vector3d lever = normal.cross(r.tangential_force_n);  // (-r n) x t = -r (n x t) on either ball
+      set_pair_load(index(p), r.force_n, r.rolling_torque_nm - a.radius_m * lever,
+                    -r.rolling_torque_nm - b.radius_m * lever);
+    }
+  }
+  flush_pairs(block, dt);
 }
 
 void Simulation::gather_forces(int i, double dt) {
@@ -363,17 +462,11 @@ void Simulation::gather_forces(int i, double dt) {
   Sphere& a = spheres_[s];
   Eigen::Vector3d f = mass_[s] * body_acceleration(s);
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
+  // The pairs apart add zeros (f - F is f + (-F) to the bit).
   for (int k = list_.incident_start[s]; k < list_.incident_start[s + 1]; ++k) {
-    const int entry = list_.incident[index(k)];
-    const std::size_t p = index(entry / 2);
-    if (list_.touching[p] == 0) continue;
-    if (entry % 2 == 1) {
-      f += list_.load[p].force_n;
-      t += list_.load[p].torque_i;
-    } else {
-      f -= list_.load[p].force_n;
-      t += list_.load[p].torque_j;
-    }
+    const EndLoad& load = list_.end_load[index(k)];
+    f += load.force_n;
+    t += load.torque_nm;
   }
   // Walls, which move together by y along the vibration axis.
   const Eigen::Vector3d wall_offset = y_ * setup_.container.vibration_axis;
@@ -571,6 +664,7 @@ void Simulation::step_loop(double dt, long steps, int threads) {
   // (they need only that ball's force), so that a step has three synchronisation points: after the
   // pair forces, after the balls' update, and after the container's update and any rebuild.
   const auto team = [&] {
+    PairBlock block;  // each thread's own
     std::size_t me = 0;
     if constexpr (kParallel) me = index(omp_get_thread_num());
     const auto barrier = [] {
@@ -593,7 +687,7 @@ void Simulation::step_loop(double dt, long steps, int threads) {
     by_one([&] { rebuild_and_cut(largest()); });
     for (long step = 0; step < steps; ++step) {
       const bool last = step + 1 == steps;
-      for (int i = pair_bounds[me]; i < pair_bounds[me + 1]; ++i) pair_forces(i, dt);
+      pair_forces(pair_bounds[me], pair_bounds[me + 1], dt, block);
       barrier();
       moved2 = 0.0;
       const int begin = bounds[me], end = bounds[me + 1];  // read before the single may recut them

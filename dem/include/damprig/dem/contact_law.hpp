@@ -101,6 +101,32 @@ struct ContactResult {
   double rolling_j = 0.0;
 };
 
+// Up to kCapacity contacts of one law side by side, as structure of arrays: the kinematics in,
+// the tangential history in and out, the results out. update_block() does for each contact what
+// update() does, in the same operations and order (so the same bits), but across the block, which
+// the compiler turns into vector instructions: one contact's update is a chain of three square
+// roots and three divisions that the processor cannot overlap with the next contact's when they
+// come one at a time. Without rolling resistance (blockable()); the rolling laws use update().
+struct ContactBlock {
+  static constexpr int kCapacity = 16;
+  int size = 0;
+  // ContactKinematics without the spin, per contact.
+  double normal[3][kCapacity];
+  double overlap_m[kCapacity];
+  double velocity_m_s[3][kCapacity];
+  double effective_radius_m[kCapacity];
+  double effective_mass_kg[kCapacity];
+  // ContactHistory's tangential spring and stiffness: the previous step's in, this step's out.
+  double spring_m[3][kCapacity];
+  double tangential_stiffness_n_m[kCapacity];
+  // ContactResult (the rolling torque and its dissipation are zero).
+  double force_n[3][kCapacity];
+  double tangential_force_n[3][kCapacity];
+  double normal_damping_j[kCapacity];
+  double tangential_damping_j[kCapacity];
+  double friction_j[kCapacity];
+};
+
 class ContactLaw {
  public:
   // reference_speed_m_s sets the linear law's stiffness (ignored by Hertz-Mindlin).
@@ -115,6 +141,10 @@ class ContactLaw {
   // the current tangent plane and capped at Coulomb's mu |F_n|, the rolling resistance; `history`
   // goes from the previous step's to this step's. Inline: it runs for every contact at every step.
   void update(const ContactKinematics& in, ContactHistory& history, ContactResult& out) const;
+  // update() for every contact of a block at once (no rolling resistance: see blockable()).
+  void update_block(ContactBlock& block, double time_step_s) const;
+  // Whether update_block() applies: no rolling law, or one with zero rolling friction.
+  bool blockable() const { return rolling_ == RollingModel::kNone || properties_.rolling_friction <= 0.0; }
 
   // Coefficients at overlap delta [m] for R* [m] and m* [kg] (inline: it runs for every contact).
   ContactCoefficients at(double overlap_m, double effective_radius_m, double effective_mass_kg) const {

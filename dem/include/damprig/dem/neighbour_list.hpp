@@ -25,11 +25,11 @@ struct PairConstants {
   double effective_mass_kg;
 };
 
-// What a ball-ball contact does to its two balls at the last evaluation.
-struct PairLoad {
-  Eigen::Vector3d force_n;   // on the owner; minus this on the other ball
-  Eigen::Vector3d torque_i;  // on the owner [N m]
-  Eigen::Vector3d torque_j;  // on the other ball [N m]
+// What a ball-ball contact does to one of its two balls at the last evaluation (zero while the
+// pair is apart).
+struct EndLoad {
+  Eigen::Vector3d force_n = Eigen::Vector3d::Zero();
+  Eigen::Vector3d torque_nm = Eigen::Vector3d::Zero();
 };
 
 class NeighbourList {
@@ -48,16 +48,20 @@ class NeighbourList {
   void build(const std::vector<Sphere>& balls, const std::vector<int>& ids, const std::vector<double>& mass_kg,
              double skin_m, const std::vector<int>& old_slot_of_id);
 
-  // Pairs owned by slot i: start[i] .. start[i + 1]; the other ball's slot, id, constants, history,
-  // contact flag (1 while touching) and load.
+  // Pairs owned by slot i: start[i] .. start[i + 1]; the other ball's slot, id, constants, history
+  // and contact flag (1 while touching).
   std::vector<int> start, other, other_id;
   std::vector<PairConstants> constants;
   std::vector<ContactHistory> history;
   std::vector<char> touching;
-  std::vector<PairLoad> load;
   // Each slot's pairs by the other ball's id: incident[k] = 2 p + 1 where it owns pair p, 2 p where
   // the other ball does, for k in incident_start[i] .. incident_start[i + 1].
   std::vector<int> incident_start, incident;
+  // The load on the ball of each incident entry, so that a ball sums its contacts' loads from one
+  // contiguous run (zeros for the pairs apart) instead of from pairs all over the list; pair p
+  // writes entries owner_end[p] (its owner's) and other_end[p].
+  std::vector<EndLoad> end_load;
+  std::vector<int> owner_end, other_end;
 
   // Bytes held by the list's arrays.
   double memory_bytes() const;

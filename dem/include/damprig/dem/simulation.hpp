@@ -205,7 +205,14 @@ class Simulation {
   template <bool kParallel>
   void step_loop(double dt, long steps, int threads);
   void build_neighbour_list();
-  void pair_forces(int i, double dt);
+  // The ball-ball contacts of the pairs that balls begin .. end own; blockable laws go through
+  // ContactLaw::update_block a PairBlock at a time.
+  struct PairBlock;
+  void pair_forces(int begin, int end, double dt, PairBlock& block);
+  void flush_pairs(PairBlock& block, double dt);
+  // Pair p's load on its two balls (the other ball gets minus the force).
+  void set_pair_load(std::size_t p, const Eigen::Vector3d& force_on_owner, const Eigen::Vector3d& torque_on_owner,
+                     const Eigen::Vector3d& torque_on_other);
   void gather_forces(int i, double dt);
   void sum_wall_force();
   void update_container_kinematics(double t);
