@@ -65,6 +65,15 @@ struct Simulation::PairBlock {
   double radius_j_m[kCapacity];
 };
 
+// Ball-wall contacts waiting for their update.
+struct Simulation::WallBlock {
+  static constexpr int kCapacity = ContactBlock::kCapacity;
+  ContactBlock law;
+  int ball[kCapacity];
+  int wall[kCapacity];
+  double radius_m[kCapacity];
+};
+
 ContactParameters SimulationSetup::contact_parameters() const {
   ContactParameters p;
   p.model = model;
@@ -95,7 +104,11 @@ Simulation::Simulation(SimulationSetup setup, std::vector<Sphere> spheres)
     PairBlock block;
     pair_forces(0, n, 0.0, block);
   }
-  for (int i = 0; i < n; ++i) gather_forces(i, 0.0);
+  {
+    WallBlock block;
+    wall_forces(0, n, 0.0, block);
+  }
+  for (int i = 0; i < n; ++i) gather_forces(i);
   sum_wall_force();
   container_power_ = -wall_force_.dot(setup_.container.vibration_axis) * y_dot_;
 }
@@ -183,6 +196,7 @@ void Simulation::initialise(const BedState& state) {
   force_.assign(n, Eigen::Vector3d::Zero());
   torque_.assign(n, Eigen::Vector3d::Zero());
   wall_state_.assign(n * walls_, ContactState{});
+  wall_load_.assign(n * walls_, EndLoad{});
   ball_wall_force_.assign(n, Eigen::Vector3d::Zero());
   dissipated_.assign(n, DissipationRecord{});
   id_.resize(n);
@@ -330,7 +344,10 @@ void Simulation::build_neighbour_list() {
   permute(ball_wall_force_);
   permute(dissipated_);
   permute(id_);
-  if (walls_ > 0) permute(wall_state_, walls_);
+  if (walls_ > 0) {
+    permute(wall_state_, walls_);
+    permute(wall_load_, walls_);
+  }
   for (int k = 0; k < n; ++k) slot_[index(id_[index(k)])] = k;
   list_.build(spheres_, id_, mass_, skin, old_slot_of_id);
   build_position_.resize(index(n));
@@ -457,9 +474,103 @@ void Simulation::pair_forces(int begin, int end, double dt, PairBlock& block) {
   flush_pairs(block, dt);
 }
 
-void Simulation::gather_forces(int i, double dt) {
+void Simulation::flush_walls(WallBlock& b, double dt) {
+  const int n = b.law.size;
+  if (n == 0) return;
+  ContactBlock& k = b.law;
+  wall_law_.update_block(k, dt);
+  for (int c = 0; c < n; ++c) {
+    const std::size_t s = index(b.ball[c]), w = index(b.wall[c]);
+    ContactState& state = wall_state_[s * walls_ + w];
+    state.tangential_spring_m = {k.spring_m[0][c], k.spring_m[1][c], k.spring_m[2][c]};
+    state.tangential_stiffness_n_m = k.tangential_stiffness_n_m[c];
+    state.overlap_m = k.overlap_m[c];
+    double* d = dissipated_[s].data() + kSlots;
+    d[0] += k.normal_damping_j[c];
+    d[1] += k.tangential_damping_j[c];
+    d[2] += k.friction_j[c];
+    d[3] += 0.0;  // rolling, as update() adds its zero
+    const Eigen::Vector3d normal(k.normal[0][c], k.normal[1][c], k.normal[2][c]);
+    const Eigen::Vector3d tangential(k.tangential_force_n[0][c], k.tangential_force_n[1][c], k.tangential_force_n[2][c]);
+    EndLoad& load = wall_load_[s * walls_ + w];
+    load.force_n = {k.force_n[0][c], k.force_n[1][c], k.force_n[2][c]};
+    load.torque_nm = (-b.radius_m[c] * normal).cross(tangential) + Eigen::Vector3d::Zero();
+  }
+  k.size = 0;
+}
+
+// Each ball's contact with each wall, in the balls' and then the walls' order; the loads are
+// summed by gather_forces.
+void Simulation::wall_forces(int begin, int end, double dt, WallBlock& block) {
+  if (walls_ == 0) return;
+  const bool batched = wall_law_.blockable();
+  block.law.size = 0;
+  // Walls, which move together by y along the vibration axis.
+  const Eigen::Vector3d wall_offset = y_ * setup_.container.vibration_axis;
+  const Eigen::Vector3d wall_velocity = y_dot_ * setup_.container.vibration_axis;
+  for (int i = begin; i < end; ++i) {
+    const std::size_t s = index(i);
+    const Sphere& a = spheres_[s];
+    double* dissipated = dissipated_[s].data() + kSlots;
+    std::size_t w = 0;
+    const auto wall_contact = [&](const Eigen::Vector3d& normal, double overlap) __attribute__((always_inline)) {
+      ContactState& state = wall_state_[s * walls_ + w];
+      if (overlap <= 0.0) {
+        if (state.overlap_m > 0.0) {
+          flush_walls(block, dt);  // the waiting ones add their dissipation first
+          end_contact(state, dissipated);
+        }
+        return;
+      }
+      const Eigen::Vector3d v_rel = a.velocity_m_s - wall_velocity + a.angular_velocity_rad_s.cross(-a.radius_m * normal);
+      if (batched) {
+        const int c = block.law.size++;
+        block.ball[c] = i;
+        block.wall[c] = static_cast<int>(w);
+        block.radius_m[c] = a.radius_m;
+        for (int x = 0; x < 3; ++x) {
+          block.law.normal[x][c] = normal[x];
+          block.law.velocity_m_s[x][c] = v_rel[x];
+          block.law.spring_m[x][c] = state.tangential_spring_m[x];
+        }
+        block.law.overlap_m[c] = overlap;
+        block.law.effective_radius_m[c] = a.radius_m;
+        block.law.effective_mass_kg[c] = mass_[s];
+        block.law.tangential_stiffness_n_m[c] = state.tangential_stiffness_n_m;
+        if (block.law.size == WallBlock::kCapacity) flush_walls(block, dt);
+        return;
+      }
+      ContactResult r;
+      wall_law_.update({normal, overlap, v_rel, a.angular_velocity_rad_s, a.radius_m, mass_[s], dt}, state, r);
+      add_dissipation(dissipated, r);
+      EndLoad& load = wall_load_[s * walls_ + w];
+      load.force_n = r.force_n;
+      load.torque_nm = (-a.radius_m * normal).cross(r.tangential_force_n) + r.rolling_torque_nm;
+    };
+    for (const PlaneWall& p : setup_.planes) {
+      wall_contact(p.normal, a.radius_m - (a.position_m - p.point_m - wall_offset).dot(p.normal));
+      ++w;
+    }
+    for (const CylinderWall& c : setup_.cylinders) {
+      Eigen::Vector3d radial = a.position_m - c.point_m - wall_offset;
+      radial -= radial.dot(c.axis) * c.axis;
+      const double clear = c.radius_m - a.radius_m;
+      if (clear > 0.0 && radial.squaredNorm() < clear * clear) {  // clear of the side wall
+        wall_contact(radial, 0.0);
+        ++w;
+        continue;
+      }
+      const double rho = radial.norm();
+      wall_contact(rho > 0.0 ? Eigen::Vector3d(-radial / rho) : Eigen::Vector3d(c.axis.unitOrthogonal()),
+                   rho > 0.0 ? a.radius_m - (c.radius_m - rho) : 0.0);  // normal points inwards
+      ++w;
+    }
+  }
+  flush_walls(block, dt);
+}
+
+void Simulation::gather_forces(int i) {
   const std::size_t s = index(i);
-  Sphere& a = spheres_[s];
   Eigen::Vector3d f = mass_[s] * body_acceleration(s);
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
   // The pairs apart add zeros (f - F is f + (-F) to the bit).
@@ -468,43 +579,13 @@ void Simulation::gather_forces(int i, double dt) {
     f += load.force_n;
     t += load.torque_nm;
   }
-  // Walls, which move together by y along the vibration axis.
-  const Eigen::Vector3d wall_offset = y_ * setup_.container.vibration_axis;
-  const Eigen::Vector3d wall_velocity = y_dot_ * setup_.container.vibration_axis;
   Eigen::Vector3d on_walls = Eigen::Vector3d::Zero();
-  double* dissipated = dissipated_[s].data() + kSlots;
-  std::size_t w = 0;
-  const auto wall_contact = [&](const Eigen::Vector3d& normal, double overlap) __attribute__((always_inline)) {
-    ContactState& state = wall_state_[s * walls_ + w];
-    if (overlap <= 0.0) {
-      if (state.overlap_m > 0.0) end_contact(state, dissipated);
-      return;
-    }
-    const Eigen::Vector3d v_rel = a.velocity_m_s - wall_velocity + a.angular_velocity_rad_s.cross(-a.radius_m * normal);
-    ContactResult r;
-    wall_law_.update({normal, overlap, v_rel, a.angular_velocity_rad_s, a.radius_m, mass_[s], dt}, state, r);
-    add_dissipation(dissipated, r);
-    f += r.force_n;
-    t += (-a.radius_m * normal).cross(r.tangential_force_n) + r.rolling_torque_nm;
-    on_walls -= r.force_n;
-  };
-  for (const PlaneWall& p : setup_.planes) {
-    wall_contact(p.normal, a.radius_m - (a.position_m - p.point_m - wall_offset).dot(p.normal));
-    ++w;
-  }
-  for (const CylinderWall& c : setup_.cylinders) {
-    Eigen::Vector3d radial = a.position_m - c.point_m - wall_offset;
-    radial -= radial.dot(c.axis) * c.axis;
-    const double clear = c.radius_m - a.radius_m;
-    if (clear > 0.0 && radial.squaredNorm() < clear * clear) {  // clear of the side wall
-      wall_contact(radial, 0.0);
-      ++w;
-      continue;
-    }
-    const double rho = radial.norm();
-    wall_contact(rho > 0.0 ? Eigen::Vector3d(-radial / rho) : Eigen::Vector3d(c.axis.unitOrthogonal()),
-                 rho > 0.0 ? a.radius_m - (c.radius_m - rho) : 0.0);  // normal points inwards
-    ++w;
+  for (std::size_t w = 0; w < walls_; ++w) {
+    if (!(wall_state_[s * walls_ + w].overlap_m > 0.0)) continue;
+    const EndLoad& load = wall_load_[s * walls_ + w];
+    f += load.force_n;
+    t += load.torque_nm;
+    on_walls -= load.force_n;
   }
   force_[s] = f;
   torque_[s] = t;
@@ -598,7 +679,7 @@ void Simulation::step_loop(double dt, long steps, int threads) {
     if (moved2 > half_skin * half_skin) build_neighbour_list();
   };
   const auto second_half = [&](int i) {
-    gather_forces(i, dt);
+    gather_forces(i);
     Sphere& s = spheres_[index(i)];
     s.velocity_m_s += (0.5 * dt * inverse_mass_[index(i)]) * force_[index(i)];
     s.angular_velocity_rad_s += (0.5 * dt * inverse_inertia_[index(i)]) * torque_[index(i)];
@@ -665,6 +746,7 @@ void Simulation::step_loop(double dt, long steps, int threads) {
   // pair forces, after the balls' update, and after the container's update and any rebuild.
   const auto team = [&] {
     PairBlock block;  // each thread's own
+    WallBlock wall_block;
     std::size_t me = 0;
     if constexpr (kParallel) me = index(omp_get_thread_num());
     const auto barrier = [] {
@@ -691,6 +773,7 @@ void Simulation::step_loop(double dt, long steps, int threads) {
       barrier();
       moved2 = 0.0;
       const int begin = bounds[me], end = bounds[me + 1];  // read before the single may recut them
+      wall_forces(begin, end, dt, wall_block);
       for (int i = begin; i < end; ++i) {
         second_half(i);
         if (!last) moved2 = std::max(moved2, first_half(i));
@@ -736,7 +819,7 @@ double Simulation::memory_bytes_per_particle() const {
   const auto bytes = [](const auto& v) { return static_cast<double>(v.capacity() * sizeof(v[0])); };
   const double total = bytes(spheres_) + bytes(mass_) + bytes(inertia_) + bytes(inverse_mass_) + bytes(inverse_inertia_) +
                        bytes(force_) + bytes(torque_) + bytes(start_position_) + bytes(build_position_) +
-                       list_.memory_bytes() + bytes(id_) + bytes(slot_) + bytes(wall_state_) + bytes(ball_wall_force_) +
+                       list_.memory_bytes() + bytes(id_) + bytes(slot_) + bytes(wall_state_) + bytes(wall_load_) + bytes(ball_wall_force_) +
                        bytes(dissipated_);
   return total / static_cast<double>(spheres_.size());
 }

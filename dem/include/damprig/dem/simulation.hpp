@@ -213,7 +213,12 @@ class Simulation {
   // Pair p's load on its two balls (the other ball gets minus the force).
   void set_pair_load(std::size_t p, const Eigen::Vector3d& force_on_owner, const Eigen::Vector3d& torque_on_owner,
                      const Eigen::Vector3d& torque_on_other);
-  void gather_forces(int i, double dt);
+  // The ball-wall contacts of balls begin .. end, a WallBlock at a time for blockable laws.
+  struct WallBlock;
+  void wall_forces(int begin, int end, double dt, WallBlock& block);
+  void flush_walls(WallBlock& block, double dt);
+  // Ball i's force and torque: body force, its pairs' loads by the other ball's id, its walls'.
+  void gather_forces(int i);
   void sum_wall_force();
   void update_container_kinematics(double t);
   Eigen::Vector3d body_acceleration(std::size_t i) const;
@@ -233,6 +238,7 @@ class Simulation {
   mutable bool view_valid_ = false;
   NeighbourList list_;
   std::vector<ContactState> wall_state_;  // ball i, wall w at i * walls + w
+  std::vector<EndLoad> wall_load_;        // the load of each ball-wall contact, likewise
   std::vector<Eigen::Vector3d> ball_wall_force_;  // on ball i from all walls
   std::vector<DissipationRecord> dissipated_;     // per ball, since the start
   std::size_t walls_ = 0;
