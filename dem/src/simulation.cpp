@@ -166,6 +166,7 @@ Simulation::Simulation(SimulationSetup setup, const BedState& state, Restoring)
 void Simulation::initialise(const BedState& state) {
   DAMPRIG_CHECK(setup_.threads >= 1, "threads ", setup_.threads, " must be at least 1");
   spheres_ = state.balls;
+  refresh_extents();
   for (const Sphere& s : spheres_) {
     DAMPRIG_CHECK(s.radius_m > 0.0, "sphere radius ", s.radius_m, " m must be positive");
     DAMPRIG_CHECK(s.position_m.allFinite() && s.velocity_m_s.allFinite() && s.angular_velocity_rad_s.allFinite(),
@@ -350,6 +351,8 @@ void Simulation::build_neighbour_list() {
   }
   for (int k = 0; k < n; ++k) slot_[index(id_[index(k)])] = k;
   list_.build(spheres_, id_, mass_, skin, old_slot_of_id);
+  refresh_extents();
+  measure_wall_gaps(skin);
   build_position_.resize(index(n));
   for (int i = 0; i < n; ++i) build_position_[index(i)] = spheres_[index(i)].position_m;
   view_valid_ = false;
@@ -409,17 +412,22 @@ void Simulation::set_pair_load(std::size_t p, const Eigen::Vector3d& force_on_ow
   theirs.torque_nm = torque_on_other;
 }
 
+void Simulation::refresh_extents() {
+  extent_.resize(spheres_.size());
+  for (std::size_t i = 0; i < spheres_.size(); ++i) extent_[i] = {spheres_[i].position_m, spheres_[i].radius_m};
+}
+
 void Simulation::pair_forces(int begin, int end, double dt, PairBlock& block) {
   const bool batched = particle_law_.blockable();
   block.law.size = 0;
   for (int i = begin; i < end; ++i) {
-    const Sphere& a = spheres_[index(i)];
+    const BallExtent& a_at = extent_[index(i)];
     double* dissipated = dissipated_[index(i)].data();
     for (int p = list_.start[index(i)]; p < list_.start[index(i) + 1]; ++p) {
       const int j = list_.other[index(p)];
-      const Sphere& b = spheres_[index(j)];
-      const Eigen::Vector3d d = a.position_m - b.position_m;
-      const double reach = a.radius_m + b.radius_m;
+      const BallExtent& b_at = extent_[index(j)];
+      const Eigen::Vector3d d = a_at.position_m - b_at.position_m;
+      const double reach = a_at.radius_m + b_at.radius_m;
       const double distance2 = d.squaredNorm();
       ContactState& state = list_.history[index(p)];
       if (distance2 >= reach * reach) {
@@ -434,6 +442,8 @@ void Simulation::pair_forces(int begin, int end, double dt, PairBlock& block) {
       }
       list_.touching[index(p)] = 1;
       const PairConstants& k = list_.constants[index(p)];
+      const Sphere& a = spheres_[index(i)];
+      const Sphere& b = spheres_[index(j)];
       if (batched) {
         const int c = block.law.size++;
         block.pair[c] = p;
@@ -474,6 +484,28 @@ void Simulation::pair_forces(int begin, int end, double dt, PairBlock& block) {
   flush_pairs(block, dt);
 }
 
+// Each ball's clearance from the nearest wall now. Until the next rebuild a ball moves at most
+// half the skin and the walls |y - y_build|, and the clearance cannot shrink faster than the two
+// together (it is a distance), so a ball clear by more than that, with no wall contact to end,
+// need not be checked: the wall pass skips it, which changes no number.
+void Simulation::measure_wall_gaps(double skin_m) {
+  wall_gap_.assign(spheres_.size(), std::numeric_limits<double>::infinity());
+  wall_build_y_ = y_;
+  wall_margin_ = 0.5 * skin_m;
+  const Eigen::Vector3d wall_offset = y_ * setup_.container.vibration_axis;
+  for (std::size_t i = 0; i < spheres_.size(); ++i) {
+    const Sphere& a = spheres_[i];
+    double gap = std::numeric_limits<double>::infinity();
+    for (const PlaneWall& p : setup_.planes) gap = std::min(gap, (a.position_m - p.point_m - wall_offset).dot(p.normal) - a.radius_m);
+    for (const CylinderWall& c : setup_.cylinders) {
+      Eigen::Vector3d radial = a.position_m - c.point_m - wall_offset;
+      radial -= radial.dot(c.axis) * c.axis;
+      gap = std::min(gap, c.radius_m - a.radius_m - radial.norm());
+    }
+    wall_gap_[i] = gap;
+  }
+}
+
 void Simulation::flush_walls(WallBlock& b, double dt) {
   const int n = b.law.size;
   if (n == 0) return;
@@ -508,8 +540,14 @@ void Simulation::wall_forces(int begin, int end, double dt, WallBlock& block) {
   // Walls, which move together by y along the vibration axis.
   const Eigen::Vector3d wall_offset = y_ * setup_.container.vibration_axis;
   const Eigen::Vector3d wall_velocity = y_dot_ * setup_.container.vibration_axis;
+  const double drift = wall_margin_ + std::abs(y_ - wall_build_y_);
   for (int i = begin; i < end; ++i) {
     const std::size_t s = index(i);
+    if (wall_gap_[s] > drift) {
+      bool touching = false;
+      for (std::size_t w = 0; w < walls_; ++w) touching = touching || wall_state_[s * walls_ + w].overlap_m > 0.0;
+      if (!touching) continue;
+    }
     const Sphere& a = spheres_[s];
     double* dissipated = dissipated_[s].data() + kSlots;
     std::size_t w = 0;
@@ -667,6 +705,7 @@ void Simulation::step_loop(double dt, long steps, int threads) {
     s.velocity_m_s += (0.5 * dt * inverse_mass_[index(i)]) * force_[index(i)];
     s.angular_velocity_rad_s += (0.5 * dt * inverse_inertia_[index(i)]) * torque_[index(i)];
     s.position_m += dt * s.velocity_m_s;
+    extent_[index(i)].position_m = s.position_m;
     return (s.position_m - build_position_[index(i)]).squaredNorm();
   };
   const auto between = [&](double moved2) {
@@ -819,7 +858,7 @@ double Simulation::memory_bytes_per_particle() const {
   const auto bytes = [](const auto& v) { return static_cast<double>(v.capacity() * sizeof(v[0])); };
   const double total = bytes(spheres_) + bytes(mass_) + bytes(inertia_) + bytes(inverse_mass_) + bytes(inverse_inertia_) +
                        bytes(force_) + bytes(torque_) + bytes(start_position_) + bytes(build_position_) +
-                       list_.memory_bytes() + bytes(id_) + bytes(slot_) + bytes(wall_state_) + bytes(wall_load_) + bytes(ball_wall_force_) +
+                       list_.memory_bytes() + bytes(id_) + bytes(slot_) + bytes(wall_state_) + bytes(wall_load_) + bytes(extent_) + bytes(wall_gap_) + bytes(ball_wall_force_) +
                        bytes(dissipated_);
   return total / static_cast<double>(spheres_.size());
 }

@@ -209,6 +209,8 @@ class Simulation {
   // ContactLaw::update_block a PairBlock at a time.
   struct PairBlock;
   void pair_forces(int begin, int end, double dt, PairBlock& block);
+  void refresh_extents();
+  void measure_wall_gaps(double skin_m);
   void flush_pairs(PairBlock& block, double dt);
   // Pair p's load on its two balls (the other ball gets minus the force).
   void set_pair_load(std::size_t p, const Eigen::Vector3d& force_on_owner, const Eigen::Vector3d& torque_on_owner,
@@ -235,10 +237,21 @@ class Simulation {
   // slot_[id] its slot. Every sum runs in id order, so that the numbers do not depend on the slots.
   std::vector<int> id_, slot_;
   mutable std::vector<Sphere> view_;  // spheres() in id order
+  // Each slot's position and radius beside spheres_: the pair search reads only these (32 bytes
+  // a ball, against 80), so that the balls it visits stay in the nearest cache.
+  struct BallExtent {
+    Eigen::Vector3d position_m;
+    double radius_m;
+  };
+  std::vector<BallExtent> extent_;
   mutable bool view_valid_ = false;
   NeighbourList list_;
   std::vector<ContactState> wall_state_;  // ball i, wall w at i * walls + w
   std::vector<EndLoad> wall_load_;        // the load of each ball-wall contact, likewise
+  // Each slot's clearance from the walls at the last rebuild [m], with y and half the skin then:
+  // the wall pass skips the balls that cannot have reached a wall since (measure_wall_gaps).
+  std::vector<double> wall_gap_;
+  double wall_build_y_ = 0.0, wall_margin_ = 0.0;
   std::vector<Eigen::Vector3d> ball_wall_force_;  // on ball i from all walls
   std::vector<DissipationRecord> dissipated_;     // per ball, since the start
   std::size_t walls_ = 0;
