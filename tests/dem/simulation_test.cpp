@@ -228,6 +228,35 @@ TEST(Simulation, FrictionlessLowRestitutionBedKeepsItsBooks) {
   EXPECT_NEAR(e.total() + e.dissipated(), initial, 0.04 * e.dissipated());
 }
 
+// A ball at rest, 2 mm above a floor that a prescribed container drives up by 5 mm: the ball never
+// moves before the floor reaches it, so no neighbour rebuild re-measures its clearance; the wall
+// pass must still see the floor come (the walls' own travel counts against the clearance). From
+// the touch on, the ball must ride on the floor: never more than a Hertz overlap below it.
+TEST(Simulation, AWallThatMovesOntoABallAtRestPushesIt) {
+  SimulationSetup s = wall_setup(NormalModel::kHertzMindlin, 0.8);
+  s.container.motion = ContainerMotion::kPrescribed;
+  s.container.vibration_axis = Eigen::Vector3d::UnitZ();
+  s.container.amplitude_m = 5e-3;
+  s.container.frequency_hz = 10.0;  // the floor's speed at the touch: 2 pi f sqrt(A^2 - (2 mm)^2) = 0.29 m/s
+  Sphere ball;
+  ball.radius_m = kRadius;
+  ball.position_m = {0.0, 0.0, kRadius + 2e-3};
+  Simulation sim(s, {ball});
+  const double dt = sim.stable_time_step_s(1.0);
+  const long quarter = static_cast<long>(0.025 / dt);
+  double deepest = 0.0;  // the largest overlap with the floor seen [m]
+  for (long step = 0; step < quarter; step += 100) {
+    sim.run(dt, 100, 1.0);
+    const double floor = sim.container_displacement_m();
+    deepest = std::max(deepest, floor + kRadius - sim.spheres()[0].position_m.z());
+  }
+  // Hertz overlap of a 3 mm steel ball hit at 0.3 m/s: (15 m* v^2 / 16 E* sqrt(R*))^(2/5), m* = m,
+  // R* = R, about 3.5 um; passing through would be millimetres.
+  EXPECT_GT(sim.spheres()[0].velocity_m_s.z(), 0.1);
+  EXPECT_LT(deepest, 10e-6);
+  EXPECT_GT(sim.spheres()[0].position_m.z(), kRadius + 2e-3);
+}
+
 TEST(Simulation, TooLargeATimeStepIsRefusedWithTheLimit) {
   Sphere ball;
   ball.radius_m = kRadius;
