@@ -14,8 +14,9 @@ Runs, on this machine, one after the other:
 Prints the tables of docs/dem-validation.md and the README's DEM rows (markdown).
 With --speed-rounds N only the speed is measured, N rounds in which the two codes run alternately
 (this machine's timings drift by tens of per cent between runs: a ratio is taken within a round):
-the 1000-ball bed (ours on 1 thread, LIGGGHTS, ours on 2 threads) and the calibration's small bed,
-data/dem/B_3mm.toml's 54 balls after settling (ours: the release and decay on the SDOF beam in the
+the 1000-ball bed (ours on 1 thread, LIGGGHTS, ours on 1 thread again, ours on 2 threads; ours is
+the mean of the runs before and after LIGGGHTS, so that a drift within the round cancels) and the
+calibration's small bed, data/dem/B_3mm.toml's 54 balls after settling (bracketed likewise; ours: the release and decay on the SDOF beam in the
 rotating frame; LIGGGHTS: the same bed in a fixed container under the same body force, primitive
 walls, at our time step), in simulated seconds per second. LIGGGHTS runs
 through `mpirun --allow-run-as-root -np 1` with its screen output sent to a file (`-screen none`
@@ -262,11 +263,18 @@ def speed_rounds(rounds):
           "| 54 balls (B_3mm): damprig [simulated s/s] | LIGGGHTS [simulated s/s] | ratio |")
     print("|---|---|---|---|---|---|---|---|---|")
     for r in range(1, rounds + 1):
-        one = ours_bench(env, "BM_SettledBed/1/")["particle_steps_per_s"]
+        # Ours just before and just after LIGGGHTS, averaged: a drift of the machine's speed during
+        # the round (this VM's drifts by tens of per cent within minutes) cancels to first order.
+        before = ours_bench(env, "BM_SettledBed/1/")["particle_steps_per_s"]
         theirs = loop_rate(liggghts(f"bed_{r}", big))
+        after = ours_bench(env, "BM_SettledBed/1/")["particle_steps_per_s"]
+        one = 0.5 * (before + after)
         two = ours_bench(env, "BM_SettledBed/2/")["particle_steps_per_s"]
-        ours_small = ours_bench(env, "BM_CaseDecay")["simulated_s_per_s"]
+        small_before = ours_bench(env, "BM_CaseDecay")["simulated_s_per_s"]
         theirs_small = loop_rate(liggghts(f"sample_{r}", small)) / len(rows) * dt
+        ours_small = 0.5 * (small_before + ours_bench(env, "BM_CaseDecay")["simulated_s_per_s"])
+        print(f"<!-- round {r}: ours 1 thread {before / 1e6:.2f} M before, {after / 1e6:.2f} M after LIGGGHTS -->",
+              flush=True)
         print(f"| {r} | {one / 1e6:.2f} M | {theirs / 1e6:.2f} M | {one / theirs:.2f}x | {two / 1e6:.2f} M | "
               f"{two / one:.2f}x | {ours_small:.4f} | {theirs_small:.4f} | {ours_small / theirs_small:.2f}x |", flush=True)
     print(f"\nmemory (ours): {big_memory:.0f} B per ball on the 1000-ball bed, {first['bytes_per_particle']:.0f} B per "

@@ -11,7 +11,11 @@
 // Contacts: a Verlet neighbour list (neighbour_list.hpp: pairs closer than r_i + r_j + skin, found
 // with a cell grid), rebuilt when a ball has moved half the skin since the last build; the tangential
 // and rolling springs live beside the list and are carried over at each rebuild. Walls are checked
-// every step. Each contact is one ContactLaw::update.
+// every step, except for the balls whose clearance from them at the last rebuild exceeds what the
+// ball and the walls can have moved since. Without rolling resistance the contacts are updated a
+// block at a time (ContactLaw::update_block, vectorised across the block), otherwise one at a time
+// (ContactLaw::update): the same bits either way. Each ball sums its pairs' loads from one
+// contiguous run (NeighbourList::end_load).
 //
 // State (bed_state.hpp): a simulation starts from a BedState and gives its state at any instant;
 // continuing from a saved state gives the same bits as an uninterrupted run. The contact laws can
