@@ -48,6 +48,20 @@ void add_dissipation(double* d, const ContactResult& r) {
   d[3] += r.rolling_j;
 }
 
+// Contact c of a block: a 3-vector result, and its history and dissipation put back where
+// update() and add_dissipation() leave them (rolling adds its zero, which keeps a -0 sum's bits).
+Eigen::Vector3d block_vector(const double (&v)[3][ContactBlock::kCapacity], int c) { return {v[0][c], v[1][c], v[2][c]}; }
+
+void write_back(const ContactBlock& k, int c, ContactHistory& state, double* d) {
+  state.tangential_spring_m = block_vector(k.spring_m, c);
+  state.tangential_stiffness_n_m = k.tangential_stiffness_n_m[c];
+  state.overlap_m = k.overlap_m[c];
+  d[0] += k.normal_damping_j[c];
+  d[1] += k.tangential_damping_j[c];
+  d[2] += k.friction_j[c];
+  d[3] += 0.0;
+}
+
 }  // namespace
 
 // Ball-ball contacts waiting for their update, with what the update and its write-back need.
@@ -383,20 +397,10 @@ void Simulation::flush_pairs(PairBlock& b, double dt) {
   particle_law_.update_block(k, dt);
   for (int c = 0; c < n; ++c) {
     const std::size_t p = index(b.pair[c]);
-    ContactState& state = list_.history[p];
-    state.tangential_spring_m = {k.spring_m[0][c], k.spring_m[1][c], k.spring_m[2][c]};
-    state.tangential_stiffness_n_m = k.tangential_stiffness_n_m[c];
-    state.overlap_m = k.overlap_m[c];
-    double* d = dissipated_[index(b.owner[c])].data();
-    d[0] += k.normal_damping_j[c];
-    d[1] += k.tangential_damping_j[c];
-    d[2] += k.friction_j[c];
-    d[3] += 0.0;  // rolling: as update() adds its zero (the bits of a -0 sum)
-    const Eigen::Vector3d normal(k.normal[0][c], k.normal[1][c], k.normal[2][c]);
-    const Eigen::Vector3d tangential(k.tangential_force_n[0][c], k.tangential_force_n[1][c], k.tangential_force_n[2][c]);
-    const Eigen::Vector3d force(k.force_n[0][c], k.force_n[1][c], k.force_n[2][c]);
-    const Eigen::Vector3d lever = normal.cross(tangential);  // (-r n) x t = -r (n x t) on either ball
-    set_pair_load(p, force, Eigen::Vector3d::Zero() - b.radius_i_m[c] * lever,
+    write_back(k, c, list_.history[p], dissipated_[index(b.owner[c])].data());
+    // (-r n) x t = -r (n x t) on either ball; the rolling torque is zero.
+    const Eigen::Vector3d lever = block_vector(k.normal, c).cross(block_vector(k.tangential_force_n, c));
+    set_pair_load(p, block_vector(k.force_n, c), Eigen::Vector3d::Zero() - b.radius_i_m[c] * lever,
                   -Eigen::Vector3d::Zero() - b.radius_j_m[c] * lever);
   }
   k.size = 0;
@@ -513,20 +517,11 @@ void Simulation::flush_walls(WallBlock& b, double dt) {
   wall_law_.update_block(k, dt);
   for (int c = 0; c < n; ++c) {
     const std::size_t s = index(b.ball[c]), w = index(b.wall[c]);
-    ContactState& state = wall_state_[s * walls_ + w];
-    state.tangential_spring_m = {k.spring_m[0][c], k.spring_m[1][c], k.spring_m[2][c]};
-    state.tangential_stiffness_n_m = k.tangential_stiffness_n_m[c];
-    state.overlap_m = k.overlap_m[c];
-    double* d = dissipated_[s].data() + kSlots;
-    d[0] += k.normal_damping_j[c];
-    d[1] += k.tangential_damping_j[c];
-    d[2] += k.friction_j[c];
-    d[3] += 0.0;  // rolling, as update() adds its zero
-    const Eigen::Vector3d normal(k.normal[0][c], k.normal[1][c], k.normal[2][c]);
-    const Eigen::Vector3d tangential(k.tangential_force_n[0][c], k.tangential_force_n[1][c], k.tangential_force_n[2][c]);
+    write_back(k, c, wall_state_[s * walls_ + w], dissipated_[s].data() + kSlots);
     EndLoad& load = wall_load_[s * walls_ + w];
-    load.force_n = {k.force_n[0][c], k.force_n[1][c], k.force_n[2][c]};
-    load.torque_nm = (-b.radius_m[c] * normal).cross(tangential) + Eigen::Vector3d::Zero();
+    load.force_n = block_vector(k.force_n, c);
+    load.torque_nm = (-b.radius_m[c] * block_vector(k.normal, c)).cross(block_vector(k.tangential_force_n, c)) +
+                     Eigen::Vector3d::Zero();
   }
   k.size = 0;
 }

@@ -95,6 +95,13 @@ void expect_matches_naive(const Built& b, double skin) {
   }
   EXPECT_EQ(listed, naive_pairs(b, skin));
   EXPECT_EQ(l.incident.size(), 2 * l.other.size());
+  // Each pair's two load slots are its two incident entries, and they start at zero.
+  ASSERT_EQ(l.end_load.size(), l.incident.size());
+  for (std::size_t p = 0; p < l.other.size(); ++p) {
+    EXPECT_EQ(l.incident[at(l.owner_end[p])], 2 * static_cast<int>(p) + 1);
+    EXPECT_EQ(l.incident[at(l.other_end[p])], 2 * static_cast<int>(p));
+  }
+  for (const EndLoad& e : l.end_load) EXPECT_TRUE(e.force_n.isZero(0.0) && e.torque_nm.isZero(0.0));
 }
 
 TEST(NeighbourList, ListsExactlyThePairsANaiveSearchFinds) {
