@@ -63,7 +63,8 @@ double ContactLaw::hertz_contact_time_s(double r, double m, double v) const {
 
 // Each line follows update() operation for operation (Eigen evaluates a 3-vector's dot product as
 // (x + y) + z, scalar times vector per component); the branches become selects, and the divisions
-// and roots of the branch not taken get a harmless operand. contact_block_test checks the bits.
+// and roots of the branch not taken get a harmless operand. tests/dem/contact_law_test.cpp checks
+// the bits.
 void ContactLaw::update_block(ContactBlock& b, double dt) const {
   const int n = b.size;
   double kn[ContactBlock::kCapacity], gn[ContactBlock::kCapacity], kt[ContactBlock::kCapacity],
@@ -73,8 +74,9 @@ void ContactLaw::update_block(ContactBlock& b, double dt) const {
     const double kt_factor = tangential_stiffness_factor_, gt_factor = tangential_damping_factor_;
 #pragma omp simd
     for (int c = 0; c < n; ++c) {
-      // Without an overlap (a pair whose distance rounds to its reach) the root is 0 and so are
-      // the coefficients, as at() gives them (as -0 where e = 1 makes the damping factor -0).
+      // Without an overlap (a pair whose distance rounds to its reach) the root is 0 and the
+      // coefficients are zero, as at() gives them (the damping ones -0 where e = 1 makes their
+      // factor -0, against at()'s +0: the only difference, in the sign of a zero).
       const double product = b.effective_radius_m[c] * b.overlap_m[c];
       const double root = std::sqrt(product > 0.0 ? product : 0.0);
       const double damping_root = std::sqrt(root * b.effective_mass_kg[c]);
