@@ -14,8 +14,9 @@ Runs, on this machine, one after the other:
 Prints the tables of docs/dem-validation.md and the README's DEM rows (markdown).
 With --speed-rounds N only the speed is measured, N rounds in which the two codes run alternately
 (this machine's timings drift by tens of per cent between runs: a ratio is taken within a round):
-the 1000-ball bed (ours on 1 thread, LIGGGHTS, ours on 1 thread again, ours on 2 threads; ours is
-the mean of the runs before and after LIGGGHTS, so that a drift within the round cancels) and the
+the 1000-ball bed (ours on 1 thread, LIGGGHTS, ours on 1 thread, on 2 threads, on 1 thread; ours
+against LIGGGHTS is the mean of the runs before and after LIGGGHTS, 2 threads against 1 uses the
+runs before and after the 2-thread one, so that a drift within the round cancels) and the
 calibration's small bed, data/dem/B_3mm.toml's 54 balls after settling (bracketed likewise; ours: the release and decay on the SDOF beam in the
 rotating frame; LIGGGHTS: the same bed in a fixed container under the same body force, primitive
 walls, at our time step), in simulated seconds per second. LIGGGHTS runs
@@ -269,14 +270,17 @@ def speed_rounds(rounds):
         theirs = loop_rate(liggghts(f"bed_{r}", big))
         after = ours_bench(env, "BM_SettledBed/1/")["particle_steps_per_s"]
         one = 0.5 * (before + after)
+        # The two-thread run bracketed the same way by one-thread runs, for the threads' ratio.
         two = ours_bench(env, "BM_SettledBed/2/")["particle_steps_per_s"]
+        again = ours_bench(env, "BM_SettledBed/1/")["particle_steps_per_s"]
+        scaling = two / (0.5 * (after + again))
         small_before = ours_bench(env, "BM_CaseDecay")["simulated_s_per_s"]
         theirs_small = loop_rate(liggghts(f"sample_{r}", small)) / len(rows) * dt
         ours_small = 0.5 * (small_before + ours_bench(env, "BM_CaseDecay")["simulated_s_per_s"])
-        print(f"<!-- round {r}: ours 1 thread {before / 1e6:.2f} M before, {after / 1e6:.2f} M after LIGGGHTS -->",
-              flush=True)
+        print(f"<!-- round {r}: ours 1 thread {before / 1e6:.2f} M before, {after / 1e6:.2f} M after LIGGGHTS, "
+              f"{again / 1e6:.2f} M after the 2-thread run -->", flush=True)
         print(f"| {r} | {one / 1e6:.2f} M | {theirs / 1e6:.2f} M | {one / theirs:.2f}x | {two / 1e6:.2f} M | "
-              f"{two / one:.2f}x | {ours_small:.4f} | {theirs_small:.4f} | {ours_small / theirs_small:.2f}x |", flush=True)
+              f"{scaling:.2f}x | {ours_small:.4f} | {theirs_small:.4f} | {ours_small / theirs_small:.2f}x |", flush=True)
     print(f"\nmemory (ours): {big_memory:.0f} B per ball on the 1000-ball bed, {first['bytes_per_particle']:.0f} B per "
           f"ball on the 54-ball bed; the small bed's time step {dt:.4g} s")
 
