@@ -118,10 +118,12 @@ void NeighbourList::build(const std::vector<Sphere>& balls, const std::vector<in
   history = std::move(new_history);
   touching = std::move(new_touching);
   other_id.resize(other.size());
+  owner.resize(other.size());
   constants.resize(other.size());
   for (int i = 0; i < n; ++i) {
     for (int p = start[index(i)]; p < start[index(i) + 1]; ++p) {
       const std::size_t j = index(other[index(p)]);
+      owner[index(p)] = i;
       other_id[index(p)] = ids[j];
       const double ri = balls[index(i)].radius_m, rj = balls[j].radius_m;
       constants[index(p)] = {ri * rj / (ri + rj), mass_kg[index(i)] * mass_kg[j] / (mass_kg[index(i)] + mass_kg[j])};
@@ -169,7 +171,7 @@ void NeighbourList::build(const std::vector<Sphere>& balls, const std::vector<in
 
 double NeighbourList::memory_bytes() const {
   const auto bytes = [](const auto& v) { return static_cast<double>(v.capacity() * sizeof(v[0])); };
-  return bytes(start) + bytes(other) + bytes(other_id) + bytes(constants) + bytes(history) + bytes(touching) + bytes(end_load) +
+  return bytes(start) + bytes(owner) + bytes(other) + bytes(other_id) + bytes(constants) + bytes(history) + bytes(touching) + bytes(end_load) +
          bytes(owner_end) + bytes(other_end) +
          bytes(incident_start) + bytes(incident) + bytes(cell_start_);
 }

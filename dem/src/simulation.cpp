@@ -424,66 +424,114 @@ void Simulation::refresh_extents() {
 void Simulation::pair_forces(int begin, int end, double dt, PairBlock& block) {
   const bool batched = particle_law_.blockable();
   block.law.size = 0;
-  for (int i = begin; i < end; ++i) {
-    const BallExtent& a_at = extent_[index(i)];
-    double* dissipated = dissipated_[index(i)].data();
-    for (int p = list_.start[index(i)]; p < list_.start[index(i) + 1]; ++p) {
-      const int j = list_.other[index(p)];
-      const BallExtent& b_at = extent_[index(j)];
-      const Eigen::Vector3d d = a_at.position_m - b_at.position_m;
-      const double reach = a_at.radius_m + b_at.radius_m;
-      const double distance2 = d.squaredNorm();
-      ContactState& state = list_.history[index(p)];
-      if (distance2 >= reach * reach) {
-        if (list_.touching[index(p)] != 0) {  // a contact that ended loses its history
-          flush_pairs(block, dt);              // the waiting ones add their dissipation first
-          end_contact(state, dissipated);
-          list_.touching[index(p)] = 0;
-          list_.end_load[index(list_.owner_end[index(p)])] = EndLoad{};
-          list_.end_load[index(list_.other_end[index(p)])] = EndLoad{};
-        }
-        continue;
-      }
-      list_.touching[index(p)] = 1;
-      const PairConstants& k = list_.constants[index(p)];
-      const Sphere& a = spheres_[index(i)];
-      const Sphere& b = spheres_[index(j)];
-      if (batched) {
-        const int c = block.law.size++;
-        block.pair[c] = p;
-        block.owner[c] = i;
-        const Eigen::Vector3d dv = a.velocity_m_s - b.velocity_m_s;
-        const Eigen::Vector3d arm = a.radius_m * a.angular_velocity_rad_s + b.radius_m * b.angular_velocity_rad_s;
-        for (int x = 0; x < 3; ++x) {
-          block.offset_m[x][c] = d[x];
-          block.velocity_m_s[x][c] = dv[x];
-          block.spin_arm_m_s[x][c] = arm[x];
-          block.law.spring_m[x][c] = state.tangential_spring_m[x];
-        }
-        block.distance2_m2[c] = distance2;
-        block.reach_m[c] = reach;
-        block.radius_i_m[c] = a.radius_m;
-        block.radius_j_m[c] = b.radius_m;
-        block.law.tangential_stiffness_n_m[c] = state.tangential_stiffness_n_m;
-        block.law.effective_radius_m[c] = k.effective_radius_m;
-        block.law.effective_mass_kg[c] = k.effective_mass_kg;
-        if (block.law.size == PairBlock::kCapacity) flush_pairs(block, dt);
-        continue;
-      }
-      const double distance = std::sqrt(distance2);
-      const Eigen::Vector3d normal = (1.0 / distance) * d;  // from b to a
-      // w_a x (-r_a n) - w_b x (r_b n), as one cross product.
-      const Eigen::Vector3d v_rel = a.velocity_m_s - b.velocity_m_s -
-                                    (a.radius_m * a.angular_velocity_rad_s + b.radius_m * b.angular_velocity_rad_s).cross(normal);
-      ContactResult r;
-      particle_law_.update({normal, reach - distance, v_rel, a.angular_velocity_rad_s - b.angular_velocity_rad_s,
-                            k.effective_radius_m, k.effective_mass_kg, dt},
-                           state, r);
-      add_dissipation(dissipated, r);
-      const Eigen::Vector3d lever = normal.cross(r.tangential_force_n);  // (-r n) x t = -r (n x t) on either ball
-      set_pair_load(index(p), r.force_n, r.rolling_torque_nm - a.radius_m * lever,
-                    -r.rolling_torque_nm - b.radius_m * lever);
+  // A contact that ended loses its history; the waiting ones add their dissipation first.
+  const auto end_pair = [&](int p, double* dissipated) {
+    if (list_.touching[index(p)] == 0) return;
+    flush_pairs(block, dt);
+    end_contact(list_.history[index(p)], dissipated);
+    list_.touching[index(p)] = 0;
+    list_.end_load[index(list_.owner_end[index(p)])] = EndLoad{};
+    list_.end_load[index(list_.other_end[index(p)])] = EndLoad{};
+  };
+  // A touching pair into the block.
+  const auto enqueue = [&](int i, int p, const Eigen::Vector3d& d, double distance2, double reach) {
+    const int j = list_.other[index(p)];
+    const ContactState& state = list_.history[index(p)];
+    const PairConstants& k = list_.constants[index(p)];
+    const Sphere& a = spheres_[index(i)];
+    const Sphere& b = spheres_[index(j)];
+    const int c = block.law.size++;
+    block.pair[c] = p;
+    block.owner[c] = i;
+    const Eigen::Vector3d dv = a.velocity_m_s - b.velocity_m_s;
+    const Eigen::Vector3d arm = a.radius_m * a.angular_velocity_rad_s + b.radius_m * b.angular_velocity_rad_s;
+    for (int x = 0; x < 3; ++x) {
+      block.offset_m[x][c] = d[x];
+      block.velocity_m_s[x][c] = dv[x];
+      block.spin_arm_m_s[x][c] = arm[x];
+      block.law.spring_m[x][c] = state.tangential_spring_m[x];
     }
+    block.distance2_m2[c] = distance2;
+    block.reach_m[c] = reach;
+    block.radius_i_m[c] = a.radius_m;
+    block.radius_j_m[c] = b.radius_m;
+    block.law.tangential_stiffness_n_m[c] = state.tangential_stiffness_n_m;
+    block.law.effective_radius_m[c] = k.effective_radius_m;
+    block.law.effective_mass_kg[c] = k.effective_mass_kg;
+    if (block.law.size == PairBlock::kCapacity) flush_pairs(block, dt);
+  };
+  // The whole update of one touching pair (laws with rolling resistance).
+  const auto update_one = [&](int i, int p, const Eigen::Vector3d& d, double distance2, double reach, double* dissipated) {
+    const int j = list_.other[index(p)];
+    ContactState& state = list_.history[index(p)];
+    const PairConstants& k = list_.constants[index(p)];
+    const Sphere& a = spheres_[index(i)];
+    const Sphere& b = spheres_[index(j)];
+    const double distance = std::sqrt(distance2);
+    const Eigen::Vector3d normal = (1.0 / distance) * d;  // from b to a
+    // w_a x (-r_a n) - w_b x (r_b n), as one cross product.
+    const Eigen::Vector3d v_rel = a.velocity_m_s - b.velocity_m_s -
+                                  (a.radius_m * a.angular_velocity_rad_s + b.radius_m * b.angular_velocity_rad_s).cross(normal);
+    ContactResult r;
+    particle_law_.update({normal, reach - distance, v_rel, a.angular_velocity_rad_s - b.angular_velocity_rad_s,
+                          k.effective_radius_m, k.effective_mass_kg, dt},
+                         state, r);
+    add_dissipation(dissipated, r);
+    const Eigen::Vector3d lever = normal.cross(r.tangential_force_n);  // (-r n) x t = -r (n x t) on either ball
+    set_pair_load(index(p), r.force_n, r.rolling_torque_nm - a.radius_m * lever, -r.rolling_torque_nm - b.radius_m * lever);
+  };
+  // The pairs that balls begin .. end own are one run of the list; it is walked in chunks: first
+  // every candidate's distance, without a branch (whether a candidate touches follows no pattern a
+  // branch predictor could learn, and rows are too short for their loops' exits to be predicted),
+  // the touching ones noted in order; then the noted ones, in order. A chunk in which a contact
+  // ended is walked pair by pair instead, so that the ended history's energy is booked between the
+  // contacts before and after it, as always.
+  constexpr int kChunk = 32;
+  int hit[kChunk];
+  double offset[3][kChunk], distance2[kChunk], reach[kChunk];
+  const int last = list_.start[index(end)];
+  for (int chunk = list_.start[index(begin)]; chunk < last; chunk += kChunk) {
+    const int chunk_end = std::min(chunk + kChunk, last);
+    int hits = 0;
+    bool ended = false;
+    for (int p = chunk; p < chunk_end; ++p) {
+      const BallExtent& a_at = extent_[index(list_.owner[index(p)])];
+      const BallExtent& b_at = extent_[index(list_.other[index(p)])];
+      const double dx = a_at.position_m[0] - b_at.position_m[0], dy = a_at.position_m[1] - b_at.position_m[1],
+                   dz = a_at.position_m[2] - b_at.position_m[2];
+      const double r = a_at.radius_m + b_at.radius_m;
+      const double d2 = dx * dx + dy * dy + dz * dz;  // as Eigen's squaredNorm: (x + y) + z
+      const bool touching = !(d2 >= r * r);
+      ended = ended | (!touching & (list_.touching[index(p)] != 0));
+      offset[0][hits] = dx;
+      offset[1][hits] = dy;
+      offset[2][hits] = dz;
+      distance2[hits] = d2;
+      reach[hits] = r;
+      hit[hits] = p;
+      hits += touching ? 1 : 0;
+    }
+    const auto touch = [&](int h) {
+      const int p = hit[h], i = list_.owner[index(p)];
+      list_.touching[index(p)] = 1;
+      const Eigen::Vector3d d(offset[0][h], offset[1][h], offset[2][h]);
+      if (batched) {
+        enqueue(i, p, d, distance2[h], reach[h]);
+      } else {
+        update_one(i, p, d, distance2[h], reach[h], dissipated_[index(i)].data());
+      }
+    };
+    if (ended) {
+      for (int p = chunk, h = 0; p < chunk_end; ++p) {
+        if (h < hits && hit[h] == p) {
+          touch(h++);
+        } else {
+          end_pair(p, dissipated_[index(list_.owner[index(p)])].data());
+        }
+      }
+      continue;
+    }
+    for (int h = 0; h < hits; ++h) touch(h);
   }
   flush_pairs(block, dt);
 }

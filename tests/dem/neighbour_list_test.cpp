@@ -75,6 +75,7 @@ void expect_matches_naive(const Built& b, double skin) {
     for (int p = l.start[i]; p < l.start[i + 1]; ++p) {
       const int owner = b.ids[i], other = l.other_id[at(p)];
       EXPECT_EQ(other, b.ids[at(l.other[at(p)])]);
+      EXPECT_EQ(l.owner[at(p)], static_cast<int>(i));  // the row's own slot
       EXPECT_TRUE(NeighbourList::owns(owner, other)) << owner << " " << other;
       EXPECT_GT(other, previous);  // rows in the other ball's id order
       previous = other;

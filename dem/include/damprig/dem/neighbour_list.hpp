@@ -48,9 +48,10 @@ class NeighbourList {
   void build(const std::vector<Sphere>& balls, const std::vector<int>& ids, const std::vector<double>& mass_kg,
              double skin_m, const std::vector<int>& old_slot_of_id);
 
-  // Pairs owned by slot i: start[i] .. start[i + 1]; the other ball's slot, id, constants, history
-  // and contact flag (1 while touching).
-  std::vector<int> start, other, other_id;
+  // Pairs owned by slot i: start[i] .. start[i + 1]; the owner's slot (i again, so that the pair
+  // pass can walk many rows as one run), the other ball's slot, id, constants, history and contact
+  // flag (1 while touching).
+  std::vector<int> start, owner, other, other_id;
   std::vector<PairConstants> constants;
   std::vector<ContactHistory> history;
   std::vector<char> touching;
