@@ -14,9 +14,11 @@ Runs, on this machine, one after the other:
 Prints the tables of docs/dem-validation.md and the README's DEM rows (markdown).
 With --speed-rounds N only the speed is measured, N rounds in which the two codes run alternately
 (this machine's timings drift by tens of per cent between runs: a ratio is taken within a round):
-the 1000-ball bed (ours on 1 thread, LIGGGHTS, ours on 1 thread, on 2 threads, on 1 thread; ours
-against LIGGGHTS is the mean of the runs before and after LIGGGHTS, 2 threads against 1 uses the
-runs before and after the 2-thread one, so that a drift within the round cancels) and the
+the 1000-ball bed (ours on 1 thread, LIGGGHTS, ours on 1 thread, on 2 threads, on 1 thread, then
+two one-thread runs at once; ours against LIGGGHTS is the mean of the runs before and after
+LIGGGHTS, 2 threads against 1 uses the runs before and after the 2-thread one, so that a drift
+within the round cancels; the two runs at once, summed, are what the machine's two vCPUs give two
+independent jobs, the ceiling for two threads) and the
 calibration's small bed, data/dem/B_3mm.toml's 54 balls after settling (bracketed likewise; ours: the release and decay on the SDOF beam in the
 rotating frame; LIGGGHTS: the same bed in a fixed container under the same body force, primitive
 walls, at our time step), in simulated seconds per second. LIGGGHTS runs
@@ -231,6 +233,14 @@ def ours_bench(env, pattern):
     return json.loads(out)["benchmarks"][0]
 
 
+def ours_bench_twice_at_once(env, pattern):
+    """Two copies of one benchmark started together: what the machine gives two independent
+    one-thread jobs, the ceiling for two threads (a VM's two vCPUs may share a core)."""
+    command = [os.path.join(BUILD, "bench", "dem_bench"), "--benchmark_format=json", f"--benchmark_filter={pattern}"]
+    jobs = [subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True) for _ in range(2)]
+    return [json.loads(job.communicate()[0])["benchmarks"][0] for job in jobs]
+
+
 def speed_rounds(rounds):
     bed = os.environ.get("DAMPRIG_DEM_BED", os.path.join(WORK, "bed_1000x3mm.csv"))
     sample = os.path.join(WORK, "sample_bed.csv")
@@ -261,8 +271,9 @@ def speed_rounds(rounds):
         "fix side all wall/gran model hertz tangential history primitive type 2 xcylinder 0.01 0.0 0.0\n"
         f"fix integr all nve/sphere\nthermo 10000\nrun 200\nrun {small_steps}\n")
     print("| round | 1000 balls: damprig 1 thread | LIGGGHTS | ratio | damprig 2 threads | 1 -> 2 threads "
+          "| two 1-thread runs at once | the machine's 1 -> 2 | threads / machine "
           "| 54 balls (B_3mm): damprig [simulated s/s] | LIGGGHTS [simulated s/s] | ratio |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in range(1, rounds + 1):
         # Ours just before and just after LIGGGHTS, averaged: a drift of the machine's speed during
         # the round (this VM's drifts by tens of per cent within minutes) cancels to first order.
@@ -274,13 +285,18 @@ def speed_rounds(rounds):
         two = ours_bench(env, "BM_SettledBed/2/")["particle_steps_per_s"]
         again = ours_bench(env, "BM_SettledBed/1/")["particle_steps_per_s"]
         scaling = two / (0.5 * (after + again))
+        # What two cores give here: two independent one-thread runs at once, summed, against the
+        # same one-thread figure. Two threads cannot beat it; their ratio to it is the threads' own
+        # efficiency.
+        pair = sum(b["particle_steps_per_s"] for b in ours_bench_twice_at_once(env, "BM_SettledBed/1/"))
+        ceiling = pair / (0.5 * (after + again))
         small_before = ours_bench(env, "BM_CaseDecay")["simulated_s_per_s"]
         theirs_small = loop_rate(liggghts(f"sample_{r}", small)) / len(rows) * dt
         ours_small = 0.5 * (small_before + ours_bench(env, "BM_CaseDecay")["simulated_s_per_s"])
         print(f"<!-- round {r}: ours 1 thread {before / 1e6:.2f} M before, {after / 1e6:.2f} M after LIGGGHTS, "
               f"{again / 1e6:.2f} M after the 2-thread run -->", flush=True)
         print(f"| {r} | {one / 1e6:.2f} M | {theirs / 1e6:.2f} M | {one / theirs:.2f}x | {two / 1e6:.2f} M | "
-              f"{scaling:.2f}x | {ours_small:.4f} | {theirs_small:.4f} | {ours_small / theirs_small:.2f}x |", flush=True)
+              f"{scaling:.2f}x | {pair / 1e6:.2f} M | {ceiling:.2f}x | {two / pair:.2f} | {ours_small:.4f} | {theirs_small:.4f} | {ours_small / theirs_small:.2f}x |", flush=True)
     print(f"\nmemory (ours): {big_memory:.0f} B per ball on the 1000-ball bed, {first['bytes_per_particle']:.0f} B per "
           f"ball on the 54-ball bed; the small bed's time step {dt:.4g} s")
 
