@@ -11,16 +11,23 @@ target_compile_definitions(damprig_test_support PUBLIC
   DAMPRIG_EXECUTABLE="$<TARGET_FILE:damprig>")
 damprig_target_options(damprig_test_support)
 
-# damprig_add_test(NAME SOURCES ... [LIBRARIES ...] [LABELS ...]): one test executable per module.
+# damprig_add_test(NAME SOURCES ... [LIBRARIES ...] [LABELS ...] [SLOW FILTER]): one test executable
+# per module; the tests that the GoogleTest filter SLOW matches (long DEM runs) are labelled slow
+# instead, so that the sanitizer pass (-LE slow) leaves them to the strict pass.
 function(damprig_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBRARIES;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "" "SLOW" "SOURCES;LIBRARIES;LABELS" ${ARGN})
   if(NOT ARG_LABELS)
     set(ARG_LABELS unit)
   endif()
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE damprig_test_support GTest::gtest_main ${ARG_LIBRARIES})
   damprig_target_options(${name})
-  gtest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABELS}" DISCOVERY_TIMEOUT 60)
+  if(ARG_SLOW)
+    gtest_discover_tests(${name} TEST_FILTER "-${ARG_SLOW}" PROPERTIES LABELS "${ARG_LABELS}" DISCOVERY_TIMEOUT 60)
+    gtest_discover_tests(${name} TEST_FILTER "${ARG_SLOW}" PROPERTIES LABELS "slow" DISCOVERY_TIMEOUT 60)
+  else()
+    gtest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABELS}" DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 damprig_add_test(analytic_signal_test SOURCES reduce/analytic_signal_test.cpp LIBRARIES damprig::reduce)
@@ -77,7 +84,10 @@ add_library(damprig_test_hdf5 STATIC support/hdf5_peek.cpp)
 target_link_libraries(damprig_test_hdf5 PUBLIC damprig_test_support ${HDF5_C_LIBRARIES})
 target_include_directories(damprig_test_hdf5 SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
 damprig_target_options(damprig_test_hdf5)
-damprig_add_test(dem_bed_state_test SOURCES dem/bed_state_test.cpp LIBRARIES damprig::dem ${HDF5_C_LIBRARIES})
+# The restart test and the twin experiment run 95 s and 103 s under the sanitizers (a third of that
+# pass); the other bed-state and calibration tests take the same restore and fit paths there.
+damprig_add_test(dem_bed_state_test SOURCES dem/bed_state_test.cpp LIBRARIES damprig::dem ${HDF5_C_LIBRARIES}
+  SLOW "BedState.RestoreAndContinueGivesTheBitsOfAnUninterruptedRun")
 target_include_directories(dem_bed_state_test SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 damprig_add_test(dem_cli_test SOURCES tools/dem_cli_test.cpp LIBRARIES nlohmann_json::nlohmann_json damprig_test_hdf5
   LABELS "cli")
@@ -86,7 +96,8 @@ add_dependencies(dem_cli_test damprig)
 # The calibration (dem_fit): the config file, the amplitude bins, and the twin experiment.
 damprig_add_test(dem_fit_config_test SOURCES dem_fit/fit_config_test.cpp LIBRARIES damprig::dem_fit)
 damprig_add_test(dem_fit_damping_curve_test SOURCES dem_fit/damping_curve_test.cpp LIBRARIES damprig::dem_fit)
-damprig_add_test(dem_fit_calibration_test SOURCES dem_fit/calibration_test.cpp LIBRARIES damprig::dem_fit)
+damprig_add_test(dem_fit_calibration_test SOURCES dem_fit/calibration_test.cpp LIBRARIES damprig::dem_fit
+  SLOW "Calibration.TwinExperimentRecoversTheRestitutionWithinItsUncertainty")
 damprig_add_test(dem_fit_cli_test SOURCES tools/dem_fit_cli_test.cpp LIBRARIES nlohmann_json::nlohmann_json damprig_test_hdf5
   LABELS "cli")
 add_dependencies(dem_fit_cli_test damprig)
