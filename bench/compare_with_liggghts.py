@@ -227,17 +227,19 @@ def beds():
           f"{(b['centre_height_m'] - zc) / zc * 100:+.2f} % |")
 
 
+def bench_command(pattern):
+    return [os.path.join(BUILD, "bench", "dem_bench"), "--benchmark_format=json", f"--benchmark_filter={pattern}"]
+
+
 def ours_bench(env, pattern):
-    out = subprocess.run([os.path.join(BUILD, "bench", "dem_bench"), "--benchmark_format=json",
-                          f"--benchmark_filter={pattern}"], env=env, check=True, capture_output=True, text=True).stdout
+    out = subprocess.run(bench_command(pattern), env=env, check=True, capture_output=True, text=True).stdout
     return json.loads(out)["benchmarks"][0]
 
 
 def ours_bench_twice_at_once(env, pattern):
     """Two copies of one benchmark started together: what the machine gives two independent
     one-thread jobs, the ceiling for two threads (a VM's two vCPUs may share a core)."""
-    command = [os.path.join(BUILD, "bench", "dem_bench"), "--benchmark_format=json", f"--benchmark_filter={pattern}"]
-    jobs = [subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True) for _ in range(2)]
+    jobs = [subprocess.Popen(bench_command(pattern), env=env, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True) for _ in range(2)]
     return [json.loads(job.communicate()[0])["benchmarks"][0] for job in jobs]
 
 

@@ -62,6 +62,18 @@ void write_back(const ContactBlock& k, int c, ContactHistory& state, double* d) 
   d[3] += 0.0;
 }
 
+// Where a ball's centre x lies against the walls moved by `offset`: its height above a plane, and
+// its offset from a cylinder's axis, across the axis (shared by the wall pass and the wall gaps).
+double height_above(const PlaneWall& p, const Eigen::Vector3d& x, const Eigen::Vector3d& offset) {
+  return (x - p.point_m - offset).dot(p.normal);
+}
+
+Eigen::Vector3d across_axis(const CylinderWall& c, const Eigen::Vector3d& x, const Eigen::Vector3d& offset) {
+  Eigen::Vector3d radial = x - c.point_m - offset;
+  radial -= radial.dot(c.axis) * c.axis;
+  return radial;
+}
+
 }  // namespace
 
 // Ball-ball contacts waiting for their update, with what the update and its write-back need.
@@ -548,11 +560,9 @@ void Simulation::measure_wall_gaps(double skin_m) {
   for (std::size_t i = 0; i < spheres_.size(); ++i) {
     const Sphere& a = spheres_[i];
     double gap = std::numeric_limits<double>::infinity();
-    for (const PlaneWall& p : setup_.planes) gap = std::min(gap, (a.position_m - p.point_m - wall_offset).dot(p.normal) - a.radius_m);
+    for (const PlaneWall& p : setup_.planes) gap = std::min(gap, height_above(p, a.position_m, wall_offset) - a.radius_m);
     for (const CylinderWall& c : setup_.cylinders) {
-      Eigen::Vector3d radial = a.position_m - c.point_m - wall_offset;
-      radial -= radial.dot(c.axis) * c.axis;
-      gap = std::min(gap, c.radius_m - a.radius_m - radial.norm());
+      gap = std::min(gap, c.radius_m - a.radius_m - across_axis(c, a.position_m, wall_offset).norm());
     }
     wall_gap_[i] = gap;
   }
@@ -629,12 +639,11 @@ void Simulation::wall_forces(int begin, int end, double dt, WallBlock& block) {
       load.torque_nm = (-a.radius_m * normal).cross(r.tangential_force_n) + r.rolling_torque_nm;
     };
     for (const PlaneWall& p : setup_.planes) {
-      wall_contact(p.normal, a.radius_m - (a.position_m - p.point_m - wall_offset).dot(p.normal));
+      wall_contact(p.normal, a.radius_m - height_above(p, a.position_m, wall_offset));
       ++w;
     }
     for (const CylinderWall& c : setup_.cylinders) {
-      Eigen::Vector3d radial = a.position_m - c.point_m - wall_offset;
-      radial -= radial.dot(c.axis) * c.axis;
+      const Eigen::Vector3d radial = across_axis(c, a.position_m, wall_offset);
       const double clear = c.radius_m - a.radius_m;
       if (clear > 0.0 && radial.squaredNorm() < clear * clear) {  // clear of the side wall
         wall_contact(radial, 0.0);
@@ -901,8 +910,8 @@ double Simulation::memory_bytes_per_particle() const {
   const auto bytes = [](const auto& v) { return static_cast<double>(v.capacity() * sizeof(v[0])); };
   const double total = bytes(spheres_) + bytes(mass_) + bytes(inertia_) + bytes(inverse_mass_) + bytes(inverse_inertia_) +
                        bytes(force_) + bytes(torque_) + bytes(start_position_) + bytes(build_position_) +
-                       list_.memory_bytes() + bytes(id_) + bytes(slot_) + bytes(wall_state_) + bytes(wall_load_) + bytes(extent_) + bytes(wall_gap_) + bytes(ball_wall_force_) +
-                       bytes(dissipated_);
+                       list_.memory_bytes() + bytes(id_) + bytes(slot_) + bytes(extent_) + bytes(wall_state_) +
+                       bytes(wall_load_) + bytes(wall_gap_) + bytes(ball_wall_force_) + bytes(dissipated_);
   return total / static_cast<double>(spheres_.size());
 }
 
