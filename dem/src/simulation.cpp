@@ -36,8 +36,6 @@ void end_contact(ContactHistory& c, double* d) {
 // again (the machine's load changes).
 constexpr long kTimedBlockSteps = 1000;
 constexpr long kRetimeEvery = 32;
-// Steps between the threads' cuts by their measured times (and after every rebuild).
-constexpr long kBalanceSteps = 250;
 
 std::size_t index(int i) { return static_cast<std::size_t>(i); }
 
@@ -161,7 +159,7 @@ Simulation::Simulation(SimulationSetup setup, const BedState& state, Restoring)
     const std::size_t k = index(slot_[id]);
     force_[k] = state.force_n[id];
     torque_[k] = state.torque_nm[id];
-    ball_wall_force_[id] = state.wall_force_n[id];
+    ball_wall_force_[k] = state.wall_force_n[id];
     dissipated_[k] = state.dissipated_j[id];
   }
   for (const WallHistory& w : state.walls) {
@@ -246,7 +244,7 @@ BedState Simulation::state() const {
     s.balls.push_back(spheres_[i]);
     s.force_n.push_back(force_[i]);
     s.torque_nm.push_back(torque_[i]);
-    s.wall_force_n.push_back(ball_wall_force_[index(id_[i])]);
+    s.wall_force_n.push_back(ball_wall_force_[i]);
     s.reference_position_m.push_back(start_position_[i]);
     s.dissipated_j.push_back(dissipated_[i]);
     for (std::size_t w = 0; w < walls_; ++w) {
@@ -370,6 +368,7 @@ void Simulation::build_neighbour_list() {
   permute(force_);
   permute(torque_);
   permute(start_position_);
+  permute(ball_wall_force_);
   permute(dissipated_);
   permute(id_);
   if (walls_ > 0) {
@@ -680,12 +679,12 @@ void Simulation::gather_forces(int i) {
   }
   force_[s] = f;
   torque_[s] = t;
-  ball_wall_force_[index(id_[s])] = on_walls;
+  ball_wall_force_[s] = on_walls;
 }
 
 void Simulation::sum_wall_force() {
   wall_force_.setZero();
-  for (const Eigen::Vector3d& f : ball_wall_force_) wall_force_ += f;  // in id order
+  for (int k : slot_) wall_force_ += ball_wall_force_[index(k)];  // in id order
 }
 
 void Simulation::run(double dt, long steps, double max_impact_speed_m_s) {
@@ -798,77 +797,39 @@ void Simulation::step_loop(double dt, long steps, int threads) {
   std::vector<double> moved_by_thread(index(threads), 0.0);
   std::vector<int> bounds(index(threads) + 1, n), pair_bounds(index(threads) + 1, n);
   bounds[0] = pair_bounds[0] = 0;
-  // The weights are estimates; each thread also times its share of both phases, and the cuts scale
-  // each ball's weight by the time per unit of weight its thread took since the last cut, so that a
-  // thread that runs slower (a core shared with other work, colder caches) is given less. Which
-  // thread sums what changes no number.
-  if (phase_rate_.size() != 2 * index(threads)) phase_rate_.assign(2 * index(threads), 0.0);
-  struct alignas(64) PhaseClock {  // one cache line per thread
-    double busy[2] = {0.0, 0.0};   // pair phase, update phase [s]
-    double weight[2] = {0.0, 0.0};
-  };
-  std::vector<PhaseClock> clock(index(threads));
-  const auto cut_by = [&](std::vector<int>& at, int phase, const auto& weight) {
-    const double* rate = phase_rate_.data() + index(phase) * index(threads);
-    const bool measured = std::all_of(rate, rate + threads, [](double r) { return r > 0.0; });
-    std::vector<double> w(index(n));
+  const auto cut_by = [&](std::vector<int>& at, const auto& weight) {
     double total = 0.0;
-    for (int i = 0, t = 0; i < n; ++i) {
-      while (i >= at[index(t) + 1]) ++t;  // ball i's thread under the cut before
-      w[index(i)] = weight(i) * (measured ? rate[t] : 1.0);
-      total += w[index(i)];
-    }
+    for (int i = 0; i < n; ++i) total += weight(i);
     double sum = 0.0;
     int t = 1;
     for (int i = 0; i < n && t < threads; ++i) {
-      sum += w[index(i)];
+      sum += weight(i);
       while (t < threads && sum >= total * t / threads) at[index(t++)] = i + 1;
     }
     while (t < threads) at[index(t++)] = n;
     at[index(threads)] = n;
-    for (t = 0; t < threads; ++t) {
-      clock[index(t)].weight[phase] = 0.0;
-      clock[index(t)].busy[phase] = 0.0;
-      for (int i = at[index(t)]; i < at[index(t) + 1]; ++i) clock[index(t)].weight[phase] += weight(i);
-    }
   };
   const auto cut = [&] {
     if (threads == 1) return;
-    cut_by(pair_bounds, 0, [&](int i) {
+    cut_by(pair_bounds, [&](int i) {
       double w = 1.0;
       for (int p = list_.start[index(i)]; p < list_.start[index(i) + 1]; ++p) w += list_.touching[index(p)] != 0 ? 5.0 : 1.0;
       return w;
     });
-    cut_by(bounds, 1, [&](int i) {
+    cut_by(bounds, [&](int i) {
       double w = 3.0 + (list_.incident_start[index(i) + 1] - list_.incident_start[index(i)]);
       for (std::size_t k = 0; k < walls_; ++k) w += wall_state_[index(i) * walls_ + k].overlap_m > 0.0 ? 5.0 : 0.5;
       return w;
     });
   };
-  // The time per unit of weight, moved at most 25 % from the last estimate per measurement, so
-  // that one disturbed block (a preemption) moves the cut only a little.
-  const auto measure_rates = [&] {
-    for (int phase = 0; phase < 2; ++phase) {
-      for (int t = 0; t < threads; ++t) {
-        const PhaseClock& c = clock[index(t)];
-        if (!(c.weight[phase] > 0.0 && c.busy[phase] > 0.0)) continue;
-        double& rate = phase_rate_[index(phase) * index(threads) + index(t)];
-        const double now = c.busy[phase] / c.weight[phase];
-        rate = rate > 0.0 ? std::clamp(now, rate / 1.25, rate * 1.25) : now;
-      }
-    }
-  };
   cut();
   long cut_at = rebuilds_;
-  long timed_since_cut = 0;
   const auto largest = [&] { return *std::max_element(moved_by_thread.begin(), moved_by_thread.end()); };
   const auto rebuild_and_cut = [&](double moved2) {
     between(moved2);
-    if (rebuilds_ != cut_at || timed_since_cut >= kBalanceSteps) {
-      if (timed_since_cut >= kBalanceSteps / 4) measure_rates();
+    if (rebuilds_ != cut_at) {
       cut();
       cut_at = rebuilds_;
-      timed_since_cut = 0;
     }
   };
   // Each ball's second half-kick of one step and first half-kick and drift of the next are one loop
@@ -897,17 +858,10 @@ void Simulation::step_loop(double dt, long steps, int threads) {
     moved_by_thread[me] = moved2;
     barrier();
     by_one([&] { rebuild_and_cut(largest()); });
-    const auto now = [] {
-      if constexpr (kParallel) return omp_get_wtime();
-      return 0.0;
-    };
     for (long step = 0; step < steps; ++step) {
       const bool last = step + 1 == steps;
-      const double started = now();
       pair_forces(pair_bounds[me], pair_bounds[me + 1], dt, block);
-      const double paired = now();
       barrier();
-      const double resumed = now();
       moved2 = 0.0;
       const int begin = bounds[me], end = bounds[me + 1];  // read before the single may recut them
       wall_forces(begin, end, dt, wall_block);
@@ -916,12 +870,9 @@ void Simulation::step_loop(double dt, long steps, int threads) {
         if (!last) moved2 = std::max(moved2, first_half(i));
       }
       moved_by_thread[me] = moved2;
-      clock[me].busy[0] += paired - started;
-      clock[me].busy[1] += now() - resumed;
       barrier();
       by_one([&] {
         finish();
-        ++timed_since_cut;
         if (!last) rebuild_and_cut(largest());
       });
     }

@@ -256,10 +256,7 @@ class Simulation {
   // the wall pass skips the balls that cannot have reached a wall since (measure_wall_gaps).
   std::vector<double> wall_gap_;
   double wall_build_y_ = 0.0, wall_margin_ = 0.0;
-  // On each ball from all walls, by id, not slot: the container's update sums it in id order on one
-  // thread, which so reads the array in memory order (a slot-ordered array read in id order cost a
-  // cache miss per ball, half of them from the other thread's cache).
-  std::vector<Eigen::Vector3d> ball_wall_force_;
+  std::vector<Eigen::Vector3d> ball_wall_force_;  // on ball i from all walls
   std::vector<DissipationRecord> dissipated_;     // per ball, since the start
   std::size_t walls_ = 0;
   long rebuilds_ = 0;
@@ -267,9 +264,6 @@ class Simulation {
   double y_ = 0.0, y_dot_ = 0.0, damper_dissipated_ = 0.0;
   double container_work_ = 0.0, container_power_ = 0.0;  // on the balls by a driven container [J, W]
   double serial_step_s_ = -1.0, threaded_step_s_ = -1.0;  // measured wall time per step
-  // Each thread's measured time per unit of the cuts' weight [s], the pair phase's threads and then
-  // the update phase's (0 until measured); the threads' cuts follow it (step_loop).
-  std::vector<double> phase_rate_;
   long timed_blocks_ = 0, threaded_steps_ = 0, serial_steps_ = 0;
   double stable_step_speed_ = -1.0, stable_step_ = 0.0;  // cache of stable_time_step_s
   Eigen::Vector3d wall_force_ = Eigen::Vector3d::Zero();
