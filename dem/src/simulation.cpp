@@ -64,11 +64,17 @@ void write_back(const ContactBlock& k, int c, ContactHistory& state, double* d) 
 
 // Where a ball's centre x lies against the walls moved by `offset`: its height above a plane, and
 // its offset from a cylinder's axis, across the axis (shared by the wall pass and the wall gaps).
-double height_above(const PlaneWall& p, const Eigen::Vector3d& x, const Eigen::Vector3d& offset) {
+// Always inlined, as body_acceleration and gather_forces below: GCC 12 called them from the step
+// loop and the wall pass, which cost 1.5-2 % of a step.
+[[gnu::always_inline]] inline double height_above(const PlaneWall& p,
+                                                  const Eigen::Vector3d& x,
+                                                  const Eigen::Vector3d& offset) {
   return (x - p.point_m - offset).dot(p.normal);
 }
 
-Eigen::Vector3d across_axis(const CylinderWall& c, const Eigen::Vector3d& x, const Eigen::Vector3d& offset) {
+[[gnu::always_inline]] inline Eigen::Vector3d across_axis(const CylinderWall& c,
+                                                          const Eigen::Vector3d& x,
+                                                          const Eigen::Vector3d& offset) {
   Eigen::Vector3d radial = x - c.point_m - offset;
   radial -= radial.dot(c.axis) * c.axis;
   return radial;
@@ -309,7 +315,7 @@ void Simulation::update_container_kinematics(double t) {
   y_dot_ = harmonic->velocity_m_s(t);
 }
 
-Eigen::Vector3d Simulation::body_acceleration(std::size_t i) const {
+[[gnu::always_inline]] inline Eigen::Vector3d Simulation::body_acceleration(std::size_t i) const {
   Eigen::Vector3d a = setup_.body_acceleration_m_s2;
   const double omega = setup_.rotation_speed_rad_s;
   if (omega != 0.0) {
@@ -659,7 +665,7 @@ void Simulation::wall_forces(int begin, int end, double dt, WallBlock& block) {
   flush_walls(block, dt);
 }
 
-void Simulation::gather_forces(int i) {
+[[gnu::always_inline]] inline void Simulation::gather_forces(int i) {
   const std::size_t s = index(i);
   Eigen::Vector3d f = mass_[s] * body_acceleration(s);
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
