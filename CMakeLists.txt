@@ -7,6 +7,9 @@ option(DAMPRIG_WARNINGS_AS_ERRORS "Turn compiler warnings into errors (CI turns 
 option(DAMPRIG_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 option(DAMPRIG_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
 option(DAMPRIG_BUILD_BENCH "Build the Google Benchmark programs in bench/" ${PROJECT_IS_TOP_LEVEL})
+option(DAMPRIG_NATIVE_ARCH
+  "Compile for this machine's processor (-march=native: AVX2 where it has it): a faster DEM, the same numbers, a binary for this processor only"
+  OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

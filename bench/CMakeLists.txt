@@ -34,3 +34,9 @@ if(TARGET damprig_test_support)
   target_link_libraries(decay_edge_accuracy PRIVATE damprig::reduce damprig_test_support)
   damprig_target_options(decay_edge_accuracy)
 endif()
+
+# A short DEM run's numbers as one hash: CI compares the default build's with a
+# DAMPRIG_NATIVE_ARCH build's (.ci/run).
+add_executable(dem_fingerprint dem_fingerprint.cpp)
+target_link_libraries(dem_fingerprint PRIVATE damprig::dem)
+damprig_target_options(dem_fingerprint)
