@@ -1,29 +1,25 @@
-// The numbers of a short DEM run as one 64-bit hash, to compare two builds of damprig (CI compares
+// The numbers of a short DEM run as a SHA-256 hash, to compare two builds of damprig (CI compares
 // the default build with a DAMPRIG_NATIVE_ARCH one): data/dem/B_3mm.toml shortened to 0.02 s of
 // settling, a 0.01 s ramp, a 0.005 s hold and 0.02 s of decay, once as shipped (the contact blocks)
 // and once with rolling resistance (the one-contact update). Same hash, same bits.
 //
 // usage: dem_fingerprint CASE.toml
-#include <cstdint>
 #include <cstdio>
-#include <cstring>
 #include <exception>
+#include <string>
 #include <vector>
 
+#include "damprig/core/output_file.hpp"
 #include "damprig/dem/procedure.hpp"
 
 namespace {
 
 using namespace damprig::dem;
 
-// FNV-1a over the bytes of each double.
-struct Fingerprint {
-  std::uint64_t hash = 14695981039346656037ull;
-  void add(double x) {
-    unsigned char bytes[sizeof x];
-    std::memcpy(bytes, &x, sizeof x);
-    for (unsigned char b : bytes) hash = (hash ^ b) * 1099511628211ull;
-  }
+// The bytes of every double, in order (hashed with the provenance's SHA-256).
+struct RunBytes {
+  std::string bytes;
+  void add(double x) { bytes.append(reinterpret_cast<const char*>(&x), sizeof x); }
   void add(const std::vector<double>& v) {
     for (double x : v) add(x);
   }
@@ -32,13 +28,13 @@ struct Fingerprint {
   }
 };
 
-std::uint64_t fingerprint(DemCase c) {
+std::string fingerprint(DemCase c) {
   c.settle_max_s = 0.02;
   c.ramp_s = 0.01;
   c.hold_min_s = c.hold_max_s = 0.005;
   c.decay_s = 0.02;
   const DemRunResult r = run_dem_case(beam_at_speed(c));
-  Fingerprint f;
+  RunBytes f;
   f.add(r.tip_displacement_m);
   f.add(r.kinetic_energy_j);
   f.add(r.dissipated_energy_j);
@@ -49,7 +45,7 @@ std::uint64_t fingerprint(DemCase c) {
     f.add(s.angular_velocity_rad_s);
   }
   f.add(r.energy_balance_error);
-  return f.hash;
+  return damprig::sha256_text(f.bytes);
 }
 
 }  // namespace
@@ -61,10 +57,10 @@ int main(int argc, char** argv) {
   }
   try {
     DemCase c = read_dem_case(argv[1]);
-    std::printf("%s as given: %016llx\n", argv[1], static_cast<unsigned long long>(fingerprint(c)));
+    std::printf("%s as given: %s\n", argv[1], fingerprint(c).c_str());
     c.rolling = RollingModel::kElasticPlastic;
     c.ball_ball.rolling_friction = c.ball_wall.rolling_friction = 0.05;
-    std::printf("%s with rolling resistance: %016llx\n", argv[1], static_cast<unsigned long long>(fingerprint(c)));
+    std::printf("%s with rolling resistance: %s\n", argv[1], fingerprint(c).c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "dem_fingerprint: %s\n", e.what());
     return 1;
