@@ -102,7 +102,10 @@ void ContactLaw::update_block(ContactBlock& b, double dt) const {
       tangential2[kCap];
   double exact[kCap];  // 1 where the spring needs the exact rotation
   const double mu = properties_.friction;
-#pragma omp simd
+  // How many contacts need each rare branch: a block with none skips its scalar pass (a count of
+  // 0 and 1 is exact in any order, so that the reductions stay vector).
+  double exacts = 0.0, slides = 0.0;
+#pragma omp simd reduction(+ : exacts)
   for (int c = 0; c < n; ++c) {
     const double nx = b.normal[0][c], ny = b.normal[1][c], nz = b.normal[2][c];
     const double vx = b.velocity_m_s[0][c], vy = b.velocity_m_s[1][c], vz = b.velocity_m_s[2][c];
@@ -132,14 +135,15 @@ void ContactLaw::update_block(ContactBlock& b, double dt) const {
     projected[2][c] = rotate ? pz : sz;
     factor[c] = (rotate & series) ? series_factor : 1.0;
     exact[c] = (rotate & !series) ? 1.0 : 0.0;
+    exacts += exact[c];
   }
-  for (int c = 0; c < n; ++c) {
+  for (int c = 0; c < n && exacts > 0.0; ++c) {
     if (exact[c] == 0.0) continue;
     const double projected2 = projected[0][c] * projected[0][c] + projected[1][c] * projected[1][c] +
                               projected[2][c] * projected[2][c];
     if (projected2 > 0.0) factor[c] = std::sqrt(length2[c] / projected2);
   }
-#pragma omp simd
+#pragma omp simd reduction(+ : slides)
   for (int c = 0; c < n; ++c) {
     // (A factor of 1 leaves the spring's bits as they are.)
     const double sx = projected[0][c] * factor[c] + vt[0][c] * dt;
@@ -156,14 +160,17 @@ void ContactLaw::update_block(ContactBlock& b, double dt) const {
     b.tangential_force_n[2][c] = fz;
     limit[c] = mu * std::abs(normal_force[c]);
     tangential2[c] = fx * fx + fy * fy + fz * fz;
+    slides += tangential2[c] > limit[c] * limit[c] ? 1.0 : 0.0;
   }
-  for (int c = 0; c < n; ++c) {
+  for (int c = 0; c < n && slides > 0.0; ++c) {
     if (!(tangential2[c] > limit[c] * limit[c])) continue;
     // Coulomb: the force capped, the spring set to follow it.
     const double cap = limit[c] / std::sqrt(tangential2[c]);
     for (int x = 0; x < 3; ++x) b.tangential_force_n[x][c] *= cap;
+    const bool stiff = kt[c] > 0.0;
+    const double compliance = stiff ? -1.0 / kt[c] : 0.0;  // one division, not one a component
     for (int x = 0; x < 3; ++x) {
-      b.spring_m[x][c] = kt[c] > 0.0 ? (-1.0 / kt[c]) * (b.tangential_force_n[x][c] + gt[c] * vt[x][c]) : 0.0;
+      b.spring_m[x][c] = stiff ? compliance * (b.tangential_force_n[x][c] + gt[c] * vt[x][c]) : 0.0;
     }
   }
 #pragma omp simd

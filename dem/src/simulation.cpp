@@ -174,6 +174,7 @@ Simulation::Simulation(SimulationSetup setup, const BedState& state, Restoring)
     }
     wall_state_[index(slot_[index(w.ball)]) * walls_ + index(w.wall)] = w.history;
   }
+  note_wall_contacts();
   // Each pair's history goes to the row of the ball that owns it (build_neighbour_list).
   for (const PairHistory& p : state.pairs) {
     if (p.first < 0 || p.second < 0 || index(p.first) >= n || index(p.second) >= n || p.first == p.second) {
@@ -229,6 +230,7 @@ void Simulation::initialise(const BedState& state) {
   force_.assign(n, Eigen::Vector3d::Zero());
   torque_.assign(n, Eigen::Vector3d::Zero());
   wall_state_.assign(n * walls_, ContactState{});
+  wall_touching_.assign(n, 0);
   wall_load_.assign(n * walls_, EndLoad{});
   ball_wall_force_.assign(n, Eigen::Vector3d::Zero());
   dissipated_.assign(n, DissipationRecord{});
@@ -379,6 +381,7 @@ void Simulation::build_neighbour_list() {
   permute(id_);
   if (walls_ > 0) {
     permute(wall_state_, walls_);
+    permute(wall_touching_);
     permute(wall_load_, walls_);
   }
   for (int k = 0; k < n; ++k) slot_[index(id_[index(k)])] = k;
@@ -602,14 +605,11 @@ void Simulation::wall_forces(int begin, int end, double dt, WallBlock& block) {
   const double drift = wall_margin_ + std::abs(y_ - wall_build_y_);
   for (int i = begin; i < end; ++i) {
     const std::size_t s = index(i);
-    if (wall_gap_[s] > drift) {
-      bool touching = false;
-      for (std::size_t w = 0; w < walls_; ++w) touching = touching || wall_state_[s * walls_ + w].overlap_m > 0.0;
-      if (!touching) continue;
-    }
+    if (wall_gap_[s] > drift && wall_touching_[s] == 0) continue;
     const Sphere& a = spheres_[s];
     double* dissipated = dissipated_[s].data() + kSlots;
     std::size_t w = 0;
+    bool touching = false;  // any wall after this step
     const auto wall_contact = [&](const Eigen::Vector3d& normal, double overlap) __attribute__((always_inline)) {
       ContactState& state = wall_state_[s * walls_ + w];
       if (overlap <= 0.0) {
@@ -619,6 +619,7 @@ void Simulation::wall_forces(int begin, int end, double dt, WallBlock& block) {
         }
         return;
       }
+      touching = true;
       const Eigen::Vector3d v_rel = a.velocity_m_s - wall_velocity + a.angular_velocity_rad_s.cross(-a.radius_m * normal);
       if (batched) {
         const int c = block.law.size++;
@@ -661,8 +662,17 @@ void Simulation::wall_forces(int begin, int end, double dt, WallBlock& block) {
                    rho > 0.0 ? a.radius_m - (c.radius_m - rho) : 0.0);  // normal points inwards
       ++w;
     }
+    wall_touching_[s] = touching ? 1 : 0;
   }
   flush_walls(block, dt);
+}
+
+void Simulation::note_wall_contacts() {
+  for (std::size_t s = 0; s < spheres_.size(); ++s) {
+    bool touching = false;
+    for (std::size_t w = 0; w < walls_; ++w) touching = touching || wall_state_[s * walls_ + w].overlap_m > 0.0;
+    wall_touching_[s] = touching ? 1 : 0;
+  }
 }
 
 [[gnu::always_inline]] inline void Simulation::gather_forces(int i) {
@@ -676,7 +686,7 @@ void Simulation::wall_forces(int begin, int end, double dt, WallBlock& block) {
     t += load.torque_nm;
   }
   Eigen::Vector3d on_walls = Eigen::Vector3d::Zero();
-  for (std::size_t w = 0; w < walls_; ++w) {
+  for (std::size_t w = 0; w < walls_ && wall_touching_[s] != 0; ++w) {
     if (!(wall_state_[s * walls_ + w].overlap_m > 0.0)) continue;
     const EndLoad& load = wall_load_[s * walls_ + w];
     f += load.force_n;
@@ -917,7 +927,7 @@ double Simulation::memory_bytes_per_particle() const {
   const double total = bytes(spheres_) + bytes(mass_) + bytes(inertia_) + bytes(inverse_mass_) + bytes(inverse_inertia_) +
                        bytes(force_) + bytes(torque_) + bytes(start_position_) + bytes(build_position_) +
                        list_.memory_bytes() + bytes(id_) + bytes(slot_) + bytes(extent_) + bytes(wall_state_) +
-                       bytes(wall_load_) + bytes(wall_gap_) + bytes(ball_wall_force_) + bytes(dissipated_);
+                       bytes(wall_load_) + bytes(wall_gap_) + bytes(wall_touching_) + bytes(ball_wall_force_) + bytes(dissipated_);
   return total / static_cast<double>(spheres_.size());
 }
 

@@ -223,6 +223,8 @@ class Simulation {
   struct WallBlock;
   void wall_forces(int begin, int end, double dt, WallBlock& block);
   void flush_walls(WallBlock& block, double dt);
+  // wall_touching_ from the wall contacts' histories (a restored bed).
+  void note_wall_contacts();
   // Ball i's force and torque: body force, its pairs' loads by the other ball's id, its walls'.
   void gather_forces(int i);
   void sum_wall_force();
@@ -255,6 +257,9 @@ class Simulation {
   // Each slot's clearance from the walls at the last rebuild [m], with y and half the skin then:
   // the wall pass skips the balls that cannot have reached a wall since (measure_wall_gaps).
   std::vector<double> wall_gap_;
+  // Whether each slot touched a wall after the last wall pass: a ball clear of the walls by its
+  // gap, with none to end, is skipped on one load.
+  std::vector<char> wall_touching_;
   double wall_build_y_ = 0.0, wall_margin_ = 0.0;
   std::vector<Eigen::Vector3d> ball_wall_force_;  // on ball i from all walls
   std::vector<DissipationRecord> dissipated_;     // per ball, since the start
