@@ -849,8 +849,9 @@ void Simulation::step_loop(double dt, long steps, int threads) {
     }
   };
   // Each ball's second half-kick of one step and first half-kick and drift of the next are one loop
-  // (they need only that ball's force), so that a step has three synchronisation points: after the
-  // pair forces, after the balls' update, and after the container's update and any rebuild.
+  // (they need only that ball's force), so that a step has two synchronisation points, after the
+  // pair forces and after the balls' update, and a third after the container's update only when
+  // the neighbour list is rebuilt.
   const auto team = [&] {
     PairBlock block;  // each thread's own
     WallBlock wall_block;
@@ -887,10 +888,18 @@ void Simulation::step_loop(double dt, long steps, int threads) {
       }
       moved_by_thread[me] = moved2;
       barrier();
-      by_one([&] {
+      // Every thread sees whether a rebuild is due (the same maximum). If not, the container's
+      // update needs no barrier after it: one thread does it while the others begin the next pair
+      // pass, which does not read the container (its wall pass, behind the next barrier, does).
+      if (!last && largest() > half_skin * half_skin) {
+        by_one([&] {
+          finish();
+          rebuild_and_cut(largest());
+        });
+      } else if (me == 0) {
         finish();
-        if (!last) rebuild_and_cut(largest());
-      });
+        if (!last) between(0.0);
+      }
     }
   };
   if constexpr (kParallel) {
