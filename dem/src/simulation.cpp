@@ -686,12 +686,14 @@ void Simulation::note_wall_contacts() {
     t += load.torque_nm;
   }
   Eigen::Vector3d on_walls = Eigen::Vector3d::Zero();
-  for (std::size_t w = 0; w < walls_ && wall_touching_[s] != 0; ++w) {
-    if (!(wall_state_[s * walls_ + w].overlap_m > 0.0)) continue;
-    const EndLoad& load = wall_load_[s * walls_ + w];
-    f += load.force_n;
-    t += load.torque_nm;
-    on_walls -= load.force_n;
+  if (wall_touching_[s] != 0) {
+    for (std::size_t w = 0; w < walls_; ++w) {
+      if (!(wall_state_[s * walls_ + w].overlap_m > 0.0)) continue;
+      const EndLoad& load = wall_load_[s * walls_ + w];
+      f += load.force_n;
+      t += load.torque_nm;
+      on_walls -= load.force_n;
+    }
   }
   force_[s] = f;
   torque_[s] = t;
@@ -776,14 +778,14 @@ void Simulation::step_loop(double dt, long steps, int threads) {
     extent_[index(i)].position_m = s.position_m;
     return (s.position_m - build_position_[index(i)]).squaredNorm();
   };
-  const auto between = [&](double moved2) {
+  const auto between = [&](bool rebuild) {
     if (sdof) {
       y_dot_ += 0.5 * dt * container_acceleration();
       y_ += dt * y_dot_;
     }
     time_s_ += dt;
     update_container_kinematics(time_s_);
-    if (moved2 > half_skin * half_skin) build_neighbour_list();
+    if (rebuild) build_neighbour_list();
   };
   const auto second_half = [&](int i) {
     gather_forces(i);
@@ -840,9 +842,13 @@ void Simulation::step_loop(double dt, long steps, int threads) {
   };
   cut();
   long cut_at = rebuilds_;
-  const auto largest = [&] { return *std::max_element(moved_by_thread.begin(), moved_by_thread.end()); };
-  const auto rebuild_and_cut = [&](double moved2) {
-    between(moved2);
+  // A rebuild is due once two balls may have closed the skin: each moved more than half of it (the
+  // largest displacement of any thread; every thread reads the same answer).
+  const auto rebuild_due = [&] {
+    return *std::max_element(moved_by_thread.begin(), moved_by_thread.end()) > half_skin * half_skin;
+  };
+  const auto between_and_cut = [&](bool rebuild) {
+    between(rebuild);
     if (rebuilds_ != cut_at) {
       cut();
       cut_at = rebuilds_;
@@ -874,7 +880,7 @@ void Simulation::step_loop(double dt, long steps, int threads) {
     for (int i = bounds[me]; i < bounds[me + 1]; ++i) moved2 = std::max(moved2, first_half(i));
     moved_by_thread[me] = moved2;
     barrier();
-    by_one([&] { rebuild_and_cut(largest()); });
+    by_one([&] { between_and_cut(rebuild_due()); });
     for (long step = 0; step < steps; ++step) {
       const bool last = step + 1 == steps;
       pair_forces(pair_bounds[me], pair_bounds[me + 1], dt, block);
@@ -888,17 +894,17 @@ void Simulation::step_loop(double dt, long steps, int threads) {
       }
       moved_by_thread[me] = moved2;
       barrier();
-      // Every thread sees whether a rebuild is due (the same maximum). If not, the container's
-      // update needs no barrier after it: one thread does it while the others begin the next pair
-      // pass, which does not read the container (its wall pass, behind the next barrier, does).
-      if (!last && largest() > half_skin * half_skin) {
+      // Without a rebuild the container's update needs no barrier after it: one thread does it
+      // while the others begin the next pair pass, which does not read the container (its wall
+      // pass, behind the next barrier, does).
+      if (!last && rebuild_due()) {
         by_one([&] {
           finish();
-          rebuild_and_cut(largest());
+          between_and_cut(true);
         });
       } else if (me == 0) {
         finish();
-        if (!last) between(0.0);
+        if (!last) between(false);
       }
     }
   };
