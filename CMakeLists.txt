@@ -30,15 +30,6 @@ find_package(Threads REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
-# Version and commit for provenance in every result file.
-execute_process(COMMAND git rev-parse HEAD
-  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-  OUTPUT_VARIABLE DAMPRIG_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE
-  ERROR_QUIET RESULT_VARIABLE _git_result)
-if(NOT _git_result EQUAL 0 OR DAMPRIG_GIT_COMMIT STREQUAL "")
-  set(DAMPRIG_GIT_COMMIT "unknown")
-endif()
-
 add_subdirectory(libreduce)
 add_subdirectory(rig)
 add_subdirectory(dem)

@@ -1,7 +1,15 @@
 # damprig::core: what every damprig library shares and none owns: the error type and checks, the
 # version for provenance, atomic result files with input checksums, unknown-key messages, and (private
 # to the project) the RAII layer over the HDF5 C API that rig and dem write their files with.
-configure_file(src/version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
+# The version and the commit for provenance, stamped at every build (cmake/damprig_version.cmake):
+# once at configure time, so that the file exists, and again before each build of the library.
+set(_stamp_args -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DTEMPLATE=${CMAKE_CURRENT_SOURCE_DIR}/src/version.cpp.in
+  -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/version.cpp -DPROJECT_VERSION=${PROJECT_VERSION})
+execute_process(COMMAND ${CMAKE_COMMAND} ${_stamp_args} -P ${PROJECT_SOURCE_DIR}/cmake/damprig_version.cmake)
+add_custom_target(damprig_version_stamp
+  COMMAND ${CMAKE_COMMAND} ${_stamp_args} -P ${PROJECT_SOURCE_DIR}/cmake/damprig_version.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
+  COMMENT "Stamping the commit into version.cpp" VERBATIM)
 
 add_library(damprig_core
   src/config_keys.cpp
@@ -11,6 +19,7 @@ add_library(damprig_core
   src/parallel_jobs.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
 add_library(damprig::core ALIAS damprig_core)
+add_dependencies(damprig_core damprig_version_stamp)
 set_target_properties(damprig_core PROPERTIES OUTPUT_NAME damprig_core EXPORT_NAME core)
 target_include_directories(damprig_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -28,6 +28,27 @@ std::string read_text(const fs::path& path) {
 
 fs::path scratch(const std::string& name) { return scratch_path("damprig_cli_test", name); }
 
+// Provenance names the code a result came from: the commit the sources were at when the binary
+// was built, marked dirty when tracked files differed, as git itself tells it (a commit taken at
+// configure time once went stale after the next commit and an incremental build).
+TEST(CliVersion, NamesTheCommitTheBinaryWasBuiltFrom) {
+  const fs::path source = fs::path(DAMPRIG_DATA_DIR).parent_path();
+  ProcessResult head, changes;
+  try {
+    head = run_program({"git", "-C", source.string(), "rev-parse", "HEAD"});
+    changes = run_program({"git", "-C", source.string(), "status", "--porcelain", "--untracked-files=no"});
+  } catch (const std::runtime_error&) {
+    GTEST_SKIP() << "git is not installed";
+  }
+  std::string expected = "unknown";
+  if (head.exit_code == 0 && changes.exit_code == 0) {
+    expected = head.out.substr(0, head.out.find('\n')) + (changes.out.empty() ? "" : "-dirty");
+  }
+  const auto version = run_damprig({"--version"});
+  ASSERT_EQ(version.exit_code, 0) << version.err;
+  EXPECT_NE(version.out.find("(commit " + expected + ")"), std::string::npos) << version.out;
+}
+
 TEST(CliDecay, ReleaseRecordGivesTheTrueDampingAndFrequency) {
   const auto t = truth()["release_15hz.csv"];
   const auto result = run_damprig({"decay", data_path("decays/release_15hz.csv"), "--rotation-speed-rev-s",
