@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -49,7 +50,8 @@ void add_dissipation(double* d, const ContactResult& r) {
 }
 
 // Contact c of a block: a 3-vector result, and its history and dissipation put back where
-// update() and add_dissipation() leave them (rolling adds its zero, which keeps a -0 sum's bits).
+// update() and add_dissipation() leave them. (add_dissipation also adds the rolling slot's zero:
+// that changes a sum's bits only where it is -0, which no blockable law, without rolling, makes.)
 Eigen::Vector3d block_vector(const double (&v)[3][ContactBlock::kCapacity], int c) { return {v[0][c], v[1][c], v[2][c]}; }
 
 void write_back(const ContactBlock& k, int c, ContactHistory& state, double* d) {
@@ -59,7 +61,6 @@ void write_back(const ContactBlock& k, int c, ContactHistory& state, double* d) 
   d[0] += k.normal_damping_j[c];
   d[1] += k.tangential_damping_j[c];
   d[2] += k.friction_j[c];
-  d[3] += 0.0;
 }
 
 // Where a ball's centre x lies against the walls moved by `offset`: its height above a plane, and
@@ -225,6 +226,7 @@ void Simulation::initialise(const BedState& state) {
   damper_dissipated_ = state.container_damper_dissipated_j;
   container_work_ = state.container_work_j;
   walls_ = setup_.planes.size() + setup_.cylinders.size();
+  DAMPRIG_CHECK(walls_ <= kMaxWalls, walls_, " walls: at most ", kMaxWalls, " (a ball's wall contacts are one 32-bit mask)");
   const std::size_t n = spheres_.size();
   update_container_kinematics(time_s_);
   force_.assign(n, Eigen::Vector3d::Zero());
@@ -609,7 +611,7 @@ void Simulation::wall_forces(int begin, int end, double dt, WallBlock& block) {
     const Sphere& a = spheres_[s];
     double* dissipated = dissipated_[s].data() + kSlots;
     std::size_t w = 0;
-    bool touching = false;  // any wall after this step
+    std::uint32_t touching = 0;  // the walls touched after this step, a bit each
     const auto wall_contact = [&](const Eigen::Vector3d& normal, double overlap) __attribute__((always_inline)) {
       ContactState& state = wall_state_[s * walls_ + w];
       if (overlap <= 0.0) {
@@ -619,7 +621,7 @@ void Simulation::wall_forces(int begin, int end, double dt, WallBlock& block) {
         }
         return;
       }
-      touching = true;
+      touching |= std::uint32_t{1} << w;
       const Eigen::Vector3d v_rel = a.velocity_m_s - wall_velocity + a.angular_velocity_rad_s.cross(-a.radius_m * normal);
       if (batched) {
         const int c = block.law.size++;
@@ -662,16 +664,18 @@ void Simulation::wall_forces(int begin, int end, double dt, WallBlock& block) {
                    rho > 0.0 ? a.radius_m - (c.radius_m - rho) : 0.0);  // normal points inwards
       ++w;
     }
-    wall_touching_[s] = touching ? 1 : 0;
+    wall_touching_[s] = touching;
   }
   flush_walls(block, dt);
 }
 
 void Simulation::note_wall_contacts() {
   for (std::size_t s = 0; s < spheres_.size(); ++s) {
-    bool touching = false;
-    for (std::size_t w = 0; w < walls_; ++w) touching = touching || wall_state_[s * walls_ + w].overlap_m > 0.0;
-    wall_touching_[s] = touching ? 1 : 0;
+    std::uint32_t touching = 0;
+    for (std::size_t w = 0; w < walls_; ++w) {
+      if (wall_state_[s * walls_ + w].overlap_m > 0.0) touching |= std::uint32_t{1} << w;
+    }
+    wall_touching_[s] = touching;
   }
 }
 
@@ -686,14 +690,12 @@ void Simulation::note_wall_contacts() {
     t += load.torque_nm;
   }
   Eigen::Vector3d on_walls = Eigen::Vector3d::Zero();
-  if (wall_touching_[s] != 0) {
-    for (std::size_t w = 0; w < walls_; ++w) {
-      if (!(wall_state_[s * walls_ + w].overlap_m > 0.0)) continue;
-      const EndLoad& load = wall_load_[s * walls_ + w];
-      f += load.force_n;
-      t += load.torque_nm;
-      on_walls -= load.force_n;
-    }
+  // The walls touched, in ascending order as before (the lowest bit first).
+  for (std::uint32_t touched = wall_touching_[s]; touched != 0; touched &= touched - 1) {
+    const EndLoad& load = wall_load_[s * walls_ + index(std::countr_zero(touched))];
+    f += load.force_n;
+    t += load.torque_nm;
+    on_walls -= load.force_n;
   }
   force_[s] = f;
   torque_[s] = t;

@@ -257,6 +257,49 @@ TEST(Simulation, AWallThatMovesOntoABallAtRestPushesIt) {
   EXPECT_GT(sim.spheres()[0].position_m.z(), kRadius + 2e-3);
 }
 
+// A ball pressed into the far corner of a box (walls 1, 3 and 5 of six: every wall's contact is
+// found and summed, whatever its index) feels, at rest, the three Hertz forces
+// 4/3 E* sqrt(R) delta^(3/2) along the walls' normals, and the walls feel the opposite.
+TEST(Simulation, ABallInACornerFeelsEveryWallItTouches) {
+  const double side = 0.01;
+  SimulationSetup s = wall_setup(NormalModel::kHertzMindlin, 0.8, 0.3);
+  s.planes.clear();
+  for (int axis = 0; axis < 3; ++axis) {
+    const Eigen::Vector3d e = Eigen::Vector3d::Unit(axis);
+    s.planes.push_back({Eigen::Vector3d::Zero(), e});  // walls 0, 2, 4
+    s.planes.push_back({side * e, -e});                 // walls 1, 3, 5
+  }
+  const Eigen::Vector3d overlap(1e-6, 2e-6, 4e-6);
+  Sphere ball;
+  ball.radius_m = kRadius;
+  ball.position_m = Eigen::Vector3d::Constant(side - kRadius) + overlap;
+  const Simulation sim(s, {ball});
+  // 1/E* = (1 - nu^2)/E for the ball and again for the wall: steel on steel.
+  const double e_star = 200e9 / (2.0 * (1.0 - 0.3 * 0.3));
+  const BedState state = sim.state();
+  ASSERT_EQ(state.walls.size(), 3U);
+  for (int axis = 0; axis < 3; ++axis) {
+    const double hertz = 4.0 / 3.0 * e_star * std::sqrt(kRadius) * std::pow(overlap[axis], 1.5);
+    EXPECT_NEAR(state.force_n[0][axis], -hertz, 1e-9 * hertz) << "axis " << axis;
+    EXPECT_NEAR(sim.wall_force_n()[axis], hertz, 1e-9 * hertz) << "axis " << axis;
+  }
+  EXPECT_EQ(sim.contacts(), 3U);
+}
+
+TEST(Simulation, MoreWallsThanAMaskHoldsAreRefused) {
+  SimulationSetup s = wall_setup(NormalModel::kHertzMindlin, 0.8);
+  s.planes.assign(Simulation::kMaxWalls + 1, PlaneWall{});
+  Sphere ball;
+  ball.radius_m = kRadius;
+  ball.position_m = {0.0, 0.0, 2.0 * kRadius};
+  try {
+    const Simulation sim(s, {ball});
+    FAIL() << "33 walls were accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("33 walls: at most 32"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Simulation, TooLargeATimeStepIsRefusedWithTheLimit) {
   Sphere ball;
   ball.radius_m = kRadius;

@@ -36,6 +36,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "damprig/dem/bed_state.hpp"
@@ -154,6 +155,9 @@ struct EnergyState {
 
 class Simulation {
  public:
+  // Planes and cylinders together.
+  static constexpr std::size_t kMaxWalls = 32;
+
   // Balls at rest (or with the velocities given), no contact history; the forces are evaluated.
   Simulation(SimulationSetup setup, std::vector<Sphere> spheres);
   // Continues from `state` (a saved bed, or state() of another simulation with the same balls):
@@ -257,9 +261,10 @@ class Simulation {
   // Each slot's clearance from the walls at the last rebuild [m], with y and half the skin then:
   // the wall pass skips the balls that cannot have reached a wall since (measure_wall_gaps).
   std::vector<double> wall_gap_;
-  // Whether each slot touched a wall after the last wall pass: a ball clear of the walls by its
-  // gap, with none to end, is skipped on one load.
-  std::vector<char> wall_touching_;
+  // The walls each slot touched after the last wall pass, bit w for wall w: a ball clear of the
+  // walls by its gap, with none to end, is skipped on one load, and the force sum visits only the
+  // walls touched.
+  std::vector<std::uint32_t> wall_touching_;
   double wall_build_y_ = 0.0, wall_margin_ = 0.0;
   std::vector<Eigen::Vector3d> ball_wall_force_;  // on ball i from all walls
   std::vector<DissipationRecord> dissipated_;     // per ball, since the start
