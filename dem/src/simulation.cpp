@@ -54,6 +54,18 @@ void add_dissipation(double* d, const ContactResult& r) {
 // that changes a sum's bits only where it is -0, which no blockable law, without rolling, makes.)
 Eigen::Vector3d block_vector(const double (&v)[3][ContactBlock::kCapacity], int c) { return {v[0][c], v[1][c], v[2][c]}; }
 
+// u x v as Eigen evaluates it, component by component. The hot loops take cross products this
+// way and store the components where they go: Eigen's cross product went through a stack
+// temporary written as scalars and read back as a pair, a failed store-to-load forward that took
+// most of the wall write-back's time and a fifth of the wall pass's (perf, B_3mm's decay).
+struct Components {
+  double x, y, z;
+};
+
+[[gnu::always_inline]] inline Components cross(double u0, double u1, double u2, double v0, double v1, double v2) {
+  return {u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0};
+}
+
 void write_back(const ContactBlock& k, int c, ContactHistory& state, double* d) {
   state.tangential_spring_m = block_vector(k.spring_m, c);
   state.tangential_stiffness_n_m = k.tangential_stiffness_n_m[c];
@@ -421,10 +433,23 @@ void Simulation::flush_pairs(PairBlock& b, double dt) {
   for (int c = 0; c < n; ++c) {
     const std::size_t p = index(b.pair[c]);
     write_back(k, c, list_.history[p], dissipated_[index(b.owner[c])].data());
-    // (-r n) x t = -r (n x t) on either ball; the rolling torque is zero.
-    const Eigen::Vector3d lever = block_vector(k.normal, c).cross(block_vector(k.tangential_force_n, c));
-    set_pair_load(p, block_vector(k.force_n, c), Eigen::Vector3d::Zero() - b.radius_i_m[c] * lever,
-                  -Eigen::Vector3d::Zero() - b.radius_j_m[c] * lever);
+    // (-r n) x t = -r (n x t) on either ball, from the zero of the rolling torque: 0 - r_i (n x t)
+    // on the owner, -0 - r_j (n x t) on the other ball.
+    const Components lever = cross(k.normal[0][c], k.normal[1][c], k.normal[2][c], k.tangential_force_n[0][c],
+                                   k.tangential_force_n[1][c], k.tangential_force_n[2][c]);
+    const double r_i = b.radius_i_m[c], r_j = b.radius_j_m[c];
+    EndLoad& mine = list_.end_load[index(list_.owner_end[p])];
+    EndLoad& theirs = list_.end_load[index(list_.other_end[p])];
+    for (int x = 0; x < 3; ++x) {
+      mine.force_n[x] = k.force_n[x][c];
+      theirs.force_n[x] = -k.force_n[x][c];
+    }
+    mine.torque_nm[0] = 0.0 - r_i * lever.x;
+    mine.torque_nm[1] = 0.0 - r_i * lever.y;
+    mine.torque_nm[2] = 0.0 - r_i * lever.z;
+    theirs.torque_nm[0] = -0.0 - r_j * lever.x;
+    theirs.torque_nm[1] = -0.0 - r_j * lever.y;
+    theirs.torque_nm[2] = -0.0 - r_j * lever.z;
   }
   k.size = 0;
 }
@@ -589,8 +614,13 @@ void Simulation::flush_walls(WallBlock& b, double dt) {
     write_back(k, c, wall_state_[s * walls_ + w], dissipated_[s].data() + kSlots);
     EndLoad& load = wall_load_[s * walls_ + w];
     load.force_n = block_vector(k.force_n, c);
-    load.torque_nm = (-b.radius_m[c] * block_vector(k.normal, c)).cross(block_vector(k.tangential_force_n, c)) +
-                     Eigen::Vector3d::Zero();
+    // (-r n) x t + 0 (the rolling torque's zero, as update() adds it).
+    const double r = -b.radius_m[c];
+    const Components torque = cross(r * k.normal[0][c], r * k.normal[1][c], r * k.normal[2][c], k.tangential_force_n[0][c],
+                                    k.tangential_force_n[1][c], k.tangential_force_n[2][c]);
+    load.torque_nm[0] = torque.x + 0.0;
+    load.torque_nm[1] = torque.y + 0.0;
+    load.torque_nm[2] = torque.z + 0.0;
   }
   k.size = 0;
 }
@@ -622,7 +652,12 @@ void Simulation::wall_forces(int begin, int end, double dt, WallBlock& block) {
         return;
       }
       touching |= std::uint32_t{1} << w;
-      const Eigen::Vector3d v_rel = a.velocity_m_s - wall_velocity + a.angular_velocity_rad_s.cross(-a.radius_m * normal);
+      // v - v_wall + w x (-r n), component by component (see cross above).
+      const double minus_r = -a.radius_m;
+      const Components spin = cross(a.angular_velocity_rad_s[0], a.angular_velocity_rad_s[1], a.angular_velocity_rad_s[2],
+                                    minus_r * normal[0], minus_r * normal[1], minus_r * normal[2]);
+      const double v_rel[3] = {(a.velocity_m_s[0] - wall_velocity[0]) + spin.x, (a.velocity_m_s[1] - wall_velocity[1]) + spin.y,
+                               (a.velocity_m_s[2] - wall_velocity[2]) + spin.z};
       if (batched) {
         const int c = block.law.size++;
         block.ball[c] = i;
@@ -641,7 +676,9 @@ void Simulation::wall_forces(int begin, int end, double dt, WallBlock& block) {
         return;
       }
       ContactResult r;
-      wall_law_.update({normal, overlap, v_rel, a.angular_velocity_rad_s, a.radius_m, mass_[s], dt}, state, r);
+      wall_law_.update({normal, overlap, Eigen::Vector3d(v_rel[0], v_rel[1], v_rel[2]), a.angular_velocity_rad_s, a.radius_m,
+                        mass_[s], dt},
+                       state, r);
       add_dissipation(dissipated, r);
       EndLoad& load = wall_load_[s * walls_ + w];
       load.force_n = r.force_n;
