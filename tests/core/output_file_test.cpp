@@ -16,7 +16,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path scratch(const std::string& name) { return damprig::testing::scratch_path("damprig_output_file_test", name); }
+// A folder of the running test's own: ctest runs these tests as separate processes side by side,
+// and the tests that count a folder's files saw each other's files in a shared one (a CI run failed
+// CompleteFileAppearsAndNoTemporaryStays with 3 files where it expected 1).
+fs::path scratch(const std::string& name) {
+  const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  return damprig::testing::scratch_path("damprig_output_file_test/" + test, name);
+}
 
 std::size_t files_in(const fs::path& dir) {
   return static_cast<std::size_t>(std::distance(fs::directory_iterator(dir), fs::directory_iterator()));
