@@ -66,6 +66,20 @@ struct Components {
   return {u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0};
 }
 
+Components components(const Eigen::Vector3d& v) { return {v[0], v[1], v[2]}; }
+
+// Pair p's load on its two balls, component by component: the force on the owner (the other
+// ball gets minus it) and each ball's torque.
+void set_pair_load(NeighbourList& list, std::size_t p, const Components& force_on_owner, const Components& torque_on_owner,
+                   const Components& torque_on_other) {
+  EndLoad& mine = list.end_load[static_cast<std::size_t>(list.owner_end[p])];
+  EndLoad& theirs = list.end_load[static_cast<std::size_t>(list.other_end[p])];
+  mine.force_n = {force_on_owner.x, force_on_owner.y, force_on_owner.z};
+  theirs.force_n = {-force_on_owner.x, -force_on_owner.y, -force_on_owner.z};
+  mine.torque_nm = {torque_on_owner.x, torque_on_owner.y, torque_on_owner.z};
+  theirs.torque_nm = {torque_on_other.x, torque_on_other.y, torque_on_other.z};
+}
+
 void write_back(const ContactBlock& k, int c, ContactHistory& state, double* d) {
   state.tangential_spring_m = block_vector(k.spring_m, c);
   state.tangential_stiffness_n_m = k.tangential_stiffness_n_m[c];
@@ -438,30 +452,11 @@ void Simulation::flush_pairs(PairBlock& b, double dt) {
     const Components lever = cross(k.normal[0][c], k.normal[1][c], k.normal[2][c], k.tangential_force_n[0][c],
                                    k.tangential_force_n[1][c], k.tangential_force_n[2][c]);
     const double r_i = b.radius_i_m[c], r_j = b.radius_j_m[c];
-    EndLoad& mine = list_.end_load[index(list_.owner_end[p])];
-    EndLoad& theirs = list_.end_load[index(list_.other_end[p])];
-    for (int x = 0; x < 3; ++x) {
-      mine.force_n[x] = k.force_n[x][c];
-      theirs.force_n[x] = -k.force_n[x][c];
-    }
-    mine.torque_nm[0] = 0.0 - r_i * lever.x;
-    mine.torque_nm[1] = 0.0 - r_i * lever.y;
-    mine.torque_nm[2] = 0.0 - r_i * lever.z;
-    theirs.torque_nm[0] = -0.0 - r_j * lever.x;
-    theirs.torque_nm[1] = -0.0 - r_j * lever.y;
-    theirs.torque_nm[2] = -0.0 - r_j * lever.z;
+    set_pair_load(list_, p, {k.force_n[0][c], k.force_n[1][c], k.force_n[2][c]},
+                  {0.0 - r_i * lever.x, 0.0 - r_i * lever.y, 0.0 - r_i * lever.z},
+                  {-0.0 - r_j * lever.x, -0.0 - r_j * lever.y, -0.0 - r_j * lever.z});
   }
   k.size = 0;
-}
-
-void Simulation::set_pair_load(std::size_t p, const Eigen::Vector3d& force_on_owner, const Eigen::Vector3d& torque_on_owner,
-                               const Eigen::Vector3d& torque_on_other) {
-  EndLoad& mine = list_.end_load[index(list_.owner_end[p])];
-  mine.force_n = force_on_owner;
-  mine.torque_nm = torque_on_owner;
-  EndLoad& theirs = list_.end_load[index(list_.other_end[p])];
-  theirs.force_n = -force_on_owner;
-  theirs.torque_nm = torque_on_other;
 }
 
 void Simulation::refresh_extents() {
@@ -526,7 +521,8 @@ void Simulation::pair_forces(int begin, int end, double dt, PairBlock& block) {
                          state, r);
     add_dissipation(dissipated, r);
     const Eigen::Vector3d lever = normal.cross(r.tangential_force_n);  // (-r n) x t = -r (n x t) on either ball
-    set_pair_load(index(p), r.force_n, r.rolling_torque_nm - a.radius_m * lever, -r.rolling_torque_nm - b.radius_m * lever);
+    set_pair_load(list_, index(p), components(r.force_n), components(r.rolling_torque_nm - a.radius_m * lever),
+                  components(-r.rolling_torque_nm - b.radius_m * lever));
   };
   // The pairs that balls begin .. end own are one run of the list; it is walked in chunks: first
   // every candidate's distance, without a branch (whether a candidate touches follows no pattern a

@@ -220,9 +220,6 @@ class Simulation {
   void refresh_extents();
   void measure_wall_gaps(double skin_m);
   void flush_pairs(PairBlock& block, double dt);
-  // Pair p's load on its two balls (the other ball gets minus the force).
-  void set_pair_load(std::size_t p, const Eigen::Vector3d& force_on_owner, const Eigen::Vector3d& torque_on_owner,
-                     const Eigen::Vector3d& torque_on_other);
   // The ball-wall contacts of balls begin .. end, a WallBlock at a time for blockable laws.
   struct WallBlock;
   void wall_forces(int begin, int end, double dt, WallBlock& block);
