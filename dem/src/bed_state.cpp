@@ -1,5 +1,6 @@
 #include "damprig/dem/bed_state.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string_view>
 
@@ -222,6 +223,35 @@ BedState load_bed_state(const std::filesystem::path& path, std::map<std::string,
     if (b != std::floor(b) || b < 0.0 || b > 1000.0) throw Error(message(path.string(), ": wall index ", b, " is out of range"));
     return WallHistory{id(a, "wall contact ball"), static_cast<int>(b), h};
   });
+  // A history's stiffnesses and overlap are magnitudes, and each contact has one history: a second
+  // row for the same pair or ball and wall would silently replace the first.
+  const auto check_history = [&](const ContactHistory& h, const char* group, std::size_t row) {
+    if (h.tangential_stiffness_n_m < 0.0 || h.rolling_stiffness_nm_rad < 0.0 || h.overlap_m < 0.0) {
+      throw Error(message(path.string(), ": ", group, " row ", row, ": stiffness (", h.tangential_stiffness_n_m, " N/m, ",
+                          h.rolling_stiffness_nm_rad, " N m/rad) and overlap_m (", h.overlap_m,
+                          " m) must not be negative"));
+    }
+  };
+  const auto check_unique = [&](std::vector<std::pair<int, int>> keys, const char* group) {
+    std::sort(keys.begin(), keys.end());
+    const auto twice = std::adjacent_find(keys.begin(), keys.end());
+    if (twice != keys.end()) {
+      throw Error(message(path.string(), ": ", group, " holds (", twice->first, ", ", twice->second,
+                          ") twice: one history a contact"));
+    }
+  };
+  std::vector<std::pair<int, int>> keys;
+  for (std::size_t r = 0; r < s.pairs.size(); ++r) {
+    check_history(s.pairs[r].history, "pairs", r);
+    keys.emplace_back(s.pairs[r].first, s.pairs[r].second);
+  }
+  check_unique(keys, "pairs/ball");
+  keys.clear();
+  for (std::size_t r = 0; r < s.walls.size(); ++r) {
+    check_history(s.walls[r].history, "walls", r);
+    keys.emplace_back(s.walls[r].ball, s.walls[r].wall);
+  }
+  check_unique(keys, "walls/ball_wall");
   if (attributes != nullptr) {
     attributes->clear();
     for (const auto& [key, value] : root) attributes->emplace(key, value);

@@ -25,6 +25,9 @@ constexpr double kPi = std::numbers::pi;
 // Limits of a case: beyond them a run is a mistake (2e9 balls hung the insertion), not a slow run.
 constexpr int kMaxBalls = 100000;
 constexpr double kMaxRotationSpeedRevS = 200.0;
+// A cam's tip displacement and a shaker's amplitude: beyond a metre the beam is no longer a small-
+// deflection SDOF oscillator, and a value near the limit of a double overflows the container's motion.
+constexpr double kMaxDisplacementM = 1.0;
 
 // The keys of a case file, by table (docs/dem-case.md).
 constexpr std::string_view kCaseTables[] = {"particles", "walls", "contact", "cavity", "frame", "beam", "procedure"};
@@ -381,12 +384,16 @@ void validate_dem_case(const DemCase& c) {
   require(c.damping_ratio >= 0.0 && c.damping_ratio < 1.0, "beam", "damping_ratio", c.damping_ratio,
           "must lie in [0, 1) (an underdamped beam)");
   require(c.prescribed_frequency_hz >= 0.0, "beam", "frequency_hz", c.prescribed_frequency_hz, "must not be negative");
+  require(std::abs(c.prescribed_amplitude_m) <= kMaxDisplacementM, "beam", "amplitude_m", c.prescribed_amplitude_m,
+          "must lie within +-1 m");
   require(c.settle_max_s >= 0.0, "procedure", "settle_max_s", c.settle_max_s, "must not be negative");
   require(c.settle_kinetic_energy_j >= 0.0, "procedure", "settle_kinetic_energy_j", c.settle_kinetic_energy_j,
           "must not be negative");
   require(c.ramp_s >= 0.0 && std::isfinite(c.ramp_s), "procedure", "ramp_s", c.ramp_s, "must not be negative");
   require(c.ramp_s > 0.0 || c.motion != ContainerMotion::kSdof || c.release_displacement_m == 0.0, "procedure", "ramp_s",
           c.ramp_s, "must be positive when the beam is displaced (the cam ramps the tip to release_displacement_m)");
+  require(std::abs(c.release_displacement_m) <= kMaxDisplacementM, "procedure", "release_displacement_m",
+          c.release_displacement_m, "must lie within +-1 m (the cam's tip displacement)");
   require(c.hold_max_s >= 0.0, "procedure", "hold_max_s", c.hold_max_s, "must not be negative");
   require(c.hold_min_s >= 0.0, "procedure", "hold_min_s", c.hold_min_s, "must not be negative");
   require(c.stop_amplitude_m >= 0.0, "procedure", "stop_amplitude_m", c.stop_amplitude_m, "must not be negative (0: no limit)");

@@ -5,6 +5,8 @@
 #include <limits>
 #include <utility>
 
+#include "damprig/core/error.hpp"
+
 namespace damprig::dem {
 namespace {
 
@@ -30,11 +32,18 @@ std::vector<int> NeighbourList::sort_into_cells(const std::vector<Sphere>& balls
     low = low.cwiseMin(p.position_m);
     high = high.cwiseMax(p.position_m);
   }
+  DAMPRIG_CHECK(n == 0 || (low.allFinite() && high.allFinite()), "the balls' positions must be finite to sort them");
   Eigen::Vector3i dims = Eigen::Vector3i::Ones();
   if (n > 0) {
+    // Counted in doubles: a ball far out (but finite) gives more cells than an int holds until the
+    // cells have grown.
     while (true) {
-      for (int d = 0; d < 3; ++d) dims[d] = std::max(1, static_cast<int>(std::floor((high[d] - low[d]) / cell)) + 1);
-      if (static_cast<double>(dims[0]) * dims[1] * dims[2] <= 8.0 * n + 64.0) break;
+      Eigen::Vector3d count;
+      for (int d = 0; d < 3; ++d) count[d] = std::floor((high[d] - low[d]) / cell) + 1.0;
+      if (count.prod() <= 8.0 * n + 64.0) {
+        for (int d = 0; d < 3; ++d) dims[d] = std::max(1, static_cast<int>(count[d]));
+        break;
+      }
       cell *= 2.0;
     }
   }

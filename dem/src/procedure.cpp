@@ -14,6 +14,12 @@ namespace {
 
 using damprig::detail::message;
 constexpr double kPi = std::numbers::pi;
+// The limits of a runnable case (case_time_step_s): the shortest step, the fewest steps a period of
+// the container's motion, and the most steps of a whole procedure (about 1e5 ball-steps a second
+// a ball on one core: 1e12 steps of a 50-ball bed take weeks).
+constexpr double kShortestTimeStepS = 1e-15;
+constexpr double kStepsPerPeriod = 100.0;
+constexpr double kMostSteps = 1e12;
 
 }  // namespace
 
@@ -30,6 +36,16 @@ double impact_speed_bound_m_s(const DemCase& c) {
 // How far the cam displaces the container: only the beam (SDOF) is displaced; a fixed or prescribed
 // container stays where it is until its motion starts.
 double cam_displacement_m(const DemCase& c) { return c.motion == ContainerMotion::kSdof ? c.release_displacement_m : 0.0; }
+
+// sim.run, with the case's file named in what it throws (a step beyond the stable one, a run that
+// diverged).
+void advance(Simulation& sim, const DemCase& c, double dt, long steps, double speed) {
+  try {
+    sim.run(dt, steps, speed);
+  } catch (const Error& e) {
+    throw Error(message(c.source.empty() ? std::string("DEM case") : c.source.string(), ": ", e.what()));
+  }
+}
 
 // The phases' simulation: a fresh bed or a saved one, the container held where the bed has it.
 Simulation held_simulation(const DemCase& c, const BedState& bed) {
@@ -67,10 +83,46 @@ double case_time_step_s(const DemCase& c) {
   // time_step_factor scales the limit and the default step alike (coarser than 1: a checked
   // approximation, see dem_case.hpp).
   const double stable = probe.stable_time_step_s(impact_speed_bound_m_s(c)) * c.time_step_factor;
+  const std::string file = c.source.empty() ? std::string("DEM case") : c.source.string();
+  // Sizes, densities and moduli that are each valid can still give no usable step when they lie
+  // near the limits of a double: none at all (it underflows), or one longer than the motion it has
+  // to follow (balls so soft or heavy that they fall through the walls in one step).
+  if (!(stable >= kShortestTimeStepS) || !std::isfinite(stable)) {
+    throw Error(message(file, ": the balls and walls give a stable time step of ", stable,
+                        " s, outside what the DEM can run (from ", kShortestTimeStepS,
+                        " s; 0.2 of the Rayleigh time and 1/20 of the contact time at impacts up to ",
+                        impact_speed_bound_m_s(c),
+                        " m/s, from [particles] diameter_m, density_kg_m3, youngs_modulus_pa, poisson_ratio, the "
+                        "[walls] moduli, and the beam's speed at the release)"));
+  }
   const double dt = c.time_step_s > 0.0 ? c.time_step_s : stable;
   if (dt > stable) {
-    throw Error(message(c.source.string(), ": time_step_s = ", dt, " s exceeds the stability limit ", stable, " s (",
+    throw Error(message(file, ": time_step_s = ", dt, " s exceeds the stability limit ", stable, " s (",
                         c.time_step_factor, " x the stable step)"));
+  }
+  if (dt > c.output_interval_s) {
+    throw Error(message(file, ": the time step ", dt, " s is longer than [procedure] output_interval_s = ",
+                        c.output_interval_s, " s: each sample needs a step at least (a step this long comes from soft or heavy balls: 0.2 of the "
+                        "Rayleigh time)"));
+  }
+  // The fastest motion of the container must be followed by enough steps a period.
+  const auto resolve = [&](const char* key, double hz) {
+    if (hz * dt > 1.0 / kStepsPerPeriod) {
+      throw Error(message(file, ": [beam] ", key, " = ", hz, " Hz: the time step ", dt, " s gives ", 1.0 / (hz * dt),
+                          " steps a period, fewer than ", kStepsPerPeriod,
+                          " (a beam too stiff for the balls, or balls too soft for the beam)"));
+    }
+  };
+  if (c.motion == ContainerMotion::kSdof) {
+    resolve("natural_frequency_hz", c.natural_frequency_hz);
+    for (const BeamPoint& p : c.beam_table) resolve("natural_frequency_hz (table row)", p.natural_frequency_hz);
+  }
+  if (c.motion == ContainerMotion::kPrescribed) resolve("frequency_hz", c.prescribed_frequency_hz);
+  const double steps = (c.settle_max_s + c.ramp_s + c.hold_max_s + c.decay_s) / dt;
+  if (!(steps <= kMostSteps)) {
+    throw Error(message(file, ": the procedure's ", c.settle_max_s + c.ramp_s + c.hold_max_s + c.decay_s,
+                        " s (settle_max_s + ramp_s + hold_max_s + decay_s) would take ", steps, " steps of ", dt,
+                        " s, more than ", kMostSteps, " (weeks on one core)"));
   }
   return dt;
 }
@@ -83,7 +135,7 @@ BedPhase settle_bed(const DemCase& c, const std::function<void(double)>& progres
   const long chunk = std::max(1L, static_cast<long>(1e-3 / dt));
   BedPhase out;
   while (sim.time_s() < c.settle_max_s) {
-    sim.run(dt, chunk, speed);
+    advance(sim, c, dt, chunk, speed);
     out.steps += chunk;
     if (progress) progress(std::min(1.0, sim.time_s() / c.settle_max_s));
     if (kinetic(sim.energy()) < c.settle_kinetic_energy_j) break;
@@ -116,7 +168,7 @@ BedPhase ramp_bed(const DemCase& c, const BedState& settled, const std::function
     const double y = from + (displacement - from) * 0.5 * (1.0 - std::cos(phase));
     const double v = (displacement - from) * 0.5 * std::sin(phase) * kPi / c.ramp_s;
     sim.set_container(held, y, v);
-    sim.run(dt, 1, speed);
+    advance(sim, c, dt, 1, speed);
     ++out.steps;
     if (progress && k % chunk == 0) progress(static_cast<double>(k) / static_cast<double>(ramp_steps));
   }
@@ -164,7 +216,7 @@ DemRunResult record_release(const DemCase& c, const BedState& start, const std::
     out.granular_temperature_j.push_back(sim.granular_temperature_j());
     for (long done = 0; done < per_sample; done += unit) {
       if (per_snapshot > 0 && recorded_steps % per_snapshot == 0) snapshot();
-      sim.run(dt, unit, speed);
+      advance(sim, c, dt, unit, speed);
       recorded_steps += unit;
     }
     out.steps += per_sample;

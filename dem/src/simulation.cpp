@@ -9,6 +9,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <string>
 
 #include "damprig/core/error.hpp"
 #include "damprig/dem/diagnostics.hpp"
@@ -384,6 +385,15 @@ double Simulation::stable_time_step_s(double max_impact_speed_m_s) const {
 
 void Simulation::build_neighbour_list() {
   const int n = static_cast<int>(spheres_.size());
+  // A ball that has left the range of a double cannot be sorted into cells: the list stays as it
+  // is and run() reports the divergence when its steps are done (an exception cannot leave the
+  // threads' region).
+  for (const Sphere& s : spheres_) {
+    if (!s.position_m.allFinite()) {
+      diverged_ = true;
+      return;
+    }
+  }
   const double skin = skin_m();
   // Storage in cell order, so that each thread's share of the balls is a slab of space and the
   // threads share data only across its faces. The arithmetic does not depend on this order: it
@@ -760,11 +770,13 @@ void Simulation::run(double dt, long steps, double max_impact_speed_m_s) {
   if (threads == 1) {
     step_loop<false>(dt, steps, 1);
     serial_steps_ += steps;
+    check_finite();
     return;
   }
   if (!setup_.adaptive_threads) {
     step_loop<true>(dt, steps, threads);
     threaded_steps_ += steps;
+    check_finite();
     return;
   }
   // Blocks of steps, each timed: the first with one thread, the next with the team, then whichever
@@ -795,6 +807,26 @@ void Simulation::run(double dt, long steps, double max_impact_speed_m_s) {
     ++timed_blocks_;
     done += block;
   }
+  check_finite();
+}
+
+void Simulation::check_finite() const {
+  // A sum of the components is finite only when each is (inf - inf is NaN): one test a ball.
+  const auto finite = [](const Eigen::Vector3d& v) { return std::isfinite(v[0] + v[1] + v[2]); };
+  const auto diverged = [&](const std::string& what) {
+    throw Error(damprig::detail::message("the simulation diverged by t = ", time_s_, " s: ", what,
+                                         " is no longer finite (forces or speeds beyond the range of a double: a "
+                                         "time step too long for the contact laws, or a motion too violent)"));
+  };
+  // The container first: where it diverged, it took the balls with it.
+  if (!std::isfinite(y_ + y_dot_)) diverged("the container's displacement or velocity");
+  for (std::size_t k = 0; k < spheres_.size(); ++k) {
+    const Sphere& s = spheres_[k];
+    if (!finite(s.position_m) || !finite(s.velocity_m_s) || !finite(s.angular_velocity_rad_s)) {
+      diverged(damprig::detail::message("ball ", id_[k], "'s position, velocity or spin"));
+    }
+  }
+  if (diverged_) diverged("a ball's position");
 }
 
 template <bool kParallel>

@@ -154,6 +154,42 @@ TEST(BedState, BadFilesAreRefusedWithTheirName) {
   refused(other, "not a damprig bed file");
 }
 
+// Rows that a file can hold but a bed cannot: a contact with two histories (the second would
+// silently replace the first) and a negative stiffness (a spring storing negative energy).
+TEST(BedState, DuplicateContactsAndNegativeStiffnessesAreRefused) {
+  Simulation sim(bed_setup(), dropped_balls());
+  for (int k = 0; k < 40 && sim.state().pairs.empty(); ++k) sim.run(sim.stable_time_step_s(2.0), 2000, 2.0);
+  const BedState good = sim.state();
+  ASSERT_FALSE(good.pairs.empty());
+  ASSERT_FALSE(good.walls.empty());
+  const auto refused = [](const BedState& bed, const std::string& name, const std::string& why) {
+    const fs::path file = scratch(name);
+    save_bed_state(file, bed, {});
+    try {
+      load_bed_state(file);
+      ADD_FAILURE() << name << " was accepted";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(file.string()), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
+    }
+  };
+  BedState pair_twice = good;
+  pair_twice.pairs.push_back(good.pairs.front());
+  refused(pair_twice, "pair_twice.h5", "twice");
+  BedState wall_twice = good;
+  wall_twice.walls.push_back(good.walls.back());
+  refused(wall_twice, "wall_twice.h5", "twice");
+  BedState negative = good;
+  negative.pairs.back().history.tangential_stiffness_n_m = -1.0;
+  refused(negative, "negative_stiffness.h5", "must not be negative");
+  BedState rolling = good;
+  rolling.walls.front().history.rolling_stiffness_nm_rad = -1e-3;
+  refused(rolling, "negative_rolling.h5", "must not be negative");
+  // The bed itself loads.
+  save_bed_state(scratch("good.h5"), good, {});
+  EXPECT_EQ(load_bed_state(scratch("good.h5")).pairs.size(), good.pairs.size());
+}
+
 TEST(BedState, AContactHistoryBetweenBallsApartIsRefused) {
   BedState s = bed_of(dropped_balls(2));  // balls 4 mm apart, 3 mm diameter
   s.pairs.push_back({0, 1, ContactHistory{}});

@@ -236,5 +236,53 @@ TEST(Procedure, TimeStepFactorScalesTheStepAndItsLimit) {
   }
 }
 
+// Cases whose every value is valid on its own but which no run can follow: moduli, densities and
+// sizes near the limits of a double (no step, or a step longer than the samples), a beam too
+// stiff for the step, and a procedure of more steps than any machine runs. Each is refused before
+// a step is taken, naming the file and the keys to look at; an ordinary case still gets its step.
+TEST(Procedure, CasesNoStepCanFollowAreRefusedBeforeTheyRun) {
+  DemCase c = one_ball_on_beam();
+  c.source = "limits.toml";
+  const double dt = case_time_step_s(c);
+  EXPECT_GT(dt, 1e-8);
+  EXPECT_LT(dt, 1e-6);
+  const auto refused = [](const DemCase& bad, const std::string& why) {
+    try {
+      case_time_step_s(bad);
+      ADD_FAILURE() << "accepted: " << why;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("limits.toml"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
+    }
+  };
+  DemCase stiff = c;
+  stiff.ball_material.youngs_modulus_pa = 1e308;
+  refused(stiff, "stable time step of");
+  DemCase light = c;
+  light.ball_material.density_kg_m3 = 1e-300;
+  refused(light, "stable time step of");
+  DemCase soft = c;
+  soft.ball_material.youngs_modulus_pa = 1e-300;
+  soft.wall_material.youngs_modulus_pa = 1e-300;
+  refused(soft, "output_interval_s");
+  DemCase fast_beam = c;
+  fast_beam.natural_frequency_hz = 1e6;  // 1e6 Hz against a step of ~1e-7 s: a few steps a period
+  refused(fast_beam, "steps a period");
+  DemCase shaker = free_fall();
+  shaker.source = "limits.toml";
+  shaker.motion = ContainerMotion::kPrescribed;
+  shaker.prescribed_amplitude_m = 1e-6;
+  shaker.prescribed_frequency_hz = 1e6;
+  refused(shaker, "frequency_hz");
+  DemCase endless = c;
+  endless.decay_s = 1e9;
+  refused(endless, "steps of");
+  DemCase swung = c;
+  swung.release_displacement_m = 2.0;
+  EXPECT_THROW(validate_dem_case(swung), Error);
+  swung.release_displacement_m = -1e200;
+  EXPECT_THROW(validate_dem_case(swung), Error);
+}
+
 }  // namespace
 }  // namespace damprig::dem

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "damprig/core/error.hpp"
@@ -311,6 +312,43 @@ TEST(Simulation, TooLargeATimeStepIsRefusedWithTheLimit) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("exceeds the stability limit"), std::string::npos);
   }
+}
+
+// Values at the limits of a double: a ball at the largest finite speed pushed on by a body force
+// leaves the range within a step (inf), and an SDOF mount of a stiffness near the largest double
+// overflows its acceleration. Each run stops with an error that says what diverged, instead of
+// sorting an infinite position into cells (undefined) or running on in NaNs.
+TEST(Simulation, ARunThatLeavesTheRangeOfADoubleStopsWithAnError) {
+  const auto expect_diverged = [](Simulation& sim, double dt, const std::string& what) {
+    try {
+      sim.run(dt, 50);
+      FAIL() << "no error";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("diverged"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  };
+  SimulationSetup s = wall_setup(NormalModel::kHertzMindlin, 0.8);
+  s.body_acceleration_m_s2 = {1e300, 0.0, 0.0};
+  Sphere ball;
+  ball.radius_m = kRadius;
+  ball.position_m = {0.0, 0.0, 0.01};
+  ball.velocity_m_s = {std::numeric_limits<double>::max(), 0.0, 0.0};
+  Simulation fast(s, {ball});
+  expect_diverged(fast, fast.stable_time_step_s(2.0), "ball 0");
+
+  SimulationSetup mount = wall_setup(NormalModel::kHertzMindlin, 0.8);
+  mount.container.motion = ContainerMotion::kSdof;
+  mount.container.mass_kg = 1e-300;
+  mount.container.stiffness_n_m = 1e300;
+  mount.container.initial_displacement_m = 1e-3;
+  ball.velocity_m_s.setZero();
+  Simulation beam(mount, {ball});
+  expect_diverged(beam, beam.stable_time_step_s(2.0), "container");
+  // The same ball at an ordinary speed runs on.
+  ball.velocity_m_s = {1.0, 0.0, 0.0};
+  Simulation ordinary(wall_setup(NormalModel::kHertzMindlin, 0.8), {ball});
+  EXPECT_NO_THROW(ordinary.run(ordinary.stable_time_step_s(2.0), 50));
 }
 
 // A ball rolling on the plane z = 0 under gravity with rolling resistance: the torque mu_r R m g

@@ -203,6 +203,8 @@ class Simulation {
   long serial_steps() const { return serial_steps_; }
 
  private:
+  // Throws damprig::Error when a ball or the container has left the range of a double.
+  void check_finite() const;
   using ContactState = ContactHistory;
   enum DissipationSlot { kNormal, kTangential, kFriction, kRolling, kSlots };
   struct Restoring {};
@@ -267,6 +269,7 @@ class Simulation {
   std::vector<DissipationRecord> dissipated_;     // per ball, since the start
   std::size_t walls_ = 0;
   long rebuilds_ = 0;
+  bool diverged_ = false;  // a rebuild found a ball out of the range of a double
   double time_s_ = 0.0;
   double y_ = 0.0, y_dot_ = 0.0, damper_dissipated_ = 0.0;
   double container_work_ = 0.0, container_power_ = 0.0;  // on the balls by a driven container [J, W]
