@@ -170,13 +170,16 @@ std::vector<double> extend_by_models(std::span<const double> segment,
   return extended;
 }
 
-FreeDecayResult analyze_free_decay(std::span<const double> x,
-                                   double sample_rate_hz,
-                                   double start_time_s,
-                                   const FreeDecayOptions& options) {
-  DAMPRIG_CHECK(sample_rate_hz > 0.0, "sample rate ", sample_rate_hz, " Hz must be positive");
-  DAMPRIG_CHECK(std::all_of(x.begin(), x.end(), [](double v) { return std::isfinite(v); }),
-                "record holds non-finite samples");
+namespace {
+
+// The analysis of a record whose largest sample is of order one: the record's own times 2^-e
+// (analyze_free_decay below); the amplitudes its messages quote are given in the record's unit.
+FreeDecayResult analyze_unit_record(std::span<const double> x,
+                                    double sample_rate_hz,
+                                    double start_time_s,
+                                    const FreeDecayOptions& options,
+                                    int e) {
+  const auto in_unit = [e](double v) { return std::ldexp(v, e); };
   FreeDecayResult r;
   const double fs = sample_rate_hz;
   const std::size_t n = x.size();
@@ -238,7 +241,7 @@ FreeDecayResult analyze_free_decay(std::span<const double> x,
     const double low = at(0.1), high = at(0.9);
     if (low > kStationaryRatio * high) {
       r.status = DecayStatus::kNoDecayFound;
-      r.message = detail::message("the amplitude never decreases (envelope percentiles 10 %: ", low, ", 90 %: ", high,
+      r.message = detail::message("the amplitude never decreases (envelope percentiles 10 %: ", in_unit(low), ", 90 %: ", in_unit(high),
                                   "): stationary vibration, not a decay");
       return r;
     }
@@ -246,8 +249,8 @@ FreeDecayResult analyze_free_decay(std::span<const double> x,
   const double peak_envelope = *peak_it;
   if (peak_envelope <= options.noise_floor_factor * r.noise_floor) {
     r.status = DecayStatus::kNoDecayFound;
-    r.message = detail::message("largest envelope ", peak_envelope, " is not above ",
-                                options.noise_floor_factor, " x the noise floor ", r.noise_floor);
+    r.message = detail::message("largest envelope ", in_unit(peak_envelope), " is not above ",
+                                options.noise_floor_factor, " x the noise floor ", in_unit(r.noise_floor));
     return r;
   }
   const auto period = static_cast<std::ptrdiff_t>(std::ceil(fs / f0));
@@ -291,7 +294,7 @@ FreeDecayResult analyze_free_decay(std::span<const double> x,
     if (lowest > kStationaryRatio * peak_envelope && end == n - 1) {
       r.status = DecayStatus::kNoDecayFound;
       r.message = detail::message("amplitude does not decrease after ", r.start_time_s, " s (envelope stays above ",
-                                  lowest, " against ", peak_envelope, " at the start)");
+                                  in_unit(lowest), " against ", in_unit(peak_envelope), " at the start)");
       return r;
     }
   }
@@ -439,6 +442,47 @@ FreeDecayResult analyze_free_decay(std::span<const double> x,
 
   r.status = r.fit.status == FitStatus::kConverged ? DecayStatus::kOk : DecayStatus::kFitNotConverged;
   if (r.status != DecayStatus::kOk) r.message = "least-squares fit: " + r.fit.message;
+  return r;
+}
+
+// Every amplitude of a result times 2^e (exact: a power of two changes no digit).
+void scale_amplitudes(FreeDecayResult& r, int e) {
+  const auto up = [e](double& v) { v = std::ldexp(v, e); };
+  up(r.noise_floor);
+  up(r.initial_amplitude);
+  for (DecayCycle& c : r.per_cycle) up(c.amplitude);
+  up(r.fit.initial_amplitude);
+  up(r.fit.cosine_amplitude);
+  up(r.fit.sine_amplitude);
+  up(r.fit.offset);
+  up(r.fit.rms_residual);
+  for (double& v : r.fit.line_cosine) up(v);
+  for (double& v : r.fit.line_sine) up(v);
+  for (double& v : r.peaks.peak_value) up(v);
+}
+
+}  // namespace
+
+FreeDecayResult analyze_free_decay(std::span<const double> x,
+                                   double sample_rate_hz,
+                                   double start_time_s,
+                                   const FreeDecayOptions& options) {
+  DAMPRIG_CHECK(sample_rate_hz > 0.0, "sample rate ", sample_rate_hz, " Hz must be positive");
+  DAMPRIG_CHECK(std::all_of(x.begin(), x.end(), [](double v) { return std::isfinite(v); }),
+                "record holds non-finite samples");
+  // The analysis squares the record (spectrum, envelope, least squares) and its fits stop on
+  // absolute tolerances, so its results depended on the record's unit: a decay of amplitude 1e-9
+  // came out 1.2 % off in zeta and one of 1e200 or 1e-200 was not found at all. The record is
+  // analysed scaled by the power of two that brings its largest sample into [0.5, 1), and the
+  // amplitudes are scaled back: the same numbers in any unit.
+  double peak = 0.0;
+  for (const double v : x) peak = std::max(peak, std::abs(v));
+  if (peak == 0.0) return analyze_unit_record(x, sample_rate_hz, start_time_s, options, 0);
+  const int e = std::ilogb(peak) + 1;
+  std::vector<double> unit(x.size());
+  for (std::size_t k = 0; k < x.size(); ++k) unit[k] = std::ldexp(x[k], -e);
+  FreeDecayResult r = analyze_unit_record(unit, sample_rate_hz, start_time_s, options, e);
+  scale_amplitudes(r, e);
   return r;
 }
 

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 #include "support/synthetic_signals.hpp"
 
@@ -153,6 +154,29 @@ TEST(FreeDecay, SameInputGivesIdenticalResults) {
   EXPECT_EQ(a.damping_ratio, b.damping_ratio);
   EXPECT_EQ(a.damping_ratio_freevib, b.damping_ratio_freevib);
   EXPECT_EQ(a.per_cycle.size(), b.per_cycle.size());
+}
+
+// A record's unit must not change its damping: the same noisy decay in units that make its
+// amplitude 1e-300, 1e-9 (metres of a nanometre decay), 1, 1e9 or 1e300 gives zeta to 2 % by all
+// three estimators, and amplitudes in the record's unit. (Before the analysis worked at unit
+// scale, 1e-9 gave zeta 1.2 % off and 1e+-200 no decay at all.)
+TEST(FreeDecay, TheRecordsUnitChangesNoEstimate) {
+  auto x = testing::sdof_release(kFs, 20000, 15.0, 0.02, 1.0);
+  testing::add_white_noise(x, 1e-3, 4);
+  const FreeDecayResult reference = analyze_free_decay(x, kFs);
+  ASSERT_EQ(reference.status, DecayStatus::kOk) << reference.message;
+  for (double unit : {1e-300, 1e-9, 1.0, 1e9, 1e300}) {
+    SCOPED_TRACE(unit);
+    std::vector<double> scaled = x;
+    for (double& v : scaled) v *= unit;
+    const FreeDecayResult r = analyze_free_decay(scaled, kFs);
+    expect_all_estimators_within(r, 15.0, 0.02, 0.02);
+    EXPECT_NEAR(r.initial_amplitude / unit, reference.initial_amplitude, 1e-6 * reference.initial_amplitude);
+    EXPECT_NEAR(r.fit.initial_amplitude / unit, 1.0, 0.02);  // the decay starts at x0 = 1 before scaling
+    ASSERT_FALSE(r.per_cycle.empty());
+    EXPECT_NEAR(r.per_cycle.front().amplitude / unit, reference.per_cycle.front().amplitude,
+                1e-6 * reference.per_cycle.front().amplitude);
+  }
 }
 
 // Two modes, 8 Hz and 50 Hz, the second with a tenth of the first's displacement: in acceleration
