@@ -89,13 +89,8 @@ HvdComponent extract_dominant(std::span<const double> x, double fs, const HvdOpt
 
 constexpr double kOrthogonalityTolerance = 1.02;
 
-}  // namespace
-
-HvdResult hvd(std::span<const double> x, double sample_rate_hz, const HvdOptions& options) {
-  DAMPRIG_CHECK(x.size() >= 16, "HVD needs at least 16 samples, got ", x.size());
-  DAMPRIG_CHECK(sample_rate_hz > 0.0, "sample rate ", sample_rate_hz, " Hz must be positive");
-  DAMPRIG_CHECK(options.max_components >= 1, "component count ", options.max_components,
-                " must be at least 1");
+// The decomposition of a record whose largest sample is of order one (hvd below).
+HvdResult hvd_unit_record(std::span<const double> x, double sample_rate_hz, const HvdOptions& options) {
   HvdResult result;
   result.residual.assign(x.begin(), x.end());
   const double total_energy = energy(x);
@@ -124,6 +119,34 @@ HvdResult hvd(std::span<const double> x, double sample_rate_hz, const HvdOptions
     result.residual = std::move(next);
     c.energy_fraction = energy(c.signal) / total_energy;
     result.components.push_back(std::move(c));
+  }
+  return result;
+}
+
+}  // namespace
+
+HvdResult hvd(std::span<const double> x, double sample_rate_hz, const HvdOptions& options) {
+  DAMPRIG_CHECK(x.size() >= 16, "HVD needs at least 16 samples, got ", x.size());
+  DAMPRIG_CHECK(sample_rate_hz > 0.0, "sample rate ", sample_rate_hz, " Hz must be positive");
+  DAMPRIG_CHECK(options.max_components >= 1, "component count ", options.max_components,
+                " must be at least 1");
+  // Energies square the record: one of amplitude 1e300 overflowed them (NaN cut-offs) and one of
+  // 1e-300 underflowed (no component). The record is decomposed scaled by the power of two that
+  // brings its largest sample into [0.5, 1) (exact) and the components scaled back.
+  double peak = 0.0;
+  for (const double v : x) peak = std::max(peak, std::abs(v));
+  if (peak == 0.0 || !std::isfinite(peak)) return hvd_unit_record(x, sample_rate_hz, options);
+  const int e = std::ilogb(peak) + 1;
+  std::vector<double> unit(x.size());
+  for (std::size_t k = 0; k < x.size(); ++k) unit[k] = std::ldexp(x[k], -e);
+  HvdResult result = hvd_unit_record(unit, sample_rate_hz, options);
+  const auto up = [e](std::vector<double>& v) {
+    for (double& y : v) y = std::ldexp(y, e);
+  };
+  up(result.residual);
+  for (HvdComponent& c : result.components) {
+    up(c.signal);
+    up(c.amplitude);
   }
   return result;
 }

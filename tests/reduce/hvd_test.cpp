@@ -41,6 +41,30 @@ TEST(Hvd, SeparatesTwoTonesInAmplitudeAndFrequency) {
   }
 }
 
+// The two tones of the test above in units that make them 1e-300 or 1e300: the same two components,
+// amplitudes to 1 % and frequencies to 0.5 % of the truth, in the record's unit. (Before the
+// decomposition worked at unit scale, 1e300 stopped on a NaN cut-off and 1e-300 found nothing.)
+TEST(Hvd, TheRecordsUnitChangesNoComponent) {
+  const double fs = 1000.0;
+  const std::size_t n = 10000;
+  for (double unit : {1e-300, 1e300}) {
+    SCOPED_TRACE(unit);
+    auto x = testing::tone(fs, n, 10.0, unit, 0.2);
+    const auto second = testing::tone(fs, n, 23.0, 0.3 * unit, 1.1);
+    for (std::size_t k = 0; k < n; ++k) x[k] += second[k];
+    HvdOptions options;
+    options.max_components = 2;
+    const HvdResult result = hvd(x, fs, options);
+    ASSERT_EQ(result.components.size(), 2u);
+    for (std::size_t k = n / 10; k < 9 * n / 10; k += 97) {
+      EXPECT_NEAR(result.components[0].amplitude[k] / unit, 1.0, 0.01) << k;
+      EXPECT_NEAR(result.components[0].frequency_hz[k], 10.0, 0.05) << k;
+      EXPECT_NEAR(result.components[1].amplitude[k] / unit, 0.3, 0.003) << k;
+      EXPECT_NEAR(result.components[1].frequency_hz[k], 23.0, 0.115) << k;
+    }
+  }
+}
+
 TEST(Hvd, SeparatesADecayingToneFromAConstantLine) {
   // e^{-0.1 t} cos(2 pi 15 t) over 10 s stays above the 0.2-amplitude line at 40 Hz, so it is always
   // the dominant component.
