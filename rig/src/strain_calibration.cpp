@@ -24,16 +24,11 @@ double branch_voltage(const std::vector<std::pair<double, double>>& branch, doub
   return std::nan("");
 }
 
-}  // namespace
-
-StaticCalibration fit_static_calibration(std::span<const double> y,
-                                         std::span<const double> v,
-                                         const std::string& source) {
-  DAMPRIG_CHECK(y.size() == v.size(), "columns of ", y.size(), " and ", v.size(), " points");
+// The fit of points whose largest displacement and voltage are of order one
+// (fit_static_calibration below).
+StaticCalibration fit_unit_points(std::span<const double> y, std::span<const double> v) {
   const auto n = static_cast<Eigen::Index>(y.size());
-  if (n < 3) throw Error(message(source, ": ", n, " calibration points; at least 3 are needed"));
   const auto [v_min, v_max] = std::minmax_element(v.begin(), v.end());
-  if (*v_max - *v_min <= 0.0) throw Error(message(source, ": the bridge voltage does not change"));
 
   Eigen::MatrixXd design(n, 2);
   Eigen::VectorXd target(n);
@@ -93,6 +88,48 @@ StaticCalibration fit_static_calibration(std::span<const double> y,
     }
   }
   if (c.r_squared < 0.999) c.warnings.push_back(message("R^2 = ", c.r_squared, " is below 0.999"));
+  return c;
+}
+
+// The power of two that brings the largest |value| into [0.5, 1).
+int unit_exponent(std::span<const double> values) {
+  double peak = 0.0;
+  for (const double x : values) peak = std::max(peak, std::abs(x));
+  return peak > 0.0 ? std::ilogb(peak) + 1 : 0;
+}
+
+}  // namespace
+
+StaticCalibration fit_static_calibration(std::span<const double> y,
+                                         std::span<const double> v,
+                                         const std::string& source) {
+  DAMPRIG_CHECK(y.size() == v.size(), "columns of ", y.size(), " and ", v.size(), " points");
+  const auto n = static_cast<Eigen::Index>(y.size());
+  if (n < 3) throw Error(message(source, ": ", n, " calibration points; at least 3 are needed"));
+  const auto [v_min, v_max] = std::minmax_element(v.begin(), v.end());
+  if (*v_max - *v_min <= 0.0) throw Error(message(source, ": the bridge voltage does not change"));
+  const auto [y_min, y_max] = std::minmax_element(y.begin(), y.end());
+  if (*y_max - *y_min <= 0.0) {
+    throw Error(message(source, ": the tip displacement does not change (", *y_min, " m at every point): no gain to fit"));
+  }
+  // The least squares square the columns: points in units far from one (1e300 m, 1e-300 V) gave
+  // NaN gains. They are fitted scaled by powers of two (exact) and the results scaled back.
+  const int ey = unit_exponent(y), ev = unit_exponent(v);
+  std::vector<double> y_unit(y.size()), v_unit(v.size());
+  for (std::size_t i = 0; i < y.size(); ++i) {
+    y_unit[i] = std::ldexp(y[i], -ey);
+    v_unit[i] = std::ldexp(v[i], -ev);
+  }
+  StaticCalibration c = fit_unit_points(y_unit, v_unit);
+  c.gain_m_per_v = std::ldexp(c.gain_m_per_v, ey - ev);
+  c.gain_standard_error_m_per_v = std::ldexp(c.gain_standard_error_m_per_v, ey - ev);
+  c.offset_m = std::ldexp(c.offset_m, ey);
+  c.offset_standard_error_m = std::ldexp(c.offset_standard_error_m, ey);
+  c.residual_std_m = std::ldexp(c.residual_std_m, ey);
+  if (!std::isfinite(c.gain_m_per_v) || !std::isfinite(c.offset_m) || c.gain_m_per_v == 0.0) {
+    throw Error(message(source, ": the gain ", c.gain_m_per_v, " m/V and offset ", c.offset_m,
+                        " m are outside the range of a double: check the columns' units (m, V)"));
+  }
   return c;
 }
 
