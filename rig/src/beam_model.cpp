@@ -107,7 +107,8 @@ bool BeamDescription::is_valid(std::string* why) const {
     if (why != nullptr) *why = text;
     return false;
   };
-  if (!(length_m > 0.0)) return bad(message("length_m = ", length_m, " m must be positive"));
+  // Beyond 10 km the Ritz matrices' powers of the length leave the range of a double.
+  if (!(length_m > 0.0 && length_m <= 1e4)) return bad(message("length_m = ", length_m, " m must lie in (0, 10000] m"));
   if (!(hub_radius_m >= 0.0)) return bad(message("hub_radius_m = ", hub_radius_m, " m must not be negative"));
   if (!(bending_stiffness_n_m2 > 0.0)) return bad(message("bending_stiffness_n_m2 = ", bending_stiffness_n_m2, " N m^2 must be positive"));
   if (!(mass_per_length_kg_m > 0.0)) return bad(message("mass_per_length_kg_m = ", mass_per_length_kg_m, " kg/m must be positive"));
@@ -130,10 +131,20 @@ BeamState BeamModel::at(double rotation_speed_rev_s) const {
   const Matrices mats = assemble(beam_);
   const double omega_rad = 2.0 * std::numbers::pi * rotation_speed_rev_s;
   const Eigen::MatrixXd stiffness = mats.bending + omega_rad * omega_rad * mats.tension;
-  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> solver(stiffness, mats.mass);
-  DAMPRIG_CHECK(solver.info() == Eigen::Success, "beam eigenproblem did not converge");
-  const double lambda = solver.eigenvalues()(0);
-  Eigen::VectorXd mode = solver.eigenvectors().col(0);
+  // Solved as M a = mu K a, mu = 1 / omega^2, whose largest mu is the first mode: K (bending plus
+  // centrifugal tension) is positive definite for every beam, while M is nearly singular when the tip
+  // mass outweighs the beam by 1e5 or more (a light beam carrying the container), and K a = lambda M a
+  // then gave 0.11 Hz for a 10 Hz beam and a NaN strain ratio.
+  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> solver(mats.mass, stiffness);
+  if (solver.info() != Eigen::Success || !(solver.eigenvalues()(solver.eigenvalues().size() - 1) > 0.0)) {
+    throw Error(message("the beam's eigenproblem has no solution in double precision (length_m = ", beam_.length_m,
+                        " m, bending_stiffness_n_m2 = ", beam_.bending_stiffness_n_m2, " N m^2, mass_per_length_kg_m = ",
+                        beam_.mass_per_length_kg_m, " kg/m, tip_mass_kg = ", beam_.tip_mass_kg,
+                        " kg, at ", rotation_speed_rev_s, " rev/s): check the units"));
+  }
+  const Eigen::Index first = solver.eigenvalues().size() - 1;
+  const double lambda = 1.0 / solver.eigenvalues()(first);
+  Eigen::VectorXd mode = solver.eigenvectors().col(first);
   const double tip = shape_at(mode, 1.0);
   mode /= tip;  // unit tip displacement
 

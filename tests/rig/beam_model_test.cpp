@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -60,6 +61,30 @@ TEST(BeamModel, TipMassAtRestMatchesTheExactFrequencyEquation) {
     const BeamModel model(b);
     const double beta = tip_mass_root(mu);
     EXPECT_NEAR(nondimensional_frequency(model, 0.0), beta * beta, 1e-4 * beta * beta) << "mu = " << mu;
+  }
+}
+
+// The other end of the mass ratio: a tip mass on a nearly massless beam is the spring-mass
+// oscillator of the cantilever's tip stiffness, omega^2 = 3 EI / (L^3 m_tip), and its mode is the
+// static tip-load shape (strain-to-tip ratio 1). The beam's own mass adds (33/140) m L to the
+// modal mass (Rayleigh). (The mass matrix is then nearly singular; the eigenproblem
+// solved the other way round gave 0.11 Hz for this 10 Hz beam and a NaN ratio at m = 1e-6 kg/m.)
+TEST(BeamModel, ATipMassOnANearlyMasslessBeamIsTheSpringMassOscillator) {
+  BeamDescription b;
+  b.length_m = 0.4;
+  b.bending_stiffness_n_m2 = 3.5;
+  b.tip_mass_kg = 0.04;
+  b.gauge_position_m = 0.02;
+  const double exact_hz = std::sqrt(3.0 * 3.5 / (std::pow(0.4, 3) * 0.04)) / (2.0 * kPi);
+  for (double m : {1e-6, 1e-9, 1e-15, 1e-300}) {
+    SCOPED_TRACE(m);
+    b.mass_per_length_kg_m = m;
+    const BeamState s = BeamModel(b).at(0.0);
+    // Rayleigh's quotient on the static shape, exact to first order in the beam's mass.
+    const double modal_mass = 0.04 + 33.0 / 140.0 * m * 0.4;
+    EXPECT_NEAR(s.natural_frequency_hz, exact_hz * std::sqrt(0.04 / modal_mass), 1e-9 * exact_hz);
+    EXPECT_NEAR(s.strain_to_tip_ratio, 1.0, 1e-6);
+    EXPECT_NEAR(s.modal_mass_kg, modal_mass, 1e-9 * modal_mass);
   }
 }
 
