@@ -1,5 +1,6 @@
 // damprig reduce (REC.h5 | CAMPAIGN.toml) -o RESULTS.h5: decays, damping curves and damping zones.
 #include <algorithm>
+#include <cmath>
 #include <unistd.h>
 
 #include <iostream>
@@ -131,10 +132,19 @@ int run_reduce(const ReduceOptions& options) {
     std::cout << "damprig reduce: " << results.size() << " recordings, " << decays.size() << " decays (" << accepted
               << " analysed), " << failed << " recordings failed; results in " << options.output << "\n";
     for (const auto& z : zones) {
+      // A configuration without zones says why, instead of zeros.
+      if (z.status != "ok") {
+        std::cout << "  " << z.configuration << ": no damping zones (" << z.status << ")\n";
+        continue;
+      }
       std::cout << "  " << z.configuration << ": transition Gamma/Gamma_R = " << z.transition_gamma_ratio
                 << ", zeta low/high = " << z.low_zone_damping_ratio << "/" << z.high_zone_damping_ratio
-                << ", high zone up to Gamma_R = " << z.high_zone_limit_gamma_r << ", low zone up to Gamma_R = "
-                << z.low_zone_limit_gamma_r << "\n";
+                << ", high zone up to Gamma_R = " << z.high_zone_limit_gamma_r << ", low zone up to Gamma_R = ";
+      if (std::isfinite(z.low_zone_limit_gamma_r)) {
+        std::cout << z.low_zone_limit_gamma_r << "\n";
+      } else {
+        std::cout << "not found (no reference run, or the low zone works at every speed measured)\n";
+      }
     }
   }
   return failed > 0 ? kBadInput : kSuccess;

@@ -67,9 +67,10 @@ Recording read_recording(const std::filesystem::path& path) {
   if (!(r.sample_rate_hz > 0.0) || !std::isfinite(r.sample_rate_hz)) {
     throw Error(message(name, ": sample rate ", r.sample_rate_hz, " Hz must be positive"));
   }
-  // No strain-gauge DAQ samples at a GHz; a rate beyond that is a unit or a format mistake.
-  if (r.sample_rate_hz > 1e9) {
-    throw Error(message(name, ": sample rate ", r.sample_rate_hz, " Hz is not plausible (at most 1e9 Hz)"));
+  // No strain-gauge DAQ samples at a GHz, nor below a sample a second (a beam rig's modes are of
+  // hertz and more); a rate outside that is a unit or a format mistake (kHz for Hz, a period).
+  if (r.sample_rate_hz > 1e9 || r.sample_rate_hz < 1.0) {
+    throw Error(message(name, ": sample rate ", r.sample_rate_hz, " Hz is not plausible (1 Hz to 1e9 Hz)"));
   }
   if (const auto start = root.find("start_time"); start != root.end() && std::holds_alternative<std::string>(start->second)) {
     r.start_time = std::get<std::string>(start->second);

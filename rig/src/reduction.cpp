@@ -18,6 +18,9 @@ namespace {
 
 // 12 000 rpm: beyond the rotors of beam rigs (fan and turbine blade rigs run below 200 rev/s).
 constexpr double kMaxRotationSpeedRevS = 200.0;
+// Samples a period of the beam's first mode that a recording needs at least (its band reaches 1.5 f,
+// below 0.45 of the sample rate).
+constexpr double kSamplesPerPeriodAtLeast = 4.0;
 // Plausibility limits of the analysed channel: a strain bridge reads volts, a beam tip moves mm.
 constexpr double kMaxBridgeVoltageV = 1e3;
 constexpr double kMaxTipDisplacementM = 10.0;
@@ -130,7 +133,16 @@ RecordingReduction reduce_recording(const Recording& recording,
   }
 
   SegmentationOptions segmentation;
-  if (settings.beam) segmentation.expected_frequency_hz = settings.beam->at(whole_speed).natural_frequency_hz;
+  if (settings.beam) {
+    segmentation.expected_frequency_hz = settings.beam->at(whole_speed).natural_frequency_hz;
+    // The decays are found in a band up to 1.5 f: it must lie below the Nyquist frequency.
+    if (!(fs > kSamplesPerPeriodAtLeast * segmentation.expected_frequency_hz)) {
+      throw Error(damprig::detail::message(source, ": sample rate ", fs, " Hz is too low for the beam's first mode at ",
+                                           segmentation.expected_frequency_hz, " Hz (the beam model at ", whole_speed,
+                                           " rev/s): at least ",
+                                           kSamplesPerPeriodAtLeast * segmentation.expected_frequency_hz, " Hz is needed"));
+    }
+  }
   const auto segments = segment_decays(strain.samples, fs, segmentation);
 
   const std::string config = configuration.empty() ? configuration_name(recording) : configuration;

@@ -27,7 +27,9 @@ std::vector<DecaySegment> segment_decays(std::span<const double> x,
     const auto psd = reduce::welch_psd(centred, fs, length, 0.0, reduce::SpectralWindow::kRectangular);
     f0 = reduce::prominent_peak_hz(psd, 3.0 * fs / static_cast<double>(n), 0.45 * fs);
   }
-  if (f0 <= 0.0) return segments;
+  // A band of f0 / 2 .. 1.5 f0 needs f0 / 2 below 0.45 fs (an expected frequency beyond the record's
+  // Nyquist frequency finds nothing).
+  if (f0 <= 0.0 || 0.5 * f0 >= 0.45 * fs) return segments;
   const auto band = reduce::zero_phase_bandpass(x, 0.5 * f0, std::min(1.5 * f0, 0.45 * fs), fs);
   const auto envelope = reduce::zero_phase_lowpass(
       reduce::instantaneous_amplitude(reduce::analytic_signal(band, {reduce::EndTreatment::kMirror, 0})), 0.25 * f0, fs);

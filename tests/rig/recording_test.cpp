@@ -112,6 +112,10 @@ TEST(Recording, ImplausibleSampleRateIsRefused) {
   r.sample_rate_hz = 1e308;
   write_recording(path, r);
   EXPECT_NE(message_of(path).find("rate.h5: sample rate 1e+308 Hz is not plausible"), std::string::npos) << message_of(path);
+  // A period written for a rate (1 ms as 1e-3 Hz) is refused too.
+  r.sample_rate_hz = 1e-3;
+  write_recording(path, r);
+  EXPECT_NE(message_of(path).find("rate.h5: sample rate 0.001 Hz is not plausible"), std::string::npos) << message_of(path);
 }
 
 // A corrupt file read from two fresh threads in turn: each gets damprig's message, and no HDF5-DIAG

@@ -193,6 +193,13 @@ TEST(Reduction, AbsurdValuesAreRefusedWithTheRecordingsName) {
     r.metadata["radius_m"] = radius;
     EXPECT_NE(message(r).find("radius.h5: metadata radius_m = "), std::string::npos) << message(r);
   }
+  // 20 Hz sampling against a beam whose first mode is near 10 Hz: the decay's band lies beyond
+  // the Nyquist frequency (the reduction stopped on an internal error of the band-pass).
+  Recording slow = good;
+  slow.source = "slow.h5";
+  slow.sample_rate_hz = 20.0;
+  EXPECT_NE(message(slow).find("slow.h5: sample rate 20 Hz is too low for the beam's first mode"), std::string::npos)
+      << message(slow);
   Recording d = good;
   d.source = "diameter.h5";
   d.metadata["ball_diameter_m"] = -0.002;

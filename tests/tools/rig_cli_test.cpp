@@ -1,6 +1,7 @@
 // The rig commands of the real damprig binary on the sample campaign in data/campaign/.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -91,6 +92,28 @@ TEST(CliReduce, OneBadRecordingIsReportedAndTheOthersAreReduced) {
   EXPECT_EQ(j["failed_recordings"], 1);
   EXPECT_GE(j["decays"].size(), 2u);
   EXPECT_TRUE(fs::exists(out));
+}
+
+// The text summary: a configuration without zones (a recording whose bridge never left zero) says
+// why instead of printing zeros, and a zone limit that was not found is named, not printed as nan.
+TEST(CliReduce, SummarySaysWhyAConfigurationHasNoZones) {
+  rig::Recording flat = rig::read_recording(data_path("campaign/recordings/B-4mm_01.40rps.h5"));
+  for (auto& c : flat.channels) {
+    if (c.name == "strain") std::fill(c.samples.begin(), c.samples.end(), 0.0);
+  }
+  const auto flat_file = scratch("flat_strain.h5");
+  rig::write_recording(flat_file, flat);
+  const auto calibration = data_path("campaign/calibration.csv");
+  const auto beam = data_path("campaign/beam.toml");
+  const auto r = run_damprig({"reduce", flat_file.string(), "--calibration", calibration, "--beam", beam,
+                              "-o", scratch("flat_results.h5").string()});
+  EXPECT_NE(r.out.find("B-4mm: no damping zones ("), std::string::npos) << r.out << r.err;
+  EXPECT_EQ(r.out.find("transition Gamma/Gamma_R = 0,"), std::string::npos) << r.out;
+  const auto good = run_damprig({"reduce", data_path("campaign/recordings/B-4mm_01.40rps.h5"), "--calibration",
+                                 calibration, "--beam", beam, "-o", scratch("good_results.h5").string()});
+  EXPECT_EQ(good.exit_code, 0) << good.err;
+  EXPECT_NE(good.out.find("B-4mm: transition Gamma/Gamma_R = "), std::string::npos) << good.out;
+  EXPECT_EQ(good.out.find("nan"), std::string::npos) << good.out;
 }
 
 TEST(CliReduce, MissingChannelAndMissingCalibrationAreClearErrors) {
