@@ -60,6 +60,45 @@ Eigen::Vector3d cavity_axis_vector(const DemCase& c) {
 
 }  // namespace
 
+namespace {
+
+// Explicit balls must start in the cavity and apart: a ball placed in a wall or in another ball
+// starts with an overlap whose Hertz energy no procedure dissipates (two balls at one place gave
+// NaN). An overlap of up to 1 % of the radius is allowed (a ball started at its static overlap).
+void check_explicit_balls(const DemCase& c, const std::string& file) {
+  const double r = 0.5 * c.ball_diameter_m, slack = 0.01 * r;
+  const Eigen::Vector3d centre(c.radius_m, 0.0, 0.0);
+  const Eigen::Vector3d axis = cavity_axis_vector(c);
+  for (std::size_t k = 0; k < c.explicit_balls.size(); ++k) {
+    const Eigen::Vector3d d = c.explicit_balls[k].position_m - centre;
+    const double along = d.dot(axis), across = (d - along * axis).norm();
+    if (std::abs(along) > 0.5 * c.cavity_depth_m - r + slack || across > 0.5 * c.cavity_diameter_m - r + slack) {
+      throw Error(message(file, ": [[particles.ball]] ", k + 1, " at (", d.x() + c.radius_m, ", ", d.y(), ", ", d.z(),
+                          ") m is not inside the cavity (", along, " m along its axis from the centre, at most ",
+                          0.5 * c.cavity_depth_m - r, " m; ", across, " m from the axis, at most ",
+                          0.5 * c.cavity_diameter_m - r, " m)"));
+    }
+  }
+  // Pairs closer than two radii, found by sweeping along x.
+  std::vector<std::size_t> order(c.explicit_balls.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  const auto x = [&](std::size_t k) { return c.explicit_balls[k].position_m.x(); };
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return x(a) < x(b); });
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    for (std::size_t j = i + 1; j < order.size() && x(order[j]) - x(order[i]) < 2.0 * r; ++j) {
+      const double distance =
+          (c.explicit_balls[order[i]].position_m - c.explicit_balls[order[j]].position_m).norm();
+      if (distance < 2.0 * r - slack) {
+        const std::size_t a = std::min(order[i], order[j]) + 1, b = std::max(order[i], order[j]) + 1;
+        throw Error(message(file, ": [[particles.ball]] ", a, " and ", b, " overlap: their centres are ", distance,
+                            " m apart, less than a diameter (", 2.0 * r, " m)"));
+      }
+    }
+  }
+}
+
+}  // namespace
+
 SimulationSetup simulation_setup(const DemCase& c) {
   SimulationSetup s;
   s.particle_material = c.ball_material;
@@ -252,6 +291,10 @@ DemCase read_dem_case(const std::filesystem::path& path) {
       vector("angular_velocity_rad_s", s.angular_velocity_rad_s);
       c.explicit_balls.push_back(s);
     }
+    if (t["particles"]["count"] && c.count != static_cast<int>(c.explicit_balls.size())) {
+      throw Error(message(path.string(), ": [particles] count = ", c.count, " but ", c.explicit_balls.size(),
+                          " [[particles.ball]] are given (leave count out, or make them agree)"));
+    }
     c.count = static_cast<int>(c.explicit_balls.size());
   }
   c.wall_material = {number("walls", "youngs_modulus_pa", 200e9), number("walls", "poisson_ratio", 0.3),
@@ -410,6 +453,7 @@ void validate_dem_case(const DemCase& c) {
           "must lie in (0, 2] (stable steps)");
   require(c.output_interval_s > 0.0, "procedure", "output_interval_s", c.output_interval_s, "must be positive");
   require(c.snapshot_interval_s >= 0.0, "procedure", "snapshot_interval_s", c.snapshot_interval_s, "must not be negative");
+  check_explicit_balls(c, file);
 }
 
 }  // namespace damprig::dem

@@ -27,10 +27,17 @@ namespace {
 
 double kinetic(const EnergyState& e) { return e.translational_j + e.rotational_j; }
 
-// The fastest impact to expect: the beam swinging from its release displacement, and 1 m/s.
+// The fastest impact to expect: the beam swinging from its release displacement, a shaken container,
+// an explicit ball thrown in at its own speed, and 1 m/s.
 double impact_speed_bound_m_s(const DemCase& c) {
   const double omega_n = 2.0 * kPi * c.natural_frequency_hz;
-  return std::max(1.0, 2.0 * omega_n * c.release_displacement_m + 1.0);
+  double bound = std::max(1.0, 2.0 * omega_n * std::abs(c.release_displacement_m) + 1.0);
+  // A shaken container and balls thrown in by a validation case set the impacts as well.
+  if (c.motion == ContainerMotion::kPrescribed) {
+    bound = std::max(bound, 2.0 * 2.0 * kPi * c.prescribed_frequency_hz * std::abs(c.prescribed_amplitude_m) + 1.0);
+  }
+  for (const Sphere& b : c.explicit_balls) bound = std::max(bound, 2.0 * b.velocity_m_s.norm() + 1.0);
+  return bound;
 }
 
 // How far the cam displaces the container: only the beam (SDOF) is displaced; a fixed or prescribed

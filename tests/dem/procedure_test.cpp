@@ -236,6 +236,21 @@ TEST(Procedure, TimeStepFactorScalesTheStepAndItsLimit) {
   }
 }
 
+// A validation ball thrown at 300 m/s sets the step: 1/20 of the Hertz contact time of a steel ball
+// on a steel wall at twice its speed plus 1 m/s (2.87 (m^2 / (R E*^2 v))^(1/5), E* = E / 2 (1 - nu^2)),
+// shorter than the 0.2 Rayleigh steps of the same ball at rest. (The bound knew only the beam's
+// swing: the thrown ball's run lost 3 % of its energy to the coarse step, 1 % now.)
+TEST(Procedure, AThrownBallSetsTheStepByItsImpact) {
+  DemCase c = free_fall();
+  const double at_rest = case_time_step_s(c);
+  c.explicit_balls[0].velocity_m_s = {0.0, 0.0, -300.0};
+  const double r = 0.0015, m = 7850.0 * 4.0 / 3.0 * kPi * r * r * r;
+  const double e_star = 200e9 / (2.0 * (1.0 - 0.3 * 0.3));
+  const double contact = 2.87 * std::pow(m * m / (r * e_star * e_star * 601.0), 0.2);
+  EXPECT_NEAR(case_time_step_s(c), contact / 20.0, 1e-9 * contact);
+  EXPECT_LT(case_time_step_s(c), 0.5 * at_rest);
+}
+
 // Cases whose every value is valid on its own but which no run can follow: moduli, densities and
 // sizes near the limits of a double (no step, or a step longer than the samples), a beam too
 // stiff for the step, and a procedure of more steps than any machine runs. Each is refused before

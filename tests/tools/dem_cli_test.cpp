@@ -267,6 +267,17 @@ TEST(CliDem, CaseValuesOutsideTheirPhysicalRangeAreRefusedByKey) {
       {replaced("diameter_m = 0.003\n[cavity]", "diameter_m = 0.003\n[[particles.ball]]\nposition_m = [0.45, 0.0]\n[cavity]"),
        "position_m must be three finite numbers"},
       {base + "[extras]\nx = 1\n", "unknown key 'extras'"},
+      // Explicit balls: in the cavity (centre at R = 0.45 m on x), apart, as many as count says.
+      {replaced("count = 1\ndiameter_m = 0.003\n[cavity]",
+                "count = 2\ndiameter_m = 0.003\n[[particles.ball]]\nposition_m = [0.45, 0.0, 0.0]\n"
+                "[[particles.ball]]\nposition_m = [0.45, 0.0, 0.0]\n[cavity]"),
+       "[[particles.ball]] 1 and 2 overlap"},
+      {replaced("diameter_m = 0.003\n[cavity]", "diameter_m = 0.003\n[[particles.ball]]\nposition_m = [0.0, 0.0, 0.0]\n[cavity]"),
+       "[[particles.ball]] 1 at (0, 0, 0) m is not inside the cavity"},
+      {replaced("diameter_m = 0.003\n[cavity]",
+                "diameter_m = 0.003\n[[particles.ball]]\nposition_m = [0.45, 0.0, -0.004]\n"
+                "[[particles.ball]]\nposition_m = [0.45, 0.0, 0.004]\n[cavity]"),
+       "[particles] count = 1 but 2 [[particles.ball]] are given"},
   };
   for (const auto& [text, expected] : cases) {
     const auto case_file = scratch("invalid_case.toml");
