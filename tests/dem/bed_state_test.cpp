@@ -132,16 +132,18 @@ TEST(BedState, FileRoundTripKeepsEveryValue) {
   EXPECT_EQ(back.container_displacement_m, s.container_displacement_m);
 }
 
+// Loading `file` must fail with a message that names it and says `why`.
+void refused(const fs::path& file, const std::string& why) {
+  try {
+    load_bed_state(file);
+    ADD_FAILURE() << file << " was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(file.string()), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
+  }
+}
+
 TEST(BedState, BadFilesAreRefusedWithTheirName) {
-  const auto refused = [](const fs::path& file, const std::string& why) {
-    try {
-      load_bed_state(file);
-      ADD_FAILURE() << file << " was accepted";
-    } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find(file.string()), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
-    }
-  };
   refused(scratch("missing.h5"), "no such file");
   const fs::path text = scratch("text.h5");
   std::ofstream(text) << "not hdf5\n";
@@ -162,29 +164,22 @@ TEST(BedState, DuplicateContactsAndNegativeStiffnessesAreRefused) {
   const BedState good = sim.state();
   ASSERT_FALSE(good.pairs.empty());
   ASSERT_FALSE(good.walls.empty());
-  const auto refused = [](const BedState& bed, const std::string& name, const std::string& why) {
-    const fs::path file = scratch(name);
-    save_bed_state(file, bed, {});
-    try {
-      load_bed_state(file);
-      ADD_FAILURE() << name << " was accepted";
-    } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find(file.string()), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
-    }
+  const auto saved = [](const BedState& bed, const std::string& name) {
+    save_bed_state(scratch(name), bed, {});
+    return scratch(name);
   };
   BedState pair_twice = good;
   pair_twice.pairs.push_back(good.pairs.front());
-  refused(pair_twice, "pair_twice.h5", "twice");
+  refused(saved(pair_twice, "pair_twice.h5"), "twice");
   BedState wall_twice = good;
   wall_twice.walls.push_back(good.walls.back());
-  refused(wall_twice, "wall_twice.h5", "twice");
+  refused(saved(wall_twice, "wall_twice.h5"), "twice");
   BedState negative = good;
   negative.pairs.back().history.tangential_stiffness_n_m = -1.0;
-  refused(negative, "negative_stiffness.h5", "must not be negative");
+  refused(saved(negative, "negative_stiffness.h5"), "must not be negative");
   BedState rolling = good;
   rolling.walls.front().history.rolling_stiffness_nm_rad = -1e-3;
-  refused(rolling, "negative_rolling.h5", "must not be negative");
+  refused(saved(rolling, "negative_rolling.h5"), "must not be negative");
   // The bed itself loads.
   save_bed_state(scratch("good.h5"), good, {});
   EXPECT_EQ(load_bed_state(scratch("good.h5")).pairs.size(), good.pairs.size());
