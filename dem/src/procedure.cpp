@@ -100,7 +100,8 @@ double case_time_step_s(const DemCase& c) {
                         " s; 0.2 of the Rayleigh time and 1/20 of the contact time at impacts up to ",
                         impact_speed_bound_m_s(c),
                         " m/s, from [particles] diameter_m, density_kg_m3, youngs_modulus_pa, poisson_ratio, the "
-                        "[walls] moduli, and the beam's speed at the release)"));
+                        "[walls] moduli, [contact] reference_speed_m_s for the linear law, and the beam's speed at "
+                        "the release)"));
   }
   const double dt = c.time_step_s > 0.0 ? c.time_step_s : stable;
   if (dt > stable) {
@@ -125,6 +126,20 @@ double case_time_step_s(const DemCase& c) {
     for (const BeamPoint& p : c.beam_table) resolve("natural_frequency_hz (table row)", p.natural_frequency_hz);
   }
   if (c.motion == ContainerMotion::kPrescribed) resolve("frequency_hz", c.prescribed_frequency_hz);
+  // The cam's cosine ramp peaks at pi d / 2 ramp_s: faster than the impacts the step was chosen for,
+  // it throws the bed (ramp_s = 1e-300 moved the walls 4 mm in one step and the run diverged).
+  const double ramp_speed = cam_displacement_m(c) != 0.0 ? kPi * std::abs(cam_displacement_m(c)) / (2.0 * c.ramp_s) : 0.0;
+  if (ramp_speed > impact_speed_bound_m_s(c)) {
+    throw Error(message(file, ": [procedure] ramp_s = ", c.ramp_s, " s moves the tip at up to ", ramp_speed,
+                        " m/s, faster than the impacts the time step is chosen for (", impact_speed_bound_m_s(c),
+                        " m/s): the ramp must take at least ",
+                        kPi * std::abs(cam_displacement_m(c)) / (2.0 * impact_speed_bound_m_s(c)), " s"));
+  }
+  // A snapshot holds every ball: one each step filled the memory of a short run.
+  if (c.snapshot_interval_s > 0.0 && c.snapshot_interval_s < c.output_interval_s) {
+    throw Error(message(file, ": [procedure] snapshot_interval_s = ", c.snapshot_interval_s,
+                        " s is shorter than output_interval_s = ", c.output_interval_s, " s"));
+  }
   const double steps = (c.settle_max_s + c.ramp_s + c.hold_max_s + c.decay_s) / dt;
   if (!(steps <= kMostSteps)) {
     throw Error(message(file, ": the procedure's ", c.settle_max_s + c.ramp_s + c.hold_max_s + c.decay_s,

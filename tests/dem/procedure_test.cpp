@@ -253,7 +253,8 @@ TEST(Procedure, AThrownBallSetsTheStepByItsImpact) {
 
 // Cases whose every value is valid on its own but which no run can follow: moduli, densities and
 // sizes near the limits of a double (no step, or a step longer than the samples), a beam too
-// stiff for the step, and a procedure of more steps than any machine runs. Each is refused before
+// stiff for the step, a cam ramp faster than the impacts the step is chosen for, snapshots more
+// often than samples, and a procedure of more steps than any machine runs. Each is refused before
 // a step is taken, naming the file and the keys to look at; an ordinary case still gets its step.
 TEST(Procedure, CasesNoStepCanFollowAreRefusedBeforeTheyRun) {
   DemCase c = one_ball_on_beam();
@@ -292,6 +293,15 @@ TEST(Procedure, CasesNoStepCanFollowAreRefusedBeforeTheyRun) {
   DemCase endless = c;
   endless.decay_s = 1e9;
   refused(endless, "steps of");
+  DemCase jerk = c;  // the cam's 1 mm in 0.1 ms: 16 m/s against impacts of 1.1 m/s
+  jerk.ramp_s = 1e-4;
+  refused(jerk, "ramp_s");
+  DemCase ramped = c;  // just slower than pi d / 2 v_bound, v_bound = 2 omega_n d + 1 m/s
+  ramped.ramp_s = 1.01 * kPi * 0.001 / (2.0 * (2.0 * 2.0 * kPi * 10.0 * 0.001 + 1.0));
+  EXPECT_NO_THROW(case_time_step_s(ramped));
+  DemCase photographer = c;
+  photographer.snapshot_interval_s = 1e-5;
+  refused(photographer, "snapshot_interval_s");
   DemCase swung = c;
   swung.release_displacement_m = 2.0;
   EXPECT_THROW(validate_dem_case(swung), Error);
