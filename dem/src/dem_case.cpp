@@ -413,7 +413,10 @@ void validate_dem_case(const DemCase& c) {
     require(p.restitution > 0.0 && p.restitution <= 1.0, "contact", e.c_str(), p.restitution,
             "must lie in (0, 1]");
     require(p.friction >= 0.0, "contact", mu.c_str(), p.friction, "must not be negative");
-    require(p.rolling_friction >= 0.0, "contact", mr.c_str(), p.rolling_friction, "must not be negative");
+    // A rolling resistance mu_r R F beyond the lever of the normal force itself (mu_r > 1) is no
+    // rolling friction; mu_r = 1e300 spun the balls out of the range of a double.
+    require(p.rolling_friction >= 0.0 && p.rolling_friction <= 1.0, "contact", mr.c_str(), p.rolling_friction,
+            "must lie in [0, 1]");
   }
   require(c.reference_speed_m_s > 0.0, "contact", "reference_speed_m_s", c.reference_speed_m_s, "must be positive");
   require(c.cavity_diameter_m > 0.0, "cavity", "diameter_m", c.cavity_diameter_m, "must be positive");

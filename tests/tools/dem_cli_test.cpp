@@ -262,6 +262,7 @@ TEST(CliDem, CaseValuesOutsideTheirPhysicalRangeAreRefusedByKey) {
       {base + "[contact]\nrestitution_ball_ball = 0.0\n", "[contact] restitution_ball_ball = 0"},
       {base + "[contact]\nrestitution_ball_wall = 1.5\n", "[contact] restitution_ball_wall = 1.5"},
       {base + "[contact]\nfriction_ball_ball = -0.1\n", "[contact] friction_ball_ball = -0.1"},
+      {base + "[contact]\nrolling_friction_ball_wall = 2.0\n", "[contact] rolling_friction_ball_wall = 2: must lie in [0, 1]"},
       {replaced("decay_s = 1.2\n", "decay_s = 1.2\ntime_step_s = -1e-7\n"), "[procedure] time_step_s = -1e-07"},
       {replaced("rotation_speed_rev_s = 0.0\n", "rotation_speed_rev_s = inf\n"), "rotation_speed_rev_s must be a finite number"},
       {replaced("diameter_m = 0.003\n[cavity]", "diameter_m = 0.003\n[[particles.ball]]\nposition_m = [0.45, 0.0]\n[cavity]"),
