@@ -15,8 +15,8 @@ namespace {
 using damprig::detail::message;
 constexpr double kPi = std::numbers::pi;
 // The limits of a runnable case (case_time_step_s): the shortest step, the fewest steps a period of
-// the container's motion, and the most steps of a whole procedure (about 1e5 ball-steps a second
-// a ball on one core: 1e12 steps of a 50-ball bed take weeks).
+// the container's motion, and the most steps of a whole procedure (a 54-ball bed takes about 7 us
+// a step on one core: 1e12 steps are months).
 constexpr double kShortestTimeStepS = 1e-15;
 constexpr double kStepsPerPeriod = 100.0;
 constexpr double kMostSteps = 1e12;
@@ -110,8 +110,9 @@ double case_time_step_s(const DemCase& c) {
   }
   if (dt > c.output_interval_s) {
     throw Error(message(file, ": the time step ", dt, " s is longer than [procedure] output_interval_s = ",
-                        c.output_interval_s, " s: each sample needs a step at least (a step this long comes from soft or heavy balls: 0.2 of the "
-                        "Rayleigh time)"));
+                        c.output_interval_s,
+                        " s: each sample needs a step at least (a step this long comes from soft or heavy balls: "
+                        "0.2 of the Rayleigh time)"));
   }
   // The fastest motion of the container must be followed by enough steps a period.
   const auto resolve = [&](const char* key, double hz) {
@@ -144,7 +145,7 @@ double case_time_step_s(const DemCase& c) {
   if (!(steps <= kMostSteps)) {
     throw Error(message(file, ": the procedure's ", c.settle_max_s + c.ramp_s + c.hold_max_s + c.decay_s,
                         " s (settle_max_s + ramp_s + hold_max_s + decay_s) would take ", steps, " steps of ", dt,
-                        " s, more than ", kMostSteps, " (weeks on one core)"));
+                        " s, more than ", kMostSteps, " (months on one core)"));
   }
   return dt;
 }
