@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <string_view>
 
 #include "damprig/core/error.hpp"
 #include "damprig/core/output_file.hpp"
@@ -27,6 +28,30 @@ constexpr KnownChannel kKnown[] = {{"strain", "bridge_voltage", "V"},
                                    {"speed", "rotation_speed", "rev/s"},
                                    {"acceleration", "acceleration", "m/s^2"}};
 
+// Each channel once: a second 'strain' could not be written (HDF5's "cannot write dataset").
+void check_channel_names(const std::filesystem::path& file, const std::vector<ChannelSpec>& channels) {
+  for (std::size_t a = 0; a < channels.size(); ++a) {
+    for (std::size_t b = a + 1; b < channels.size(); ++b) {
+      if (channels[a].name == channels[b].name) {
+        throw Error(message(file.string(), ": channel '", channels[a].name, "' is given twice (--channel)"));
+      }
+    }
+  }
+}
+
+// The factor from `unit` to a known channel's unit: DAQs export bridges in mV and tachos as rpm,
+// while a recording holds V and rev/s (damprig reduce refuses other units). 0: no conversion known.
+double factor_to(const std::string& unit, const std::string& known) {
+  if (unit == known) return 1.0;
+  if (known == "V") {
+    if (unit == "mV") return 1e-3;
+    if (unit == "uV" || unit == "\u00b5V") return 1e-6;
+    if (unit == "kV") return 1e3;
+  }
+  if (known == "rev/s" && (unit == "rpm" || unit == "rev/min")) return 1.0 / 60.0;
+  return 0.0;
+}
+
 Channel channel_of(const std::filesystem::path& file, const ChannelSpec& spec, std::vector<double> samples) {
   Channel c;
   c.name = spec.name;
@@ -35,6 +60,15 @@ Channel channel_of(const std::filesystem::path& file, const ChannelSpec& spec, s
     if (spec.name == known.name) {
       c.quantity = known.quantity;
       if (c.unit.empty()) c.unit = known.unit;
+      const double factor = factor_to(c.unit, known.unit);
+      if (factor == 0.0) {
+        throw Error(message(file.string(), ": channel '", spec.name, "' is a ", known.quantity, " in ", known.unit,
+                            "; its unit '", c.unit, "' cannot be converted to it"));
+      }
+      if (factor != 1.0) {
+        for (double& v : samples) v *= factor;
+        c.unit = known.unit;
+      }
     }
   }
   if (c.unit.empty()) {
@@ -45,7 +79,19 @@ Channel channel_of(const std::filesystem::path& file, const ChannelSpec& spec, s
   return c;
 }
 
+// A key named with an SI unit (radius_m, fill_mass_kg, nominal_rotation_speed_rev_s) holds a number.
+bool names_a_unit(const std::string& key) {
+  for (const char* suffix : {"_m", "_kg", "_s", "_hz", "_rev_s", "_pa", "_kg_m3", "_j", "_v", "_n", "_rad_s"}) {
+    const std::string_view end(suffix);
+    if (key.size() > end.size() && key.compare(key.size() - end.size(), end.size(), end) == 0) return true;
+  }
+  return false;
+}
+
 // Metadata key=value (numbers stored as numbers), the start time, and the provenance of the import.
+// The recording is checked here rather than at its first reduction: a key given twice, a key
+// with a unit that is not a finite number (radius_m=abc, radius_m=nan), a negative radius, size,
+// fill mass or speed.
 void finish_import(Recording& r, const std::filesystem::path& file, const std::vector<std::string>& metadata_assignments) {
   for (const std::string& assignment : metadata_assignments) {
     const auto equals = assignment.find('=');
@@ -53,9 +99,19 @@ void finish_import(Recording& r, const std::filesystem::path& file, const std::v
       throw Error(message(file.string(), ": metadata '", assignment, "' is not key=value"));
     }
     const std::string key = assignment.substr(0, equals), value = assignment.substr(equals + 1);
+    if (r.metadata.count(key) != 0) throw Error(message(file.string(), ": metadata '", key, "' is given twice"));
     double number = 0.0;
     const auto [ptr, ec] = std::from_chars(value.data(), value.data() + value.size(), number);
-    if (ec == std::errc() && ptr == value.data() + value.size()) {
+    const bool is_number = ec == std::errc() && ptr == value.data() + value.size();
+    if (names_a_unit(key) && !(is_number && std::isfinite(number))) {
+      throw Error(message(file.string(), ": metadata ", key, " = '", value, "' must be a finite number (SI units)"));
+    }
+    const bool magnitude = key == "radius_m" || key == "ball_diameter_m" || key == "cavity_depth_m" ||
+                           key == "cavity_diameter_m" || key == "fill_mass_kg" || key == "nominal_rotation_speed_rev_s";
+    if (is_number && magnitude && number < 0.0) {
+      throw Error(message(file.string(), ": metadata ", key, " = ", number, " must not be negative"));
+    }
+    if (is_number) {
       r.metadata[key] = number;
     } else {
       r.metadata[key] = value;
@@ -158,6 +214,7 @@ Recording import_mat_file(const std::filesystem::path& path,
                           const std::string& time_variable,
                           const std::vector<std::string>& metadata_assignments) {
   if (channels.empty()) throw Error(message(path.string(), ": no channels given (--channel strain=VARIABLE)"));
+  check_channel_names(path, channels);
   if (!std::filesystem::exists(path)) throw Error(message(path.string(), ": no such file"));
   MatFile mat;
   mat.file = Mat_Open(path.c_str(), MAT_ACC_RDONLY);
@@ -200,6 +257,7 @@ Recording import_daq_table(const std::filesystem::path& csv,
                            std::optional<double> sample_rate_hz,
                            const std::vector<std::string>& metadata_assignments) {
   if (channels.empty()) throw Error(message(csv.string(), ": no channels given (--channel strain=COLUMN)"));
+  check_channel_names(csv, channels);
   const auto table = reduce::read_signal_table(csv);
   Recording r;
   r.source = csv;

@@ -118,6 +118,40 @@ TEST(CsvImport, ChannelsFollowTheirColumnsAndUnits) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("the unit of channel 'position' is unknown"), std::string::npos) << e.what();
   }
+  // A bridge exported in mV and a speed as rpm become V and rev/s (the recording format's units).
+  const Recording milli = import_daq_table(path, {{"strain", "bridge_v", "mV"}, {"speed", "3", "rpm"}}, std::nullopt, {});
+  EXPECT_EQ(milli.channels[0].unit, "V");
+  EXPECT_NEAR(milli.channels[0].samples[10], 1e-3 * strain_at(10), 1e-9);
+  EXPECT_EQ(milli.channels[1].unit, "rev/s");
+  EXPECT_NEAR(milli.channels[1].samples[2], 5.0 / 60.0, 1e-15);
+}
+
+// What a recording cannot hold is refused at the import, naming the export: a channel given twice,
+// a unit a known channel cannot be converted from, metadata given twice, a key with a unit that
+// is not a finite number, a negative radius.
+TEST(CsvImport, MistakesAreRefusedAtTheImport) {
+  const auto path = scratch("export_mistakes.csv");
+  {
+    std::ofstream out(path);
+    out << "time_s,bridge_v,tacho_v\n";
+    for (std::size_t k = 0; k < kSamples; ++k) out << static_cast<double>(k) / 1000.0 << ',' << strain_at(k) << ',' << tacho_at(k) << '\n';
+  }
+  const auto refused = [&](const std::vector<ChannelSpec>& channels, const std::vector<std::string>& metadata,
+                           const std::string& why) {
+    try {
+      import_daq_table(path, channels, std::nullopt, metadata);
+      ADD_FAILURE() << "accepted: " << why;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("export_mistakes.csv: " + why), std::string::npos) << e.what();
+    }
+  };
+  refused({{"strain", "2", ""}, {"strain", "3", ""}}, {}, "channel 'strain' is given twice");
+  refused({{"strain", "2", "m/s"}}, {}, "channel 'strain' is a bridge_voltage in V; its unit 'm/s' cannot be converted");
+  refused({{"strain", "2", ""}}, {"radius_m=0.4", "radius_m=0.5"}, "metadata 'radius_m' is given twice");
+  refused({{"strain", "2", ""}}, {"radius_m=abc"}, "metadata radius_m = 'abc' must be a finite number");
+  refused({{"strain", "2", ""}}, {"fill_mass_kg=nan"}, "metadata fill_mass_kg = 'nan' must be a finite number");
+  refused({{"strain", "2", ""}}, {"radius_m=-0.45"}, "metadata radius_m = -0.45 must not be negative");
+  EXPECT_NO_THROW(import_daq_table(path, {{"strain", "2", ""}}, std::nullopt, {"radius_m=0.45", "container_id=B", "operator_notes=x"}));
 }
 
 }  // namespace
