@@ -180,21 +180,36 @@ BedMeasure measure_bed(const DemCase& c, const std::vector<Sphere>& balls) {
   BedMeasure out;
   if (balls.empty()) return out;
   const Eigen::Vector3d axis = cavity_axis_vector(c);
+  const Eigen::Vector3d centre(c.radius_m, 0.0, 0.0);
   const double w = 2.0 * kPi * c.rotation_speed_rev_s;
   const Eigen::Vector3d body(w * w * c.radius_m, 0.0, -c.gravity_m_s2);
-  const double side = body.dot(axis) >= 0.0 ? 1.0 : -1.0;  // +1: the bed lies on the +axis cap
-  const double floor = c.radius_m * axis.x() + side * 0.5 * c.cavity_depth_m;
+  const double along = body.dot(axis);
+  const Eigen::Vector3d across = body - along * axis;
+  if (along == 0.0 && across.norm() == 0.0) return out;  // no body force: no floor, nothing to measure
+  // The floor is the wall the body force presses the balls onto: an end cap when the force lies
+  // more along the axis than across it (a radial cavity at speed), else the side wall (a radial
+  // cavity at standstill under gravity, where measuring from an end cap gave a 16 mm cavity's bed
+  // of 54 balls 5.3 layers). Heights are measured from the floor along the force; the volume up to
+  // a height h is the cap's area times h, or the depth times a circular segment on the side wall.
+  const bool on_cap = std::abs(along) >= across.norm();
+  const Eigen::Vector3d down = on_cap ? Eigen::Vector3d((along >= 0.0 ? 1.0 : -1.0) * axis) : Eigen::Vector3d(across.normalized());
+  const double to_floor = on_cap ? 0.5 * c.cavity_depth_m : 0.5 * c.cavity_diameter_m;
+  const double radius = 0.5 * c.cavity_diameter_m;
+  const auto volume_below = [&](double h) {
+    if (on_cap) return 0.25 * kPi * c.cavity_diameter_m * c.cavity_diameter_m * h;
+    const double u = std::clamp(h, 0.0, 2.0 * radius);
+    return c.cavity_depth_m * (radius * radius * std::acos((radius - u) / radius) - (radius - u) * std::sqrt(2.0 * radius * u - u * u));
+  };
   double sum = 0.0, solid = 0.0;
   std::vector<double> height;
   for (const Sphere& s : balls) {
-    height.push_back(side * (floor - s.position_m.dot(axis)));
+    height.push_back(to_floor - (s.position_m - centre).dot(down));
     sum += height.back();
     solid += 4.0 / 3.0 * kPi * std::pow(s.radius_m, 3);
   }
-  const double area = 0.25 * kPi * c.cavity_diameter_m * c.cavity_diameter_m;
   out.fill_height_m = 2.0 * sum / static_cast<double>(balls.size());
   out.equivalent_layers = out.fill_height_m / c.ball_diameter_m;
-  out.packing_fraction = solid / (area * out.fill_height_m);
+  out.packing_fraction = solid / volume_below(out.fill_height_m);
   // Bulk: the ball volume inside the band [2d, h - 2d] (exact sphere-slab intersections).
   const double low = 2.0 * c.ball_diameter_m, high = out.fill_height_m - 2.0 * c.ball_diameter_m;
   if (high > low) {
@@ -205,7 +220,7 @@ BedMeasure measure_bed(const DemCase& c, const std::vector<Sphere>& balls) {
       const double from = std::clamp(low - height[k], -r, r), to = std::clamp(high - height[k], -r, r);
       inside += integral(to) - integral(from);
     }
-    out.bulk_packing_fraction = inside / (area * (high - low));
+    out.bulk_packing_fraction = inside / (volume_below(high) - volume_below(low));
   }
   return out;
 }

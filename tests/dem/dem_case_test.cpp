@@ -57,5 +57,47 @@ TEST(PouredBed, FiveHundredThreeMillimetreBallsInATwentyMillimetreCylinder) {
             << " m, n_d " << bed.equivalent_layers << ", highest top " << top << " m\n";
 }
 
+// The bed's measure at a rig at standstill: a radial cavity (axis x, 20 mm across, 16 mm deep)
+// under gravity alone, three 3 mm balls in a row on the side wall. The floor is the side wall, so
+// the fill height is twice the mean centre height above it, 2 r = d (one layer), and the packing
+// fraction is the balls' volume over the depth times the circular segment of that height,
+// R^2 acos((R - h) / R) - (R - h) sqrt(2 R h - h^2). (Measured from an end cap, as before, the
+// same row was 5.3 layers.) At speed the centrifugal force presses the same balls onto the outer
+// end cap, and the height is measured from there.
+TEST(BedMeasure, AtStandstillARadialCavitysBedIsMeasuredFromTheSideWall) {
+  DemCase c;
+  c.ball_diameter_m = 0.003;
+  c.cavity_diameter_m = 0.020;
+  c.cavity_depth_m = 0.016;
+  c.cavity_axis = CavityAxis::kRadial;
+  c.radius_m = 0.45;
+  c.rotation_speed_rev_s = 0.0;
+  const double r = 0.0015, big_r = 0.010;
+  std::vector<Sphere> row;
+  for (double x : {-0.005, 0.0, 0.005}) {
+    Sphere b;
+    b.radius_m = r;
+    b.position_m = {0.45 + x, 0.0, -big_r + r};
+    row.push_back(b);
+  }
+  const BedMeasure still = measure_bed(c, row);
+  EXPECT_NEAR(still.fill_height_m, 2.0 * r, 1e-15);
+  EXPECT_NEAR(still.equivalent_layers, 1.0, 1e-12);
+  const double h = 2.0 * r;
+  const double segment = big_r * big_r * std::acos((big_r - h) / big_r) - (big_r - h) * std::sqrt(2.0 * big_r * h - h * h);
+  const double balls = 3.0 * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  EXPECT_NEAR(still.packing_fraction, balls / (0.016 * segment), 1e-12);
+  // At 2 rev/s (71 m/s^2 outwards against 9.81 down) the floor is the outer cap, 8 mm beyond the
+  // row's centres, which lie on the cavity's mid-plane: h = 2 x 8 mm.
+  c.rotation_speed_rev_s = 2.0;
+  const BedMeasure spinning = measure_bed(c, row);
+  EXPECT_NEAR(spinning.fill_height_m, 0.016, 1e-15);
+  EXPECT_NEAR(spinning.packing_fraction, balls / (std::numbers::pi * big_r * big_r * 0.016), 1e-12);
+  // No body force at all: no floor, nothing measured.
+  c.rotation_speed_rev_s = 0.0;
+  c.gravity_m_s2 = 0.0;
+  EXPECT_EQ(measure_bed(c, row).fill_height_m, 0.0);
+}
+
 }  // namespace
 }  // namespace damprig::dem
