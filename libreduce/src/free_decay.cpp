@@ -211,7 +211,20 @@ FreeDecayResult analyze_unit_record(std::span<const double> x,
   r.dominant_frequency_hz = f0;
   if (f0 <= 0.0) {
     r.status = DecayStatus::kNoDecayFound;
-    r.message = detail::message("no spectral peak between ", f_min, " Hz and ", f_max, " Hz");
+    if (!(f_min < f_max)) {
+      r.message = detail::message("the search band from ", f_min, " Hz to ", f_max,
+                                  " Hz is empty; its upper edge is 0.45 of the sample rate unless given");
+    } else {
+      r.message = detail::message("no spectral peak between ", f_min, " Hz and ", f_max, " Hz");
+      // A mode on a rotation order is removed with the line (the two cannot be told apart).
+      if (!r.line_frequency_hz.empty()) {
+        r.message += " once the rotation orders at ";
+        for (std::size_t k = 0; k < r.line_frequency_hz.size(); ++k) {
+          r.message += detail::message(k > 0 ? ", " : "", r.line_frequency_hz[k]);
+        }
+        r.message += " Hz were removed; a mode on one of them goes with it";
+      }
+    }
     return r;
   }
 

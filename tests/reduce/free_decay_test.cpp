@@ -144,6 +144,20 @@ TEST(FreeDecay, ReportsOutcomesAsStatuses) {
   auto heavy = testing::sdof_release(kFs, 560, 15.0, 0.01, 1.0);
   testing::add_white_noise(heavy, 1e-3, 2);
   EXPECT_EQ(analyze_free_decay(heavy, kFs).status, DecayStatus::kTooFewCycles);
+
+  // A search band that is empty, and a mode that sits on a rotation order, say so.
+  const auto decay = testing::sdof_release(kFs, 20000, 15.0, 0.01, 1.0);
+  FreeDecayOptions above;
+  above.min_frequency_hz = 2000.0;  // beyond 0.45 fs = 900 Hz
+  const FreeDecayResult empty = analyze_free_decay(decay, kFs, 0.0, above);
+  EXPECT_EQ(empty.status, DecayStatus::kNoDecayFound);
+  EXPECT_NE(empty.message.find("the search band from 2000 Hz to 900 Hz is empty"), std::string::npos) << empty.message;
+  FreeDecayOptions on_order;
+  on_order.rotation_speed_rev_s = 7.5;  // orders at 7.5 and 15 Hz: the mode is the second
+  const FreeDecayResult removed = analyze_free_decay(decay, kFs, 0.0, on_order);
+  EXPECT_EQ(removed.status, DecayStatus::kNoDecayFound);
+  EXPECT_NE(removed.message.find("once the rotation orders at 7.5, 15 Hz were removed"), std::string::npos)
+      << removed.message;
 }
 
 TEST(FreeDecay, SameInputGivesIdenticalResults) {
