@@ -81,7 +81,10 @@ int run_plot_decay(const PlotOptions& options, const std::string& id) {
     if (name == id) decay = &d;
     if (d.accepted) ids += (ids.empty() ? "" : ", ") + name;
   }
-  if (decay == nullptr) throw Error(options.input + ": no decay '" + id + "' (analysed decays: " + ids + ")");
+  if (decay == nullptr) {
+    throw Error(options.input + ": no decay '" + id + "' (" +
+                (ids.empty() ? std::string("no decay of it was analysed") : "analysed decays: " + ids) + ")");
+  }
   if (!decay->accepted) throw Error(options.input + ": decay '" + id + "' was not analysed: " + decay->reason);
   const fs::path data = fs::path(image).replace_extension(".dat");
   const fs::path script = fs::path(image).replace_extension(".gp");

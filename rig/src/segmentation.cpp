@@ -42,6 +42,11 @@ std::vector<DecaySegment> segment_decays(std::span<const double> x,
   const double noise = reduce::white_noise_std(x) * std::sqrt(2.0 * f0 / fs) * 1.25;
   const double floor = std::min(sorted[static_cast<std::size_t>(tenth)], noise);
   const double peak = *std::max_element(envelope.begin(), envelope.end());
+  // A record that does not vibrate (a bridge that never left zero: a constant tip offset) has an
+  // envelope of rounding noise only; against a floor of zero that noise made a 'decay'.
+  double level = 0.0;
+  for (const double v : x) level = std::max(level, std::abs(v));
+  if (!(peak > 1e-12 * level)) return segments;
   // At least a tenth of the largest envelope, so that a slowly decaying tail does not merge decays.
   const double threshold = std::max(options.threshold_factor * floor, 0.05 * peak);
   const auto period = static_cast<std::size_t>(std::ceil(fs / f0));

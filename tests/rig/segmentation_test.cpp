@@ -52,6 +52,18 @@ TEST(Segmentation, NoiseOnlyRecordHasNoDecay) {
   EXPECT_EQ(accepted, 0u);
 }
 
+// A record that never vibrates, at zero or at a constant offset (a bridge that never left zero,
+// seen through the calibration's offset), holds no decay at all: before, the band-pass's rounding
+// noise against a floor of zero made one, marked as vibrating at the start.
+TEST(Segmentation, AConstantRecordHasNoDecay) {
+  for (double level : {0.0, -2e-4, 1e300}) {
+    SCOPED_TRACE(level);
+    const std::vector<double> x(40000, level);
+    EXPECT_TRUE(segment_decays(x, 5000.0, {10.0, 8.0, 8.0}).empty());
+    EXPECT_TRUE(segment_decays(x, 5000.0).empty());
+  }
+}
+
 // A record that begins inside a decay (its release before the first sample) holds a partial decay:
 // rejected with that reason; one that is cut by the record's end is analysed and marked truncated.
 TEST(Segmentation, DecaysCutByTheRecordsEdgesAreMarked) {

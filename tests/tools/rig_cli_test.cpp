@@ -94,26 +94,38 @@ TEST(CliReduce, OneBadRecordingIsReportedAndTheOthersAreReduced) {
   EXPECT_TRUE(fs::exists(out));
 }
 
-// The text summary: a configuration without zones (a recording whose bridge never left zero) says
-// why instead of printing zeros, and a zone limit that was not found is named, not printed as nan.
+// The text summary: a configuration without zones (one recording at standstill: its decays have
+// Gamma_R = 0 and are left out of the zones) says why instead of printing zeros, and a zone limit
+// that was not found is named, not printed as nan. A recording whose bridge never left zero has no
+// decay at all (its constant tip offset made one of rounding noise), and plotting one says so.
 TEST(CliReduce, SummarySaysWhyAConfigurationHasNoZones) {
+  const auto calibration = data_path("campaign/calibration.csv");
+  const auto beam = data_path("campaign/beam.toml");
+  const auto still = run_damprig({"reduce", data_path("campaign/recordings/B-4mm_00.00rps.h5"), "--calibration", calibration,
+                                  "--beam", beam, "-o", scratch("still_results.h5").string()});
+  EXPECT_EQ(still.exit_code, 0) << still.err;
+  EXPECT_NE(still.out.find("B-4mm: no damping zones ("), std::string::npos) << still.out << still.err;
+  EXPECT_EQ(still.out.find("transition Gamma/Gamma_R = 0,"), std::string::npos) << still.out;
+  const auto good = run_damprig({"reduce", data_path("campaign/recordings/B-4mm_01.40rps.h5"), "--calibration",
+                                 calibration, "--beam", beam, "-o", scratch("good_results.h5").string()});
+  EXPECT_EQ(good.exit_code, 0) << good.err;
+  EXPECT_NE(good.out.find("B-4mm: transition Gamma/Gamma_R = "), std::string::npos) << good.out;
+  EXPECT_EQ(good.out.find("nan"), std::string::npos) << good.out;
+
   rig::Recording flat = rig::read_recording(data_path("campaign/recordings/B-4mm_01.40rps.h5"));
   for (auto& c : flat.channels) {
     if (c.name == "strain") std::fill(c.samples.begin(), c.samples.end(), 0.0);
   }
   const auto flat_file = scratch("flat_strain.h5");
   rig::write_recording(flat_file, flat);
-  const auto calibration = data_path("campaign/calibration.csv");
-  const auto beam = data_path("campaign/beam.toml");
-  const auto r = run_damprig({"reduce", flat_file.string(), "--calibration", calibration, "--beam", beam,
-                              "-o", scratch("flat_results.h5").string()});
-  EXPECT_NE(r.out.find("B-4mm: no damping zones ("), std::string::npos) << r.out << r.err;
-  EXPECT_EQ(r.out.find("transition Gamma/Gamma_R = 0,"), std::string::npos) << r.out;
-  const auto good = run_damprig({"reduce", data_path("campaign/recordings/B-4mm_01.40rps.h5"), "--calibration",
-                                 calibration, "--beam", beam, "-o", scratch("good_results.h5").string()});
-  EXPECT_EQ(good.exit_code, 0) << good.err;
-  EXPECT_NE(good.out.find("B-4mm: transition Gamma/Gamma_R = "), std::string::npos) << good.out;
-  EXPECT_EQ(good.out.find("nan"), std::string::npos) << good.out;
+  const auto r = run_damprig({"reduce", flat_file.string(), "--calibration", calibration, "--beam", beam, "-o",
+                              scratch("flat_results.h5").string()});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("1 recordings, 0 decays (0 analysed)"), std::string::npos) << r.out;
+  const auto plot = run_damprig({"plot", "decay", scratch("flat_results.h5").string(), "--decay", "flat_strain_decay1", "-o",
+                                 scratch("flat_decay.svg").string()});
+  EXPECT_EQ(plot.exit_code, 2);
+  EXPECT_NE(plot.err.find("(no decay of it was analysed)"), std::string::npos) << plot.err;
 }
 
 TEST(CliReduce, MissingChannelAndMissingCalibrationAreClearErrors) {
