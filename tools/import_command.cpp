@@ -59,8 +59,9 @@ void register_import_command(CLI::App& app, int& exit_code) {
       ->required();
   command->add_option("-o,--output", options->output, "REC.h5")->required();
   command->add_option("--channel", options->channels,
-                      "NAME=COLUMN[:UNIT], e.g. strain=2 (V), tacho=bridge_tacho (V), speed=3 (rev/s); for a .mat "
-                      "file COLUMN is a variable: name, struct.field, matrix(K) for its row K")
+                      "NAME=COLUMN[:UNIT], e.g. strain=2 (V), tacho=bridge_tacho (V), speed=3 (rev/s), strain=2:mV "
+                      "(mV, uV, kV and rpm are converted to V and rev/s); for a .mat file COLUMN is a variable: name, "
+                      "struct.field, matrix(K) for its row K")
       ->required();
   command->add_option("--time", options->time_variable,
                       "MATLAB file: the variable holding the time [s] (uniform); else give --sample-rate-hz");
