@@ -13,6 +13,7 @@ add_library(damprig_reduce
   src/rotation_lines.cpp
   src/signal_table.cpp
   src/spectrum.cpp
+  src/unit_scale.cpp
   src/viscous_decay_fit.cpp
   src/zero_phase_filter.cpp)
 add_library(damprig::reduce ALIAS damprig_reduce)

@@ -45,6 +45,7 @@ damprig_add_test(decay_cycles_test SOURCES reduce/decay_cycles_test.cpp LIBRARIE
 damprig_add_test(dimensionless_groups_test SOURCES reduce/dimensionless_groups_test.cpp
   LIBRARIES damprig::reduce)
 damprig_add_test(signal_table_test SOURCES reduce/signal_table_test.cpp LIBRARIES damprig::reduce)
+damprig_add_test(unit_scale_test SOURCES reduce/unit_scale_test.cpp LIBRARIES damprig::reduce)
 damprig_add_test(output_file_test SOURCES core/output_file_test.cpp LIBRARIES damprig::core)
 damprig_add_test(config_keys_test SOURCES core/config_keys_test.cpp LIBRARIES damprig::core)
 damprig_add_test(parallel_jobs_test SOURCES core/parallel_jobs_test.cpp LIBRARIES damprig::core)

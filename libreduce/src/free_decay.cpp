@@ -11,6 +11,7 @@
 #include "damprig/reduce/hvd.hpp"
 #include "damprig/reduce/rotation_lines.hpp"
 #include "damprig/reduce/spectrum.hpp"
+#include "damprig/reduce/unit_scale.hpp"
 #include "damprig/reduce/zero_phase_filter.hpp"
 
 namespace damprig::reduce {
@@ -483,18 +484,10 @@ FreeDecayResult analyze_free_decay(std::span<const double> x,
   DAMPRIG_CHECK(sample_rate_hz > 0.0, "sample rate ", sample_rate_hz, " Hz must be positive");
   DAMPRIG_CHECK(std::all_of(x.begin(), x.end(), [](double v) { return std::isfinite(v); }),
                 "record holds non-finite samples");
-  // The analysis squares the record (spectrum, envelope, least squares) and its fits stop on
-  // absolute tolerances, so its results depended on the record's unit: a decay of amplitude 1e-9
-  // came out 1.2 % off in zeta and one of 1e200 or 1e-200 was not found at all. The record is
-  // analysed scaled by the power of two that brings its largest sample into [0.5, 1), and the
-  // amplitudes are scaled back: the same numbers in any unit.
-  double peak = 0.0;
-  for (const double v : x) peak = std::max(peak, std::abs(v));
-  if (peak == 0.0) return analyze_unit_record(x, sample_rate_hz, start_time_s, options, 0);
-  const int e = std::ilogb(peak) + 1;
-  std::vector<double> unit(x.size());
-  for (std::size_t k = 0; k < x.size(); ++k) unit[k] = std::ldexp(x[k], -e);
-  FreeDecayResult r = analyze_unit_record(unit, sample_rate_hz, start_time_s, options, e);
+  // At unit scale (unit_scale.hpp), the amplitudes scaled back: the same numbers in any unit.
+  const int e = unit_exponent(x);
+  if (e == 0) return analyze_unit_record(x, sample_rate_hz, start_time_s, options, 0);
+  FreeDecayResult r = analyze_unit_record(scaled_by_power_of_two(x, -e), sample_rate_hz, start_time_s, options, e);
   scale_amplitudes(r, e);
   return r;
 }

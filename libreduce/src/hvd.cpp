@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "damprig/core/error.hpp"
+#include "damprig/reduce/unit_scale.hpp"
 #include "damprig/reduce/zero_phase_filter.hpp"
 
 namespace damprig::reduce {
@@ -130,16 +131,11 @@ HvdResult hvd(std::span<const double> x, double sample_rate_hz, const HvdOptions
   DAMPRIG_CHECK(sample_rate_hz > 0.0, "sample rate ", sample_rate_hz, " Hz must be positive");
   DAMPRIG_CHECK(options.max_components >= 1, "component count ", options.max_components,
                 " must be at least 1");
-  // Energies square the record: one of amplitude 1e300 overflowed them (NaN cut-offs) and one of
-  // 1e-300 underflowed (no component). The record is decomposed scaled by the power of two that
-  // brings its largest sample into [0.5, 1) (exact) and the components scaled back.
-  double peak = 0.0;
-  for (const double v : x) peak = std::max(peak, std::abs(v));
-  if (peak == 0.0 || !std::isfinite(peak)) return hvd_unit_record(x, sample_rate_hz, options);
-  const int e = std::ilogb(peak) + 1;
-  std::vector<double> unit(x.size());
-  for (std::size_t k = 0; k < x.size(); ++k) unit[k] = std::ldexp(x[k], -e);
-  HvdResult result = hvd_unit_record(unit, sample_rate_hz, options);
+  // At unit scale (unit_scale.hpp: energies of 1e300 overflowed, of 1e-300 underflowed), the
+  // components and residual scaled back.
+  const int e = unit_exponent(x);
+  if (e == 0) return hvd_unit_record(x, sample_rate_hz, options);
+  HvdResult result = hvd_unit_record(scaled_by_power_of_two(x, -e), sample_rate_hz, options);
   const auto up = [e](std::vector<double>& v) {
     for (double& y : v) y = std::ldexp(y, e);
   };

@@ -8,6 +8,7 @@
 
 #include "damprig/core/error.hpp"
 #include "damprig/reduce/signal_table.hpp"
+#include "damprig/reduce/unit_scale.hpp"
 
 namespace damprig::rig {
 namespace {
@@ -91,13 +92,6 @@ StaticCalibration fit_unit_points(std::span<const double> y, std::span<const dou
   return c;
 }
 
-// The power of two that brings the largest |value| into [0.5, 1).
-int unit_exponent(std::span<const double> values) {
-  double peak = 0.0;
-  for (const double x : values) peak = std::max(peak, std::abs(x));
-  return peak > 0.0 ? std::ilogb(peak) + 1 : 0;
-}
-
 }  // namespace
 
 StaticCalibration fit_static_calibration(std::span<const double> y,
@@ -114,13 +108,8 @@ StaticCalibration fit_static_calibration(std::span<const double> y,
   }
   // The least squares square the columns: points in units far from one (1e300 m, 1e-300 V) gave
   // NaN gains. They are fitted scaled by powers of two (exact) and the results scaled back.
-  const int ey = unit_exponent(y), ev = unit_exponent(v);
-  std::vector<double> y_unit(y.size()), v_unit(v.size());
-  for (std::size_t i = 0; i < y.size(); ++i) {
-    y_unit[i] = std::ldexp(y[i], -ey);
-    v_unit[i] = std::ldexp(v[i], -ev);
-  }
-  StaticCalibration c = fit_unit_points(y_unit, v_unit);
+  const int ey = reduce::unit_exponent(y), ev = reduce::unit_exponent(v);
+  StaticCalibration c = fit_unit_points(reduce::scaled_by_power_of_two(y, -ey), reduce::scaled_by_power_of_two(v, -ev));
   c.gain_m_per_v = std::ldexp(c.gain_m_per_v, ey - ev);
   c.gain_standard_error_m_per_v = std::ldexp(c.gain_standard_error_m_per_v, ey - ev);
   c.offset_m = std::ldexp(c.offset_m, ey);
