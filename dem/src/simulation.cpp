@@ -134,6 +134,46 @@ struct Simulation::WallBlock {
   double radius_m[kCapacity];
 };
 
+// What the balls' update touches, as plain pointers and copies taken once a step: reached through
+// `this` (and, from the step loop's lambdas, through the closure), every array's address was
+// loaded again for every ball after each store, since the compiler cannot tell that a store to a
+// ball does not move the arrays.
+struct Simulation::BallView {
+  Sphere* spheres;
+  BallExtent* extent;
+  const Eigen::Vector3d* build_position;
+  const double *mass, *inverse_mass, *inverse_inertia;
+  Eigen::Vector3d *force, *torque, *wall_force;
+  const int* incident_start;
+  const EndLoad* end_load;
+  const std::uint32_t* wall_touching;
+  const EndLoad* wall_load;
+  std::size_t walls;
+  Eigen::Vector3d body_acceleration_m_s2, rotation_axis, rotation_centre_m;
+  double rotation_speed_rad_s;
+};
+
+Simulation::BallView Simulation::ball_view() {
+  return {spheres_.data(),
+          extent_.data(),
+          build_position_.data(),
+          mass_.data(),
+          inverse_mass_.data(),
+          inverse_inertia_.data(),
+          force_.data(),
+          torque_.data(),
+          ball_wall_force_.data(),
+          list_.incident_start.data(),
+          list_.end_load.data(),
+          wall_touching_.data(),
+          wall_load_.data(),
+          walls_,
+          setup_.body_acceleration_m_s2,
+          setup_.rotation_axis,
+          setup_.rotation_centre_m,
+          setup_.rotation_speed_rad_s};
+}
+
 ContactParameters SimulationSetup::contact_parameters() const {
   ContactParameters p;
   p.model = model;
@@ -168,7 +208,10 @@ Simulation::Simulation(SimulationSetup setup, std::vector<Sphere> spheres)
     WallBlock block;
     wall_forces(0, n, 0.0, block);
   }
-  for (int i = 0; i < n; ++i) gather_forces(i);
+  {
+    const BallView v = ball_view();
+    for (std::size_t i = 0; i < index(n); ++i) gather_forces(v, i);
+  }
   sum_wall_force();
   container_power_ = -wall_force_.dot(setup_.container.vibration_axis) * y_dot_;
 }
@@ -344,18 +387,6 @@ void Simulation::update_container_kinematics(double t) {
   if (harmonic == nullptr) return;
   y_ = harmonic->displacement_m(t);
   y_dot_ = harmonic->velocity_m_s(t);
-}
-
-[[gnu::always_inline]] inline Eigen::Vector3d Simulation::body_acceleration(std::size_t i) const {
-  Eigen::Vector3d a = setup_.body_acceleration_m_s2;
-  const double omega = setup_.rotation_speed_rad_s;
-  if (omega != 0.0) {
-    const Eigen::Vector3d& axis = setup_.rotation_axis;
-    Eigen::Vector3d r = spheres_[i].position_m - setup_.rotation_centre_m;
-    r -= r.dot(axis) * axis;
-    a += omega * omega * r - 2.0 * omega * axis.cross(spheres_[i].velocity_m_s);
-  }
-  return a;
 }
 
 double Simulation::skin_m() const {
@@ -590,23 +621,25 @@ void Simulation::pair_forces(int begin, int end, double dt, PairBlock& block) {
   flush_pairs(block, dt);
 }
 
-// Each ball's clearance from the nearest wall now. Until the next rebuild a ball moves at most
-// half the skin and the walls |y - y_build|, and the clearance cannot shrink faster than the two
-// together (it is a distance), so a ball clear by more than that, with no wall contact to end,
-// need not be checked: the wall pass skips it, which changes no number.
+// Each ball's clearance from each wall now, and from the nearest. Until the next rebuild a ball
+// moves at most half the skin and the walls |y - y_build|, and a clearance cannot shrink faster
+// than the two together (it is a distance), so a wall that a ball is clear of by more than that,
+// with no contact to end, need not be checked: the wall pass skips it (and the ball, when that
+// holds for its nearest wall), which changes no number.
 void Simulation::measure_wall_gaps(double skin_m) {
-  wall_gap_.assign(spheres_.size(), std::numeric_limits<double>::infinity());
+  wall_gap_.assign(spheres_.size() * (walls_ + 1), std::numeric_limits<double>::infinity());
   wall_build_y_ = y_;
   wall_margin_ = 0.5 * skin_m;
   const Eigen::Vector3d wall_offset = y_ * setup_.container.vibration_axis;
   for (std::size_t i = 0; i < spheres_.size(); ++i) {
     const Sphere& a = spheres_[i];
-    double gap = std::numeric_limits<double>::infinity();
-    for (const PlaneWall& p : setup_.planes) gap = std::min(gap, height_above(p, a.position_m, wall_offset) - a.radius_m);
+    double* gap = &wall_gap_[i * (walls_ + 1)];  // the nearest, then wall by wall
+    std::size_t w = 1;
+    for (const PlaneWall& p : setup_.planes) gap[w++] = height_above(p, a.position_m, wall_offset) - a.radius_m;
     for (const CylinderWall& c : setup_.cylinders) {
-      gap = std::min(gap, c.radius_m - a.radius_m - across_axis(c, a.position_m, wall_offset).norm());
+      gap[w++] = c.radius_m - a.radius_m - across_axis(c, a.position_m, wall_offset).norm();
     }
-    wall_gap_[i] = gap;
+    for (std::size_t k = 1; k <= walls_; ++k) gap[0] = std::min(gap[0], gap[k]);
   }
 }
 
@@ -643,7 +676,11 @@ void Simulation::wall_forces(int begin, int end, double dt, WallBlock& block) {
   const double drift = wall_margin_ + std::abs(y_ - wall_build_y_);
   for (int i = begin; i < end; ++i) {
     const std::size_t s = index(i);
-    if (wall_gap_[s] > drift && wall_touching_[s] == 0) continue;
+    const double* gap = &wall_gap_[s * (walls_ + 1)];
+    const std::uint32_t touched = wall_touching_[s];
+    if (gap[0] > drift && touched == 0) continue;
+    // A wall this ball cannot have reached, with no contact to end.
+    const auto out_of_reach = [&](std::size_t wall) { return gap[wall + 1] > drift && (touched >> wall & 1u) == 0; };
     const Sphere& a = spheres_[s];
     double* dissipated = dissipated_[s].data() + kSlots;
     std::size_t w = 0;
@@ -691,10 +728,14 @@ void Simulation::wall_forces(int begin, int end, double dt, WallBlock& block) {
       load.torque_nm = (-a.radius_m * normal).cross(r.tangential_force_n) + r.rolling_torque_nm;
     };
     for (const PlaneWall& p : setup_.planes) {
-      wall_contact(p.normal, a.radius_m - height_above(p, a.position_m, wall_offset));
+      if (!out_of_reach(w)) wall_contact(p.normal, a.radius_m - height_above(p, a.position_m, wall_offset));
       ++w;
     }
     for (const CylinderWall& c : setup_.cylinders) {
+      if (out_of_reach(w)) {
+        ++w;
+        continue;
+      }
       const Eigen::Vector3d radial = across_axis(c, a.position_m, wall_offset);
       const double clear = c.radius_m - a.radius_m;
       if (clear > 0.0 && radial.squaredNorm() < clear * clear) {  // clear of the side wall
@@ -722,27 +763,94 @@ void Simulation::note_wall_contacts() {
   }
 }
 
-[[gnu::always_inline]] inline void Simulation::gather_forces(int i) {
-  const std::size_t s = index(i);
-  Eigen::Vector3d f = mass_[s] * body_acceleration(s);
+namespace {
+
+// Body force per unit mass in the rotating frame: gravity, centrifugal, Coriolis.
+[[gnu::always_inline]] inline Eigen::Vector3d body_acceleration(const Eigen::Vector3d& g, const Eigen::Vector3d& axis,
+                                                                const Eigen::Vector3d& centre, double omega,
+                                                                const Sphere& s) {
+  Eigen::Vector3d a = g;
+  if (omega != 0.0) {
+    Eigen::Vector3d r = s.position_m - centre;
+    r -= r.dot(axis) * axis;
+    a += omega * omega * r - 2.0 * omega * axis.cross(s.velocity_m_s);
+  }
+  return a;
+}
+
+}  // namespace
+
+[[gnu::always_inline]] inline void Simulation::gather_forces(const BallView& v, std::size_t s) {
+  Eigen::Vector3d f =
+      v.mass[s] * body_acceleration(v.body_acceleration_m_s2, v.rotation_axis, v.rotation_centre_m, v.rotation_speed_rad_s,
+                                    v.spheres[s]);
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
   // The pairs apart add zeros (f - F is f + (-F) to the bit).
-  for (int k = list_.incident_start[s]; k < list_.incident_start[s + 1]; ++k) {
-    const EndLoad& load = list_.end_load[index(k)];
+  for (int k = v.incident_start[s]; k < v.incident_start[s + 1]; ++k) {
+    const EndLoad& load = v.end_load[index(k)];
     f += load.force_n;
     t += load.torque_nm;
   }
   Eigen::Vector3d on_walls = Eigen::Vector3d::Zero();
   // The walls touched, in ascending order as before (the lowest bit first).
-  for (std::uint32_t touched = wall_touching_[s]; touched != 0; touched &= touched - 1) {
-    const EndLoad& load = wall_load_[s * walls_ + index(std::countr_zero(touched))];
+  for (std::uint32_t touched = v.wall_touching[s]; touched != 0; touched &= touched - 1) {
+    const EndLoad& load = v.wall_load[s * v.walls + index(std::countr_zero(touched))];
     f += load.force_n;
     t += load.torque_nm;
     on_walls -= load.force_n;
   }
-  force_[s] = f;
-  torque_[s] = t;
-  ball_wall_force_[s] = on_walls;
+  v.force[s] = f;
+  v.torque[s] = t;
+  v.wall_force[s] = on_walls;
+}
+
+namespace {
+
+template <typename View>
+[[gnu::always_inline]] inline void half_kick(const View& v, std::size_t i, double dt) {
+  Sphere& s = v.spheres[i];
+  s.velocity_m_s += (0.5 * dt * v.inverse_mass[i]) * v.force[i];
+  s.angular_velocity_rad_s += (0.5 * dt * v.inverse_inertia[i]) * v.torque[i];
+}
+
+// The drift after the first half-kick; returns the squared distance from the last rebuild.
+template <typename View>
+[[gnu::always_inline]] inline double drift(const View& v, std::size_t i, double dt) {
+  Sphere& s = v.spheres[i];
+  s.position_m += dt * s.velocity_m_s;
+  v.extent[i].position_m = s.position_m;
+  return (s.position_m - v.build_position[i]).squaredNorm();
+}
+
+}  // namespace
+
+void Simulation::second_half_kick(const BallView& v, int begin, int end, double dt) {
+  for (std::size_t i = index(begin); i < index(end); ++i) {
+    gather_forces(v, i);
+    half_kick(v, i, dt);
+  }
+}
+
+double Simulation::first_half_kick_and_drift(const BallView& v, int begin, int end, double dt) {
+  double moved2 = 0.0;
+  for (std::size_t i = index(begin); i < index(end); ++i) {
+    half_kick(v, i, dt);
+    moved2 = std::max(moved2, drift(v, i, dt));
+  }
+  return moved2;
+}
+
+// Each ball's second half-kick of one step and first half-kick and drift of the next need only
+// that ball's force: one loop.
+double Simulation::second_and_first_half(const BallView& v, int begin, int end, double dt) {
+  double moved2 = 0.0;
+  for (std::size_t i = index(begin); i < index(end); ++i) {
+    gather_forces(v, i);
+    half_kick(v, i, dt);
+    half_kick(v, i, dt);
+    moved2 = std::max(moved2, drift(v, i, dt));
+  }
+  return moved2;
 }
 
 void Simulation::sum_wall_force() {
@@ -837,14 +945,6 @@ void Simulation::step_loop(double dt, long steps, int threads) {
   const int n = static_cast<int>(spheres_.size());
   // A rebuild is due once two balls may have closed the skin: each moved more than half of it.
   const double half_skin = 0.5 * skin_m();
-  const auto first_half = [&](int i) {
-    Sphere& s = spheres_[index(i)];
-    s.velocity_m_s += (0.5 * dt * inverse_mass_[index(i)]) * force_[index(i)];
-    s.angular_velocity_rad_s += (0.5 * dt * inverse_inertia_[index(i)]) * torque_[index(i)];
-    s.position_m += dt * s.velocity_m_s;
-    extent_[index(i)].position_m = s.position_m;
-    return (s.position_m - build_position_[index(i)]).squaredNorm();
-  };
   const auto between = [&](bool rebuild) {
     if (sdof) {
       y_dot_ += 0.5 * dt * container_acceleration();
@@ -853,12 +953,6 @@ void Simulation::step_loop(double dt, long steps, int threads) {
     time_s_ += dt;
     update_container_kinematics(time_s_);
     if (rebuild) build_neighbour_list();
-  };
-  const auto second_half = [&](int i) {
-    gather_forces(i);
-    Sphere& s = spheres_[index(i)];
-    s.velocity_m_s += (0.5 * dt * inverse_mass_[index(i)]) * force_[index(i)];
-    s.angular_velocity_rad_s += (0.5 * dt * inverse_inertia_[index(i)]) * torque_[index(i)];
   };
   const auto finish = [&] {
     sum_wall_force();
@@ -943,8 +1037,7 @@ void Simulation::step_loop(double dt, long steps, int threads) {
         work();
       }
     };
-    double moved2 = 0.0;
-    for (int i = bounds[me]; i < bounds[me + 1]; ++i) moved2 = std::max(moved2, first_half(i));
+    double moved2 = first_half_kick_and_drift(ball_view(), bounds[me], bounds[me + 1], dt);
     moved_by_thread[me] = moved2;
     barrier();
     by_one([&] { between_and_cut(rebuild_due()); });
@@ -952,12 +1045,15 @@ void Simulation::step_loop(double dt, long steps, int threads) {
       const bool last = step + 1 == steps;
       pair_forces(pair_bounds[me], pair_bounds[me + 1], dt, block);
       barrier();
-      moved2 = 0.0;
       const int begin = bounds[me], end = bounds[me + 1];  // read before the single may recut them
       wall_forces(begin, end, dt, wall_block);
-      for (int i = begin; i < end; ++i) {
-        second_half(i);
-        if (!last) moved2 = std::max(moved2, first_half(i));
+      // (The arrays' addresses after the last rebuild, which every thread has passed.)
+      const BallView view = ball_view();
+      if (last) {
+        second_half_kick(view, begin, end, dt);
+        moved2 = 0.0;
+      } else {
+        moved2 = second_and_first_half(view, begin, end, dt);
       }
       moved_by_thread[me] = moved2;
       barrier();

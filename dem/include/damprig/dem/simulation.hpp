@@ -228,11 +228,18 @@ class Simulation {
   void flush_walls(WallBlock& block, double dt);
   // wall_touching_ from the wall contacts' histories (a restored bed).
   void note_wall_contacts();
+  // The arrays and constants that the balls' update reads and writes, fetched once a step (see
+  // BallView in simulation.cpp).
+  struct BallView;
+  BallView ball_view();
   // Ball i's force and torque: body force, its pairs' loads by the other ball's id, its walls'.
-  void gather_forces(int i);
+  static void gather_forces(const BallView& v, std::size_t i);
+  // Balls begin .. end: the second half-kick (after gather_forces), and the first half-kick and drift.
+  static void second_half_kick(const BallView& v, int begin, int end, double dt);
+  static double first_half_kick_and_drift(const BallView& v, int begin, int end, double dt);
+  static double second_and_first_half(const BallView& v, int begin, int end, double dt);
   void sum_wall_force();
   void update_container_kinematics(double t);
-  Eigen::Vector3d body_acceleration(std::size_t i) const;
   double skin_m() const;
 
   SimulationSetup setup_;
@@ -257,8 +264,9 @@ class Simulation {
   NeighbourList list_;
   std::vector<ContactState> wall_state_;  // ball i, wall w at i * walls + w
   std::vector<EndLoad> wall_load_;        // the load of each ball-wall contact, likewise
-  // Each slot's clearance from the walls at the last rebuild [m], with y and half the skin then:
-  // the wall pass skips the balls that cannot have reached a wall since (measure_wall_gaps).
+  // Each slot's clearance from its nearest wall and from each wall at the last rebuild [m]
+  // (walls + 1 a slot), with y and half the skin then: the wall pass skips the walls, and the
+  // balls, that cannot have been reached since (measure_wall_gaps).
   std::vector<double> wall_gap_;
   // The walls each slot touched after the last wall pass, bit w for wall w: a ball clear of the
   // walls by its gap, with none to end, is skipped on one load, and the force sum visits only the
