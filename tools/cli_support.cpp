@@ -96,6 +96,9 @@ void check_output_file(const std::filesystem::path& file) {
   if (fs::exists(folder, error) && !fs::is_directory(folder, error)) {
     throw Error(file.string() + ": " + folder.string() + " is not a folder");
   }
+  // Files are written into an existing folder (the writers do not create one): refused now, not
+  // after the work that the file was to hold.
+  if (!fs::exists(folder, error)) throw Error(file.string() + ": the folder " + folder.string() + " does not exist");
   if (!writable_from(folder)) throw Error(file.string() + ": cannot write there (the folder is not writable)");
 }
 

@@ -293,8 +293,8 @@ TEST(CliDem, CaseValuesOutsideTheirPhysicalRangeAreRefusedByKey) {
   }
 }
 
-// Output paths are checked before the simulation: an -o below a regular file, a --vtk folder that
-// is a file. A sweep whose -o names a file, or that lists a speed twice, is refused before any run.
+// Output paths are checked before the simulation: an -o below a regular file or in a folder that
+// does not exist, a --vtk folder that is a file. A sweep whose -o names a file, or that lists a speed twice, is refused before any run.
 TEST(CliDem, BadOutputPathsAndRepeatedSweepEntriesAreRefusedBeforeRunning) {
   const auto case_file = scratch("paths_case.toml");
   std::ofstream(case_file) << kCase;
@@ -305,6 +305,21 @@ TEST(CliDem, BadOutputPathsAndRepeatedSweepEntriesAreRefusedBeforeRunning) {
   auto r = run_damprig({"dem", "run", case_file.string(), "-o", (a_file / "run.h5").string()});
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("not a folder"), std::string::npos) << r.err;
+  // A file in a folder that does not exist (the run was simulated and then failed to write it).
+  const auto missing = scratch("paths_no_such_folder");
+  fs::remove_all(missing);
+  for (const std::vector<std::string>& where : std::vector<std::vector<std::string>>{
+           {"-o", (missing / "run.h5").string()},
+           {"-o", out.string(), "--save-release", (missing / "bed.h5").string()},
+           {"-o", out.string(), "--save-settled", (missing / "bed.h5").string()}}) {
+    std::vector<std::string> args = {"dem", "run", case_file.string()};
+    args.insert(args.end(), where.begin(), where.end());
+    r = run_damprig(args);
+    EXPECT_EQ(r.exit_code, 2) << where[1] << ": " << r.err;
+    EXPECT_NE(r.err.find("paths_no_such_folder does not exist"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out));
+    EXPECT_FALSE(fs::exists(missing));
+  }
   r = run_damprig({"dem", "run", case_file.string(), "-o", out.string(), "--vtk", a_file.string()});
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("is a file; an output folder is expected"), std::string::npos) << r.err;
