@@ -57,14 +57,38 @@ char detect_separator(const std::string& line) {
   return ' ';
 }
 
+// A file that is not text at all (a recording, a MATLAB export) is named for what it is, from its
+// first bytes: the text parser would report its second line as "a field is not a number".
+void refuse_binary(const std::filesystem::path& path, std::ifstream& in) {
+  char head[512];
+  in.read(head, sizeof head);
+  const std::string start(head, static_cast<std::size_t>(in.gcount()));
+  in.clear();
+  in.seekg(0);
+  const std::string file = path.string();
+  // The HDF5 superblock signature (at offset 0 in the files we and h5py write).
+  if (start.rfind("\x89HDF\r\n\x1a\n", 0) == 0) {
+    throw Error(message(file, ": an HDF5 file, not a text signal (a recording is reduced with 'damprig reduce'; "
+                              "these commands read columns of numbers: docs/signal-files.md)"));
+  }
+  if (start.rfind("MATLAB", 0) == 0) {
+    throw Error(message(file, ": a MATLAB file, not a text signal ('damprig import' turns it into a recording; "
+                              "these commands read columns of numbers: docs/signal-files.md)"));
+  }
+  if (start.find('\0') != std::string::npos) {
+    throw Error(message(file, ": a binary file, not a text signal (or text in UTF-16: save it as plain or UTF-8 text; columns of numbers: docs/signal-files.md)"));
+  }
+}
+
 }  // namespace
 
 SignalTable read_signal_table(const std::filesystem::path& path) {
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   if (!in) {
     throw Error(message(path.string(), ": cannot open the file (",
                         std::filesystem::exists(path) ? "not readable" : "no such file", ")"));
   }
+  refuse_binary(path, in);
   SignalTable table;
   table.path = path;
   std::string raw;
@@ -74,6 +98,8 @@ SignalTable read_signal_table(const std::filesystem::path& path) {
   bool header_seen = false;
   while (std::getline(in, raw)) {
     ++line_number;
+    // A UTF-8 byte-order mark (some Windows exports begin with one) is not part of the first field.
+    if (line_number == 1 && raw.rfind("\xEF\xBB\xBF", 0) == 0) raw.erase(0, 3);
     const std::string line = trim(raw);
     if (line.empty() || line[0] == '#') continue;
     if (separator == 0) {

@@ -62,6 +62,18 @@ TEST_F(SignalTableTest, ReadsEverySeparatorWithAndWithoutHeader) {
   }
 }
 
+TEST_F(SignalTableTest, AUtf8ByteOrderMarkIsNotPartOfTheFirstField) {
+  // With a header: the first column is named "t", not "\xEF\xBB\xBFt"; without one, the first row
+  // is data, not a header.
+  const auto named = read_signal_table(write("bom_header.csv", "\xEF\xBB\xBFt,x\n" + rows(20, ",")));
+  ASSERT_EQ(named.column_names.size(), 2U);
+  EXPECT_EQ(named.column_names[0], "t");
+  EXPECT_EQ(named.columns[0].size(), 20U);
+  const auto bare = read_signal_table(write("bom_rows.csv", "\xEF\xBB\xBF" + rows(20, ",")));
+  EXPECT_EQ(bare.column_names[0], "1");
+  EXPECT_EQ(bare.columns[0].size(), 20U);
+}
+
 TEST_F(SignalTableTest, SelectsAColumnByNameOrIndex) {
   std::string text = "time_s,a,b\n";
   for (int k = 0; k < 20; ++k) text += std::to_string(k * 0.01) + "," + std::to_string(k) + "," + std::to_string(-k) + "\n";
@@ -105,6 +117,15 @@ TEST_F(SignalTableTest, BadInputNamesTheFileAndLine) {
   EXPECT_NE(error_of(write("text.csv", "t,x\n" + rows(5, ",") + "0.05,abc\n")).find("text.csv:7: a field is not a number"),
             std::string::npos);
   EXPECT_NE(error_of(write("empty.csv", "t,x\n")).find("no data rows"), std::string::npos);
+  // Files that are not text: an HDF5 file (its superblock signature, from the HDF5 format
+  // specification), a MATLAB v5 export (its text header, then binary), any file with NUL bytes.
+  const std::string hdf5_signature("\x89HDF\r\n\x1a\n\0\0\0\0", 12);
+  EXPECT_NE(error_of(write("rec.h5", hdf5_signature + std::string(100, '\0'))).find("rec.h5: an HDF5 file, not a text signal"),
+            std::string::npos);
+  const std::string matlab = "MATLAB 5.0 MAT-file, Platform: GLNXA64" + std::string(90, ' ') + std::string("\0\x01IM", 4);
+  EXPECT_NE(error_of(write("daq.mat", matlab)).find("daq.mat: a MATLAB file"), std::string::npos);
+  EXPECT_NE(error_of(write("binary.csv", "t,x\n0,1\n" + std::string(3, '\0'))).find("binary.csv: a binary file"),
+            std::string::npos);
   // Time says 100 Hz, the user says 1000 Hz: inconsistent units.
   EXPECT_NE(error_of(write("rate.csv", "t,x\n" + rows(20, ",")), "", 1000.0).find("inconsistent"), std::string::npos);
 }
