@@ -15,6 +15,7 @@
 
 #include "damprig/core/config_keys.hpp"
 #include "damprig/core/error.hpp"
+#include "damprig/core/output_file.hpp"
 
 namespace damprig::dem {
 namespace {
@@ -226,7 +227,7 @@ BedMeasure measure_bed(const DemCase& c, const std::vector<Sphere>& balls) {
 }
 
 DemCase read_dem_case(const std::filesystem::path& path) {
-  if (!std::filesystem::exists(path)) throw Error(message(path.string(), ": no such file"));
+  require_file(path);
   toml::table t;
   try {
     t = toml::parse_file(path.string());

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "damprig/core/error.hpp"
+#include "damprig/core/output_file.hpp"
 
 namespace damprig::reduce {
 namespace {
@@ -88,6 +89,7 @@ SignalTable read_signal_table(const std::filesystem::path& path) {
     throw Error(message(path.string(), ": cannot open the file (",
                         std::filesystem::exists(path) ? "not readable" : "no such file", ")"));
   }
+  require_file(path);  // (a folder opens, as an empty stream)
   refuse_binary(path, in);
   SignalTable table;
   table.path = path;

@@ -9,6 +9,7 @@
 
 #include "damprig/reduce/dimensionless_groups.hpp"
 #include "damprig/core/error.hpp"
+#include "damprig/core/output_file.hpp"
 
 namespace damprig::rig {
 namespace {
@@ -185,6 +186,7 @@ double BeamModel::southwell_coefficient(double max_rotation_speed_rev_s) const {
 }
 
 BeamDescription read_beam_description(const std::filesystem::path& path) {
+  require_file(path);
   toml::table table;
   try {
     table = toml::parse_file(path.string());

@@ -4,12 +4,13 @@
 #include <toml++/toml.h>
 
 #include "damprig/core/error.hpp"
+#include "damprig/core/output_file.hpp"
 
 namespace damprig::rig {
 
 Campaign read_campaign(const std::filesystem::path& manifest) {
   using damprig::detail::message;
-  if (!std::filesystem::exists(manifest)) throw Error(message(manifest.string(), ": no such file"));
+  require_file(manifest);
   toml::table table;
   try {
     table = toml::parse_file(manifest.string());

@@ -40,6 +40,25 @@ TEST(Sha256, MatchesThePublishedTestVectors) {
   fs::remove(empty);
 }
 
+TEST(RequireFile, NamesAFolderAndAMissingFileAndPassesAFile) {
+  const auto file = scratch("present.txt");
+  std::ofstream(file) << "x";
+  EXPECT_NO_THROW(require_file(file));
+  const auto message_of = [](const fs::path& p) {
+    try {
+      require_file(p);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message_of(file.parent_path()), file.parent_path().string() + ": is a folder, not a file");
+  EXPECT_EQ(message_of(scratch("absent.txt")), scratch("absent.txt").string() + ": no such file");
+  // A checksum of a folder says so too (it read as an error "while checksumming").
+  EXPECT_THROW(sha256_file(file.parent_path()), Error);
+  fs::remove(file);
+}
+
 TEST(Sha256, OfATextMatchesThePublishedTestVectors) {
   EXPECT_EQ(sha256_text("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
   EXPECT_EQ(sha256_text(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");

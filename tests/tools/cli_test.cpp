@@ -186,6 +186,31 @@ TEST(CliBadInput, ExitsTwoWithTheFileAndTheProblem) {
   EXPECT_NE(missing_file.err.find("absent.csv: cannot open the file (no such file)"), std::string::npos);
 }
 
+// A folder given where a file is expected (say `reduce data/campaign` for its campaign.toml): a
+// folder opens as an empty stream, and each reader described it in its own terms ("no data rows",
+// "key 'length_m' is missing", "no [[recording]] entries", "read error while checksumming").
+TEST(CliBadInput, AFolderWhereAFileIsExpectedIsNamedAsAFolder) {
+  const auto folder = scratch("a_folder");
+  fs::create_directories(folder);
+  const std::string f = folder.string();
+  const auto out = scratch("never.h5").string();
+  for (const std::vector<std::string>& args : std::vector<std::vector<std::string>>{
+           {"decay", f},
+           {"hilbert", f},
+           {"calibrate", "static", f, "-o", scratch("never.json").string()},
+           {"beam", f},
+           {"reduce", f, "-o", out},
+           {"characterize", f, "-o", out},
+           {"plot", "zones", f, "-o", scratch("never.svg").string()},
+           {"dem", "run", f, "-o", out},
+           {"dem", "fit", f, "-o", out}}) {
+    const auto result = run_damprig(args);
+    EXPECT_EQ(result.exit_code, 2) << args[0] << " " << args[1] << ": " << result.err;
+    EXPECT_NE(result.err.find(f + ": is a folder, not a file"), std::string::npos) << args[0] << ": " << result.err;
+  }
+  EXPECT_FALSE(fs::exists(out));
+}
+
 TEST(CliBadInput, NoOutputFileIsLeftWhenTheInputIsBad) {
   const auto out = scratch("never.csv");
   fs::remove(out);

@@ -6,6 +6,7 @@
 
 #include "damprig/core/config_keys.hpp"
 #include "damprig/core/error.hpp"
+#include "damprig/core/output_file.hpp"
 
 namespace damprig::dem_fit {
 namespace {
@@ -91,7 +92,7 @@ double derivative_from_unbounded(const FitParameter& p, double u) {
 
 FitConfig read_fit_config(const fs::path& path, const fs::path& results_override, const fs::path& system_override) {
   const std::string file = path.string();
-  if (!fs::exists(path)) throw Error(message(file, ": no such file"));
+  require_file(path);
   toml::table t;
   try {
     t = toml::parse_file(file);

@@ -31,7 +31,7 @@ std::string quoted(const std::string& text) {
 }  // namespace
 
 Sweep read_sweep(const fs::path& path) {
-  if (!fs::exists(path)) throw Error(message(path.string(), ": no such file"));
+  require_file(path);
   toml::table t;
   try {
     t = toml::parse_file(path.string());

@@ -50,7 +50,7 @@ File File::open_read_only(const std::filesystem::path& path) {
   silence_hdf5();
   File f;
   f.name_ = path.string();
-  if (!std::filesystem::exists(path)) throw Error(message(f.name_, ": no such file"));
+  require_file(path);
   if (H5Fis_hdf5(path.c_str()) <= 0) {
     throw_clean(message(f.name_, ": not an HDF5 file (or truncated or corrupt)"));
   }

@@ -111,7 +111,14 @@ std::string hex_digest(EVP_MD_CTX* context) {
 
 }  // namespace
 
+void require_file(const std::filesystem::path& path) {
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) throw Error(detail::message(path.string(), ": is a folder, not a file"));
+  if (!std::filesystem::exists(path, error)) throw Error(detail::message(path.string(), ": no such file"));
+}
+
 std::string sha256_file(const std::filesystem::path& path) {
+  require_file(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(detail::message(path.string(), ": cannot open the file to checksum it"));
   std::unique_ptr<EVP_MD_CTX, decltype(&EVP_MD_CTX_free)> context(EVP_MD_CTX_new(), EVP_MD_CTX_free);

@@ -27,6 +27,11 @@ std::filesystem::path temporary_path_for(const std::filesystem::path& path);
 // Renames a finished temporary file over `path`; throws damprig::Error on failure.
 void commit_temporary(const std::filesystem::path& temporary, const std::filesystem::path& path);
 
+// Throws damprig::Error naming `path` when it is not a file to read: "no such file", or "is a
+// folder, not a file" (a folder opens as an empty stream, which each reader then described in its
+// own misleading terms: no data rows, a missing key, no recordings).
+void require_file(const std::filesystem::path& path);
+
 // SHA-256 of a file's bytes as 64 lower-case hex digits (OpenSSL). Throws damprig::Error if the file
 // cannot be read.
 std::string sha256_file(const std::filesystem::path& path);
