@@ -45,7 +45,7 @@ void register_beam_command(CLI::App& app, int& exit_code) {
   CLI::App* beam = app.add_subcommand("beam", "Rotating-beam model: frequency [Hz], rotation correction, gravity sag [m]");
   beam->add_option("BEAM", options->input, "BEAM.toml (SI units)")->required();
   beam->add_option("--rotation-speed-rev-s", options->rotation_speed_rev_s, "Rotation speed [rev/s]")
-      ->check(CLI::NonNegativeNumber)
+      ->check(finite_number_from(0.0, "rev/s"))
       ->capture_default_str();
   beam->add_flag("--json", options->json, "Print the result as JSON");
   beam->callback([options, &exit_code] { exit_code = run_beam(*options); });

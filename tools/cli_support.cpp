@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 
 #include <unistd.h>
 
@@ -20,7 +21,7 @@ void SignalInput::add_options(CLI::App& command) {
                      "Signal column by header name or 1-based index (default: the second column)");
   command.add_option("--sample-rate-hz", sample_rate_hz,
                      "Sample rate [Hz]; lets a file hold samples only (one column)")
-      ->check(CLI::PositiveNumber);
+      ->check(finite_number_from(0.0, "Hz", true));
 }
 
 reduce::SampledSignal SignalInput::load() const {
@@ -109,6 +110,30 @@ void check_output_folder(const std::filesystem::path& folder) {
     throw Error(folder.string() + ": is a file; an output folder is expected");
   }
   if (!writable_from(folder)) throw Error(folder.string() + ": cannot write there (not writable)");
+}
+
+CLI::Validator finite_number(double low, double high, const std::string& unit, bool above_low) {
+  const bool bounded = std::isfinite(high);
+  std::string range = bounded ? damprig::detail::message(above_low ? "above " : "from ", low, " to ", high)
+                              : damprig::detail::message(above_low ? "above " : "at least ", low);
+  if (!unit.empty()) range += " " + unit;
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        const char* begin = text.data() + (text.rfind('+', 0) == 0 ? 1 : 0);
+        const char* end = text.data() + text.size();
+        double value = 0.0;
+        const auto [ptr, ec] = std::from_chars(begin, end, value);
+        if (ec != std::errc() || ptr != end) return "'" + text + "' is not a number";
+        if (!std::isfinite(value) || value < low || value > high || (above_low && value == low)) {
+          return "'" + text + "' must be a finite number " + range;
+        }
+        return std::string();
+      },
+      "FINITE " + range, "finite number");
+}
+
+CLI::Validator finite_number_from(double low, const std::string& unit, bool above_low) {
+  return finite_number(low, std::numeric_limits<double>::infinity(), unit, above_low);
 }
 
 void write_output(const std::string& path, const std::function<void(std::ostream&)>& write) {

@@ -47,8 +47,16 @@ std::string provenance_comment(const nlohmann::json& provenance);
 void refuse_output_over_inputs(const std::vector<std::string>& outputs,
                                const std::vector<std::filesystem::path>& inputs);
 
-// Checks, before any work, that `file` can be written: not a folder, in a folder that exists (or can
-// be made) and is writable. Throws damprig::Error naming the path.
+// A number option's check: finite and within [low, high] (above `low` when `above_low`), the message
+// naming the range and the unit. CLI11's own number checks let NaN through (a NaN speed reached
+// the beam model's eigenproblem, a NaN window an internal check) and printed an open bound as
+// 1.8e308 written out in full.
+CLI::Validator finite_number(double low, double high, const std::string& unit, bool above_low = false);
+// The same from `low` up: a finite number >= low (> low when `above_low`).
+CLI::Validator finite_number_from(double low, const std::string& unit, bool above_low = false);
+
+// Checks, before any work, that `file` can be written: not a folder, in a folder that exists and is
+// writable. Throws damprig::Error naming the path.
 void check_output_file(const std::filesystem::path& file);
 
 // The same for an output folder: not a file, writable where it exists, creatable where it does not.

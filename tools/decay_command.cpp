@@ -109,22 +109,22 @@ void register_decay_command(CLI::App& app, int& exit_code) {
   auto& a = options->analysis;
   command->add_option("--rotation-speed-rev-s", a.rotation_speed_rev_s,
                       "Rotation speed [rev/s]; removes rotation orders 1..k before the analysis")
-      ->check(CLI::NonNegativeNumber);
+      ->check(finite_number_from(0.0, "rev/s"));
   command->add_option("--rotation-orders", a.rotation_orders, "Rotation orders removed (k)")
       ->capture_default_str()
       ->check(CLI::Range(1, 20));
   command->add_option("--noise-floor-factor", a.noise_floor_factor,
                       "The decay ends below this multiple of the noise floor")
       ->capture_default_str()
-      ->check(CLI::Range(1.0, 1000.0));
+      ->check(finite_number(1.0, 1000.0, ""));
   command->add_option("--min-frequency-hz", a.min_frequency_hz, "Lower edge of the search for f_n [Hz]")
-      ->check(CLI::NonNegativeNumber);
+      ->check(finite_number_from(0.0, "Hz"));
   command->add_option("--max-frequency-hz", a.max_frequency_hz, "Upper edge of the search for f_n [Hz]")
-      ->check(CLI::NonNegativeNumber);
+      ->check(finite_number_from(0.0, "Hz"));
   command->add_option("--window-cycles", a.window_cycles,
                       "Per-cycle curves: length of the local damped-sinusoid fit window [periods]")
       ->capture_default_str()
-      ->check(CLI::Range(0.5, 10.0));
+      ->check(finite_number(0.5, 10.0, "periods"));
   const std::map<std::string, reduce::CycleMethod> methods = {{"local-fit", reduce::CycleMethod::kLocalFit},
                                                               {"crests", reduce::CycleMethod::kCrests},
                                                               {"freevib", reduce::CycleMethod::kFreevib}};

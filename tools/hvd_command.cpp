@@ -75,7 +75,7 @@ void register_hvd_command(CLI::App& app, int& exit_code) {
   command->add_option("--cutoff-hz", options->cutoff_hz,
                       "Low-pass cut-off [Hz] below the spacing of components (default: a quarter of "
                       "the residual's amplitude-weighted mean instantaneous frequency)")
-      ->check(CLI::PositiveNumber);
+      ->check(finite_number_from(0.0, "Hz", true));
   command->add_option("-o,--output", options->output, "Output CSV (default: standard output)");
   command->add_flag("--json", options->json,
                     "Print per component mean frequency [Hz] and energy fraction as JSON");

@@ -66,7 +66,7 @@ void register_import_command(CLI::App& app, int& exit_code) {
   command->add_option("--time", options->time_variable,
                       "MATLAB file: the variable holding the time [s] (uniform); else give --sample-rate-hz");
   command->add_option("--sample-rate-hz", options->sample_rate_hz, "Sample rate [Hz] for files without a time column")
-      ->check(CLI::PositiveNumber);
+      ->check(finite_number_from(0.0, "Hz", true));
   command->add_option("--set", options->metadata,
                       "Metadata key=value (SI units in the key: radius_m=0.45, ball_diameter_m=0.003, container_id=B)");
   command->callback([options, &exit_code] {

@@ -318,18 +318,18 @@ void register_synth_command(CLI::App& app, int& exit_code) {
   dem_campaign->add_option("--beam", dem->beam, "BEAM.toml (SI units): the beam with the empty container")->required();
   dem_campaign->add_option("-o,--output", dem->output, "Output folder (recordings/, calibration.csv, campaign.toml, truth.json)")
       ->required();
-  dem_campaign->add_option("--speeds", dem->speeds, "Rotation speeds [rev/s]")->delimiter(',')->check(CLI::NonNegativeNumber)
+  dem_campaign->add_option("--speeds", dem->speeds, "Rotation speeds [rev/s]")->delimiter(',')->check(finite_number_from(0.0, "rev/s"))
       ->capture_default_str();
   dem_campaign->add_option("--seeds", dem->seeds, "Insertion seeds: one DEM release each per speed")->delimiter(',')
       ->capture_default_str();
   dem_campaign->add_option("--damping-ratio", dem->damping_ratio, "Structural damping ratio of beam and empty container [-]")
-      ->check(CLI::Range(0.0, 0.5))
+      ->check(finite_number(0.0, 0.5, ""))
       ->capture_default_str();
   dem_campaign->add_option("--lead-in-s", dem->lead_in_s, "Time the cam holds the tip before the DEM's hold [s]")
-      ->check(CLI::Range(0.0, 60.0))
+      ->check(finite_number(0.0, 60.0, "s"))
       ->capture_default_str();
   dem_campaign->add_option("--empty-decay-s", dem->empty_decay_s, "Decay recorded in each empty-container run [s]")
-      ->check(CLI::Range(0.1, 600.0))
+      ->check(finite_number(0.1, 600.0, "s"))
       ->capture_default_str();
   dem_campaign->add_option("--threads", dem->threads, "DEM runs in parallel")->check(CLI::Range(1, 256));
   dem_campaign->add_option("--seed", dem->seed, "Noise seed (same seeds, same files)")->capture_default_str();

@@ -226,6 +226,36 @@ TEST(CliUsage, BadUsageExitsOne) {
   EXPECT_EQ(run_damprig({"decay", "--help"}).exit_code, 0);
 }
 
+// Number options must be finite and in range: NaN passed CLI11's own checks (a NaN speed reached
+// the beam model's eigenproblem, a NaN window an internal check), and a negative value was told
+// it lay outside a range printed up to 1.8e308 in full.
+TEST(CliUsage, NumberOptionsMustBeFiniteAndInRangeAndSaySo) {
+  const std::string signal = data_path("decays/two_modes.csv");
+  const std::string beam = data_path("campaign/beam.toml");
+  struct Case {
+    std::vector<std::string> args;
+    std::string expected;
+  };
+  const std::vector<Case> cases{
+      {{"decay", signal, "--rotation-speed-rev-s", "nan"}, "'nan' must be a finite number at least 0 rev/s"},
+      {{"decay", signal, "--rotation-speed-rev-s", "-2"}, "'-2' must be a finite number at least 0 rev/s"},
+      {{"decay", signal, "--window-cycles", "nan"}, "'nan' must be a finite number from 0.5 to 10 periods"},
+      {{"decay", signal, "--max-frequency-hz", "inf"}, "'inf' must be a finite number at least 0 Hz"},
+      {{"decay", signal, "--sample-rate-hz", "0"}, "'0' must be a finite number above 0 Hz"},
+      {{"hvd", signal, "--components", "1", "--cutoff-hz", "-5"}, "'-5' must be a finite number above 0 Hz"},
+      {{"beam", beam, "--rotation-speed-rev-s", "nan"}, "'nan' must be a finite number at least 0 rev/s"},
+      {{"beam", beam, "--rotation-speed-rev-s", "fast"}, "'fast' is not a number"},
+  };
+  for (const Case& c : cases) {
+    const auto r = run_damprig(c.args);
+    EXPECT_EQ(r.exit_code, 1) << c.args[0] << " " << c.args[2] << ": " << r.err;
+    EXPECT_NE(r.err.find(c.expected), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("179769"), std::string::npos) << r.err;
+  }
+  // In range, a leading '+' included, the analysis runs.
+  EXPECT_EQ(run_damprig({"beam", beam, "--rotation-speed-rev-s", "+2"}).exit_code, 0);
+}
+
 TEST(CliDecay, NoDecayExitsThree) {
   const auto path = scratch("noise.csv");
   std::vector<double> noise(4000, 0.0);
