@@ -18,6 +18,13 @@ struct HvdCommandOptions {
 
 int run_hvd(const HvdCommandOptions& options) {
   const reduce::SampledSignal signal = options.input.load();
+  // The decomposition's low-pass works up to 0.45 of the sample rate and clamped a higher cut-off
+  // there without a word.
+  if (options.cutoff_hz > 0.45 * signal.sample_rate_hz) {
+    throw Error(damprig::detail::message(options.input.path, ": --cutoff-hz ", options.cutoff_hz,
+                                         " Hz lies above 0.45 of the file's sample rate (", signal.sample_rate_hz,
+                                         " Hz), the highest cut-off the low-pass takes"));
+  }
   reduce::HvdOptions hvd_options;
   hvd_options.max_components = options.components;
   hvd_options.cutoff_hz = options.cutoff_hz;

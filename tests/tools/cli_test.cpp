@@ -252,6 +252,11 @@ TEST(CliUsage, NumberOptionsMustBeFiniteAndInRangeAndSaySo) {
     EXPECT_NE(r.err.find(c.expected), std::string::npos) << r.err;
     EXPECT_EQ(r.err.find("179769"), std::string::npos) << r.err;
   }
+  // A cut-off the file's sample rate cannot hold (0.45 fs at most) names the file and the rate.
+  const auto high = run_damprig({"hvd", signal, "--components", "1", "--cutoff-hz", "1e9"});
+  EXPECT_EQ(high.exit_code, 2) << high.err;
+  EXPECT_NE(high.err.find("two_modes.csv: --cutoff-hz 1000000000 Hz lies above 0.45 of the file's sample rate"), std::string::npos)
+      << high.err;
   // In range, a leading '+' included, the analysis runs.
   EXPECT_EQ(run_damprig({"beam", beam, "--rotation-speed-rev-s", "+2"}).exit_code, 0);
 }
