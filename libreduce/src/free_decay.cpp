@@ -215,6 +215,10 @@ FreeDecayResult analyze_unit_record(std::span<const double> x,
     if (!(f_min < f_max)) {
       r.message = detail::message("the search band from ", f_min, " Hz to ", f_max,
                                   " Hz is empty; its upper edge is 0.45 of the sample rate unless given");
+    } else if (f_min >= 0.5 * fs) {
+      // A band given above the record's Nyquist frequency holds no spectrum at all.
+      r.message = detail::message("the search band from ", f_min, " Hz to ", f_max, " Hz lies above the Nyquist frequency (",
+                                  0.5 * fs, " Hz at a sample rate of ", fs, " Hz)");
     } else {
       r.message = detail::message("no spectral peak between ", f_min, " Hz and ", f_max, " Hz");
       // A mode on a rotation order is removed with the line (the two cannot be told apart).

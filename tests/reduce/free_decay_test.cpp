@@ -152,6 +152,13 @@ TEST(FreeDecay, ReportsOutcomesAsStatuses) {
   const FreeDecayResult empty = analyze_free_decay(decay, kFs, 0.0, above);
   EXPECT_EQ(empty.status, DecayStatus::kNoDecayFound);
   EXPECT_NE(empty.message.find("the search band from 2000 Hz to 900 Hz is empty"), std::string::npos) << empty.message;
+  FreeDecayOptions beyond;
+  beyond.min_frequency_hz = 1200.0;  // both edges given, above the Nyquist frequency of 1000 Hz
+  beyond.max_frequency_hz = 1800.0;
+  const FreeDecayResult nyquist = analyze_free_decay(decay, kFs, 0.0, beyond);
+  EXPECT_EQ(nyquist.status, DecayStatus::kNoDecayFound);
+  EXPECT_NE(nyquist.message.find("from 1200 Hz to 1800 Hz lies above the Nyquist frequency (1000 Hz"), std::string::npos)
+      << nyquist.message;
   FreeDecayOptions on_order;
   on_order.rotation_speed_rev_s = 7.5;  // orders at 7.5 and 15 Hz: the mode is the second
   const FreeDecayResult removed = analyze_free_decay(decay, kFs, 0.0, on_order);
