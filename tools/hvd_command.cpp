@@ -18,9 +18,8 @@ struct HvdCommandOptions {
 
 int run_hvd(const HvdCommandOptions& options) {
   const reduce::SampledSignal signal = options.input.load();
-  // The decomposition's low-pass works up to 0.45 of the sample rate and clamped a higher cut-off
-  // there without a word.
-  if (options.cutoff_hz > 0.45 * signal.sample_rate_hz) {
+  // A cut-off the user gave above what the low-pass takes was held there without a word.
+  if (options.cutoff_hz > reduce::kHvdMaxCutoffFraction * signal.sample_rate_hz) {
     throw Error(damprig::detail::message(options.input.path, ": --cutoff-hz ", options.cutoff_hz,
                                          " Hz lies above 0.45 of the file's sample rate (", signal.sample_rate_hz,
                                          " Hz), the highest cut-off the low-pass takes"));

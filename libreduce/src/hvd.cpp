@@ -35,7 +35,7 @@ HvdComponent extract_dominant(std::span<const double> x, double fs, const HvdOpt
     c.cutoff_hz = weight > 0.0 ? 0.25 * weighted / weight : 0.0;
   }
   // Keep the cut-off inside the filter's valid range even for degenerate records.
-  c.cutoff_hz = std::clamp(c.cutoff_hz, 1e-6 * fs, 0.45 * fs);
+  c.cutoff_hz = std::clamp(c.cutoff_hz, 1e-6 * fs, kHvdMaxCutoffFraction * fs);
 
   const auto reference_frequency = zero_phase_lowpass(frequency, c.cutoff_hz, fs, options.filter_order);
   std::vector<double> reference_phase(n);

@@ -26,6 +26,10 @@
 
 namespace damprig::reduce {
 
+// The highest low-pass cut-off the decomposition takes, as a fraction of the sample rate (a larger
+// one, given or estimated, is held there).
+inline constexpr double kHvdMaxCutoffFraction = 0.45;
+
 struct HvdOptions {
   int max_components = 1;
   // Low-pass cut-off f_p [Hz] for the instantaneous frequency and the demodulation. 0 picks, for each
