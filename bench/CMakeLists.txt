@@ -40,3 +40,8 @@ endif()
 add_executable(dem_fingerprint dem_fingerprint.cpp)
 target_link_libraries(dem_fingerprint PRIVATE damprig::dem)
 damprig_target_options(dem_fingerprint)
+
+# The machine's clock and the cache-line round trip between two threads (README, DEM speed).
+add_executable(machine_probe machine_probe.cpp)
+target_link_libraries(machine_probe PRIVATE Threads::Threads)
+damprig_target_options(machine_probe)

@@ -18,7 +18,9 @@ the 1000-ball bed (ours on 1 thread, LIGGGHTS, ours on 1 thread, on 2 threads, o
 two one-thread runs at once; ours against LIGGGHTS is the mean of the runs before and after
 LIGGGHTS, 2 threads against 1 uses the runs before and after the 2-thread one, so that a drift
 within the round cancels; the two runs at once, summed, are what the machine's two vCPUs give two
-independent jobs, the ceiling for two threads) and the
+independent jobs, the ceiling for two threads; bench/machine_probe's clock and cache-line round trip
+between the two threads, taken in the round, since the two-thread step pays that trip for every line
+that crosses its slab boundary) and the
 calibration's small bed, data/dem/B_3mm.toml's 54 balls after settling (bracketed likewise; ours: the release and decay on the SDOF beam in the
 rotating frame; LIGGGHTS: the same bed in a fixed container under the same body force, primitive
 walls, at our time step), in simulated seconds per second. LIGGGHTS runs
@@ -243,6 +245,16 @@ def ours_bench_twice_at_once(env, pattern):
     return [json.loads(job.communicate()[0])["benchmarks"][0] for job in jobs]
 
 
+def machine_probe():
+    """The vCPU clock [GHz] and a cache line's round trip between two threads [ns] (bench/machine_probe.cpp):
+    the second moves with where the host puts the two vCPUs, and the two-thread step pays it for every
+    line that crosses the slab boundary."""
+    out = subprocess.run([os.path.join(BUILD, "bench", "machine_probe")], check=True, capture_output=True, text=True).stdout
+    clock = float(re.search(r"clock \(dependent additions\): ([0-9.]+) GHz", out).group(1))
+    trip = re.search(r"round trip between two threads: ([0-9.]+) ns", out)
+    return clock, float(trip.group(1)) if trip else float("nan")
+
+
 def speed_rounds(rounds):
     bed = os.environ.get("DAMPRIG_DEM_BED", os.path.join(WORK, "bed_1000x3mm.csv"))
     sample = os.path.join(WORK, "sample_bed.csv")
@@ -274,8 +286,8 @@ def speed_rounds(rounds):
         f"fix integr all nve/sphere\nthermo 10000\nrun 200\nrun {small_steps}\n")
     print("| round | 1000 balls: damprig 1 thread | LIGGGHTS | ratio | damprig 2 threads | 1 -> 2 threads "
           "| two 1-thread runs at once | the machine's 1 -> 2 | threads / machine "
-          "| 54 balls (B_3mm): damprig [simulated s/s] | LIGGGHTS [simulated s/s] | ratio |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "| 54 balls (B_3mm): damprig [simulated s/s] | LIGGGHTS [simulated s/s] | ratio | clock [GHz] | line round trip [ns] |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in range(1, rounds + 1):
         # Ours just before and just after LIGGGHTS, averaged: a drift of the machine's speed during
         # the round (this VM's drifts by tens of per cent within minutes) cancels to first order.
@@ -290,6 +302,7 @@ def speed_rounds(rounds):
         # What two cores give here: two independent one-thread runs at once, summed, against the
         # same one-thread figure. Two threads cannot beat it; their ratio to it is the threads' own
         # efficiency.
+        clock, trip = machine_probe()
         pair = sum(b["particle_steps_per_s"] for b in ours_bench_twice_at_once(env, "BM_SettledBed/1/"))
         ceiling = pair / (0.5 * (after + again))
         small_before = ours_bench(env, "BM_CaseDecay")["simulated_s_per_s"]
@@ -298,7 +311,7 @@ def speed_rounds(rounds):
         print(f"<!-- round {r}: ours 1 thread {before / 1e6:.2f} M before, {after / 1e6:.2f} M after LIGGGHTS, "
               f"{again / 1e6:.2f} M after the 2-thread run -->", flush=True)
         print(f"| {r} | {one / 1e6:.2f} M | {theirs / 1e6:.2f} M | {one / theirs:.2f}x | {two / 1e6:.2f} M | "
-              f"{scaling:.2f}x | {pair / 1e6:.2f} M | {ceiling:.2f}x | {two / pair:.2f} | {ours_small:.4f} | {theirs_small:.4f} | {ours_small / theirs_small:.2f}x |", flush=True)
+              f"{scaling:.2f}x | {pair / 1e6:.2f} M | {ceiling:.2f}x | {two / pair:.2f} | {ours_small:.4f} | {theirs_small:.4f} | {ours_small / theirs_small:.2f}x | {clock:.2f} | {trip:.0f} |", flush=True)
     print(f"\nmemory (ours): {big_memory:.0f} B per ball on the 1000-ball bed, {first['bytes_per_particle']:.0f} B per "
           f"ball on the 54-ball bed; the small bed's time step {dt:.4g} s")
 
