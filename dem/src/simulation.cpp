@@ -369,7 +369,7 @@ void Simulation::set_container(const ContainerSetup& container, double displacem
   y_ = displacement_m;
   y_dot_ = velocity_m_s;
   update_container_kinematics(time_s_);
-  container_power_ = -wall_force_.dot(setup_.container.vibration_axis) * y_dot_;
+  container_power_ = -wall_force_n().dot(setup_.container.vibration_axis) * y_dot_;
 }
 
 ContainerMotionLaw motion_law(const ContainerSetup& c) {
@@ -853,9 +853,15 @@ double Simulation::second_and_first_half(const BallView& v, int begin, int end, 
   return moved2;
 }
 
-void Simulation::sum_wall_force() {
+void Simulation::sum_wall_force() const {
   wall_force_.setZero();
   for (int k : slot_) wall_force_ += ball_wall_force_[index(k)];  // in id order
+  wall_force_valid_ = true;
+}
+
+Eigen::Vector3d Simulation::wall_force_n() const {
+  if (!wall_force_valid_) sum_wall_force();
+  return wall_force_;
 }
 
 void Simulation::run(double dt, long steps, double max_impact_speed_m_s) {
@@ -955,12 +961,21 @@ void Simulation::step_loop(double dt, long steps, int threads) {
     if (rebuild) build_neighbour_list();
   };
   const auto finish = [&] {
-    sum_wall_force();
     if (sdof) {
+      sum_wall_force();
       const double half = y_dot_;
       y_dot_ += 0.5 * dt * container_acceleration();
       damper_dissipated_ += sdof->damping_n_s_m * half * half * dt;
+    } else if (y_dot_ == 0.0) {
+      // A container at rest does no work, whatever the force on it (-F . 0 is a zero), so the
+      // force is summed only when asked for: the sum reads every ball's wall force in id order,
+      // half of them, with two threads, from the other thread's cache. The trapezoid's last half
+      // as before (a zero adds nothing to a nonzero sum).
+      if (container_power_ != 0.0) container_work_ += 0.5 * dt * container_power_;
+      container_power_ = 0.0;
+      wall_force_valid_ = false;
     } else {
+      sum_wall_force();
       // A driven container's work on the balls, -F_walls . v_walls, by the trapezoidal rule.
       const double power = -wall_force_.dot(axis) * y_dot_;
       container_work_ += 0.5 * dt * (container_power_ + power);

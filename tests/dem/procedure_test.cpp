@@ -192,6 +192,27 @@ TEST(Procedure, ASavedSettledBedGivesTheRunInOneGo) {
   }
 }
 
+// The hold keeps the container at rest, which skips the sum of the wall forces (a container at
+// rest does no work); the release onto the SDOF beam must start from the force of the held bed, as
+// a bed saved at the release and restored does.
+TEST(Procedure, ABedSavedAtTheReleaseGivesTheDecayOfTheRunInOneGo) {
+  DemCase c = one_ball_on_beam();
+  c.count = 12;
+  c.settle_max_s = 0.1;  // the balls have landed
+  c.decay_s = 0.05;
+  const BedPhase ramped = ramp_bed(c, settle_bed(c).bed);
+  BedState at_release;
+  const DemRunResult whole = record_release(c, ramped.bed, {}, &at_release);
+  ASSERT_EQ(at_release.stage, BedStage::kAtRelease);
+  ASSERT_FALSE(at_release.walls.empty());  // the bed rests on the walls
+  const DemRunResult resumed = record_release(c, at_release);
+  ASSERT_GT(resumed.tip_displacement_m.size(), 10u);
+  ASSERT_EQ(whole.tip_displacement_m.size() - whole.release_index, resumed.tip_displacement_m.size() - resumed.release_index);
+  for (std::size_t k = 0; k + resumed.release_index < resumed.tip_displacement_m.size(); ++k) {
+    ASSERT_EQ(resumed.tip_displacement_m[resumed.release_index + k], whole.tip_displacement_m[whole.release_index + k]) << k;
+  }
+}
+
 TEST(Procedure, RampIsRefusedOnlyWhereTheBeamIsDisplaced) {
   DemCase c = one_ball_on_beam();
   c.ramp_s = 0.0;

@@ -185,7 +185,7 @@ class Simulation {
   double container_displacement_m() const { return y_; }
   double container_velocity_m_s() const { return y_dot_; }
   // Sum of the ball-wall contact forces on the container at the last evaluation [N] (world frame).
-  Eigen::Vector3d wall_force_n() const { return wall_force_; }
+  Eigen::Vector3d wall_force_n() const;
   // Changes the container's motion from now on, keeping (or setting) its displacement and velocity:
   // the run procedure holds the tip, then releases it onto the SDOF beam.
   void set_container(const ContainerSetup& container, double displacement_m, double velocity_m_s);
@@ -238,7 +238,7 @@ class Simulation {
   static void second_half_kick(const BallView& v, int begin, int end, double dt);
   static double first_half_kick_and_drift(const BallView& v, int begin, int end, double dt);
   static double second_and_first_half(const BallView& v, int begin, int end, double dt);
-  void sum_wall_force();
+  void sum_wall_force() const;
   void update_container_kinematics(double t);
   double skin_m() const;
 
@@ -284,7 +284,10 @@ class Simulation {
   double serial_step_s_ = -1.0, threaded_step_s_ = -1.0;  // measured wall time per step
   long timed_blocks_ = 0, threaded_steps_ = 0, serial_steps_ = 0;
   double stable_step_speed_ = -1.0, stable_step_ = 0.0;  // cache of stable_time_step_s
-  Eigen::Vector3d wall_force_ = Eigen::Vector3d::Zero();
+  // The sum of the balls' wall forces, in id order; a container at rest skips it (valid false)
+  // until it is asked for.
+  mutable Eigen::Vector3d wall_force_ = Eigen::Vector3d::Zero();
+  mutable bool wall_force_valid_ = true;
 };
 
 }  // namespace damprig::dem
