@@ -966,18 +966,18 @@ void Simulation::step_loop(double dt, long steps, int threads) {
       const double half = y_dot_;
       y_dot_ += 0.5 * dt * container_acceleration();
       damper_dissipated_ += sdof->damping_n_s_m * half * half * dt;
-    } else if (y_dot_ == 0.0) {
-      // A container at rest does no work, whatever the force on it (-F . 0 is a zero), so the
-      // force is summed only when asked for: the sum reads every ball's wall force in id order,
-      // half of them, with two threads, from the other thread's cache. The trapezoid's last half
-      // as before (a zero adds nothing to a nonzero sum).
-      if (container_power_ != 0.0) container_work_ += 0.5 * dt * container_power_;
-      container_power_ = 0.0;
-      wall_force_valid_ = false;
     } else {
-      sum_wall_force();
-      // A driven container's work on the balls, -F_walls . v_walls, by the trapezoidal rule.
-      const double power = -wall_force_.dot(axis) * y_dot_;
+      // A driven container's work on the balls, -F_walls . v_walls, by the trapezoidal rule. At
+      // rest it does none whatever the force (-F . 0 is a zero), so the force is then summed only
+      // when asked for: the sum reads every ball's wall force in id order, half of them, with two
+      // threads, from the other thread's cache.
+      const bool at_rest = y_dot_ == 0.0;
+      if (at_rest) {
+        wall_force_valid_ = false;
+      } else {
+        sum_wall_force();
+      }
+      const double power = at_rest ? 0.0 : -wall_force_.dot(axis) * y_dot_;
       container_work_ += 0.5 * dt * (container_power_ + power);
       container_power_ = power;
     }
