@@ -10,6 +10,9 @@ option(DAMPRIG_BUILD_BENCH "Build the Google Benchmark programs in bench/" ${PRO
 option(DAMPRIG_NATIVE_ARCH
   "Compile for this machine's processor (-march=native: AVX2 where it has it): a faster DEM, the same numbers, a binary for this processor only"
   OFF)
+option(DAMPRIG_SIMD_DISPATCH
+  "Compile the DEM step's hot functions for any x86-64 and for AVX2 (x86-64-v3), chosen at load time: the same numbers either way"
+  ON)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -1,7 +1,8 @@
 // The numbers of a short DEM run as a SHA-256 hash, to compare two builds of damprig (CI compares
-// the default build with a DAMPRIG_NATIVE_ARCH one): data/dem/B_3mm.toml shortened to 0.02 s of
-// settling, a 0.01 s ramp, a 0.005 s hold and 0.02 s of decay, once as shipped (the contact blocks)
-// and once with rolling resistance (the one-contact update). Same hash, same bits.
+// the default build with a DAMPRIG_NATIVE_ARCH one and a DAMPRIG_SIMD_DISPATCH=OFF one):
+// data/dem/B_3mm.toml shortened to 0.02 s of settling, a 0.01 s ramp, a 0.005 s hold and 0.02 s of
+// decay, once as shipped (the contact blocks) and once with rolling resistance (the one-contact
+// update). Same hash, same bits.
 //
 // usage: dem_fingerprint CASE.toml
 #include <cstdio>

@@ -24,6 +24,11 @@ damprig_target_options(damprig_dem)
 # floating-point traps (nothing enables them): GCC may then compute both sides of a select, which
 # is what lets it vectorise the contact blocks (ContactLaw::update_block). Neither changes a value.
 target_compile_options(damprig_dem PRIVATE -fno-math-errno -fno-trapping-math)
+# The step's hot functions in an SSE2 and an AVX2 version, the loader picking (src/simd_clones.hpp);
+# a native build is for this processor already.
+if(DAMPRIG_SIMD_DISPATCH AND NOT DAMPRIG_NATIVE_ARCH)
+  target_compile_definitions(damprig_dem PRIVATE DAMPRIG_SIMD_DISPATCH)
+endif()
 
 install(TARGETS damprig_dem EXPORT damprigTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

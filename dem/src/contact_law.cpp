@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include "damprig/core/error.hpp"
+#include "simd_clones.hpp"
 
 namespace damprig::dem {
 
@@ -65,7 +66,7 @@ double ContactLaw::hertz_contact_time_s(double r, double m, double v) const {
 // (x + y) + z, scalar times vector per component); the branches become selects, and the divisions
 // and roots of the branch not taken get a harmless operand. tests/dem/contact_law_test.cpp checks
 // the bits.
-void ContactLaw::update_block(ContactBlock& b, double dt) const {
+DAMPRIG_SIMD_CLONES void ContactLaw::update_block(ContactBlock& b, double dt) const {
   const int n = b.size;
   double kn[ContactBlock::kCapacity], gn[ContactBlock::kCapacity], kt[ContactBlock::kCapacity],
       gt[ContactBlock::kCapacity];

@@ -13,6 +13,7 @@
 
 #include "damprig/core/error.hpp"
 #include "damprig/dem/diagnostics.hpp"
+#include "simd_clones.hpp"
 
 namespace damprig::dem {
 namespace {
@@ -465,7 +466,7 @@ void Simulation::build_neighbour_list() {
 
 // The kinematics of the waiting contacts (vectorised across them), their update, and the
 // write-back in the order they were found, so that each ball's dissipation sums run as before.
-void Simulation::flush_pairs(PairBlock& b, double dt) {
+DAMPRIG_SIMD_CLONES void Simulation::flush_pairs(PairBlock& b, double dt) {
   const int n = b.law.size;
   if (n == 0) return;
   ContactBlock& k = b.law;
@@ -505,7 +506,7 @@ void Simulation::refresh_extents() {
   for (std::size_t i = 0; i < spheres_.size(); ++i) extent_[i] = {spheres_[i].position_m, spheres_[i].radius_m};
 }
 
-void Simulation::pair_forces(int begin, int end, double dt, PairBlock& block) {
+DAMPRIG_SIMD_CLONES void Simulation::pair_forces(int begin, int end, double dt, PairBlock& block) {
   const bool batched = particle_law_.blockable();
   block.law.size = 0;
   // A contact that ended loses its history; the waiting ones add their dissipation first.
@@ -643,7 +644,7 @@ void Simulation::measure_wall_gaps(double skin_m) {
   }
 }
 
-void Simulation::flush_walls(WallBlock& b, double dt) {
+DAMPRIG_SIMD_CLONES void Simulation::flush_walls(WallBlock& b, double dt) {
   const int n = b.law.size;
   if (n == 0) return;
   ContactBlock& k = b.law;
@@ -666,7 +667,7 @@ void Simulation::flush_walls(WallBlock& b, double dt) {
 
 // Each ball's contact with each wall, in the balls' and then the walls' order; the loads are
 // summed by gather_forces.
-void Simulation::wall_forces(int begin, int end, double dt, WallBlock& block) {
+DAMPRIG_SIMD_CLONES void Simulation::wall_forces(int begin, int end, double dt, WallBlock& block) {
   if (walls_ == 0) return;
   const bool batched = wall_law_.blockable();
   block.law.size = 0;
@@ -824,14 +825,14 @@ template <typename View>
 
 }  // namespace
 
-void Simulation::second_half_kick(const BallView& v, int begin, int end, double dt) {
+DAMPRIG_SIMD_CLONES void Simulation::second_half_kick(const BallView& v, int begin, int end, double dt) {
   for (std::size_t i = index(begin); i < index(end); ++i) {
     gather_forces(v, i);
     half_kick(v, i, dt);
   }
 }
 
-double Simulation::first_half_kick_and_drift(const BallView& v, int begin, int end, double dt) {
+DAMPRIG_SIMD_CLONES double Simulation::first_half_kick_and_drift(const BallView& v, int begin, int end, double dt) {
   double moved2 = 0.0;
   for (std::size_t i = index(begin); i < index(end); ++i) {
     half_kick(v, i, dt);
@@ -842,7 +843,7 @@ double Simulation::first_half_kick_and_drift(const BallView& v, int begin, int e
 
 // Each ball's second half-kick of one step and first half-kick and drift of the next need only
 // that ball's force: one loop.
-double Simulation::second_and_first_half(const BallView& v, int begin, int end, double dt) {
+DAMPRIG_SIMD_CLONES double Simulation::second_and_first_half(const BallView& v, int begin, int end, double dt) {
   double moved2 = 0.0;
   for (std::size_t i = index(begin); i < index(end); ++i) {
     gather_forces(v, i);
