@@ -3,8 +3,9 @@
 // ifunc). The contact blocks' loops then do four contacts at a time where the processor allows.
 // Both versions compute the same bits: no operation is contracted into a fused multiply-add
 // (-ffp-contract=off, damprig_target_options), the vector square roots and divisions round as the
-// scalar ones do, and the blocks' reductions are counts of 0 and 1. CMake's DAMPRIG_SIMD_DISPATCH=OFF
-// (or DAMPRIG_NATIVE_ARCH, which compiles everything for this processor) leaves the one version.
+// scalar ones do, and the blocks' reductions are counts of 0 and 1. CMake's
+// DAMPRIG_SIMD_DISPATCH=OFF (or DAMPRIG_NATIVE_ARCH, which compiles everything for this processor)
+// leaves the one version.
 #pragma once
 
 #if defined(DAMPRIG_SIMD_DISPATCH) && defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
