@@ -766,26 +766,40 @@ void Simulation::note_wall_contacts() {
 
 namespace {
 
-// Body force per unit mass in the rotating frame: gravity, centrifugal, Coriolis.
+// Body force per unit mass in the rotating frame: gravity, centrifugal, Coriolis; component by
+// component, rounded as Eigen rounds a + (w^2 r - 2w (axis x v)) with r's part along the axis
+// taken away (Eigen's r -= (r . axis) axis was an out-of-line call from the update's AVX2 version).
 [[gnu::always_inline]] inline Eigen::Vector3d body_acceleration(const Eigen::Vector3d& g, const Eigen::Vector3d& axis,
                                                                 const Eigen::Vector3d& centre, double omega,
-                                                                const Sphere& s) {
-  Eigen::Vector3d a = g;
-  if (omega != 0.0) {
-    Eigen::Vector3d r = s.position_m - centre;
-    r -= r.dot(axis) * axis;
-    a += omega * omega * r - 2.0 * omega * axis.cross(s.velocity_m_s);
-  }
-  return a;
+                                                                const Eigen::Vector3d& x, const Eigen::Vector3d& v) {
+  if (omega == 0.0) return g;
+  double r[3] = {x[0] - centre[0], x[1] - centre[1], x[2] - centre[2]};
+  const double along = (r[0] * axis[0] + r[1] * axis[1]) + r[2] * axis[2];
+  for (int k = 0; k < 3; ++k) r[k] -= along * axis[k];
+  const Components coriolis = cross(axis[0], axis[1], axis[2], v[0], v[1], v[2]);
+  const double omega2 = omega * omega, twice = 2.0 * omega;
+  return {g[0] + (omega2 * r[0] - twice * coriolis.x), g[1] + (omega2 * r[1] - twice * coriolis.y),
+          g[2] + (omega2 * r[2] - twice * coriolis.z)};
+}
+
+// A ball's velocity and spin after one half-kick, v + (dt / 2m) F and w + (dt / 2I) T.
+[[gnu::always_inline]] inline void half_kick(Eigen::Vector3d& velocity, Eigen::Vector3d& spin, double kick, double spin_kick,
+                                             const Eigen::Vector3d& f, const Eigen::Vector3d& t) {
+  velocity += kick * f;
+  spin += spin_kick * t;
 }
 
 }  // namespace
 
-[[gnu::always_inline]] inline void Simulation::gather_forces(const BallView& v, std::size_t s) {
-  Eigen::Vector3d f =
-      v.mass[s] * body_acceleration(v.body_acceleration_m_s2, v.rotation_axis, v.rotation_centre_m, v.rotation_speed_rad_s,
-                                    v.spheres[s]);
-  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+// The ball's state is read into locals and written back once, and the view is a local copy:
+// through memory, every store (a force, a velocity) made the compiler load the next operand and
+// every array's address again, since a store through a double* might have moved them.
+[[gnu::always_inline]] inline void Simulation::gather_forces(const BallView& v, std::size_t s, const Eigen::Vector3d& x,
+                                                             const Eigen::Vector3d& velocity, Eigen::Vector3d& f,
+                                                             Eigen::Vector3d& t) {
+  f = v.mass[s] * body_acceleration(v.body_acceleration_m_s2, v.rotation_axis, v.rotation_centre_m, v.rotation_speed_rad_s, x,
+                                    velocity);
+  t = Eigen::Vector3d::Zero();
   // The pairs apart add zeros (f - F is f + (-F) to the bit).
   for (int k = v.incident_start[s]; k < v.incident_start[s + 1]; ++k) {
     const EndLoad& load = v.end_load[index(k)];
@@ -805,53 +819,61 @@ namespace {
   v.wall_force[s] = on_walls;
 }
 
-namespace {
-
-template <typename View>
-[[gnu::always_inline]] inline void half_kick(const View& v, std::size_t i, double dt) {
-  Sphere& s = v.spheres[i];
-  s.velocity_m_s += (0.5 * dt * v.inverse_mass[i]) * v.force[i];
-  s.angular_velocity_rad_s += (0.5 * dt * v.inverse_inertia[i]) * v.torque[i];
+void Simulation::gather_forces(const BallView& v, std::size_t s) {
+  Eigen::Vector3d f, t;
+  gather_forces(v, s, v.spheres[s].position_m, v.spheres[s].velocity_m_s, f, t);
 }
 
-// The drift after the first half-kick; returns the squared distance from the last rebuild.
-template <typename View>
-[[gnu::always_inline]] inline double drift(const View& v, std::size_t i, double dt) {
-  Sphere& s = v.spheres[i];
-  s.position_m += dt * s.velocity_m_s;
-  v.extent[i].position_m = s.position_m;
-  return (s.position_m - v.build_position[i]).squaredNorm();
-}
-
-}  // namespace
-
-DAMPRIG_SIMD_CLONES void Simulation::second_half_kick(const BallView& v, int begin, int end, double dt) {
+DAMPRIG_SIMD_CLONES void Simulation::second_half_kick(const BallView& view, int begin, int end, double dt) {
+  const BallView v = view;
   for (std::size_t i = index(begin); i < index(end); ++i) {
-    gather_forces(v, i);
-    half_kick(v, i, dt);
+    Sphere& s = v.spheres[i];
+    Eigen::Vector3d velocity = s.velocity_m_s, spin = s.angular_velocity_rad_s, f, t;
+    gather_forces(v, i, s.position_m, velocity, f, t);
+    half_kick(velocity, spin, 0.5 * dt * v.inverse_mass[i], 0.5 * dt * v.inverse_inertia[i], f, t);
+    s.velocity_m_s = velocity;
+    s.angular_velocity_rad_s = spin;
   }
+}
+
+// Balls begin .. end: with kGather, their forces gathered, the second half-kick of the step that
+// ends and the first of the next; without, the first half-kick from the forces stored. Then the
+// drift; returns the largest squared distance from the last rebuild.
+template <bool kGather>
+[[gnu::always_inline]] inline double Simulation::kicks_and_drift(const BallView& view, int begin, int end, double dt) {
+  const BallView v = view;
+  double moved2 = 0.0;
+  for (std::size_t i = index(begin); i < index(end); ++i) {
+    Sphere& s = v.spheres[i];
+    const Eigen::Vector3d x0 = s.position_m;
+    Eigen::Vector3d velocity = s.velocity_m_s, spin = s.angular_velocity_rad_s;
+    const double kick = 0.5 * dt * v.inverse_mass[i], spin_kick = 0.5 * dt * v.inverse_inertia[i];
+    if constexpr (kGather) {
+      Eigen::Vector3d f, t;
+      gather_forces(v, i, x0, velocity, f, t);
+      half_kick(velocity, spin, kick, spin_kick, f, t);
+      half_kick(velocity, spin, kick, spin_kick, f, t);
+    } else {
+      half_kick(velocity, spin, kick, spin_kick, v.force[i], v.torque[i]);
+    }
+    const Eigen::Vector3d x = x0 + dt * velocity;
+    s.position_m = x;
+    s.velocity_m_s = velocity;
+    s.angular_velocity_rad_s = spin;
+    v.extent[i].position_m = x;
+    moved2 = std::max(moved2, (x - v.build_position[i]).squaredNorm());
+  }
+  return moved2;
 }
 
 DAMPRIG_SIMD_CLONES double Simulation::first_half_kick_and_drift(const BallView& v, int begin, int end, double dt) {
-  double moved2 = 0.0;
-  for (std::size_t i = index(begin); i < index(end); ++i) {
-    half_kick(v, i, dt);
-    moved2 = std::max(moved2, drift(v, i, dt));
-  }
-  return moved2;
+  return kicks_and_drift<false>(v, begin, end, dt);
 }
 
 // Each ball's second half-kick of one step and first half-kick and drift of the next need only
 // that ball's force: one loop.
 DAMPRIG_SIMD_CLONES double Simulation::second_and_first_half(const BallView& v, int begin, int end, double dt) {
-  double moved2 = 0.0;
-  for (std::size_t i = index(begin); i < index(end); ++i) {
-    gather_forces(v, i);
-    half_kick(v, i, dt);
-    half_kick(v, i, dt);
-    moved2 = std::max(moved2, drift(v, i, dt));
-  }
-  return moved2;
+  return kicks_and_drift<true>(v, begin, end, dt);
 }
 
 void Simulation::sum_wall_force() const {

@@ -234,10 +234,14 @@ class Simulation {
   BallView ball_view();
   // Ball i's force and torque: body force, its pairs' loads by the other ball's id, its walls'.
   static void gather_forces(const BallView& v, std::size_t i);
+  static void gather_forces(const BallView& v, std::size_t i, const Eigen::Vector3d& x, const Eigen::Vector3d& velocity,
+                            Eigen::Vector3d& f, Eigen::Vector3d& t);
   // Balls begin .. end: the second half-kick (after gather_forces), and the first half-kick and drift.
   static void second_half_kick(const BallView& v, int begin, int end, double dt);
   static double first_half_kick_and_drift(const BallView& v, int begin, int end, double dt);
   static double second_and_first_half(const BallView& v, int begin, int end, double dt);
+  template <bool kGather>
+  static double kicks_and_drift(const BallView& v, int begin, int end, double dt);
   void sum_wall_force() const;
   void update_container_kinematics(double t);
   double skin_m() const;
