@@ -2,7 +2,7 @@
 """Side-by-side runs of the bundled DEM and LIGGGHTS 3.8.0 (Debian package `liggghts`).
 
     [DAMPRIG_DEM_BED=bed.csv] /usr/bin/python3 bench/compare_with_liggghts.py BUILD_DIR [--quick]
-    [DAMPRIG_DEM_BED=bed.csv] /usr/bin/python3 bench/compare_with_liggghts.py BUILD_DIR --speed-rounds N
+    [DAMPRIG_DEM_BED=bed.csv] /usr/bin/python3 bench/compare_with_liggghts.py BUILD_DIR --speed-rounds N [--cpu K]
 
 Runs, on this machine, one after the other:
   * speed: the settled 1000 x 3 mm bed of bench/dem_bench.cpp (28 mm cylinder, Hertz-Mindlin with
@@ -23,8 +23,13 @@ between the two threads, taken in the round, since the two-thread step pays that
 that crosses its slab boundary) and the
 calibration's small bed, data/dem/B_3mm.toml's 54 balls after settling (bracketed likewise; ours: the release and decay on the SDOF beam in the
 rotating frame; LIGGGHTS: the same bed in a fixed container under the same body force, primitive
-walls, at our time step), in simulated seconds per second. LIGGGHTS runs
-through `mpirun --allow-run-as-root -np 1` with its screen output sent to a file (`-screen none`
+walls, at our time step), in simulated seconds per second. Every one-thread run of either code runs
+on the same vCPU, K (0 unless --cpu says otherwise): this VM's two vCPUs need not run at the same
+speed (on 2026-12-18 vCPU 1 ran 0.8x vCPU 0 for hours), and Open MPI binds a single rank to core 0
+while the scheduler puts an unbound process on either, so that unpinned, LIGGGHTS always ran on
+vCPU 0 and ours on whichever it was given. The two-thread run, the two runs at once and the probe
+are not pinned. LIGGGHTS runs
+through `mpirun --allow-run-as-root --bind-to none -np 1` with its screen output sent to a file (`-screen none`
 crashes 3.8.0); `hard_particles yes` admits the steel modulus. The tests never need LIGGGHTS.
 """
 import json
@@ -37,6 +42,12 @@ import tempfile
 
 BUILD = sys.argv[1] if len(sys.argv) > 1 else "build"
 QUICK = "--quick" in sys.argv
+CPU = int(sys.argv[sys.argv.index("--cpu") + 1]) if "--cpu" in sys.argv else 0
+
+
+def on_cpu():
+    """For the one-thread runs: the process, and what it starts, on vCPU CPU only."""
+    os.sched_setaffinity(0, {CPU})
 WORK = tempfile.mkdtemp(prefix="damprig_liggghts_")
 RADIUS = 1.5e-3
 BALL_MASS = 7850.0 * 4.0 / 3.0 * math.pi * RADIUS**3
@@ -68,8 +79,9 @@ def liggghts(name, deck):
     with open(os.path.join(path, "in.deck"), "w") as f:
         f.write(deck)
     screen = os.path.join(path, "screen.txt")
-    subprocess.run(["mpirun", "--allow-run-as-root", "-np", "1", "liggghts", "-in", "in.deck", "-screen", screen,
-                    "-log", "log.txt"], cwd=path, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    subprocess.run(["mpirun", "--allow-run-as-root", "--bind-to", "none", "-np", "1", "liggghts", "-in", "in.deck", "-screen",
+                    screen, "-log", "log.txt"], cwd=path, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                   preexec_fn=on_cpu)
     with open(screen) as f:
         return f.read()
 
@@ -234,7 +246,9 @@ def bench_command(pattern):
 
 
 def ours_bench(env, pattern):
-    out = subprocess.run(bench_command(pattern), env=env, check=True, capture_output=True, text=True).stdout
+    # One thread on vCPU CPU, as LIGGGHTS; two threads on both vCPUs.
+    pinned = on_cpu if "/2/" not in pattern else None
+    out = subprocess.run(bench_command(pattern), env=env, check=True, capture_output=True, text=True, preexec_fn=pinned).stdout
     return json.loads(out)["benchmarks"][0]
 
 
@@ -317,7 +331,7 @@ def speed_rounds(rounds):
 
 
 if __name__ == "__main__":
-    print(f"(work folder {WORK})\n")
+    print(f"(work folder {WORK}; one-thread runs on vCPU {CPU})\n")
     if "--speed-rounds" in sys.argv:
         speed_rounds(int(sys.argv[sys.argv.index("--speed-rounds") + 1]))
         sys.exit(0)
