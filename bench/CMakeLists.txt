@@ -16,7 +16,7 @@ add_executable(rig_reduce_bench rig_reduce_bench.cpp)
 target_link_libraries(rig_reduce_bench PRIVATE damprig::rig benchmark::benchmark)
 damprig_target_options(rig_reduce_bench)
 
-# The DEM on the 1000-ball bed, side by side with LIGGGHTS in bench/compare_with_liggghts.sh.
+# The DEM on the 1000-ball bed, side by side with LIGGGHTS in bench/compare_with_liggghts.py.
 add_executable(dem_bench dem_bench.cpp)
 target_link_libraries(dem_bench PRIVATE damprig::dem benchmark::benchmark)
 target_compile_definitions(dem_bench PRIVATE DAMPRIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
