@@ -1,6 +1,7 @@
 // The DEM in the rotating frame and on the moving container: body forces, wall reactions, SDOF.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <numbers>
 
@@ -41,6 +42,48 @@ TEST(RotatingFrame, BallAgainstTheOuterWallFeelsMOmegaSquaredR) {
   const double expected = ball_mass() * s.rotation_speed_rad_s * s.rotation_speed_rad_s * r;
   EXPECT_NEAR(sim.wall_force_n().x(), expected, 1e-3 * expected);
   EXPECT_LT(sim.spheres()[0].velocity_m_s.norm(), 1e-3);
+}
+
+// A free ball (no walls, no gravity) moves on a straight line in the inertial frame; seen from the
+// frame spinning at Omega about an axis through c, x(t) = c + R(-Omega t) (x0 - c + (v0 + Omega x
+// (x0 - c)) t). This checks the centrifugal and the Coriolis terms together, and that the part of
+// the offset along the axis feels neither (the ball starts off the plane of c and drifts along the
+// axis).
+TEST(RotatingFrame, FreeBallFollowsTheInertialStraightLineSeenFromTheSpinningFrame) {
+  SimulationSetup s;
+  s.rotation_speed_rad_s = 2.0 * kPi * 2.0;  // 2 rev/s
+  s.rotation_axis = Eigen::Vector3d(0.0, 0.0, 1.0);
+  s.rotation_centre_m = Eigen::Vector3d(0.01, -0.02, 0.03);
+  Sphere ball;
+  ball.radius_m = kRadius;
+  ball.position_m = {0.45, 0.05, -0.01};
+  ball.velocity_m_s = {-0.3, 0.8, 0.2};
+  const double duration = 0.125;  // a quarter turn
+  const auto error_after = [&](double dt, double& along_axis) {
+    Simulation sim(s, {ball});
+    sim.run(dt, std::lround(duration / dt), 1.0);
+    const double t = sim.time_s();
+    const Eigen::Vector3d omega = s.rotation_speed_rad_s * s.rotation_axis;
+    const Eigen::Vector3d r0 = ball.position_m - s.rotation_centre_m;
+    const Eigen::Vector3d inertial = r0 + (ball.velocity_m_s + omega.cross(r0)) * t;
+    const Eigen::Vector3d expected =
+        s.rotation_centre_m + Eigen::AngleAxisd(-s.rotation_speed_rad_s * t, s.rotation_axis) * inertial;
+    along_axis = std::abs(sim.spheres()[0].position_m.z() - (ball.position_m.z() + ball.velocity_m_s.z() * t));
+    return (sim.spheres()[0].position_m - expected).norm();
+  };
+  const double dt = Simulation(s, {ball}).stable_time_step_s(1.0);
+  double along = 0.0, along_fine = 0.0;
+  const double coarse = error_after(dt, along), fine = error_after(0.5 * dt, along_fine);
+  // The Coriolis force, like the dashpots, is taken with the velocity of the half step before
+  // (velocity Verlet's), so the scheme is first order in it: the error is about Omega dt (Omega
+  // t) |x - c| = 4.1e-6 x 1.57 x 0.46 m = 2.9 um, and halves with the step.
+  const double bound = s.rotation_speed_rad_s * dt * s.rotation_speed_rad_s * duration * (ball.position_m - s.rotation_centre_m).norm();
+  EXPECT_LT(coarse, 1.5 * bound);
+  EXPECT_NEAR(coarse / fine, 2.0, 0.1);
+  // Along the axis the ball drifts at its own speed, untouched by either term: to the rounding of
+  // its 0.4-0.8 M drifts (a centrifugal pull along the axis would move it by ~50 um).
+  EXPECT_LT(along, 1e-11);
+  EXPECT_LT(along_fine, 1e-11);
 }
 
 TEST(RotatingFrame, SettledBedLoadsTheWallsWithItsWeightUnderTheCombinedBodyForce) {
