@@ -234,12 +234,15 @@ class Simulation {
   BallView ball_view();
   // Ball i's force and torque: body force, its pairs' loads by the other ball's id, its walls'.
   static void gather_forces(const BallView& v, std::size_t i);
+  // The same from the ball's position and velocity as the caller holds them, f and t given back.
   static void gather_forces(const BallView& v, std::size_t i, const Eigen::Vector3d& x, const Eigen::Vector3d& velocity,
                             Eigen::Vector3d& f, Eigen::Vector3d& t);
   // Balls begin .. end: the second half-kick (after gather_forces), and the first half-kick and drift.
   static void second_half_kick(const BallView& v, int begin, int end, double dt);
   static double first_half_kick_and_drift(const BallView& v, int begin, int end, double dt);
   static double second_and_first_half(const BallView& v, int begin, int end, double dt);
+  // The loop of the last two (kGather: the forces gathered first); returns the largest squared
+  // distance from the last rebuild.
   template <bool kGather>
   static double kicks_and_drift(const BallView& v, int begin, int end, double dt);
   void sum_wall_force() const;
