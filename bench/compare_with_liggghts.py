@@ -25,7 +25,7 @@ calibration's small bed, data/dem/B_3mm.toml's 54 balls after settling (brackete
 rotating frame; LIGGGHTS: the same bed in a fixed container under the same body force, primitive
 walls, at our time step), in simulated seconds per second. Every one-thread run of either code runs
 on the same vCPU, K (0 unless --cpu says otherwise): this VM's two vCPUs need not run at the same
-speed (on 2026-12-18 vCPU 1 ran 0.8x vCPU 0 for hours), and Open MPI binds a single rank to core 0
+speed (on 2026-12-18 vCPU 1 ran at 0.8x vCPU 0 for a spell), and Open MPI binds a single rank to core 0
 while the scheduler puts an unbound process on either, so that unpinned, LIGGGHTS always ran on
 vCPU 0 and ours on whichever it was given. The two-thread run, the two runs at once and the probe
 are not pinned. LIGGGHTS runs
@@ -43,11 +43,6 @@ import tempfile
 BUILD = sys.argv[1] if len(sys.argv) > 1 else "build"
 QUICK = "--quick" in sys.argv
 CPU = int(sys.argv[sys.argv.index("--cpu") + 1]) if "--cpu" in sys.argv else 0
-
-
-def on_cpu():
-    """For the one-thread runs: the process, and what it starts, on vCPU CPU only."""
-    os.sched_setaffinity(0, {CPU})
 WORK = tempfile.mkdtemp(prefix="damprig_liggghts_")
 RADIUS = 1.5e-3
 BALL_MASS = 7850.0 * 4.0 / 3.0 * math.pi * RADIUS**3
@@ -70,6 +65,11 @@ pair_style gran model hertz tangential history
 pair_coeff * *
 timestep {dt}
 """
+
+
+def on_cpu():
+    """For the one-thread runs: the process, and what it starts, on vCPU CPU only."""
+    os.sched_setaffinity(0, {CPU})
 
 
 def liggghts(name, deck):

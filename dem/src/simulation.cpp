@@ -824,23 +824,11 @@ void Simulation::gather_forces(const BallView& v, std::size_t s) {
   gather_forces(v, s, v.spheres[s].position_m, v.spheres[s].velocity_m_s, f, t);
 }
 
-DAMPRIG_SIMD_CLONES void Simulation::second_half_kick(const BallView& view, int begin, int end, double dt) {
-  const BallView v = view;
-  for (std::size_t i = index(begin); i < index(end); ++i) {
-    Sphere& s = v.spheres[i];
-    Eigen::Vector3d velocity = s.velocity_m_s, spin = s.angular_velocity_rad_s, f, t;
-    gather_forces(v, i, s.position_m, velocity, f, t);
-    half_kick(velocity, spin, 0.5 * dt * v.inverse_mass[i], 0.5 * dt * v.inverse_inertia[i], f, t);
-    s.velocity_m_s = velocity;
-    s.angular_velocity_rad_s = spin;
-  }
-}
-
-// Balls begin .. end: with kGather, their forces gathered, the second half-kick of the step that
-// ends and the first of the next; without, the first half-kick from the forces stored. Then the
-// drift; returns the largest squared distance from the last rebuild.
-template <bool kGather>
+// Balls begin .. end through one of velocity Verlet's three updates (Kicks); returns the largest
+// squared distance from the last rebuild (0 without a drift).
+template <Simulation::Kicks kKicks>
 [[gnu::always_inline]] inline double Simulation::kicks_and_drift(const BallView& view, int begin, int end, double dt) {
+  constexpr bool gather = kKicks != Kicks::kFirst, drifts = kKicks != Kicks::kSecond;
   const BallView v = view;
   double moved2 = 0.0;
   for (std::size_t i = index(begin); i < index(end); ++i) {
@@ -848,32 +836,38 @@ template <bool kGather>
     const Eigen::Vector3d x0 = s.position_m;
     Eigen::Vector3d velocity = s.velocity_m_s, spin = s.angular_velocity_rad_s;
     const double kick = 0.5 * dt * v.inverse_mass[i], spin_kick = 0.5 * dt * v.inverse_inertia[i];
-    if constexpr (kGather) {
+    if constexpr (gather) {
       Eigen::Vector3d f, t;
       gather_forces(v, i, x0, velocity, f, t);
       half_kick(velocity, spin, kick, spin_kick, f, t);
-      half_kick(velocity, spin, kick, spin_kick, f, t);
+      if constexpr (drifts) half_kick(velocity, spin, kick, spin_kick, f, t);
     } else {
       half_kick(velocity, spin, kick, spin_kick, v.force[i], v.torque[i]);
     }
-    const Eigen::Vector3d x = x0 + dt * velocity;
-    s.position_m = x;
     s.velocity_m_s = velocity;
     s.angular_velocity_rad_s = spin;
-    v.extent[i].position_m = x;
-    moved2 = std::max(moved2, (x - v.build_position[i]).squaredNorm());
+    if constexpr (drifts) {
+      const Eigen::Vector3d x = x0 + dt * velocity;
+      s.position_m = x;
+      v.extent[i].position_m = x;
+      moved2 = std::max(moved2, (x - v.build_position[i]).squaredNorm());
+    }
   }
   return moved2;
 }
 
+DAMPRIG_SIMD_CLONES void Simulation::second_half_kick(const BallView& v, int begin, int end, double dt) {
+  kicks_and_drift<Kicks::kSecond>(v, begin, end, dt);
+}
+
 DAMPRIG_SIMD_CLONES double Simulation::first_half_kick_and_drift(const BallView& v, int begin, int end, double dt) {
-  return kicks_and_drift<false>(v, begin, end, dt);
+  return kicks_and_drift<Kicks::kFirst>(v, begin, end, dt);
 }
 
 // Each ball's second half-kick of one step and first half-kick and drift of the next need only
 // that ball's force: one loop.
 DAMPRIG_SIMD_CLONES double Simulation::second_and_first_half(const BallView& v, int begin, int end, double dt) {
-  return kicks_and_drift<true>(v, begin, end, dt);
+  return kicks_and_drift<Kicks::kSecondAndFirst>(v, begin, end, dt);
 }
 
 void Simulation::sum_wall_force() const {

@@ -241,9 +241,11 @@ class Simulation {
   static void second_half_kick(const BallView& v, int begin, int end, double dt);
   static double first_half_kick_and_drift(const BallView& v, int begin, int end, double dt);
   static double second_and_first_half(const BallView& v, int begin, int end, double dt);
-  // The loop of the last two (kGather: the forces gathered first); returns the largest squared
-  // distance from the last rebuild.
-  template <bool kGather>
+  // The loop of the last three: the first half-kick from the forces stored, then the drift; the
+  // forces gathered, then the second half-kick and the next step's first and drift; the forces
+  // gathered and the second half-kick alone (a run's last step).
+  enum class Kicks { kFirst, kSecondAndFirst, kSecond };
+  template <Kicks kKicks>
   static double kicks_and_drift(const BallView& v, int begin, int end, double dt);
   void sum_wall_force() const;
   void update_container_kinematics(double t);
