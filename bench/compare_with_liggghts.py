@@ -245,10 +245,10 @@ def bench_command(pattern):
     return [os.path.join(BUILD, "bench", "dem_bench"), "--benchmark_format=json", f"--benchmark_filter={pattern}"]
 
 
-def ours_bench(env, pattern):
-    # One thread on vCPU CPU, as LIGGGHTS; two threads on both vCPUs.
-    pinned = on_cpu if "/2/" not in pattern else None
-    out = subprocess.run(bench_command(pattern), env=env, check=True, capture_output=True, text=True, preexec_fn=pinned).stdout
+def ours_bench(env, pattern, one_vcpu=True):
+    """One benchmark; a one-thread run on vCPU CPU, as LIGGGHTS (one_vcpu=False for the two threads)."""
+    out = subprocess.run(bench_command(pattern), env=env, check=True, capture_output=True, text=True,
+                         preexec_fn=on_cpu if one_vcpu else None).stdout
     return json.loads(out)["benchmarks"][0]
 
 
@@ -310,7 +310,7 @@ def speed_rounds(rounds):
         after = ours_bench(env, "BM_SettledBed/1/")["particle_steps_per_s"]
         one = 0.5 * (before + after)
         # The two-thread run bracketed the same way by one-thread runs, for the threads' ratio.
-        two = ours_bench(env, "BM_SettledBed/2/")["particle_steps_per_s"]
+        two = ours_bench(env, "BM_SettledBed/2/", one_vcpu=False)["particle_steps_per_s"]
         again = ours_bench(env, "BM_SettledBed/1/")["particle_steps_per_s"]
         scaling = two / (0.5 * (after + again))
         # What two cores give here: two independent one-thread runs at once, summed, against the
