@@ -35,6 +35,10 @@ void end_contact(ContactHistory& c, double* d) {
   c = ContactHistory{};
 }
 
+// The pair ends a ball's force sum walks in a loop the compiler unrolls, in a bed where nearly
+// every ball has no more (gather_forces).
+constexpr int kEndsWalked = 8;
+
 // Steps per timed block when the threads are adaptive, and how often the slower choice is timed
 // again (the machine's load changes).
 constexpr long kTimedBlockSteps = 1000;
@@ -150,6 +154,7 @@ struct Simulation::BallView {
   const std::uint32_t* wall_touching;
   const EndLoad* wall_load;
   std::size_t walls;
+  bool short_sums;
   Eigen::Vector3d body_acceleration_m_s2, rotation_axis, rotation_centre_m;
   double rotation_speed_rad_s;
 };
@@ -169,6 +174,7 @@ Simulation::BallView Simulation::ball_view() {
           wall_touching_.data(),
           wall_load_.data(),
           walls_,
+          short_sums_,
           setup_.body_acceleration_m_s2,
           setup_.rotation_axis,
           setup_.rotation_centre_m,
@@ -456,6 +462,9 @@ void Simulation::build_neighbour_list() {
   }
   for (int k = 0; k < n; ++k) slot_[index(id_[index(k)])] = k;
   list_.build(spheres_, id_, mass_, skin, old_slot_of_id);
+  int short_rows = 0;
+  for (int i = 0; i < n; ++i) short_rows += list_.incident_start[index(i) + 1] - list_.incident_start[index(i)] <= kEndsWalked ? 1 : 0;
+  short_sums_ = 10 * short_rows >= 9 * n;
   refresh_extents();
   measure_wall_gaps(skin);
   build_position_.resize(index(n));
@@ -800,11 +809,28 @@ namespace {
   f = v.mass[s] * body_acceleration(v.body_acceleration_m_s2, v.rotation_axis, v.rotation_centre_m, v.rotation_speed_rad_s, x,
                                     velocity);
   t = Eigen::Vector3d::Zero();
-  // The pairs apart add zeros (f - F is f + (-F) to the bit).
-  for (int k = v.incident_start[s]; k < v.incident_start[s + 1]; ++k) {
-    const EndLoad& load = v.end_load[index(k)];
-    f += load.force_n;
-    t += load.torque_nm;
+  // The pairs apart add zeros (f - F is f + (-F) to the bit). In a small bed, where nearly every
+  // ball has at most kEndsWalked pair ends, a ball's sum walks that many in an unrolled loop, a
+  // load of negative zeros standing in past its last end: x + (-0) is x to the bit for every x,
+  // -0 included. The loop over each ball's own count ran B_3mm's decay 1.07-1.10x slower
+  // (twelfth session, alternating rounds); in the 1000-ball bed, whose balls have more ends, the
+  // unrolled walk was 1.04x slower than the loop. (kNoLoad is local: as a namespace-scope
+  // constant, the same code ran 1.02x slower than the loop, for a reason this VM cannot show.)
+  static const EndLoad kNoLoad{Eigen::Vector3d::Constant(-0.0), Eigen::Vector3d::Constant(-0.0)};
+  const int first = v.incident_start[s], last = v.incident_start[s + 1];
+  if (v.short_sums && last - first <= kEndsWalked) {
+    for (int j = 0; j < kEndsWalked; ++j) {
+      const int k = first + j;
+      const EndLoad& load = k < last ? v.end_load[index(k)] : kNoLoad;
+      f += load.force_n;
+      t += load.torque_nm;
+    }
+  } else {
+    for (int k = first; k < last; ++k) {
+      const EndLoad& load = v.end_load[index(k)];
+      f += load.force_n;
+      t += load.torque_nm;
+    }
   }
   Eigen::Vector3d on_walls = Eigen::Vector3d::Zero();
   // The walls touched, in ascending order as before (the lowest bit first).
