@@ -812,10 +812,11 @@ namespace {
   // The pairs apart add zeros (f - F is f + (-F) to the bit). In a small bed, where nearly every
   // ball has at most kEndsWalked pair ends, a ball's sum walks that many in an unrolled loop, a
   // load of negative zeros standing in past its last end: x + (-0) is x to the bit for every x,
-  // -0 included. The loop over each ball's own count ran B_3mm's decay 1.07-1.10x slower
-  // (twelfth session, alternating rounds); in the 1000-ball bed, whose balls have more ends, the
-  // unrolled walk was 1.04x slower than the loop. (kNoLoad is local: as a namespace-scope
-  // constant, the same code ran 1.02x slower than the loop, for a reason this VM cannot show.)
+  // -0 included. The loop over each ball's own count ran B_3mm's decay about 1.07x slower
+  // (twelfth session, alternating rounds: most likely its exit, missed once a ball); in the
+  // 1000-ball bed, whose balls have more ends, the unrolled walk was about 1.04x slower than the
+  // loop. (kNoLoad is a local static: as a namespace-scope constant, the unrolled walk ran B_3mm
+  // 1.02-1.03x slower than the loop, for a reason this VM, without counters, cannot show.)
   static const EndLoad kNoLoad{Eigen::Vector3d::Constant(-0.0), Eigen::Vector3d::Constant(-0.0)};
   const int first = v.incident_start[s], last = v.incident_start[s + 1];
   if (v.short_sums && last - first <= kEndsWalked) {
