@@ -7,6 +7,7 @@
 #include <bit>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numbers>
 #include <string>
@@ -808,7 +809,6 @@ namespace {
                                                              Eigen::Vector3d& t) {
   f = v.mass[s] * body_acceleration(v.body_acceleration_m_s2, v.rotation_axis, v.rotation_centre_m, v.rotation_speed_rad_s, x,
                                     velocity);
-  t = Eigen::Vector3d::Zero();
   // The pairs apart add zeros (f - F is f + (-F) to the bit). In a small bed, where nearly every
   // ball has at most kEndsWalked pair ends, a ball's sum walks that many in an unrolled loop, a
   // load of negative zeros standing in past its last end: x + (-0) is x to the bit for every x,
@@ -818,32 +818,43 @@ namespace {
   // loop. (kNoLoad is a local static: as a namespace-scope constant, the unrolled walk ran B_3mm
   // 1.02-1.03x slower than the loop, for a reason this VM, without counters, cannot show.)
   static const EndLoad kNoLoad{Eigen::Vector3d::Constant(-0.0), Eigen::Vector3d::Constant(-0.0)};
+  // A load's six components are added as a four-wide and a two-wide vector (the force and the
+  // torque's x; the torque's y and z): two additions an end instead of four, each lane's the one
+  // its component had alone, so the same bits (thirteenth session: B_3mm's decay 1.01x).
+  static_assert(sizeof(EndLoad) == 6 * sizeof(double), "an end's load is six contiguous doubles");
+  using Four = double __attribute__((vector_size(32)));
+  using Two = double __attribute__((vector_size(16)));
+  Four head = {f[0], f[1], f[2], 0.0};
+  Two tail = {0.0, 0.0};
+  Four on_walls = {0.0, 0.0, 0.0, 0.0};  // lane 3 unused
+  const auto add = [&](const EndLoad& load, bool wall) __attribute__((always_inline)) {
+    const auto* bytes = reinterpret_cast<const unsigned char*>(&load);
+    Four front;
+    Two back;
+    std::memcpy(&front, bytes, sizeof front);
+    std::memcpy(&back, bytes + sizeof front, sizeof back);
+    head += front;
+    tail += back;
+    if (wall) on_walls -= front;
+  };
   const int first = v.incident_start[s], last = v.incident_start[s + 1];
   if (v.short_sums && last - first <= kEndsWalked) {
     for (int j = 0; j < kEndsWalked; ++j) {
       const int k = first + j;
-      const EndLoad& load = k < last ? v.end_load[index(k)] : kNoLoad;
-      f += load.force_n;
-      t += load.torque_nm;
+      add(k < last ? v.end_load[index(k)] : kNoLoad, false);
     }
   } else {
-    for (int k = first; k < last; ++k) {
-      const EndLoad& load = v.end_load[index(k)];
-      f += load.force_n;
-      t += load.torque_nm;
-    }
+    for (int k = first; k < last; ++k) add(v.end_load[index(k)], false);
   }
-  Eigen::Vector3d on_walls = Eigen::Vector3d::Zero();
   // The walls touched, in ascending order as before (the lowest bit first).
   for (std::uint32_t touched = v.wall_touching[s]; touched != 0; touched &= touched - 1) {
-    const EndLoad& load = v.wall_load[s * v.walls + index(std::countr_zero(touched))];
-    f += load.force_n;
-    t += load.torque_nm;
-    on_walls -= load.force_n;
+    add(v.wall_load[s * v.walls + index(std::countr_zero(touched))], true);
   }
+  f = {head[0], head[1], head[2]};
+  t = {head[3], tail[0], tail[1]};
   v.force[s] = f;
   v.torque[s] = t;
-  v.wall_force[s] = on_walls;
+  v.wall_force[s] = {on_walls[0], on_walls[1], on_walls[2]};
 }
 
 void Simulation::gather_forces(const BallView& v, std::size_t s) {
