@@ -397,11 +397,15 @@ void Simulation::update_container_kinematics(double t) {
   y_dot_ = harmonic->velocity_m_s(t);
 }
 
+// The default skin, 0.03 d: a PD's bed is pressed together and moves little, so a thin skin costs
+// few rebuilds and keeps the candidates close to the contacts (B_3mm: about 105 candidates for 90
+// contacts, against 125 at 0.1 d). Against 0.1 d, B_3mm's decay ran 1.016x and the same bed at
+// standstill 1.03x faster, its settling 1.025x (thirteenth session); 0.02 d and 0.01 d gained no more.
 double Simulation::skin_m() const {
   if (setup_.neighbour_skin_m >= 0.0) return setup_.neighbour_skin_m;
   double d = 0.0;
   for (const Sphere& s : spheres_) d = std::max(d, 2.0 * s.radius_m);
-  return 0.1 * d;
+  return 0.03 * d;
 }
 
 double Simulation::stable_time_step_s(double max_impact_speed_m_s) const {

@@ -107,7 +107,8 @@ struct SimulationSetup {
   Eigen::Vector3d rotation_axis = Eigen::Vector3d::UnitZ();
   Eigen::Vector3d rotation_centre_m = Eigen::Vector3d::Zero();
   ContainerSetup container;
-  // Neighbour-list skin [m]; negative: 0.1 of the largest diameter.
+  // Neighbour-list skin [m]; negative: 0.03 of the largest diameter (the numbers do not depend on
+  // it; see skin_m()).
   double neighbour_skin_m = -1.0;
   int threads = 1;  // OpenMP threads; the result does not depend on it
   // Fewer threads are used when each would get fewer balls than this: a smaller step is shorter
