@@ -11,6 +11,7 @@
 #include <limits>
 #include <numbers>
 #include <string>
+#include <type_traits>
 
 #include "damprig/core/error.hpp"
 #include "damprig/dem/diagnostics.hpp"
@@ -37,8 +38,8 @@ void end_contact(ContactHistory& c, double* d) {
 }
 
 // The pair ends a ball's force sum walks in a loop the compiler unrolls, in a bed where nearly
-// every ball has no more (gather_forces).
-constexpr int kEndsWalked = 8;
+// every ball has no more (gather_forces): the shorter walk where it serves, else the longer.
+constexpr int kShortWalk = 6, kLongWalk = 8;
 
 // Steps per timed block when the threads are adaptive, and how often the slower choice is timed
 // again (the machine's load changes).
@@ -155,7 +156,7 @@ struct Simulation::BallView {
   const std::uint32_t* wall_touching;
   const EndLoad* wall_load;
   std::size_t walls;
-  bool short_sums;
+  int ends_walked;
   Eigen::Vector3d body_acceleration_m_s2, rotation_axis, rotation_centre_m;
   double rotation_speed_rad_s;
 };
@@ -175,7 +176,7 @@ Simulation::BallView Simulation::ball_view() {
           wall_touching_.data(),
           wall_load_.data(),
           walls_,
-          short_sums_,
+          ends_walked_,
           setup_.body_acceleration_m_s2,
           setup_.rotation_axis,
           setup_.rotation_centre_m,
@@ -467,9 +468,13 @@ void Simulation::build_neighbour_list() {
   }
   for (int k = 0; k < n; ++k) slot_[index(id_[index(k)])] = k;
   list_.build(spheres_, id_, mass_, skin, old_slot_of_id);
-  int short_rows = 0;
-  for (int i = 0; i < n; ++i) short_rows += list_.incident_start[index(i) + 1] - list_.incident_start[index(i)] <= kEndsWalked ? 1 : 0;
-  short_sums_ = 10 * short_rows >= 9 * n;
+  int short_rows = 0, long_rows = 0;
+  for (int i = 0; i < n; ++i) {
+    const int ends = list_.incident_start[index(i) + 1] - list_.incident_start[index(i)];
+    short_rows += ends <= kShortWalk ? 1 : 0;
+    long_rows += ends <= kLongWalk ? 1 : 0;
+  }
+  ends_walked_ = 10 * short_rows >= 9 * n ? kShortWalk : 10 * long_rows >= 9 * n ? kLongWalk : 0;
   refresh_extents();
   measure_wall_gaps(skin);
   build_position_.resize(index(n));
@@ -814,13 +819,15 @@ namespace {
   f = v.mass[s] * body_acceleration(v.body_acceleration_m_s2, v.rotation_axis, v.rotation_centre_m, v.rotation_speed_rad_s, x,
                                     velocity);
   // The pairs apart add zeros (f - F is f + (-F) to the bit). In a small bed, where nearly every
-  // ball has at most kEndsWalked pair ends, a ball's sum walks that many in an unrolled loop, a
+  // ball has at most six (or eight) pair ends, a ball's sum walks that many in an unrolled loop, a
   // load of negative zeros standing in past its last end: x + (-0) is x to the bit for every x,
   // -0 included. The loop over each ball's own count ran B_3mm's decay about 1.07x slower
   // (twelfth session, alternating rounds: most likely its exit, missed once a ball); in the
   // 1000-ball bed, whose balls have more ends, the unrolled walk was about 1.04x slower than the
-  // loop. (kNoLoad is a local static: as a namespace-scope constant, the unrolled walk ran B_3mm
-  // 1.02-1.03x slower than the loop, for a reason this VM, without counters, cannot show.)
+  // loop. Six instead of eight, where nine balls in ten allow it, ran B_3mm about 1.01x faster
+  // (thirteenth session); A_2mm's 2 mm balls have more ends and keep eight. (kNoLoad is a local
+  // static: as a namespace-scope constant, the unrolled walk ran B_3mm 1.02-1.03x slower than the
+  // loop, for a reason this VM, without counters, cannot show.)
   static const EndLoad kNoLoad{Eigen::Vector3d::Constant(-0.0), Eigen::Vector3d::Constant(-0.0)};
   // A load's six components are added as a four-wide and a two-wide vector (the force and the
   // torque's x; the torque's y and z): two additions an end instead of four, each lane's the one
@@ -842,11 +849,16 @@ namespace {
     if (wall) on_walls -= front;
   };
   const int first = v.incident_start[s], last = v.incident_start[s + 1];
-  if (v.short_sums && last - first <= kEndsWalked) {
-    for (int j = 0; j < kEndsWalked; ++j) {
+  const auto walk = [&](auto ends) __attribute__((always_inline)) {
+    for (int j = 0; j < decltype(ends)::value; ++j) {
       const int k = first + j;
       add(k < last ? v.end_load[index(k)] : kNoLoad, false);
     }
+  };
+  if (v.ends_walked == kShortWalk && last - first <= kShortWalk) {
+    walk(std::integral_constant<int, kShortWalk>{});
+  } else if (v.ends_walked == kLongWalk && last - first <= kLongWalk) {
+    walk(std::integral_constant<int, kLongWalk>{});
   } else {
     for (int k = first; k < last; ++k) add(v.end_load[index(k)], false);
   }

@@ -282,9 +282,9 @@ class Simulation {
   // walls by its gap, with none to end, is skipped on one load, and the force sum visits only the
   // walls touched.
   std::vector<std::uint32_t> wall_touching_;
-  // Whether nearly every ball has few pair ends, so that the force sums walk a fixed number of
-  // them (gather_forces); set at each rebuild.
-  bool short_sums_ = false;
+  // How many pair ends the force sums walk where nearly every ball has no more (gather_forces), 0
+  // where they loop over each ball's own; set at each rebuild.
+  int ends_walked_ = 0;
   double wall_build_y_ = 0.0, wall_margin_ = 0.0;
   std::vector<Eigen::Vector3d> ball_wall_force_;  // on ball i from all walls
   std::vector<DissipationRecord> dissipated_;     // per ball, since the start
