@@ -470,14 +470,16 @@ std::vector<Sphere> dropped_bed(int threads, double skin_m, long steps, EnergySt
 TEST(Simulation, ThreadsAndNeighbourSkinDoNotChangeTheTrajectoriesBitForBit) {
   // Each ball sums its contacts in a fixed order and a contact outside the list cannot exist, so
   // the thread count and the skin (0: a rebuild every step, the exact contact set) must not change
-  // a single bit of the result.
+  // a single bit of the result. The skins also take each ball's force sum down each of its paths:
+  // six ends walked (skin 0 and 0.1 d), eight (0.6 d, at most of its rebuilds) and the loop over a
+  // ball's own ends (d).
   const long steps = 40000;
   EnergyState energy;
   const std::vector<Sphere> reference = dropped_bed(1, 0.0, steps, &energy);
   // The balls did collide with each other, and roll.
   ASSERT_GT(energy.ball_ball.normal_damping_j, 0.01 * energy.ball_wall.normal_damping_j);
   ASSERT_NE(energy.ball_ball.rolling_j, 0.0);  // may be negative: see contact_law.hpp on epsd2
-  for (const auto& [threads, skin] : std::vector<std::pair<int, double>>{{1, 3e-4}, {2, 3e-4}, {2, 3e-3}, {1, 3e-4}}) {
+  for (const auto& [threads, skin] : std::vector<std::pair<int, double>>{{1, 3e-4}, {2, 3e-4}, {2, 3e-3}, {1, 3e-4}, {1, 1.8e-3}}) {
     const std::vector<Sphere> other = dropped_bed(threads, skin, steps);
     for (std::size_t i = 0; i < reference.size(); ++i) {
       ASSERT_EQ(other[i].position_m, reference[i].position_m) << threads << " threads, skin " << skin << ", ball " << i;
