@@ -145,10 +145,30 @@ struct Simulation::WallBlock {
 // `this` (and, from the step loop's lambdas, through the closure), every array's address was
 // loaded again for every ball after each store, since the compiler cannot tell that a store to a
 // ball does not move the arrays.
+// The vectors below cross only this file's inlined functions, so there is no calling convention to
+// keep (GCC warns, at the end of the file, that an AVX vector is passed differently without AVX).
+#pragma GCC diagnostic ignored "-Wpsabi"
+
+namespace {
+// GCC vectors of four and two doubles: a ball's velocity and spin are six contiguous doubles
+// (Sphere), as an end's load (EndLoad), and the balls' update works on them as [v_x v_y v_z w_x]
+// and [w_y w_z], each lane doing what its component did alone.
+using Four = double __attribute__((vector_size(32)));
+using Two = double __attribute__((vector_size(16)));
+using FourMask = long long __attribute__((vector_size(32)));
+Four broadcast(double x) { return Four{x, x, x, x}; }
+}  // namespace
+
+// A ball's force and torque as its sum leaves them: [f_x f_y f_z t_x] and [t_y t_z].
+struct Simulation::BallLoad {
+  Four head;
+  Two tail;
+};
+
 struct Simulation::BallView {
   Sphere* spheres;
   BallExtent* extent;
-  const Eigen::Vector3d* build_position;
+  const BallExtent* build_extent;
   const double *mass, *inverse_mass, *inverse_inertia;
   Eigen::Vector3d *force, *torque, *wall_force;
   const int* incident_start;
@@ -159,12 +179,16 @@ struct Simulation::BallView {
   int ends_walked;
   Eigen::Vector3d body_acceleration_m_s2, rotation_axis, rotation_centre_m;
   double rotation_speed_rad_s;
+  // The body force's constants as vectors, lane 3 zero: g, the axis, the axis's components
+  // turned (y z x) and (z x y) for the Coriolis term's cross product, the centre.
+  Four g, axis, axis_yzx, axis_zxy, centre;
 };
 
 Simulation::BallView Simulation::ball_view() {
+  const Eigen::Vector3d &g = setup_.body_acceleration_m_s2, &a = setup_.rotation_axis, &c = setup_.rotation_centre_m;
   return {spheres_.data(),
           extent_.data(),
-          build_position_.data(),
+          build_extent_.data(),
           mass_.data(),
           inverse_mass_.data(),
           inverse_inertia_.data(),
@@ -180,7 +204,12 @@ Simulation::BallView Simulation::ball_view() {
           setup_.body_acceleration_m_s2,
           setup_.rotation_axis,
           setup_.rotation_centre_m,
-          setup_.rotation_speed_rad_s};
+          setup_.rotation_speed_rad_s,
+          Four{g[0], g[1], g[2], 0.0},
+          Four{a[0], a[1], a[2], 0.0},
+          Four{a[1], a[2], a[0], 0.0},
+          Four{a[2], a[0], a[1], 0.0},
+          Four{c[0], c[1], c[2], 0.0}};
 }
 
 ContactParameters SimulationSetup::contact_parameters() const {
@@ -477,8 +506,7 @@ void Simulation::build_neighbour_list() {
   ends_walked_ = 10 * short_rows >= 9 * n ? kShortWalk : 10 * long_rows >= 9 * n ? kLongWalk : 0;
   refresh_extents();
   measure_wall_gaps(skin);
-  build_position_.resize(index(n));
-  for (int i = 0; i < n; ++i) build_position_[index(i)] = spheres_[index(i)].position_m;
+  build_extent_ = extent_;
   view_valid_ = false;
   ++rebuilds_;
 }
@@ -785,39 +813,55 @@ void Simulation::note_wall_contacts() {
 
 namespace {
 
-// Body force per unit mass in the rotating frame: gravity, centrifugal, Coriolis; component by
-// component, rounded as Eigen rounds a + (w^2 r - 2w (axis x v)) with r's part along the axis
-// taken away (Eigen's r -= (r . axis) axis was an out-of-line call from the update's AVX2 version).
-[[gnu::always_inline]] inline Eigen::Vector3d body_acceleration(const Eigen::Vector3d& g, const Eigen::Vector3d& axis,
-                                                                const Eigen::Vector3d& centre, double omega,
-                                                                const Eigen::Vector3d& x, const Eigen::Vector3d& v) {
-  if (omega == 0.0) return g;
-  double r[3] = {x[0] - centre[0], x[1] - centre[1], x[2] - centre[2]};
-  const double along = (r[0] * axis[0] + r[1] * axis[1]) + r[2] * axis[2];
-  for (int k = 0; k < 3; ++k) r[k] -= along * axis[k];
-  const Components coriolis = cross(axis[0], axis[1], axis[2], v[0], v[1], v[2]);
-  const double omega2 = omega * omega, twice = 2.0 * omega;
-  return {g[0] + (omega2 * r[0] - twice * coriolis.x), g[1] + (omega2 * r[1] - twice * coriolis.y),
-          g[2] + (omega2 * r[2] - twice * coriolis.z)};
+// A ball's position and radius, [x y z r] (BallExtent), and its velocity and spin, [v_x v_y v_z
+// w_x] and [w_y w_z] (Sphere), as vectors: the update reads them once and writes them back once.
+static_assert(sizeof(Sphere) == 10 * sizeof(double), "a ball's radius, position, velocity and spin are contiguous");
+constexpr std::size_t kPositionAt = sizeof(double), kVelocityAt = sizeof(double) * 4, kSpinTailAt = sizeof(double) * 8;
+
+// Four and two doubles read where doubles lie, at any double's alignment. (A memcpy of an extent
+// into a vector went through the stack as two halves, which the whole read then waited for.)
+using FourAt = double __attribute__((vector_size(32), aligned(8), may_alias));
+using TwoAt = double __attribute__((vector_size(16), aligned(8), may_alias));
+
+template <typename Extent>
+[[gnu::always_inline]] inline Four load_extent(const Extent& e) {
+  static_assert(sizeof(Extent) == 4 * sizeof(double), "an extent is four doubles");
+  return *reinterpret_cast<const FourAt*>(&e);
 }
 
-// A ball's velocity and spin after one half-kick, v + (dt / 2m) F and w + (dt / 2I) T.
-[[gnu::always_inline]] inline void half_kick(Eigen::Vector3d& velocity, Eigen::Vector3d& spin, double kick, double spin_kick,
-                                             const Eigen::Vector3d& f, const Eigen::Vector3d& t) {
-  velocity += kick * f;
-  spin += spin_kick * t;
+[[gnu::always_inline]] inline void load_motion(const Sphere& s, Four& front, Two& back) {
+  const auto* bytes = reinterpret_cast<const unsigned char*>(&s);
+  front = *reinterpret_cast<const FourAt*>(bytes + kVelocityAt);
+  back = *reinterpret_cast<const TwoAt*>(bytes + kSpinTailAt);
+}
+
+// Body force per unit mass in the rotating frame: gravity, centrifugal, Coriolis, in lanes 0-2;
+// each lane rounded as Eigen rounds a + (w^2 r - 2w (axis x v)) component by component, with r's
+// part along the axis taken away (r . axis as (x + y) + z). Lane 3 is not a component.
+template <typename View>
+[[gnu::always_inline]] inline Four body_acceleration(const View& v, Four x, Four velocity) {
+  const double omega = v.rotation_speed_rad_s;
+  if (omega == 0.0) return v.g;
+  Four r = x - v.centre;
+  const double along = (r[0] * v.axis[0] + r[1] * v.axis[1]) + r[2] * v.axis[2];
+  r -= broadcast(along) * v.axis;
+  // axis x v: (a_y v_z - a_z v_y, a_z v_x - a_x v_z, a_x v_y - a_y v_x), as cross() takes it.
+  const Four v_zxy = __builtin_shuffle(velocity, FourMask{2, 0, 1, 3});
+  const Four v_yzx = __builtin_shuffle(velocity, FourMask{1, 2, 0, 3});
+  const Four coriolis = v.axis_yzx * v_zxy - v.axis_zxy * v_yzx;
+  return v.g + (broadcast(omega * omega) * r - broadcast(2.0 * omega) * coriolis);
 }
 
 }  // namespace
 
-// The ball's state is read into locals and written back once, and the view is a local copy:
-// through memory, every store (a force, a velocity) made the compiler load the next operand and
-// every array's address again, since a store through a double* might have moved them.
-[[gnu::always_inline]] inline void Simulation::gather_forces(const BallView& v, std::size_t s, const Eigen::Vector3d& x,
-                                                             const Eigen::Vector3d& velocity, Eigen::Vector3d& f,
-                                                             Eigen::Vector3d& t) {
-  f = v.mass[s] * body_acceleration(v.body_acceleration_m_s2, v.rotation_axis, v.rotation_centre_m, v.rotation_speed_rad_s, x,
-                                    velocity);
+// The view is a local copy: through memory, every store (a force, a velocity) made the compiler
+// load the next operand and every array's address again, since a store through a double* might
+// have moved them.
+[[gnu::always_inline]] inline Simulation::BallLoad Simulation::sum_loads(const BallView& v, std::size_t s) {
+  Four motion;
+  Two spin_tail;
+  load_motion(v.spheres[s], motion, spin_tail);
+  const Four f = broadcast(v.mass[s]) * body_acceleration(v, load_extent(v.extent[s]), motion);
   // The pairs apart add zeros (f - F is f + (-F) to the bit). In a small bed, where nearly every
   // ball has at most six (or eight) pair ends, a ball's sum walks that many in an unrolled loop, a
   // load of negative zeros standing in past its last end: x + (-0) is x to the bit for every x,
@@ -825,21 +869,19 @@ namespace {
   // (twelfth session, alternating rounds: most likely its exit, missed once a ball); in the
   // 1000-ball bed, whose balls have more ends, the unrolled walk was about 1.04x slower than the
   // loop. Six instead of eight, where nine balls in ten allow it, ran B_3mm about 1.01x faster
-  // (thirteenth session); A_2mm's 2 mm balls have more ends and keep eight. (kNoLoad is a local
-  // static: as a namespace-scope constant, the unrolled walk ran B_3mm 1.02-1.03x slower than the
-  // loop, for a reason this VM, without counters, cannot show.)
-  static const EndLoad kNoLoad{Eigen::Vector3d::Constant(-0.0), Eigen::Vector3d::Constant(-0.0)};
+  // (thirteenth session); A_2mm's 2 mm balls have more ends and keep eight. (The negative zeros
+  // are a constant, not an EndLoad: an EndLoad's Eigen members made it a static initialised at
+  // its first use, and its guard cost every ball a test and a register.)
+  alignas(32) static constexpr double kNoLoad[6] = {-0.0, -0.0, -0.0, -0.0, -0.0, -0.0};
   // A load's six components are added as a four-wide and a two-wide vector (the force and the
   // torque's x; the torque's y and z): two additions an end instead of four, each lane's the one
   // its component had alone, so the same bits (thirteenth session: B_3mm's decay 1.01x).
   static_assert(sizeof(EndLoad) == 6 * sizeof(double), "an end's load is six contiguous doubles");
-  using Four = double __attribute__((vector_size(32)));
-  using Two = double __attribute__((vector_size(16)));
-  Four head = {f[0], f[1], f[2], 0.0};
+  Four head = __builtin_shuffle(f, Four{0.0, 0.0, 0.0, 0.0}, FourMask{0, 1, 2, 4});  // the torque's x from +0
   Two tail = {0.0, 0.0};
   Four on_walls = {0.0, 0.0, 0.0, 0.0};  // lane 3 unused
-  const auto add = [&](const EndLoad& load, bool wall) __attribute__((always_inline)) {
-    const auto* bytes = reinterpret_cast<const unsigned char*>(&load);
+  const auto add = [&](const void* load, bool wall) __attribute__((always_inline)) {
+    const auto* bytes = static_cast<const unsigned char*>(load);
     Four front;
     Two back;
     std::memcpy(&front, bytes, sizeof front);
@@ -852,7 +894,7 @@ namespace {
   const auto walk = [&](auto ends) __attribute__((always_inline)) {
     for (int j = 0; j < decltype(ends)::value; ++j) {
       const int k = first + j;
-      add(k < last ? v.end_load[index(k)] : kNoLoad, false);
+      add(k < last ? static_cast<const void*>(&v.end_load[index(k)]) : kNoLoad, false);
     }
   };
   if (v.ends_walked == kShortWalk && last - first <= kShortWalk) {
@@ -860,26 +902,25 @@ namespace {
   } else if (v.ends_walked == kLongWalk && last - first <= kLongWalk) {
     walk(std::integral_constant<int, kLongWalk>{});
   } else {
-    for (int k = first; k < last; ++k) add(v.end_load[index(k)], false);
+    for (int k = first; k < last; ++k) add(&v.end_load[index(k)], false);
   }
   // The walls touched, in ascending order as before (the lowest bit first).
   for (std::uint32_t touched = v.wall_touching[s]; touched != 0; touched &= touched - 1) {
-    add(v.wall_load[s * v.walls + index(std::countr_zero(touched))], true);
+    add(&v.wall_load[s * v.walls + index(std::countr_zero(touched))], true);
   }
-  f = {head[0], head[1], head[2]};
-  t = {head[3], tail[0], tail[1]};
-  v.force[s] = f;
-  v.torque[s] = t;
   v.wall_force[s] = {on_walls[0], on_walls[1], on_walls[2]};
+  return {head, tail};
 }
 
 void Simulation::gather_forces(const BallView& v, std::size_t s) {
-  Eigen::Vector3d f, t;
-  gather_forces(v, s, v.spheres[s].position_m, v.spheres[s].velocity_m_s, f, t);
+  const BallLoad load = sum_loads(v, s);
+  v.force[s] = {load.head[0], load.head[1], load.head[2]};
+  v.torque[s] = {load.head[3], load.tail[0], load.tail[1]};
 }
 
 // Balls begin .. end through one of velocity Verlet's three updates (Kicks); returns the largest
-// squared distance from the last rebuild (0 without a drift).
+// squared distance from the last rebuild (0 without a drift). A half-kick is v + (dt / 2m) F and
+// w + (dt / 2I) T, lane by lane; the drift x + dt v.
 template <Simulation::Kicks kKicks>
 [[gnu::always_inline]] inline double Simulation::kicks_and_drift(const BallView& view, int begin, int end, double dt) {
   constexpr bool gather = kKicks != Kicks::kFirst, drifts = kKicks != Kicks::kSecond;
@@ -887,25 +928,50 @@ template <Simulation::Kicks kKicks>
   double moved2 = 0.0;
   for (std::size_t i = index(begin); i < index(end); ++i) {
     Sphere& s = v.spheres[i];
-    const Eigen::Vector3d x0 = s.position_m;
-    Eigen::Vector3d velocity = s.velocity_m_s, spin = s.angular_velocity_rad_s;
+    Four motion;
+    Two spin_tail;
+    load_motion(s, motion, spin_tail);
     const double kick = 0.5 * dt * v.inverse_mass[i], spin_kick = 0.5 * dt * v.inverse_inertia[i];
-    if constexpr (gather) {
-      Eigen::Vector3d f, t;
-      gather_forces(v, i, x0, velocity, f, t);
-      half_kick(velocity, spin, kick, spin_kick, f, t);
-      if constexpr (drifts) half_kick(velocity, spin, kick, spin_kick, f, t);
-    } else {
-      half_kick(velocity, spin, kick, spin_kick, v.force[i], v.torque[i]);
+    const Four kicks = {kick, kick, kick, spin_kick};
+    const Two spin_kicks = {spin_kick, spin_kick};
+    const BallLoad load = [&] {
+      if constexpr (gather) {
+        return sum_loads(v, i);
+      } else {
+        const Eigen::Vector3d &f = v.force[i], &t = v.torque[i];
+        return BallLoad{Four{f[0], f[1], f[2], t[0]}, Two{t[1], t[2]}};
+      }
+    }();
+    // Only a run's last step keeps the forces: the next run's first half-kick reads them (and
+    // state() gives them); within a run each is used where it is gathered.
+    if constexpr (!drifts) {
+      v.force[i] = {load.head[0], load.head[1], load.head[2]};
+      v.torque[i] = {load.head[3], load.tail[0], load.tail[1]};
     }
-    s.velocity_m_s = velocity;
-    s.angular_velocity_rad_s = spin;
+    motion += kicks * load.head;
+    spin_tail += spin_kicks * load.tail;
+    if constexpr (gather && drifts) {
+      motion += kicks * load.head;
+      spin_tail += spin_kicks * load.tail;
+    }
+    auto* bytes = reinterpret_cast<unsigned char*>(&s);
     if constexpr (drifts) {
-      const Eigen::Vector3d x = x0 + dt * velocity;
-      s.position_m = x;
-      v.extent[i].position_m = x;
-      moved2 = std::max(moved2, (x - v.build_position[i]).squaredNorm());
+      const Four at = load_extent(v.extent[i]);  // [x y z r]
+      // [x + dt v, r]
+      const Four moved_to = __builtin_shuffle(at + broadcast(dt) * motion, at, FourMask{0, 1, 2, 7});
+      *reinterpret_cast<FourAt*>(&v.extent[i]) = moved_to;
+      // The position, and the radius where the velocity's x lies, which the next store puts back.
+      *reinterpret_cast<FourAt*>(bytes + kPositionAt) = moved_to;
+      const Four d = moved_to - load_extent(v.build_extent[i]);
+      const Four d2 = d * d;
+      moved2 = std::max(moved2, (d2[0] + d2[1]) + d2[2]);  // as Eigen's squaredNorm
     }
+    // The spin again, whole, as [v_z w_x w_y w_z]: the pair pass reads it right after as two
+    // doubles at w_x and one at w_z, which must each lie within one store to be forwarded from it
+    // (read across the two stores, they waited for both to be written).
+    *reinterpret_cast<FourAt*>(bytes + kVelocityAt) = motion;
+    const Four spin = __builtin_shuffle(motion, Four{spin_tail[0], spin_tail[1], 0.0, 0.0}, FourMask{2, 3, 4, 5});
+    *reinterpret_cast<FourAt*>(bytes + kVelocityAt + 2 * sizeof(double)) = spin;
   }
   return moved2;
 }
@@ -923,6 +989,7 @@ DAMPRIG_SIMD_CLONES double Simulation::first_half_kick_and_drift(const BallView&
 DAMPRIG_SIMD_CLONES double Simulation::second_and_first_half(const BallView& v, int begin, int end, double dt) {
   return kicks_and_drift<Kicks::kSecondAndFirst>(v, begin, end, dt);
 }
+
 
 void Simulation::sum_wall_force() const {
   wall_force_.setZero();
@@ -1189,7 +1256,7 @@ double Simulation::memory_bytes_per_particle() const {
   if (spheres_.empty()) return 0.0;
   const auto bytes = [](const auto& v) { return static_cast<double>(v.capacity() * sizeof(v[0])); };
   const double total = bytes(spheres_) + bytes(mass_) + bytes(inertia_) + bytes(inverse_mass_) + bytes(inverse_inertia_) +
-                       bytes(force_) + bytes(torque_) + bytes(start_position_) + bytes(build_position_) +
+                       bytes(force_) + bytes(torque_) + bytes(start_position_) + bytes(build_extent_) +
                        list_.memory_bytes() + bytes(id_) + bytes(slot_) + bytes(extent_) + bytes(wall_state_) +
                        bytes(wall_load_) + bytes(wall_gap_) + bytes(wall_touching_) + bytes(ball_wall_force_) + bytes(dissipated_);
   return total / static_cast<double>(spheres_.size());

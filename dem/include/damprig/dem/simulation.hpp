@@ -235,9 +235,9 @@ class Simulation {
   BallView ball_view();
   // Ball i's force and torque: body force, its pairs' loads by the other ball's id, its walls'.
   static void gather_forces(const BallView& v, std::size_t i);
-  // The same from the ball's position and velocity as the caller holds them, f and t given back.
-  static void gather_forces(const BallView& v, std::size_t i, const Eigen::Vector3d& x, const Eigen::Vector3d& velocity,
-                            Eigen::Vector3d& f, Eigen::Vector3d& t);
+  // The same, given back as the balls' update holds them (see simulation.cpp).
+  struct BallLoad;
+  static BallLoad sum_loads(const BallView& v, std::size_t i);
   // Balls begin .. end: the second half-kick (after gather_forces), and the first half-kick and drift.
   static void second_half_kick(const BallView& v, int begin, int end, double dt);
   static double first_half_kick_and_drift(const BallView& v, int begin, int end, double dt);
@@ -257,7 +257,7 @@ class Simulation {
   std::vector<Sphere> spheres_;
   std::vector<double> mass_, inertia_, inverse_mass_, inverse_inertia_;
   std::vector<Eigen::Vector3d> force_, torque_;
-  std::vector<Eigen::Vector3d> start_position_, build_position_;
+  std::vector<Eigen::Vector3d> start_position_;
   ContactLaw particle_law_, wall_law_;
   // Storage slots follow the cell order of the last rebuild; id_[slot] is the ball's index as given,
   // slot_[id] its slot. Every sum runs in id order, so that the numbers do not depend on the slots.
@@ -270,6 +270,7 @@ class Simulation {
     double radius_m;
   };
   std::vector<BallExtent> extent_;
+  std::vector<BallExtent> build_extent_;  // extent_ at the last rebuild
   mutable bool view_valid_ = false;
   NeighbourList list_;
   std::vector<ContactState> wall_state_;  // ball i, wall w at i * walls + w
