@@ -533,17 +533,27 @@ DAMPRIG_SIMD_CLONES void Simulation::flush_pairs(PairBlock& b, double dt) {
     k.overlap_m[c] = b.reach_m[c] - distance;
   }
   particle_law_.update_block(k, dt);
+  // The torques across the block (vectorised), then the write-back contact by contact.
+  // (-r n) x t = -r (n x t) on either ball, from the zero of the rolling torque: 0 - r_i (n x t)
+  // on the owner, -0 - r_j (n x t) on the other ball.
+  double torque_i[3][PairBlock::kCapacity], torque_j[3][PairBlock::kCapacity];
+#pragma omp simd
   for (int c = 0; c < n; ++c) {
-    const std::size_t p = index(b.pair[c]);
-    write_back(k, c, list_.history[p], dissipated_[index(b.owner[c])].data());
-    // (-r n) x t = -r (n x t) on either ball, from the zero of the rolling torque: 0 - r_i (n x t)
-    // on the owner, -0 - r_j (n x t) on the other ball.
     const Components lever = cross(k.normal[0][c], k.normal[1][c], k.normal[2][c], k.tangential_force_n[0][c],
                                    k.tangential_force_n[1][c], k.tangential_force_n[2][c]);
     const double r_i = b.radius_i_m[c], r_j = b.radius_j_m[c];
+    torque_i[0][c] = 0.0 - r_i * lever.x;
+    torque_i[1][c] = 0.0 - r_i * lever.y;
+    torque_i[2][c] = 0.0 - r_i * lever.z;
+    torque_j[0][c] = -0.0 - r_j * lever.x;
+    torque_j[1][c] = -0.0 - r_j * lever.y;
+    torque_j[2][c] = -0.0 - r_j * lever.z;
+  }
+  for (int c = 0; c < n; ++c) {
+    const std::size_t p = index(b.pair[c]);
+    write_back(k, c, list_.history[p], dissipated_[index(b.owner[c])].data());
     set_pair_load(list_, p, {k.force_n[0][c], k.force_n[1][c], k.force_n[2][c]},
-                  {0.0 - r_i * lever.x, 0.0 - r_i * lever.y, 0.0 - r_i * lever.z},
-                  {-0.0 - r_j * lever.x, -0.0 - r_j * lever.y, -0.0 - r_j * lever.z});
+                  {torque_i[0][c], torque_i[1][c], torque_i[2][c]}, {torque_j[0][c], torque_j[1][c], torque_j[2][c]});
   }
   k.size = 0;
 }
@@ -696,18 +706,24 @@ DAMPRIG_SIMD_CLONES void Simulation::flush_walls(WallBlock& b, double dt) {
   if (n == 0) return;
   ContactBlock& k = b.law;
   wall_law_.update_block(k, dt);
+  // The torques across the block (vectorised), then the write-back contact by contact:
+  // (-r n) x t + 0 (the rolling torque's zero, as update() adds it).
+  double torque[3][WallBlock::kCapacity];
+#pragma omp simd
+  for (int c = 0; c < n; ++c) {
+    const double r = -b.radius_m[c];
+    const Components t = cross(r * k.normal[0][c], r * k.normal[1][c], r * k.normal[2][c], k.tangential_force_n[0][c],
+                               k.tangential_force_n[1][c], k.tangential_force_n[2][c]);
+    torque[0][c] = t.x + 0.0;
+    torque[1][c] = t.y + 0.0;
+    torque[2][c] = t.z + 0.0;
+  }
   for (int c = 0; c < n; ++c) {
     const std::size_t s = index(b.ball[c]), w = index(b.wall[c]);
     write_back(k, c, wall_state_[s * walls_ + w], dissipated_[s].data() + kSlots);
     EndLoad& load = wall_load_[s * walls_ + w];
     load.force_n = block_vector(k.force_n, c);
-    // (-r n) x t + 0 (the rolling torque's zero, as update() adds it).
-    const double r = -b.radius_m[c];
-    const Components torque = cross(r * k.normal[0][c], r * k.normal[1][c], r * k.normal[2][c], k.tangential_force_n[0][c],
-                                    k.tangential_force_n[1][c], k.tangential_force_n[2][c]);
-    load.torque_nm[0] = torque.x + 0.0;
-    load.torque_nm[1] = torque.y + 0.0;
-    load.torque_nm[2] = torque.z + 0.0;
+    load.torque_nm = {torque[0][c], torque[1][c], torque[2][c]};
   }
   k.size = 0;
 }
