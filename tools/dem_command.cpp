@@ -163,7 +163,13 @@ int run_dem(const DemOptions& options) {
     std::cout << report.dump(2) << '\n';
   } else {
     std::cout << "damprig dem run: " << r.steps << " steps of " << r.time_step_s << " s, " << r.particle_steps_per_second
-              << " particle-steps/s, energy balance error " << r.energy_balance_error << "; " << options.output << "\n";
+              << " particle-steps/s, ";
+    if (r.energy_books) {
+      std::cout << "energy balance error " << r.energy_balance_error;
+    } else {
+      std::cout << "no energy books (energy_books = false)";
+    }
+    std::cout << "; " << options.output << "\n";
   }
   return kSuccess;
 }

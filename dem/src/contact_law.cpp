@@ -66,7 +66,8 @@ double ContactLaw::hertz_contact_time_s(double r, double m, double v) const {
 // (x + y) + z, scalar times vector per component); the branches become selects, and the divisions
 // and roots of the branch not taken get a harmless operand. tests/dem/contact_law_test.cpp checks
 // the bits.
-DAMPRIG_SIMD_CLONES void ContactLaw::update_block(ContactBlock& b, double dt) const {
+template <bool kBooks>
+[[gnu::always_inline]] inline void ContactLaw::update_block_of(ContactBlock& b, double dt) const {
   const int n = b.size;
   double kn[ContactBlock::kCapacity], gn[ContactBlock::kCapacity], kt[ContactBlock::kCapacity],
       gt[ContactBlock::kCapacity];
@@ -113,10 +114,12 @@ DAMPRIG_SIMD_CLONES void ContactLaw::update_block(ContactBlock& b, double dt) co
     const double sx = b.spring_m[0][c], sy = b.spring_m[1][c], sz = b.spring_m[2][c];
     const double l2 = sx * sx + sy * sy + sz * sz;
     length2[c] = l2;
-    tangential_before[c] = 0.5 * b.tangential_stiffness_n_m[c] * l2;
     const double v_n = vx * nx + vy * ny + vz * nz;
     normal_force[c] = kn[c] * b.overlap_m[c] - gn[c] * v_n;
-    b.normal_damping_j[c] = gn[c] * v_n * v_n * dt;
+    if constexpr (kBooks) {
+      tangential_before[c] = 0.5 * b.tangential_stiffness_n_m[c] * l2;
+      b.normal_damping_j[c] = gn[c] * v_n * v_n * dt;
+    }
     vt[0][c] = vx - v_n * nx;
     vt[1][c] = vy - v_n * ny;
     vt[2][c] = vz - v_n * nz;
@@ -176,21 +179,32 @@ DAMPRIG_SIMD_CLONES void ContactLaw::update_block(ContactBlock& b, double dt) co
   }
 #pragma omp simd
   for (int c = 0; c < n; ++c) {
-    const double sx = b.spring_m[0][c], sy = b.spring_m[1][c], sz = b.spring_m[2][c];
     const double fx = b.tangential_force_n[0][c], fy = b.tangential_force_n[1][c], fz = b.tangential_force_n[2][c];
-    const bool sliding = tangential2[c] > limit[c] * limit[c];
-    // The work of the tangential force not stored by the spring: the dashpot's while sticking,
-    // Coulomb friction's while sliding.
-    const double tangential_after = 0.5 * kt[c] * (sx * sx + sy * sy + sz * sz);
-    const double lost = -(fx * vt[0][c] + fy * vt[1][c] + fz * vt[2][c]) * dt - (tangential_after - tangential_before[c]);
-    b.tangential_damping_j[c] = sliding ? 0.0 : lost;
-    b.friction_j[c] = sliding ? lost : 0.0;
+    if constexpr (kBooks) {
+      const double sx = b.spring_m[0][c], sy = b.spring_m[1][c], sz = b.spring_m[2][c];
+      const bool sliding = tangential2[c] > limit[c] * limit[c];
+      // The work of the tangential force not stored by the spring: the dashpot's while sticking,
+      // Coulomb friction's while sliding.
+      const double tangential_after = 0.5 * kt[c] * (sx * sx + sy * sy + sz * sz);
+      const double lost = -(fx * vt[0][c] + fy * vt[1][c] + fz * vt[2][c]) * dt - (tangential_after - tangential_before[c]);
+      b.tangential_damping_j[c] = sliding ? 0.0 : lost;
+      b.friction_j[c] = sliding ? lost : 0.0;
+    }
     b.tangential_stiffness_n_m[c] = kt[c];
     const double nx = b.normal[0][c], ny = b.normal[1][c], nz = b.normal[2][c];
     b.force_n[0][c] = normal_force[c] * nx + fx;
     b.force_n[1][c] = normal_force[c] * ny + fy;
     b.force_n[2][c] = normal_force[c] * nz + fz;
   }
+}
+
+DAMPRIG_SIMD_CLONES void ContactLaw::update_block(ContactBlock& b, double dt) const { update_block_of<true>(b, dt); }
+
+// The books take about 7 % of a B_3mm step (fourteenth session: its decay 1.07x faster without
+// them, the contacts' and the balls' bookkeeping together); a calibration, which reads only the
+// motion, runs without them.
+DAMPRIG_SIMD_CLONES void ContactLaw::update_block_without_books(ContactBlock& b, double dt) const {
+  update_block_of<false>(b, dt);
 }
 
 double rayleigh_time_step_s(double radius_m, const Material& material) {

@@ -46,7 +46,7 @@ constexpr std::string_view kBeamKeys[] = {"motion", "equivalent_mass_kg", "natur
 constexpr std::string_view kProcedureKeys[] = {"settle_max_s", "settle_kinetic_energy_j", "release_displacement_m",
                                                "ramp_s", "hold_min_s", "hold_max_s", "decay_s", "decay_cycles",
                                                "stop_amplitude_m", "time_step_s", "time_step_factor",
-                                               "output_interval_s", "snapshot_interval_s"};
+                                               "output_interval_s", "snapshot_interval_s", "energy_books"};
 constexpr std::string_view kBallKeys[] = {"position_m", "velocity_m_s", "angular_velocity_rad_s"};
 constexpr std::string_view kBeamTableKeys[] = {"rotation_speed_rev_s", "equivalent_mass_kg", "natural_frequency_hz",
                                                "damping_ratio"};
@@ -120,6 +120,7 @@ SimulationSetup simulation_setup(const DemCase& c) {
   s.rolling = c.rolling;
   s.threads = c.threads;
   s.time_step_factor = c.time_step_factor;
+  s.energy_books = c.energy_books;
   return s;
 }
 
@@ -403,6 +404,14 @@ DemCase read_dem_case(const std::filesystem::path& path) {
   c.time_step_factor = number("procedure", "time_step_factor", c.time_step_factor);
   c.output_interval_s = number("procedure", "output_interval_s", c.output_interval_s);
   c.snapshot_interval_s = number("procedure", "snapshot_interval_s", 0.0);
+  if (const auto node = t["procedure"]["energy_books"]) {
+    const auto v = node.value<bool>();
+    if (!v || !node.is_boolean()) {
+      throw Error(message(path.string(), ":", node.node()->source().begin.line,
+                          ": [procedure] energy_books must be true or false"));
+    }
+    c.energy_books = *v;
+  }
   validate_dem_case(c);
   return c;
 }

@@ -234,7 +234,7 @@ DemRunResult record_release(const DemCase& c, const BedState& start, const std::
     const EnergyState e = sim.energy();
     out.tip_displacement_m.push_back(sim.container_displacement_m());
     out.kinetic_energy_j.push_back(kinetic(e));
-    out.dissipated_energy_j.push_back(e.dissipated() - d0);
+    out.dissipated_energy_j.push_back(c.energy_books ? e.dissipated() - d0 : std::numeric_limits<double>::quiet_NaN());
     out.energy.push_back(e);
     out.granular_temperature_j.push_back(sim.granular_temperature_j());
     for (long done = 0; done < per_sample; done += unit) {
@@ -330,6 +330,8 @@ DemRunResult record_release(const DemCase& c, const BedState& start, const std::
                             at.rolling_elastic_j + at.container_kinetic_j + at.container_potential_j;
   const double scale = std::max({mechanical, end.dissipated() - at.dissipated(), std::abs(end.container_work_j - at.container_work_j)});
   out.energy_balance_error = scale > 0.0 ? std::abs(imbalance) / scale : 0.0;
+  out.energy_books = c.energy_books;
+  if (!c.energy_books) out.energy_balance_error = std::numeric_limits<double>::quiet_NaN();
   out.final_balls = sim.spheres();
   out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   out.particle_steps_per_second =

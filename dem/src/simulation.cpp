@@ -31,9 +31,13 @@ ContactLaw make_law(const SimulationSetup& s, const Material& other, const Conta
 // that its force with the dashpot's is the Coulomb force, -(F_t + c_t v_t) / k_t; at separation it
 // still holds c_t^2 v_t^2 / 2 k_t, which does not vanish as the overlap does. Without this the books
 // of a low-restitution, frictionless bed were off by a third of its dissipation.)
+// (Without the energy books, SimulationSetup::energy_books, a ball's record is null here and in
+// add_dissipation and write_back: nothing is booked.)
 void end_contact(ContactHistory& c, double* d) {
-  d[2] += 0.5 * c.tangential_stiffness_n_m * c.tangential_spring_m.squaredNorm();
-  if (c.rolling_stiffness_nm_rad > 0.0) d[3] += 0.5 * c.rolling_torque_nm.squaredNorm() / c.rolling_stiffness_nm_rad;
+  if (d != nullptr) {
+    d[2] += 0.5 * c.tangential_stiffness_n_m * c.tangential_spring_m.squaredNorm();
+    if (c.rolling_stiffness_nm_rad > 0.0) d[3] += 0.5 * c.rolling_torque_nm.squaredNorm() / c.rolling_stiffness_nm_rad;
+  }
   c = ContactHistory{};
 }
 
@@ -51,6 +55,7 @@ std::size_t index(int i) { return static_cast<std::size_t>(i); }
 // Adds one contact update's dissipation to a ball's record (slots: normal, tangential, friction,
 // rolling). Adding the zero of the mechanism that did not act leaves the sums' bits unchanged.
 void add_dissipation(double* d, const ContactResult& r) {
+  if (d == nullptr) return;
   d[0] += r.normal_damping_j;
   d[1] += r.tangential_damping_j;
   d[2] += r.friction_j;
@@ -92,6 +97,7 @@ void write_back(const ContactBlock& k, int c, ContactHistory& state, double* d) 
   state.tangential_spring_m = block_vector(k.spring_m, c);
   state.tangential_stiffness_n_m = k.tangential_stiffness_n_m[c];
   state.overlap_m = k.overlap_m[c];
+  if (d == nullptr) return;
   d[0] += k.normal_damping_j[c];
   d[1] += k.tangential_damping_j[c];
   d[2] += k.friction_j[c];
@@ -532,7 +538,11 @@ DAMPRIG_SIMD_CLONES void Simulation::flush_pairs(PairBlock& b, double dt) {
     k.velocity_m_s[2][c] = b.velocity_m_s[2][c] - (ux * ny - uy * nx);
     k.overlap_m[c] = b.reach_m[c] - distance;
   }
-  particle_law_.update_block(k, dt);
+  if (setup_.energy_books) {
+    particle_law_.update_block(k, dt);
+  } else {
+    particle_law_.update_block_without_books(k, dt);
+  }
   // The torques across the block (vectorised), then the write-back contact by contact.
   // (-r n) x t = -r (n x t) on either ball, from the zero of the rolling torque: 0 - r_i (n x t)
   // on the owner, -0 - r_j (n x t) on the other ball.
@@ -551,7 +561,7 @@ DAMPRIG_SIMD_CLONES void Simulation::flush_pairs(PairBlock& b, double dt) {
   }
   for (int c = 0; c < n; ++c) {
     const std::size_t p = index(b.pair[c]);
-    write_back(k, c, list_.history[p], dissipated_[index(b.owner[c])].data());
+    write_back(k, c, list_.history[p], books(index(b.owner[c]), 0));
     set_pair_load(list_, p, {k.force_n[0][c], k.force_n[1][c], k.force_n[2][c]},
                   {torque_i[0][c], torque_i[1][c], torque_i[2][c]}, {torque_j[0][c], torque_j[1][c], torque_j[2][c]});
   }
@@ -661,7 +671,7 @@ DAMPRIG_SIMD_CLONES void Simulation::pair_forces(int begin, int end, double dt, 
       if (batched) {
         enqueue(i, p, d, distance2[h], reach[h]);
       } else {
-        update_one(i, p, d, distance2[h], reach[h], dissipated_[index(i)].data());
+        update_one(i, p, d, distance2[h], reach[h], books(index(i), 0));
       }
     };
     if (ended) {
@@ -669,7 +679,7 @@ DAMPRIG_SIMD_CLONES void Simulation::pair_forces(int begin, int end, double dt, 
         if (h < hits && hit[h] == p) {
           touch(h++);
         } else {
-          end_pair(p, dissipated_[index(list_.owner[index(p)])].data());
+          end_pair(p, books(index(list_.owner[index(p)]), 0));
         }
       }
       continue;
@@ -705,7 +715,11 @@ DAMPRIG_SIMD_CLONES void Simulation::flush_walls(WallBlock& b, double dt) {
   const int n = b.law.size;
   if (n == 0) return;
   ContactBlock& k = b.law;
-  wall_law_.update_block(k, dt);
+  if (setup_.energy_books) {
+    wall_law_.update_block(k, dt);
+  } else {
+    wall_law_.update_block_without_books(k, dt);
+  }
   // The torques across the block (vectorised), then the write-back contact by contact:
   // (-r n) x t + 0 (the rolling torque's zero, as update() adds it).
   double torque[3][WallBlock::kCapacity];
@@ -720,7 +734,7 @@ DAMPRIG_SIMD_CLONES void Simulation::flush_walls(WallBlock& b, double dt) {
   }
   for (int c = 0; c < n; ++c) {
     const std::size_t s = index(b.ball[c]), w = index(b.wall[c]);
-    write_back(k, c, wall_state_[s * walls_ + w], dissipated_[s].data() + kSlots);
+    write_back(k, c, wall_state_[s * walls_ + w], books(s, kSlots));
     EndLoad& load = wall_load_[s * walls_ + w];
     load.force_n = block_vector(k.force_n, c);
     load.torque_nm = {torque[0][c], torque[1][c], torque[2][c]};
@@ -746,7 +760,7 @@ DAMPRIG_SIMD_CLONES void Simulation::wall_forces(int begin, int end, double dt, 
     // A wall this ball cannot have reached, with no contact to end.
     const auto out_of_reach = [&](std::size_t wall) { return gap[wall + 1] > drift && (touched >> wall & 1u) == 0; };
     const Sphere& a = spheres_[s];
-    double* dissipated = dissipated_[s].data() + kSlots;
+    double* dissipated = books(s, kSlots);
     std::size_t w = 0;
     std::uint32_t touching = 0;  // the walls touched after this step, a bit each
     const auto wall_contact = [&](const Eigen::Vector3d& normal, double overlap) __attribute__((always_inline)) {

@@ -488,6 +488,42 @@ TEST(Simulation, ThreadsAndNeighbourSkinDoNotChangeTheTrajectoriesBitForBit) {
   }
 }
 
+TEST(Simulation, WithoutEnergyBooksTheMotionIsTheSameToTheBitAndNothingIsBooked) {
+  // The energy books are diagnostics: leaving them out (a calibration's runs) must not change a bit
+  // of the motion, on the blocked contact path (no rolling) and on the one-at-a-time path
+  // (rolling), while nothing is booked for the contacts.
+  for (const RollingModel rolling : {RollingModel::kNone, RollingModel::kElasticPlastic}) {
+    std::vector<std::vector<Sphere>> beds;
+    std::vector<EnergyState> energies;
+    for (const bool books : {true, false}) {
+      SimulationSetup s = wall_setup(NormalModel::kHertzMindlin, 0.6, 0.3);
+      s.planes = {{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()}, {Eigen::Vector3d(0, 0, 0.03), -Eigen::Vector3d::UnitZ()}};
+      s.cylinders = {{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), 0.008}};
+      s.body_acceleration_m_s2 = {0.0, 0.0, -9.81};
+      s.rolling = rolling;
+      s.particle_particle.rolling_friction = rolling == RollingModel::kNone ? 0.0 : 0.02;
+      s.energy_books = books;
+      Simulation sim(s, dropped_balls(40));
+      sim.run(sim.stable_time_step_s(2.0), 20000, 2.0);
+      beds.push_back(sim.spheres());
+      energies.push_back(sim.energy());
+    }
+    // With the books, contacts did dissipate, ball-ball and ball-wall; without, none was booked.
+    ASSERT_GT(energies[0].ball_ball.normal_damping_j, 0.0);
+    ASSERT_GT(energies[0].ball_wall.friction_j, 0.0);
+    EXPECT_EQ(energies[1].ball_ball.total(), 0.0);
+    EXPECT_EQ(energies[1].ball_wall.total(), 0.0);
+    // The stored energies are the motion's, and the same.
+    EXPECT_EQ(energies[1].normal_elastic_j, energies[0].normal_elastic_j);
+    EXPECT_EQ(energies[1].tangential_elastic_j, energies[0].tangential_elastic_j);
+    for (std::size_t i = 0; i < beds[0].size(); ++i) {
+      ASSERT_EQ(beds[1][i].position_m, beds[0][i].position_m) << "ball " << i;
+      ASSERT_EQ(beds[1][i].velocity_m_s, beds[0][i].velocity_m_s) << "ball " << i;
+      ASSERT_EQ(beds[1][i].angular_velocity_rad_s, beds[0][i].angular_velocity_rad_s) << "ball " << i;
+    }
+  }
+}
+
 TEST(Simulation, AdaptiveThreadsTimeBothWaysAndGiveTheSameBits) {
   // The run times blocks of 1000 steps with one thread and with the team and keeps the faster:
   // both were timed, every step was run by one of them, and the bits are those of one thread.

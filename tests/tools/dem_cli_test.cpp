@@ -69,6 +69,36 @@ TEST(CliDem, RunWritesARecordingThatReduceAnalyses) {
   EXPECT_NEAR(decays[0]["damping_ratio"].get<double>(), 0.01 * std::sqrt(m_e / (m_e + m_b)), 5e-4);
 }
 
+TEST(CliDem, WithoutEnergyBooksTheRunGivesTheSameDecayAndNoBalance) {
+  // energy_books = false (a calibration's runs): the same tip motion to the bit, so the same
+  // reduced decay; no contact dissipation channel, no balance in the file, null in the JSON.
+  std::string text = kCase;
+  text += "energy_books = false\n";
+  const auto with = scratch("books_on.h5"), without = scratch("books_off.h5");
+  std::ofstream(scratch("books_on.toml")) << kCase;
+  std::ofstream(scratch("books_off.toml")) << text;
+  ASSERT_EQ(run_damprig({"dem", "run", scratch("books_on.toml").string(), "-o", with.string()}).exit_code, 0);
+  const auto r = run_damprig({"dem", "run", scratch("books_off.toml").string(), "-o", without.string(), "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(nlohmann::json::parse(r.out)["energy_balance_error"].is_null()) << r.out;
+  std::vector<hsize_t> shape;
+  EXPECT_EQ(read_dataset(without, "/channels/tip_displacement", shape), read_dataset(with, "/channels/tip_displacement", shape));
+  const hid_t file = H5Fopen(without.string().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  EXPECT_EQ(H5Lexists(file, "/channels/dissipated_energy", H5P_DEFAULT), 0);
+  EXPECT_EQ(H5Lexists(file, "/dem/energy/ball_wall_friction_dissipated_j", H5P_DEFAULT), 0);
+  EXPECT_EQ(H5Aexists_by_name(file, "/metadata", "dem_energy_balance_error", H5P_DEFAULT), 0);
+  EXPECT_GT(H5Aexists_by_name(file, "/metadata", "dem_energy_books", H5P_DEFAULT), 0);
+  H5Fclose(file);
+  const auto reduced_on = run_damprig({"reduce", with.string(), "-o", scratch("books_on_results.h5").string(), "--json"});
+  const auto reduced_off = run_damprig({"reduce", without.string(), "-o", scratch("books_off_results.h5").string(), "--json"});
+  ASSERT_EQ(reduced_off.exit_code, 0) << reduced_off.err;
+  const auto on = nlohmann::json::parse(reduced_on.out)["decays"], off = nlohmann::json::parse(reduced_off.out)["decays"];
+  ASSERT_EQ(off.size(), 1u);
+  EXPECT_EQ(off[0]["damping_ratio"].get<double>(), on[0]["damping_ratio"].get<double>());
+  EXPECT_EQ(off[0]["natural_frequency_hz"].get<double>(), on[0]["natural_frequency_hz"].get<double>());
+}
+
 // Four balls in a 12 mm vibration-axis cavity, shaken by the container after the release.
 const char* kShakenCase = R"(
 [particles]
@@ -264,6 +294,7 @@ TEST(CliDem, CaseValuesOutsideTheirPhysicalRangeAreRefusedByKey) {
       {base + "[contact]\nfriction_ball_ball = -0.1\n", "[contact] friction_ball_ball = -0.1"},
       {base + "[contact]\nrolling_friction_ball_wall = 2.0\n", "[contact] rolling_friction_ball_wall = 2: must lie in [0, 1]"},
       {replaced("decay_s = 1.2\n", "decay_s = 1.2\ntime_step_s = -1e-7\n"), "[procedure] time_step_s = -1e-07"},
+      {replaced("decay_s = 1.2\n", "decay_s = 1.2\nenergy_books = 0\n"), "[procedure] energy_books must be true or false"},
       {replaced("rotation_speed_rev_s = 0.0\n", "rotation_speed_rev_s = inf\n"), "rotation_speed_rev_s must be a finite number"},
       {replaced("diameter_m = 0.003\n[cavity]", "diameter_m = 0.003\n[[particles.ball]]\nposition_m = [0.45, 0.0]\n[cavity]"),
        "position_m must be three finite numbers"},

@@ -900,6 +900,9 @@ dem::DemCase trial_case(const FitConfig& config, const PreparedTarget& target, c
     for (const auto& key : config.parameters[k].keys) apply_parameter(c, key, values[k], target.base);
   }
   c.seed = seed;
+  // A trial is judged by its motion alone: the contacts' energy books (about 7 % of a step) are
+  // left out, which changes no number of the motion.
+  c.energy_books = false;
   return c;
 }
 

@@ -146,6 +146,9 @@ class ContactLaw {
   void update(const ContactKinematics& in, ContactHistory& history, ContactResult& out) const;
   // update() for every contact of a block at once (no rolling resistance: see blockable()).
   void update_block(ContactBlock& block, double time_step_s) const;
+  // The same without the energy books: the forces and springs to the bit, the block's dissipation
+  // (normal_damping_j, tangential_damping_j, friction_j) not computed.
+  void update_block_without_books(ContactBlock& block, double time_step_s) const;
   // Whether update_block() applies: no rolling law, or one with zero rolling friction.
   bool blockable() const { return rolling_ == RollingModel::kNone || properties_.rolling_friction <= 0.0; }
 
@@ -184,6 +187,8 @@ class ContactLaw {
 
  private:
   double linear_stiffness(double effective_radius_m, double effective_mass_kg) const;
+  template <bool kBooks>
+  void update_block_of(ContactBlock& block, double time_step_s) const;
 
   NormalModel model_;
   double e_star_;

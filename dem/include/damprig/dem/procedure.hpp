@@ -53,6 +53,9 @@ struct DemRunResult {
   // |E(end) - E(release) + dissipated - container work| over the decay, relative to the mechanical
   // energy at the release or the energy dissipated or worked, whichever is larger.
   double energy_balance_error = 0.0;
+  // Whether the contacts' dissipation was booked (DemCase::energy_books); without it
+  // dissipated_energy_j and energy_balance_error are NaN and energy has no contact dissipation.
+  bool energy_books = true;
   double fill_height_m = 0.0;         // bed height along the cavity axis after settling (BedMeasure)
   double equivalent_layers = 0.0;     // n_d = fill height / ball diameter
   double packing_fraction = 0.0;

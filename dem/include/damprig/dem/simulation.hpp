@@ -117,6 +117,11 @@ struct SimulationSetup {
   // Time blocks of steps with and without the threads and use them only while they are faster
   // (false: always use them, as the thread-independence tests do).
   bool adaptive_threads = true;
+  // Book each contact's dissipation (normal and tangential damping, friction, rolling) for
+  // energy(): the energy balance. Without them (a calibration, which reads only the motion) every
+  // number of the motion is the same to the bit, energy() has no contact dissipation, and a step
+  // is about 7 % shorter (B_3mm).
+  bool energy_books = true;
   // The largest step advance() accepts, in stable steps (0.2 Rayleigh time, 1/20 of the contact
   // time). Above 1 the step is coarser than the accuracy rule: an approximation the caller has
   // checked against the damping it changes (docs/dem-fit.md, "Cost control"); at most 2.
@@ -251,6 +256,11 @@ class Simulation {
   void sum_wall_force() const;
   void update_container_kinematics(double t);
   double skin_m() const;
+  // Slot s's dissipation record from `slot` on (kNormal for its pairs, kSlots for its walls), or
+  // null without the energy books.
+  double* books(std::size_t s, int slot) {
+    return setup_.energy_books ? dissipated_[s].data() + slot : nullptr;
+  }
 
   SimulationSetup setup_;
   ContainerMotionLaw container_law_;  // setup_.container as its law
