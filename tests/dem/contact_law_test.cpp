@@ -2,7 +2,8 @@
 // (simulation_test.cpp: restitution, contact time, LIGGGHTS): a block of contacts must give, for
 // each contact, the same bits as that contact updated alone, in every branch of the law (a new
 // contact, a sticking one, a sliding one, a spring turned by more than the series covers, a spring
-// whose squared length underflows), for both normal models and for blocks of every fill.
+// whose squared length underflows), for both normal models and for blocks of every fill; without
+// the energy books (update_block_without_books) the same forces and springs.
 #include "damprig/dem/contact_law.hpp"
 
 #include <gtest/gtest.h>
@@ -77,7 +78,9 @@ void expect_same_bits(double block, double single, const char* what, std::size_t
       << what << " of contact " << k << ": " << block << " against " << single;
 }
 
-void check_blocks(const ContactLaw& law, const std::vector<Case>& cases, int fill) {
+// books false: update_block_without_books, whose forces and springs must be the same bits and
+// whose dissipation is not computed.
+void check_blocks(const ContactLaw& law, const std::vector<Case>& cases, int fill, bool books = true) {
   ASSERT_TRUE(law.blockable());
   for (std::size_t first = 0; first < cases.size(); first += static_cast<std::size_t>(fill)) {
     ContactBlock b;
@@ -95,7 +98,11 @@ void check_blocks(const ContactLaw& law, const std::vector<Case>& cases, int fil
       b.effective_mass_kg[i] = c.in.effective_mass_kg;
       b.tangential_stiffness_n_m[i] = c.history.tangential_stiffness_n_m;
     }
-    law.update_block(b, cases[first].in.time_step_s);
+    if (books) {
+      law.update_block(b, cases[first].in.time_step_s);
+    } else {
+      law.update_block_without_books(b, cases[first].in.time_step_s);
+    }
     for (int i = 0; i < b.size; ++i) {
       const std::size_t k = first + static_cast<std::size_t>(i);
       ContactHistory h = cases[k].history;
@@ -107,6 +114,7 @@ void check_blocks(const ContactLaw& law, const std::vector<Case>& cases, int fil
         expect_same_bits(b.spring_m[x][i], h.tangential_spring_m[x], "spring", k);
       }
       expect_same_bits(b.tangential_stiffness_n_m[i], h.tangential_stiffness_n_m, "tangential stiffness", k);
+      if (!books) continue;
       expect_same_bits(b.normal_damping_j[i], r.normal_damping_j, "normal damping", k);
       expect_same_bits(b.tangential_damping_j[i], r.tangential_damping_j, "tangential damping", k);
       expect_same_bits(b.friction_j[i], r.friction_j, "friction", k);
@@ -124,9 +132,11 @@ TEST(ContactBlock, EveryContactOfABlockHasTheBitsOfItsSingleUpdate) {
       for (double mu : {0.0, 0.3}) {
         const ContactLaw law(model, e_star, g_star, {e, mu, 0.0});
         for (int fill : {1, 3, ContactBlock::kCapacity}) {
-          SCOPED_TRACE(testing::Message() << "model " << static_cast<int>(model) << " e " << e << " mu " << mu
-                                          << " fill " << fill);
-          check_blocks(law, cases, fill);
+          for (bool books : {true, false}) {
+            SCOPED_TRACE(testing::Message() << "model " << static_cast<int>(model) << " e " << e << " mu " << mu
+                                            << " fill " << fill << " books " << books);
+            check_blocks(law, cases, fill, books);
+          }
         }
       }
     }
