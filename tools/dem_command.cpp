@@ -164,7 +164,7 @@ int run_dem(const DemOptions& options) {
   } else {
     std::cout << "damprig dem run: " << r.steps << " steps of " << r.time_step_s << " s, " << r.particle_steps_per_second
               << " particle-steps/s, ";
-    if (r.energy_books) {
+    if (c.energy_books) {
       std::cout << "energy balance error " << r.energy_balance_error;
     } else {
       std::cout << "no energy books (energy_books = false)";

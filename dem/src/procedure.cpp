@@ -330,7 +330,6 @@ DemRunResult record_release(const DemCase& c, const BedState& start, const std::
                             at.rolling_elastic_j + at.container_kinetic_j + at.container_potential_j;
   const double scale = std::max({mechanical, end.dissipated() - at.dissipated(), std::abs(end.container_work_j - at.container_work_j)});
   out.energy_balance_error = scale > 0.0 ? std::abs(imbalance) / scale : 0.0;
-  out.energy_books = c.energy_books;
   if (!c.energy_books) out.energy_balance_error = std::numeric_limits<double>::quiet_NaN();
   out.final_balls = sim.spheres();
   out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();

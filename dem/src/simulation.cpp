@@ -7,7 +7,6 @@
 #include <bit>
 #include <chrono>
 #include <cmath>
-#include <cstring>
 #include <limits>
 #include <numbers>
 #include <string>
@@ -147,10 +146,6 @@ struct Simulation::WallBlock {
   double radius_m[kCapacity];
 };
 
-// What the balls' update touches, as plain pointers and copies taken once a step: reached through
-// `this` (and, from the step loop's lambdas, through the closure), every array's address was
-// loaded again for every ball after each store, since the compiler cannot tell that a store to a
-// ball does not move the arrays.
 // The vectors below cross only this file's inlined functions, so there is no calling convention to
 // keep (GCC warns, at the end of the file, that an AVX vector is passed differently without AVX).
 #pragma GCC diagnostic ignored "-Wpsabi"
@@ -162,6 +157,11 @@ namespace {
 using Four = double __attribute__((vector_size(32)));
 using Two = double __attribute__((vector_size(16)));
 using FourMask = long long __attribute__((vector_size(32)));
+// Four and two doubles read and written where doubles lie, at any double's alignment. (A memcpy
+// of an extent into a vector went through the stack as two halves, which the whole read then
+// waited for.)
+using FourAt = double __attribute__((vector_size(32), aligned(8), may_alias));
+using TwoAt = double __attribute__((vector_size(16), aligned(8), may_alias));
 Four broadcast(double x) { return Four{x, x, x, x}; }
 }  // namespace
 
@@ -171,6 +171,10 @@ struct Simulation::BallLoad {
   Two tail;
 };
 
+// What the balls' update touches, as plain pointers and copies taken once a step: reached through
+// `this` (and, from the step loop's lambdas, through the closure), every array's address was
+// loaded again for every ball after each store, since the compiler cannot tell that a store to a
+// ball does not move the arrays.
 struct Simulation::BallView {
   Sphere* spheres;
   BallExtent* extent;
@@ -183,7 +187,6 @@ struct Simulation::BallView {
   const EndLoad* wall_load;
   std::size_t walls;
   int ends_walked;
-  Eigen::Vector3d body_acceleration_m_s2, rotation_axis, rotation_centre_m;
   double rotation_speed_rad_s;
   // The body force's constants as vectors, lane 3 zero: g, the axis, the axis's components
   // turned (y z x) and (z x y) for the Coriolis term's cross product, the centre.
@@ -207,9 +210,6 @@ Simulation::BallView Simulation::ball_view() {
           wall_load_.data(),
           walls_,
           ends_walked_,
-          setup_.body_acceleration_m_s2,
-          setup_.rotation_axis,
-          setup_.rotation_centre_m,
           setup_.rotation_speed_rad_s,
           Four{g[0], g[1], g[2], 0.0},
           Four{a[0], a[1], a[2], 0.0},
@@ -561,7 +561,7 @@ DAMPRIG_SIMD_CLONES void Simulation::flush_pairs(PairBlock& b, double dt) {
   }
   for (int c = 0; c < n; ++c) {
     const std::size_t p = index(b.pair[c]);
-    write_back(k, c, list_.history[p], books(index(b.owner[c]), 0));
+    write_back(k, c, list_.history[p], books(index(b.owner[c]), kNormal));
     set_pair_load(list_, p, {k.force_n[0][c], k.force_n[1][c], k.force_n[2][c]},
                   {torque_i[0][c], torque_i[1][c], torque_i[2][c]}, {torque_j[0][c], torque_j[1][c], torque_j[2][c]});
   }
@@ -671,7 +671,7 @@ DAMPRIG_SIMD_CLONES void Simulation::pair_forces(int begin, int end, double dt, 
       if (batched) {
         enqueue(i, p, d, distance2[h], reach[h]);
       } else {
-        update_one(i, p, d, distance2[h], reach[h], books(index(i), 0));
+        update_one(i, p, d, distance2[h], reach[h], books(index(i), kNormal));
       }
     };
     if (ended) {
@@ -679,7 +679,7 @@ DAMPRIG_SIMD_CLONES void Simulation::pair_forces(int begin, int end, double dt, 
         if (h < hits && hit[h] == p) {
           touch(h++);
         } else {
-          end_pair(p, books(index(list_.owner[index(p)]), 0));
+          end_pair(p, books(index(list_.owner[index(p)]), kNormal));
         }
       }
       continue;
@@ -848,11 +848,6 @@ namespace {
 static_assert(sizeof(Sphere) == 10 * sizeof(double), "a ball's radius, position, velocity and spin are contiguous");
 constexpr std::size_t kPositionAt = sizeof(double), kVelocityAt = sizeof(double) * 4, kSpinTailAt = sizeof(double) * 8;
 
-// Four and two doubles read where doubles lie, at any double's alignment. (A memcpy of an extent
-// into a vector went through the stack as two halves, which the whole read then waited for.)
-using FourAt = double __attribute__((vector_size(32), aligned(8), may_alias));
-using TwoAt = double __attribute__((vector_size(16), aligned(8), may_alias));
-
 template <typename Extent>
 [[gnu::always_inline]] inline Four load_extent(const Extent& e) {
   static_assert(sizeof(Extent) == 4 * sizeof(double), "an extent is four doubles");
@@ -907,16 +902,14 @@ template <typename View>
   // torque's x; the torque's y and z): two additions an end instead of four, each lane's the one
   // its component had alone, so the same bits (thirteenth session: B_3mm's decay 1.01x).
   static_assert(sizeof(EndLoad) == 6 * sizeof(double), "an end's load is six contiguous doubles");
+  const auto parts = [](const EndLoad& e) { return reinterpret_cast<const double*>(&e); };
   Four head = __builtin_shuffle(f, Four{0.0, 0.0, 0.0, 0.0}, FourMask{0, 1, 2, 4});  // the torque's x from +0
   Two tail = {0.0, 0.0};
   Four on_walls = {0.0, 0.0, 0.0, 0.0};  // lane 3 unused
-  const auto add = [&](const void* load, bool wall) __attribute__((always_inline)) {
-    const auto* bytes = static_cast<const unsigned char*>(load);
-    Four front;
-    Two back;
-    std::memcpy(&front, bytes, sizeof front);
-    std::memcpy(&back, bytes + sizeof front, sizeof back);
+  const auto add = [&](const double* load, bool wall) __attribute__((always_inline)) {
+    const Four front = *reinterpret_cast<const FourAt*>(load);
     head += front;
+    const Two back = *reinterpret_cast<const TwoAt*>(load + 4);
     tail += back;
     if (wall) on_walls -= front;
   };
@@ -924,7 +917,7 @@ template <typename View>
   const auto walk = [&](auto ends) __attribute__((always_inline)) {
     for (int j = 0; j < decltype(ends)::value; ++j) {
       const int k = first + j;
-      add(k < last ? static_cast<const void*>(&v.end_load[index(k)]) : kNoLoad, false);
+      add(k < last ? parts(v.end_load[index(k)]) : kNoLoad, false);
     }
   };
   if (v.ends_walked == kShortWalk && last - first <= kShortWalk) {
@@ -932,11 +925,11 @@ template <typename View>
   } else if (v.ends_walked == kLongWalk && last - first <= kLongWalk) {
     walk(std::integral_constant<int, kLongWalk>{});
   } else {
-    for (int k = first; k < last; ++k) add(&v.end_load[index(k)], false);
+    for (int k = first; k < last; ++k) add(parts(v.end_load[index(k)]), false);
   }
   // The walls touched, in ascending order as before (the lowest bit first).
   for (std::uint32_t touched = v.wall_touching[s]; touched != 0; touched &= touched - 1) {
-    add(&v.wall_load[s * v.walls + index(std::countr_zero(touched))], true);
+    add(parts(v.wall_load[s * v.walls + index(std::countr_zero(touched))]), true);
   }
   v.wall_force[s] = {on_walls[0], on_walls[1], on_walls[2]};
   return {head, tail};
@@ -1019,7 +1012,6 @@ DAMPRIG_SIMD_CLONES double Simulation::first_half_kick_and_drift(const BallView&
 DAMPRIG_SIMD_CLONES double Simulation::second_and_first_half(const BallView& v, int begin, int end, double dt) {
   return kicks_and_drift<Kicks::kSecondAndFirst>(v, begin, end, dt);
 }
-
 
 void Simulation::sum_wall_force() const {
   wall_force_.setZero();

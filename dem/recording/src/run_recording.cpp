@@ -26,7 +26,7 @@ rig::Recording run_recording(const dem::DemCase& c, const dem::DemRunResult& r, 
   rec.channels.push_back({"tip_displacement", "tip_displacement", "m", r.tip_displacement_m});
   rec.channels.push_back({"speed", "rotation_speed", "rev/s", std::vector<double>(n, c.rotation_speed_rev_s)});
   rec.channels.push_back({"kinetic_energy", "ball_kinetic_energy", "J", r.kinetic_energy_j});
-  if (r.energy_books) {
+  if (c.energy_books) {
     rec.channels.push_back({"dissipated_energy", "dissipated_energy_since_release", "J", r.dissipated_energy_j});
   }
   const double ball_mass = c.ball_material.density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * std::pow(0.5 * c.ball_diameter_m, 3);
@@ -57,7 +57,7 @@ rig::Recording run_recording(const dem::DemCase& c, const dem::DemRunResult& r, 
                   {"dem_equivalent_layers", r.equivalent_layers},
                   {"dem_packing_fraction", r.packing_fraction},
                   {"dem_bulk_packing_fraction", r.bulk_packing_fraction},
-                  {"dem_energy_books", std::string(r.energy_books ? "on" : "off")},
+                  {"dem_energy_books", std::string(c.energy_books ? "on" : "off")},
                   {"dem_release_time_s", r.release_time_s},
                   {"dem_record_start_s", r.record_start_time_s},
                   {"dem_decay_cycles", static_cast<double>(r.decay_cycles)},
@@ -66,7 +66,7 @@ rig::Recording run_recording(const dem::DemCase& c, const dem::DemRunResult& r, 
                                                   "(the start of the recorded hold); dem_record_start_s is that "
                                                   "sample's time since the insertion of the balls")}};
   // Without the books there is no balance to give (and no contact dissipation below).
-  if (r.energy_books) rec.metadata["dem_energy_balance_error"] = r.energy_balance_error;
+  if (c.energy_books) rec.metadata["dem_energy_balance_error"] = r.energy_balance_error;
   rec.provenance = {{"tool", p.tool}, {"version", p.version}, {"commit", p.commit}, {"case_sha256", p.case_sha256}};
   if (!p.bed_file.empty()) {
     rec.provenance["bed_file"] = p.bed_file;
@@ -91,7 +91,7 @@ rig::Recording run_recording(const dem::DemCase& c, const dem::DemRunResult& r, 
   series("beam_potential_j", "J", [&](std::size_t k) { return e[k].container_potential_j; });
   series("beam_damper_dissipated_j", "J", [&](std::size_t k) { return e[k].container_damper_dissipated_j; });
   series("container_work_j", "J", [&](std::size_t k) { return e[k].container_work_j; });
-  for (int part = 0; part < 2 && r.energy_books; ++part) {
+  for (int part = 0; part < 2 && c.energy_books; ++part) {
     const std::string who = part == 0 ? "ball_ball_" : "ball_wall_";
     const auto pick = [&, part](std::size_t k) -> const dem::Dissipation& { return part == 0 ? e[k].ball_ball : e[k].ball_wall; };
     series((who + "normal_damping_dissipated_j").c_str(), "J", [&](std::size_t k) { return pick(k).normal_damping_j; });

@@ -52,10 +52,9 @@ struct DemRunResult {
   double particle_steps_per_second = 0.0;
   // |E(end) - E(release) + dissipated - container work| over the decay, relative to the mechanical
   // energy at the release or the energy dissipated or worked, whichever is larger.
+  // NaN without the energy books (DemCase::energy_books), as dissipated_energy_j; energy then has
+  // no contact dissipation.
   double energy_balance_error = 0.0;
-  // Whether the contacts' dissipation was booked (DemCase::energy_books); without it
-  // dissipated_energy_j and energy_balance_error are NaN and energy has no contact dissipation.
-  bool energy_books = true;
   double fill_height_m = 0.0;         // bed height along the cavity axis after settling (BedMeasure)
   double equivalent_layers = 0.0;     // n_d = fill height / ball diameter
   double packing_fraction = 0.0;
