@@ -92,16 +92,6 @@ void set_pair_load(NeighbourList& list, std::size_t p, const Components& force_o
   theirs.torque_nm = {torque_on_other.x, torque_on_other.y, torque_on_other.z};
 }
 
-void write_back(const ContactBlock& k, int c, ContactHistory& state, double* d) {
-  state.tangential_spring_m = block_vector(k.spring_m, c);
-  state.tangential_stiffness_n_m = k.tangential_stiffness_n_m[c];
-  state.overlap_m = k.overlap_m[c];
-  if (d == nullptr) return;
-  d[0] += k.normal_damping_j[c];
-  d[1] += k.tangential_damping_j[c];
-  d[2] += k.friction_j[c];
-}
-
 // Where a ball's centre x lies against the walls moved by `offset`: its height above a plane, and
 // its offset from a cylinder's axis, across the axis (shared by the wall pass and the wall gaps).
 // Always inlined, as body_acceleration and gather_forces below: GCC 12 called them from the step
@@ -163,6 +153,19 @@ using FourMask = long long __attribute__((vector_size(32)));
 using FourAt = double __attribute__((vector_size(32), aligned(8), may_alias));
 using TwoAt = double __attribute__((vector_size(16), aligned(8), may_alias));
 Four broadcast(double x) { return Four{x, x, x, x}; }
+
+// Contact c's history, and its dissipation added to a ball's record (normal, tangential,
+// friction, and -0 to the rolling slot, which leaves it as it is) in one vector addition instead
+// of three scalar ones. The records are most of the energy books' cost (fifteenth session: B_3mm's
+// decay about 1.06x faster without them, 1.01x more without the contacts' own sums); the vector
+// addition took back about a third of it.
+void write_back(const ContactBlock& k, int c, ContactHistory& state, double* d) {
+  state.tangential_spring_m = block_vector(k.spring_m, c);
+  state.tangential_stiffness_n_m = k.tangential_stiffness_n_m[c];
+  state.overlap_m = k.overlap_m[c];
+  if (d == nullptr) return;
+  *reinterpret_cast<FourAt*>(d) += Four{k.normal_damping_j[c], k.tangential_damping_j[c], k.friction_j[c], -0.0};
+}
 }  // namespace
 
 // A ball's force and torque as its sum leaves them: [f_x f_y f_z t_x] and [t_y t_z].
