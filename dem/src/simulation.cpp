@@ -80,18 +80,6 @@ struct Components {
 
 Components components(const Eigen::Vector3d& v) { return {v[0], v[1], v[2]}; }
 
-// Pair p's load on its two balls, component by component: the force on the owner (the other
-// ball gets minus it) and each ball's torque.
-void set_pair_load(NeighbourList& list, std::size_t p, const Components& force_on_owner, const Components& torque_on_owner,
-                   const Components& torque_on_other) {
-  EndLoad& mine = list.end_load[static_cast<std::size_t>(list.owner_end[p])];
-  EndLoad& theirs = list.end_load[static_cast<std::size_t>(list.other_end[p])];
-  mine.force_n = {force_on_owner.x, force_on_owner.y, force_on_owner.z};
-  theirs.force_n = {-force_on_owner.x, -force_on_owner.y, -force_on_owner.z};
-  mine.torque_nm = {torque_on_owner.x, torque_on_owner.y, torque_on_owner.z};
-  theirs.torque_nm = {torque_on_other.x, torque_on_other.y, torque_on_other.z};
-}
-
 // Where a ball's centre x lies against the walls moved by `offset`: its height above a plane, and
 // its offset from a cylinder's axis, across the axis (shared by the wall pass and the wall gaps).
 // Always inlined, as body_acceleration and gather_forces below: GCC 12 called them from the step
@@ -153,6 +141,25 @@ using FourMask = long long __attribute__((vector_size(32)));
 using FourAt = double __attribute__((vector_size(32), aligned(8), may_alias));
 using TwoAt = double __attribute__((vector_size(16), aligned(8), may_alias));
 Four broadcast(double x) { return Four{x, x, x, x}; }
+
+// An end's load [f t] written as the force sum reads it, a four-wide [f_x f_y f_z t_x] and a
+// two-wide [t_y t_z] vector: two stores instead of six (fifteenth session: -1.3 % instructions on
+// B_3mm's decay, its time unchanged within the VM's noise), and a read of a load still in the
+// store buffer then lies within one store, which can be forwarded.
+[[gnu::always_inline]] inline void store_end_load(EndLoad& e, const Components& f, const Components& t) {
+  auto* at = reinterpret_cast<double*>(&e);
+  *reinterpret_cast<FourAt*>(at) = Four{f.x, f.y, f.z, t.x};
+  *reinterpret_cast<TwoAt*>(at + 4) = Two{t.y, t.z};
+}
+
+// Pair p's load on its two balls: the force on the owner (the other ball gets minus it) and each
+// ball's torque.
+[[gnu::always_inline]] inline void set_pair_load(NeighbourList& list, std::size_t p, const Components& force_on_owner,
+                                                 const Components& torque_on_owner, const Components& torque_on_other) {
+  store_end_load(list.end_load[static_cast<std::size_t>(list.owner_end[p])], force_on_owner, torque_on_owner);
+  store_end_load(list.end_load[static_cast<std::size_t>(list.other_end[p])],
+                 {-force_on_owner.x, -force_on_owner.y, -force_on_owner.z}, torque_on_other);
+}
 
 // Contact c's history, and its dissipation added to a ball's record (normal, tangential,
 // friction, and -0 to the rolling slot, which leaves it as it is) in one vector addition instead
@@ -739,8 +746,7 @@ DAMPRIG_SIMD_CLONES void Simulation::flush_walls(WallBlock& b, double dt) {
     const std::size_t s = index(b.ball[c]), w = index(b.wall[c]);
     write_back(k, c, wall_state_[s * walls_ + w], books(s, kSlots));
     EndLoad& load = wall_load_[s * walls_ + w];
-    load.force_n = block_vector(k.force_n, c);
-    load.torque_nm = {torque[0][c], torque[1][c], torque[2][c]};
+    store_end_load(load, {k.force_n[0][c], k.force_n[1][c], k.force_n[2][c]}, {torque[0][c], torque[1][c], torque[2][c]});
   }
   k.size = 0;
 }
