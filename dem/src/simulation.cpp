@@ -951,13 +951,14 @@ void Simulation::gather_forces(const BallView& v, std::size_t s) {
 }
 
 // Balls begin .. end through one of velocity Verlet's three updates (Kicks); returns the largest
-// squared distance from the last rebuild (0 without a drift). A half-kick is v + (dt / 2m) F and
-// w + (dt / 2I) T, lane by lane; the drift x + dt v.
+// squared displacements from the last rebuild, axis by axis (0 without a drift). A half-kick is
+// v + (dt / 2m) F and w + (dt / 2I) T, lane by lane; the drift x + dt v.
 template <Simulation::Kicks kKicks>
-[[gnu::always_inline]] inline double Simulation::kicks_and_drift(const BallView& view, int begin, int end, double dt) {
+[[gnu::always_inline]] inline Simulation::LargestMoves Simulation::kicks_and_drift(const BallView& view, int begin, int end,
+                                                                                  double dt) {
   constexpr bool gather = kKicks != Kicks::kFirst, drifts = kKicks != Kicks::kSecond;
   const BallView v = view;
-  double moved2 = 0.0;
+  Four worst = {0.0, 0.0, 0.0, 0.0};
   for (std::size_t i = index(begin); i < index(end); ++i) {
     Sphere& s = v.spheres[i];
     Four motion;
@@ -996,7 +997,10 @@ template <Simulation::Kicks kKicks>
       *reinterpret_cast<FourAt*>(bytes + kPositionAt) = moved_to;
       const Four d = moved_to - load_extent(v.build_extent[i]);
       const Four d2 = d * d;
-      moved2 = std::max(moved2, (d2[0] + d2[1]) + d2[2]);  // as Eigen's squaredNorm
+      // Lane by lane: one max a ball, where each ball's squared distance was a sum across lanes
+      // and a max (fifteenth session: B_3mm's 0.02 s decay 69 rebuilds instead of 66, -0.4 %
+      // instructions).
+      worst = worst > d2 ? worst : d2;
     }
     // The spin again, whole, as [v_z w_x w_y w_z]: the pair pass reads it right after as two
     // doubles at w_x and one at w_z, which must each lie within one store to be forwarded from it
@@ -1005,20 +1009,20 @@ template <Simulation::Kicks kKicks>
     const Four spin = __builtin_shuffle(motion, Four{spin_tail[0], spin_tail[1], 0.0, 0.0}, FourMask{2, 3, 4, 5});
     *reinterpret_cast<FourAt*>(bytes + kVelocityAt + 2 * sizeof(double)) = spin;
   }
-  return moved2;
+  return {worst[0], worst[1], worst[2]};
 }
 
 DAMPRIG_SIMD_CLONES void Simulation::second_half_kick(const BallView& v, int begin, int end, double dt) {
   kicks_and_drift<Kicks::kSecond>(v, begin, end, dt);
 }
 
-DAMPRIG_SIMD_CLONES double Simulation::first_half_kick_and_drift(const BallView& v, int begin, int end, double dt) {
+DAMPRIG_SIMD_CLONES Simulation::LargestMoves Simulation::first_half_kick_and_drift(const BallView& v, int begin, int end, double dt) {
   return kicks_and_drift<Kicks::kFirst>(v, begin, end, dt);
 }
 
 // Each ball's second half-kick of one step and first half-kick and drift of the next need only
 // that ball's force: one loop.
-DAMPRIG_SIMD_CLONES double Simulation::second_and_first_half(const BallView& v, int begin, int end, double dt) {
+DAMPRIG_SIMD_CLONES Simulation::LargestMoves Simulation::second_and_first_half(const BallView& v, int begin, int end, double dt) {
   return kicks_and_drift<Kicks::kSecondAndFirst>(v, begin, end, dt);
 }
 
@@ -1157,7 +1161,7 @@ void Simulation::step_loop(double dt, long steps, int threads) {
   // the pair phase (candidates, contacts of the pairs a ball owns) and the update phase (its pairs to
   // sum, its wall contacts), which barriers separate. Each thread's largest displacement goes to its
   // own slot (a max does not depend on the order). Without the threads it is one run of all balls.
-  std::vector<double> moved_by_thread(index(threads), 0.0);
+  std::vector<LargestMoves> moved_by_thread(index(threads));
   std::vector<int> bounds(index(threads) + 1, n), pair_bounds(index(threads) + 1, n);
   bounds[0] = pair_bounds[0] = 0;
   const auto cut_by = [&](std::vector<int>& at, const auto& weight) {
@@ -1187,10 +1191,18 @@ void Simulation::step_loop(double dt, long steps, int threads) {
   };
   cut();
   long cut_at = rebuilds_;
-  // A rebuild is due once two balls may have closed the skin: each moved more than half of it (the
-  // largest displacement of any thread; every thread reads the same answer).
+  // A rebuild is due once two balls may have closed the skin: each moved more than half of it. The
+  // test takes the largest displacement along each axis over all threads (a max, whatever the
+  // order: every thread, and any number of threads, reads the same answer), and their sum, which
+  // is at least any ball's squared distance: a rebuild may come a little early, never late.
   const auto rebuild_due = [&] {
-    return *std::max_element(moved_by_thread.begin(), moved_by_thread.end()) > half_skin * half_skin;
+    LargestMoves worst;
+    for (const LargestMoves& m : moved_by_thread) {
+      worst.x2 = std::max(worst.x2, m.x2);
+      worst.y2 = std::max(worst.y2, m.y2);
+      worst.z2 = std::max(worst.z2, m.z2);
+    }
+    return (worst.x2 + worst.y2) + worst.z2 > half_skin * half_skin;
   };
   const auto between_and_cut = [&](bool rebuild) {
     between(rebuild);
@@ -1221,8 +1233,8 @@ void Simulation::step_loop(double dt, long steps, int threads) {
         work();
       }
     };
-    double moved2 = first_half_kick_and_drift(ball_view(), bounds[me], bounds[me + 1], dt);
-    moved_by_thread[me] = moved2;
+    LargestMoves moved = first_half_kick_and_drift(ball_view(), bounds[me], bounds[me + 1], dt);
+    moved_by_thread[me] = moved;
     barrier();
     by_one([&] { between_and_cut(rebuild_due()); });
     for (long step = 0; step < steps; ++step) {
@@ -1235,11 +1247,11 @@ void Simulation::step_loop(double dt, long steps, int threads) {
       const BallView view = ball_view();
       if (last) {
         second_half_kick(view, begin, end, dt);
-        moved2 = 0.0;
+        moved = LargestMoves{};
       } else {
-        moved2 = second_and_first_half(view, begin, end, dt);
+        moved = second_and_first_half(view, begin, end, dt);
       }
-      moved_by_thread[me] = moved2;
+      moved_by_thread[me] = moved;
       barrier();
       // Without a rebuild the container's update needs no barrier after it: one thread does it
       // while the others begin the next pair pass, which does not read the container (its wall

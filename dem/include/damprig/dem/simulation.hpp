@@ -243,16 +243,21 @@ class Simulation {
   // The same, given back as the balls' update holds them (see simulation.cpp).
   struct BallLoad;
   static BallLoad sum_loads(const BallView& v, std::size_t i);
+  // The largest squared displacement from the last rebuild along each axis, over some balls [m^2]:
+  // their sum bounds every ball's squared distance (a rebuild test that costs a ball one max).
+  struct LargestMoves {
+    double x2 = 0.0, y2 = 0.0, z2 = 0.0;
+  };
   // Balls begin .. end: the second half-kick (after gather_forces), and the first half-kick and drift.
   static void second_half_kick(const BallView& v, int begin, int end, double dt);
-  static double first_half_kick_and_drift(const BallView& v, int begin, int end, double dt);
-  static double second_and_first_half(const BallView& v, int begin, int end, double dt);
+  static LargestMoves first_half_kick_and_drift(const BallView& v, int begin, int end, double dt);
+  static LargestMoves second_and_first_half(const BallView& v, int begin, int end, double dt);
   // The loop of the last three: the first half-kick from the forces stored, then the drift; the
   // forces gathered, then the second half-kick and the next step's first and drift; the forces
   // gathered and the second half-kick alone (a run's last step).
   enum class Kicks { kFirst, kSecondAndFirst, kSecond };
   template <Kicks kKicks>
-  static double kicks_and_drift(const BallView& v, int begin, int end, double dt);
+  static LargestMoves kicks_and_drift(const BallView& v, int begin, int end, double dt);
   void sum_wall_force() const;
   void update_container_kinematics(double t);
   double skin_m() const;
