@@ -164,8 +164,8 @@ Four broadcast(double x) { return Four{x, x, x, x}; }
 // Contact c's history, and its dissipation added to a ball's record (normal, tangential,
 // friction, and -0 to the rolling slot, which leaves it as it is) in one vector addition instead
 // of three scalar ones. The records are most of the energy books' cost (fifteenth session: B_3mm's
-// decay about 1.06x faster without them, 1.01x more without the contacts' own sums); the vector
-// addition took back about a third of it.
+// 0.3 s decay about 1.06x faster without them, 1.01x more without the contacts' own sums); the
+// vector addition gave about 1.02x in five alternating rounds, not resolved end to end.
 void write_back(const ContactBlock& k, int c, ContactHistory& state, double* d) {
   state.tangential_spring_m = block_vector(k.spring_m, c);
   state.tangential_stiffness_n_m = k.tangential_stiffness_n_m[c];
