@@ -746,7 +746,8 @@ DAMPRIG_SIMD_CLONES void Simulation::flush_walls(WallBlock& b, double dt) {
     const std::size_t s = index(b.ball[c]), w = index(b.wall[c]);
     write_back(k, c, wall_state_[s * walls_ + w], books(s, kSlots));
     EndLoad& load = wall_load_[s * walls_ + w];
-    store_end_load(load, {k.force_n[0][c], k.force_n[1][c], k.force_n[2][c]}, {torque[0][c], torque[1][c], torque[2][c]});
+    store_end_load(load, {k.force_n[0][c], k.force_n[1][c], k.force_n[2][c]},
+                   {torque[0][c], torque[1][c], torque[2][c]});
   }
   k.size = 0;
 }
@@ -954,8 +955,8 @@ void Simulation::gather_forces(const BallView& v, std::size_t s) {
 // squared displacements from the last rebuild, axis by axis (0 without a drift). A half-kick is
 // v + (dt / 2m) F and w + (dt / 2I) T, lane by lane; the drift x + dt v.
 template <Simulation::Kicks kKicks>
-[[gnu::always_inline]] inline Simulation::LargestMoves Simulation::kicks_and_drift(const BallView& view, int begin, int end,
-                                                                                  double dt) {
+[[gnu::always_inline]] inline Simulation::LargestMoves Simulation::kicks_and_drift(const BallView& view,
+                                                                                  int begin, int end, double dt) {
   constexpr bool gather = kKicks != Kicks::kFirst, drifts = kKicks != Kicks::kSecond;
   const BallView v = view;
   Four worst = {0.0, 0.0, 0.0, 0.0};
@@ -1016,13 +1017,15 @@ DAMPRIG_SIMD_CLONES void Simulation::second_half_kick(const BallView& v, int beg
   kicks_and_drift<Kicks::kSecond>(v, begin, end, dt);
 }
 
-DAMPRIG_SIMD_CLONES Simulation::LargestMoves Simulation::first_half_kick_and_drift(const BallView& v, int begin, int end, double dt) {
+DAMPRIG_SIMD_CLONES Simulation::LargestMoves Simulation::first_half_kick_and_drift(const BallView& v, int begin,
+                                                                                   int end, double dt) {
   return kicks_and_drift<Kicks::kFirst>(v, begin, end, dt);
 }
 
 // Each ball's second half-kick of one step and first half-kick and drift of the next need only
 // that ball's force: one loop.
-DAMPRIG_SIMD_CLONES Simulation::LargestMoves Simulation::second_and_first_half(const BallView& v, int begin, int end, double dt) {
+DAMPRIG_SIMD_CLONES Simulation::LargestMoves Simulation::second_and_first_half(const BallView& v, int begin,
+                                                                               int end, double dt) {
   return kicks_and_drift<Kicks::kSecondAndFirst>(v, begin, end, dt);
 }
 
