@@ -569,12 +569,40 @@ DAMPRIG_SIMD_CLONES void Simulation::flush_pairs(PairBlock& b, double dt) {
     torque_j[1][c] = -0.0 - r_j * lever.y;
     torque_j[2][c] = -0.0 - r_j * lever.z;
   }
-  for (int c = 0; c < n; ++c) {
-    const std::size_t p = index(b.pair[c]);
-    write_back(k, c, list_.history[p], books(index(b.owner[c]), kNormal));
-    set_pair_load(list_, p, {k.force_n[0][c], k.force_n[1][c], k.force_n[2][c]},
-                  {torque_i[0][c], torque_i[1][c], torque_i[2][c]}, {torque_j[0][c], torque_j[1][c], torque_j[2][c]});
+  ContactHistory* history = list_.history.data();
+  EndLoad* end_load = list_.end_load.data();
+  const int *owner_end = list_.owner_end.data(), *other_end = list_.other_end.data();
+  const auto write_loads = [&](int c, std::size_t p) __attribute__((always_inline)) {
+    ContactHistory& h = history[p];
+    h.tangential_spring_m = block_vector(k.spring_m, c);
+    h.tangential_stiffness_n_m = k.tangential_stiffness_n_m[c];
+    h.overlap_m = k.overlap_m[c];
+    store_end_load(end_load[index(owner_end[p])], {k.force_n[0][c], k.force_n[1][c], k.force_n[2][c]},
+                   {torque_i[0][c], torque_i[1][c], torque_i[2][c]});
+    store_end_load(end_load[index(other_end[p])], {-k.force_n[0][c], -k.force_n[1][c], -k.force_n[2][c]},
+                   {torque_j[0][c], torque_j[1][c], torque_j[2][c]});
+  };
+  if (!setup_.energy_books) {
+    for (int c = 0; c < n; ++c) write_loads(c, index(b.pair[c]));
+    k.size = 0;
+    return;
   }
+  // The block's contacts come in their owners' runs: an owner's record is read once, takes its
+  // contacts' dissipation in order in a register (the same additions, so the same bits) and is
+  // written when the next owner's run begins.
+  DissipationRecord* records = dissipated_.data();
+  int current = b.owner[0];
+  Four sum = *reinterpret_cast<FourAt*>(records[index(current)].data());
+  for (int c = 0; c < n; ++c) {
+    write_loads(c, index(b.pair[c]));
+    if (b.owner[c] != current) {
+      *reinterpret_cast<FourAt*>(records[index(current)].data()) = sum;
+      current = b.owner[c];
+      sum = *reinterpret_cast<FourAt*>(records[index(current)].data());
+    }
+    sum += Four{k.normal_damping_j[c], k.tangential_damping_j[c], k.friction_j[c], -0.0};
+  }
+  *reinterpret_cast<FourAt*>(records[index(current)].data()) = sum;
   k.size = 0;
 }
 
