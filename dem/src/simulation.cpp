@@ -611,44 +611,63 @@ void Simulation::refresh_extents() {
   for (std::size_t i = 0; i < spheres_.size(); ++i) extent_[i] = {spheres_[i].position_m, spheres_[i].radius_m};
 }
 
+namespace {
+// A touching pair into slot c of the block (Simulation::PairBlock): its kinematics' inputs, spring
+// and constants.
+template <typename Block>
+[[gnu::always_inline]] inline void enqueue_pair(Block& block, int c, int p, int i, int j,
+                                                const Sphere* spheres, const ContactHistory& state,
+                                                const PairConstants& k, double dx, double dy, double dz,
+                                                double distance2, double reach) {
+  const Sphere& a = spheres[i];
+  const Sphere& b = spheres[j];
+  block.pair[c] = p;
+  block.owner[c] = i;
+  const Eigen::Vector3d dv = a.velocity_m_s - b.velocity_m_s;
+  const Eigen::Vector3d arm = a.radius_m * a.angular_velocity_rad_s + b.radius_m * b.angular_velocity_rad_s;
+  block.offset_m[0][c] = dx;
+  block.offset_m[1][c] = dy;
+  block.offset_m[2][c] = dz;
+  for (int x = 0; x < 3; ++x) {
+    block.velocity_m_s[x][c] = dv[x];
+    block.spin_arm_m_s[x][c] = arm[x];
+    block.law.spring_m[x][c] = state.tangential_spring_m[x];
+  }
+  block.distance2_m2[c] = distance2;
+  block.reach_m[c] = reach;
+  block.radius_i_m[c] = a.radius_m;
+  block.radius_j_m[c] = b.radius_m;
+  block.law.tangential_stiffness_n_m[c] = state.tangential_stiffness_n_m;
+  block.law.effective_radius_m[c] = k.effective_radius_m;
+  block.law.effective_mass_kg[c] = k.effective_mass_kg;
+}
+}  // namespace
+
 DAMPRIG_SIMD_CLONES void Simulation::pair_forces(int begin, int end, double dt, PairBlock& block) {
   const bool batched = particle_law_.blockable();
-  block.law.size = 0;
-  // A contact that ended loses its history; the waiting ones add their dissipation first.
-  const auto end_pair = [&](int p, double* dissipated) {
-    if (list_.touching[index(p)] == 0) return;
+  // The list's arrays and the block's count as locals, and the common path without lambdas: the
+  // contact flags are chars, which may alias anything, so after each flag stored every array's
+  // address and the count were read back from memory (through `this` and the lambdas' closures),
+  // the count a chain of store-to-load forwards through every enqueue.
+  const int* const owner = list_.owner.data();
+  const int* const other = list_.other.data();
+  char* const touching = list_.touching.data();
+  ContactHistory* const history = list_.history.data();
+  const PairConstants* const constants = list_.constants.data();
+  const Sphere* const spheres = spheres_.data();
+  const BallExtent* const extent = extent_.data();
+  int queued = 0;  // contacts waiting in the block
+  const auto flush = [&block, dt, this](int& waiting) {
+    block.law.size = waiting;
     flush_pairs(block, dt);
+    waiting = 0;
+  };
+  // A contact that ended loses its history (the waiting ones have added their dissipation).
+  const auto end_pair = [&](int p, double* dissipated) {
     end_contact(list_.history[index(p)], dissipated);
     list_.touching[index(p)] = 0;
     list_.end_load[index(list_.owner_end[index(p)])] = EndLoad{};
     list_.end_load[index(list_.other_end[index(p)])] = EndLoad{};
-  };
-  // A touching pair into the block.
-  const auto enqueue = [&](int i, int p, const Eigen::Vector3d& d, double distance2, double reach) {
-    const int j = list_.other[index(p)];
-    const ContactState& state = list_.history[index(p)];
-    const PairConstants& k = list_.constants[index(p)];
-    const Sphere& a = spheres_[index(i)];
-    const Sphere& b = spheres_[index(j)];
-    const int c = block.law.size++;
-    block.pair[c] = p;
-    block.owner[c] = i;
-    const Eigen::Vector3d dv = a.velocity_m_s - b.velocity_m_s;
-    const Eigen::Vector3d arm = a.radius_m * a.angular_velocity_rad_s + b.radius_m * b.angular_velocity_rad_s;
-    for (int x = 0; x < 3; ++x) {
-      block.offset_m[x][c] = d[x];
-      block.velocity_m_s[x][c] = dv[x];
-      block.spin_arm_m_s[x][c] = arm[x];
-      block.law.spring_m[x][c] = state.tangential_spring_m[x];
-    }
-    block.distance2_m2[c] = distance2;
-    block.reach_m[c] = reach;
-    block.radius_i_m[c] = a.radius_m;
-    block.radius_j_m[c] = b.radius_m;
-    block.law.tangential_stiffness_n_m[c] = state.tangential_stiffness_n_m;
-    block.law.effective_radius_m[c] = k.effective_radius_m;
-    block.law.effective_mass_kg[c] = k.effective_mass_kg;
-    if (block.law.size == PairBlock::kCapacity) flush_pairs(block, dt);
   };
   // The whole update of one touching pair (laws with rolling resistance).
   const auto update_one = [&](int i, int p, const Eigen::Vector3d& d, double distance2, double reach, double* dissipated) {
@@ -686,45 +705,52 @@ DAMPRIG_SIMD_CLONES void Simulation::pair_forces(int begin, int end, double dt, 
     int hits = 0;
     bool ended = false;
     for (int p = chunk; p < chunk_end; ++p) {
-      const BallExtent& a_at = extent_[index(list_.owner[index(p)])];
-      const BallExtent& b_at = extent_[index(list_.other[index(p)])];
+      const BallExtent& a_at = extent[owner[p]];
+      const BallExtent& b_at = extent[other[p]];
       const double dx = a_at.position_m[0] - b_at.position_m[0], dy = a_at.position_m[1] - b_at.position_m[1],
                    dz = a_at.position_m[2] - b_at.position_m[2];
       const double r = a_at.radius_m + b_at.radius_m;
       const double d2 = dx * dx + dy * dy + dz * dz;  // as Eigen's squaredNorm: (x + y) + z
-      const bool touching = !(d2 >= r * r);
-      ended = ended | (!touching & (list_.touching[index(p)] != 0));
+      const bool touches = !(d2 >= r * r);
+      ended = ended | (!touches & (touching[p] != 0));
       offset[0][hits] = dx;
       offset[1][hits] = dy;
       offset[2][hits] = dz;
       distance2[hits] = d2;
       reach[hits] = r;
       hit[hits] = p;
-      hits += touching ? 1 : 0;
+      hits += touches ? 1 : 0;
     }
-    const auto touch = [&](int h) {
-      const int p = hit[h], i = list_.owner[index(p)];
-      list_.touching[index(p)] = 1;
-      const Eigen::Vector3d d(offset[0][h], offset[1][h], offset[2][h]);
-      if (batched) {
-        enqueue(i, p, d, distance2[h], reach[h]);
-      } else {
-        update_one(i, p, d, distance2[h], reach[h], books(index(i), kNormal));
-      }
-    };
-    if (ended) {
-      for (int p = chunk, h = 0; p < chunk_end; ++p) {
-        if (h < hits && hit[h] == p) {
-          touch(h++);
-        } else {
-          end_pair(p, books(index(list_.owner[index(p)]), kNormal));
-        }
+    if (batched && !ended) {
+      for (int h = 0; h < hits; ++h) {
+        const int p = hit[h];
+        touching[p] = 1;
+        enqueue_pair(block, queued++, p, owner[p], other[p], spheres, history[p], constants[p], offset[0][h],
+                     offset[1][h], offset[2][h], distance2[h], reach[h]);
+        if (queued == PairBlock::kCapacity) flush(queued);
       }
       continue;
     }
-    for (int h = 0; h < hits; ++h) touch(h);
+    for (int p = chunk, h = 0; p < chunk_end; ++p) {
+      if (h < hits && hit[h] == p) {
+        const int i = owner[p];
+        touching[p] = 1;
+        if (batched) {
+          enqueue_pair(block, queued++, p, i, other[p], spheres, history[p], constants[p], offset[0][h],
+                       offset[1][h], offset[2][h], distance2[h], reach[h]);
+          if (queued == PairBlock::kCapacity) flush(queued);
+        } else {
+          update_one(i, p, Eigen::Vector3d(offset[0][h], offset[1][h], offset[2][h]), distance2[h], reach[h],
+                     books(index(i), kNormal));
+        }
+        ++h;
+      } else if (touching[p] != 0) {
+        flush(queued);  // the waiting ones add their dissipation first
+        end_pair(p, books(index(owner[p]), kNormal));
+      }
+    }
   }
-  flush_pairs(block, dt);
+  flush(queued);
 }
 
 // Each ball's clearance from each wall now, and from the nearest. Until the next rebuild a ball
@@ -785,7 +811,12 @@ DAMPRIG_SIMD_CLONES void Simulation::flush_walls(WallBlock& b, double dt) {
 DAMPRIG_SIMD_CLONES void Simulation::wall_forces(int begin, int end, double dt, WallBlock& block) {
   if (walls_ == 0) return;
   const bool batched = wall_law_.blockable();
-  block.law.size = 0;
+  int queued = 0;  // as in pair_forces
+  const auto flush = [&] {
+    block.law.size = queued;
+    flush_walls(block, dt);
+    queued = 0;
+  };
   // Walls, which move together by y along the vibration axis.
   const Eigen::Vector3d wall_offset = y_ * setup_.container.vibration_axis;
   const Eigen::Vector3d wall_velocity = y_dot_ * setup_.container.vibration_axis;
@@ -805,7 +836,7 @@ DAMPRIG_SIMD_CLONES void Simulation::wall_forces(int begin, int end, double dt, 
       ContactState& state = wall_state_[s * walls_ + w];
       if (overlap <= 0.0) {
         if (state.overlap_m > 0.0) {
-          flush_walls(block, dt);  // the waiting ones add their dissipation first
+          flush();  // the waiting ones add their dissipation first
           end_contact(state, dissipated);
         }
         return;
@@ -818,7 +849,7 @@ DAMPRIG_SIMD_CLONES void Simulation::wall_forces(int begin, int end, double dt, 
       const double v_rel[3] = {(a.velocity_m_s[0] - wall_velocity[0]) + spin.x, (a.velocity_m_s[1] - wall_velocity[1]) + spin.y,
                                (a.velocity_m_s[2] - wall_velocity[2]) + spin.z};
       if (batched) {
-        const int c = block.law.size++;
+        const int c = queued++;
         block.ball[c] = i;
         block.wall[c] = static_cast<int>(w);
         block.radius_m[c] = a.radius_m;
@@ -831,7 +862,7 @@ DAMPRIG_SIMD_CLONES void Simulation::wall_forces(int begin, int end, double dt, 
         block.law.effective_radius_m[c] = a.radius_m;
         block.law.effective_mass_kg[c] = mass_[s];
         block.law.tangential_stiffness_n_m[c] = state.tangential_stiffness_n_m;
-        if (block.law.size == WallBlock::kCapacity) flush_walls(block, dt);
+        if (queued == WallBlock::kCapacity) flush();
         return;
       }
       ContactResult r;
@@ -866,7 +897,7 @@ DAMPRIG_SIMD_CLONES void Simulation::wall_forces(int begin, int end, double dt, 
     }
     wall_touching_[s] = touching;
   }
-  flush_walls(block, dt);
+  flush();
 }
 
 void Simulation::note_wall_contacts() {
