@@ -614,27 +614,23 @@ void Simulation::refresh_extents() {
 namespace {
 // A touching pair into slot c of the block (Simulation::PairBlock): its kinematics' inputs, spring
 // and constants.
+// (The pair's offset, squared distance and reach are in slot c already: the chunk walk of
+// pair_forces writes them there.)
 template <typename Block>
 [[gnu::always_inline]] inline void enqueue_pair(Block& block, int c, int p, int i, int j,
                                                 const Sphere* spheres, const ContactHistory& state,
-                                                const PairConstants& k, double dx, double dy, double dz,
-                                                double distance2, double reach) {
+                                                const PairConstants& k) {
   const Sphere& a = spheres[i];
   const Sphere& b = spheres[j];
   block.pair[c] = p;
   block.owner[c] = i;
   const Eigen::Vector3d dv = a.velocity_m_s - b.velocity_m_s;
   const Eigen::Vector3d arm = a.radius_m * a.angular_velocity_rad_s + b.radius_m * b.angular_velocity_rad_s;
-  block.offset_m[0][c] = dx;
-  block.offset_m[1][c] = dy;
-  block.offset_m[2][c] = dz;
   for (int x = 0; x < 3; ++x) {
     block.velocity_m_s[x][c] = dv[x];
     block.spin_arm_m_s[x][c] = arm[x];
     block.law.spring_m[x][c] = state.tangential_spring_m[x];
   }
-  block.distance2_m2[c] = distance2;
-  block.reach_m[c] = reach;
   block.radius_i_m[c] = a.radius_m;
   block.radius_j_m[c] = b.radius_m;
   block.law.tangential_stiffness_n_m[c] = state.tangential_stiffness_n_m;
@@ -696,12 +692,22 @@ DAMPRIG_SIMD_CLONES void Simulation::pair_forces(int begin, int end, double dt, 
   // the touching ones noted in order; then the noted ones, in order. A chunk in which a contact
   // ended is walked pair by pair instead, so that the ended history's energy is booked between the
   // contacts before and after it, as always.
-  constexpr int kChunk = 32;
+  // The distances go straight into the block's free slots (queued on), the block flushed first
+  // where a chunk might not fit; where a contact ended, they are taken out again for the walk
+  // pair by pair. (When the block is flushed changes no number: its contacts are independent.)
+  constexpr int kChunk = 16;
+  static_assert(kChunk <= PairBlock::kCapacity);
   int hit[kChunk];
   double offset[3][kChunk], distance2[kChunk], reach[kChunk];
   const int last = list_.start[index(end)];
   for (int chunk = list_.start[index(begin)]; chunk < last; chunk += kChunk) {
     const int chunk_end = std::min(chunk + kChunk, last);
+    if (queued + (chunk_end - chunk) > PairBlock::kCapacity) flush(queued);
+    double* const free_x = block.offset_m[0] + queued;
+    double* const free_y = block.offset_m[1] + queued;
+    double* const free_z = block.offset_m[2] + queued;
+    double* const free_distance2 = block.distance2_m2 + queued;
+    double* const free_reach = block.reach_m + queued;
     int hits = 0;
     bool ended = false;
     for (int p = chunk; p < chunk_end; ++p) {
@@ -713,11 +719,11 @@ DAMPRIG_SIMD_CLONES void Simulation::pair_forces(int begin, int end, double dt, 
       const double d2 = dx * dx + dy * dy + dz * dz;  // as Eigen's squaredNorm: (x + y) + z
       const bool touches = !(d2 >= r * r);
       ended = ended | (!touches & (touching[p] != 0));
-      offset[0][hits] = dx;
-      offset[1][hits] = dy;
-      offset[2][hits] = dz;
-      distance2[hits] = d2;
-      reach[hits] = r;
+      free_x[hits] = dx;
+      free_y[hits] = dy;
+      free_z[hits] = dz;
+      free_distance2[hits] = d2;
+      free_reach[hits] = r;
       hit[hits] = p;
       hits += touches ? 1 : 0;
     }
@@ -725,20 +731,29 @@ DAMPRIG_SIMD_CLONES void Simulation::pair_forces(int begin, int end, double dt, 
       for (int h = 0; h < hits; ++h) {
         const int p = hit[h];
         touching[p] = 1;
-        enqueue_pair(block, queued++, p, owner[p], other[p], spheres, history[p], constants[p], offset[0][h],
-                     offset[1][h], offset[2][h], distance2[h], reach[h]);
-        if (queued == PairBlock::kCapacity) flush(queued);
+        enqueue_pair(block, queued + h, p, owner[p], other[p], spheres, history[p], constants[p]);
       }
+      queued += hits;
       continue;
+    }
+    for (int h = 0; h < hits; ++h) {
+      offset[0][h] = free_x[h];
+      offset[1][h] = free_y[h];
+      offset[2][h] = free_z[h];
+      distance2[h] = free_distance2[h];
+      reach[h] = free_reach[h];
     }
     for (int p = chunk, h = 0; p < chunk_end; ++p) {
       if (h < hits && hit[h] == p) {
         const int i = owner[p];
         touching[p] = 1;
         if (batched) {
-          enqueue_pair(block, queued++, p, i, other[p], spheres, history[p], constants[p], offset[0][h],
-                       offset[1][h], offset[2][h], distance2[h], reach[h]);
-          if (queued == PairBlock::kCapacity) flush(queued);
+          block.offset_m[0][queued] = offset[0][h];
+          block.offset_m[1][queued] = offset[1][h];
+          block.offset_m[2][queued] = offset[2][h];
+          block.distance2_m2[queued] = distance2[h];
+          block.reach_m[queued] = reach[h];
+          enqueue_pair(block, queued++, p, i, other[p], spheres, history[p], constants[p]);
         } else {
           update_one(i, p, Eigen::Vector3d(offset[0][h], offset[1][h], offset[2][h]), distance2[h], reach[h],
                      books(index(i), kNormal));
