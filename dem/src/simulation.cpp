@@ -553,37 +553,81 @@ DAMPRIG_SIMD_CLONES void Simulation::flush_pairs(PairBlock& b, double dt) {
   } else {
     particle_law_.update_block_without_books(k, dt);
   }
-  // The torques across the block (vectorised), then the write-back contact by contact.
-  // (-r n) x t = -r (n x t) on either ball, from the zero of the rolling torque: 0 - r_i (n x t)
-  // on the owner, -0 - r_j (n x t) on the other ball.
-  double torque_i[3][PairBlock::kCapacity], torque_j[3][PairBlock::kCapacity];
-#pragma omp simd
-  for (int c = 0; c < n; ++c) {
-    const Components lever = cross(k.normal[0][c], k.normal[1][c], k.normal[2][c], k.tangential_force_n[0][c],
-                                   k.tangential_force_n[1][c], k.tangential_force_n[2][c]);
-    const double r_i = b.radius_i_m[c], r_j = b.radius_j_m[c];
-    torque_i[0][c] = 0.0 - r_i * lever.x;
-    torque_i[1][c] = 0.0 - r_i * lever.y;
-    torque_i[2][c] = 0.0 - r_i * lever.z;
-    torque_j[0][c] = -0.0 - r_j * lever.x;
-    torque_j[1][c] = -0.0 - r_j * lever.y;
-    torque_j[2][c] = -0.0 - r_j * lever.z;
-  }
-  ContactHistory* history = list_.history.data();
-  EndLoad* end_load = list_.end_load.data();
-  const int *owner_end = list_.owner_end.data(), *other_end = list_.other_end.data();
-  const auto write_loads = [&](int c, std::size_t p) __attribute__((always_inline)) {
+  // Each contact's history, and its ends' loads [f t_x] [t_y t_z]: the owner's force f and torque
+  // (-r_i n) x t = 0 - r_i (n x t) (from the rolling torque's zero), the other ball's -f and
+  // -0 - r_j (n x t). Four contacts at a time, their columns turned into rows in registers; a
+  // block's last few one by one. (Computed into columns and read back a contact at a time, each
+  // load took six scalar reads of lanes of vector stores still in flight.)
+  ContactHistory* const history = list_.history.data();
+  EndLoad* const end_load = list_.end_load.data();
+  const int *const owner_end = list_.owner_end.data(), *const other_end = list_.other_end.data();
+  const auto put_history = [&](int c, std::size_t p) __attribute__((always_inline)) {
     ContactHistory& h = history[p];
     h.tangential_spring_m = block_vector(k.spring_m, c);
     h.tangential_stiffness_n_m = k.tangential_stiffness_n_m[c];
     h.overlap_m = k.overlap_m[c];
-    store_end_load(end_load[index(owner_end[p])], {k.force_n[0][c], k.force_n[1][c], k.force_n[2][c]},
-                   {torque_i[0][c], torque_i[1][c], torque_i[2][c]});
-    store_end_load(end_load[index(other_end[p])], {-k.force_n[0][c], -k.force_n[1][c], -k.force_n[2][c]},
-                   {torque_j[0][c], torque_j[1][c], torque_j[2][c]});
   };
+  const auto put_load = [&](int end, Four head, Two tail) __attribute__((always_inline)) {
+    auto* at = reinterpret_cast<double*>(&end_load[index(end)]);
+    *reinterpret_cast<FourAt*>(at) = head;
+    *reinterpret_cast<TwoAt*>(at + 4) = tail;
+  };
+  const auto column = [](const double* values, int c) __attribute__((always_inline)) {
+    return Four(*reinterpret_cast<const FourAt*>(values + c));
+  };
+  int c = 0;
+  for (; c + 4 <= n; c += 4) {
+    const Four nx = column(k.normal[0], c), ny = column(k.normal[1], c), nz = column(k.normal[2], c);
+    const Four tx = column(k.tangential_force_n[0], c), ty = column(k.tangential_force_n[1], c),
+               tz = column(k.tangential_force_n[2], c);
+    // n x t, as cross() takes it.
+    const Four lx = ny * tz - nz * ty, ly = nz * tx - nx * tz, lz = nx * ty - ny * tx;
+    const Four r_i = column(b.radius_i_m, c), r_j = column(b.radius_j_m, c);
+    const Four zero = broadcast(0.0), minus_zero = broadcast(-0.0);
+    const Four fx = column(k.force_n[0], c), fy = column(k.force_n[1], c), fz = column(k.force_n[2], c);
+    const Four owner_rows[4] = {fx, fy, fz, zero - r_i * lx};
+    const Four other_rows[4] = {-fx, -fy, -fz, minus_zero - r_j * lx};
+    const Four owner_yz[2] = {zero - r_i * ly, zero - r_i * lz}, other_yz[2] = {minus_zero - r_j * ly, minus_zero - r_j * lz};
+    Four owner_heads[4], other_heads[4];
+    const auto transpose = [](const Four (&rows)[4], Four (&out)[4]) __attribute__((always_inline)) {
+      const Four t0 = __builtin_shuffle(rows[0], rows[1], FourMask{0, 4, 2, 6});
+      const Four t1 = __builtin_shuffle(rows[0], rows[1], FourMask{1, 5, 3, 7});
+      const Four t2 = __builtin_shuffle(rows[2], rows[3], FourMask{0, 4, 2, 6});
+      const Four t3 = __builtin_shuffle(rows[2], rows[3], FourMask{1, 5, 3, 7});
+      out[0] = __builtin_shuffle(t0, t2, FourMask{0, 1, 4, 5});
+      out[1] = __builtin_shuffle(t1, t3, FourMask{0, 1, 4, 5});
+      out[2] = __builtin_shuffle(t0, t2, FourMask{2, 3, 6, 7});
+      out[3] = __builtin_shuffle(t1, t3, FourMask{2, 3, 6, 7});
+    };
+    transpose(owner_rows, owner_heads);
+    transpose(other_rows, other_heads);
+    // [y0 z0 y2 z2] and [y1 z1 y3 z3]: contact m's tail is a half of one of them.
+    const Four owner_even = __builtin_shuffle(owner_yz[0], owner_yz[1], FourMask{0, 4, 2, 6});
+    const Four owner_odd = __builtin_shuffle(owner_yz[0], owner_yz[1], FourMask{1, 5, 3, 7});
+    const Four other_even = __builtin_shuffle(other_yz[0], other_yz[1], FourMask{0, 4, 2, 6});
+    const Four other_odd = __builtin_shuffle(other_yz[0], other_yz[1], FourMask{1, 5, 3, 7});
+    const Two owner_tails[4] = {Two{owner_even[0], owner_even[1]}, Two{owner_odd[0], owner_odd[1]},
+                                Two{owner_even[2], owner_even[3]}, Two{owner_odd[2], owner_odd[3]}};
+    const Two other_tails[4] = {Two{other_even[0], other_even[1]}, Two{other_odd[0], other_odd[1]},
+                                Two{other_even[2], other_even[3]}, Two{other_odd[2], other_odd[3]}};
+    for (int m = 0; m < 4; ++m) {
+      const std::size_t p = index(b.pair[c + m]);
+      put_history(c + m, p);
+      put_load(owner_end[p], owner_heads[m], owner_tails[m]);
+      put_load(other_end[p], other_heads[m], other_tails[m]);
+    }
+  }
+  for (; c < n; ++c) {
+    const std::size_t p = index(b.pair[c]);
+    put_history(c, p);
+    const Components lever = cross(k.normal[0][c], k.normal[1][c], k.normal[2][c], k.tangential_force_n[0][c],
+                                   k.tangential_force_n[1][c], k.tangential_force_n[2][c]);
+    const double r_i = b.radius_i_m[c], r_j = b.radius_j_m[c];
+    const double fx = k.force_n[0][c], fy = k.force_n[1][c], fz = k.force_n[2][c];
+    put_load(owner_end[p], Four{fx, fy, fz, 0.0 - r_i * lever.x}, Two{0.0 - r_i * lever.y, 0.0 - r_i * lever.z});
+    put_load(other_end[p], Four{-fx, -fy, -fz, -0.0 - r_j * lever.x}, Two{-0.0 - r_j * lever.y, -0.0 - r_j * lever.z});
+  }
   if (!setup_.energy_books) {
-    for (int c = 0; c < n; ++c) write_loads(c, index(b.pair[c]));
     k.size = 0;
     return;
   }
@@ -593,8 +637,7 @@ DAMPRIG_SIMD_CLONES void Simulation::flush_pairs(PairBlock& b, double dt) {
   DissipationRecord* records = dissipated_.data();
   int current = b.owner[0];
   Four sum = *reinterpret_cast<FourAt*>(records[index(current)].data());
-  for (int c = 0; c < n; ++c) {
-    write_loads(c, index(b.pair[c]));
+  for (c = 0; c < n; ++c) {
     if (b.owner[c] != current) {
       *reinterpret_cast<FourAt*>(records[index(current)].data()) = sum;
       current = b.owner[c];
