@@ -152,6 +152,39 @@ Four broadcast(double x) { return Four{x, x, x, x}; }
   *reinterpret_cast<TwoAt*>(at + 4) = Two{t.y, t.z};
 }
 
+// Four contacts' values from a block's column, from contact c on.
+[[gnu::always_inline]] inline Four column(const double* values, int c) {
+  return Four(*reinterpret_cast<const FourAt*>(values + c));
+}
+
+// Four contacts' loads from their columns to their rows in registers: heads[m] = [f_x f_y f_z t_x]
+// and tails[m] = [t_y t_z] of contact m.
+[[gnu::always_inline]] inline void loads_by_contact(const Four (&head_rows)[4], Four t_y, Four t_z, Four (&heads)[4],
+                                                    Two (&tails)[4]) {
+  const Four t0 = __builtin_shuffle(head_rows[0], head_rows[1], FourMask{0, 4, 2, 6});
+  const Four t1 = __builtin_shuffle(head_rows[0], head_rows[1], FourMask{1, 5, 3, 7});
+  const Four t2 = __builtin_shuffle(head_rows[2], head_rows[3], FourMask{0, 4, 2, 6});
+  const Four t3 = __builtin_shuffle(head_rows[2], head_rows[3], FourMask{1, 5, 3, 7});
+  heads[0] = __builtin_shuffle(t0, t2, FourMask{0, 1, 4, 5});
+  heads[1] = __builtin_shuffle(t1, t3, FourMask{0, 1, 4, 5});
+  heads[2] = __builtin_shuffle(t0, t2, FourMask{2, 3, 6, 7});
+  heads[3] = __builtin_shuffle(t1, t3, FourMask{2, 3, 6, 7});
+  // [y0 z0 y2 z2] and [y1 z1 y3 z3]: contact m's tail is a half of one of them.
+  const Four even = __builtin_shuffle(t_y, t_z, FourMask{0, 4, 2, 6});
+  const Four odd = __builtin_shuffle(t_y, t_z, FourMask{1, 5, 3, 7});
+  tails[0] = Two{even[0], even[1]};
+  tails[1] = Two{odd[0], odd[1]};
+  tails[2] = Two{even[2], even[3]};
+  tails[3] = Two{odd[2], odd[3]};
+}
+
+// An end's load from registers.
+[[gnu::always_inline]] inline void put_end_load(EndLoad& e, Four head, Two tail) {
+  auto* at = reinterpret_cast<double*>(&e);
+  *reinterpret_cast<FourAt*>(at) = head;
+  *reinterpret_cast<TwoAt*>(at + 4) = tail;
+}
+
 // Pair p's load on its two balls: the force on the owner (the other ball gets minus it) and each
 // ball's torque.
 [[gnu::always_inline]] inline void set_pair_load(NeighbourList& list, std::size_t p, const Components& force_on_owner,
@@ -568,12 +601,7 @@ DAMPRIG_SIMD_CLONES void Simulation::flush_pairs(PairBlock& b, double dt) {
     h.overlap_m = k.overlap_m[c];
   };
   const auto put_load = [&](int end, Four head, Two tail) __attribute__((always_inline)) {
-    auto* at = reinterpret_cast<double*>(&end_load[index(end)]);
-    *reinterpret_cast<FourAt*>(at) = head;
-    *reinterpret_cast<TwoAt*>(at + 4) = tail;
-  };
-  const auto column = [](const double* values, int c) __attribute__((always_inline)) {
-    return Four(*reinterpret_cast<const FourAt*>(values + c));
+    put_end_load(end_load[index(end)], head, tail);
   };
   int c = 0;
   for (; c + 4 <= n; c += 4) {
@@ -585,31 +613,11 @@ DAMPRIG_SIMD_CLONES void Simulation::flush_pairs(PairBlock& b, double dt) {
     const Four r_i = column(b.radius_i_m, c), r_j = column(b.radius_j_m, c);
     const Four zero = broadcast(0.0), minus_zero = broadcast(-0.0);
     const Four fx = column(k.force_n[0], c), fy = column(k.force_n[1], c), fz = column(k.force_n[2], c);
-    const Four owner_rows[4] = {fx, fy, fz, zero - r_i * lx};
-    const Four other_rows[4] = {-fx, -fy, -fz, minus_zero - r_j * lx};
-    const Four owner_yz[2] = {zero - r_i * ly, zero - r_i * lz}, other_yz[2] = {minus_zero - r_j * ly, minus_zero - r_j * lz};
     Four owner_heads[4], other_heads[4];
-    const auto transpose = [](const Four (&rows)[4], Four (&out)[4]) __attribute__((always_inline)) {
-      const Four t0 = __builtin_shuffle(rows[0], rows[1], FourMask{0, 4, 2, 6});
-      const Four t1 = __builtin_shuffle(rows[0], rows[1], FourMask{1, 5, 3, 7});
-      const Four t2 = __builtin_shuffle(rows[2], rows[3], FourMask{0, 4, 2, 6});
-      const Four t3 = __builtin_shuffle(rows[2], rows[3], FourMask{1, 5, 3, 7});
-      out[0] = __builtin_shuffle(t0, t2, FourMask{0, 1, 4, 5});
-      out[1] = __builtin_shuffle(t1, t3, FourMask{0, 1, 4, 5});
-      out[2] = __builtin_shuffle(t0, t2, FourMask{2, 3, 6, 7});
-      out[3] = __builtin_shuffle(t1, t3, FourMask{2, 3, 6, 7});
-    };
-    transpose(owner_rows, owner_heads);
-    transpose(other_rows, other_heads);
-    // [y0 z0 y2 z2] and [y1 z1 y3 z3]: contact m's tail is a half of one of them.
-    const Four owner_even = __builtin_shuffle(owner_yz[0], owner_yz[1], FourMask{0, 4, 2, 6});
-    const Four owner_odd = __builtin_shuffle(owner_yz[0], owner_yz[1], FourMask{1, 5, 3, 7});
-    const Four other_even = __builtin_shuffle(other_yz[0], other_yz[1], FourMask{0, 4, 2, 6});
-    const Four other_odd = __builtin_shuffle(other_yz[0], other_yz[1], FourMask{1, 5, 3, 7});
-    const Two owner_tails[4] = {Two{owner_even[0], owner_even[1]}, Two{owner_odd[0], owner_odd[1]},
-                                Two{owner_even[2], owner_even[3]}, Two{owner_odd[2], owner_odd[3]}};
-    const Two other_tails[4] = {Two{other_even[0], other_even[1]}, Two{other_odd[0], other_odd[1]},
-                                Two{other_even[2], other_even[3]}, Two{other_odd[2], other_odd[3]}};
+    Two owner_tails[4], other_tails[4];
+    loads_by_contact({fx, fy, fz, zero - r_i * lx}, zero - r_i * ly, zero - r_i * lz, owner_heads, owner_tails);
+    loads_by_contact({-fx, -fy, -fz, minus_zero - r_j * lx}, minus_zero - r_j * ly, minus_zero - r_j * lz,
+                     other_heads, other_tails);
     for (int m = 0; m < 4; ++m) {
       const std::size_t p = index(b.pair[c + m]);
       put_history(c + m, p);
@@ -842,24 +850,38 @@ DAMPRIG_SIMD_CLONES void Simulation::flush_walls(WallBlock& b, double dt) {
   } else {
     wall_law_.update_block_without_books(k, dt);
   }
-  // The torques across the block (vectorised), then the write-back contact by contact:
-  // (-r n) x t + 0 (the rolling torque's zero, as update() adds it).
-  double torque[3][WallBlock::kCapacity];
-#pragma omp simd
-  for (int c = 0; c < n; ++c) {
+  // Each contact's history and dissipation, and its load [f t_x] [t_y t_z] with the torque
+  // (-r n) x t + 0 (the rolling torque's zero, as update() adds it): four contacts at a time from
+  // rows made in registers, as in flush_pairs, the block's last few one by one.
+  int c = 0;
+  for (; c + 4 <= n; c += 4) {
+    const Four minus_r = -column(b.radius_m, c);
+    const Four ux = minus_r * column(k.normal[0], c), uy = minus_r * column(k.normal[1], c),
+               uz = minus_r * column(k.normal[2], c);
+    const Four tx = column(k.tangential_force_n[0], c), ty = column(k.tangential_force_n[1], c),
+               tz = column(k.tangential_force_n[2], c);
+    const Four zero = broadcast(0.0);
+    // (-r n) x t, as cross() takes it.
+    const Four torque_x = (uy * tz - uz * ty) + zero, torque_y = (uz * tx - ux * tz) + zero,
+               torque_z = (ux * ty - uy * tx) + zero;
+    Four heads[4];
+    Two tails[4];
+    loads_by_contact({column(k.force_n[0], c), column(k.force_n[1], c), column(k.force_n[2], c), torque_x}, torque_y,
+                     torque_z, heads, tails);
+    for (int m = 0; m < 4; ++m) {
+      const std::size_t s = index(b.ball[c + m]), w = index(b.wall[c + m]);
+      write_back(k, c + m, wall_state_[s * walls_ + w], books(s, kSlots));
+      put_end_load(wall_load_[s * walls_ + w], heads[m], tails[m]);
+    }
+  }
+  for (; c < n; ++c) {
+    const std::size_t s = index(b.ball[c]), w = index(b.wall[c]);
+    write_back(k, c, wall_state_[s * walls_ + w], books(s, kSlots));
     const double r = -b.radius_m[c];
     const Components t = cross(r * k.normal[0][c], r * k.normal[1][c], r * k.normal[2][c], k.tangential_force_n[0][c],
                                k.tangential_force_n[1][c], k.tangential_force_n[2][c]);
-    torque[0][c] = t.x + 0.0;
-    torque[1][c] = t.y + 0.0;
-    torque[2][c] = t.z + 0.0;
-  }
-  for (int c = 0; c < n; ++c) {
-    const std::size_t s = index(b.ball[c]), w = index(b.wall[c]);
-    write_back(k, c, wall_state_[s * walls_ + w], books(s, kSlots));
-    EndLoad& load = wall_load_[s * walls_ + w];
-    store_end_load(load, {k.force_n[0][c], k.force_n[1][c], k.force_n[2][c]},
-                   {torque[0][c], torque[1][c], torque[2][c]});
+    store_end_load(wall_load_[s * walls_ + w], {k.force_n[0][c], k.force_n[1][c], k.force_n[2][c]},
+                   {t.x + 0.0, t.y + 0.0, t.z + 0.0});
   }
   k.size = 0;
 }
