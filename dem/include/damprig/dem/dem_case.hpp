@@ -68,7 +68,7 @@ struct DemCase {
   double time_step_factor = 1.0;
   double output_interval_s = 2e-4;
   // Book every contact's dissipation, for the energy balance and the dissipation series; false:
-  // the same motion to the bit, about 7 % faster, no contact dissipation and no balance (a
+  // the same motion to the bit, about 7-10 % faster, no contact dissipation and no balance (a
   // calibration's runs, SimulationSetup::energy_books).
   bool energy_books = true;
   std::string container_id = "DEM";

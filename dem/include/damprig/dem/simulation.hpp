@@ -120,7 +120,7 @@ struct SimulationSetup {
   // Book each contact's dissipation (normal and tangential damping, friction, rolling) for
   // energy(): the energy balance. Without them (a calibration, which reads only the motion) every
   // number of the motion is the same to the bit, energy() has no contact dissipation, and a step
-  // is about 7 % shorter (B_3mm).
+  // is about 7-10 % shorter (B_3mm).
   bool energy_books = true;
   // The largest step advance() accepts, in stable steps (0.2 Rayleigh time, 1/20 of the contact
   // time). Above 1 the step is coarser than the accuracy rule: an approximation the caller has
