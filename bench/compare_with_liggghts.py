@@ -32,6 +32,7 @@ are not pinned. LIGGGHTS runs
 through `mpirun --allow-run-as-root --bind-to none -np 1` with its screen output sent to a file (`-screen none`
 crashes 3.8.0); `hard_particles yes` admits the steel modulus. The tests never need LIGGGHTS.
 """
+import argparse
 import json
 import math
 import os
@@ -40,9 +41,25 @@ import subprocess
 import sys
 import tempfile
 
-BUILD = sys.argv[1] if len(sys.argv) > 1 else "build"
-QUICK = "--quick" in sys.argv
-CPU = int(sys.argv[sys.argv.index("--cpu") + 1]) if "--cpu" in sys.argv else 0
+# The arguments are read before anything runs, so that --help, a missing build folder or a bad
+# count stop with a message rather than a traceback from the first run.
+_parser = argparse.ArgumentParser(
+    description="Side-by-side runs of the bundled DEM and LIGGGHTS 3.8.0 (see this script's docstring).")
+_parser.add_argument("build", nargs="?", default="build",
+                     help="the CMake build folder holding bench/dem_bench, bench/dem_peer_cases, bench/machine_probe")
+_parser.add_argument("--quick", action="store_true", help="shorter validation runs")
+_parser.add_argument("--speed-rounds", type=int, metavar="N", help="measure only the speed, N alternating rounds")
+_parser.add_argument("--cpu", type=int, default=0, metavar="K", help="the vCPU of every one-thread run (default 0)")
+_args = _parser.parse_args()
+if _args.speed_rounds is not None and _args.speed_rounds < 1:
+    _parser.error(f"--speed-rounds {_args.speed_rounds}: must be at least 1")
+for _tool in ("dem_bench", "dem_peer_cases", "machine_probe"):
+    if not os.access(os.path.join(_args.build, "bench", _tool), os.X_OK):
+        _parser.error(f"{os.path.join(_args.build, 'bench', _tool)}: not found or not executable "
+                      f"(build it: cmake --build {_args.build} --target dem_bench dem_peer_cases machine_probe)")
+BUILD = _args.build
+QUICK = _args.quick
+CPU = _args.cpu
 WORK = tempfile.mkdtemp(prefix="damprig_liggghts_")
 RADIUS = 1.5e-3
 BALL_MASS = 7850.0 * 4.0 / 3.0 * math.pi * RADIUS**3
@@ -332,8 +349,8 @@ def speed_rounds(rounds):
 
 if __name__ == "__main__":
     print(f"(work folder {WORK}; one-thread runs on vCPU {CPU})\n")
-    if "--speed-rounds" in sys.argv:
-        speed_rounds(int(sys.argv[sys.argv.index("--speed-rounds") + 1]))
+    if _args.speed_rounds is not None:
+        speed_rounds(_args.speed_rounds)
         sys.exit(0)
     impacts()
     beds()
