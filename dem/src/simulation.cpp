@@ -158,9 +158,10 @@ Four broadcast(double x) { return Four{x, x, x, x}; }
 }
 
 // Four contacts' loads from their columns to their rows in registers: heads[m] = [f_x f_y f_z t_x]
-// and tails[m] = [t_y t_z] of contact m.
-[[gnu::always_inline]] inline void loads_by_contact(const Four (&head_rows)[4], Four t_y, Four t_z, Four (&heads)[4],
-                                                    Two (&tails)[4]) {
+// and tails[m] = [t_y t_z] of contact m. (Vectors by reference, here and below: by value, GCC notes
+// the 32-byte ABI change of GCC 4.6 in the build's output; inlined, nothing is passed.)
+[[gnu::always_inline]] inline void loads_by_contact(const Four (&head_rows)[4], const Four& t_y, const Four& t_z,
+                                                    Four (&heads)[4], Two (&tails)[4]) {
   const Four t0 = __builtin_shuffle(head_rows[0], head_rows[1], FourMask{0, 4, 2, 6});
   const Four t1 = __builtin_shuffle(head_rows[0], head_rows[1], FourMask{1, 5, 3, 7});
   const Four t2 = __builtin_shuffle(head_rows[2], head_rows[3], FourMask{0, 4, 2, 6});
@@ -179,7 +180,7 @@ Four broadcast(double x) { return Four{x, x, x, x}; }
 }
 
 // An end's load from registers.
-[[gnu::always_inline]] inline void put_end_load(EndLoad& e, Four head, Two tail) {
+[[gnu::always_inline]] inline void put_end_load(EndLoad& e, const Four& head, const Two& tail) {
   auto* at = reinterpret_cast<double*>(&e);
   *reinterpret_cast<FourAt*>(at) = head;
   *reinterpret_cast<TwoAt*>(at + 4) = tail;
@@ -600,7 +601,7 @@ DAMPRIG_SIMD_CLONES void Simulation::flush_pairs(PairBlock& b, double dt) {
     h.tangential_stiffness_n_m = k.tangential_stiffness_n_m[c];
     h.overlap_m = k.overlap_m[c];
   };
-  const auto put_load = [&](int end, Four head, Two tail) __attribute__((always_inline)) {
+  const auto put_load = [&](int end, const Four& head, const Two& tail) __attribute__((always_inline)) {
     put_end_load(end_load[index(end)], head, tail);
   };
   int c = 0;
@@ -1013,7 +1014,7 @@ template <typename Extent>
 // each lane rounded as Eigen rounds a + (w^2 r - 2w (axis x v)) component by component, with r's
 // part along the axis taken away (r . axis as (x + y) + z). Lane 3 is not a component.
 template <typename View>
-[[gnu::always_inline]] inline Four body_acceleration(const View& v, Four x, Four velocity) {
+[[gnu::always_inline]] inline Four body_acceleration(const View& v, const Four& x, const Four& velocity) {
   const double omega = v.rotation_speed_rad_s;
   if (omega == 0.0) return v.g;
   Four r = x - v.centre;
