@@ -142,16 +142,6 @@ using FourAt = double __attribute__((vector_size(32), aligned(8), may_alias));
 using TwoAt = double __attribute__((vector_size(16), aligned(8), may_alias));
 Four broadcast(double x) { return Four{x, x, x, x}; }
 
-// An end's load [f t] written as the force sum reads it, a four-wide [f_x f_y f_z t_x] and a
-// two-wide [t_y t_z] vector: two stores instead of six (fifteenth session: -1.3 % instructions on
-// B_3mm's decay, its time unchanged within the VM's noise), and a read of a load still in the
-// store buffer then lies within one store, which can be forwarded.
-[[gnu::always_inline]] inline void store_end_load(EndLoad& e, const Components& f, const Components& t) {
-  auto* at = reinterpret_cast<double*>(&e);
-  *reinterpret_cast<FourAt*>(at) = Four{f.x, f.y, f.z, t.x};
-  *reinterpret_cast<TwoAt*>(at + 4) = Two{t.y, t.z};
-}
-
 // Four contacts' values from a block's column, from contact c on.
 [[gnu::always_inline]] inline Four column(const double* values, int c) {
   return Four(*reinterpret_cast<const FourAt*>(values + c));
@@ -179,11 +169,19 @@ Four broadcast(double x) { return Four{x, x, x, x}; }
   tails[3] = Two{odd[2], odd[3]};
 }
 
-// An end's load from registers.
+// An end's load [f t] written as the force sum reads it, a four-wide [f_x f_y f_z t_x] and a
+// two-wide [t_y t_z] vector: two stores instead of six (fifteenth session: -1.3 % instructions on
+// B_3mm's decay, its time unchanged within the VM's noise), and a read of a load still in the
+// store buffer then lies within one store, which can be forwarded.
 [[gnu::always_inline]] inline void put_end_load(EndLoad& e, const Four& head, const Two& tail) {
   auto* at = reinterpret_cast<double*>(&e);
   *reinterpret_cast<FourAt*>(at) = head;
   *reinterpret_cast<TwoAt*>(at + 4) = tail;
+}
+
+// The same from a force and a torque.
+[[gnu::always_inline]] inline void store_end_load(EndLoad& e, const Components& f, const Components& t) {
+  put_end_load(e, Four{f.x, f.y, f.z, t.x}, Two{t.y, t.z});
 }
 
 // Pair p's load on its two balls: the force on the owner (the other ball gets minus it) and each
@@ -595,12 +593,6 @@ DAMPRIG_SIMD_CLONES void Simulation::flush_pairs(PairBlock& b, double dt) {
   ContactHistory* const history = list_.history.data();
   EndLoad* const end_load = list_.end_load.data();
   const int *const owner_end = list_.owner_end.data(), *const other_end = list_.other_end.data();
-  const auto put_history = [&](int c, std::size_t p) __attribute__((always_inline)) {
-    ContactHistory& h = history[p];
-    h.tangential_spring_m = block_vector(k.spring_m, c);
-    h.tangential_stiffness_n_m = k.tangential_stiffness_n_m[c];
-    h.overlap_m = k.overlap_m[c];
-  };
   const auto put_load = [&](int end, const Four& head, const Two& tail) __attribute__((always_inline)) {
     put_end_load(end_load[index(end)], head, tail);
   };
@@ -621,20 +613,20 @@ DAMPRIG_SIMD_CLONES void Simulation::flush_pairs(PairBlock& b, double dt) {
                      other_heads, other_tails);
     for (int m = 0; m < 4; ++m) {
       const std::size_t p = index(b.pair[c + m]);
-      put_history(c + m, p);
+      write_back(k, c + m, history[p], nullptr);  // the records below
       put_load(owner_end[p], owner_heads[m], owner_tails[m]);
       put_load(other_end[p], other_heads[m], other_tails[m]);
     }
   }
   for (; c < n; ++c) {
     const std::size_t p = index(b.pair[c]);
-    put_history(c, p);
+    write_back(k, c, history[p], nullptr);
     const Components lever = cross(k.normal[0][c], k.normal[1][c], k.normal[2][c], k.tangential_force_n[0][c],
                                    k.tangential_force_n[1][c], k.tangential_force_n[2][c]);
     const double r_i = b.radius_i_m[c], r_j = b.radius_j_m[c];
-    const double fx = k.force_n[0][c], fy = k.force_n[1][c], fz = k.force_n[2][c];
-    put_load(owner_end[p], Four{fx, fy, fz, 0.0 - r_i * lever.x}, Two{0.0 - r_i * lever.y, 0.0 - r_i * lever.z});
-    put_load(other_end[p], Four{-fx, -fy, -fz, -0.0 - r_j * lever.x}, Two{-0.0 - r_j * lever.y, -0.0 - r_j * lever.z});
+    set_pair_load(list_, p, {k.force_n[0][c], k.force_n[1][c], k.force_n[2][c]},
+                  {0.0 - r_i * lever.x, 0.0 - r_i * lever.y, 0.0 - r_i * lever.z},
+                  {-0.0 - r_j * lever.x, -0.0 - r_j * lever.y, -0.0 - r_j * lever.z});
   }
   if (!setup_.energy_books) {
     k.size = 0;
