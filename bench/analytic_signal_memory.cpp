@@ -1,6 +1,6 @@
-// Peak extra memory of one analytic_signal() call on a record of N samples: the rise of the process's
-// resident high-water mark (VmHWM) over the call, planning included, divided by N.
-// Usage: analytic_signal_memory N
+// Peak extra memory of one analytic_signal() call on a record of N samples: the rise of the
+// process's resident high-water mark (VmHWM) over the call, planning included, divided by N. Usage:
+// analytic_signal_memory N
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -41,7 +41,10 @@ int main(int argc, char** argv) {
   const auto z = damprig::reduce::analytic_signal(x);
   const long after = high_water_kib();
   const double extra_bytes = static_cast<double>(after - before) * 1024.0;
-  std::printf("{\"n\": %zu, \"extra_bytes\": %.0f, \"bytes_per_sample\": %.2f, \"check\": %g}\n", n, extra_bytes,
-              extra_bytes / static_cast<double>(n), z[n / 2].real());
+  std::printf("{\"n\": %zu, \"extra_bytes\": %.0f, \"bytes_per_sample\": %.2f, \"check\": %g}\n",
+              n,
+              extra_bytes,
+              extra_bytes / static_cast<double>(n),
+              z[n / 2].real());
   return 0;
 }

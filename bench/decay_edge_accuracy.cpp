@@ -1,8 +1,8 @@
 // Accuracy of the per-cycle estimators at a decay's edges (docs/algorithms.md): decays of known
-// zeta(A) and f_n(A) from tests/support, each analysed by analyze_free_decay with every cycle method.
-// Prints, per case and method, the error of the release time, the first cycle reported, and the
-// mean absolute relative error of zeta and f_n in the first two cycles, the interior and the last
-// three cycles. Not a speed benchmark: run it as `build/bench/decay_edge_accuracy`.
+// zeta(A) and f_n(A) from tests/support, each analysed by analyze_free_decay with every cycle
+// method. Prints, per case and method, the error of the release time, the first cycle reported, and
+// the mean absolute relative error of zeta and f_n in the first two cycles, the interior and the
+// last three cycles. Not a speed benchmark: run it as `build/bench/decay_edge_accuracy`.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -35,7 +35,8 @@ struct Errors {
   std::string text() const {
     if (count == 0) return "    -   /   -  ";
     char buffer[64];
-    std::snprintf(buffer, sizeof buffer, "%5.1f %% / %5.2f %%", 100.0 * zeta / count, 100.0 * f / count);
+    std::snprintf(
+        buffer, sizeof buffer, "%5.1f %% / %5.2f %%", 100.0 * zeta / count, 100.0 * f / count);
     return buffer;
   }
 };
@@ -54,8 +55,14 @@ void report(const char* case_name, const KnownDecay& d, const Method& m) {
     const double ez = std::abs(c.damping_ratio / d.damping_ratio(c.amplitude) - 1.0);
     const double ef = std::abs(c.natural_frequency_hz / d.natural_frequency_hz(c.amplitude) - 1.0);
     if (std::getenv("DUMP") != nullptr && std::string(std::getenv("DUMP")) == m.name)
-      std::printf("%zu %.4f A=%.4f z=%.5f zt=%.5f f=%.4f ft=%.4f\n", c.cycle, c.time_s, c.amplitude, c.damping_ratio,
-                  d.damping_ratio(c.amplitude), c.natural_frequency_hz, d.natural_frequency_hz(c.amplitude));
+      std::printf("%zu %.4f A=%.4f z=%.5f zt=%.5f f=%.4f ft=%.4f\n",
+                  c.cycle,
+                  c.time_s,
+                  c.amplitude,
+                  c.damping_ratio,
+                  d.damping_ratio(c.amplitude),
+                  c.natural_frequency_hz,
+                  d.natural_frequency_hz(c.amplitude));
     if (c.cycle < 2) {
       first.add(ez, ef);
     } else if (i + 3 >= n) {
@@ -64,11 +71,19 @@ void report(const char* case_name, const KnownDecay& d, const Method& m) {
       interior.add(ez, ef);
     }
   }
-  const double first_cycle = n > 0 ? (r.per_cycle.front().time_s - d.release_time_s) / period - 0.5 : std::numeric_limits<double>::quiet_NaN();
-  const double last_amplitude = n > 0 ? r.per_cycle.back().amplitude : std::numeric_limits<double>::quiet_NaN();
-  std::printf("| %s | %s | %+.3f | %.1f | %s | %s | %s | %.3g |\n", case_name, m.name,
-              (r.start_time_s - d.release_time_s) / period, first_cycle, first.text().c_str(),
-              interior.text().c_str(), last.text().c_str(), last_amplitude);
+  const double first_cycle = n > 0 ? (r.per_cycle.front().time_s - d.release_time_s) / period - 0.5
+                                   : std::numeric_limits<double>::quiet_NaN();
+  const double last_amplitude =
+      n > 0 ? r.per_cycle.back().amplitude : std::numeric_limits<double>::quiet_NaN();
+  std::printf("| %s | %s | %+.3f | %.1f | %s | %s | %s | %.3g |\n",
+              case_name,
+              m.name,
+              (r.start_time_s - d.release_time_s) / period,
+              first_cycle,
+              first.text().c_str(),
+              interior.text().c_str(),
+              last.text().c_str(),
+              last_amplitude);
 }
 
 }  // namespace
@@ -98,8 +113,9 @@ int main() {
                                    {"high-damping zone, hold 0.2 s", zone},
                                    {"high-damping zone, no hold", zone_no_hold},
                                    {"Coulomb F/k 4e-3 + zeta 0.002", coulomb}};
-  std::printf("| case | method | release error [periods] | first point [cycle] | first two cycles: "
-              "zeta / f_n error | interior | last three | last A |\n|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| case | method | release error [periods] | first point [cycle] | first two cycles: "
+      "zeta / f_n error | interior | last three | last A |\n|---|---|---|---|---|---|---|---|\n");
   for (const Case& c : cases) {
     const KnownDecay d = damprig::testing::known_decay(c.setup);
     for (const Method& m : methods) report(c.name, d, m);

@@ -79,7 +79,8 @@ std::vector<Sphere> poured_bed() {
     out.precision(17);
     out << "x_m,y_m,z_m\n";
     for (const Sphere& s : sim.spheres()) {
-      out << s.position_m.x() << ',' << s.position_m.y() << ',' << s.position_m.z() + 0.5 * c.cavity_depth_m << '\n';
+      out << s.position_m.x() << ',' << s.position_m.y() << ','
+          << s.position_m.z() + 0.5 * c.cavity_depth_m << '\n';
     }
   }
   return poured_bed();
@@ -88,7 +89,8 @@ std::vector<Sphere> poured_bed() {
 SimulationSetup bench_setup(int threads, bool on_beam) {
   DemCase c = bed_case();
   SimulationSetup s = simulation_setup(c);
-  for (auto& p : s.planes) p.point_m.z() += 0.5 * c.cavity_depth_m;  // the file's frame: floor at z = 0
+  for (auto& p : s.planes)
+    p.point_m.z() += 0.5 * c.cavity_depth_m;  // the file's frame: floor at z = 0
   s.threads = threads;
   s.adaptive_threads = false;
   s.neighbour_skin_m = 0.1 * c.ball_diameter_m;
@@ -98,7 +100,8 @@ SimulationSetup bench_setup(int threads, bool on_beam) {
     s.container.stiffness_n_m = 0.0943 * std::pow(2.0 * 3.141592653589793 * 10.0, 2);
     // Released 1 mm above its static sag under the bed: the container swings at ~7 Hz with peak
     // accelerations below g, so that the bed stays seated as on the fixed-wall case.
-    const double bed_weight = 1000 * 7850.0 * 4.0 / 3.0 * 3.141592653589793 * std::pow(0.0015, 3) * 9.81;
+    const double bed_weight =
+        1000 * 7850.0 * 4.0 / 3.0 * 3.141592653589793 * std::pow(0.0015, 3) * 9.81;
     s.container.initial_displacement_m = -bed_weight / s.container.stiffness_n_m + 0.001;
   }
   return s;
@@ -108,13 +111,16 @@ void run_bench(benchmark::State& state, bool on_beam) {
   const int threads = static_cast<int>(state.range(0));
   const SimulationSetup setup = bench_setup(threads, on_beam);
   std::vector<Sphere> balls = poured_bed();
-  for (Sphere& b : balls) b.position_m.z() += setup.container.initial_displacement_m;  // seated on the floor
+  for (Sphere& b : balls)
+    b.position_m.z() += setup.container.initial_displacement_m;  // seated on the floor
   Simulation sim(setup, balls);
   sim.run(kStep, 200, 2.0);  // contact history formed
   const long steps = 2000;
   for (auto _ : state) sim.run(kStep, steps, 2.0);
-  const double particle_steps = static_cast<double>(state.iterations()) * steps * static_cast<double>(sim.spheres().size());
-  state.counters["particle_steps_per_s"] = benchmark::Counter(particle_steps, benchmark::Counter::kIsRate);
+  const double particle_steps =
+      static_cast<double>(state.iterations()) * steps * static_cast<double>(sim.spheres().size());
+  state.counters["particle_steps_per_s"] =
+      benchmark::Counter(particle_steps, benchmark::Counter::kIsRate);
   state.counters["bytes_per_particle"] = sim.memory_bytes_per_particle();
   state.counters["contacts"] = static_cast<double>(sim.contacts());
 }
@@ -124,7 +130,12 @@ void BM_BedOnBeam(benchmark::State& state) { run_bench(state, true); }
 
 }  // namespace
 
-BENCHMARK(BM_SettledBed)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_SettledBed)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(2.0);
 BENCHMARK(BM_BedOnBeam)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 
 DemCase sample_case(double decay_s) {
@@ -144,7 +155,8 @@ const BedState& ramped_sample_bed() {
       out.precision(17);
       out << "x_m,y_m,z_m\n";
       for (const Sphere& s : b.balls) {
-        out << s.position_m.x() << ',' << s.position_m.y() << ',' << s.position_m.z() - b.container_displacement_m << '\n';
+        out << s.position_m.x() << ',' << s.position_m.y() << ','
+            << s.position_m.z() - b.container_displacement_m << '\n';
       }
     }
     return b;
@@ -152,7 +164,8 @@ const BedState& ramped_sample_bed() {
   return bed;
 }
 
-// Times `run()` (one DemRunResult per iteration) in simulated seconds and particle-steps per second.
+// Times `run()` (one DemRunResult per iteration) in simulated seconds and particle-steps per
+// second.
 template <typename Run>
 DemRunResult time_runs(benchmark::State& state, const DemCase& c, const Run& run) {
   double simulated = 0.0, particle_steps = 0.0;
@@ -163,7 +176,8 @@ DemRunResult time_runs(benchmark::State& state, const DemCase& c, const Run& run
     particle_steps += static_cast<double>(r.steps) * c.count;
   }
   state.counters["simulated_s_per_s"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
-  state.counters["particle_steps_per_s"] = benchmark::Counter(particle_steps, benchmark::Counter::kIsRate);
+  state.counters["particle_steps_per_s"] =
+      benchmark::Counter(particle_steps, benchmark::Counter::kIsRate);
   state.counters["time_step_s"] = r.time_step_s;
   return r;
 }
@@ -173,7 +187,8 @@ void BM_CaseDecay(benchmark::State& state) {
   c.hold_min_s = c.hold_max_s = 0.0;  // the release and the decay only
   const BedState& bed = ramped_sample_bed();
   time_runs(state, c, [&] { return record_release(c, bed); });
-  state.counters["bytes_per_particle"] = Simulation::restore(simulation_setup(c), bed).memory_bytes_per_particle();
+  state.counters["bytes_per_particle"] =
+      Simulation::restore(simulation_setup(c), bed).memory_bytes_per_particle();
 }
 
 void BM_CaseWholeRun(benchmark::State& state) {

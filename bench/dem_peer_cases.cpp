@@ -5,9 +5,11 @@
 //                                          insertion (DIR/inserted.data, LIGGGHTS format) and the
 //                                          settled bed (DIR/settled.data)
 //   dem_peer_cases shake DIR AMPLITUDE FREQUENCY SECONDS
-//                                          the settled bed of DIR shaken along z: time averages of the
-//                                          granular temperature and the bed's height over the container
-// Steel: E = 200 GPa, nu = 0.3, 7850 kg/m^3; Hertz-Mindlin with history; e = 0.8, mu = 0.3 unless given.
+//                                          the settled bed of DIR shaken along z: time averages of
+//                                          the granular temperature and the bed's height over the
+//                                          container
+// Steel: E = 200 GPa, nu = 0.3, 7850 kg/m^3; Hertz-Mindlin with history; e = 0.8, mu = 0.3 unless
+// given.
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -38,7 +40,8 @@ void write_data(const fs::path& file, const std::vector<Sphere>& balls) {
   out << "-0.012 0.012 xlo xhi\n-0.012 0.012 ylo yhi\n-0.004 0.1 zlo zhi\n\nAtoms\n\n";
   for (std::size_t i = 0; i < balls.size(); ++i) {
     const auto& x = balls[i].position_m;
-    out << i + 1 << " 1 " << 2.0 * balls[i].radius_m << " 7850 " << x.x() << ' ' << x.y() << ' ' << x.z() << '\n';
+    out << i + 1 << " 1 " << 2.0 * balls[i].radius_m << " 7850 " << x.x() << ' ' << x.y() << ' '
+        << x.z() << '\n';
   }
 }
 
@@ -54,7 +57,9 @@ std::vector<Sphere> read_data(const fs::path& file) {
     long id = 0, type = 0;
     double diameter = 0.0, density = 0.0;
     Sphere s;
-    if (!(row >> id >> type >> diameter >> density >> s.position_m.x() >> s.position_m.y() >> s.position_m.z())) continue;
+    if (!(row >> id >> type >> diameter >> density >> s.position_m.x() >> s.position_m.y() >>
+          s.position_m.z()))
+      continue;
     s.radius_m = 0.5 * diameter;
     balls.push_back(s);
   }
@@ -90,7 +95,8 @@ int impact(double speed, double restitution) {
     if (sim.contacts() > 0) contact += dt;
     if (sim.contacts() == 0 && sim.spheres()[0].velocity_m_s.z() > 0.0) break;
   }
-  std::cout << "{\"speed_m_s\": " << speed << ", \"restitution\": " << sim.spheres()[0].velocity_m_s.z() / speed
+  std::cout << "{\"speed_m_s\": " << speed
+            << ", \"restitution\": " << sim.spheres()[0].velocity_m_s.z() / speed
             << ", \"contact_time_s\": " << contact << "}\n";
   return 0;
 }
@@ -107,7 +113,8 @@ BedState measure(const std::vector<Sphere>& balls, double floor_z) {
   }
   BedState out;
   out.fill_height_m = 2.0 * sum / static_cast<double>(balls.size());
-  out.packing_fraction = solid / (std::numbers::pi * kCavityRadius * kCavityRadius * out.fill_height_m);
+  out.packing_fraction =
+      solid / (std::numbers::pi * kCavityRadius * kCavityRadius * out.fill_height_m);
   return out;
 }
 
@@ -130,10 +137,11 @@ int pour(int count, std::uint64_t seed, const fs::path& dir) {
   write_data(dir / "settled.data", sim.spheres());
   const BedState bed = measure(sim.spheres(), 0.0);
   const EnergyState e = sim.energy();
-  std::cout << "{\"balls\": " << count << ", \"settle_s\": " << settle_s << ", \"fill_height_m\": " << bed.fill_height_m
+  std::cout << "{\"balls\": " << count << ", \"settle_s\": " << settle_s
+            << ", \"fill_height_m\": " << bed.fill_height_m
             << ", \"packing_fraction\": " << bed.packing_fraction
-            << ", \"kinetic_energy_j\": " << e.translational_j + e.rotational_j << ", \"contacts\": " << sim.contacts()
-            << "}\n";
+            << ", \"kinetic_energy_j\": " << e.translational_j + e.rotational_j
+            << ", \"contacts\": " << sim.contacts() << "}\n";
   return 0;
 }
 
@@ -157,7 +165,8 @@ int shake(const fs::path& dir, double amplitude, double frequency, double second
     temperature += sim.granular_temperature_j();
     ++averaged;
   }
-  std::cout << "{\"amplitude_m\": " << amplitude << ", \"frequency_hz\": " << frequency << ", \"seconds\": " << seconds
+  std::cout << "{\"amplitude_m\": " << amplitude << ", \"frequency_hz\": " << frequency
+            << ", \"seconds\": " << seconds
             << ", \"granular_temperature_j\": " << temperature / static_cast<double>(averaged)
             << ", \"centre_height_m\": " << height / static_cast<double>(averaged) << "}\n";
   return 0;
@@ -170,11 +179,13 @@ int main(int argc, char** argv) {
   try {
     if (a.size() == 3 && a[0] == "impact") return impact(std::stod(a[1]), std::stod(a[2]));
     if (a.size() == 4 && a[0] == "pour") return pour(std::stoi(a[1]), std::stoull(a[2]), a[3]);
-    if (a.size() == 5 && a[0] == "shake") return shake(a[1], std::stod(a[2]), std::stod(a[3]), std::stod(a[4]));
+    if (a.size() == 5 && a[0] == "shake")
+      return shake(a[1], std::stod(a[2]), std::stod(a[3]), std::stod(a[4]));
   } catch (const std::exception& e) {
     std::cerr << "dem_peer_cases: " << e.what() << '\n';
     return 1;
   }
-  std::cerr << "usage: dem_peer_cases impact SPEED E | pour N SEED DIR | shake DIR AMPLITUDE FREQUENCY SECONDS\n";
+  std::cerr << "usage: dem_peer_cases impact SPEED E | pour N SEED DIR | shake DIR AMPLITUDE "
+               "FREQUENCY SECONDS\n";
   return 2;
 }

@@ -72,6 +72,7 @@ int main() {
     std::printf("cache-line round trip: needs two hardware threads\n");
     return 0;
   }
-  std::printf("cache-line round trip between two threads: %.0f ns\n", cache_line_round_trip_s() * 1e9);
+  std::printf("cache-line round trip between two threads: %.0f ns\n",
+              cache_line_round_trip_s() * 1e9);
   return 0;
 }

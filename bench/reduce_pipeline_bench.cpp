@@ -21,7 +21,8 @@ std::vector<double> three_tones(std::size_t n, double fs) {
   std::vector<double> x(n);
   for (std::size_t k = 0; k < n; ++k) {
     const double t = static_cast<double>(k) / fs;
-    x[k] = std::cos(2 * kPi * 10 * t) + 0.4 * std::cos(2 * kPi * 31 * t) + 0.15 * std::cos(2 * kPi * 77 * t);
+    x[k] = std::cos(2 * kPi * 10 * t) + 0.4 * std::cos(2 * kPi * 31 * t) +
+           0.15 * std::cos(2 * kPi * 77 * t);
   }
   return x;
 }
@@ -35,10 +36,12 @@ std::vector<double> rig_decay(double fs, double duration_s) {
   for (std::size_t k = 0; k < n; ++k) {
     const double t = static_cast<double>(k) / fs;
     const double after = std::max(0.0, t - 1.0);
-    const double decay = t < 1.0 ? 2e-3
-                                 : 2e-3 * std::exp(-zeta * wn * after) *
-                                       (std::cos(wd * after) + zeta * wn / wd * std::sin(wd * after));
-    x[k] = decay + 4e-5 * std::cos(2 * kPi * 5 * t) + 1.5e-5 * std::cos(2 * kPi * 10 * t) + noise(generator);
+    const double decay = t < 1.0
+                             ? 2e-3
+                             : 2e-3 * std::exp(-zeta * wn * after) *
+                                   (std::cos(wd * after) + zeta * wn / wd * std::sin(wd * after));
+    x[k] = decay + 4e-5 * std::cos(2 * kPi * 5 * t) + 1.5e-5 * std::cos(2 * kPi * 10 * t) +
+           noise(generator);
   }
   return x;
 }

@@ -1,6 +1,6 @@
 // Reduction of 48 recordings of 10 s at 5 kHz with 2 channels (strain, tacho), on 1 and 2 threads.
-// The recordings are synthesised once into a temporary folder (not timed); the timing covers reading
-// the HDF5 files, checksums, segmentation and the analysis of every decay.
+// The recordings are synthesised once into a temporary folder (not timed); the timing covers
+// reading the HDF5 files, checksums, segmentation and the analysis of every decay.
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
@@ -31,7 +31,8 @@ const Setup& setup() {
       run.test.releases = 2;
       run.test.seed = static_cast<std::uint64_t>(100 + i);
       const fs::path file = dir / ("rec" + std::to_string(i) + ".h5");
-      if (!fs::exists(file)) write_recording(file, synthesize_recording(virtual_campaign.beam, run.pd, run.test));
+      if (!fs::exists(file))
+        write_recording(file, synthesize_recording(virtual_campaign.beam, run.pd, run.test));
       out.campaign.recordings.push_back({file, ""});
     }
     out.settings.gain_m_per_v = virtual_campaign.calibration_gain_m_per_v;
@@ -51,6 +52,11 @@ void BM_Reduce48Recordings(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_Reduce48Recordings)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK(BM_Reduce48Recordings)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
 
 BENCHMARK_MAIN();

@@ -26,14 +26,16 @@ int run_beam(const BeamOptions& options) {
                            {"modal_stiffness_n_m", s.modal_stiffness_n_m},
                            {"southwell_coefficient", southwell}};
   if (options.json) {
-    report["provenance"] = provenance("beam", {options.input}, {{"rotation_speed_rev_s", options.rotation_speed_rev_s}});
+    report["provenance"] = provenance(
+        "beam", {options.input}, {{"rotation_speed_rev_s", options.rotation_speed_rev_s}});
     std::cout << report.dump(2) << '\n';
   } else {
     std::cout << "damprig beam: " << options.input << " at " << s.rotation_speed_rev_s << " rev/s\n"
               << "  first flapwise frequency  " << s.natural_frequency_hz << " Hz\n"
               << "  strain-to-tip ratio       " << s.strain_to_tip_ratio << "\n"
               << "  static tip offset         " << s.static_tip_offset_m << " m\n"
-              << "  Southwell coefficient     " << southwell << " (f^2 = f0^2 + S Omega^2, Hz and rev/s)\n";
+              << "  Southwell coefficient     " << southwell
+              << " (f^2 = f0^2 + S Omega^2, Hz and rev/s)\n";
   }
   return kSuccess;
 }
@@ -42,9 +44,11 @@ int run_beam(const BeamOptions& options) {
 
 void register_beam_command(CLI::App& app, int& exit_code) {
   auto options = std::make_shared<BeamOptions>();
-  CLI::App* beam = app.add_subcommand("beam", "Rotating-beam model: frequency [Hz], rotation correction, gravity sag [m]");
+  CLI::App* beam = app.add_subcommand(
+      "beam", "Rotating-beam model: frequency [Hz], rotation correction, gravity sag [m]");
   beam->add_option("BEAM", options->input, "BEAM.toml (SI units)")->required();
-  beam->add_option("--rotation-speed-rev-s", options->rotation_speed_rev_s, "Rotation speed [rev/s]")
+  beam->add_option(
+          "--rotation-speed-rev-s", options->rotation_speed_rev_s, "Rotation speed [rev/s]")
       ->check(finite_number_from(0.0, "rev/s"))
       ->capture_default_str();
   beam->add_flag("--json", options->json, "Print the result as JSON");

@@ -33,10 +33,10 @@ int run_calibrate(const CalibrateOptions& options) {
   if (options.json) {
     std::cout << report.dump(2) << '\n';
   } else {
-    std::cout << "damprig calibrate static: " << options.input << "\n  gain " << c.gain_m_per_v << " m/V (+- "
-              << c.gain_standard_error_m_per_v << "), offset " << c.offset_m << " m, R^2 " << c.r_squared
-              << ", hysteresis " << 100.0 * c.hysteresis_fraction << " % of full scale\n  written to " << options.output
-              << "\n";
+    std::cout << "damprig calibrate static: " << options.input << "\n  gain " << c.gain_m_per_v
+              << " m/V (+- " << c.gain_standard_error_m_per_v << "), offset " << c.offset_m
+              << " m, R^2 " << c.r_squared << ", hysteresis " << 100.0 * c.hysteresis_fraction
+              << " % of full scale\n  written to " << options.output << "\n";
   }
   return kSuccess;
 }
@@ -47,10 +47,16 @@ void register_calibrate_command(CLI::App& app, int& exit_code) {
   auto options = std::make_shared<CalibrateOptions>();
   CLI::App* calibrate = app.add_subcommand("calibrate", "Strain-gauge calibration");
   calibrate->require_subcommand(1);
-  CLI::App* statics = calibrate->add_subcommand(
-      "static", "Static calibration: CAL.csv with columns tip_displacement_m [m], bridge_voltage_v [V], in the order measured");
+  CLI::App* statics =
+      calibrate->add_subcommand("static",
+                                "Static calibration: CAL.csv with columns tip_displacement_m [m], "
+                                "bridge_voltage_v [V], in the order measured");
   statics->add_option("CAL", options->input, "Calibration points (CSV)")->required();
-  statics->add_option("-o,--output", options->output, "CAL.json: gain_m_per_v [m/V], offset_m [m], r_squared, ...")->required();
+  statics
+      ->add_option("-o,--output",
+                   options->output,
+                   "CAL.json: gain_m_per_v [m/V], offset_m [m], r_squared, ...")
+      ->required();
   statics->add_flag("--json", options->json, "Print the result as JSON");
   statics->callback([options, &exit_code] {
     refuse_output_over_inputs({options->output}, {options->input});

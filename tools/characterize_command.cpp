@@ -1,4 +1,5 @@
-// damprig characterize CAMPAIGN.toml -o SYSTEM.h5: beam plus empty container against rotation speed.
+// damprig characterize CAMPAIGN.toml -o SYSTEM.h5: beam plus empty container against rotation
+// speed.
 #include <iostream>
 #include <memory>
 #include <thread>
@@ -32,7 +33,8 @@ int run_characterize(const CharacterizeOptions& options) {
   {
     std::string missing;
     for (const auto& entry : campaign.recordings) {
-      if (!std::filesystem::exists(entry.file)) missing += (missing.empty() ? "" : ", ") + entry.file.string();
+      if (!std::filesystem::exists(entry.file))
+        missing += (missing.empty() ? "" : ", ") + entry.file.string();
     }
     if (!missing.empty()) throw Error(options.input + ": recording(s) not found: " + missing);
   }
@@ -46,15 +48,20 @@ int run_characterize(const CharacterizeOptions& options) {
   rig::Campaign references = campaign;
   references.recordings.clear();
   for (const auto& entry : campaign.recordings) {
-    const auto name = entry.configuration.empty() ? entry.file.filename().string() : entry.configuration;
+    const auto name =
+        entry.configuration.empty() ? entry.file.filename().string() : entry.configuration;
     if (name.find("empty") != std::string::npos) references.recordings.push_back(entry);
   }
-  if (references.recordings.empty()) throw Error(options.input + ": no empty-container recordings in the campaign");
+  if (references.recordings.empty())
+    throw Error(options.input + ": no empty-container recordings in the campaign");
   if (references.recordings.size() < campaign.recordings.size()) {
-    std::cerr << "damprig characterize: " << campaign.recordings.size() - references.recordings.size()
-              << " recording(s) with balls not used (the system is characterised from the empty-container runs)\n";
+    std::cerr << "damprig characterize: "
+              << campaign.recordings.size() - references.recordings.size()
+              << " recording(s) with balls not used (the system is characterised from the "
+                 "empty-container runs)\n";
   }
-  const auto reductions = rig::reduce_campaign(references, settings, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  const auto reductions = rig::reduce_campaign(
+      references, settings, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   int failed = 0;
   for (const auto& r : reductions) {
     if (!r.error.empty()) {
@@ -65,14 +72,15 @@ int run_characterize(const CharacterizeOptions& options) {
   const rig::SystemCharacterization system = rig::characterize_system(reductions, *settings.beam);
   // Without a Southwell fit there is no system to write: an existing SYSTEM.h5 stays as it was.
   if (system.status != "ok") {
-    std::cerr << "damprig characterize: error: " << options.input << ": " << system.status << " (found "
-              << system.points.size() << "); " << options.output << " not written\n";
+    std::cerr << "damprig characterize: error: " << options.input << ": " << system.status
+              << " (found " << system.points.size() << "); " << options.output << " not written\n";
     return failed > 0 ? kBadInput : kNumericalFailure;
   }
-  rig::Metadata meta{{"command", std::string("characterize")},
-                     {"input_0_path", options.input},
-                     {"input_0_sha256", damprig::sha256_file(options.input)},
-                     {"method", std::string("equivalent mass from the beam model's modal mass (unit tip)")}};
+  rig::Metadata meta{
+      {"command", std::string("characterize")},
+      {"input_0_path", options.input},
+      {"input_0_sha256", damprig::sha256_file(options.input)},
+      {"method", std::string("equivalent mass from the beam model's modal mass (unit tip)")}};
   rig::write_system(options.output, system, meta);
   nlohmann::json points = nlohmann::json::array();
   for (const auto& p : system.points) {
@@ -93,10 +101,11 @@ int run_characterize(const CharacterizeOptions& options) {
   if (options.json) {
     std::cout << report.dump(2) << '\n';
   } else {
-    std::cout << "damprig characterize: " << system.points.size() << " rotation speeds; f0 = "
-              << system.natural_frequency_at_rest_hz << " Hz, Southwell S = " << system.southwell_coefficient << " +- "
-              << system.southwell_standard_error << " (beam model " << system.model_southwell_coefficient << "); "
-              << options.output << "\n";
+    std::cout << "damprig characterize: " << system.points.size()
+              << " rotation speeds; f0 = " << system.natural_frequency_at_rest_hz
+              << " Hz, Southwell S = " << system.southwell_coefficient << " +- "
+              << system.southwell_standard_error << " (beam model "
+              << system.model_southwell_coefficient << "); " << options.output << "\n";
   }
   if (failed > 0) return kBadInput;
   return system.status == "ok" ? kSuccess : kNumericalFailure;
@@ -106,9 +115,11 @@ int run_characterize(const CharacterizeOptions& options) {
 
 void register_characterize_command(CLI::App& app, int& exit_code) {
   auto options = std::make_shared<CharacterizeOptions>();
-  CLI::App* command = app.add_subcommand(
-      "characterize", "Beam plus empty container: f_n [Hz], zeta, m_e [kg], k_e [N/m], c_e [N s/m] against Omega, Southwell fit");
-  command->add_option("CAMPAIGN", options->input, "CAMPAIGN.toml with empty-container runs")->required();
+  CLI::App* command = app.add_subcommand("characterize",
+                                         "Beam plus empty container: f_n [Hz], zeta, m_e [kg], k_e "
+                                         "[N/m], c_e [N s/m] against Omega, Southwell fit");
+  command->add_option("CAMPAIGN", options->input, "CAMPAIGN.toml with empty-container runs")
+      ->required();
   command->add_option("-o,--output", options->output, "SYSTEM.h5")->required();
   command->add_flag("--json", options->json, "Print the result as JSON");
   command->callback([options, &exit_code] { exit_code = run_characterize(*options); });

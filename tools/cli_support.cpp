@@ -1,12 +1,12 @@
 #include "cli_support.hpp"
 
+#include <unistd.h>
+
 #include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <limits>
-
-#include <unistd.h>
 
 #include "damprig/core/error.hpp"
 #include "damprig/core/output_file.hpp"
@@ -15,12 +15,17 @@
 namespace damprig::tools {
 
 void SignalInput::add_options(CLI::App& command) {
-  command.add_option("FILE", path, "Signal file: text/CSV, optional header, time [s] in the first column")
+  command
+      .add_option(
+          "FILE", path, "Signal file: text/CSV, optional header, time [s] in the first column")
       ->required();
-  command.add_option("--column", column,
+  command.add_option("--column",
+                     column,
                      "Signal column by header name or 1-based index (default: the second column)");
-  command.add_option("--sample-rate-hz", sample_rate_hz,
-                     "Sample rate [Hz]; lets a file hold samples only (one column)")
+  command
+      .add_option("--sample-rate-hz",
+                  sample_rate_hz,
+                  "Sample rate [Hz]; lets a file hold samples only (one column)")
       ->check(finite_number_from(0.0, "Hz", true));
 }
 
@@ -47,8 +52,8 @@ std::string provenance_comment(const nlohmann::json& p) {
   std::string out = "# damprig " + p["version"].get<std::string>() + " (commit " +
                     p["commit"].get<std::string>() + ") " + p["command"].get<std::string>() + "\n";
   for (const auto& input : p["inputs"]) {
-    out += "# input " + input["path"].get<std::string>() + " sha256 " + input["sha256"].get<std::string>() +
-           "\n";
+    out += "# input " + input["path"].get<std::string>() + " sha256 " +
+           input["sha256"].get<std::string>() + "\n";
   }
   out += "# parameters " + p["parameters"].dump() + "\n";
   return out;
@@ -61,10 +66,13 @@ void refuse_output_over_inputs(const std::vector<std::string>& outputs,
     if (output.empty()) continue;
     for (const fs::path& input : inputs) {
       std::error_code error;
-      const bool same = fs::exists(output, error) && fs::exists(input, error) && fs::equivalent(output, input, error);
+      const bool same = fs::exists(output, error) && fs::exists(input, error) &&
+                        fs::equivalent(output, input, error);
       if (same || fs::weakly_canonical(output, error) == fs::weakly_canonical(input, error)) {
-        throw CLI::ValidationError("output", output + " is the input file " + input.string() +
-                                                 ": choose another output (raw recordings are never overwritten)");
+        throw CLI::ValidationError(
+            "output",
+            output + " is the input file " + input.string() +
+                ": choose another output (raw recordings are never overwritten)");
       }
     }
   }
@@ -92,15 +100,18 @@ bool writable_from(const std::filesystem::path& path) {
 void check_output_file(const std::filesystem::path& file) {
   namespace fs = std::filesystem;
   std::error_code error;
-  if (fs::is_directory(file, error)) throw Error(file.string() + ": is a folder; an output file is expected");
+  if (fs::is_directory(file, error))
+    throw Error(file.string() + ": is a folder; an output file is expected");
   const fs::path folder = file.has_parent_path() ? file.parent_path() : fs::path(".");
   if (fs::exists(folder, error) && !fs::is_directory(folder, error)) {
     throw Error(file.string() + ": " + folder.string() + " is not a folder");
   }
   // Files are written into an existing folder (the writers do not create one): refused now, not
   // after the work that the file was to hold.
-  if (!fs::exists(folder, error)) throw Error(file.string() + ": the folder " + folder.string() + " does not exist");
-  if (!writable_from(folder)) throw Error(file.string() + ": cannot write there (the folder is not writable)");
+  if (!fs::exists(folder, error))
+    throw Error(file.string() + ": the folder " + folder.string() + " does not exist");
+  if (!writable_from(folder))
+    throw Error(file.string() + ": cannot write there (the folder is not writable)");
 }
 
 void check_output_folder(const std::filesystem::path& folder) {
@@ -114,8 +125,9 @@ void check_output_folder(const std::filesystem::path& folder) {
 
 CLI::Validator finite_number(double low, double high, const std::string& unit, bool above_low) {
   const bool bounded = std::isfinite(high);
-  std::string range = bounded ? damprig::detail::message(above_low ? "above " : "from ", low, " to ", high)
-                              : damprig::detail::message(above_low ? "above " : "at least ", low);
+  std::string range =
+      bounded ? damprig::detail::message(above_low ? "above " : "from ", low, " to ", high)
+              : damprig::detail::message(above_low ? "above " : "at least ", low);
   if (!unit.empty()) range += " " + unit;
   return CLI::Validator(
       [=](std::string& text) -> std::string {
@@ -129,7 +141,8 @@ CLI::Validator finite_number(double low, double high, const std::string& unit, b
         }
         return std::string();
       },
-      "FINITE " + range, "finite number");
+      "FINITE " + range,
+      "finite number");
 }
 
 CLI::Validator finite_number_from(double low, const std::string& unit, bool above_low) {

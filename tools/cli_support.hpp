@@ -47,11 +47,14 @@ std::string provenance_comment(const nlohmann::json& provenance);
 void refuse_output_over_inputs(const std::vector<std::string>& outputs,
                                const std::vector<std::filesystem::path>& inputs);
 
-// A number option's check: finite and within [low, high] (above `low` when `above_low`), the message
-// naming the range and the unit. CLI11's own number checks let NaN through (a NaN speed reached
-// the beam model's eigenproblem, a NaN window an internal check) and printed an open bound as
-// 1.8e308 written out in full.
-CLI::Validator finite_number(double low, double high, const std::string& unit, bool above_low = false);
+// A number option's check: finite and within [low, high] (above `low` when `above_low`), the
+// message naming the range and the unit. CLI11's own number checks let NaN through (a NaN speed
+// reached the beam model's eigenproblem, a NaN window an internal check) and printed an open bound
+// as 1.8e308 written out in full.
+CLI::Validator finite_number(double low,
+                             double high,
+                             const std::string& unit,
+                             bool above_low = false);
 // The same from `low` up: a finite number >= low (> low when `above_low`).
 CLI::Validator finite_number_from(double low, const std::string& unit, bool above_low = false);
 

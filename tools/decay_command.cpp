@@ -1,7 +1,7 @@
 // damprig decay FILE: natural frequency and damping of one free decay.
 #include <iomanip>
-#include <map>
 #include <iostream>
+#include <map>
 #include <memory>
 
 #include "cli_support.hpp"
@@ -46,15 +46,17 @@ void print_summary(const reduce::FreeDecayResult& r, const std::string& path) {
   std::cout << "  status                " << reduce::to_string(r.status);
   if (!r.message.empty()) std::cout << " (" << r.message << ")";
   std::cout << "\n";
-  if (r.status != reduce::DecayStatus::kOk && r.status != reduce::DecayStatus::kFitNotConverged) return;
+  if (r.status != reduce::DecayStatus::kOk && r.status != reduce::DecayStatus::kFitNotConverged)
+    return;
   std::cout << std::setprecision(5);
   std::cout << "  decay                 " << r.start_time_s << " s to " << r.end_time_s << " s, "
             << r.cycles << " cycles\n";
   std::cout << "  natural frequency     " << r.natural_frequency_hz << " Hz (least squares), "
             << r.natural_frequency_hz_logdec << " Hz (peaks), " << r.natural_frequency_hz_freevib
             << " Hz (FREEVIB)\n";
-  std::cout << "  damping ratio         " << r.damping_ratio << " (least squares), " << r.damping_ratio_logdec
-            << " (log decrement), " << r.damping_ratio_freevib << " (FREEVIB)\n";
+  std::cout << "  damping ratio         " << r.damping_ratio << " (least squares), "
+            << r.damping_ratio_logdec << " (log decrement), " << r.damping_ratio_freevib
+            << " (FREEVIB)\n";
   if (!r.line_frequency_hz.empty()) {
     std::cout << "  rotation lines [Hz]  ";
     for (double f : r.line_frequency_hz) std::cout << ' ' << f;
@@ -64,10 +66,11 @@ void print_summary(const reduce::FreeDecayResult& r, const std::string& path) {
 
 int run_decay(const DecayCommandOptions& options) {
   const reduce::SampledSignal signal = options.input.load();
-  const reduce::FreeDecayResult r =
-      reduce::analyze_free_decay(signal.samples, signal.sample_rate_hz, signal.start_time_s, options.analysis);
+  const reduce::FreeDecayResult r = reduce::analyze_free_decay(
+      signal.samples, signal.sample_rate_hz, signal.start_time_s, options.analysis);
   const auto& a = options.analysis;
-  const auto meta = provenance("decay", {options.input.path},
+  const auto meta = provenance("decay",
+                               {options.input.path},
                                {{"column", signal.name},
                                 {"sample_rate_hz", signal.sample_rate_hz},
                                 {"rotation_speed_rev_s", a.rotation_speed_rev_s},
@@ -77,14 +80,16 @@ int run_decay(const DecayCommandOptions& options) {
                                 {"max_frequency_hz", a.max_frequency_hz},
                                 {"trim_cycles", a.trim_cycles},
                                 {"window_cycles", a.window_cycles}});
-  const bool usable = r.status == reduce::DecayStatus::kOk || r.status == reduce::DecayStatus::kFitNotConverged;
+  const bool usable =
+      r.status == reduce::DecayStatus::kOk || r.status == reduce::DecayStatus::kFitNotConverged;
   if (!options.curves.empty() && usable) {
     write_output(options.curves, [&](std::ostream& out) {
       out << provenance_comment(meta);
       out << "t,cycle,amplitude,natural_frequency_hz,damping_ratio\n";
       for (const auto& c : r.per_cycle) {
         out << format_number(c.time_s) << ',' << c.cycle << ',' << format_number(c.amplitude) << ','
-            << format_number(c.natural_frequency_hz) << ',' << format_number(c.damping_ratio) << '\n';
+            << format_number(c.natural_frequency_hz) << ',' << format_number(c.damping_ratio)
+            << '\n';
       }
     });
   }
@@ -103,51 +108,76 @@ int run_decay(const DecayCommandOptions& options) {
 void register_decay_command(CLI::App& app, int& exit_code) {
   auto options = std::make_shared<DecayCommandOptions>();
   CLI::App* command = app.add_subcommand(
-      "decay", "Free-decay analysis: start and end, natural frequency [Hz] and damping ratio [-] by least "
-               "squares, log decrement and FREEVIB, per-cycle backbone and damping curve");
+      "decay",
+      "Free-decay analysis: start and end, natural frequency [Hz] and damping ratio [-] by least "
+      "squares, log decrement and FREEVIB, per-cycle backbone and damping curve");
   options->input.add_options(*command);
   auto& a = options->analysis;
-  command->add_option("--rotation-speed-rev-s", a.rotation_speed_rev_s,
-                      "Rotation speed [rev/s]; removes rotation orders 1..k before the analysis")
+  command
+      ->add_option("--rotation-speed-rev-s",
+                   a.rotation_speed_rev_s,
+                   "Rotation speed [rev/s]; removes rotation orders 1..k before the analysis")
       ->check(finite_number_from(0.0, "rev/s"));
   command->add_option("--rotation-orders", a.rotation_orders, "Rotation orders removed (k)")
       ->capture_default_str()
       ->check(CLI::Range(1, 20));
-  command->add_option("--noise-floor-factor", a.noise_floor_factor,
-                      "The decay ends below this multiple of the noise floor")
+  command
+      ->add_option("--noise-floor-factor",
+                   a.noise_floor_factor,
+                   "The decay ends below this multiple of the noise floor")
       ->capture_default_str()
       ->check(finite_number(1.0, 1000.0, ""));
-  command->add_option("--min-frequency-hz", a.min_frequency_hz, "Lower edge of the search for f_n [Hz]")
+  command
+      ->add_option(
+          "--min-frequency-hz", a.min_frequency_hz, "Lower edge of the search for f_n [Hz]")
       ->check(finite_number_from(0.0, "Hz"));
-  command->add_option("--max-frequency-hz", a.max_frequency_hz, "Upper edge of the search for f_n [Hz]")
+  command
+      ->add_option(
+          "--max-frequency-hz", a.max_frequency_hz, "Upper edge of the search for f_n [Hz]")
       ->check(finite_number_from(0.0, "Hz"));
-  command->add_option("--window-cycles", a.window_cycles,
-                      "Per-cycle curves: length of the local damped-sinusoid fit window [periods]")
+  command
+      ->add_option("--window-cycles",
+                   a.window_cycles,
+                   "Per-cycle curves: length of the local damped-sinusoid fit window [periods]")
       ->capture_default_str()
       ->check(finite_number(0.5, 10.0, "periods"));
-  const std::map<std::string, reduce::CycleMethod> methods = {{"local-fit", reduce::CycleMethod::kLocalFit},
-                                                              {"crests", reduce::CycleMethod::kCrests},
-                                                              {"freevib", reduce::CycleMethod::kFreevib}};
-  command->add_option("--cycle-method", a.cycle_method, "Estimator of the per-cycle curves (docs/algorithms.md)")
+  const std::map<std::string, reduce::CycleMethod> methods = {
+      {"local-fit", reduce::CycleMethod::kLocalFit},
+      {"crests", reduce::CycleMethod::kCrests},
+      {"freevib", reduce::CycleMethod::kFreevib}};
+  command
+      ->add_option("--cycle-method",
+                   a.cycle_method,
+                   "Estimator of the per-cycle curves (docs/algorithms.md)")
       ->transform(CLI::CheckedTransformer(methods, CLI::ignore_case))
       ->default_str("local-fit");
   const std::map<std::string, reduce::SignalQuantity> quantities = {
       {"displacement", reduce::SignalQuantity::kDisplacement},
       {"velocity", reduce::SignalQuantity::kVelocity},
       {"acceleration", reduce::SignalQuantity::kAcceleration}};
-  command->add_option("--quantity", a.quantity,
-                      "What the signal measures; the analysed mode is the dominant one of the displacement")
+  command
+      ->add_option(
+          "--quantity",
+          a.quantity,
+          "What the signal measures; the analysed mode is the dominant one of the displacement")
       ->transform(CLI::CheckedTransformer(quantities, CLI::ignore_case))
       ->default_str("displacement");
   command->add_flag("--json", options->json, "Print the result as JSON");
-  command->add_option("--curves", options->curves,
-                      "Write per-cycle curves CSV: t [s], cycle (after the release, from 0), amplitude, natural_frequency_hz [Hz], damping_ratio [-]");
+  command->add_option("--curves",
+                      options->curves,
+                      "Write per-cycle curves CSV: t [s], cycle (after the release, from 0), "
+                      "amplitude, natural_frequency_hz [Hz], damping_ratio [-]");
   command->callback([options, &exit_code] {
     const auto& band = options->analysis;
-    if (band.min_frequency_hz > 0.0 && band.max_frequency_hz > 0.0 && band.min_frequency_hz >= band.max_frequency_hz) {
-      throw CLI::ValidationError("--min-frequency-hz", damprig::detail::message(
-          "the band [", band.min_frequency_hz, ", ", band.max_frequency_hz,
-          "] Hz is empty: the lower edge must be below the upper"));
+    if (band.min_frequency_hz > 0.0 && band.max_frequency_hz > 0.0 &&
+        band.min_frequency_hz >= band.max_frequency_hz) {
+      throw CLI::ValidationError(
+          "--min-frequency-hz",
+          damprig::detail::message("the band [",
+                                   band.min_frequency_hz,
+                                   ", ",
+                                   band.max_frequency_hz,
+                                   "] Hz is empty: the lower edge must be below the upper"));
     }
     refuse_output_over_inputs({options->curves}, {options->input.path});
     exit_code = run_decay(*options);

@@ -2,8 +2,8 @@
 // is written in the recording format, so that `damprig reduce` reads it unchanged, with the energy
 // bookkeeping and the particle snapshots beside it (docs/dem-case.md).
 // It can save the bed after settling or at the release and start from a saved bed.
-// damprig dem sweep SWEEP.toml -o DIR: a case (or several) over rotation speeds, one run per thread,
-// and a campaign manifest DIR/campaign.toml for `damprig reduce`. The work is in dem and
+// damprig dem sweep SWEEP.toml -o DIR: a case (or several) over rotation speeds, one run per
+// thread, and a campaign manifest DIR/campaign.toml for `damprig reduce`. The work is in dem and
 // dem_recording; this file parses, calls and prints.
 #include <unistd.h>
 
@@ -45,7 +45,8 @@ struct DemOptions {
 };
 
 // The bed file's attributes: what made it, and the case's geometry that a run from it must share.
-std::map<std::string, dem::BedAttribute> bed_attributes(const dem::DemCase& c, const std::string& case_sha256) {
+std::map<std::string, dem::BedAttribute> bed_attributes(const dem::DemCase& c,
+                                                        const std::string& case_sha256) {
   return {{"tool", std::string("damprig dem run")},
           {"version", std::string(damprig::version())},
           {"commit", std::string(damprig::git_commit())},
@@ -79,7 +80,12 @@ int run_dem(const DemOptions& options) {
     // A bed that does not fit the case is refused now, naming the bed file, not after settling.
     try {
       if (static_cast<int>(start.balls.size()) != c.count) {
-        throw Error(message("it holds ", start.balls.size(), " balls, ", options.input, " has [particles] count = ", c.count));
+        throw Error(message("it holds ",
+                            start.balls.size(),
+                            " balls, ",
+                            options.input,
+                            " has [particles] count = ",
+                            c.count));
       }
       (void)dem::Simulation::restore(dem::simulation_setup(c), start);
     } catch (const Error& e) {
@@ -89,7 +95,9 @@ int run_dem(const DemOptions& options) {
   const bool terminal = ::isatty(STDERR_FILENO) != 0;
   const auto show = [terminal](const char* phase) {
     return [terminal, phase](double fraction) {
-      if (terminal) std::cerr << "\rdamprig dem run: " << phase << " " << static_cast<int>(100.0 * fraction) << " %   " << std::flush;
+      if (terminal)
+        std::cerr << "\rdamprig dem run: " << phase << " " << static_cast<int>(100.0 * fraction)
+                  << " %   " << std::flush;
     };
   };
   const std::string case_sha256 = damprig::sha256_file(options.input);
@@ -101,9 +109,12 @@ int run_dem(const DemOptions& options) {
     start = settled.bed;
     steps += settled.steps;
     settled_measure = dem::measure_bed(c, start.balls);
-    if (!options.save_settled.empty()) dem::save_bed_state(options.save_settled, start, bed_attributes(c, case_sha256));
+    if (!options.save_settled.empty())
+      dem::save_bed_state(options.save_settled, start, bed_attributes(c, case_sha256));
   } else if (!options.save_settled.empty()) {
-    throw Error(message(options.from_bed, ": --save-settled: this bed is already ", dem::bed_stage_name(start.stage)));
+    throw Error(message(options.from_bed,
+                        ": --save-settled: this bed is already ",
+                        dem::bed_stage_name(start.stage)));
   }
   if (start.stage == dem::BedStage::kSettled) {
     const dem::BedPhase ramped = dem::ramp_bed(c, start, show("ramp"));
@@ -121,14 +132,20 @@ int run_dem(const DemOptions& options) {
   }
   r.steps += steps;
   r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  r.particle_steps_per_second = r.wall_time_s > 0.0 ? static_cast<double>(r.steps) * c.count / r.wall_time_s : 0.0;
-  const auto meta = provenance("dem run", inputs,
-                               {{"threads", options.threads}, {"vtk", options.vtk}, {"from_bed", options.from_bed},
-                                {"save_settled", options.save_settled}, {"save_release", options.save_release}});
+  r.particle_steps_per_second =
+      r.wall_time_s > 0.0 ? static_cast<double>(r.steps) * c.count / r.wall_time_s : 0.0;
+  const auto meta = provenance("dem run",
+                               inputs,
+                               {{"threads", options.threads},
+                                {"vtk", options.vtk},
+                                {"from_bed", options.from_bed},
+                                {"save_settled", options.save_settled},
+                                {"save_release", options.save_release}});
   // The ParaView files and bed first: if they cannot be written, no RUN.h5 claims a complete run.
   std::string pvd;
   if (!options.vtk.empty()) pvd = dem::write_vtk_series(options.vtk, r.snapshots).string();
-  if (!options.save_release.empty()) dem::save_bed_state(options.save_release, at_release, bed_attributes(c, case_sha256));
+  if (!options.save_release.empty())
+    dem::save_bed_state(options.save_release, at_release, bed_attributes(c, case_sha256));
   dem_recording::RunProvenance p;
   p.version = damprig::version();
   p.commit = damprig::git_commit();
@@ -162,8 +179,8 @@ int run_dem(const DemOptions& options) {
     report["provenance"] = meta;
     std::cout << report.dump(2) << '\n';
   } else {
-    std::cout << "damprig dem run: " << r.steps << " steps of " << r.time_step_s << " s, " << r.particle_steps_per_second
-              << " particle-steps/s, ";
+    std::cout << "damprig dem run: " << r.steps << " steps of " << r.time_step_s << " s, "
+              << r.particle_steps_per_second << " particle-steps/s, ";
     if (c.energy_books) {
       std::cout << "energy balance error " << r.energy_balance_error;
     } else {
@@ -181,9 +198,14 @@ int run_sweep(const DemOptions& options) {
   fs::create_directories(options.output);
   const bool terminal = ::isatty(STDERR_FILENO) != 0;
   try {
-    dem_recording::run_sweep(runs, std::max(1, options.threads), damprig::version(), damprig::git_commit(),
+    dem_recording::run_sweep(runs,
+                             std::max(1, options.threads),
+                             damprig::version(),
+                             damprig::git_commit(),
                              [terminal](std::size_t done, std::size_t total) {
-                               if (terminal) std::cerr << "\rdamprig dem sweep: " << done << " of " << total << " runs" << std::flush;
+                               if (terminal)
+                                 std::cerr << "\rdamprig dem sweep: " << done << " of " << total
+                                           << " runs" << std::flush;
                              });
   } catch (const Error& e) {
     if (terminal) std::cerr << "\n";
@@ -191,7 +213,8 @@ int run_sweep(const DemOptions& options) {
   }
   if (terminal) std::cerr << "\n";
   const fs::path manifest = dem_recording::write_campaign_manifest(sweep, runs, options.output);
-  nlohmann::json report = {{"runs", runs.size()}, {"manifest", manifest.string()}, {"threads", options.threads}};
+  nlohmann::json report = {
+      {"runs", runs.size()}, {"manifest", manifest.string()}, {"threads", options.threads}};
   if (options.json) {
     std::cout << report.dump(2) << '\n';
   } else {
@@ -204,48 +227,74 @@ int run_sweep(const DemOptions& options) {
 
 void register_dem_command(CLI::App& app, int& exit_code) {
   auto options = std::make_shared<DemOptions>();
-  CLI::App* dem = app.add_subcommand("dem", "The bundled discrete-element model of the particle damper");
+  CLI::App* dem =
+      app.add_subcommand("dem", "The bundled discrete-element model of the particle damper");
   dem->require_subcommand(1);
-  CLI::App* run = dem->add_subcommand("run", "Settle, hold, release and record the free decay (docs/dem-case.md)");
+  CLI::App* run = dem->add_subcommand(
+      "run", "Settle, hold, release and record the free decay (docs/dem-case.md)");
   run->add_option("CASE", options->input, "CASE.toml")->required();
-  run->add_option("-o,--output", options->output,
+  run->add_option("-o,--output",
+                  options->output,
                   "RUN.h5 (recording format: tip_displacement [m], speed [rev/s], energies [J]; "
                   "dem/energy and dem/particles [SI units])")
       ->required();
-  run->add_option("--vtk", options->vtk, "Folder for ParaView snapshots (.vtp per snapshot and a .pvd series)");
-  run->add_option("--threads", options->threads, "OpenMP threads (the result does not depend on them)")
+  run->add_option(
+      "--vtk", options->vtk, "Folder for ParaView snapshots (.vtp per snapshot and a .pvd series)");
+  run->add_option(
+         "--threads", options->threads, "OpenMP threads (the result does not depend on them)")
       ->check(CLI::Range(1, 256));
-  run->add_option("--save-settled", options->save_settled,
-                  "BED.h5: save the bed once it has settled (balls, contact histories; docs/dem-case.md, Bed files)");
-  run->add_option("--save-release", options->save_release, "BED.h5: save the bed at the instant before the release");
-  run->add_option("--from-bed", options->from_bed,
-                  "BED.h5: start from a saved bed (settled: ramp, hold and decay; at release: the decay) with the "
+  run->add_option("--save-settled",
+                  options->save_settled,
+                  "BED.h5: save the bed once it has settled (balls, contact histories; "
+                  "docs/dem-case.md, Bed files)");
+  run->add_option("--save-release",
+                  options->save_release,
+                  "BED.h5: save the bed at the instant before the release");
+  run->add_option("--from-bed",
+                  options->from_bed,
+                  "BED.h5: start from a saved bed (settled: ramp, hold and decay; at release: the "
+                  "decay) with the "
                   "case's contact parameters and beam")
       ->check(CLI::ExistingFile);
-  run->add_flag("--json", options->json, "Print steps, time step, speed and energy balance as JSON");
+  run->add_flag(
+      "--json", options->json, "Print steps, time step, speed and energy balance as JSON");
   run->callback([options, &exit_code] {
-    refuse_output_over_inputs({options->output, options->save_settled, options->save_release, options->vtk},
-                              {options->input, options->from_bed});
+    refuse_output_over_inputs(
+        {options->output, options->save_settled, options->save_release, options->vtk},
+        {options->input, options->from_bed});
     // Two outputs in one file: the later would overwrite the earlier.
     const std::vector<std::pair<const char*, std::string>> outputs = {
-        {"-o", options->output}, {"--save-settled", options->save_settled}, {"--save-release", options->save_release}};
+        {"-o", options->output},
+        {"--save-settled", options->save_settled},
+        {"--save-release", options->save_release}};
     for (std::size_t a = 0; a < outputs.size(); ++a) {
       for (std::size_t b = a + 1; b < outputs.size(); ++b) {
         if (outputs[a].second.empty() || outputs[b].second.empty()) continue;
         std::error_code ignored;
-        if (fs::weakly_canonical(outputs[a].second, ignored) == fs::weakly_canonical(outputs[b].second, ignored)) {
-          throw CLI::ValidationError(outputs[b].first, outputs[b].second + " is also the file of " + outputs[a].first +
-                                                           ": each output needs its own file");
+        if (fs::weakly_canonical(outputs[a].second, ignored) ==
+            fs::weakly_canonical(outputs[b].second, ignored)) {
+          throw CLI::ValidationError(outputs[b].first,
+                                     outputs[b].second + " is also the file of " +
+                                         outputs[a].first + ": each output needs its own file");
         }
       }
     }
     exit_code = run_dem(*options);
   });
 
-  CLI::App* sweep = dem->add_subcommand("sweep", "Run cases over rotation speeds and write a campaign manifest");
-  sweep->add_option("SWEEP", options->input, "SWEEP.toml: cases, rotation_speeds_rev_s [rev/s] (docs/dem-case.md)")->required();
-  sweep->add_option("-o,--output", options->output, "Folder for the runs (RUN.h5 each) and campaign.toml")->required();
-  sweep->add_option("--threads", options->threads, "Runs in parallel (one run per thread)")->check(CLI::Range(1, 256));
+  CLI::App* sweep =
+      dem->add_subcommand("sweep", "Run cases over rotation speeds and write a campaign manifest");
+  sweep
+      ->add_option("SWEEP",
+                   options->input,
+                   "SWEEP.toml: cases, rotation_speeds_rev_s [rev/s] (docs/dem-case.md)")
+      ->required();
+  sweep
+      ->add_option(
+          "-o,--output", options->output, "Folder for the runs (RUN.h5 each) and campaign.toml")
+      ->required();
+  sweep->add_option("--threads", options->threads, "Runs in parallel (one run per thread)")
+      ->check(CLI::Range(1, 256));
   sweep->add_flag("--json", options->json, "Print the number of runs and the manifest as JSON");
   sweep->callback([options, &exit_code] { exit_code = run_sweep(*options); });
   register_dem_fit_commands(*dem, exit_code);

@@ -10,8 +10,8 @@
 #include <iostream>
 #include <memory>
 #include <mutex>
-#include <optional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "cli_support.hpp"
@@ -38,13 +38,16 @@ struct FitOptions {
   int threads = 1;
 };
 
-nlohmann::json finite_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+nlohmann::json finite_or_null(double x) {
+  return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
+}
 
 int run_fit(const FitOptions& options) {
   // Under mpirun every rank reads the same files; rank 0 fits, the others run its simulations.
   std::unique_ptr<MpiRuns> mpi;
   if (started_by_mpirun()) mpi = std::make_unique<MpiRuns>();
-  const dem_fit::FitConfig config = dem_fit::read_fit_config(options.input, options.results, options.system);
+  const dem_fit::FitConfig config =
+      dem_fit::read_fit_config(options.input, options.results, options.system);
   if (mpi && mpi->rank() != 0) {
     const std::vector<dem_fit::PreparedTarget> targets = dem_fit::prepare_targets(config);
     const dem_fit::TrialSimulator simulator(config, targets, dem_fit::reduction_settings(config));
@@ -69,11 +72,13 @@ int run_fit(const FitOptions& options) {
       std::lock_guard<std::mutex> lock(print);
       std::ostringstream line;
       line << "\rdamprig dem fit: " << p.phase;
-      if (p.phase == "solve" || p.phase == "uncertainty") line << " iteration " << p.iteration << ", cost " << std::setprecision(4) << p.cost;
+      if (p.phase == "solve" || p.phase == "uncertainty")
+        line << " iteration " << p.iteration << ", cost " << std::setprecision(4) << p.cost;
       line << " [";
-      for (std::size_t k = 0; k < p.parameters.size(); ++k) line << (k ? " " : "") << std::setprecision(4) << p.parameters[k];
-      line << "], " << p.simulations_done << " runs done, " << p.simulations_running << " running, " << std::fixed
-           << std::setprecision(0) << p.elapsed_s << " s   ";
+      for (std::size_t k = 0; k < p.parameters.size(); ++k)
+        line << (k ? " " : "") << std::setprecision(4) << p.parameters[k];
+      line << "], " << p.simulations_done << " runs done, " << p.simulations_running << " running, "
+           << std::fixed << std::setprecision(0) << p.elapsed_s << " s   ";
       std::cerr << line.str() << std::flush;
     };
   }
@@ -86,10 +91,12 @@ int run_fit(const FitOptions& options) {
   if (options.json) {
     nlohmann::json parameters = nlohmann::json::object();
     for (std::size_t k = 0; k < r.names.size(); ++k) {
-      parameters[r.names[k]] = {{"value", r.values[k]}, {"std_error", finite_or_null(r.std_errors[k])}};
+      parameters[r.names[k]] = {{"value", r.values[k]},
+                                {"std_error", finite_or_null(r.std_errors[k])}};
       if (!r.seed_scatter.empty()) {
         parameters[r.names[k]]["seed_scatter"] = r.seed_scatter[k];
-        parameters[r.names[k]]["uncertainty"] = finite_or_null(std::hypot(r.std_errors[k], r.seed_scatter[k]));
+        parameters[r.names[k]]["uncertainty"] =
+            finite_or_null(std::hypot(r.std_errors[k], r.seed_scatter[k]));
       }
     }
     const nlohmann::json report = {{"status", r.status},
@@ -106,12 +113,14 @@ int run_fit(const FitOptions& options) {
                                    {"output", options.output}};
     std::cout << report.dump(2) << "\n";
   } else {
-    std::cout << "damprig dem fit: " << r.status << " after " << r.iterations << " iterations, cost " << r.cost
-              << " (reduced chi-square " << r.reduced_chi_square << "), " << r.simulations.size() << " simulations ("
-              << ran << " run), " << std::fixed << std::setprecision(1) << r.wall_time_s << " s\n"
+    std::cout << "damprig dem fit: " << r.status << " after " << r.iterations
+              << " iterations, cost " << r.cost << " (reduced chi-square " << r.reduced_chi_square
+              << "), " << r.simulations.size() << " simulations (" << ran << " run), " << std::fixed
+              << std::setprecision(1) << r.wall_time_s << " s\n"
               << std::defaultfloat << std::setprecision(4);
     if (!r.consistent_with_noise) {
-      std::cout << "  warning: the misfit is larger than the noise explains (a local minimum, or the model misses the "
+      std::cout << "  warning: the misfit is larger than the noise explains (a local minimum, or "
+                   "the model misses the "
                    "data); the errors below say little\n";
     }
     std::cout << "  singular values of the whitened Jacobian:";
@@ -122,8 +131,8 @@ int run_fit(const FitOptions& options) {
       if (r.seed_scatter.empty()) {
         std::cout << " +- " << r.std_errors[k] << " (standard error)";
       } else {
-        std::cout << " +- " << std::hypot(r.std_errors[k], r.seed_scatter[k]) << " (standard error " << r.std_errors[k]
-                  << ", seed scatter " << r.seed_scatter[k] << ")";
+        std::cout << " +- " << std::hypot(r.std_errors[k], r.seed_scatter[k]) << " (standard error "
+                  << r.std_errors[k] << ", seed scatter " << r.seed_scatter[k] << ")";
       }
       std::cout << "\n";
     }
@@ -145,29 +154,43 @@ int run_predict(const FitOptions& options) {
   auto runs = dem_recording::sweep_runs(sweep, options.output);
   for (auto& run : runs) {
     // The beam at each speed from the system characterisation when given: no number typed twice.
-    if (system) dem_fit::apply_system_beam(run.c, *system, options.system + " for " + run.c.source.string());
+    if (system)
+      dem_fit::apply_system_beam(run.c, *system, options.system + " for " + run.c.source.string());
     const dem::DemCase base = run.c;
     for (const auto& [key, value] : fitted) dem_fit::apply_parameter(run.c, key, value, base);
     try {
       dem::validate_dem_case(run.c);
     } catch (const Error& e) {
-      throw Error(message(options.input, ": the fitted parameters do not fit ", run.c.source.string(), ": ", e.what()));
+      throw Error(message(options.input,
+                          ": the fitted parameters do not fit ",
+                          run.c.source.string(),
+                          ": ",
+                          e.what()));
     }
   }
   fs::create_directories(options.output);
   const bool terminal = ::isatty(STDERR_FILENO) != 0;
-  dem_recording::run_sweep(runs, std::max(1, options.threads), damprig::version(), damprig::git_commit(),
+  dem_recording::run_sweep(runs,
+                           std::max(1, options.threads),
+                           damprig::version(),
+                           damprig::git_commit(),
                            [terminal](std::size_t done, std::size_t total) {
-                             if (terminal) std::cerr << "\rdamprig dem predict: " << done << " of " << total << " runs" << std::flush;
+                             if (terminal)
+                               std::cerr << "\rdamprig dem predict: " << done << " of " << total
+                                         << " runs" << std::flush;
                            });
   if (terminal) std::cerr << "\n";
   const fs::path manifest = dem_recording::write_campaign_manifest(sweep, runs, options.output);
   if (options.json) {
     nlohmann::json keys = nlohmann::json::object();
     for (const auto& [key, value] : fitted) keys[key] = value;
-    std::cout << nlohmann::json({{"runs", runs.size()}, {"manifest", manifest.string()}, {"parameters", keys}}).dump(2) << "\n";
+    std::cout << nlohmann::json(
+                     {{"runs", runs.size()}, {"manifest", manifest.string()}, {"parameters", keys}})
+                     .dump(2)
+              << "\n";
   } else {
-    std::cout << "damprig dem predict: " << runs.size() << " runs with the fitted parameters; " << manifest.string() << "\n";
+    std::cout << "damprig dem predict: " << runs.size() << " runs with the fitted parameters; "
+              << manifest.string() << "\n";
   }
   return kSuccess;
 }
@@ -176,27 +199,49 @@ int run_predict(const FitOptions& options) {
 
 void register_dem_fit_commands(CLI::App& dem, int& exit_code) {
   auto options = std::make_shared<FitOptions>();
-  CLI::App* fit = dem.add_subcommand("fit", "Fit the DEM's contact parameters to measured decays (docs/dem-fit.md)");
-  fit->add_option("FIT", options->input, "FIT.toml: results, targets, parameters (docs/dem-fit.md)")->required();
-  fit->add_option("-o,--output", options->output,
-                  "FIT.h5: fitted parameters, standard errors, correlations, every simulation (SI units)")
+  CLI::App* fit = dem.add_subcommand(
+      "fit", "Fit the DEM's contact parameters to measured decays (docs/dem-fit.md)");
+  fit->add_option("FIT", options->input, "FIT.toml: results, targets, parameters (docs/dem-fit.md)")
       ->required();
-  fit->add_option("--threads", options->threads, "DEM runs in parallel (one run per thread)")->check(CLI::Range(1, 256));
-  fit->add_option("--results", options->results, "RESULTS.h5 to fit instead of the one FIT.toml names");
-  fit->add_option("--system", options->system, "SYSTEM.h5 (damprig characterize) instead of the one FIT.toml names");
-  fit->add_option("--cache", options->cache, "Folder keeping every DEM run (a repeated or resumed fit reuses them)");
-  fit->add_flag("--json", options->json, "Print status, parameters (value, std_error), cost, iterations as JSON");
+  fit->add_option(
+         "-o,--output",
+         options->output,
+         "FIT.h5: fitted parameters, standard errors, correlations, every simulation (SI units)")
+      ->required();
+  fit->add_option("--threads", options->threads, "DEM runs in parallel (one run per thread)")
+      ->check(CLI::Range(1, 256));
+  fit->add_option(
+      "--results", options->results, "RESULTS.h5 to fit instead of the one FIT.toml names");
+  fit->add_option("--system",
+                  options->system,
+                  "SYSTEM.h5 (damprig characterize) instead of the one FIT.toml names");
+  fit->add_option("--cache",
+                  options->cache,
+                  "Folder keeping every DEM run (a repeated or resumed fit reuses them)");
+  fit->add_flag("--json",
+                options->json,
+                "Print status, parameters (value, std_error), cost, iterations as JSON");
   fit->callback([options, &exit_code] { exit_code = run_fit(*options); });
 
   auto predict_options = std::make_shared<FitOptions>();
-  CLI::App* predict = dem.add_subcommand("predict", "Run a sweep's cases with the parameters of a FIT.h5");
+  CLI::App* predict =
+      dem.add_subcommand("predict", "Run a sweep's cases with the parameters of a FIT.h5");
   predict->add_option("FIT", predict_options->input, "FIT.h5 of damprig dem fit")->required();
-  predict->add_option("SWEEP", predict_options->sweep, "SWEEP.toml: cases and rotation_speeds_rev_s [rev/s]")->required();
-  predict->add_option("-o,--output", predict_options->output, "Folder for the runs and campaign.toml")->required();
-  predict->add_option("--threads", predict_options->threads, "Runs in parallel")->check(CLI::Range(1, 256));
-  predict->add_option("--system", predict_options->system,
-                      "SYSTEM.h5 of damprig characterize: m_e, f_n and zeta of each run at its speed (default: the cases' beams)");
-  predict->add_flag("--json", predict_options->json, "Print the runs, the manifest and the parameters as JSON");
+  predict
+      ->add_option(
+          "SWEEP", predict_options->sweep, "SWEEP.toml: cases and rotation_speeds_rev_s [rev/s]")
+      ->required();
+  predict
+      ->add_option("-o,--output", predict_options->output, "Folder for the runs and campaign.toml")
+      ->required();
+  predict->add_option("--threads", predict_options->threads, "Runs in parallel")
+      ->check(CLI::Range(1, 256));
+  predict->add_option("--system",
+                      predict_options->system,
+                      "SYSTEM.h5 of damprig characterize: m_e, f_n and zeta of each run at its "
+                      "speed (default: the cases' beams)");
+  predict->add_flag(
+      "--json", predict_options->json, "Print the runs, the manifest and the parameters as JSON");
   predict->callback([predict_options, &exit_code] { exit_code = run_predict(*predict_options); });
 }
 

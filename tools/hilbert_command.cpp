@@ -21,7 +21,8 @@ int run_hilbert(const HilbertOptions& options) {
   const auto amplitude = reduce::instantaneous_amplitude(analytic);
   const auto phase = reduce::unwrapped_phase(analytic);
   const auto frequency = reduce::instantaneous_frequency_hz(analytic, signal.sample_rate_hz);
-  const auto meta = provenance("hilbert", {options.input.path},
+  const auto meta = provenance("hilbert",
+                               {options.input.path},
                                {{"column", signal.name},
                                 {"sample_rate_hz", signal.sample_rate_hz},
                                 {"end_treatment", options.mirror ? "mirror" : "none"}});
@@ -43,10 +44,12 @@ int run_hilbert(const HilbertOptions& options) {
 void register_hilbert_command(CLI::App& app, int& exit_code) {
   auto options = std::make_shared<HilbertOptions>();
   CLI::App* command = app.add_subcommand(
-      "hilbert", "Analytic signal: columns t [s], x, hilbert, amplitude, phase_rad [rad], frequency_hz [Hz]");
+      "hilbert",
+      "Analytic signal: columns t [s], x, hilbert, amplitude, phase_rad [rad], frequency_hz [Hz]");
   options->input.add_options(*command);
   command->add_option("-o,--output", options->output, "Output CSV (default: standard output)");
-  command->add_flag("--mirror", options->mirror, "Mirror the record at both ends to reduce end effects");
+  command->add_flag(
+      "--mirror", options->mirror, "Mirror the record at both ends to reduce end effects");
   command->callback([options, &exit_code] {
     refuse_output_over_inputs({options->output}, {options->input.path});
     exit_code = run_hilbert(*options);

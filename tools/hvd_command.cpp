@@ -20,15 +20,19 @@ int run_hvd(const HvdCommandOptions& options) {
   const reduce::SampledSignal signal = options.input.load();
   // A cut-off the user gave above what the low-pass takes was held there without a word.
   if (options.cutoff_hz > reduce::kHvdMaxCutoffFraction * signal.sample_rate_hz) {
-    throw Error(damprig::detail::message(options.input.path, ": --cutoff-hz ", options.cutoff_hz,
-                                         " Hz lies above 0.45 of the file's sample rate (", signal.sample_rate_hz,
+    throw Error(damprig::detail::message(options.input.path,
+                                         ": --cutoff-hz ",
+                                         options.cutoff_hz,
+                                         " Hz lies above 0.45 of the file's sample rate (",
+                                         signal.sample_rate_hz,
                                          " Hz), the highest cut-off the low-pass takes"));
   }
   reduce::HvdOptions hvd_options;
   hvd_options.max_components = options.components;
   hvd_options.cutoff_hz = options.cutoff_hz;
   const reduce::HvdResult result = reduce::hvd(signal.samples, signal.sample_rate_hz, hvd_options);
-  const auto meta = provenance("hvd", {options.input.path},
+  const auto meta = provenance("hvd",
+                               {options.input.path},
                                {{"column", signal.name},
                                 {"sample_rate_hz", signal.sample_rate_hz},
                                 {"components", options.components},
@@ -42,8 +46,8 @@ int run_hvd(const HvdCommandOptions& options) {
       }
       out << '\n';
       for (std::size_t k = 0; k < signal.samples.size(); ++k) {
-        out << format_number(signal.start_time_s + static_cast<double>(k) / signal.sample_rate_hz) << ','
-            << format_number(result.residual[k]);
+        out << format_number(signal.start_time_s + static_cast<double>(k) / signal.sample_rate_hz)
+            << ',' << format_number(result.residual[k]);
         for (const auto& c : result.components) {
           out << ',' << format_number(c.signal[k]) << ',' << format_number(c.amplitude[k]) << ','
               << format_number(c.frequency_hz[k]);
@@ -71,19 +75,22 @@ int run_hvd(const HvdCommandOptions& options) {
 
 void register_hvd_command(CLI::App& app, int& exit_code) {
   auto options = std::make_shared<HvdCommandOptions>();
-  CLI::App* command = app.add_subcommand(
-      "hvd",
-      "Hilbert vibration decomposition: columns t [s], residual, then c<j>, amplitude<j>, frequency_hz<j> [Hz]");
+  CLI::App* command = app.add_subcommand("hvd",
+                                         "Hilbert vibration decomposition: columns t [s], "
+                                         "residual, then c<j>, amplitude<j>, frequency_hz<j> [Hz]");
   options->input.add_options(*command);
   command->add_option("--components", options->components, "Number of components to extract")
       ->required()
       ->check(CLI::Range(1, 64));
-  command->add_option("--cutoff-hz", options->cutoff_hz,
-                      "Low-pass cut-off [Hz] below the spacing of components (default: a quarter of "
-                      "the residual's amplitude-weighted mean instantaneous frequency)")
+  command
+      ->add_option("--cutoff-hz",
+                   options->cutoff_hz,
+                   "Low-pass cut-off [Hz] below the spacing of components (default: a quarter of "
+                   "the residual's amplitude-weighted mean instantaneous frequency)")
       ->check(finite_number_from(0.0, "Hz", true));
   command->add_option("-o,--output", options->output, "Output CSV (default: standard output)");
-  command->add_flag("--json", options->json,
+  command->add_flag("--json",
+                    options->json,
                     "Print per component mean frequency [Hz] and energy fraction as JSON");
   command->callback([options, &exit_code] {
     refuse_output_over_inputs({options->output}, {options->input.path});

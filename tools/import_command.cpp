@@ -1,4 +1,5 @@
-// damprig import RAW.csv -o REC.h5 --channel strain=COL --channel tacho=COL: DAQ export to recording.
+// damprig import RAW.csv -o REC.h5 --channel strain=COL --channel tacho=COL: DAQ export to
+// recording.
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -35,17 +36,24 @@ int run_import(const ImportOptions& options) {
   }
   const bool mat = std::filesystem::path(options.input).extension() == ".mat";
   if (!mat && !options.time_variable.empty()) {
-    throw Error(options.input + ": --time names a variable of a MATLAB file; a CSV's time is its first column");
+    throw Error(options.input +
+                ": --time names a variable of a MATLAB file; a CSV's time is its first column");
   }
   const rig::Recording recording =
-      mat ? rig::import_mat_file(options.input, specs, options.sample_rate_hz, options.time_variable, options.metadata)
+      mat ? rig::import_mat_file(options.input,
+                                 specs,
+                                 options.sample_rate_hz,
+                                 options.time_variable,
+                                 options.metadata)
           : rig::import_daq_table(options.input, specs, options.sample_rate_hz, options.metadata);
   if (!recording.metadata.count("radius_m")) {
-    std::cerr << "damprig import: warning: no radius_m given (--set radius_m=...); damprig reduce needs it\n";
+    std::cerr << "damprig import: warning: no radius_m given (--set radius_m=...); damprig reduce "
+                 "needs it\n";
   }
   rig::write_recording(options.output, recording);
-  std::cout << "damprig import: " << recording.channels.size() << " channels, " << recording.channels.front().samples.size()
-            << " samples at " << recording.sample_rate_hz << " Hz -> " << options.output << "\n";
+  std::cout << "damprig import: " << recording.channels.size() << " channels, "
+            << recording.channels.front().samples.size() << " samples at "
+            << recording.sample_rate_hz << " Hz -> " << options.output << "\n";
   return kSuccess;
 }
 
@@ -53,22 +61,37 @@ int run_import(const ImportOptions& options) {
 
 void register_import_command(CLI::App& app, int& exit_code) {
   auto options = std::make_shared<ImportOptions>();
-  CLI::App* command = app.add_subcommand("import", "Convert a DAQ export (text/CSV or MATLAB .mat) into a recording (HDF5)");
-  command->add_option("RAW", options->input,
-                      "DAQ export: text/CSV (time [s] in the first column) or MATLAB .mat (v5 or v7.3)")
+  CLI::App* command = app.add_subcommand(
+      "import", "Convert a DAQ export (text/CSV or MATLAB .mat) into a recording (HDF5)");
+  command
+      ->add_option(
+          "RAW",
+          options->input,
+          "DAQ export: text/CSV (time [s] in the first column) or MATLAB .mat (v5 or v7.3)")
       ->required();
   command->add_option("-o,--output", options->output, "REC.h5")->required();
-  command->add_option("--channel", options->channels,
-                      "NAME=COLUMN[:UNIT], e.g. strain=2 (V), tacho=bridge_tacho (V), speed=3 (rev/s), strain=2:mV "
-                      "(mV, uV, kV and rpm are converted to V and rev/s); for a .mat file COLUMN is a variable: name, "
-                      "struct.field, matrix(K) for its row K")
+  command
+      ->add_option("--channel",
+                   options->channels,
+                   "NAME=COLUMN[:UNIT], e.g. strain=2 (V), tacho=bridge_tacho (V), speed=3 "
+                   "(rev/s), strain=2:mV "
+                   "(mV, uV, kV and rpm are converted to V and rev/s); for a .mat file COLUMN is a "
+                   "variable: name, "
+                   "struct.field, matrix(K) for its row K")
       ->required();
-  command->add_option("--time", options->time_variable,
-                      "MATLAB file: the variable holding the time [s] (uniform); else give --sample-rate-hz");
-  command->add_option("--sample-rate-hz", options->sample_rate_hz, "Sample rate [Hz] for files without a time column")
+  command->add_option(
+      "--time",
+      options->time_variable,
+      "MATLAB file: the variable holding the time [s] (uniform); else give --sample-rate-hz");
+  command
+      ->add_option("--sample-rate-hz",
+                   options->sample_rate_hz,
+                   "Sample rate [Hz] for files without a time column")
       ->check(finite_number_from(0.0, "Hz", true));
-  command->add_option("--set", options->metadata,
-                      "Metadata key=value (SI units in the key: radius_m=0.45, ball_diameter_m=0.003, container_id=B)");
+  command->add_option("--set",
+                      options->metadata,
+                      "Metadata key=value (SI units in the key: radius_m=0.45, "
+                      "ball_diameter_m=0.003, container_id=B)");
   command->callback([options, &exit_code] {
     refuse_output_over_inputs({options->output}, {options->input});
     exit_code = run_import(*options);

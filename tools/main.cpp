@@ -9,7 +9,9 @@
 int main(int argc, char** argv) {
   using namespace damprig::tools;
   CLI::App app{"damprig: particle-damper test-rig toolkit (free-decay analysis, rig reduction)"};
-  app.set_version_flag("--version", std::string("damprig ") + damprig::version() + " (commit " + damprig::git_commit() + ")");
+  app.set_version_flag(
+      "--version",
+      std::string("damprig ") + damprig::version() + " (commit " + damprig::git_commit() + ")");
   app.require_subcommand(1);
   int exit_code = kSuccess;
   register_hilbert_command(app, exit_code);

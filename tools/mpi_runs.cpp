@@ -51,17 +51,26 @@ std::string receive_text(int from, int tag, MPI_Status& status) {
   int count = 0;
   MPI_Get_count(&status, MPI_CHAR, &count);
   std::string text(static_cast<std::size_t>(count), '\0');
-  MPI_Recv(text.data(), count, MPI_CHAR, status.MPI_SOURCE, status.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+  MPI_Recv(text.data(),
+           count,
+           MPI_CHAR,
+           status.MPI_SOURCE,
+           status.MPI_TAG,
+           MPI_COMM_WORLD,
+           MPI_STATUS_IGNORE);
   return text;
 }
 
 // Doubles go as JSON numbers, which nlohmann writes to round-trip exactly.
 std::string job_text(std::size_t job, const dem_fit::RunRequest& r) {
-  return nlohmann::json({{"job", job}, {"target", r.target}, {"values", r.values}, {"seed", r.seed}}).dump();
+  return nlohmann::json(
+             {{"job", job}, {"target", r.target}, {"values", r.values}, {"seed", r.seed}})
+      .dump();
 }
 
 std::string result_text(std::size_t job, const dem_fit::SimulatedDecay& s) {
-  return nlohmann::json({{"job", job}, {"run", nlohmann::json::parse(dem_fit::run_to_json(s))}}).dump();
+  return nlohmann::json({{"job", job}, {"run", nlohmann::json::parse(dem_fit::run_to_json(s))}})
+      .dump();
 }
 
 }  // namespace
@@ -81,11 +90,13 @@ MpiRuns::~MpiRuns() {
 
 dem_fit::RunBatch MpiRuns::runner() {
   const int workers = size_ - 1;
-  return [workers](const std::vector<dem_fit::RunRequest>& requests, std::vector<dem_fit::SimulatedDecay>& results,
+  return [workers](const std::vector<dem_fit::RunRequest>& requests,
+                   std::vector<dem_fit::SimulatedDecay>& results,
                    const std::function<void()>& done) {
     std::size_t next = 0;
     int pending = 0;
-    for (int w = 1; w <= workers && next < requests.size(); ++w, ++next, ++pending) send_text(job_text(next, requests[next]), w, kJob);
+    for (int w = 1; w <= workers && next < requests.size(); ++w, ++next, ++pending)
+      send_text(job_text(next, requests[next]), w, kJob);
     while (pending > 0) {
       MPI_Status status;
       const auto j = nlohmann::json::parse(receive_text(MPI_ANY_SOURCE, kResult, status));
@@ -126,7 +137,9 @@ void MpiRuns::serve(const dem_fit::TrialSimulator& simulator) {
 #else
 
 MpiRuns::MpiRuns() {
-  throw Error("this damprig was built without MPI (libopenmpi-dev): run `damprig dem fit` with --threads, not under mpirun");
+  throw Error(
+      "this damprig was built without MPI (libopenmpi-dev): run `damprig dem fit` with --threads, "
+      "not under mpirun");
 }
 MpiRuns::~MpiRuns() = default;
 dem_fit::RunBatch MpiRuns::runner() { return {}; }

@@ -1,6 +1,6 @@
 // `damprig dem fit` under mpirun: rank 0 runs the optimiser and the cache, the other ranks run the
-// DEM simulations it sends them. Without MPI at build time the fit runs on threads only, and a start
-// by mpirun with several ranks is refused (each rank would otherwise run the whole fit).
+// DEM simulations it sends them. Without MPI at build time the fit runs on threads only, and a
+// start by mpirun with several ranks is refused (each rank would otherwise run the whole fit).
 #pragma once
 
 #include <memory>

@@ -10,8 +10,8 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
-#include <optional>
 #include <memory>
+#include <optional>
 #include <set>
 
 #include "cli_support.hpp"
@@ -46,7 +46,8 @@ void run_gnuplot(const std::filesystem::path& script) {
   char* argv[] = {program.data(), argument.data(), nullptr};
   pid_t pid = 0;
   if (::posix_spawnp(&pid, "gnuplot", nullptr, nullptr, argv, environ) != 0) {
-    throw Error("gnuplot is not installed (apt-get install gnuplot-nox); the script is " + script.string());
+    throw Error("gnuplot is not installed (apt-get install gnuplot-nox); the script is " +
+                script.string());
   }
   int status = 0;
   ::waitpid(pid, &status, 0);
@@ -77,18 +78,23 @@ int run_plot_decay(const PlotOptions& options, const std::string& id) {
   const rig::DecayResult* decay = nullptr;
   std::string ids;
   for (const auto& d : results.decays) {
-    const std::string name = fs::path(d.recording).stem().string() + "_decay" + std::to_string(d.index);
+    const std::string name =
+        fs::path(d.recording).stem().string() + "_decay" + std::to_string(d.index);
     if (name == id) decay = &d;
     if (d.accepted) ids += (ids.empty() ? "" : ", ") + name;
   }
   if (decay == nullptr) {
-    throw Error(options.input + ": no decay '" + id + "' (" +
-                (ids.empty() ? std::string("no decay of it was analysed") : "analysed decays: " + ids) + ")");
+    throw Error(
+        options.input + ": no decay '" + id + "' (" +
+        (ids.empty() ? std::string("no decay of it was analysed") : "analysed decays: " + ids) +
+        ")");
   }
-  if (!decay->accepted) throw Error(options.input + ": decay '" + id + "' was not analysed: " + decay->reason);
+  if (!decay->accepted)
+    throw Error(options.input + ": decay '" + id + "' was not analysed: " + decay->reason);
   const fs::path data = fs::path(image).replace_extension(".dat");
   const fs::path script = fs::path(image).replace_extension(".gp");
-  // The level the decay settles about: the mean over the analysed decay (the hold before it is not).
+  // The level the decay settles about: the mean over the analysed decay (the hold before it is
+  // not).
   double offset = 0.0;
   std::size_t used = 0;
   for (std::size_t k = 0; k < decay->tip_displacement_m.size(); ++k) {
@@ -100,33 +106,45 @@ int run_plot_decay(const PlotOptions& options, const std::string& id) {
   }
   if (used > 0) offset /= static_cast<double>(used);
   damprig::write_file_atomically(data, [&](std::ostream& out) {
-    out << "# damprig plot decay " << id << ": t_s tip_displacement_m (mean over the decay removed)\n";
+    out << "# damprig plot decay " << id
+        << ": t_s tip_displacement_m (mean over the decay removed)\n";
     for (std::size_t k = 0; k < decay->tip_displacement_m.size(); ++k) {
-      out << format_number(decay->segment_start_s + static_cast<double>(k) / decay->sample_rate_hz) << ' '
-          << format_number(decay->tip_displacement_m[k] - offset) << '\n';
+      out << format_number(decay->segment_start_s + static_cast<double>(k) / decay->sample_rate_hz)
+          << ' ' << format_number(decay->tip_displacement_m[k] - offset) << '\n';
     }
     out << "\n\n# per cycle: t_s amplitude_m natural_frequency_hz damping_ratio gamma\n";
     for (const auto& p : decay->curve) {
-      out << format_number(p.time_s) << ' ' << format_number(p.amplitude_m) << ' ' << format_number(p.natural_frequency_hz)
-          << ' ' << format_number(p.damping_ratio) << ' ' << format_number(p.gamma) << '\n';
+      out << format_number(p.time_s) << ' ' << format_number(p.amplitude_m) << ' '
+          << format_number(p.natural_frequency_hz) << ' ' << format_number(p.damping_ratio) << ' '
+          << format_number(p.gamma) << '\n';
     }
   });
   const std::string d = data.filename().string();
   damprig::write_file_atomically(script, [&](std::ostream& out) {
-    out << "# damprig plot decay: edit and rerun with `gnuplot " << script.filename().string() << "`\n";
+    out << "# damprig plot decay: edit and rerun with `gnuplot " << script.filename().string()
+        << "`\n";
     out << "set terminal " << terminal << "\nset output '" << image.filename().string() << "'\n";
     char title[256];
-    std::snprintf(title, sizeof title, "Decay %s (%s, %.3g rev/s, Gamma_R = %.3g)", id.c_str(), decay->configuration.c_str(),
-                  decay->rotation_speed_rev_s, decay->gamma_r);
+    std::snprintf(title,
+                  sizeof title,
+                  "Decay %s (%s, %.3g rev/s, Gamma_R = %.3g)",
+                  id.c_str(),
+                  decay->configuration.c_str(),
+                  decay->rotation_speed_rev_s,
+                  decay->gamma_r);
     out << "set multiplot layout 3,1 title '" << title << "' noenhanced\n";
     out << "set grid\nset format y '%g'\nset xlabel 't [s]'\nset ylabel 'tip displacement [m]'\n";
-    out << "plot '" << d << "' index 0 using 1:2 with lines lc rgb 'gray40' title 'signal (offset removed)', '" << d
-        << "' index 1 using 1:2 with linespoints pt 7 ps 0.5 lc rgb 'red' title 'envelope (per cycle)', '" << d
-        << "' index 1 using 1:(-$2) with linespoints pt 7 ps 0.5 lc rgb 'red' notitle\n";
+    out << "plot '" << d
+        << "' index 0 using 1:2 with lines lc rgb 'gray40' title 'signal (offset removed)', '" << d
+        << "' index 1 using 1:2 with linespoints pt 7 ps 0.5 lc rgb 'red' title 'envelope (per "
+           "cycle)', '"
+        << d << "' index 1 using 1:(-$2) with linespoints pt 7 ps 0.5 lc rgb 'red' notitle\n";
     out << "set xlabel 'amplitude A [m]'\nset ylabel 'f_n [Hz]'\n";
     out << "plot '" << d << "' index 1 using 2:3 with linespoints pt 7 title 'backbone f_n(A)'\n";
     out << "set ylabel 'damping ratio'\n";
-    out << "plot '" << d << "' index 1 using 2:4 with linespoints pt 7 lc rgb 'blue' title 'damping curve zeta(A)'\n";
+    out << "plot '" << d
+        << "' index 1 using 2:4 with linespoints pt 7 lc rgb 'blue' title 'damping curve "
+           "zeta(A)'\n";
     out << "unset multiplot\n";
   });
   render_beside(script);
@@ -142,26 +160,37 @@ int run_plot_system(const PlotOptions& options) {
   const fs::path script = fs::path(image).replace_extension(".gp");
   const rig::SystemCharacterization system = rig::read_system(options.input);
   damprig::write_file_atomically(data, [&](std::ostream& out) {
-    out << "# damprig plot system: rotation_speed_rev_s natural_frequency_hz damping_ratio equivalent_mass_kg "
+    out << "# damprig plot system: rotation_speed_rev_s natural_frequency_hz damping_ratio "
+           "equivalent_mass_kg "
            "equivalent_stiffness_n_m equivalent_damping_n_s_m\n";
     for (const auto& p : system.points) {
-      out << format_number(p.rotation_speed_rev_s) << ' ' << format_number(p.natural_frequency_hz) << ' '
-          << format_number(p.damping_ratio) << ' ' << format_number(p.equivalent_mass_kg) << ' '
-          << format_number(p.equivalent_stiffness_n_m) << ' ' << format_number(p.equivalent_damping_n_s_m) << '\n';
+      out << format_number(p.rotation_speed_rev_s) << ' ' << format_number(p.natural_frequency_hz)
+          << ' ' << format_number(p.damping_ratio) << ' ' << format_number(p.equivalent_mass_kg)
+          << ' ' << format_number(p.equivalent_stiffness_n_m) << ' '
+          << format_number(p.equivalent_damping_n_s_m) << '\n';
     }
   });
   const std::string d = data.filename().string();
   damprig::write_file_atomically(script, [&](std::ostream& out) {
-    out << "# damprig plot system: edit and rerun with `gnuplot " << script.filename().string() << "`\n";
+    out << "# damprig plot system: edit and rerun with `gnuplot " << script.filename().string()
+        << "`\n";
     out << "set terminal " << terminal << "\nset output '" << image.filename().string() << "'\n";
     char title[256];
-    std::snprintf(title, sizeof title, "Beam plus empty container: f0 = %.4g Hz, Southwell S = %.4g +- %.2g (beam model %.4g)",
-                  system.natural_frequency_at_rest_hz, system.southwell_coefficient, system.southwell_standard_error,
-                  system.model_southwell_coefficient);
+    std::snprintf(
+        title,
+        sizeof title,
+        "Beam plus empty container: f0 = %.4g Hz, Southwell S = %.4g +- %.2g (beam model %.4g)",
+        system.natural_frequency_at_rest_hz,
+        system.southwell_coefficient,
+        system.southwell_standard_error,
+        system.model_southwell_coefficient);
     out << "set multiplot layout 3,2 title '" << title << "' noenhanced\n";
     out << "set grid\nset format y '%g'\nset xlabel 'Omega [rev/s]'\n";
-    out << "f0 = " << format_number(system.natural_frequency_at_rest_hz) << "\nS = " << format_number(system.southwell_coefficient) << "\n";
-    out << "set ylabel 'f_n [Hz]'\nplot '" << d << "' using 1:2 with points pt 7 title 'measured', sqrt(f0**2 + S*x**2) title 'Southwell fit'\n";
+    out << "f0 = " << format_number(system.natural_frequency_at_rest_hz)
+        << "\nS = " << format_number(system.southwell_coefficient) << "\n";
+    out << "set ylabel 'f_n [Hz]'\nplot '" << d
+        << "' using 1:2 with points pt 7 title 'measured', sqrt(f0**2 + S*x**2) title 'Southwell "
+           "fit'\n";
     out << "set ylabel 'zeta'\nplot '" << d << "' using 1:3 with linespoints pt 7 notitle\n";
     out << "set ylabel 'm_e [kg]'\nplot '" << d << "' using 1:4 with linespoints pt 7 notitle\n";
     out << "set ylabel 'k_e [N/m]'\nplot '" << d << "' using 1:5 with linespoints pt 7 notitle\n";
@@ -182,7 +211,8 @@ struct ZoneSet {
 ZoneSet zone_set(const rig::ResultsFile& results, std::string label) {
   ZoneSet set{std::move(label), {}};
   for (const auto& d : results.decays) {
-    if (d.accepted && d.ball_diameter_m > 0.0 && d.gamma_r > 0.0) set.by_container[d.container_id].push_back(&d);
+    if (d.accepted && d.ball_diameter_m > 0.0 && d.gamma_r > 0.0)
+      set.by_container[d.container_id].push_back(&d);
   }
   return set;
 }
@@ -190,15 +220,19 @@ ZoneSet zone_set(const rig::ResultsFile& results, std::string label) {
 // Data blocks of one set: its cycles per container, then its release values per container (one
 // gnuplot index each; containers without decays in this set get an empty block so that the
 // indices of both sets line up).
-void write_zone_blocks(std::ostream& out, const ZoneSet& set, const std::set<std::string>& containers) {
+void write_zone_blocks(std::ostream& out,
+                       const ZoneSet& set,
+                       const std::set<std::string>& containers) {
   for (const auto& container : containers) {
-    out << "# " << set.label << "container " << container << ": gamma_over_gamma_r damping_ratio gamma_r ball_diameter_mm\n";
+    out << "# " << set.label << "container " << container
+        << ": gamma_over_gamma_r damping_ratio gamma_r ball_diameter_mm\n";
     const auto it = set.by_container.find(container);
     if (it != set.by_container.end()) {
       for (const auto* d : it->second) {
         for (const auto& p : d->curve) {
-          out << format_number(p.gamma_ratio) << ' ' << format_number(p.damping_ratio) << ' ' << format_number(d->gamma_r)
-              << ' ' << format_number(d->ball_diameter_m * 1e3) << '\n';
+          out << format_number(p.gamma_ratio) << ' ' << format_number(p.damping_ratio) << ' '
+              << format_number(d->gamma_r) << ' ' << format_number(d->ball_diameter_m * 1e3)
+              << '\n';
         }
       }
     } else {
@@ -207,36 +241,44 @@ void write_zone_blocks(std::ostream& out, const ZoneSet& set, const std::set<std
     out << "\n\n";
   }
   for (const auto& container : containers) {
-    out << "# " << set.label << "container " << container << " at release: gamma_r damping_ratio ball_diameter_mm\n";
+    out << "# " << set.label << "container " << container
+        << " at release: gamma_r damping_ratio ball_diameter_mm\n";
     std::map<double, std::vector<std::pair<double, double>>> by_ball;
     const auto it = set.by_container.find(container);
     if (it != set.by_container.end()) {
       for (const auto* d : it->second) {
-        if (!d->curve.empty()) by_ball[d->ball_diameter_m].push_back({d->gamma_r, d->curve.front().damping_ratio});
+        if (!d->curve.empty())
+          by_ball[d->ball_diameter_m].push_back({d->gamma_r, d->curve.front().damping_ratio});
       }
     }
     if (by_ball.empty()) out << "NaN NaN NaN\n";
     for (auto& [ball, rows] : by_ball) {
       std::sort(rows.begin(), rows.end());
-      for (const auto& [gr, zeta] : rows) out << format_number(gr) << ' ' << format_number(zeta) << ' ' << format_number(ball * 1e3) << '\n';
+      for (const auto& [gr, zeta] : rows)
+        out << format_number(gr) << ' ' << format_number(zeta) << ' ' << format_number(ball * 1e3)
+            << '\n';
       out << '\n';
     }
     out << "\n";
   }
 }
 
-int run_plot_zones(const PlotOptions& options, const std::string& beside, const std::string& beside_title) {
+int run_plot_zones(const PlotOptions& options,
+                   const std::string& beside,
+                   const std::string& beside_title) {
   namespace fs = std::filesystem;
   const fs::path image(options.output);
   const std::string terminal = terminal_for(image);
   const rig::ResultsFile results = rig::read_results(options.input);
   std::vector<ZoneSet> sets{zone_set(results, "")};
-  if (sets.front().by_container.empty()) throw Error(options.input + ": no analysed decays with balls in a rotating test to plot");
+  if (sets.front().by_container.empty())
+    throw Error(options.input + ": no analysed decays with balls in a rotating test to plot");
   std::optional<rig::ResultsFile> other;
   if (!beside.empty()) {
     other = rig::read_results(beside);
     sets.push_back(zone_set(*other, beside_title + ": "));
-    if (sets.back().by_container.empty()) throw Error(beside + ": no analysed decays with balls in a rotating test to plot");
+    if (sets.back().by_container.empty())
+      throw Error(beside + ": no analysed decays with balls in a rotating test to plot");
   }
   const fs::path data = fs::path(image).replace_extension(".dat");
   const fs::path script = fs::path(image).replace_extension(".gp");
@@ -250,36 +292,46 @@ int run_plot_zones(const PlotOptions& options, const std::string& beside, const 
   // Data: per set, one gnuplot index per container for the cycles, then one per container for the
   // release values; columns documented in the file.
   damprig::write_file_atomically(data, [&](std::ostream& out) {
-    out << "# damprig plot zones: " << options.input << (beside.empty() ? "" : " beside " + beside) << "\n";
+    out << "# damprig plot zones: " << options.input << (beside.empty() ? "" : " beside " + beside)
+        << "\n";
     for (const auto& set : sets) write_zone_blocks(out, set, containers);
   });
   const std::size_t per_set = 2 * containers.size();
   // The measured set in filled markers coloured by Gamma_R; the set beside it in open markers and
   // dashed lines, so that the two read apart in one panel.
   const auto series_name = [&](std::size_t s, double ball) {
-    return (s == 0 ? std::string(beside.empty() ? "" : "measured, ") : beside_title + ", ") + format_number(ball * 1e3) + " mm balls";
+    return (s == 0 ? std::string(beside.empty() ? "" : "measured, ") : beside_title + ", ") +
+           format_number(ball * 1e3) + " mm balls";
   };
 
   damprig::write_file_atomically(script, [&](std::ostream& out) {
-    out << "# damprig plot zones: edit and rerun with `gnuplot " << script.filename().string() << "`\n";
+    out << "# damprig plot zones: edit and rerun with `gnuplot " << script.filename().string()
+        << "`\n";
     if (!beside.empty()) out << "# 'beside': " << beside << " (open markers, dashed lines)\n";
     out << "set terminal " << terminal << "\n";
     out << "set output '" << image.filename().string() << "'\n";
-    out << "set multiplot layout " << containers.size() << ",2 title 'Damping zones: " << fs::path(options.input).filename().string()
+    out << "set multiplot layout " << containers.size()
+        << ",2 title 'Damping zones: " << fs::path(options.input).filename().string()
         << (beside.empty() ? "" : " beside " + fs::path(beside).filename().string()) << "'\n";
-    out << "set grid\nset key top left box opaque\nset palette rgb 33,13,10\nset logscale cb\nset cblabel 'Gamma_R'\n";
-    out << "# dashed black: transition Gamma/Gamma_R; red dashed: Gamma_R beyond which the high zone no longer\n"
-           "# occurs at the release amplitude; blue dotted: Gamma_R beyond which the low zone stops working\n";
+    out << "set grid\nset key top left box opaque\nset palette rgb 33,13,10\nset logscale cb\nset "
+           "cblabel 'Gamma_R'\n";
+    out << "# dashed black: transition Gamma/Gamma_R; red dashed: Gamma_R beyond which the high "
+           "zone no longer\n"
+           "# occurs at the release amplitude; blue dotted: Gamma_R beyond which the low zone "
+           "stops working\n";
     std::size_t block = 0;
     for (const auto& container : containers) {
       out << "set title 'Container " << container << ": damping ratio against Gamma/Gamma_R'\n";
-      out << "set logscale x\nset xlabel 'Gamma / Gamma_R'\nset ylabel 'damping ratio zeta'\nunset arrow\n";
+      out << "set logscale x\nset xlabel 'Gamma / Gamma_R'\nset ylabel 'damping ratio zeta'\nunset "
+             "arrow\n";
       int arrow = 1;
       for (const auto& [name, z] : zones) {
         if (name.rfind(container + "-", 0) == 0 && z->status == "ok") {
           out << "set arrow " << arrow++ << " from " << format_number(z->transition_gamma_ratio)
-              << ", graph 0 to " << format_number(z->transition_gamma_ratio) << ", graph 1 nohead dt 2 lw 2\n";
-          out << "set label " << arrow << " '" << name << " transition' at " << format_number(z->transition_gamma_ratio)
+              << ", graph 0 to " << format_number(z->transition_gamma_ratio)
+              << ", graph 1 nohead dt 2 lw 2\n";
+          out << "set label " << arrow << " '" << name << " transition' at "
+              << format_number(z->transition_gamma_ratio)
               << ", graph 0.95 rotate by 90 right offset -1,0\n";
         }
       }
@@ -292,27 +344,31 @@ int run_plot_zones(const PlotOptions& options, const std::string& beside, const 
         for (const auto* d : it->second) balls.insert(d->ball_diameter_m);
         int pt = s == 0 ? 5 : 4;
         for (double ball : balls) {
-          out << (first ? "" : ", ") << "'" << data.filename().string() << "' index " << s * per_set + block
-              << " using 1:($4 == " << format_number(ball * 1e3) << " ? $2 : NaN):3 with points pt " << pt
-              << " ps 0.6 lc palette title '" << series_name(s, ball) << "'";
+          out << (first ? "" : ", ") << "'" << data.filename().string() << "' index "
+              << s * per_set + block << " using 1:($4 == " << format_number(ball * 1e3)
+              << " ? $2 : NaN):3 with points pt " << pt << " ps 0.6 lc palette title '"
+              << series_name(s, ball) << "'";
           pt += 2;
           first = false;
         }
       }
       out << "\n";
       out << "unset label\nunset arrow\n";
-      out << "set title 'Container " << container << ": damping ratio at the release amplitude against Gamma_R'\n";
+      out << "set title 'Container " << container
+          << ": damping ratio at the release amplitude against Gamma_R'\n";
       out << "set logscale x\nset xlabel 'Gamma_R'\nset ylabel 'zeta at release'\n";
       arrow = 1;
       for (const auto& [name, z] : zones) {
         if (name.rfind(container + "-", 0) != 0 || z->status != "ok") continue;
         if (std::isfinite(z->high_zone_limit_gamma_r) && z->high_zone_limit_gamma_r > 0.0) {
-          out << "set arrow " << arrow++ << " from " << format_number(z->high_zone_limit_gamma_r) << ", graph 0 to "
-              << format_number(z->high_zone_limit_gamma_r) << ", graph 1 nohead dt 2 lw 2 lc rgb 'red'\n";
+          out << "set arrow " << arrow++ << " from " << format_number(z->high_zone_limit_gamma_r)
+              << ", graph 0 to " << format_number(z->high_zone_limit_gamma_r)
+              << ", graph 1 nohead dt 2 lw 2 lc rgb 'red'\n";
         }
         if (std::isfinite(z->low_zone_limit_gamma_r) && z->low_zone_limit_gamma_r > 0.0) {
-          out << "set arrow " << arrow++ << " from " << format_number(z->low_zone_limit_gamma_r) << ", graph 0 to "
-              << format_number(z->low_zone_limit_gamma_r) << ", graph 1 nohead dt 3 lw 2 lc rgb 'blue'\n";
+          out << "set arrow " << arrow++ << " from " << format_number(z->low_zone_limit_gamma_r)
+              << ", graph 0 to " << format_number(z->low_zone_limit_gamma_r)
+              << ", graph 1 nohead dt 3 lw 2 lc rgb 'blue'\n";
         }
       }
       out << "unset colorbox\nplot ";
@@ -325,9 +381,10 @@ int run_plot_zones(const PlotOptions& options, const std::string& beside, const 
         int line = 1;
         for (double ball : balls) {
           out << (first ? "" : ", ") << "'" << data.filename().string() << "' index "
-              << s * per_set + containers.size() + block << " using 1:($3 == " << format_number(ball * 1e3)
-              << " ? $2 : NaN) with linespoints pt " << (s == 0 ? 7 : 6) << " dt " << (s == 0 ? 1 : 2) << " lc " << line
-              << " title '" << series_name(s, ball) << "'";
+              << s * per_set + containers.size() + block
+              << " using 1:($3 == " << format_number(ball * 1e3)
+              << " ? $2 : NaN) with linespoints pt " << (s == 0 ? 7 : 6) << " dt "
+              << (s == 0 ? 1 : 2) << " lc " << line << " title '" << series_name(s, ball) << "'";
           ++line;
           first = false;
         }
@@ -339,7 +396,8 @@ int run_plot_zones(const PlotOptions& options, const std::string& beside, const 
     out << "unset multiplot\n";
   });
   render_beside(script);
-  std::cout << "damprig plot zones: " << image.string() << " (script " << script.string() << ", data " << data.string() << ")\n";
+  std::cout << "damprig plot zones: " << image.string() << " (script " << script.string()
+            << ", data " << data.string() << ")\n";
   return kSuccess;
 }
 
@@ -355,12 +413,14 @@ int run_plot_fit(const PlotOptions& options) {
   damprig::write_file_atomically(data, [&](std::ostream& out) {
     for (const auto& t : fit.targets) {
       out << "# target " << t.name
-          << ": amplitude_m measured_damping_ratio simulated_damping_ratio damping_sigma measured_frequency_hz "
+          << ": amplitude_m measured_damping_ratio simulated_damping_ratio damping_sigma "
+             "measured_frequency_hz "
              "simulated_frequency_hz frequency_sigma_hz\n";
       for (std::size_t k = 0; k < t.amplitude_m.size(); ++k) {
-        out << format_number(t.amplitude_m[k]) << ' ' << format_number(t.measured_damping_ratio[k]) << ' '
-            << format_number(t.simulated_damping_ratio[k]) << ' ' << format_number(t.damping_sigma[k]) << ' '
-            << format_number(t.measured_frequency_hz[k]) << ' ' << format_number(t.simulated_frequency_hz[k]) << ' '
+        out << format_number(t.amplitude_m[k]) << ' ' << format_number(t.measured_damping_ratio[k])
+            << ' ' << format_number(t.simulated_damping_ratio[k]) << ' '
+            << format_number(t.damping_sigma[k]) << ' ' << format_number(t.measured_frequency_hz[k])
+            << ' ' << format_number(t.simulated_frequency_hz[k]) << ' '
             << format_number(t.frequency_sigma[k] * t.measured_frequency_hz[k]) << '\n';
       }
       out << "\n\n";
@@ -380,33 +440,49 @@ int run_plot_fit(const PlotOptions& options) {
   const std::size_t rows = fit.targets.size() + 1;
   const std::size_t columns = std::max<std::size_t>(2, fit.names.size());
   damprig::write_file_atomically(script, [&](std::ostream& out) {
-    out << "# damprig plot fit: edit and rerun with `gnuplot " << script.filename().string() << "`\n";
+    out << "# damprig plot fit: edit and rerun with `gnuplot " << script.filename().string()
+        << "`\n";
     out << "set terminal " << terminal << "\nset output '" << image.filename().string() << "'\n";
     char title[256];
-    std::snprintf(title, sizeof title, "%s: %s, chi^2/dof = %.3g", fit.name.c_str(), fit.status.c_str(), fit.reduced_chi_square);
-    out << "set multiplot layout " << rows << "," << columns << " title '" << title << "' noenhanced\n";
+    std::snprintf(title,
+                  sizeof title,
+                  "%s: %s, chi^2/dof = %.3g",
+                  fit.name.c_str(),
+                  fit.status.c_str(),
+                  fit.reduced_chi_square);
+    out << "set multiplot layout " << rows << "," << columns << " title '" << title
+        << "' noenhanced\n";
     out << "set grid\nset format y '%g'\nset logscale x\nset xlabel 'amplitude A [m]'\n";
     for (std::size_t t = 0; t < fit.targets.size(); ++t) {
-      out << "set title '" << fit.targets[t].name << ": damping' noenhanced\nset ylabel 'damping ratio'\n";
-      out << "plot '" << d << "' index " << t << " using 1:2:4 with yerrorbars pt 7 lc rgb 'black' title 'measured', '" << d
-          << "' index " << t << " using 1:3 with linespoints pt 5 lc rgb 'red' title 'calibrated DEM'\n";
-      out << "set title '" << fit.targets[t].name << ": backbone' noenhanced\nset ylabel 'f_n [Hz]'\n";
-      out << "plot '" << d << "' index " << t << " using 1:5:7 with yerrorbars pt 7 lc rgb 'black' title 'measured', '" << d
-          << "' index " << t << " using 1:6 with linespoints pt 5 lc rgb 'red' title 'calibrated DEM'\n";
+      out << "set title '" << fit.targets[t].name
+          << ": damping' noenhanced\nset ylabel 'damping ratio'\n";
+      out << "plot '" << d << "' index " << t
+          << " using 1:2:4 with yerrorbars pt 7 lc rgb 'black' title 'measured', '" << d
+          << "' index " << t
+          << " using 1:3 with linespoints pt 5 lc rgb 'red' title 'calibrated DEM'\n";
+      out << "set title '" << fit.targets[t].name
+          << ": backbone' noenhanced\nset ylabel 'f_n [Hz]'\n";
+      out << "plot '" << d << "' index " << t
+          << " using 1:5:7 with yerrorbars pt 7 lc rgb 'black' title 'measured', '" << d
+          << "' index " << t
+          << " using 1:6 with linespoints pt 5 lc rgb 'red' title 'calibrated DEM'\n";
       for (std::size_t k = 2; k < columns; ++k) out << "set multiplot next\n";
     }
     out << "unset logscale x\nset logscale y\nset ylabel 'cost'\n";
     for (std::size_t k = 0; k < fit.names.size(); ++k) {
-      out << "set title 'explored points' noenhanced\nset xlabel '" << fit.names[k] << "' noenhanced\n";
-      out << "set arrow 1 from " << format_number(fit.values[k]) << ", graph 0 to " << format_number(fit.values[k])
-          << ", graph 1 nohead dt 2 lc rgb 'red'\n";
+      out << "set title 'explored points' noenhanced\nset xlabel '" << fit.names[k]
+          << "' noenhanced\n";
+      out << "set arrow 1 from " << format_number(fit.values[k]) << ", graph 0 to "
+          << format_number(fit.values[k]) << ", graph 1 nohead dt 2 lc rgb 'red'\n";
       out << "plot '" << d << "' index " << fit.targets.size() << " using " << k + 2
-          << ":1 with points pt 7 lc rgb 'blue' title 'Sobol design (the fit: dashed)'\nunset arrow 1\n";
+          << ":1 with points pt 7 lc rgb 'blue' title 'Sobol design (the fit: dashed)'\nunset "
+             "arrow 1\n";
     }
     out << "unset multiplot\n";
   });
   render_beside(script);
-  std::cout << "damprig plot fit: " << image.string() << " (script " << script.string() << ", data " << data.string() << ")\n";
+  std::cout << "damprig plot fit: " << image.string() << " (script " << script.string() << ", data "
+            << data.string() << ")\n";
   return kSuccess;
 }
 
@@ -414,35 +490,51 @@ int run_plot_fit(const PlotOptions& options) {
 
 void register_plot_command(CLI::App& app, int& exit_code) {
   auto options = std::make_shared<PlotOptions>();
-  CLI::App* plot = app.add_subcommand("plot", "Plots rendered with gnuplot (svg, png or pdf by extension)");
+  CLI::App* plot =
+      app.add_subcommand("plot", "Plots rendered with gnuplot (svg, png or pdf by extension)");
   plot->require_subcommand(1);
-  CLI::App* zones = plot->add_subcommand("zones", "Damping ratio against Gamma/Gamma_R and against Gamma_R, with zone limits");
+  CLI::App* zones = plot->add_subcommand(
+      "zones", "Damping ratio against Gamma/Gamma_R and against Gamma_R, with zone limits");
   zones->add_option("RESULTS", options->input, "RESULTS.h5 from damprig reduce")->required();
   zones->add_option("-o,--output", options->output, "Image: .svg, .png or .pdf")->required();
   auto beside = std::make_shared<std::string>();
-  zones->add_option("--beside", *beside,
-                    "A second RESULTS.h5 drawn beside the first (open markers, dashed): e.g. the reduced runs of "
-                    "damprig dem predict beside the measured campaign");
+  zones->add_option(
+      "--beside",
+      *beside,
+      "A second RESULTS.h5 drawn beside the first (open markers, dashed): e.g. the reduced runs of "
+      "damprig dem predict beside the measured campaign");
   auto beside_title = std::make_shared<std::string>("beside");
-  zones->add_option("--beside-title", *beside_title, "Legend name of the --beside results")->capture_default_str();
-  zones->callback([options, beside, beside_title, &exit_code] { exit_code = run_plot_zones(*options, *beside, *beside_title); });
+  zones->add_option("--beside-title", *beside_title, "Legend name of the --beside results")
+      ->capture_default_str();
+  zones->callback([options, beside, beside_title, &exit_code] {
+    exit_code = run_plot_zones(*options, *beside, *beside_title);
+  });
 
   auto decay_options = std::make_shared<PlotOptions>();
   auto decay_id = std::make_shared<std::string>();
-  CLI::App* decay = plot->add_subcommand("decay", "One decay: signal with envelope, backbone f_n(A), damping curve zeta(A)");
+  CLI::App* decay = plot->add_subcommand(
+      "decay", "One decay: signal with envelope, backbone f_n(A), damping curve zeta(A)");
   decay->add_option("RESULTS", decay_options->input, "RESULTS.h5 from damprig reduce")->required();
-  decay->add_option("--decay", *decay_id, "Decay ID: <recording stem>_decay<k>, e.g. B-4mm_01.40rps_decay1")->required();
+  decay
+      ->add_option(
+          "--decay", *decay_id, "Decay ID: <recording stem>_decay<k>, e.g. B-4mm_01.40rps_decay1")
+      ->required();
   decay->add_option("-o,--output", decay_options->output, "Image: .svg, .png or .pdf")->required();
-  decay->callback([decay_options, decay_id, &exit_code] { exit_code = run_plot_decay(*decay_options, *decay_id); });
+  decay->callback([decay_options, decay_id, &exit_code] {
+    exit_code = run_plot_decay(*decay_options, *decay_id);
+  });
 
   auto system_options = std::make_shared<PlotOptions>();
-  CLI::App* system = plot->add_subcommand("system", "f_n, zeta, m_e, k_e, c_e against Omega from damprig characterize");
+  CLI::App* system = plot->add_subcommand(
+      "system", "f_n, zeta, m_e, k_e, c_e against Omega from damprig characterize");
   system->add_option("SYSTEM", system_options->input, "SYSTEM.h5")->required();
-  system->add_option("-o,--output", system_options->output, "Image: .svg, .png or .pdf")->required();
+  system->add_option("-o,--output", system_options->output, "Image: .svg, .png or .pdf")
+      ->required();
   system->callback([system_options, &exit_code] { exit_code = run_plot_system(*system_options); });
 
   auto fit_options = std::make_shared<PlotOptions>();
-  CLI::App* fit = plot->add_subcommand("fit", "Measured against calibrated zeta(A) and f_n(A) per target, explored costs");
+  CLI::App* fit = plot->add_subcommand(
+      "fit", "Measured against calibrated zeta(A) and f_n(A) per target, explored costs");
   fit->add_option("FIT", fit_options->input, "FIT.h5 from damprig dem fit")->required();
   fit->add_option("-o,--output", fit_options->output, "Image: .svg, .png or .pdf")->required();
   fit->callback([fit_options, &exit_code] { exit_code = run_plot_fit(*fit_options); });

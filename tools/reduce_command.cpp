@@ -1,8 +1,8 @@
 // damprig reduce (REC.h5 | CAMPAIGN.toml) -o RESULTS.h5: decays, damping curves and damping zones.
-#include <algorithm>
-#include <cmath>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <iostream>
 #include <memory>
 #include <thread>
@@ -51,19 +51,25 @@ int run_reduce(const ReduceOptions& options) {
   rig::ReductionSettings settings;
   // Without a calibration only recordings of tip displacement (DEM runs) can be reduced; the others
   // report the missing calibration.
-  if (!campaign.calibration.empty()) settings.gain_m_per_v = rig::load_calibration(campaign.calibration).gain_m_per_v;
+  if (!campaign.calibration.empty())
+    settings.gain_m_per_v = rig::load_calibration(campaign.calibration).gain_m_per_v;
   settings.rotation_orders = options.rotation_orders;
   if (!campaign.beam.empty()) {
     settings.beam = rig::BeamModel(rig::read_beam_description(campaign.beam));
   } else {
-    std::cerr << "damprig reduce: warning: no beam description, so strain recordings are not rotation-corrected "
+    std::cerr << "damprig reduce: warning: no beam description, so strain recordings are not "
+                 "rotation-corrected "
                  "(tip displacement recordings, such as DEM runs, need no correction)\n";
   }
-  const int threads = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = options.threads > 0
+                          ? options.threads
+                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const bool terminal = ::isatty(STDERR_FILENO) != 0;
-  const auto results = rig::reduce_campaign(campaign, settings, threads, [terminal](std::size_t done, std::size_t total) {
-    if (terminal) std::cerr << "\rdamprig reduce: " << done << "/" << total << " recordings" << std::flush;
-  });
+  const auto results = rig::reduce_campaign(
+      campaign, settings, threads, [terminal](std::size_t done, std::size_t total) {
+        if (terminal)
+          std::cerr << "\rdamprig reduce: " << done << "/" << total << " recordings" << std::flush;
+      });
   if (terminal) std::cerr << "\n";
   const auto zones = rig::classify_campaign(results);
 
@@ -71,20 +77,24 @@ int run_reduce(const ReduceOptions& options) {
   if (!campaign.calibration.empty()) inputs.push_back(campaign.calibration.string());
   if (!campaign.beam.empty()) inputs.push_back(campaign.beam.string());
   rig::Metadata meta{{"command", std::string("reduce")},
-                     {"parameters", nlohmann::json({{"gain_m_per_v", settings.gain_m_per_v},
-                                                    {"rotation_orders", settings.rotation_orders},
-                                                    {"noise_floor_factor", settings.noise_floor_factor},
-                                                    {"threads", threads}})
-                                        .dump()}};
+                     {"parameters",
+                      nlohmann::json({{"gain_m_per_v", settings.gain_m_per_v},
+                                      {"rotation_orders", settings.rotation_orders},
+                                      {"noise_floor_factor", settings.noise_floor_factor},
+                                      {"threads", threads}})
+                          .dump()}};
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     meta["input_" + std::to_string(i) + "_path"] = inputs[i];
     meta["input_" + std::to_string(i) + "_sha256"] = damprig::sha256_file(inputs[i]);
   }
-  // When no recording could be read there is nothing to write: an existing RESULTS.h5 stays as it was.
-  const bool all_failed = std::all_of(results.begin(), results.end(), [](const auto& r) { return !r.error.empty(); });
+  // When no recording could be read there is nothing to write: an existing RESULTS.h5 stays as it
+  // was.
+  const bool all_failed =
+      std::all_of(results.begin(), results.end(), [](const auto& r) { return !r.error.empty(); });
   if (all_failed) {
     for (const auto& r : results) std::cerr << "damprig reduce: error: " << r.error << "\n";
-    std::cerr << "damprig reduce: no recording could be reduced; " << options.output << " not written\n";
+    std::cerr << "damprig reduce: no recording could be reduced; " << options.output
+              << " not written\n";
     return kBadInput;
   }
   rig::write_results(options.output, results, zones, meta);
@@ -125,25 +135,33 @@ int run_reduce(const ReduceOptions& options) {
                          {"low_zone_limit_gamma_r", z.low_zone_limit_gamma_r}});
   }
   if (options.json) {
-    std::cout << nlohmann::json({{"decays", decays}, {"zones", zone_list}, {"failed_recordings", failed}}).dump(2) << '\n';
+    std::cout << nlohmann::json(
+                     {{"decays", decays}, {"zones", zone_list}, {"failed_recordings", failed}})
+                     .dump(2)
+              << '\n';
   } else {
     std::size_t accepted = 0;
     for (const auto& d : decays) accepted += d["accepted"].get<bool>() ? 1 : 0;
-    std::cout << "damprig reduce: " << results.size() << " recordings, " << decays.size() << " decays (" << accepted
-              << " analysed), " << failed << " recordings failed; results in " << options.output << "\n";
+    std::cout << "damprig reduce: " << results.size() << " recordings, " << decays.size()
+              << " decays (" << accepted << " analysed), " << failed
+              << " recordings failed; results in " << options.output << "\n";
     for (const auto& z : zones) {
       // A configuration without zones says why, instead of zeros.
       if (z.status != "ok") {
         std::cout << "  " << z.configuration << ": no damping zones (" << z.status << ")\n";
         continue;
       }
-      std::cout << "  " << z.configuration << ": transition Gamma/Gamma_R = " << z.transition_gamma_ratio
-                << ", zeta low/high = " << z.low_zone_damping_ratio << "/" << z.high_zone_damping_ratio
-                << ", high zone up to Gamma_R = " << z.high_zone_limit_gamma_r << ", low zone up to Gamma_R = ";
+      std::cout << "  " << z.configuration
+                << ": transition Gamma/Gamma_R = " << z.transition_gamma_ratio
+                << ", zeta low/high = " << z.low_zone_damping_ratio << "/"
+                << z.high_zone_damping_ratio
+                << ", high zone up to Gamma_R = " << z.high_zone_limit_gamma_r
+                << ", low zone up to Gamma_R = ";
       if (std::isfinite(z.low_zone_limit_gamma_r)) {
         std::cout << z.low_zone_limit_gamma_r << "\n";
       } else {
-        std::cout << "not found (no reference run, or the low zone works at every speed measured)\n";
+        std::cout
+            << "not found (no reference run, or the low zone works at every speed measured)\n";
       }
     }
   }
@@ -154,13 +172,16 @@ int run_reduce(const ReduceOptions& options) {
 
 void register_reduce_command(CLI::App& app, int& exit_code) {
   auto options = std::make_shared<ReduceOptions>();
-  CLI::App* command = app.add_subcommand(
-      "reduce", "Reduce a recording or a campaign: decays, zeta and f_n [Hz] against Gamma and Gamma/Gamma_R, damping zones");
+  CLI::App* command = app.add_subcommand("reduce",
+                                         "Reduce a recording or a campaign: decays, zeta and f_n "
+                                         "[Hz] against Gamma and Gamma/Gamma_R, damping zones");
   command->add_option("INPUT", options->input, "REC.h5 or CAMPAIGN.toml")->required();
   command->add_option("-o,--output", options->output, "RESULTS.h5")->required();
-  command->add_option("--calibration", options->calibration, "CAL.json (or the calibration CSV) [m/V]");
+  command->add_option(
+      "--calibration", options->calibration, "CAL.json (or the calibration CSV) [m/V]");
   command->add_option("--beam", options->beam, "BEAM.toml for the rotation correction (SI units)");
-  command->add_option("--threads", options->threads, "Worker threads (default: all cores)")->check(CLI::Range(1, 256));
+  command->add_option("--threads", options->threads, "Worker threads (default: all cores)")
+      ->check(CLI::Range(1, 256));
   command->add_option("--rotation-orders", options->rotation_orders, "Rotation orders removed")
       ->check(CLI::Range(0, 20))
       ->capture_default_str();

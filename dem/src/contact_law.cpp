@@ -30,13 +30,18 @@ ContactLaw::ContactLaw(NormalModel model,
       properties_(properties),
       reference_speed_(reference_speed_m_s),
       rolling_(rolling) {
-  DAMPRIG_CHECK(properties.restitution > 0.0 && properties.restitution <= 1.0, "restitution ", properties.restitution,
+  DAMPRIG_CHECK(properties.restitution > 0.0 && properties.restitution <= 1.0,
+                "restitution ",
+                properties.restitution,
                 " must lie in (0, 1]");
-  DAMPRIG_CHECK(properties.friction >= 0.0, "friction ", properties.friction, " must not be negative");
+  DAMPRIG_CHECK(
+      properties.friction >= 0.0, "friction ", properties.friction, " must not be negative");
   DAMPRIG_CHECK(e_star_ > 0.0 && g_star_ > 0.0, "effective moduli must be positive");
   const double log_e = std::log(properties.restitution);
   beta_ = log_e / std::sqrt(log_e * log_e + std::numbers::pi * std::numbers::pi);
-  DAMPRIG_CHECK(properties.rolling_friction >= 0.0, "rolling friction ", properties.rolling_friction,
+  DAMPRIG_CHECK(properties.rolling_friction >= 0.0,
+                "rolling friction ",
+                properties.rolling_friction,
                 " must not be negative");
   // S_n = 2 E* sqrt(R* delta), S_t = 8 G* sqrt(R* delta); gamma = -2 sqrt(5/6) beta sqrt(S m*).
   const double damping = -2.0 * std::sqrt(5.0 / 6.0) * beta_;
@@ -54,7 +59,8 @@ double ContactLaw::linear_stiffness(double r, double m) const {
 
 double ContactLaw::normal_elastic_energy(double overlap, double r, double m) const {
   if (overlap <= 0.0) return 0.0;
-  if (model_ == NormalModel::kHertzMindlin) return 8.0 / 15.0 * e_star_ * std::sqrt(r) * std::pow(overlap, 2.5);
+  if (model_ == NormalModel::kHertzMindlin)
+    return 8.0 / 15.0 * e_star_ * std::sqrt(r) * std::pow(overlap, 2.5);
   return 0.5 * linear_stiffness(r, m) * overlap * overlap;
 }
 
@@ -89,7 +95,8 @@ template <bool kBooks>
     }
   } else {
     for (int c = 0; c < n; ++c) {
-      const ContactCoefficients k = at(b.overlap_m[c], b.effective_radius_m[c], b.effective_mass_kg[c]);
+      const ContactCoefficients k =
+          at(b.overlap_m[c], b.effective_radius_m[c], b.effective_mass_kg[c]);
       kn[c] = k.normal_stiffness;
       gn[c] = k.normal_damping;
       kt[c] = k.tangential_stiffness;
@@ -100,8 +107,8 @@ template <bool kBooks>
   // covers, a sliding contact) are done one contact at a time, so that the common case pays no
   // square root or division for them.
   constexpr int kCap = ContactBlock::kCapacity;
-  double vt[3][kCap], projected[3][kCap], length2[kCap], factor[kCap], normal_force[kCap], tangential_before[kCap], limit[kCap],
-      tangential2[kCap];
+  double vt[3][kCap], projected[3][kCap], length2[kCap], factor[kCap], normal_force[kCap],
+      tangential_before[kCap], limit[kCap], tangential2[kCap];
   double exact[kCap];  // 1 where the spring needs the exact rotation
   const double mu = properties_.friction;
   // How many contacts need each rare branch: a block with none skips its scalar pass (a count of
@@ -143,8 +150,8 @@ template <bool kBooks>
   }
   for (int c = 0; c < n && exacts > 0.0; ++c) {
     if (exact[c] == 0.0) continue;
-    const double projected2 = projected[0][c] * projected[0][c] + projected[1][c] * projected[1][c] +
-                              projected[2][c] * projected[2][c];
+    const double projected2 = projected[0][c] * projected[0][c] +
+                              projected[1][c] * projected[1][c] + projected[2][c] * projected[2][c];
     if (projected2 > 0.0) factor[c] = std::sqrt(length2[c] / projected2);
   }
 #pragma omp simd reduction(+ : slides)
@@ -179,14 +186,16 @@ template <bool kBooks>
   }
 #pragma omp simd
   for (int c = 0; c < n; ++c) {
-    const double fx = b.tangential_force_n[0][c], fy = b.tangential_force_n[1][c], fz = b.tangential_force_n[2][c];
+    const double fx = b.tangential_force_n[0][c], fy = b.tangential_force_n[1][c],
+                 fz = b.tangential_force_n[2][c];
     if constexpr (kBooks) {
       const double sx = b.spring_m[0][c], sy = b.spring_m[1][c], sz = b.spring_m[2][c];
       const bool sliding = tangential2[c] > limit[c] * limit[c];
       // The work of the tangential force not stored by the spring: the dashpot's while sticking,
       // Coulomb friction's while sliding.
       const double tangential_after = 0.5 * kt[c] * (sx * sx + sy * sy + sz * sz);
-      const double lost = -(fx * vt[0][c] + fy * vt[1][c] + fz * vt[2][c]) * dt - (tangential_after - tangential_before[c]);
+      const double lost = -(fx * vt[0][c] + fy * vt[1][c] + fz * vt[2][c]) * dt -
+                          (tangential_after - tangential_before[c]);
       b.tangential_damping_j[c] = sliding ? 0.0 : lost;
       b.friction_j[c] = sliding ? lost : 0.0;
     }
@@ -198,7 +207,9 @@ template <bool kBooks>
   }
 }
 
-DAMPRIG_SIMD_CLONES void ContactLaw::update_block(ContactBlock& b, double dt) const { update_block_of<true>(b, dt); }
+DAMPRIG_SIMD_CLONES void ContactLaw::update_block(ContactBlock& b, double dt) const {
+  update_block_of<true>(b, dt);
+}
 
 // The books take about 7 % of a B_3mm step (fourteenth session: its decay 1.07x faster without
 // them, the contacts' and the balls' bookkeeping together); a calibration, which reads only the

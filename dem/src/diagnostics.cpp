@@ -45,25 +45,34 @@ EnergyState bed_energy(const BedState& bed, const SimulationSetup& setup) {
     }
   }
   if (setup.container.motion == ContainerMotion::kSdof) {
-    e.container_kinetic_j = 0.5 * setup.container.mass_kg * bed.container_velocity_m_s * bed.container_velocity_m_s;
-    e.container_potential_j = 0.5 * setup.container.stiffness_n_m * bed.container_displacement_m * bed.container_displacement_m;
+    e.container_kinetic_j =
+        0.5 * setup.container.mass_kg * bed.container_velocity_m_s * bed.container_velocity_m_s;
+    e.container_potential_j = 0.5 * setup.container.stiffness_n_m * bed.container_displacement_m *
+                              bed.container_displacement_m;
   }
   e.container_damper_dissipated_j = bed.container_damper_dissipated_j;
   e.container_work_j = bed.container_work_j;
   const auto law_with = [&](const Material& other, const ContactProperties& p) {
-    return ContactLaw(setup.model, effective_youngs_modulus(material, other), effective_shear_modulus(material, other), p,
-                      setup.reference_speed_m_s, setup.rolling);
+    return ContactLaw(setup.model,
+                      effective_youngs_modulus(material, other),
+                      effective_shear_modulus(material, other),
+                      p,
+                      setup.reference_speed_m_s,
+                      setup.rolling);
   };
   const ContactLaw particle_law = law_with(material, setup.particle_particle);
   const ContactLaw wall_law = law_with(setup.wall_material, setup.particle_wall);
-  const auto stored = [&e](const ContactHistory& c, const ContactLaw& law, double r_eff, double m_eff) {
-    if (c.overlap_m <= 0.0) return;
-    e.normal_elastic_j += law.normal_elastic_energy(c.overlap_m, r_eff, m_eff);
-    e.tangential_elastic_j += 0.5 * c.tangential_stiffness_n_m * c.tangential_spring_m.squaredNorm();
-    if (c.rolling_stiffness_nm_rad > 0.0) {
-      e.rolling_elastic_j += 0.5 * c.rolling_torque_nm.squaredNorm() / c.rolling_stiffness_nm_rad;
-    }
-  };
+  const auto stored =
+      [&e](const ContactHistory& c, const ContactLaw& law, double r_eff, double m_eff) {
+        if (c.overlap_m <= 0.0) return;
+        e.normal_elastic_j += law.normal_elastic_energy(c.overlap_m, r_eff, m_eff);
+        e.tangential_elastic_j +=
+            0.5 * c.tangential_stiffness_n_m * c.tangential_spring_m.squaredNorm();
+        if (c.rolling_stiffness_nm_rad > 0.0) {
+          e.rolling_elastic_j +=
+              0.5 * c.rolling_torque_nm.squaredNorm() / c.rolling_stiffness_nm_rad;
+        }
+      };
   for (const PairHistory& p : bed.pairs) {
     const std::size_t i = static_cast<std::size_t>(p.first), j = static_cast<std::size_t>(p.second);
     const double ri = bed.balls[i].radius_m, rj = bed.balls[j].radius_m;
@@ -82,7 +91,8 @@ double granular_temperature_j(const std::vector<Sphere>& balls, const Material& 
   for (const Sphere& b : balls) mean += b.velocity_m_s;
   mean /= static_cast<double>(balls.size());
   double sum = 0.0;
-  for (const Sphere& b : balls) sum += 0.5 * ball_mass_kg(b.radius_m, material) * (b.velocity_m_s - mean).squaredNorm();
+  for (const Sphere& b : balls)
+    sum += 0.5 * ball_mass_kg(b.radius_m, material) * (b.velocity_m_s - mean).squaredNorm();
   return sum / static_cast<double>(balls.size());
 }
 

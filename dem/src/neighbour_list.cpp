@@ -16,7 +16,8 @@ std::size_t index(int i) { return static_cast<std::size_t>(i); }
 
 Eigen::Vector3i NeighbourList::cell_of(const Eigen::Vector3d& x) const {
   Eigen::Vector3i c;
-  for (int d = 0; d < 3; ++d) c[d] = std::clamp(static_cast<int>(std::floor((x[d] - low_[d]) / cell_)), 0, dims_[d] - 1);
+  for (int d = 0; d < 3; ++d)
+    c[d] = std::clamp(static_cast<int>(std::floor((x[d] - low_[d]) / cell_)), 0, dims_[d] - 1);
   return c;
 }
 
@@ -32,7 +33,8 @@ std::vector<int> NeighbourList::sort_into_cells(const std::vector<Sphere>& balls
     low = low.cwiseMin(p.position_m);
     high = high.cwiseMax(p.position_m);
   }
-  DAMPRIG_CHECK(n == 0 || (low.allFinite() && high.allFinite()), "the balls' positions must be finite to sort them");
+  DAMPRIG_CHECK(n == 0 || (low.allFinite() && high.allFinite()),
+                "the balls' positions must be finite to sort them");
   Eigen::Vector3i dims = Eigen::Vector3i::Ones();
   if (n > 0) {
     // Counted in doubles: a ball far out (but finite) gives more cells than an int holds until the
@@ -69,8 +71,11 @@ std::vector<int> NeighbourList::sort_into_cells(const std::vector<Sphere>& balls
   return order;
 }
 
-void NeighbourList::build(const std::vector<Sphere>& balls, const std::vector<int>& ids, const std::vector<double>& mass_kg,
-                          double skin, const std::vector<int>& old_slot_of_id) {
+void NeighbourList::build(const std::vector<Sphere>& balls,
+                          const std::vector<int>& ids,
+                          const std::vector<double>& mass_kg,
+                          double skin,
+                          const std::vector<int>& old_slot_of_id) {
   const int n = static_cast<int>(balls.size());
   // Rows are sorted by the other ball's id, and the history carried over by merging the old and new
   // rows of each owner.
@@ -96,7 +101,8 @@ void NeighbourList::build(const std::vector<Sphere>& balls, const std::vector<in
             const int j = slot;  // slots are in cell order
             if (!owns(ids[index(i)], ids[index(j)])) continue;
             const double reach = a.radius_m + balls[index(j)].radius_m + skin;
-            if ((a.position_m - balls[index(j)].position_m).squaredNorm() < reach * reach) row.push_back(j);
+            if ((a.position_m - balls[index(j)].position_m).squaredNorm() < reach * reach)
+              row.push_back(j);
           }
         }
       }
@@ -135,7 +141,8 @@ void NeighbourList::build(const std::vector<Sphere>& balls, const std::vector<in
       owner[index(p)] = i;
       other_id[index(p)] = ids[j];
       const double ri = balls[index(i)].radius_m, rj = balls[j].radius_m;
-      constants[index(p)] = {ri * rj / (ri + rj), mass_kg[index(i)] * mass_kg[j] / (mass_kg[index(i)] + mass_kg[j])};
+      constants[index(p)] = {ri * rj / (ri + rj),
+                             mass_kg[index(i)] * mass_kg[j] / (mass_kg[index(i)] + mass_kg[j])};
     }
   }
   // Each ball's contacts in the order of the other ball's id: p * 2 + 1 where it owns pair p, p * 2
@@ -143,7 +150,8 @@ void NeighbourList::build(const std::vector<Sphere>& balls, const std::vector<in
   incident_start.assign(index(n) + 1, 0);
   for (int i = 0; i < n; ++i) {
     incident_start[index(i) + 1] += start[index(i) + 1] - start[index(i)];
-    for (int p = start[index(i)]; p < start[index(i) + 1]; ++p) ++incident_start[index(other[index(p)]) + 1];
+    for (int p = start[index(i)]; p < start[index(i) + 1]; ++p)
+      ++incident_start[index(other[index(p)]) + 1];
   }
   for (int i = 0; i < n; ++i) incident_start[index(i) + 1] += incident_start[index(i)];
   incident.assign(2 * other.size(), 0);
@@ -163,9 +171,11 @@ void NeighbourList::build(const std::vector<Sphere>& balls, const std::vector<in
     std::vector<std::pair<int, int>> entries;
     for (int i = 0; i < n; ++i) {
       entries.clear();
-      for (int k = incident_start[index(i)]; k < incident_start[index(i) + 1]; ++k) entries.emplace_back(partner[index(k)], incident[index(k)]);
+      for (int k = incident_start[index(i)]; k < incident_start[index(i) + 1]; ++k)
+        entries.emplace_back(partner[index(k)], incident[index(k)]);
       std::sort(entries.begin(), entries.end());
-      for (std::size_t k = 0; k < entries.size(); ++k) incident[index(incident_start[index(i)]) + k] = entries[k].second;
+      for (std::size_t k = 0; k < entries.size(); ++k)
+        incident[index(incident_start[index(i)]) + k] = entries[k].second;
     }
   }
   owner_end.assign(other.size(), 0);
@@ -180,8 +190,8 @@ void NeighbourList::build(const std::vector<Sphere>& balls, const std::vector<in
 
 double NeighbourList::memory_bytes() const {
   const auto bytes = [](const auto& v) { return static_cast<double>(v.capacity() * sizeof(v[0])); };
-  return bytes(start) + bytes(owner) + bytes(other) + bytes(other_id) + bytes(constants) + bytes(history) + bytes(touching) + bytes(end_load) +
-         bytes(owner_end) + bytes(other_end) +
+  return bytes(start) + bytes(owner) + bytes(other) + bytes(other_id) + bytes(constants) +
+         bytes(history) + bytes(touching) + bytes(end_load) + bytes(owner_end) + bytes(other_end) +
          bytes(incident_start) + bytes(incident) + bytes(cell_start_);
 }
 

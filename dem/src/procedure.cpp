@@ -27,22 +27,27 @@ namespace {
 
 double kinetic(const EnergyState& e) { return e.translational_j + e.rotational_j; }
 
-// The fastest impact to expect: the beam swinging from its release displacement, a shaken container,
-// an explicit ball thrown in at its own speed, and 1 m/s.
+// The fastest impact to expect: the beam swinging from its release displacement, a shaken
+// container, an explicit ball thrown in at its own speed, and 1 m/s.
 double impact_speed_bound_m_s(const DemCase& c) {
   const double omega_n = 2.0 * kPi * c.natural_frequency_hz;
   double bound = std::max(1.0, 2.0 * omega_n * std::abs(c.release_displacement_m) + 1.0);
   // A shaken container and balls thrown in by a validation case set the impacts as well.
   if (c.motion == ContainerMotion::kPrescribed) {
-    bound = std::max(bound, 2.0 * 2.0 * kPi * c.prescribed_frequency_hz * std::abs(c.prescribed_amplitude_m) + 1.0);
+    bound = std::max(
+        bound,
+        2.0 * 2.0 * kPi * c.prescribed_frequency_hz * std::abs(c.prescribed_amplitude_m) + 1.0);
   }
-  for (const Sphere& b : c.explicit_balls) bound = std::max(bound, 2.0 * b.velocity_m_s.norm() + 1.0);
+  for (const Sphere& b : c.explicit_balls)
+    bound = std::max(bound, 2.0 * b.velocity_m_s.norm() + 1.0);
   return bound;
 }
 
 // How far the cam displaces the container: only the beam (SDOF) is displaced; a fixed or prescribed
 // container stays where it is until its motion starts.
-double cam_displacement_m(const DemCase& c) { return c.motion == ContainerMotion::kSdof ? c.release_displacement_m : 0.0; }
+double cam_displacement_m(const DemCase& c) {
+  return c.motion == ContainerMotion::kSdof ? c.release_displacement_m : 0.0;
+}
 
 // sim.run, with the case's file named in what it throws (a step beyond the stable one, a run that
 // diverged).
@@ -50,7 +55,8 @@ void advance(Simulation& sim, const DemCase& c, double dt, long steps, double sp
   try {
     sim.run(dt, steps, speed);
   } catch (const Error& e) {
-    throw Error(message(c.source.empty() ? std::string("DEM case") : c.source.string(), ": ", e.what()));
+    throw Error(
+        message(c.source.empty() ? std::string("DEM case") : c.source.string(), ": ", e.what()));
   }
 }
 
@@ -67,11 +73,18 @@ Simulation held_simulation(const DemCase& c, const BedState& bed) {
 void check_bed_fits(const DemCase& c, const BedState& bed) {
   const std::string file = c.source.empty() ? std::string("DEM case") : c.source.string();
   if (static_cast<int>(bed.balls.size()) != c.count) {
-    throw Error(message(file, ": the saved bed holds ", bed.balls.size(), " balls, the case [particles] count = ", c.count));
+    throw Error(message(file,
+                        ": the saved bed holds ",
+                        bed.balls.size(),
+                        " balls, the case [particles] count = ",
+                        c.count));
   }
   for (const Sphere& b : bed.balls) {
     if (std::abs(2.0 * b.radius_m - c.ball_diameter_m) > 1e-9 * c.ball_diameter_m) {
-      throw Error(message(file, ": the saved bed's balls are ", 2.0 * b.radius_m, " m across, the case's diameter_m = ",
+      throw Error(message(file,
+                          ": the saved bed's balls are ",
+                          2.0 * b.radius_m,
+                          " m across, the case's diameter_m = ",
                           c.ball_diameter_m));
     }
   }
@@ -84,7 +97,8 @@ double case_time_step_s(const DemCase& c) {
   // The stable step depends on the ball and the contact laws only: one ball in the cavity's centre.
   Sphere ball;
   ball.radius_m = 0.5 * c.ball_diameter_m;
-  for (const Sphere& b : c.explicit_balls) ball.radius_m = std::min(ball.radius_m, b.radius_m);  // the smallest is stiffest
+  for (const Sphere& b : c.explicit_balls)
+    ball.radius_m = std::min(ball.radius_m, b.radius_m);  // the smallest is stiffest
   ball.position_m = {c.radius_m, 0.0, 0.0};
   const Simulation probe(simulation_setup(c), std::vector<Sphere>{ball});
   // time_step_factor scales the limit and the default step alike (coarser than 1: a checked
@@ -95,57 +109,99 @@ double case_time_step_s(const DemCase& c) {
   // near the limits of a double: none at all (it underflows), or one longer than the motion it has
   // to follow (balls so soft or heavy that they fall through the walls in one step).
   if (!(stable >= kShortestTimeStepS) || !std::isfinite(stable)) {
-    throw Error(message(file, ": the balls and walls give a stable time step of ", stable,
-                        " s, outside what the DEM can run (from ", kShortestTimeStepS,
-                        " s; 0.2 of the Rayleigh time and 1/20 of the contact time at impacts up to ",
-                        impact_speed_bound_m_s(c),
-                        " m/s, from [particles] diameter_m, density_kg_m3, youngs_modulus_pa, poisson_ratio, the "
-                        "[walls] moduli, [contact] reference_speed_m_s for the linear law, and the beam's speed at "
-                        "the release)"));
+    throw Error(message(
+        file,
+        ": the balls and walls give a stable time step of ",
+        stable,
+        " s, outside what the DEM can run (from ",
+        kShortestTimeStepS,
+        " s; 0.2 of the Rayleigh time and 1/20 of the contact time at impacts up to ",
+        impact_speed_bound_m_s(c),
+        " m/s, from [particles] diameter_m, density_kg_m3, youngs_modulus_pa, poisson_ratio, the "
+        "[walls] moduli, [contact] reference_speed_m_s for the linear law, and the beam's speed at "
+        "the release)"));
   }
   const double dt = c.time_step_s > 0.0 ? c.time_step_s : stable;
   if (dt > stable) {
-    throw Error(message(file, ": time_step_s = ", dt, " s exceeds the stability limit ", stable, " s (",
-                        c.time_step_factor, " x the stable step)"));
+    throw Error(message(file,
+                        ": time_step_s = ",
+                        dt,
+                        " s exceeds the stability limit ",
+                        stable,
+                        " s (",
+                        c.time_step_factor,
+                        " x the stable step)"));
   }
   if (dt > c.output_interval_s) {
-    throw Error(message(file, ": the time step ", dt, " s is longer than [procedure] output_interval_s = ",
-                        c.output_interval_s,
-                        " s: each sample needs a step at least (a step this long comes from soft or heavy balls: "
-                        "0.2 of the Rayleigh time)"));
+    throw Error(message(
+        file,
+        ": the time step ",
+        dt,
+        " s is longer than [procedure] output_interval_s = ",
+        c.output_interval_s,
+        " s: each sample needs a step at least (a step this long comes from soft or heavy balls: "
+        "0.2 of the Rayleigh time)"));
   }
   // The fastest motion of the container must be followed by enough steps a period.
   const auto resolve = [&](const char* key, double hz) {
     if (hz * dt > 1.0 / kStepsPerPeriod) {
-      throw Error(message(file, ": [beam] ", key, " = ", hz, " Hz: the time step ", dt, " s gives ", 1.0 / (hz * dt),
-                          " steps a period, fewer than ", kStepsPerPeriod,
+      throw Error(message(file,
+                          ": [beam] ",
+                          key,
+                          " = ",
+                          hz,
+                          " Hz: the time step ",
+                          dt,
+                          " s gives ",
+                          1.0 / (hz * dt),
+                          " steps a period, fewer than ",
+                          kStepsPerPeriod,
                           " (a beam too stiff for the balls, or balls too soft for the beam)"));
     }
   };
   if (c.motion == ContainerMotion::kSdof) {
     resolve("natural_frequency_hz", c.natural_frequency_hz);
-    for (const BeamPoint& p : c.beam_table) resolve("natural_frequency_hz (table row)", p.natural_frequency_hz);
+    for (const BeamPoint& p : c.beam_table)
+      resolve("natural_frequency_hz (table row)", p.natural_frequency_hz);
   }
   if (c.motion == ContainerMotion::kPrescribed) resolve("frequency_hz", c.prescribed_frequency_hz);
-  // The cam's cosine ramp peaks at pi d / 2 ramp_s: faster than the impacts the step was chosen for,
-  // it throws the bed (ramp_s = 1e-300 moved the walls 4 mm in one step and the run diverged).
-  const double ramp_speed = cam_displacement_m(c) != 0.0 ? kPi * std::abs(cam_displacement_m(c)) / (2.0 * c.ramp_s) : 0.0;
+  // The cam's cosine ramp peaks at pi d / 2 ramp_s: faster than the impacts the step was chosen
+  // for, it throws the bed (ramp_s = 1e-300 moved the walls 4 mm in one step and the run diverged).
+  const double ramp_speed =
+      cam_displacement_m(c) != 0.0 ? kPi * std::abs(cam_displacement_m(c)) / (2.0 * c.ramp_s) : 0.0;
   if (ramp_speed > impact_speed_bound_m_s(c)) {
-    throw Error(message(file, ": [procedure] ramp_s = ", c.ramp_s, " s moves the tip at up to ", ramp_speed,
-                        " m/s, faster than the impacts the time step is chosen for (", impact_speed_bound_m_s(c),
+    throw Error(message(file,
+                        ": [procedure] ramp_s = ",
+                        c.ramp_s,
+                        " s moves the tip at up to ",
+                        ramp_speed,
+                        " m/s, faster than the impacts the time step is chosen for (",
+                        impact_speed_bound_m_s(c),
                         " m/s): the ramp must take at least ",
-                        kPi * std::abs(cam_displacement_m(c)) / (2.0 * impact_speed_bound_m_s(c)), " s"));
+                        kPi * std::abs(cam_displacement_m(c)) / (2.0 * impact_speed_bound_m_s(c)),
+                        " s"));
   }
   // A snapshot holds every ball: one each step filled the memory of a short run.
   if (c.snapshot_interval_s > 0.0 && c.snapshot_interval_s < c.output_interval_s) {
-    throw Error(message(file, ": [procedure] snapshot_interval_s = ", c.snapshot_interval_s,
-                        " s is shorter than output_interval_s = ", c.output_interval_s, " s"));
+    throw Error(message(file,
+                        ": [procedure] snapshot_interval_s = ",
+                        c.snapshot_interval_s,
+                        " s is shorter than output_interval_s = ",
+                        c.output_interval_s,
+                        " s"));
   }
   const double steps = (c.settle_max_s + c.ramp_s + c.hold_max_s + c.decay_s) / dt;
   if (!(steps <= kMostSteps)) {
-    throw Error(message(file, ": the procedure's ", c.settle_max_s + c.ramp_s + c.hold_max_s + c.decay_s,
-                        " s (settle_max_s + ramp_s + hold_max_s + decay_s) would take ", steps, " steps of ", dt,
-                        " s, more than ", kMostSteps, " (months on one core)"));
+    throw Error(message(file,
+                        ": the procedure's ",
+                        c.settle_max_s + c.ramp_s + c.hold_max_s + c.decay_s,
+                        " s (settle_max_s + ramp_s + hold_max_s + decay_s) would take ",
+                        steps,
+                        " steps of ",
+                        dt,
+                        " s, more than ",
+                        kMostSteps,
+                        " (months on one core)"));
   }
   return dt;
 }
@@ -165,11 +221,14 @@ BedPhase settle_bed(const DemCase& c, const std::function<void(double)>& progres
   }
   out.bed = sim.state();
   out.bed.stage = BedStage::kSettled;
-  out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  out.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return out;
 }
 
-BedPhase ramp_bed(const DemCase& c, const BedState& settled, const std::function<void(double)>& progress) {
+BedPhase ramp_bed(const DemCase& c,
+                  const BedState& settled,
+                  const std::function<void(double)>& progress) {
   validate_dem_case(c);
   check_bed_fits(c, settled);
   const double displacement = cam_displacement_m(c);
@@ -193,16 +252,20 @@ BedPhase ramp_bed(const DemCase& c, const BedState& settled, const std::function
     sim.set_container(held, y, v);
     advance(sim, c, dt, 1, speed);
     ++out.steps;
-    if (progress && k % chunk == 0) progress(static_cast<double>(k) / static_cast<double>(ramp_steps));
+    if (progress && k % chunk == 0)
+      progress(static_cast<double>(k) / static_cast<double>(ramp_steps));
   }
   sim.set_container(held, displacement, 0.0);
   out.bed = sim.state();
   out.bed.stage = BedStage::kSettled;
-  out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  out.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return out;
 }
 
-DemRunResult record_release(const DemCase& c, const BedState& start, const std::function<void(double)>& progress,
+DemRunResult record_release(const DemCase& c,
+                            const BedState& start,
+                            const std::function<void(double)>& progress,
                             BedState* at_release) {
   const double dt = case_time_step_s(c);
   check_bed_fits(c, start);
@@ -221,20 +284,24 @@ DemRunResult record_release(const DemCase& c, const BedState& start, const std::
   // Snapshots every per_snapshot steps (0: only at the release and the end); the samples and
   // snapshots fall on multiples of `unit` steps.
   const long per_snapshot =
-      c.snapshot_interval_s > 0.0 ? std::max(1L, static_cast<long>(std::lround(c.snapshot_interval_s / dt))) : 0;
+      c.snapshot_interval_s > 0.0
+          ? std::max(1L, static_cast<long>(std::lround(c.snapshot_interval_s / dt)))
+          : 0;
   const long unit = per_snapshot > 0 ? std::gcd(per_sample, per_snapshot) : per_sample;
   long recorded_steps = 0;
   // Every time of the record counts from its first sample (the start of the hold).
   out.record_start_time_s = sim.time_s();
   const auto snapshot = [&] {
-    out.snapshots.push_back({sim.time_s() - out.record_start_time_s, sim.container_displacement_m(), sim.spheres()});
+    out.snapshots.push_back(
+        {sim.time_s() - out.record_start_time_s, sim.container_displacement_m(), sim.spheres()});
   };
   double d0 = 0.0;
   const auto sample = [&] {
     const EnergyState e = sim.energy();
     out.tip_displacement_m.push_back(sim.container_displacement_m());
     out.kinetic_energy_j.push_back(kinetic(e));
-    out.dissipated_energy_j.push_back(c.energy_books ? e.dissipated() - d0 : std::numeric_limits<double>::quiet_NaN());
+    out.dissipated_energy_j.push_back(c.energy_books ? e.dissipated() - d0
+                                                     : std::numeric_limits<double>::quiet_NaN());
     out.energy.push_back(e);
     out.granular_temperature_j.push_back(sim.granular_temperature_j());
     for (long done = 0; done < per_sample; done += unit) {
@@ -258,7 +325,9 @@ DemRunResult record_release(const DemCase& c, const BedState& start, const std::
     const double sample_s = static_cast<double>(per_sample) * dt;
     while (sim.time_s() - hold_start + 0.5 * sample_s < c.hold_max_s) {
       sample();
-      if (sim.time_s() - hold_start + 0.5 * sample_s >= hold_min && kinetic(sim.energy()) < c.settle_kinetic_energy_j) break;
+      if (sim.time_s() - hold_start + 0.5 * sample_s >= hold_min &&
+          kinetic(sim.energy()) < c.settle_kinetic_energy_j)
+        break;
     }
     report();
   }
@@ -277,7 +346,8 @@ DemRunResult record_release(const DemCase& c, const BedState& start, const std::
   beam.amplitude_m = c.prescribed_amplitude_m;
   beam.frequency_hz = c.prescribed_frequency_hz;
   beam.start_time_s = sim.time_s();  // the prescribed motion's phase 0 is the release
-  sim.set_container(beam, c.motion == ContainerMotion::kSdof ? sim.container_displacement_m() : 0.0, 0.0);
+  sim.set_container(
+      beam, c.motion == ContainerMotion::kSdof ? sim.container_displacement_m() : 0.0, 0.0);
   out.release_index = out.tip_displacement_m.size();
   out.release_time_s = sim.time_s() - out.record_start_time_s;
   if (per_snapshot == 0) snapshot();
@@ -288,14 +358,16 @@ DemRunResult record_release(const DemCase& c, const BedState& start, const std::
   // maximum once y has fallen 1 % of the release displacement below it, a minimum likewise.
   const long samples = static_cast<long>(c.decay_s * out.sample_rate_hz);
   const double hysteresis = 0.01 * std::abs(c.release_displacement_m);
-  double high = -std::numeric_limits<double>::infinity(), low = std::numeric_limits<double>::infinity();
+  double high = -std::numeric_limits<double>::infinity(),
+         low = std::numeric_limits<double>::infinity();
   double last_min = std::numeric_limits<double>::quiet_NaN();
   bool rising = false;  // the release is at a maximum: the first extreme to find is a minimum
   out.stop_reason = "decay_s";
   for (long k = 0; k < samples; ++k) {
     sample();
     if (k % 50 == 0) report();
-    if (c.motion != ContainerMotion::kSdof || (c.decay_cycles == 0 && c.stop_amplitude_m == 0.0)) continue;
+    if (c.motion != ContainerMotion::kSdof || (c.decay_cycles == 0 && c.stop_amplitude_m == 0.0))
+      continue;
     const double y = sim.container_displacement_m();
     high = std::max(high, y);
     low = std::min(low, y);
@@ -326,15 +398,21 @@ DemRunResult record_release(const DemCase& c, const BedState& start, const std::
   // scale).
   const double imbalance = (end.total() - at.total()) + (end.dissipated() - at.dissipated()) -
                            (end.container_work_j - at.container_work_j);
-  const double mechanical = at.translational_j + at.rotational_j + at.normal_elastic_j + at.tangential_elastic_j +
-                            at.rolling_elastic_j + at.container_kinetic_j + at.container_potential_j;
-  const double scale = std::max({mechanical, end.dissipated() - at.dissipated(), std::abs(end.container_work_j - at.container_work_j)});
+  const double mechanical = at.translational_j + at.rotational_j + at.normal_elastic_j +
+                            at.tangential_elastic_j + at.rolling_elastic_j +
+                            at.container_kinetic_j + at.container_potential_j;
+  const double scale = std::max({mechanical,
+                                 end.dissipated() - at.dissipated(),
+                                 std::abs(end.container_work_j - at.container_work_j)});
   out.energy_balance_error = scale > 0.0 ? std::abs(imbalance) / scale : 0.0;
   if (!c.energy_books) out.energy_balance_error = std::numeric_limits<double>::quiet_NaN();
   out.final_balls = sim.spheres();
-  out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  out.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   out.particle_steps_per_second =
-      out.wall_time_s > 0.0 ? static_cast<double>(out.steps) * static_cast<double>(sim.spheres().size()) / out.wall_time_s : 0.0;
+      out.wall_time_s > 0.0 ? static_cast<double>(out.steps) *
+                                  static_cast<double>(sim.spheres().size()) / out.wall_time_s
+                            : 0.0;
   return out;
 }
 
@@ -350,7 +428,8 @@ DemRunResult run_dem_case(const DemCase& c, const std::function<void(double)>& p
   };
   const BedPhase settled = settle_bed(c, share(0.0, c.settle_max_s));
   const BedPhase ramped = ramp_bed(c, settled.bed, share(c.settle_max_s, c.ramp_s));
-  DemRunResult out = record_release(c, ramped.bed, share(c.settle_max_s + c.ramp_s, c.hold_max_s + c.decay_s));
+  DemRunResult out =
+      record_release(c, ramped.bed, share(c.settle_max_s + c.ramp_s, c.hold_max_s + c.decay_s));
   // The bed as it settled (the ramp may move it a little).
   const BedMeasure bed = measure_bed(c, settled.bed.balls);
   out.fill_height_m = bed.fill_height_m;
@@ -358,9 +437,12 @@ DemRunResult run_dem_case(const DemCase& c, const std::function<void(double)>& p
   out.packing_fraction = bed.packing_fraction;
   out.bulk_packing_fraction = bed.bulk_packing_fraction;
   out.steps += settled.steps + ramped.steps;
-  out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  out.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   out.particle_steps_per_second =
-      out.wall_time_s > 0.0 ? static_cast<double>(out.steps) * static_cast<double>(c.count) / out.wall_time_s : 0.0;
+      out.wall_time_s > 0.0
+          ? static_cast<double>(out.steps) * static_cast<double>(c.count) / out.wall_time_s
+          : 0.0;
   return out;
 }
 

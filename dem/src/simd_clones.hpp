@@ -8,7 +8,8 @@
 // leaves the one version.
 #pragma once
 
-#if defined(DAMPRIG_SIMD_DISPATCH) && defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#if defined(DAMPRIG_SIMD_DISPATCH) && defined(__x86_64__) && defined(__GNUC__) && \
+    !defined(__clang__)
 #define DAMPRIG_SIMD_CLONES __attribute__((target_clones("default", "arch=x86-64-v3")))
 #else
 #define DAMPRIG_SIMD_CLONES

@@ -19,23 +19,29 @@
 namespace damprig::dem {
 namespace {
 
-ContactLaw make_law(const SimulationSetup& s, const Material& other, const ContactProperties& properties) {
-  return ContactLaw(s.model, effective_youngs_modulus(s.particle_material, other),
-                    effective_shear_modulus(s.particle_material, other), properties, s.reference_speed_m_s,
+ContactLaw make_law(const SimulationSetup& s,
+                    const Material& other,
+                    const ContactProperties& properties) {
+  return ContactLaw(s.model,
+                    effective_youngs_modulus(s.particle_material, other),
+                    effective_shear_modulus(s.particle_material, other),
+                    properties,
+                    s.reference_speed_m_s,
                     s.rolling);
 }
 
 // A contact that ends takes the energy still held by its tangential spring and rolling torque with
 // it: it is lost, counted as friction and rolling dissipation. (While sliding, the spring is set so
 // that its force with the dashpot's is the Coulomb force, -(F_t + c_t v_t) / k_t; at separation it
-// still holds c_t^2 v_t^2 / 2 k_t, which does not vanish as the overlap does. Without this the books
-// of a low-restitution, frictionless bed were off by a third of its dissipation.)
-// (Without the energy books, SimulationSetup::energy_books, a ball's record is null here and in
+// still holds c_t^2 v_t^2 / 2 k_t, which does not vanish as the overlap does. Without this the
+// books of a low-restitution, frictionless bed were off by a third of its dissipation.) (Without
+// the energy books, SimulationSetup::energy_books, a ball's record is null here and in
 // add_dissipation and write_back: nothing is booked.)
 void end_contact(ContactHistory& c, double* d) {
   if (d != nullptr) {
     d[2] += 0.5 * c.tangential_stiffness_n_m * c.tangential_spring_m.squaredNorm();
-    if (c.rolling_stiffness_nm_rad > 0.0) d[3] += 0.5 * c.rolling_torque_nm.squaredNorm() / c.rolling_stiffness_nm_rad;
+    if (c.rolling_stiffness_nm_rad > 0.0)
+      d[3] += 0.5 * c.rolling_torque_nm.squaredNorm() / c.rolling_stiffness_nm_rad;
   }
   c = ContactHistory{};
 }
@@ -64,7 +70,9 @@ void add_dissipation(double* d, const ContactResult& r) {
 // Contact c of a block: a 3-vector result, and its history and dissipation put back where
 // update() and add_dissipation() leave them. (add_dissipation also adds the rolling slot's zero:
 // that changes a sum's bits only where it is -0, which no blockable law, without rolling, makes.)
-Eigen::Vector3d block_vector(const double (&v)[3][ContactBlock::kCapacity], int c) { return {v[0][c], v[1][c], v[2][c]}; }
+Eigen::Vector3d block_vector(const double (&v)[3][ContactBlock::kCapacity], int c) {
+  return {v[0][c], v[1][c], v[2][c]};
+}
 
 // u x v as Eigen evaluates it, component by component. The hot loops take cross products this
 // way and store the components where they go: Eigen's cross product went through a stack
@@ -74,7 +82,8 @@ struct Components {
   double x, y, z;
 };
 
-[[gnu::always_inline]] inline Components cross(double u0, double u1, double u2, double v0, double v1, double v2) {
+[[gnu::always_inline]] inline Components cross(
+    double u0, double u1, double u2, double v0, double v1, double v2) {
   return {u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0};
 }
 
@@ -108,7 +117,7 @@ struct Simulation::PairBlock {
   int owner[kCapacity];
   double offset_m[3][kCapacity];  // x_i - x_j
   double distance2_m2[kCapacity];
-  double reach_m[kCapacity];        // r_i + r_j
+  double reach_m[kCapacity];          // r_i + r_j
   double velocity_m_s[3][kCapacity];  // v_i - v_j
   double spin_arm_m_s[3][kCapacity];  // r_i w_i + r_j w_j
   double radius_i_m[kCapacity];
@@ -150,8 +159,11 @@ Four broadcast(double x) { return Four{x, x, x, x}; }
 // Four contacts' loads from their columns to their rows in registers: heads[m] = [f_x f_y f_z t_x]
 // and tails[m] = [t_y t_z] of contact m. (Vectors by reference, here and below: by value, GCC notes
 // the 32-byte ABI change of GCC 4.6 in the build's output; inlined, nothing is passed.)
-[[gnu::always_inline]] inline void loads_by_contact(const Four (&head_rows)[4], const Four& t_y, const Four& t_z,
-                                                    Four (&heads)[4], Two (&tails)[4]) {
+[[gnu::always_inline]] inline void loads_by_contact(const Four (&head_rows)[4],
+                                                    const Four& t_y,
+                                                    const Four& t_z,
+                                                    Four (&heads)[4],
+                                                    Two (&tails)[4]) {
   const Four t0 = __builtin_shuffle(head_rows[0], head_rows[1], FourMask{0, 4, 2, 6});
   const Four t1 = __builtin_shuffle(head_rows[0], head_rows[1], FourMask{1, 5, 3, 7});
   const Four t2 = __builtin_shuffle(head_rows[2], head_rows[3], FourMask{0, 4, 2, 6});
@@ -180,17 +192,24 @@ Four broadcast(double x) { return Four{x, x, x, x}; }
 }
 
 // The same from a force and a torque.
-[[gnu::always_inline]] inline void store_end_load(EndLoad& e, const Components& f, const Components& t) {
+[[gnu::always_inline]] inline void store_end_load(EndLoad& e,
+                                                  const Components& f,
+                                                  const Components& t) {
   put_end_load(e, Four{f.x, f.y, f.z, t.x}, Two{t.y, t.z});
 }
 
 // Pair p's load on its two balls: the force on the owner (the other ball gets minus it) and each
 // ball's torque.
-[[gnu::always_inline]] inline void set_pair_load(NeighbourList& list, std::size_t p, const Components& force_on_owner,
-                                                 const Components& torque_on_owner, const Components& torque_on_other) {
-  store_end_load(list.end_load[static_cast<std::size_t>(list.owner_end[p])], force_on_owner, torque_on_owner);
+[[gnu::always_inline]] inline void set_pair_load(NeighbourList& list,
+                                                 std::size_t p,
+                                                 const Components& force_on_owner,
+                                                 const Components& torque_on_owner,
+                                                 const Components& torque_on_other) {
+  store_end_load(
+      list.end_load[static_cast<std::size_t>(list.owner_end[p])], force_on_owner, torque_on_owner);
   store_end_load(list.end_load[static_cast<std::size_t>(list.other_end[p])],
-                 {-force_on_owner.x, -force_on_owner.y, -force_on_owner.z}, torque_on_other);
+                 {-force_on_owner.x, -force_on_owner.y, -force_on_owner.z},
+                 torque_on_other);
 }
 
 // Contact c's history, and its dissipation added to a ball's record (normal, tangential,
@@ -203,7 +222,8 @@ void write_back(const ContactBlock& k, int c, ContactHistory& state, double* d) 
   state.tangential_stiffness_n_m = k.tangential_stiffness_n_m[c];
   state.overlap_m = k.overlap_m[c];
   if (d == nullptr) return;
-  *reinterpret_cast<FourAt*>(d) += Four{k.normal_damping_j[c], k.tangential_damping_j[c], k.friction_j[c], -0.0};
+  *reinterpret_cast<FourAt*>(d) +=
+      Four{k.normal_damping_j[c], k.tangential_damping_j[c], k.friction_j[c], -0.0};
 }
 }  // namespace
 
@@ -236,7 +256,8 @@ struct Simulation::BallView {
 };
 
 Simulation::BallView Simulation::ball_view() {
-  const Eigen::Vector3d &g = setup_.body_acceleration_m_s2, &a = setup_.rotation_axis, &c = setup_.rotation_centre_m;
+  const Eigen::Vector3d &g = setup_.body_acceleration_m_s2, &a = setup_.rotation_axis,
+                        &c = setup_.rotation_centre_m;
   return {spheres_.data(),
           extent_.data(),
           build_extent_.data(),
@@ -311,7 +332,9 @@ Simulation::Simulation(SimulationSetup setup, const BedState& state, Restoring)
       particle_law_(make_law(setup_, setup_.particle_material, setup_.particle_particle)),
       wall_law_(make_law(setup_, setup_.wall_material, setup_.particle_wall)) {
   const std::size_t n = state.balls.size();
-  const auto fail = [](const auto&... what) { throw Error(damprig::detail::message("bed state: ", what...)); };
+  const auto fail = [](const auto&... what) {
+    throw Error(damprig::detail::message("bed state: ", what...));
+  };
   if (state.force_n.size() != n || state.torque_nm.size() != n || state.wall_force_n.size() != n ||
       state.reference_position_m.size() != n || state.dissipated_j.size() != n) {
     fail("the per-ball arrays do not all hold ", n, " balls");
@@ -327,14 +350,23 @@ Simulation::Simulation(SimulationSetup setup, const BedState& state, Restoring)
   }
   for (const WallHistory& w : state.walls) {
     if (w.ball < 0 || index(w.ball) >= n || w.wall < 0 || index(w.wall) >= walls_) {
-      fail("wall contact (ball ", w.ball, ", wall ", w.wall, ") lies outside the ", n, " balls and ", walls_, " walls");
+      fail("wall contact (ball ",
+           w.ball,
+           ", wall ",
+           w.wall,
+           ") lies outside the ",
+           n,
+           " balls and ",
+           walls_,
+           " walls");
     }
     wall_state_[index(slot_[index(w.ball)]) * walls_ + index(w.wall)] = w.history;
   }
   note_wall_contacts();
   // Each pair's history goes to the row of the ball that owns it (build_neighbour_list).
   for (const PairHistory& p : state.pairs) {
-    if (p.first < 0 || p.second < 0 || index(p.first) >= n || index(p.second) >= n || p.first == p.second) {
+    if (p.first < 0 || p.second < 0 || index(p.first) >= n || index(p.second) >= n ||
+        p.first == p.second) {
       fail("pair (", p.first, ", ", p.second, ") is not two of the ", n, " balls");
     }
     const bool first_owns = NeighbourList::owns(p.first, p.second);
@@ -347,7 +379,8 @@ Simulation::Simulation(SimulationSetup setup, const BedState& state, Restoring)
       list_.touching[index(q)] = p.history.overlap_m > 0.0 ? 1 : 0;
       found = true;
     }
-    if (!found) fail("pair (", p.first, ", ", p.second, ") has a contact history but its balls are apart");
+    if (!found)
+      fail("pair (", p.first, ", ", p.second, ") has a contact history but its balls are apart");
   }
   sum_wall_force();
   container_power_ = -wall_force_.dot(setup_.container.vibration_axis) * y_dot_;
@@ -359,7 +392,8 @@ void Simulation::initialise(const BedState& state) {
   refresh_extents();
   for (const Sphere& s : spheres_) {
     DAMPRIG_CHECK(s.radius_m > 0.0, "sphere radius ", s.radius_m, " m must be positive");
-    DAMPRIG_CHECK(s.position_m.allFinite() && s.velocity_m_s.allFinite() && s.angular_velocity_rad_s.allFinite(),
+    DAMPRIG_CHECK(s.position_m.allFinite() && s.velocity_m_s.allFinite() &&
+                      s.angular_velocity_rad_s.allFinite(),
                   "sphere position, velocity and spin must be finite");
     const double m = ball_mass_kg(s.radius_m, setup_.particle_material);
     mass_.push_back(m);
@@ -382,7 +416,11 @@ void Simulation::initialise(const BedState& state) {
   damper_dissipated_ = state.container_damper_dissipated_j;
   container_work_ = state.container_work_j;
   walls_ = setup_.planes.size() + setup_.cylinders.size();
-  DAMPRIG_CHECK(walls_ <= kMaxWalls, walls_, " walls: at most ", kMaxWalls, " (a ball's wall contacts are one 32-bit mask)");
+  DAMPRIG_CHECK(walls_ <= kMaxWalls,
+                walls_,
+                " walls: at most ",
+                kMaxWalls,
+                " (a ball's wall contacts are one 32-bit mask)");
   const std::size_t n = spheres_.size();
   update_container_kinematics(time_s_);
   force_.assign(n, Eigen::Vector3d::Zero());
@@ -425,8 +463,9 @@ BedState Simulation::state() const {
       s.pairs.push_back({std::min(a, b), std::max(a, b), list_.history[index(p)]});
     }
   }
-  std::sort(s.pairs.begin(), s.pairs.end(),
-            [](const PairHistory& x, const PairHistory& y) { return std::pair(x.first, x.second) < std::pair(y.first, y.second); });
+  std::sort(s.pairs.begin(), s.pairs.end(), [](const PairHistory& x, const PairHistory& y) {
+    return std::pair(x.first, x.second) < std::pair(y.first, y.second);
+  });
   return s;
 }
 
@@ -445,7 +484,9 @@ void Simulation::set_contact_parameters(const ContactParameters& p) {
   stable_step_speed_ = -1.0;  // the stable step depends on the moduli
 }
 
-void Simulation::set_container(const ContainerSetup& container, double displacement_m, double velocity_m_s) {
+void Simulation::set_container(const ContainerSetup& container,
+                               double displacement_m,
+                               double velocity_m_s) {
   setup_.container = container;
   setup_.container.vibration_axis.normalize();
   container_law_ = motion_law(setup_.container);
@@ -460,9 +501,12 @@ void Simulation::set_container(const ContainerSetup& container, double displacem
 
 ContainerMotionLaw motion_law(const ContainerSetup& c) {
   switch (c.motion) {
-    case ContainerMotion::kPrescribed: return HarmonicMotion{c.amplitude_m, c.frequency_hz, c.start_time_s};
-    case ContainerMotion::kSdof: return SdofMotion{c.mass_kg, c.stiffness_n_m, c.damping_n_s_m};
-    default: return HeldMotion{};
+    case ContainerMotion::kPrescribed:
+      return HarmonicMotion{c.amplitude_m, c.frequency_hz, c.start_time_s};
+    case ContainerMotion::kSdof:
+      return SdofMotion{c.mass_kg, c.stiffness_n_m, c.damping_n_s_m};
+    default:
+      return HeldMotion{};
   }
 }
 
@@ -478,7 +522,8 @@ void Simulation::update_container_kinematics(double t) {
 // The default skin, 0.03 d: a PD's bed is pressed together and moves little, so a thin skin costs
 // few rebuilds and keeps the candidates close to the contacts (B_3mm: about 105 candidates for 90
 // contacts, against 125 at 0.1 d). Against 0.1 d, B_3mm's decay ran 1.016x and the same bed at
-// standstill 1.03x faster, its settling 1.025x (thirteenth session); 0.02 d and 0.01 d gained no more.
+// standstill 1.03x faster, its settling 1.025x (thirteenth session); 0.02 d and 0.01 d gained no
+// more.
 double Simulation::skin_m() const {
   if (setup_.neighbour_skin_m >= 0.0) return setup_.neighbour_skin_m;
   double d = 0.0;
@@ -524,7 +569,8 @@ void Simulation::build_neighbour_list() {
   const auto permute = [&](auto& v, std::size_t stride = 1) {
     auto copy = v;
     for (std::size_t k = 0; k < index(n); ++k) {
-      for (std::size_t w = 0; w < stride; ++w) v[k * stride + w] = copy[index(order[k]) * stride + w];
+      for (std::size_t w = 0; w < stride; ++w)
+        v[k * stride + w] = copy[index(order[k]) * stride + w];
     }
   };
   permute(spheres_);
@@ -569,7 +615,8 @@ DAMPRIG_SIMD_CLONES void Simulation::flush_pairs(PairBlock& b, double dt) {
   for (int c = 0; c < n; ++c) {
     const double distance = std::sqrt(b.distance2_m2[c]);
     const double inverse = 1.0 / distance;
-    const double nx = inverse * b.offset_m[0][c], ny = inverse * b.offset_m[1][c], nz = inverse * b.offset_m[2][c];
+    const double nx = inverse * b.offset_m[0][c], ny = inverse * b.offset_m[1][c],
+                 nz = inverse * b.offset_m[2][c];
     const double ux = b.spin_arm_m_s[0][c], uy = b.spin_arm_m_s[1][c], uz = b.spin_arm_m_s[2][c];
     k.normal[0][c] = nx;
     k.normal[1][c] = ny;
@@ -593,24 +640,31 @@ DAMPRIG_SIMD_CLONES void Simulation::flush_pairs(PairBlock& b, double dt) {
   ContactHistory* const history = list_.history.data();
   EndLoad* const end_load = list_.end_load.data();
   const int *const owner_end = list_.owner_end.data(), *const other_end = list_.other_end.data();
-  const auto put_load = [&](int end, const Four& head, const Two& tail) __attribute__((always_inline)) {
+  const auto put_load = [&](int end, const Four& head, const Two& tail)
+      __attribute__((always_inline)) {
     put_end_load(end_load[index(end)], head, tail);
   };
   int c = 0;
   for (; c + 4 <= n; c += 4) {
-    const Four nx = column(k.normal[0], c), ny = column(k.normal[1], c), nz = column(k.normal[2], c);
+    const Four nx = column(k.normal[0], c), ny = column(k.normal[1], c),
+               nz = column(k.normal[2], c);
     const Four tx = column(k.tangential_force_n[0], c), ty = column(k.tangential_force_n[1], c),
                tz = column(k.tangential_force_n[2], c);
     // n x t, as cross() takes it.
     const Four lx = ny * tz - nz * ty, ly = nz * tx - nx * tz, lz = nx * ty - ny * tx;
     const Four r_i = column(b.radius_i_m, c), r_j = column(b.radius_j_m, c);
     const Four zero = broadcast(0.0), minus_zero = broadcast(-0.0);
-    const Four fx = column(k.force_n[0], c), fy = column(k.force_n[1], c), fz = column(k.force_n[2], c);
+    const Four fx = column(k.force_n[0], c), fy = column(k.force_n[1], c),
+               fz = column(k.force_n[2], c);
     Four owner_heads[4], other_heads[4];
     Two owner_tails[4], other_tails[4];
-    loads_by_contact({fx, fy, fz, zero - r_i * lx}, zero - r_i * ly, zero - r_i * lz, owner_heads, owner_tails);
-    loads_by_contact({-fx, -fy, -fz, minus_zero - r_j * lx}, minus_zero - r_j * ly, minus_zero - r_j * lz,
-                     other_heads, other_tails);
+    loads_by_contact(
+        {fx, fy, fz, zero - r_i * lx}, zero - r_i * ly, zero - r_i * lz, owner_heads, owner_tails);
+    loads_by_contact({-fx, -fy, -fz, minus_zero - r_j * lx},
+                     minus_zero - r_j * ly,
+                     minus_zero - r_j * lz,
+                     other_heads,
+                     other_tails);
     for (int m = 0; m < 4; ++m) {
       const std::size_t p = index(b.pair[c + m]);
       write_back(k, c + m, history[p], nullptr);  // the records below
@@ -621,10 +675,16 @@ DAMPRIG_SIMD_CLONES void Simulation::flush_pairs(PairBlock& b, double dt) {
   for (; c < n; ++c) {
     const std::size_t p = index(b.pair[c]);
     write_back(k, c, history[p], nullptr);
-    const Components lever = cross(k.normal[0][c], k.normal[1][c], k.normal[2][c], k.tangential_force_n[0][c],
-                                   k.tangential_force_n[1][c], k.tangential_force_n[2][c]);
+    const Components lever = cross(k.normal[0][c],
+                                   k.normal[1][c],
+                                   k.normal[2][c],
+                                   k.tangential_force_n[0][c],
+                                   k.tangential_force_n[1][c],
+                                   k.tangential_force_n[2][c]);
     const double r_i = b.radius_i_m[c], r_j = b.radius_j_m[c];
-    set_pair_load(list_, p, {k.force_n[0][c], k.force_n[1][c], k.force_n[2][c]},
+    set_pair_load(list_,
+                  p,
+                  {k.force_n[0][c], k.force_n[1][c], k.force_n[2][c]},
                   {0.0 - r_i * lever.x, 0.0 - r_i * lever.y, 0.0 - r_i * lever.z},
                   {-0.0 - r_j * lever.x, -0.0 - r_j * lever.y, -0.0 - r_j * lever.z});
   }
@@ -652,7 +712,8 @@ DAMPRIG_SIMD_CLONES void Simulation::flush_pairs(PairBlock& b, double dt) {
 
 void Simulation::refresh_extents() {
   extent_.resize(spheres_.size());
-  for (std::size_t i = 0; i < spheres_.size(); ++i) extent_[i] = {spheres_[i].position_m, spheres_[i].radius_m};
+  for (std::size_t i = 0; i < spheres_.size(); ++i)
+    extent_[i] = {spheres_[i].position_m, spheres_[i].radius_m};
 }
 
 namespace {
@@ -661,15 +722,21 @@ namespace {
 // (The pair's offset, squared distance and reach are in slot c already: the chunk walk of
 // pair_forces writes them there.)
 template <typename Block>
-[[gnu::always_inline]] inline void enqueue_pair(Block& block, int c, int p, int i, int j,
-                                                const Sphere* spheres, const ContactHistory& state,
+[[gnu::always_inline]] inline void enqueue_pair(Block& block,
+                                                int c,
+                                                int p,
+                                                int i,
+                                                int j,
+                                                const Sphere* spheres,
+                                                const ContactHistory& state,
                                                 const PairConstants& k) {
   const Sphere& a = spheres[i];
   const Sphere& b = spheres[j];
   block.pair[c] = p;
   block.owner[c] = i;
   const Eigen::Vector3d dv = a.velocity_m_s - b.velocity_m_s;
-  const Eigen::Vector3d arm = a.radius_m * a.angular_velocity_rad_s + b.radius_m * b.angular_velocity_rad_s;
+  const Eigen::Vector3d arm =
+      a.radius_m * a.angular_velocity_rad_s + b.radius_m * b.angular_velocity_rad_s;
   for (int x = 0; x < 3; ++x) {
     block.velocity_m_s[x][c] = dv[x];
     block.spin_arm_m_s[x][c] = arm[x];
@@ -710,7 +777,12 @@ DAMPRIG_SIMD_CLONES void Simulation::pair_forces(int begin, int end, double dt, 
     list_.end_load[index(list_.other_end[index(p)])] = EndLoad{};
   };
   // The whole update of one touching pair (laws with rolling resistance).
-  const auto update_one = [&](int i, int p, const Eigen::Vector3d& d, double distance2, double reach, double* dissipated) {
+  const auto update_one = [&](int i,
+                              int p,
+                              const Eigen::Vector3d& d,
+                              double distance2,
+                              double reach,
+                              double* dissipated) {
     const int j = list_.other[index(p)];
     ContactState& state = list_.history[index(p)];
     const PairConstants& k = list_.constants[index(p)];
@@ -719,15 +791,27 @@ DAMPRIG_SIMD_CLONES void Simulation::pair_forces(int begin, int end, double dt, 
     const double distance = std::sqrt(distance2);
     const Eigen::Vector3d normal = (1.0 / distance) * d;  // from b to a
     // w_a x (-r_a n) - w_b x (r_b n), as one cross product.
-    const Eigen::Vector3d v_rel = a.velocity_m_s - b.velocity_m_s -
-                                  (a.radius_m * a.angular_velocity_rad_s + b.radius_m * b.angular_velocity_rad_s).cross(normal);
+    const Eigen::Vector3d v_rel =
+        a.velocity_m_s - b.velocity_m_s -
+        (a.radius_m * a.angular_velocity_rad_s + b.radius_m * b.angular_velocity_rad_s)
+            .cross(normal);
     ContactResult r;
-    particle_law_.update({normal, reach - distance, v_rel, a.angular_velocity_rad_s - b.angular_velocity_rad_s,
-                          k.effective_radius_m, k.effective_mass_kg, dt},
-                         state, r);
+    particle_law_.update({normal,
+                          reach - distance,
+                          v_rel,
+                          a.angular_velocity_rad_s - b.angular_velocity_rad_s,
+                          k.effective_radius_m,
+                          k.effective_mass_kg,
+                          dt},
+                         state,
+                         r);
     add_dissipation(dissipated, r);
-    const Eigen::Vector3d lever = normal.cross(r.tangential_force_n);  // (-r n) x t = -r (n x t) on either ball
-    set_pair_load(list_, index(p), components(r.force_n), components(r.rolling_torque_nm - a.radius_m * lever),
+    const Eigen::Vector3d lever =
+        normal.cross(r.tangential_force_n);  // (-r n) x t = -r (n x t) on either ball
+    set_pair_load(list_,
+                  index(p),
+                  components(r.force_n),
+                  components(r.rolling_torque_nm - a.radius_m * lever),
                   components(-r.rolling_torque_nm - b.radius_m * lever));
   };
   // The pairs that balls begin .. end own are one run of the list; it is walked in chunks: first
@@ -757,7 +841,8 @@ DAMPRIG_SIMD_CLONES void Simulation::pair_forces(int begin, int end, double dt, 
     for (int p = chunk; p < chunk_end; ++p) {
       const BallExtent& a_at = extent[owner[p]];
       const BallExtent& b_at = extent[other[p]];
-      const double dx = a_at.position_m[0] - b_at.position_m[0], dy = a_at.position_m[1] - b_at.position_m[1],
+      const double dx = a_at.position_m[0] - b_at.position_m[0],
+                   dy = a_at.position_m[1] - b_at.position_m[1],
                    dz = a_at.position_m[2] - b_at.position_m[2];
       const double r = a_at.radius_m + b_at.radius_m;
       const double d2 = dx * dx + dy * dy + dz * dz;  // as Eigen's squaredNorm: (x + y) + z
@@ -799,7 +884,11 @@ DAMPRIG_SIMD_CLONES void Simulation::pair_forces(int begin, int end, double dt, 
           block.reach_m[queued] = reach[h];
           enqueue_pair(block, queued++, p, i, other[p], spheres, history[p], constants[p]);
         } else {
-          update_one(i, p, Eigen::Vector3d(offset[0][h], offset[1][h], offset[2][h]), distance2[h], reach[h],
+          update_one(i,
+                     p,
+                     Eigen::Vector3d(offset[0][h], offset[1][h], offset[2][h]),
+                     distance2[h],
+                     reach[h],
                      books(index(i), kNormal));
         }
         ++h;
@@ -826,7 +915,8 @@ void Simulation::measure_wall_gaps(double skin_m) {
     const Sphere& a = spheres_[i];
     double* gap = &wall_gap_[i * (walls_ + 1)];  // the nearest, then wall by wall
     std::size_t w = 1;
-    for (const PlaneWall& p : setup_.planes) gap[w++] = height_above(p, a.position_m, wall_offset) - a.radius_m;
+    for (const PlaneWall& p : setup_.planes)
+      gap[w++] = height_above(p, a.position_m, wall_offset) - a.radius_m;
     for (const CylinderWall& c : setup_.cylinders) {
       gap[w++] = c.radius_m - a.radius_m - across_axis(c, a.position_m, wall_offset).norm();
     }
@@ -859,8 +949,12 @@ DAMPRIG_SIMD_CLONES void Simulation::flush_walls(WallBlock& b, double dt) {
                torque_z = (ux * ty - uy * tx) + zero;
     Four heads[4];
     Two tails[4];
-    loads_by_contact({column(k.force_n[0], c), column(k.force_n[1], c), column(k.force_n[2], c), torque_x}, torque_y,
-                     torque_z, heads, tails);
+    loads_by_contact(
+        {column(k.force_n[0], c), column(k.force_n[1], c), column(k.force_n[2], c), torque_x},
+        torque_y,
+        torque_z,
+        heads,
+        tails);
     for (int m = 0; m < 4; ++m) {
       const std::size_t s = index(b.ball[c + m]), w = index(b.wall[c + m]);
       write_back(k, c + m, wall_state_[s * walls_ + w], books(s, kSlots));
@@ -871,9 +965,14 @@ DAMPRIG_SIMD_CLONES void Simulation::flush_walls(WallBlock& b, double dt) {
     const std::size_t s = index(b.ball[c]), w = index(b.wall[c]);
     write_back(k, c, wall_state_[s * walls_ + w], books(s, kSlots));
     const double r = -b.radius_m[c];
-    const Components t = cross(r * k.normal[0][c], r * k.normal[1][c], r * k.normal[2][c], k.tangential_force_n[0][c],
-                               k.tangential_force_n[1][c], k.tangential_force_n[2][c]);
-    store_end_load(wall_load_[s * walls_ + w], {k.force_n[0][c], k.force_n[1][c], k.force_n[2][c]},
+    const Components t = cross(r * k.normal[0][c],
+                               r * k.normal[1][c],
+                               r * k.normal[2][c],
+                               k.tangential_force_n[0][c],
+                               k.tangential_force_n[1][c],
+                               k.tangential_force_n[2][c]);
+    store_end_load(wall_load_[s * walls_ + w],
+                   {k.force_n[0][c], k.force_n[1][c], k.force_n[2][c]},
                    {t.x + 0.0, t.y + 0.0, t.z + 0.0});
   }
   k.size = 0;
@@ -900,12 +999,15 @@ DAMPRIG_SIMD_CLONES void Simulation::wall_forces(int begin, int end, double dt, 
     const std::uint32_t touched = wall_touching_[s];
     if (gap[0] > drift && touched == 0) continue;
     // A wall this ball cannot have reached, with no contact to end.
-    const auto out_of_reach = [&](std::size_t wall) { return gap[wall + 1] > drift && (touched >> wall & 1u) == 0; };
+    const auto out_of_reach = [&](std::size_t wall) {
+      return gap[wall + 1] > drift && (touched >> wall & 1u) == 0;
+    };
     const Sphere& a = spheres_[s];
     double* dissipated = books(s, kSlots);
     std::size_t w = 0;
     std::uint32_t touching = 0;  // the walls touched after this step, a bit each
-    const auto wall_contact = [&](const Eigen::Vector3d& normal, double overlap) __attribute__((always_inline)) {
+    const auto wall_contact = [&](const Eigen::Vector3d& normal, double overlap)
+        __attribute__((always_inline)) {
       ContactState& state = wall_state_[s * walls_ + w];
       if (overlap <= 0.0) {
         if (state.overlap_m > 0.0) {
@@ -917,9 +1019,14 @@ DAMPRIG_SIMD_CLONES void Simulation::wall_forces(int begin, int end, double dt, 
       touching |= std::uint32_t{1} << w;
       // v - v_wall + w x (-r n), component by component (see cross above).
       const double minus_r = -a.radius_m;
-      const Components spin = cross(a.angular_velocity_rad_s[0], a.angular_velocity_rad_s[1], a.angular_velocity_rad_s[2],
-                                    minus_r * normal[0], minus_r * normal[1], minus_r * normal[2]);
-      const double v_rel[3] = {(a.velocity_m_s[0] - wall_velocity[0]) + spin.x, (a.velocity_m_s[1] - wall_velocity[1]) + spin.y,
+      const Components spin = cross(a.angular_velocity_rad_s[0],
+                                    a.angular_velocity_rad_s[1],
+                                    a.angular_velocity_rad_s[2],
+                                    minus_r * normal[0],
+                                    minus_r * normal[1],
+                                    minus_r * normal[2]);
+      const double v_rel[3] = {(a.velocity_m_s[0] - wall_velocity[0]) + spin.x,
+                               (a.velocity_m_s[1] - wall_velocity[1]) + spin.y,
                                (a.velocity_m_s[2] - wall_velocity[2]) + spin.z};
       if (batched) {
         const int c = queued++;
@@ -939,16 +1046,23 @@ DAMPRIG_SIMD_CLONES void Simulation::wall_forces(int begin, int end, double dt, 
         return;
       }
       ContactResult r;
-      wall_law_.update({normal, overlap, Eigen::Vector3d(v_rel[0], v_rel[1], v_rel[2]), a.angular_velocity_rad_s, a.radius_m,
-                        mass_[s], dt},
-                       state, r);
+      wall_law_.update({normal,
+                        overlap,
+                        Eigen::Vector3d(v_rel[0], v_rel[1], v_rel[2]),
+                        a.angular_velocity_rad_s,
+                        a.radius_m,
+                        mass_[s],
+                        dt},
+                       state,
+                       r);
       add_dissipation(dissipated, r);
       EndLoad& load = wall_load_[s * walls_ + w];
       load.force_n = r.force_n;
       load.torque_nm = (-a.radius_m * normal).cross(r.tangential_force_n) + r.rolling_torque_nm;
     };
     for (const PlaneWall& p : setup_.planes) {
-      if (!out_of_reach(w)) wall_contact(p.normal, a.radius_m - height_above(p, a.position_m, wall_offset));
+      if (!out_of_reach(w))
+        wall_contact(p.normal, a.radius_m - height_above(p, a.position_m, wall_offset));
       ++w;
     }
     for (const CylinderWall& c : setup_.cylinders) {
@@ -964,8 +1078,9 @@ DAMPRIG_SIMD_CLONES void Simulation::wall_forces(int begin, int end, double dt, 
         continue;
       }
       const double rho = radial.norm();
-      wall_contact(rho > 0.0 ? Eigen::Vector3d(-radial / rho) : Eigen::Vector3d(c.axis.unitOrthogonal()),
-                   rho > 0.0 ? a.radius_m - (c.radius_m - rho) : 0.0);  // normal points inwards
+      wall_contact(
+          rho > 0.0 ? Eigen::Vector3d(-radial / rho) : Eigen::Vector3d(c.axis.unitOrthogonal()),
+          rho > 0.0 ? a.radius_m - (c.radius_m - rho) : 0.0);  // normal points inwards
       ++w;
     }
     wall_touching_[s] = touching;
@@ -987,8 +1102,10 @@ namespace {
 
 // A ball's position and radius, [x y z r] (BallExtent), and its velocity and spin, [v_x v_y v_z
 // w_x] and [w_y w_z] (Sphere), as vectors: the update reads them once and writes them back once.
-static_assert(sizeof(Sphere) == 10 * sizeof(double), "a ball's radius, position, velocity and spin are contiguous");
-constexpr std::size_t kPositionAt = sizeof(double), kVelocityAt = sizeof(double) * 4, kSpinTailAt = sizeof(double) * 8;
+static_assert(sizeof(Sphere) == 10 * sizeof(double),
+              "a ball's radius, position, velocity and spin are contiguous");
+constexpr std::size_t kPositionAt = sizeof(double), kVelocityAt = sizeof(double) * 4,
+                      kSpinTailAt = sizeof(double) * 8;
 
 template <typename Extent>
 [[gnu::always_inline]] inline Four load_extent(const Extent& e) {
@@ -1006,7 +1123,9 @@ template <typename Extent>
 // each lane rounded as Eigen rounds a + (w^2 r - 2w (axis x v)) component by component, with r's
 // part along the axis taken away (r . axis as (x + y) + z). Lane 3 is not a component.
 template <typename View>
-[[gnu::always_inline]] inline Four body_acceleration(const View& v, const Four& x, const Four& velocity) {
+[[gnu::always_inline]] inline Four body_acceleration(const View& v,
+                                                     const Four& x,
+                                                     const Four& velocity) {
   const double omega = v.rotation_speed_rad_s;
   if (omega == 0.0) return v.g;
   Four r = x - v.centre;
@@ -1024,7 +1143,8 @@ template <typename View>
 // The view is a local copy: through memory, every store (a force, a velocity) made the compiler
 // load the next operand and every array's address again, since a store through a double* might
 // have moved them.
-[[gnu::always_inline]] inline Simulation::BallLoad Simulation::sum_loads(const BallView& v, std::size_t s) {
+[[gnu::always_inline]] inline Simulation::BallLoad Simulation::sum_loads(const BallView& v,
+                                                                         std::size_t s) {
   Four motion;
   Two spin_tail;
   load_motion(v.spheres[s], motion, spin_tail);
@@ -1045,7 +1165,8 @@ template <typename View>
   // its component had alone, so the same bits (thirteenth session: B_3mm's decay 1.01x).
   static_assert(sizeof(EndLoad) == 6 * sizeof(double), "an end's load is six contiguous doubles");
   const auto parts = [](const EndLoad& e) { return reinterpret_cast<const double*>(&e); };
-  Four head = __builtin_shuffle(f, Four{0.0, 0.0, 0.0, 0.0}, FourMask{0, 1, 2, 4});  // the torque's x from +0
+  Four head = __builtin_shuffle(
+      f, Four{0.0, 0.0, 0.0, 0.0}, FourMask{0, 1, 2, 4});  // the torque's x from +0
   Two tail = {0.0, 0.0};
   Four on_walls = {0.0, 0.0, 0.0, 0.0};  // lane 3 unused
   const auto add = [&](const double* load, bool wall) __attribute__((always_inline)) {
@@ -1087,8 +1208,8 @@ void Simulation::gather_forces(const BallView& v, std::size_t s) {
 // squared displacements from the last rebuild, axis by axis (0 without a drift). A half-kick is
 // v + (dt / 2m) F and w + (dt / 2I) T, lane by lane; the drift x + dt v.
 template <Simulation::Kicks kKicks>
-[[gnu::always_inline]] inline Simulation::LargestMoves Simulation::kicks_and_drift(const BallView& view,
-                                                                                  int begin, int end, double dt) {
+[[gnu::always_inline]] inline Simulation::LargestMoves Simulation::kicks_and_drift(
+    const BallView& view, int begin, int end, double dt) {
   constexpr bool gather = kKicks != Kicks::kFirst, drifts = kKicks != Kicks::kSecond;
   const BallView v = view;
   Four worst = {0.0, 0.0, 0.0, 0.0};
@@ -1124,7 +1245,8 @@ template <Simulation::Kicks kKicks>
     if constexpr (drifts) {
       const Four at = load_extent(v.extent[i]);  // [x y z r]
       // [x + dt v, r]
-      const Four moved_to = __builtin_shuffle(at + broadcast(dt) * motion, at, FourMask{0, 1, 2, 7});
+      const Four moved_to =
+          __builtin_shuffle(at + broadcast(dt) * motion, at, FourMask{0, 1, 2, 7});
       *reinterpret_cast<FourAt*>(&v.extent[i]) = moved_to;
       // The position, and the radius where the velocity's x lies, which the next store puts back.
       *reinterpret_cast<FourAt*>(bytes + kPositionAt) = moved_to;
@@ -1139,25 +1261,31 @@ template <Simulation::Kicks kKicks>
     // doubles at w_x and one at w_z, which must each lie within one store to be forwarded from it
     // (read across the two stores, they waited for both to be written).
     *reinterpret_cast<FourAt*>(bytes + kVelocityAt) = motion;
-    const Four spin = __builtin_shuffle(motion, Four{spin_tail[0], spin_tail[1], 0.0, 0.0}, FourMask{2, 3, 4, 5});
+    const Four spin =
+        __builtin_shuffle(motion, Four{spin_tail[0], spin_tail[1], 0.0, 0.0}, FourMask{2, 3, 4, 5});
     *reinterpret_cast<FourAt*>(bytes + kVelocityAt + 2 * sizeof(double)) = spin;
   }
   return {worst[0], worst[1], worst[2]};
 }
 
-DAMPRIG_SIMD_CLONES void Simulation::second_half_kick(const BallView& v, int begin, int end, double dt) {
+DAMPRIG_SIMD_CLONES void Simulation::second_half_kick(const BallView& v,
+                                                      int begin,
+                                                      int end,
+                                                      double dt) {
   kicks_and_drift<Kicks::kSecond>(v, begin, end, dt);
 }
 
-DAMPRIG_SIMD_CLONES Simulation::LargestMoves Simulation::first_half_kick_and_drift(const BallView& v, int begin,
-                                                                                   int end, double dt) {
+DAMPRIG_SIMD_CLONES Simulation::LargestMoves Simulation::first_half_kick_and_drift(
+    const BallView& v, int begin, int end, double dt) {
   return kicks_and_drift<Kicks::kFirst>(v, begin, end, dt);
 }
 
 // Each ball's second half-kick of one step and first half-kick and drift of the next need only
 // that ball's force: one loop.
-DAMPRIG_SIMD_CLONES Simulation::LargestMoves Simulation::second_and_first_half(const BallView& v, int begin,
-                                                                               int end, double dt) {
+DAMPRIG_SIMD_CLONES Simulation::LargestMoves Simulation::second_and_first_half(const BallView& v,
+                                                                               int begin,
+                                                                               int end,
+                                                                               double dt) {
   return kicks_and_drift<Kicks::kSecondAndFirst>(v, begin, end, dt);
 }
 
@@ -1179,16 +1307,22 @@ void Simulation::run(double dt, long steps, double max_impact_speed_m_s) {
   }
   const double limit = stable_step_ * setup_.time_step_factor;
   if (!(dt > 0.0) || dt > limit) {
-    throw Error(damprig::detail::message("time step ", dt, " s exceeds the stability limit ", limit, " s (",
-                                         setup_.time_step_factor,
-                                         " x the stable step: 0.2 Rayleigh step, 1/20 of the contact time)"));
+    throw Error(damprig::detail::message(
+        "time step ",
+        dt,
+        " s exceeds the stability limit ",
+        limit,
+        " s (",
+        setup_.time_step_factor,
+        " x the stable step: 0.2 Rayleigh step, 1/20 of the contact time)"));
   }
   if (steps <= 0) return;
   view_valid_ = false;
   const int n = static_cast<int>(spheres_.size());
-  // Below a few hundred balls a step is shorter than the threads' barriers: run serially (the result
-  // is the same either way).
-  const int threads = std::min(setup_.threads, std::max(1, n / std::max(1, setup_.min_balls_per_thread)));
+  // Below a few hundred balls a step is shorter than the threads' barriers: run serially (the
+  // result is the same either way).
+  const int threads =
+      std::min(setup_.threads, std::max(1, n / std::max(1, setup_.min_balls_per_thread)));
   if (threads == 1) {
     step_loop<false>(dt, steps, 1);
     serial_steps_ += steps;
@@ -1223,7 +1357,8 @@ void Simulation::run(double dt, long steps, double max_impact_speed_m_s) {
       step_loop<false>(dt, block, 1);
       serial_steps_ += block;
     }
-    const double per_step = std::chrono::duration<double>(Clock::now() - started).count() / static_cast<double>(block);
+    const double per_step =
+        std::chrono::duration<double>(Clock::now() - started).count() / static_cast<double>(block);
     // Only whole blocks are timed: a short one (the end of a run) includes the start's overhead.
     if (block == kTimedBlockSteps) (threaded ? threaded_step_s_ : serial_step_s_) = per_step;
     ++timed_blocks_;
@@ -1236,9 +1371,13 @@ void Simulation::check_finite() const {
   // A sum of the components is finite only when each is (inf - inf is NaN): one test a ball.
   const auto finite = [](const Eigen::Vector3d& v) { return std::isfinite(v[0] + v[1] + v[2]); };
   const auto diverged = [&](const std::string& what) {
-    throw Error(damprig::detail::message("the simulation diverged by t = ", time_s_, " s: ", what,
-                                         " is no longer finite (forces or speeds beyond the range of a double: a "
-                                         "time step too long for the contact laws, or a motion too violent)"));
+    throw Error(damprig::detail::message(
+        "the simulation diverged by t = ",
+        time_s_,
+        " s: ",
+        what,
+        " is no longer finite (forces or speeds beyond the range of a double: a "
+        "time step too long for the contact laws, or a motion too violent)"));
   };
   // The container first: where it diverged, it took the balls with it.
   if (!std::isfinite(y_ + y_dot_)) diverged("the container's displacement or velocity");
@@ -1255,7 +1394,9 @@ template <bool kParallel>
 void Simulation::step_loop(double dt, long steps, int threads) {
   const Eigen::Vector3d& axis = setup_.container.vibration_axis;
   const SdofMotion* sdof = std::get_if<SdofMotion>(&container_law_);
-  const auto container_acceleration = [&] { return sdof->acceleration_m_s2(wall_force_.dot(axis), y_, y_dot_); };
+  const auto container_acceleration = [&] {
+    return sdof->acceleration_m_s2(wall_force_.dot(axis), y_, y_dot_);
+  };
   const int n = static_cast<int>(spheres_.size());
   // A rebuild is due once two balls may have closed the skin: each moved more than half of it.
   const double half_skin = 0.5 * skin_m();
@@ -1293,9 +1434,10 @@ void Simulation::step_loop(double dt, long steps, int threads) {
   // The balls are shared among the threads as contiguous runs of slots (slabs of space), cut so
   // that each thread has about the same number of candidate pairs and contacts to visit (a bed's
   // floor layers have more than its free surface), and recut after every rebuild; separate cuts for
-  // the pair phase (candidates, contacts of the pairs a ball owns) and the update phase (its pairs to
-  // sum, its wall contacts), which barriers separate. Each thread's largest displacement goes to its
-  // own slot (a max does not depend on the order). Without the threads it is one run of all balls.
+  // the pair phase (candidates, contacts of the pairs a ball owns) and the update phase (its pairs
+  // to sum, its wall contacts), which barriers separate. Each thread's largest displacement goes to
+  // its own slot (a max does not depend on the order). Without the threads it is one run of all
+  // balls.
   std::vector<LargestMoves> moved_by_thread(index(threads));
   std::vector<int> bounds(index(threads) + 1, n), pair_bounds(index(threads) + 1, n);
   bounds[0] = pair_bounds[0] = 0;
@@ -1315,12 +1457,14 @@ void Simulation::step_loop(double dt, long steps, int threads) {
     if (threads == 1) return;
     cut_by(pair_bounds, [&](int i) {
       double w = 1.0;
-      for (int p = list_.start[index(i)]; p < list_.start[index(i) + 1]; ++p) w += list_.touching[index(p)] != 0 ? 5.0 : 1.0;
+      for (int p = list_.start[index(i)]; p < list_.start[index(i) + 1]; ++p)
+        w += list_.touching[index(p)] != 0 ? 5.0 : 1.0;
       return w;
     });
     cut_by(bounds, [&](int i) {
       double w = 3.0 + (list_.incident_start[index(i) + 1] - list_.incident_start[index(i)]);
-      for (std::size_t k = 0; k < walls_; ++k) w += wall_state_[index(i) * walls_ + k].overlap_m > 0.0 ? 5.0 : 0.5;
+      for (std::size_t k = 0; k < walls_; ++k)
+        w += wall_state_[index(i) * walls_ + k].overlap_m > 0.0 ? 5.0 : 0.5;
       return w;
     });
   };
@@ -1428,15 +1572,19 @@ std::size_t Simulation::contacts() const {
   return count;
 }
 
-double Simulation::granular_temperature_j() const { return dem::granular_temperature_j(spheres(), setup_.particle_material); }
+double Simulation::granular_temperature_j() const {
+  return dem::granular_temperature_j(spheres(), setup_.particle_material);
+}
 
 double Simulation::memory_bytes_per_particle() const {
   if (spheres_.empty()) return 0.0;
   const auto bytes = [](const auto& v) { return static_cast<double>(v.capacity() * sizeof(v[0])); };
-  const double total = bytes(spheres_) + bytes(mass_) + bytes(inertia_) + bytes(inverse_mass_) + bytes(inverse_inertia_) +
-                       bytes(force_) + bytes(torque_) + bytes(start_position_) + bytes(build_extent_) +
-                       list_.memory_bytes() + bytes(id_) + bytes(slot_) + bytes(extent_) + bytes(wall_state_) +
-                       bytes(wall_load_) + bytes(wall_gap_) + bytes(wall_touching_) + bytes(ball_wall_force_) + bytes(dissipated_);
+  const double total = bytes(spheres_) + bytes(mass_) + bytes(inertia_) + bytes(inverse_mass_) +
+                       bytes(inverse_inertia_) + bytes(force_) + bytes(torque_) +
+                       bytes(start_position_) + bytes(build_extent_) + list_.memory_bytes() +
+                       bytes(id_) + bytes(slot_) + bytes(extent_) + bytes(wall_state_) +
+                       bytes(wall_load_) + bytes(wall_gap_) + bytes(wall_touching_) +
+                       bytes(ball_wall_force_) + bytes(dissipated_);
   return total / static_cast<double>(spheres_.size());
 }
 

@@ -1,8 +1,8 @@
 #include "damprig/reduce/analytic_signal.hpp"
 
 #include <algorithm>
-#include <limits>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "damprig/core/error.hpp"
@@ -17,7 +17,8 @@ constexpr double kSmallValue = 1e-150;
 
 // arg(a conj(b)), the phase advance from b to a, without overflowing the product for huge values.
 double phase_advance(std::complex<double> a, std::complex<double> b) {
-  const double m = std::max({std::abs(a.real()), std::abs(a.imag()), std::abs(b.real()), std::abs(b.imag())});
+  const double m =
+      std::max({std::abs(a.real()), std::abs(a.imag()), std::abs(b.real()), std::abs(b.imag())});
   if (m > kLargeValue || (m > 0.0 && m < kSmallValue)) {
     const int e = std::ilogb(m);
     a = {std::ldexp(a.real(), -e), std::ldexp(a.imag(), -e)};
@@ -65,8 +66,8 @@ std::vector<std::complex<double>> analytic_signal_periodic(std::span<const doubl
 }  // namespace
 
 std::size_t fast_fft_length(std::size_t n) {
-  // Smallest 2^a 3^b 5^c 7^d >= n: FFTW's codelets cover these radices, so such lengths plan and run
-  // fast, while a length with a large prime factor can cost ten times more.
+  // Smallest 2^a 3^b 5^c 7^d >= n: FFTW's codelets cover these radices, so such lengths plan and
+  // run fast, while a length with a large prime factor can cost ten times more.
   std::size_t best = std::numeric_limits<std::size_t>::max();
   for (std::size_t p7 = 1; p7 < 2 * n + 2; p7 *= 7) {
     for (std::size_t p5 = p7; p5 < 2 * n + 2; p5 *= 5) {
@@ -86,7 +87,8 @@ std::vector<std::complex<double>> analytic_signal(std::span<const double> x,
     return analytic_signal_periodic(x);
   }
   const std::size_t n = x.size();
-  const std::size_t wanted = std::min(options.mirror_samples == 0 ? n / 2 : options.mirror_samples, n - 1);
+  const std::size_t wanted =
+      std::min(options.mirror_samples == 0 ? n / 2 : options.mirror_samples, n - 1);
   // Round the extended length up to a fast FFT length; the extra samples go to the two mirrors.
   const std::size_t total = std::min(fast_fft_length(n + 2 * wanted), n + 2 * (n - 1));
   const std::size_t left = (total - n) / 2;
@@ -107,10 +109,11 @@ std::vector<double> instantaneous_amplitude(std::span<const std::complex<double>
   std::vector<double> amplitude(analytic.size());
   // sqrt(norm) rather than std::abs: hypot's overflow care costs several times more; it is needed
   // only where the squares overflow or underflow.
-  std::transform(analytic.begin(), analytic.end(), amplitude.begin(), [](const std::complex<double>& z) {
-    const double m = std::max(std::abs(z.real()), std::abs(z.imag()));
-    return (m > kLargeValue || m < kSmallValue) ? std::abs(z) : std::sqrt(std::norm(z));
-  });
+  std::transform(
+      analytic.begin(), analytic.end(), amplitude.begin(), [](const std::complex<double>& z) {
+        const double m = std::max(std::abs(z.real()), std::abs(z.imag()));
+        return (m > kLargeValue || m < kSmallValue) ? std::abs(z) : std::sqrt(std::norm(z));
+      });
   return amplitude;
 }
 

@@ -21,16 +21,22 @@ std::vector<DecayCycle> local_fit_cycles(std::span<const double> x,
                                          double fs,
                                          double frequency_hz,
                                          const LocalFitOptions& options) {
-  DAMPRIG_CHECK(fs > 0.0 && frequency_hz > 0.0, "sample rate ", fs, " Hz and frequency ", frequency_hz,
+  DAMPRIG_CHECK(fs > 0.0 && frequency_hz > 0.0,
+                "sample rate ",
+                fs,
+                " Hz and frequency ",
+                frequency_hz,
                 " Hz must be positive");
-  DAMPRIG_CHECK(options.window_cycles > 0.0, "window of ", options.window_cycles, " cycles must be positive");
+  DAMPRIG_CHECK(
+      options.window_cycles > 0.0, "window of ", options.window_cycles, " cycles must be positive");
   std::vector<DecayCycle> cycles;
   double f_d = frequency_hz;
   double sigma = 0.0;
   double start = 0.0;  // window start [samples], fractional
   for (std::size_t cycle = 0;; ++cycle) {
     const auto first = static_cast<std::size_t>(std::lround(start));
-    const auto length = std::max(kMinWindowSamples, static_cast<std::size_t>(std::lround(options.window_cycles * fs / f_d)));
+    const auto length = std::max(
+        kMinWindowSamples, static_cast<std::size_t>(std::lround(options.window_cycles * fs / f_d)));
     if (first + length > x.size()) break;
     const ViscousDecayFit fit = fit_viscous_decay(x.subspan(first, length), fs, {sigma, f_d});
     if (fit.status == FitStatus::kFailed || !(fit.damped_frequency_hz > 0.0)) break;
@@ -38,10 +44,13 @@ std::vector<DecayCycle> local_fit_cycles(std::span<const double> x,
     const double amplitude = fit.initial_amplitude * std::exp(-fit.decay_rate_1_s * half);
     const double end_amplitude = fit.initial_amplitude * std::exp(-fit.decay_rate_1_s * 2.0 * half);
     if (end_amplitude < options.min_amplitude) break;
-    // A window that has reached the end of a Coulomb decay (stuck) fits no oscillation: its frequency
-    // leaves the neighbourhood of the previous one.
+    // A window that has reached the end of a Coulomb decay (stuck) fits no oscillation: its
+    // frequency leaves the neighbourhood of the previous one.
     if (cycle > 0 && std::abs(fit.damped_frequency_hz - f_d) > 0.25 * f_d) break;
-    cycles.push_back({cycle, static_cast<double>(first) / fs + half, amplitude, fit.natural_frequency_hz,
+    cycles.push_back({cycle,
+                      static_cast<double>(first) / fs + half,
+                      amplitude,
+                      fit.natural_frequency_hz,
                       fit.damping_ratio});
     f_d = fit.damped_frequency_hz;
     sigma = fit.decay_rate_1_s;
@@ -54,7 +63,11 @@ std::vector<DecayCycle> crest_cycles(std::span<const double> x,
                                      double fs,
                                      double frequency_hz,
                                      double min_amplitude) {
-  DAMPRIG_CHECK(fs > 0.0 && frequency_hz > 0.0, "sample rate ", fs, " Hz and frequency ", frequency_hz,
+  DAMPRIG_CHECK(fs > 0.0 && frequency_hz > 0.0,
+                "sample rate ",
+                fs,
+                " Hz and frequency ",
+                frequency_hz,
                 " Hz must be positive");
   // Crests: the extreme sample between two sign changes, refined by a parabola. Half cycles shorter
   // than a quarter period are noise around a crossing and are merged into their neighbour.
@@ -73,7 +86,9 @@ std::vector<DecayCycle> crest_cycles(std::span<const double> x,
       if (!same) {
         // Look ahead: a brief excursion to the other side is noise.
         std::size_t back = j;
-        while (back < x.size() && (x[back] >= 0.0) != positive && static_cast<double>(back - j) < min_half) ++back;
+        while (back < x.size() && (x[back] >= 0.0) != positive &&
+               static_cast<double>(back - j) < min_half)
+          ++back;
         if (back >= x.size() || static_cast<double>(back - j) >= min_half) break;
         j = back;
         continue;
@@ -85,7 +100,8 @@ std::vector<DecayCycle> crest_cycles(std::span<const double> x,
     if (k > 0 && best > 0 && best + 1 < x.size()) {
       const double ym = x[best - 1], y0 = x[best], yp = x[best + 1];
       const double curvature = ym - 2.0 * y0 + yp;
-      const double shift = curvature != 0.0 ? std::clamp(0.5 * (ym - yp) / curvature, -0.5, 0.5) : 0.0;
+      const double shift =
+          curvature != 0.0 ? std::clamp(0.5 * (ym - yp) / curvature, -0.5, 0.5) : 0.0;
       crests.push_back({(static_cast<double>(best) + shift) / fs, y0 - 0.25 * (ym - yp) * shift});
     } else if (k == 0) {
       crests.push_back({static_cast<double>(best) / fs, x[best]});  // the release itself
@@ -93,7 +109,8 @@ std::vector<DecayCycle> crest_cycles(std::span<const double> x,
     k = j;
   }
   std::vector<DecayCycle> cycles;
-  // Half-cycle j uses swings s_j = |c_j - c_j+1| and s_j+1; one cycle point averages two half cycles.
+  // Half-cycle j uses swings s_j = |c_j - c_j+1| and s_j+1; one cycle point averages two half
+  // cycles.
   std::size_t cycle = 0;
   for (std::size_t j = 0; j + 4 < crests.size(); j += 2, ++cycle) {
     double amplitude = 0.0, zeta = 0.0, f = 0.0;
@@ -108,7 +125,8 @@ std::vector<DecayCycle> crest_cycles(std::span<const double> x,
       f += 0.5 * f_d / std::sqrt(std::max(1e-12, 1.0 - z * z));
     }
     if (std::abs(crests[j + 4].value) < min_amplitude) break;
-    cycles.push_back({cycle, 0.5 * (crests[j + 1].time_s + crests[j + 2].time_s), amplitude, f, zeta});
+    cycles.push_back(
+        {cycle, 0.5 * (crests[j + 1].time_s + crests[j + 2].time_s), amplitude, f, zeta});
   }
   return cycles;
 }
@@ -119,7 +137,11 @@ std::size_t locate_release(std::span<const double> x,
                            double amplitude,
                            double threshold,
                            std::size_t from) {
-  DAMPRIG_CHECK(fs > 0.0 && frequency_hz > 0.0, "sample rate ", fs, " Hz and frequency ", frequency_hz,
+  DAMPRIG_CHECK(fs > 0.0 && frequency_hz > 0.0,
+                "sample rate ",
+                fs,
+                " Hz and frequency ",
+                frequency_hz,
                 " Hz must be positive");
   if (from >= x.size()) return from;
   const auto m = std::max<std::size_t>(3, static_cast<std::size_t>(fs / frequency_hz / 32.0));
@@ -134,7 +156,8 @@ std::size_t locate_release(std::span<const double> x,
       const double d1 = std::abs(x[k] - hold);
       if (d1 > level) {
         const double d0 = std::abs(x[k - 1] - hold);
-        return static_cast<double>(k - 1) + (d1 > d0 ? std::clamp((level - d0) / (d1 - d0), 0.0, 1.0) : 1.0);
+        return static_cast<double>(k - 1) +
+               (d1 > d0 ? std::clamp((level - d0) / (d1 - d0), 0.0, 1.0) : 1.0);
       }
     }
     return -1.0;
@@ -155,7 +178,8 @@ std::size_t locate_release(std::span<const double> x,
       if (geometric <= t1 && geometric > t1 - (t2 - t1) * 4.0) release = geometric;
     }
   }
-  return release <= static_cast<double>(from) ? from : static_cast<std::size_t>(std::lround(release));
+  return release <= static_cast<double>(from) ? from
+                                              : static_cast<std::size_t>(std::lround(release));
 }
 
 }  // namespace damprig::reduce

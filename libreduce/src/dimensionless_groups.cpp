@@ -23,8 +23,12 @@ double equivalent_layers(double bed_depth_m, double ball_diameter_m) {
 
 std::vector<double> peak_acceleration_factor(std::span<const double> amplitude_m,
                                              std::span<const double> frequency_hz) {
-  DAMPRIG_CHECK(amplitude_m.size() == frequency_hz.size(), "curves of ", amplitude_m.size(),
-                " and ", frequency_hz.size(), " samples");
+  DAMPRIG_CHECK(amplitude_m.size() == frequency_hz.size(),
+                "curves of ",
+                amplitude_m.size(),
+                " and ",
+                frequency_hz.size(),
+                " samples");
   std::vector<double> gamma(amplitude_m.size());
   for (std::size_t k = 0; k < gamma.size(); ++k) {
     gamma[k] = peak_acceleration_factor(amplitude_m[k], frequency_hz[k]);

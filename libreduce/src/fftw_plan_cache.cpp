@@ -42,16 +42,20 @@ PlanCache& cache() {
 }
 
 int fftw_length(std::size_t n) {
-  DAMPRIG_CHECK(n >= 1 && n <= static_cast<std::size_t>(INT_MAX), "FFT length ", n, " out of range");
+  DAMPRIG_CHECK(
+      n >= 1 && n <= static_cast<std::size_t>(INT_MAX), "FFT length ", n, " out of range");
   return static_cast<int>(n);
 }
 
 }  // namespace
 
 fftw_plan real_to_complex_plan(std::size_t n, double* in, fftw_complex* out) {
-  const PlanKey key{PlanKind::kRealToComplex, n, fftw_alignment_of(in),
+  const PlanKey key{PlanKind::kRealToComplex,
+                    n,
+                    fftw_alignment_of(in),
                     fftw_alignment_of(reinterpret_cast<double*>(out))};
-  return cache().get(key, [&] { return fftw_plan_dft_r2c_1d(fftw_length(n), in, out, FFTW_ESTIMATE); });
+  return cache().get(key,
+                     [&] { return fftw_plan_dft_r2c_1d(fftw_length(n), in, out, FFTW_ESTIMATE); });
 }
 
 fftw_plan complex_backward_in_place_plan(std::size_t n, fftw_complex* data) {

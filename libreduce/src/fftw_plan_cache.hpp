@@ -1,8 +1,9 @@
 // Private: a thread-safe cache of FFTW plans, keyed by kind, length and memory alignment.
 //
-// FFTW's planner must not run concurrently; executing a plan with the new-array interface is safe from
-// any thread as long as the arrays have the alignment the plan was made for. Plans are made with
-// FFTW_ESTIMATE, which never touches the arrays it is given, so the caller's arrays serve for planning.
+// FFTW's planner must not run concurrently; executing a plan with the new-array interface is safe
+// from any thread as long as the arrays have the alignment the plan was made for. Plans are made
+// with FFTW_ESTIMATE, which never touches the arrays it is given, so the caller's arrays serve for
+// planning.
 #pragma once
 
 #include <fftw3.h>

@@ -4,9 +4,9 @@
 #include <cmath>
 #include <numbers>
 
+#include "damprig/core/error.hpp"
 #include "damprig/reduce/analytic_signal.hpp"
 #include "damprig/reduce/decay_cycles.hpp"
-#include "damprig/core/error.hpp"
 #include "damprig/reduce/freevib.hpp"
 #include "damprig/reduce/hvd.hpp"
 #include "damprig/reduce/rotation_lines.hpp"
@@ -87,20 +87,28 @@ const char* to_string(DecayStatus status) {
 BandEnvelope band_envelope(std::span<const double> x, double fs, double f0) {
   BandEnvelope out;
   out.band = zero_phase_bandpass(x, 0.5 * f0, std::min(1.5 * f0, 0.45 * fs), fs);
-  out.envelope = zero_phase_lowpass(instantaneous_amplitude(analytic_signal(out.band, {EndTreatment::kMirror, 0})),
-                                    kEnvelopeSmoothing * f0, fs);
+  out.envelope = zero_phase_lowpass(
+      instantaneous_amplitude(analytic_signal(out.band, {EndTreatment::kMirror, 0})),
+      kEnvelopeSmoothing * f0,
+      fs);
   return out;
 }
 
-std::size_t coarse_decay_start(std::span<const double> band, double fs, double f0, std::size_t envelope_peak) {
+std::size_t coarse_decay_start(std::span<const double> band,
+                               double fs,
+                               double f0,
+                               std::size_t envelope_peak) {
   // The smoothed envelope peaks up to a few periods late: the largest excursion of the band-passed
   // signal within two periods before and one after.
   const auto period = static_cast<std::ptrdiff_t>(std::ceil(fs / f0));
   const auto peak = static_cast<std::ptrdiff_t>(envelope_peak);
   const std::ptrdiff_t from = std::max<std::ptrdiff_t>(0, peak - 2 * period);
-  const std::ptrdiff_t to = std::min<std::ptrdiff_t>(static_cast<std::ptrdiff_t>(band.size()), peak + period);
-  const auto largest = std::max_element(band.begin() + from, band.begin() + to,
-                                        [](double a, double b) { return std::abs(a) < std::abs(b); });
+  const std::ptrdiff_t to =
+      std::min<std::ptrdiff_t>(static_cast<std::ptrdiff_t>(band.size()), peak + period);
+  const auto largest =
+      std::max_element(band.begin() + from, band.begin() + to, [](double a, double b) {
+        return std::abs(a) < std::abs(b);
+      });
   return static_cast<std::size_t>(largest - band.begin());
 }
 
@@ -126,15 +134,18 @@ std::size_t release_start(std::span<const double> x,
   // band-pass smears the kink). The release itself is where the signal leaves the hold level, once
   // the offset and the rotation lines are removed as a fit of the decay after that excursion sees
   // them (the lines over the hold are the same; over the whole record they are biased by the hold).
-  const auto search_periods = static_cast<std::size_t>(kReleaseSearchPeriods * static_cast<double>(period));
+  const auto search_periods =
+      static_cast<std::size_t>(kReleaseSearchPeriods * static_cast<double>(period));
   const std::size_t search_from = coarse_start > search_periods ? coarse_start - search_periods : 0;
   if (search_from >= coarse_start || end <= coarse_start + 16) return coarse_start;
   // The lines are needed near the release only: a fit over the first periods suffices, and costs a
   // fraction of one over the whole decay.
   const std::size_t fit_end = std::min(end, coarse_start + kReleaseFitPeriods * period);
   const ViscousDecayFit decay_fit = fit_viscous_decay(
-      x.subspan(coarse_start, fit_end - coarse_start + 1), fs,
-      {envelope_decay_rate(envelope.subspan(coarse_start, fit_end - coarse_start + 1), fs), f0}, line_frequency_hz);
+      x.subspan(coarse_start, fit_end - coarse_start + 1),
+      fs,
+      {envelope_decay_rate(envelope.subspan(coarse_start, fit_end - coarse_start + 1), fs), f0},
+      line_frequency_hz);
   if (decay_fit.status == FitStatus::kFailed) return coarse_start;
   const std::size_t to_k = std::min(n, coarse_start + period);
   std::vector<double> held(to_k - search_from);
@@ -147,7 +158,8 @@ std::size_t release_start(std::span<const double> x,
     }
     held[k - search_from] = v;
   }
-  const double threshold = std::max(kReleaseNoiseMultiple * noise_std, kReleaseAmplitudeFraction * amplitude);
+  const double threshold =
+      std::max(kReleaseNoiseMultiple * noise_std, kReleaseAmplitudeFraction * amplitude);
   const std::size_t release = locate_release(held, fs, f0, amplitude, threshold, 0);
   return (release > 0 || search_from == 0) ? search_from + release : coarse_start;
 }
@@ -164,10 +176,12 @@ std::vector<double> extend_by_models(std::span<const double> segment,
   };
   std::vector<double> extended;
   extended.reserve(segment.size() + 2 * extension);
-  for (std::size_t k = extension; k >= 1; --k) extended.push_back(model(before, -static_cast<double>(k) / fs));
+  for (std::size_t k = extension; k >= 1; --k)
+    extended.push_back(model(before, -static_cast<double>(k) / fs));
   extended.insert(extended.end(), segment.begin(), segment.end());
   const double segment_s = static_cast<double>(segment.size()) / fs;
-  for (std::size_t k = 0; k < extension; ++k) extended.push_back(model(after, segment_s + static_cast<double>(k) / fs));
+  for (std::size_t k = 0; k < extension; ++k)
+    extended.push_back(model(after, segment_s + static_cast<double>(k) / fs));
   return extended;
 }
 
@@ -194,7 +208,8 @@ FreeDecayResult analyze_unit_record(std::span<const double> x,
   const double f_max = options.max_frequency_hz > 0.0 ? options.max_frequency_hz : 0.45 * fs;
 
   // 1. Rotation lines and offset, fitted over the whole record.
-  r.line_frequency_hz = rotation_orders_hz(options.rotation_speed_rev_s, options.rotation_orders, f_max);
+  r.line_frequency_hz =
+      rotation_orders_hz(options.rotation_speed_rev_s, options.rotation_orders, f_max);
   const LineFit lines = fit_lines(x, fs, r.line_frequency_hz);
   const std::vector<double> cleaned = subtract_lines(x, fs, lines, true);
 
@@ -208,17 +223,29 @@ FreeDecayResult analyze_unit_record(std::span<const double> x,
   const double weight = options.quantity == SignalQuantity::kAcceleration ? 4.0
                         : options.quantity == SignalQuantity::kVelocity   ? 2.0
                                                                           : 0.0;
-  const double f0 = prominent_peak_hz(psd, f_min, f_max, r.line_frequency_hz, 2.0 * psd.resolution_hz, weight);
+  const double f0 =
+      prominent_peak_hz(psd, f_min, f_max, r.line_frequency_hz, 2.0 * psd.resolution_hz, weight);
   r.dominant_frequency_hz = f0;
   if (f0 <= 0.0) {
     r.status = DecayStatus::kNoDecayFound;
     if (!(f_min < f_max)) {
-      r.message = detail::message("the search band from ", f_min, " Hz to ", f_max,
-                                  " Hz is empty; its upper edge is 0.45 of the sample rate unless given");
+      r.message =
+          detail::message("the search band from ",
+                          f_min,
+                          " Hz to ",
+                          f_max,
+                          " Hz is empty; its upper edge is 0.45 of the sample rate unless given");
     } else if (f_min >= 0.5 * fs) {
       // A band given above the record's Nyquist frequency holds no spectrum at all.
-      r.message = detail::message("the search band from ", f_min, " Hz to ", f_max, " Hz lies above the Nyquist frequency (",
-                                  0.5 * fs, " Hz at a sample rate of ", fs, " Hz)");
+      r.message = detail::message("the search band from ",
+                                  f_min,
+                                  " Hz to ",
+                                  f_max,
+                                  " Hz lies above the Nyquist frequency (",
+                                  0.5 * fs,
+                                  " Hz at a sample rate of ",
+                                  fs,
+                                  " Hz)");
     } else {
       r.message = detail::message("no spectral peak between ", f_min, " Hz and ", f_max, " Hz");
       // A mode on a rotation order is removed with the line (the two cannot be told apart).
@@ -240,26 +267,33 @@ FreeDecayResult analyze_unit_record(std::span<const double> x,
   const std::vector<double>& band = banded.band;
   std::vector<double>& envelope = banded.envelope;
   const double noise_std = white_noise_std(x);
-  r.noise_floor = noise_std * std::sqrt(2.0 * (band_high - band_low) / fs) * std::sqrt(std::numbers::pi / 2.0);
+  r.noise_floor =
+      noise_std * std::sqrt(2.0 * (band_high - band_low) / fs) * std::sqrt(std::numbers::pi / 2.0);
 
   // The band-pass and envelope end effects can lift the first and last two periods; the maximum is
-  // looked for between them (the refinement below can still move the start back to the first sample).
-  const auto edge = std::min(static_cast<std::ptrdiff_t>(n) / 4, static_cast<std::ptrdiff_t>(kEdgePeriods * fs / f0));
+  // looked for between them (the refinement below can still move the start back to the first
+  // sample).
+  const auto edge = std::min(static_cast<std::ptrdiff_t>(n) / 4,
+                             static_cast<std::ptrdiff_t>(kEdgePeriods * fs / f0));
   const auto peak_it = std::max_element(envelope.begin() + edge, envelope.end() - edge);
-  // A record whose envelope hardly changes between its edges holds stationary vibration, not a decay
-  // (checked only when the interior spans at least four periods).
+  // A record whose envelope hardly changes between its edges holds stationary vibration, not a
+  // decay (checked only when the interior spans at least four periods).
   if (static_cast<double>(n - 2 * static_cast<std::size_t>(edge)) >= 4.0 * fs / f0) {
     // 10th and 90th percentiles: robust to the end effects that remain inside the edges.
     std::vector<double> interior(envelope.begin() + edge, envelope.end() - edge);
     const auto at = [&interior](double q) {
-      auto k = interior.begin() + static_cast<std::ptrdiff_t>(q * static_cast<double>(interior.size() - 1));
+      auto k = interior.begin() +
+               static_cast<std::ptrdiff_t>(q * static_cast<double>(interior.size() - 1));
       std::nth_element(interior.begin(), k, interior.end());
       return *k;
     };
     const double low = at(0.1), high = at(0.9);
     if (low > kStationaryRatio * high) {
       r.status = DecayStatus::kNoDecayFound;
-      r.message = detail::message("the amplitude never decreases (envelope percentiles 10 %: ", in_unit(low), ", 90 %: ", in_unit(high),
+      r.message = detail::message("the amplitude never decreases (envelope percentiles 10 %: ",
+                                  in_unit(low),
+                                  ", 90 %: ",
+                                  in_unit(high),
                                   "): stationary vibration, not a decay");
       return r;
     }
@@ -267,8 +301,12 @@ FreeDecayResult analyze_unit_record(std::span<const double> x,
   const double peak_envelope = *peak_it;
   if (peak_envelope <= options.noise_floor_factor * r.noise_floor) {
     r.status = DecayStatus::kNoDecayFound;
-    r.message = detail::message("largest envelope ", in_unit(peak_envelope), " is not above ",
-                                options.noise_floor_factor, " x the noise floor ", in_unit(r.noise_floor));
+    r.message = detail::message("largest envelope ",
+                                in_unit(peak_envelope),
+                                " is not above ",
+                                options.noise_floor_factor,
+                                " x the noise floor ",
+                                in_unit(r.noise_floor));
     return r;
   }
   const auto period = static_cast<std::ptrdiff_t>(std::ceil(fs / f0));
@@ -280,13 +318,17 @@ FreeDecayResult analyze_unit_record(std::span<const double> x,
     const auto after = x.subspan(coarse_start);
     const LineFit tail_lines = fit_lines(after, fs, r.line_frequency_hz);
     const auto tail = band_envelope(subtract_lines(after, fs, tail_lines, true), fs, f0);
-    std::copy(tail.envelope.begin(), tail.envelope.end(), envelope.begin() + static_cast<std::ptrdiff_t>(coarse_start));
+    std::copy(tail.envelope.begin(),
+              tail.envelope.end(),
+              envelope.begin() + static_cast<std::ptrdiff_t>(coarse_start));
   }
   // The first periods after the start still carry the band-pass filter's start-up at the cut.
-  const std::size_t end = decay_end(envelope, std::min(n - 1, coarse_start + 2 * static_cast<std::size_t>(period)),
-                                    options.noise_floor_factor * r.noise_floor);
-  const std::size_t start =
-      release_start(x, fs, f0, r.line_frequency_hz, coarse_start, end, envelope, peak_envelope, noise_std);
+  const std::size_t end =
+      decay_end(envelope,
+                std::min(n - 1, coarse_start + 2 * static_cast<std::size_t>(period)),
+                options.noise_floor_factor * r.noise_floor);
+  const std::size_t start = release_start(
+      x, fs, f0, r.line_frequency_hz, coarse_start, end, envelope, peak_envelope, noise_std);
   r.start_time_s = start_time_s + static_cast<double>(start) / fs;
   r.end_time_s = start_time_s + static_cast<double>(end) / fs;
   r.initial_amplitude = peak_envelope;  // refined below from the cleaned segment
@@ -294,15 +336,21 @@ FreeDecayResult analyze_unit_record(std::span<const double> x,
   r.cycles = static_cast<std::size_t>(std::max(0.0, std::floor(cycles)));
   if (cycles < options.min_cycles + 2 * options.trim_cycles) {
     r.status = DecayStatus::kTooFewCycles;
-    r.message = detail::message("decay of ", cycles, " cycles from ", r.start_time_s, " s to ",
-                                r.end_time_s, " s; at least ", options.min_cycles + 2 * options.trim_cycles,
+    r.message = detail::message("decay of ",
+                                cycles,
+                                " cycles from ",
+                                r.start_time_s,
+                                " s to ",
+                                r.end_time_s,
+                                " s; at least ",
+                                options.min_cycles + 2 * options.trim_cycles,
                                 " are needed");
     return r;
   }
 
-  // A decay must lose at least 15 % of its amplitude (a cam may catch a lightly damped decay early);
-  // the record's last periods are left out of this check because the envelope's end effects live
-  // there.
+  // A decay must lose at least 15 % of its amplitude (a cam may catch a lightly damped decay
+  // early); the record's last periods are left out of this check because the envelope's end effects
+  // live there.
   {
     const std::size_t p = static_cast<std::size_t>(period);
     const std::size_t from_k = std::min(end, start + 2 * p);
@@ -311,15 +359,21 @@ FreeDecayResult analyze_unit_record(std::span<const double> x,
     for (std::size_t k = from_k; k <= to_k; ++k) lowest = std::min(lowest, envelope[k]);
     if (lowest > kStationaryRatio * peak_envelope && end == n - 1) {
       r.status = DecayStatus::kNoDecayFound;
-      r.message = detail::message("amplitude does not decrease after ", r.start_time_s, " s (envelope stays above ",
-                                  in_unit(lowest), " against ", in_unit(peak_envelope), " at the start)");
+      r.message = detail::message("amplitude does not decrease after ",
+                                  r.start_time_s,
+                                  " s (envelope stays above ",
+                                  in_unit(lowest),
+                                  " against ",
+                                  in_unit(peak_envelope),
+                                  " at the start)");
       return r;
     }
   }
   // 4. Viscous fit on the decay with the lines estimated jointly.
   const std::span<const double> segment = x.subspan(start, end - start + 1);
   const ViscousDecayGuess guess{
-      envelope_decay_rate(std::span<const double>(envelope).subspan(start, end - start + 1), fs), f0};
+      envelope_decay_rate(std::span<const double>(envelope).subspan(start, end - start + 1), fs),
+      f0};
   r.fit = fit_viscous_decay(segment, fs, guess, r.line_frequency_hz);
   r.natural_frequency_hz = r.fit.natural_frequency_hz;
   r.damping_ratio = r.fit.damping_ratio;
@@ -333,26 +387,36 @@ FreeDecayResult analyze_unit_record(std::span<const double> x,
   // The amplitude at the release: the first crest (the release itself when released from rest, a
   // quarter period later after an impact) about the fitted offset.
   {
-    const std::size_t half_period = std::min(clean_segment.size(), static_cast<std::size_t>(period) / 2 + 1);
+    const std::size_t half_period =
+        std::min(clean_segment.size(), static_cast<std::size_t>(period) / 2 + 1);
     double crest = 0.0;
-    for (std::size_t k = 0; k < half_period; ++k) crest = std::max(crest, std::abs(clean_segment[k]));
+    for (std::size_t k = 0; k < half_period; ++k)
+      crest = std::max(crest, std::abs(clean_segment[k]));
     r.initial_amplitude = crest;
   }
 
   // 5. Dominant component by HVD. The segment is extended at both ends by the fitted decay model
-  // (model-based extension): the envelope then has no kink at the release for the low-pass to smear.
+  // (model-based extension): the envelope then has no kink at the release for the low-pass to
+  // smear.
   HvdOptions hvd_options;
   hvd_options.max_components = 1;
   hvd_options.cutoff_hz = options.hvd_cutoff_hz > 0.0 ? options.hvd_cutoff_hz : 0.25 * f0;
-  const std::size_t extension = static_cast<std::size_t>(std::ceil(2.0 * fs / hvd_options.cutoff_hz));
+  const std::size_t extension =
+      static_cast<std::size_t>(std::ceil(2.0 * fs / hvd_options.cutoff_hz));
   // Backwards, the model is a fit to the first cycles only: with amplitude-dependent frequency or
   // damping the whole-decay fit would not join the record smoothly where the amplitude is largest.
-  const std::size_t head = std::min(clean_segment.size(), static_cast<std::size_t>(std::ceil(kHeadFitPeriods * fs / f0)));
-  const ViscousDecayFit head_fit = fit_viscous_decay(
-      std::span<const double>(clean_segment).first(head), fs,
-      {r.fit.decay_rate_1_s, r.fit.damped_frequency_hz});
-  std::vector<double> extended = extend_by_models(clean_segment, fs, head_fit.status == FitStatus::kFailed ? r.fit : head_fit,
-                                                  r.fit, extension);
+  const std::size_t head = std::min(clean_segment.size(),
+                                    static_cast<std::size_t>(std::ceil(kHeadFitPeriods * fs / f0)));
+  const ViscousDecayFit head_fit =
+      fit_viscous_decay(std::span<const double>(clean_segment).first(head),
+                        fs,
+                        {r.fit.decay_rate_1_s, r.fit.damped_frequency_hz});
+  std::vector<double> extended =
+      extend_by_models(clean_segment,
+                       fs,
+                       head_fit.status == FitStatus::kFailed ? r.fit : head_fit,
+                       r.fit,
+                       extension);
   // Only the mode at f0 is wanted: a higher mode (an accelerometer favours them) would win HVD's
   // "largest component" wherever it is stronger. A sharp low-pass at 1.6 f0 (8th order: -0.02 dB at
   // 1.15 f0, -30 dB at 2 f0, as in a 1:2 internal resonance) removes them; a band-pass would
@@ -362,7 +426,8 @@ FreeDecayResult analyze_unit_record(std::span<const double> x,
   // spectrum holds a real peak above 1.6 f0: 30 times above the median level of its octave (noise
   // and leakage are not) and within 30 dB of the mode's.
   if (kHigherModeCut * f0 < 0.4 * fs) {
-    const double higher_hz = prominent_peak_hz(psd, kHigherModeCut * f0, f_max, r.line_frequency_hz, 2.0 * psd.resolution_hz);
+    const double higher_hz = prominent_peak_hz(
+        psd, kHigherModeCut * f0, f_max, r.line_frequency_hz, 2.0 * psd.resolution_hz);
     const auto level_at = [&](double f) {
       const auto k = static_cast<std::size_t>(std::lround(f / psd.resolution_hz));
       return psd.psd[std::min(k, psd.psd.size() - 1)];
@@ -372,7 +437,8 @@ FreeDecayResult analyze_unit_record(std::span<const double> x,
       extended = zero_phase_lowpass(extended, kHigherModeCut * f0, fs, 8);
     }
   }
-  // The model extensions already keep the Hilbert wrap away from the record: a short mirror suffices.
+  // The model extensions already keep the Hilbert wrap away from the record: a short mirror
+  // suffices.
   hvd_options.analytic.mirror_samples = extension;
   HvdResult decomposition = hvd(extended, fs, hvd_options);
   for (HvdComponent& c : decomposition.components) {
@@ -392,10 +458,14 @@ FreeDecayResult analyze_unit_record(std::span<const double> x,
     std::size_t count = 0;
     long current = 0;
     for (std::size_t k = 0; k < clean_segment.size(); ++k) {
-      const long index = static_cast<long>(std::floor((c.phase_rad[k] - phase0) / (2.0 * std::numbers::pi)));
+      const long index =
+          static_cast<long>(std::floor((c.phase_rad[k] - phase0) / (2.0 * std::numbers::pi)));
       if (index != current && count > 0) {
         const double m = static_cast<double>(count);
-        cycles_all.push_back({cycles_all.size(), r.start_time_s + sum_t / m, sum_a / m, sum_f / m,
+        cycles_all.push_back({cycles_all.size(),
+                              r.start_time_s + sum_t / m,
+                              sum_a / m,
+                              sum_f / m,
                               sum_w0 > 0.0 ? sum_h / sum_w0 : 0.0});
         sum_t = sum_a = sum_f = sum_h = sum_w0 = 0.0;
         count = 0;
@@ -411,8 +481,10 @@ FreeDecayResult analyze_unit_record(std::span<const double> x,
     // The last, partial cycle is dropped with the trimmed ones.
     // Cycles whose envelope has sunk into the noise carry no information: stop before them.
     const double floor = options.noise_floor_factor * r.noise_floor;
-    const auto drowned = std::find_if(cycles_all.begin(), cycles_all.end(),
-                                      [floor](const DecayCycle& cycle) { return cycle.amplitude < floor; });
+    const auto drowned =
+        std::find_if(cycles_all.begin(), cycles_all.end(), [floor](const DecayCycle& cycle) {
+          return cycle.amplitude < floor;
+        });
     cycles_all.erase(drowned, cycles_all.end());
     const std::size_t trim = static_cast<std::size_t>(std::max(options.trim_cycles, 0));
     std::vector<DecayCycle> freevib_cycles;
@@ -424,7 +496,8 @@ FreeDecayResult analyze_unit_record(std::span<const double> x,
     // after an impact start, zeta is 2.6 % off with three cycles dropped and 0.0 % with six.
     double w_sum = 0, zeta_sum = 0, f_sum = 0;
     std::size_t head_cycles = std::max<std::size_t>(trim, kFreevibStartCycles);
-    if (freevib_cycles.empty() || freevib_cycles.back().cycle < head_cycles) head_cycles = 0;  // a short decay
+    if (freevib_cycles.empty() || freevib_cycles.back().cycle < head_cycles)
+      head_cycles = 0;  // a short decay
     for (const DecayCycle& cycle : freevib_cycles) {
       if (cycle.cycle < head_cycles) continue;
       const double w = cycle.amplitude * cycle.amplitude;
@@ -439,8 +512,8 @@ FreeDecayResult analyze_unit_record(std::span<const double> x,
     if (options.cycle_method == CycleMethod::kFreevib) r.per_cycle = std::move(freevib_cycles);
   }
 
-  // 5b. The per-cycle curves by a local estimator, from the release on, on the segment as HVD saw it
-  // (lines and offset removed, higher modes filtered out where there are any).
+  // 5b. The per-cycle curves by a local estimator, from the release on, on the segment as HVD saw
+  // it (lines and offset removed, higher modes filtered out where there are any).
   if (options.cycle_method != CycleMethod::kFreevib) {
     const std::span<const double> filtered(extended.data() + extension, clean_segment.size());
     const double floor = options.noise_floor_factor * r.noise_floor;
@@ -452,13 +525,18 @@ FreeDecayResult analyze_unit_record(std::span<const double> x,
   }
 
   // 6. Peak-based log decrement on the cleaned segment.
-  // Crests within 10x of the noise floor would bias the log-slope (ln of a noisy value); leave them out.
-  r.peaks = log_decrement(clean_segment, fs, r.fit.damped_frequency_hz > 0.0 ? r.fit.damped_frequency_hz : f0,
-                          0.0, kCrestNoiseMultiple * r.noise_floor);
+  // Crests within 10x of the noise floor would bias the log-slope (ln of a noisy value); leave them
+  // out.
+  r.peaks = log_decrement(clean_segment,
+                          fs,
+                          r.fit.damped_frequency_hz > 0.0 ? r.fit.damped_frequency_hz : f0,
+                          0.0,
+                          kCrestNoiseMultiple * r.noise_floor);
   r.damping_ratio_logdec = r.peaks.damping_ratio;
   r.natural_frequency_hz_logdec = r.peaks.natural_frequency_hz;
 
-  r.status = r.fit.status == FitStatus::kConverged ? DecayStatus::kOk : DecayStatus::kFitNotConverged;
+  r.status =
+      r.fit.status == FitStatus::kConverged ? DecayStatus::kOk : DecayStatus::kFitNotConverged;
   if (r.status != DecayStatus::kOk) r.message = "least-squares fit: " + r.fit.message;
   return r;
 }
@@ -491,7 +569,8 @@ FreeDecayResult analyze_free_decay(std::span<const double> x,
   // At unit scale (unit_scale.hpp), the amplitudes scaled back: the same numbers in any unit.
   const int e = unit_exponent(x);
   if (e == 0) return analyze_unit_record(x, sample_rate_hz, start_time_s, options, 0);
-  FreeDecayResult r = analyze_unit_record(scaled_by_power_of_two(x, -e), sample_rate_hz, start_time_s, options, e);
+  FreeDecayResult r =
+      analyze_unit_record(scaled_by_power_of_two(x, -e), sample_rate_hz, start_time_s, options, e);
   scale_amplitudes(r, e);
   return r;
 }

@@ -27,8 +27,12 @@ FreevibCurves freevib(std::span<const double> amplitude,
                       std::span<const double> frequency_hz,
                       double sample_rate_hz,
                       const FreevibOptions& options) {
-  DAMPRIG_CHECK(amplitude.size() == frequency_hz.size(), "amplitude and frequency curves of ",
-                amplitude.size(), " and ", frequency_hz.size(), " samples");
+  DAMPRIG_CHECK(amplitude.size() == frequency_hz.size(),
+                "amplitude and frequency curves of ",
+                amplitude.size(),
+                " and ",
+                frequency_hz.size(),
+                " samples");
   DAMPRIG_CHECK(sample_rate_hz > 0.0, "sample rate ", sample_rate_hz, " Hz must be positive");
   const std::size_t n = amplitude.size();
   FreevibCurves out;

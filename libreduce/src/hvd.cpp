@@ -37,16 +37,18 @@ HvdComponent extract_dominant(std::span<const double> x, double fs, const HvdOpt
   // Keep the cut-off inside the filter's valid range even for degenerate records.
   c.cutoff_hz = std::clamp(c.cutoff_hz, 1e-6 * fs, kHvdMaxCutoffFraction * fs);
 
-  const auto reference_frequency = zero_phase_lowpass(frequency, c.cutoff_hz, fs, options.filter_order);
+  const auto reference_frequency =
+      zero_phase_lowpass(frequency, c.cutoff_hz, fs, options.filter_order);
   std::vector<double> reference_phase(n);
   reference_phase[0] = 0.0;
   const double dt = 1.0 / fs;
   for (std::size_t k = 1; k < n; ++k) {
-    reference_phase[k] = reference_phase[k - 1] + std::numbers::pi * dt *
-                                                      (reference_frequency[k - 1] + reference_frequency[k]);
+    reference_phase[k] =
+        reference_phase[k - 1] +
+        std::numbers::pi * dt * (reference_frequency[k - 1] + reference_frequency[k]);
   }
-  // Demodulate by e^{-i phi_r}; the analytic signal is not needed afterwards, so its buffer keeps the
-  // carrier e^{i phi_r} for the remodulation (no further record-sized allocation).
+  // Demodulate by e^{-i phi_r}; the analytic signal is not needed afterwards, so its buffer keeps
+  // the carrier e^{i phi_r} for the remodulation (no further record-sized allocation).
   std::vector<std::complex<double>> demodulated(n);
   std::vector<std::complex<double>>& carrier = analytic;
   for (std::size_t k = 0; k < n; ++k) {
@@ -91,7 +93,9 @@ HvdComponent extract_dominant(std::span<const double> x, double fs, const HvdOpt
 constexpr double kOrthogonalityTolerance = 1.02;
 
 // The decomposition of a record whose largest sample is of order one (hvd below).
-HvdResult hvd_unit_record(std::span<const double> x, double sample_rate_hz, const HvdOptions& options) {
+HvdResult hvd_unit_record(std::span<const double> x,
+                          double sample_rate_hz,
+                          const HvdOptions& options) {
   HvdResult result;
   result.residual.assign(x.begin(), x.end());
   const double total_energy = energy(x);
@@ -104,17 +108,18 @@ HvdResult hvd_unit_record(std::span<const double> x, double sample_rate_hz, cons
     std::vector<double> next = result.residual;
     for (std::size_t k = 0; k < x.size(); ++k) next[k] -= c.signal[k];
     // The first component (the dominant one) is kept when it holds no more than 1.02 x the record's
-    // energy (decays reach 1.004 through the envelope smoothing; junk components of 16 noise samples 1.5).
-    // Each further one must remove energy, and the components' energies together must not exceed
-    // the energy they removed from the record (2 % allowed for the envelope smoothing): then the
-    // energy fractions partition the record's energy and sum to at most 1.02. One that does not (more
-    // components asked for than a short record holds, white noise) is not in the record and ends
-    // the decomposition.
+    // energy (decays reach 1.004 through the envelope smoothing; junk components of 16 noise
+    // samples 1.5). Each further one must remove energy, and the components' energies together must
+    // not exceed the energy they removed from the record (2 % allowed for the envelope smoothing):
+    // then the energy fractions partition the record's energy and sum to at most 1.02. One that
+    // does not (more components asked for than a short record holds, white noise) is not in the
+    // record and ends the decomposition.
     const double removed = before - energy(next);
     const double component = energy(c.signal);
-    const bool kept = j == 0 ? component <= kOrthogonalityTolerance * total_energy
-                             : removed > 0.0 && components_energy + component <=
-                                                    kOrthogonalityTolerance * (total_energy - energy(next));
+    const bool kept =
+        j == 0 ? component <= kOrthogonalityTolerance * total_energy
+               : removed > 0.0 && components_energy + component <=
+                                      kOrthogonalityTolerance * (total_energy - energy(next));
     if (!kept) break;
     components_energy += component;
     result.residual = std::move(next);
@@ -129,7 +134,9 @@ HvdResult hvd_unit_record(std::span<const double> x, double sample_rate_hz, cons
 HvdResult hvd(std::span<const double> x, double sample_rate_hz, const HvdOptions& options) {
   DAMPRIG_CHECK(x.size() >= 16, "HVD needs at least 16 samples, got ", x.size());
   DAMPRIG_CHECK(sample_rate_hz > 0.0, "sample rate ", sample_rate_hz, " Hz must be positive");
-  DAMPRIG_CHECK(options.max_components >= 1, "component count ", options.max_components,
+  DAMPRIG_CHECK(options.max_components >= 1,
+                "component count ",
+                options.max_components,
                 " must be at least 1");
   // At unit scale (unit_scale.hpp: energies of 1e300 overflowed, of 1e-300 underflowed), the
   // components and residual scaled back.

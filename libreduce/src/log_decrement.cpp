@@ -19,13 +19,13 @@ PeakDecayEstimate log_decrement(std::span<const double> samples,
   PeakDecayEstimate out;
   if (samples.size() < 3) return out;
   const double min_spacing = 0.6 * sample_rate_hz / frequency_hz;
-  // Crests of the raw samples are biased upwards by noise (the largest of many noisy samples near the
-  // top); a zero-phase low-pass at twice the decay frequency removes that bias and scales the decay's
-  // own amplitude by a constant, which the log-slope does not see.
+  // Crests of the raw samples are biased upwards by noise (the largest of many noisy samples near
+  // the top); a zero-phase low-pass at twice the decay frequency removes that bias and scales the
+  // decay's own amplitude by a constant, which the log-slope does not see.
   const double cutoff_hz = 2.0 * frequency_hz;
-  const std::vector<double> smooth =
-      cutoff_hz < 0.4 * sample_rate_hz ? zero_phase_lowpass(samples, cutoff_hz, sample_rate_hz)
-                                       : std::vector<double>(samples.begin(), samples.end());
+  const std::vector<double> smooth = cutoff_hz < 0.4 * sample_rate_hz
+                                         ? zero_phase_lowpass(samples, cutoff_hz, sample_rate_hz)
+                                         : std::vector<double>(samples.begin(), samples.end());
   const std::span<const double> x(smooth);
   const std::size_t n = x.size();
 

@@ -69,15 +69,21 @@ void refuse_binary(const std::filesystem::path& path, std::ifstream& in) {
   const std::string file = path.string();
   // The HDF5 superblock signature (at offset 0 in the files we and h5py write).
   if (start.rfind("\x89HDF\r\n\x1a\n", 0) == 0) {
-    throw Error(message(file, ": an HDF5 file, not a text signal (a recording is reduced with 'damprig reduce'; "
-                              "these commands read columns of numbers: docs/signal-files.md)"));
+    throw Error(
+        message(file,
+                ": an HDF5 file, not a text signal (a recording is reduced with 'damprig reduce'; "
+                "these commands read columns of numbers: docs/signal-files.md)"));
   }
   if (start.rfind("MATLAB", 0) == 0) {
-    throw Error(message(file, ": a MATLAB file, not a text signal ('damprig import' turns it into a recording; "
-                              "these commands read columns of numbers: docs/signal-files.md)"));
+    throw Error(
+        message(file,
+                ": a MATLAB file, not a text signal ('damprig import' turns it into a recording; "
+                "these commands read columns of numbers: docs/signal-files.md)"));
   }
   if (start.find('\0') != std::string::npos) {
-    throw Error(message(file, ": a binary file, not a text signal (or text in UTF-16: save it as plain or UTF-8 text; columns of numbers: docs/signal-files.md)"));
+    throw Error(message(file,
+                        ": a binary file, not a text signal (or text in UTF-16: save it as plain "
+                        "or UTF-8 text; columns of numbers: docs/signal-files.md)"));
   }
 }
 
@@ -86,8 +92,10 @@ void refuse_binary(const std::filesystem::path& path, std::ifstream& in) {
 SignalTable read_signal_table(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    throw Error(message(path.string(), ": cannot open the file (",
-                        std::filesystem::exists(path) ? "not readable" : "no such file", ")"));
+    throw Error(message(path.string(),
+                        ": cannot open the file (",
+                        std::filesystem::exists(path) ? "not readable" : "no such file",
+                        ")"));
   }
   require_file(path);  // (a folder opens, as an empty stream)
   refuse_binary(path, in);
@@ -126,20 +134,34 @@ SignalTable read_signal_table(const std::filesystem::path& path) {
         table.columns.resize(fields.size());
         continue;
       }
-      for (std::size_t j = 0; j < fields.size(); ++j) table.column_names.push_back(std::to_string(j + 1));
+      for (std::size_t j = 0; j < fields.size(); ++j)
+        table.column_names.push_back(std::to_string(j + 1));
       table.columns.resize(fields.size());
     }
     if (fields.size() != table.columns.size()) {
-      throw Error(message(path.string(), ":", line_number, ": ", fields.size(), " fields where ",
-                          table.columns.size(), " were expected"));
+      throw Error(message(path.string(),
+                          ":",
+                          line_number,
+                          ": ",
+                          fields.size(),
+                          " fields where ",
+                          table.columns.size(),
+                          " were expected"));
     }
     if (!numeric) {
-      throw Error(message(path.string(), ":", line_number, ": a field is not a number: '", line, "'"));
+      throw Error(
+          message(path.string(), ":", line_number, ": a field is not a number: '", line, "'"));
     }
     for (std::size_t j = 0; j < values.size(); ++j) {
       if (!std::isfinite(values[j])) {
-        throw Error(message(path.string(), ":", line_number, ": column '", table.column_names[j],
-                            "' holds a non-finite value (", fields[j], ")"));
+        throw Error(message(path.string(),
+                            ":",
+                            line_number,
+                            ": column '",
+                            table.column_names[j],
+                            "' holds a non-finite value (",
+                            fields[j],
+                            ")"));
       }
       table.columns[j].push_back(values[j]);
     }
@@ -162,7 +184,8 @@ SampledSignal select_signal(const SignalTable& table,
   }
   const bool has_time = columns >= 2;
   if (!has_time && !sample_rate_hz) {
-    throw Error(message(file, ": one column and no time column; give the sample rate (--sample-rate-hz)"));
+    throw Error(
+        message(file, ": one column and no time column; give the sample rate (--sample-rate-hz)"));
   }
 
   std::size_t index = has_time ? 1 : 0;
@@ -173,7 +196,8 @@ SampledSignal select_signal(const SignalTable& table,
     } else {
       std::size_t parsed = 0;
       const auto [ptr, ec] = std::from_chars(column.data(), column.data() + column.size(), parsed);
-      if (ec != std::errc() || ptr != column.data() + column.size() || parsed < 1 || parsed > columns) {
+      if (ec != std::errc() || ptr != column.data() + column.size() || parsed < 1 ||
+          parsed > columns) {
         std::string names;
         for (const auto& name : table.column_names) names += (names.empty() ? "" : ", ") + name;
         throw Error(message(file, ": no column '", column, "' (columns: ", names, ")"));
@@ -182,7 +206,8 @@ SampledSignal select_signal(const SignalTable& table,
     }
   }
   if (has_time && index == 0) {
-    throw Error(message(file, ": column '", table.column_names[0], "' is the time column, not a signal"));
+    throw Error(
+        message(file, ": column '", table.column_names[0], "' is the time column, not a signal"));
   }
   if (rows < kMinimumSamples) {
     throw Error(message(file, ": ", rows, " samples; at least ", kMinimumSamples, " are needed"));
@@ -198,22 +223,38 @@ SampledSignal select_signal(const SignalTable& table,
   const auto& t = table.columns[0];
   for (std::size_t i = 1; i < rows; ++i) {
     if (!(t[i] > t[i - 1])) {
-      throw Error(message(file, ":", table.line_numbers[i], ": time ", t[i], " s does not increase (previous ",
-                          t[i - 1], " s)"));
+      throw Error(message(file,
+                          ":",
+                          table.line_numbers[i],
+                          ": time ",
+                          t[i],
+                          " s does not increase (previous ",
+                          t[i - 1],
+                          " s)"));
     }
   }
   const double mean_step = (t[rows - 1] - t[0]) / static_cast<double>(rows - 1);
   for (std::size_t i = 1; i < rows; ++i) {
     const double step = t[i] - t[i - 1];
     if (std::abs(step - mean_step) > 0.01 * mean_step) {
-      throw Error(message(file, ":", table.line_numbers[i], ": uneven sampling: time step ", step,
-                          " s against a mean step of ", mean_step, " s"));
+      throw Error(message(file,
+                          ":",
+                          table.line_numbers[i],
+                          ": uneven sampling: time step ",
+                          step,
+                          " s against a mean step of ",
+                          mean_step,
+                          " s"));
     }
   }
   const double rate_from_time = 1.0 / mean_step;
   if (sample_rate_hz && std::abs(*sample_rate_hz - rate_from_time) > 0.01 * rate_from_time) {
-    throw Error(message(file, ": the time column gives a sample rate of ", rate_from_time,
-                        " Hz but ", *sample_rate_hz, " Hz was given (inconsistent units?)"));
+    throw Error(message(file,
+                        ": the time column gives a sample rate of ",
+                        rate_from_time,
+                        " Hz but ",
+                        *sample_rate_hz,
+                        " Hz was given (inconsistent units?)"));
   }
   signal.sample_rate_hz = sample_rate_hz ? *sample_rate_hz : rate_from_time;
   signal.start_time_s = t[0];

@@ -19,8 +19,11 @@ PowerSpectrum welch_psd(std::span<const double> x,
                         double overlap,
                         SpectralWindow window_kind) {
   DAMPRIG_CHECK(sample_rate_hz > 0.0, "sample rate ", sample_rate_hz, " Hz must be positive");
-  DAMPRIG_CHECK(segment_length >= 8 && segment_length <= x.size(), "segment length ",
-                segment_length, " must lie in 8..", x.size());
+  DAMPRIG_CHECK(segment_length >= 8 && segment_length <= x.size(),
+                "segment length ",
+                segment_length,
+                " must lie in 8..",
+                x.size());
   DAMPRIG_CHECK(overlap >= 0.0 && overlap < 1.0, "overlap ", overlap, " must lie in [0, 1)");
   const std::size_t m = segment_length;
   const std::size_t step = std::max<std::size_t>(
@@ -30,7 +33,7 @@ PowerSpectrum welch_psd(std::span<const double> x,
   for (std::size_t k = 0; k < m && window_kind == SpectralWindow::kHann; ++k) {
     // Periodic Hann window (the usual choice for spectral estimation).
     window[k] = 0.5 - 0.5 * std::cos(2.0 * std::numbers::pi * static_cast<double>(k) /
-                                      static_cast<double>(m));
+                                     static_cast<double>(m));
   }
   const double window_power = std::inner_product(window.begin(), window.end(), window.begin(), 0.0);
 
@@ -39,7 +42,8 @@ PowerSpectrum welch_psd(std::span<const double> x,
   out.resolution_hz = sample_rate_hz / static_cast<double>(m);
   out.frequency_hz.resize(bins);
   out.psd.assign(bins, 0.0);
-  for (std::size_t k = 0; k < bins; ++k) out.frequency_hz[k] = static_cast<double>(k) * out.resolution_hz;
+  for (std::size_t k = 0; k < bins; ++k)
+    out.frequency_hz[k] = static_cast<double>(k) * out.resolution_hz;
 
   std::vector<double> segment(m);
   std::vector<std::complex<double>> spectrum(bins);
@@ -47,10 +51,10 @@ PowerSpectrum welch_psd(std::span<const double> x,
   const fftw_plan plan = detail::real_to_complex_plan(m, segment.data(), spectrum_ptr);
   std::size_t segments = 0;
   for (std::size_t start = 0; start + m <= x.size(); start += step) {
-    const double mean =
-        std::accumulate(x.begin() + static_cast<std::ptrdiff_t>(start),
-                        x.begin() + static_cast<std::ptrdiff_t>(start + m), 0.0) /
-        static_cast<double>(m);
+    const double mean = std::accumulate(x.begin() + static_cast<std::ptrdiff_t>(start),
+                                        x.begin() + static_cast<std::ptrdiff_t>(start + m),
+                                        0.0) /
+                        static_cast<double>(m);
     for (std::size_t k = 0; k < m; ++k) segment[k] = (x[start + k] - mean) * window[k];
     fftw_execute_dft_r2c(plan, segment.data(), spectrum_ptr);
     for (std::size_t k = 0; k < bins; ++k) out.psd[k] += std::norm(spectrum[k]);
@@ -106,7 +110,8 @@ double white_noise_std(std::span<const double> x) {
   if (x.size() < 3) return 0.0;
   std::vector<double> d;
   d.reserve(x.size() - 2);
-  for (std::size_t k = 1; k + 1 < x.size(); ++k) d.push_back(std::abs(x[k + 1] - 2.0 * x[k] + x[k - 1]));
+  for (std::size_t k = 1; k + 1 < x.size(); ++k)
+    d.push_back(std::abs(x[k + 1] - 2.0 * x[k] + x[k - 1]));
   const auto middle = d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2);
   std::nth_element(d.begin(), middle, d.end());
   return 1.4826 * *middle / std::sqrt(6.0);
@@ -114,8 +119,10 @@ double white_noise_std(std::span<const double> x) {
 
 double peak_prominence(const PowerSpectrum& spectrum, double frequency_hz) {
   if (spectrum.frequency_hz.size() < 3 || spectrum.resolution_hz <= 0.0) return 0.0;
-  const auto k = static_cast<std::size_t>(std::clamp(std::round(frequency_hz / spectrum.resolution_hz), 1.0,
-                                                     static_cast<double>(spectrum.frequency_hz.size() - 2)));
+  const auto k =
+      static_cast<std::size_t>(std::clamp(std::round(frequency_hz / spectrum.resolution_hz),
+                                          1.0,
+                                          static_cast<double>(spectrum.frequency_hz.size() - 2)));
   return prominence_of_bin(spectrum, k);
 }
 
@@ -139,7 +146,8 @@ double spectral_peak_hz(const PowerSpectrum& spectrum,
   return refine_peak(spectrum, best);
 }
 
-// A maximum this many times above the median PSD of its octave is a resonance, not noise or leakage.
+// A maximum this many times above the median PSD of its octave is a resonance, not noise or
+// leakage.
 constexpr double kResonanceProminence = 30.0;
 
 double prominent_peak_hz(const PowerSpectrum& spectrum,
@@ -163,13 +171,15 @@ double prominent_peak_hz(const PowerSpectrum& spectrum,
   // long noisy periodogram.
   constexpr std::size_t kCandidates = 32;
   if (maxima.size() > kCandidates) {
-    std::partial_sort(maxima.begin(), maxima.begin() + kCandidates, maxima.end(),
+    std::partial_sort(maxima.begin(),
+                      maxima.begin() + kCandidates,
+                      maxima.end(),
                       [&p](std::size_t a, std::size_t b) { return p[a] > p[b]; });
     maxima.resize(kCandidates);
   }
-  // Of the maxima that are resonances (kResonanceProminence times their octave's median), the one of
-  // most power: the dominant mode, not a weaker mode that happens to stand in a quieter octave. Where
-  // none is (short or noisy records), the most prominent maximum.
+  // Of the maxima that are resonances (kResonanceProminence times their octave's median), the one
+  // of most power: the dominant mode, not a weaker mode that happens to stand in a quieter octave.
+  // Where none is (short or noisy records), the most prominent maximum.
   std::size_t best = 0, strongest = 0;
   double best_score = -1.0;
   for (std::size_t k : maxima) {
@@ -179,8 +189,11 @@ double prominent_peak_hz(const PowerSpectrum& spectrum,
       best_score = score;
       best = k;
     }
-    const auto weighted = [&](std::size_t bin) { return p[bin] * std::pow(f[bin], -power_weight_exponent); };
-    if (score >= kResonanceProminence && (strongest == 0 || weighted(k) > weighted(strongest))) strongest = k;
+    const auto weighted = [&](std::size_t bin) {
+      return p[bin] * std::pow(f[bin], -power_weight_exponent);
+    };
+    if (score >= kResonanceProminence && (strongest == 0 || weighted(k) > weighted(strongest)))
+      strongest = k;
   }
   if (strongest != 0) best = strongest;
   if (best == 0) return 0.0;

@@ -1,6 +1,7 @@
 // Private: the Ceres cost of the viscous decay fit, one residual block per run of samples.
 //
-// Parameter block: [sigma, omega_d, a, b, c, p_1, q_1, ..., p_L, q_L]. Residual r_k = model(t_k) - y_k.
+// Parameter block: [sigma, omega_d, a, b, c, p_1, q_1, ..., p_L, q_L]. Residual r_k = model(t_k) -
+// y_k.
 #pragma once
 
 #include <ceres/ceres.h>
@@ -21,7 +22,9 @@ class ViscousDecayCost final : public ceres::CostFunction {
                    std::vector<double> line_basis,
                    int lines);
 
-  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+  bool Evaluate(double const* const* parameters,
+                double* residuals,
+                double** jacobians) const override;
 
  private:
   std::span<const double> y_;

@@ -17,7 +17,12 @@ ViscousDecayCost::ViscousDecayCost(std::span<const double> y,
                                    double dt,
                                    std::vector<double> line_basis,
                                    int lines)
-    : y_(y), first_(first), count_(count), dt_(dt), line_basis_(std::move(line_basis)), lines_(lines) {
+    : y_(y),
+      first_(first),
+      count_(count),
+      dt_(dt),
+      line_basis_(std::move(line_basis)),
+      lines_(lines) {
   set_num_residuals(static_cast<int>(count));
   mutable_parameter_block_sizes()->push_back(5 + 2 * lines);
 }
@@ -45,7 +50,8 @@ bool ViscousDecayCost::Evaluate(double const* const* parameters,
     const double decay = a * ec + b * es;
     double model = decay + c;
     const double* basis = line_basis_.data() + k * static_cast<std::size_t>(2 * lines_);
-    for (int j = 0; j < lines_; ++j) model += p[5 + 2 * j] * basis[2 * j] + p[6 + 2 * j] * basis[2 * j + 1];
+    for (int j = 0; j < lines_; ++j)
+      model += p[5 + 2 * j] * basis[2 * j] + p[6 + 2 * j] * basis[2 * j + 1];
     residuals[k] = model - y_[first_ + k];
     if (jac != nullptr) {
       double* row = jac + k * width;
@@ -94,7 +100,8 @@ Eigen::VectorXd linear_coefficients(std::span<const double> x,
     const std::complex<double> rotation{std::cos(w), std::sin(w)};
     std::complex<double> phasor;
     for (Eigen::Index k = 0; k < n; ++k) {
-      if (k % 1024 == 0) phasor = {std::cos(w * static_cast<double>(k)), std::sin(w * static_cast<double>(k))};
+      if (k % 1024 == 0)
+        phasor = {std::cos(w * static_cast<double>(k)), std::sin(w * static_cast<double>(k))};
       design(k, 3 + 2 * j) = phasor.real();
       design(k, 4 + 2 * j) = phasor.imag();
       phasor *= rotation;
@@ -112,7 +119,9 @@ ViscousDecayFit fit_viscous_decay(std::span<const double> x,
                                   std::span<const double> line_frequency_hz) {
   DAMPRIG_CHECK(sample_rate_hz > 0.0, "sample rate ", sample_rate_hz, " Hz must be positive");
   const int lines = static_cast<int>(line_frequency_hz.size());
-  DAMPRIG_CHECK(x.size() >= static_cast<std::size_t>(8 + 2 * lines), "record of ", x.size(),
+  DAMPRIG_CHECK(x.size() >= static_cast<std::size_t>(8 + 2 * lines),
+                "record of ",
+                x.size(),
                 " samples too short for the viscous fit");
   const double dt = 1.0 / sample_rate_hz;
 
@@ -121,7 +130,8 @@ ViscousDecayFit fit_viscous_decay(std::span<const double> x,
   parameters[1] = 2.0 * std::numbers::pi * guess.damped_frequency_hz;
   const Eigen::VectorXd start =
       linear_coefficients(x, dt, parameters[0], parameters[1], line_frequency_hz);
-  for (Eigen::Index j = 0; j < start.size(); ++j) parameters[static_cast<std::size_t>(2 + j)] = start(j);
+  for (Eigen::Index j = 0; j < start.size(); ++j)
+    parameters[static_cast<std::size_t>(2 + j)] = start(j);
 
   ceres::Problem problem;
   for (std::size_t first = 0; first < x.size(); first += kBlockSamples) {
@@ -130,15 +140,20 @@ ViscousDecayFit fit_viscous_decay(std::span<const double> x,
     for (int j = 0; j < lines; ++j) {
       const double w = 2.0 * std::numbers::pi * line_frequency_hz[static_cast<std::size_t>(j)] * dt;
       const std::complex<double> rotation{std::cos(w), std::sin(w)};
-      std::complex<double> phasor{std::cos(w * static_cast<double>(first)), std::sin(w * static_cast<double>(first))};
+      std::complex<double> phasor{std::cos(w * static_cast<double>(first)),
+                                  std::sin(w * static_cast<double>(first))};
       for (std::size_t k = 0; k < count; ++k) {
-        basis[k * static_cast<std::size_t>(2 * lines) + static_cast<std::size_t>(2 * j)] = phasor.real();
-        basis[k * static_cast<std::size_t>(2 * lines) + static_cast<std::size_t>(2 * j + 1)] = phasor.imag();
+        basis[k * static_cast<std::size_t>(2 * lines) + static_cast<std::size_t>(2 * j)] =
+            phasor.real();
+        basis[k * static_cast<std::size_t>(2 * lines) + static_cast<std::size_t>(2 * j + 1)] =
+            phasor.imag();
         phasor *= rotation;
       }
     }
-    problem.AddResidualBlock(new detail::ViscousDecayCost(x, first, count, dt, std::move(basis), lines),
-                             nullptr, parameters.data());
+    problem.AddResidualBlock(
+        new detail::ViscousDecayCost(x, first, count, dt, std::move(basis), lines),
+        nullptr,
+        parameters.data());
   }
   ceres::Solver::Options options;
   // J is tall and thin (samples x 5 + 2L): the normal equations are tiny and well conditioned here.
@@ -194,8 +209,8 @@ std::vector<double> viscous_decay_model(const ViscousDecayFit& fit,
   const double omega = 2.0 * std::numbers::pi * fit.damped_frequency_hz;
   for (std::size_t k = 0; k < samples; ++k) {
     const double t = static_cast<double>(k) / sample_rate_hz;
-    double v = std::exp(-fit.decay_rate_1_s * t) *
-                   (fit.cosine_amplitude * std::cos(omega * t) + fit.sine_amplitude * std::sin(omega * t)) +
+    double v = std::exp(-fit.decay_rate_1_s * t) * (fit.cosine_amplitude * std::cos(omega * t) +
+                                                    fit.sine_amplitude * std::sin(omega * t)) +
                fit.offset;
     for (std::size_t j = 0; j < fit.line_frequency_hz.size(); ++j) {
       const double phase = 2.0 * std::numbers::pi * fit.line_frequency_hz[j] * t;

@@ -14,8 +14,12 @@ enum class Band { kLow, kHigh };
 std::vector<Biquad> butterworth(Band band, int order, double cutoff_hz, double sample_rate_hz) {
   DAMPRIG_CHECK(order >= 1 && order <= 16, "Butterworth order ", order, " must be in 1..16");
   DAMPRIG_CHECK(sample_rate_hz > 0.0, "sample rate ", sample_rate_hz, " Hz must be positive");
-  DAMPRIG_CHECK(cutoff_hz > 0.0 && cutoff_hz < 0.5 * sample_rate_hz, "cut-off ", cutoff_hz,
-                " Hz must lie between 0 and the Nyquist frequency ", 0.5 * sample_rate_hz, " Hz");
+  DAMPRIG_CHECK(cutoff_hz > 0.0 && cutoff_hz < 0.5 * sample_rate_hz,
+                "cut-off ",
+                cutoff_hz,
+                " Hz must lie between 0 and the Nyquist frequency ",
+                0.5 * sample_rate_hz,
+                " Hz");
   // Pre-warped analog cut-off, normalised by 2 fs: K = tan(pi fc / fs).
   const double k = std::tan(std::numbers::pi * cutoff_hz / sample_rate_hz);
   const double k2 = k * k;
@@ -77,7 +81,8 @@ void filter_in_place(std::span<const Biquad> sections, std::vector<Value>& data)
 }
 
 template <typename Value>
-std::vector<Value> filtfilt_impl(std::span<const Biquad> sections, std::span<const Value> x,
+std::vector<Value> filtfilt_impl(std::span<const Biquad> sections,
+                                 std::span<const Value> x,
                                  std::size_t pad) {
   const std::size_t n = x.size();
   if (n == 0) return {};
@@ -121,7 +126,8 @@ std::size_t padding_for_sections(std::span<const Biquad> sections) {
   if (slowest <= 0.0 || slowest >= 1.0) return 6 * sections.size() + 3;
   // Samples for the slowest pole to decay by e^-6.
   const double samples = 6.0 / -std::log(slowest);
-  return std::max<std::size_t>(6 * sections.size() + 3, static_cast<std::size_t>(std::ceil(samples)));
+  return std::max<std::size_t>(6 * sections.size() + 3,
+                               static_cast<std::size_t>(std::ceil(samples)));
 }
 
 }  // namespace
@@ -160,8 +166,8 @@ std::vector<double> zero_phase_lowpass(std::span<const double> x,
                                        double sample_rate_hz,
                                        int order) {
   const auto sections = butterworth_lowpass(order, cutoff_hz, sample_rate_hz);
-  return filtfilt_impl<double>(sections, x,
-                               padding_for(cutoff_hz, sample_rate_hz, sections.size()));
+  return filtfilt_impl<double>(
+      sections, x, padding_for(cutoff_hz, sample_rate_hz, sections.size()));
 }
 
 std::vector<std::complex<double>> zero_phase_lowpass(std::span<const std::complex<double>> x,
@@ -173,13 +179,10 @@ std::vector<std::complex<double>> zero_phase_lowpass(std::span<const std::comple
       sections, x, padding_for(cutoff_hz, sample_rate_hz, sections.size()));
 }
 
-std::vector<double> zero_phase_bandpass(std::span<const double> x,
-                                        double low_hz,
-                                        double high_hz,
-                                        double sample_rate_hz,
-                                        int order) {
-  DAMPRIG_CHECK(low_hz < high_hz, "band-pass edges ", low_hz, " Hz and ", high_hz,
-                " Hz must be increasing");
+std::vector<double> zero_phase_bandpass(
+    std::span<const double> x, double low_hz, double high_hz, double sample_rate_hz, int order) {
+  DAMPRIG_CHECK(
+      low_hz < high_hz, "band-pass edges ", low_hz, " Hz and ", high_hz, " Hz must be increasing");
   auto sections = butterworth_highpass(order, low_hz, sample_rate_hz);
   const auto lowpass = butterworth_lowpass(order, high_hz, sample_rate_hz);
   sections.insert(sections.end(), lowpass.begin(), lowpass.end());

@@ -1,15 +1,16 @@
-#include "damprig/core/config_keys.hpp"
 #include "damprig/rig/beam_model.hpp"
+
+#include <toml++/toml.h>
 
 #include <Eigen/Dense>
 #include <cmath>
 #include <numbers>
 #include <string>
-#include <toml++/toml.h>
 
-#include "damprig/reduce/dimensionless_groups.hpp"
+#include "damprig/core/config_keys.hpp"
 #include "damprig/core/error.hpp"
 #include "damprig/core/output_file.hpp"
+#include "damprig/reduce/dimensionless_groups.hpp"
 
 namespace damprig::rig {
 namespace {
@@ -51,23 +52,29 @@ const Quadrature& quadrature() {
 // Basis phi_j = (x/L)^{j+1} for j = 1..n and its derivatives.
 double phi(int j, double xi) { return std::pow(xi, j + 1); }
 double dphi(int j, double xi, double length) { return (j + 1) * std::pow(xi, j) / length; }
-double ddphi(int j, double xi, double length) { return (j + 1) * j * std::pow(xi, j - 1) / (length * length); }
+double ddphi(int j, double xi, double length) {
+  return (j + 1) * j * std::pow(xi, j - 1) / (length * length);
+}
 
 struct Matrices {
   Eigen::MatrixXd mass, bending, tension;  // K(Omega) = bending + Omega^2 tension
-  Eigen::VectorXd gravity_load;            // generalised force of g0 along the vibration axis (per unit g0)
+  Eigen::VectorXd gravity_load;  // generalised force of g0 along the vibration axis (per unit g0)
 };
 
 Matrices assemble(const BeamDescription& b) {
   const int n = b.ritz_terms;
   const double length = b.length_m, m = b.mass_per_length_kg_m, ei = b.bending_stiffness_n_m2;
-  const double tip_force_per_omega2 = b.tip_mass_kg * (b.hub_radius_m + length + b.tip_mass_offset_m);
-  Matrices out{Eigen::MatrixXd::Zero(n, n), Eigen::MatrixXd::Zero(n, n), Eigen::MatrixXd::Zero(n, n),
+  const double tip_force_per_omega2 =
+      b.tip_mass_kg * (b.hub_radius_m + length + b.tip_mass_offset_m);
+  Matrices out{Eigen::MatrixXd::Zero(n, n),
+               Eigen::MatrixXd::Zero(n, n),
+               Eigen::MatrixXd::Zero(n, n),
                Eigen::VectorXd::Zero(n)};
   const auto& q = quadrature();
   for (std::size_t p = 0; p < q.x.size(); ++p) {
     const double xi = q.x[p], x = xi * length, w = q.w[p] * length;
-    const double tension = m * (b.hub_radius_m * (length - x) + 0.5 * (length * length - x * x)) + tip_force_per_omega2;
+    const double tension = m * (b.hub_radius_m * (length - x) + 0.5 * (length * length - x * x)) +
+                           tip_force_per_omega2;
     for (int i = 0; i < n; ++i) {
       out.gravity_load(i) += w * m * phi(i + 1, xi);
       for (int j = 0; j < n; ++j) {
@@ -83,7 +90,8 @@ Matrices assemble(const BeamDescription& b) {
     for (int j = 0; j < n; ++j) {
       const double pj_tip = phi(j + 1, 1.0) + b.tip_mass_offset_m * dphi(j + 1, 1.0, length);
       out.mass(i, j) += b.tip_mass_kg * pi_tip * pj_tip;
-      out.tension(i, j) += tip_force_per_omega2 * b.tip_mass_offset_m * dphi(i + 1, 1.0, length) * dphi(j + 1, 1.0, length);
+      out.tension(i, j) += tip_force_per_omega2 * b.tip_mass_offset_m * dphi(i + 1, 1.0, length) *
+                           dphi(j + 1, 1.0, length);
     }
   }
   return out;
@@ -109,17 +117,29 @@ bool BeamDescription::is_valid(std::string* why) const {
     return false;
   };
   // Beyond 10 km the Ritz matrices' powers of the length leave the range of a double.
-  if (!(length_m > 0.0 && length_m <= 1e4)) return bad(message("length_m = ", length_m, " m must lie in (0, 10000] m"));
-  if (!(hub_radius_m >= 0.0)) return bad(message("hub_radius_m = ", hub_radius_m, " m must not be negative"));
-  if (!(bending_stiffness_n_m2 > 0.0)) return bad(message("bending_stiffness_n_m2 = ", bending_stiffness_n_m2, " N m^2 must be positive"));
-  if (!(mass_per_length_kg_m > 0.0)) return bad(message("mass_per_length_kg_m = ", mass_per_length_kg_m, " kg/m must be positive"));
-  if (!(tip_mass_kg >= 0.0)) return bad(message("tip_mass_kg = ", tip_mass_kg, " kg must not be negative"));
-  if (!(tip_mass_offset_m >= 0.0)) return bad(message("tip_mass_offset_m = ", tip_mass_offset_m, " m must not be negative"));
+  if (!(length_m > 0.0 && length_m <= 1e4))
+    return bad(message("length_m = ", length_m, " m must lie in (0, 10000] m"));
+  if (!(hub_radius_m >= 0.0))
+    return bad(message("hub_radius_m = ", hub_radius_m, " m must not be negative"));
+  if (!(bending_stiffness_n_m2 > 0.0))
+    return bad(
+        message("bending_stiffness_n_m2 = ", bending_stiffness_n_m2, " N m^2 must be positive"));
+  if (!(mass_per_length_kg_m > 0.0))
+    return bad(message("mass_per_length_kg_m = ", mass_per_length_kg_m, " kg/m must be positive"));
+  if (!(tip_mass_kg >= 0.0))
+    return bad(message("tip_mass_kg = ", tip_mass_kg, " kg must not be negative"));
+  if (!(tip_mass_offset_m >= 0.0))
+    return bad(message("tip_mass_offset_m = ", tip_mass_offset_m, " m must not be negative"));
   if (!(gauge_position_m >= 0.0 && gauge_position_m < length_m)) {
-    return bad(message("gauge_position_m = ", gauge_position_m, " m must lie on the beam (0 .. ", length_m, " m)"));
+    return bad(message("gauge_position_m = ",
+                       gauge_position_m,
+                       " m must lie on the beam (0 .. ",
+                       length_m,
+                       " m)"));
   }
   // The monomial basis grows ill-conditioned beyond ~9 terms (its mass matrix is Hilbert-like).
-  if (ritz_terms < 2 || ritz_terms > 9) return bad(message("ritz_terms = ", ritz_terms, " must be in 2..9"));
+  if (ritz_terms < 2 || ritz_terms > 9)
+    return bad(message("ritz_terms = ", ritz_terms, " must be in 2..9"));
   return true;
 }
 
@@ -133,15 +153,23 @@ BeamState BeamModel::at(double rotation_speed_rev_s) const {
   const double omega_rad = 2.0 * std::numbers::pi * rotation_speed_rev_s;
   const Eigen::MatrixXd stiffness = mats.bending + omega_rad * omega_rad * mats.tension;
   // Solved as M a = mu K a, mu = 1 / omega^2, whose largest mu is the first mode: K (bending plus
-  // centrifugal tension) is positive definite for every beam, while M is nearly singular when the tip
-  // mass outweighs the beam by 1e5 or more (a light beam carrying the container), and K a = lambda M a
-  // then gave 0.11 Hz for a 10 Hz beam and a NaN strain ratio.
+  // centrifugal tension) is positive definite for every beam, while M is nearly singular when the
+  // tip mass outweighs the beam by 1e5 or more (a light beam carrying the container), and K a =
+  // lambda M a then gave 0.11 Hz for a 10 Hz beam and a NaN strain ratio.
   Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> solver(mats.mass, stiffness);
-  if (solver.info() != Eigen::Success || !(solver.eigenvalues()(solver.eigenvalues().size() - 1) > 0.0)) {
-    throw Error(message("the beam's eigenproblem has no solution in double precision (length_m = ", beam_.length_m,
-                        " m, bending_stiffness_n_m2 = ", beam_.bending_stiffness_n_m2, " N m^2, mass_per_length_kg_m = ",
-                        beam_.mass_per_length_kg_m, " kg/m, tip_mass_kg = ", beam_.tip_mass_kg,
-                        " kg, at ", rotation_speed_rev_s, " rev/s): check the units"));
+  if (solver.info() != Eigen::Success ||
+      !(solver.eigenvalues()(solver.eigenvalues().size() - 1) > 0.0)) {
+    throw Error(message("the beam's eigenproblem has no solution in double precision (length_m = ",
+                        beam_.length_m,
+                        " m, bending_stiffness_n_m2 = ",
+                        beam_.bending_stiffness_n_m2,
+                        " N m^2, mass_per_length_kg_m = ",
+                        beam_.mass_per_length_kg_m,
+                        " kg/m, tip_mass_kg = ",
+                        beam_.tip_mass_kg,
+                        " kg, at ",
+                        rotation_speed_rev_s,
+                        " rev/s): check the units"));
   }
   const Eigen::Index first = solver.eigenvalues().size() - 1;
   const double lambda = 1.0 / solver.eigenvalues()(first);
@@ -172,7 +200,10 @@ BeamState BeamModel::at(double rotation_speed_rev_s) const {
 }
 
 double BeamModel::southwell_coefficient(double max_rotation_speed_rev_s) const {
-  DAMPRIG_CHECK(max_rotation_speed_rev_s > 0.0, "maximum rotation speed ", max_rotation_speed_rev_s, " rev/s");
+  DAMPRIG_CHECK(max_rotation_speed_rev_s > 0.0,
+                "maximum rotation speed ",
+                max_rotation_speed_rev_s,
+                " rev/s");
   const double f0 = at(0.0).natural_frequency_hz;
   // Least squares through the origin of (f^2 - f0^2) against Omega^2.
   double numerator = 0.0, denominator = 0.0;
@@ -194,8 +225,13 @@ BeamDescription read_beam_description(const std::filesystem::path& path) {
     if (!std::filesystem::exists(path)) throw Error(message(path.string(), ": no such file"));
     throw Error(message(path.string(), ":", e.source().begin.line, ": ", e.description()));
   }
-  static constexpr std::string_view kKeys[] = {"length_m", "hub_radius_m", "bending_stiffness_n_m2", "mass_per_length_kg_m",
-                                               "tip_mass_kg", "tip_mass_offset_m", "gauge_position_m"};
+  static constexpr std::string_view kKeys[] = {"length_m",
+                                               "hub_radius_m",
+                                               "bending_stiffness_n_m2",
+                                               "mass_per_length_kg_m",
+                                               "tip_mass_kg",
+                                               "tip_mass_offset_m",
+                                               "gauge_position_m"};
   refuse_unknown_keys(table, path.string(), "", kKeys);
   const auto number = [&](const char* key, bool required, double fallback) {
     const auto node = table[key];
@@ -204,7 +240,8 @@ BeamDescription read_beam_description(const std::filesystem::path& path) {
       return fallback;
     }
     const auto value = node.value<double>();
-    if (!value) throw Error(message(path.string(), ": key '", key, "' must be a number (SI units)"));
+    if (!value)
+      throw Error(message(path.string(), ": key '", key, "' must be a number (SI units)"));
     return *value;
   };
   BeamDescription b;

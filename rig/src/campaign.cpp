@@ -1,8 +1,8 @@
-#include "damprig/core/config_keys.hpp"
 #include "damprig/rig/campaign.hpp"
 
 #include <toml++/toml.h>
 
+#include "damprig/core/config_keys.hpp"
 #include "damprig/core/error.hpp"
 #include "damprig/core/output_file.hpp"
 
@@ -38,14 +38,19 @@ Campaign read_campaign(const std::filesystem::path& manifest) {
     const auto* entry = node.as_table();
     const auto file = entry != nullptr ? (*entry)["file"].value<std::string>() : std::nullopt;
     if (!file) {
-      throw Error(message(manifest.string(), ":", node.source().begin.line, ": a [[recording]] has no 'file'"));
+      throw Error(message(
+          manifest.string(), ":", node.source().begin.line, ": a [[recording]] has no 'file'"));
     }
     refuse_unknown_keys(*entry, manifest.string(), "[recording]", kRecordingKeys);
     const auto resolved = resolve(*file);
     // Results are kept by recording name: two entries of one name would overwrite each other.
     for (const auto& other : c.recordings) {
       if (other.file.filename() == resolved.filename()) {
-        throw Error(message(manifest.string(), ":", node.source().begin.line, ": recording ", resolved.filename().string(),
+        throw Error(message(manifest.string(),
+                            ":",
+                            node.source().begin.line,
+                            ": recording ",
+                            resolved.filename().string(),
                             " is listed twice (entries must have distinct file names)"));
       }
     }

@@ -105,7 +105,8 @@ DampingZones classify_damping_zones(const std::string& configuration,
         if (p.gamma_ratio < z.transition_gamma_ratio / 3.0) low_points.push_back(p.damping_ratio);
       }
       // Eight cycles at least: a decay that only grazes the low zone mixes in the transition.
-      if (low_points.size() >= 8) excess.push_back({d->gamma_r, median(low_points) - reference_damping_ratio});
+      if (low_points.size() >= 8)
+        excess.push_back({d->gamma_r, median(low_points) - reference_damping_ratio});
     }
     std::sort(excess.begin(), excess.end());
     double largest = 0.0;
@@ -130,7 +131,8 @@ std::vector<DampingZones> classify_campaign(const std::vector<RecordingReduction
   for (const auto& r : recordings) {
     for (const auto& d : r.decays) {
       by_configuration[d.configuration].push_back(&d);
-      if (d.accepted && ends_with(d.configuration, "-empty")) reference.push_back(d.analysis.damping_ratio);
+      if (d.accepted && ends_with(d.configuration, "-empty"))
+        reference.push_back(d.analysis.damping_ratio);
     }
   }
   const double reference_zeta = median(reference);

@@ -9,8 +9,8 @@
 
 #include "damprig/core/error.hpp"
 #include "damprig/core/output_file.hpp"
-#include "damprig/reduce/signal_table.hpp"
 #include "damprig/core/version.hpp"
+#include "damprig/reduce/signal_table.hpp"
 
 namespace damprig::rig {
 namespace {
@@ -29,11 +29,13 @@ constexpr KnownChannel kKnown[] = {{"strain", "bridge_voltage", "V"},
                                    {"acceleration", "acceleration", "m/s^2"}};
 
 // Each channel once: a second 'strain' could not be written (HDF5's "cannot write dataset").
-void check_channel_names(const std::filesystem::path& file, const std::vector<ChannelSpec>& channels) {
+void check_channel_names(const std::filesystem::path& file,
+                         const std::vector<ChannelSpec>& channels) {
   for (std::size_t a = 0; a < channels.size(); ++a) {
     for (std::size_t b = a + 1; b < channels.size(); ++b) {
       if (channels[a].name == channels[b].name) {
-        throw Error(message(file.string(), ": channel '", channels[a].name, "' is given twice (--channel)"));
+        throw Error(message(
+            file.string(), ": channel '", channels[a].name, "' is given twice (--channel)"));
       }
     }
   }
@@ -52,7 +54,9 @@ double factor_to(const std::string& unit, const std::string& known) {
   return 0.0;
 }
 
-Channel channel_of(const std::filesystem::path& file, const ChannelSpec& spec, std::vector<double> samples) {
+Channel channel_of(const std::filesystem::path& file,
+                   const ChannelSpec& spec,
+                   std::vector<double> samples) {
   Channel c;
   c.name = spec.name;
   c.unit = spec.unit;
@@ -62,8 +66,16 @@ Channel channel_of(const std::filesystem::path& file, const ChannelSpec& spec, s
       if (c.unit.empty()) c.unit = known.unit;
       const double factor = factor_to(c.unit, known.unit);
       if (factor == 0.0) {
-        throw Error(message(file.string(), ": channel '", spec.name, "' is a ", known.quantity, " in ", known.unit,
-                            "; its unit '", c.unit, "' cannot be converted to it"));
+        throw Error(message(file.string(),
+                            ": channel '",
+                            spec.name,
+                            "' is a ",
+                            known.quantity,
+                            " in ",
+                            known.unit,
+                            "; its unit '",
+                            c.unit,
+                            "' cannot be converted to it"));
       }
       if (factor != 1.0) {
         for (double& v : samples) v *= factor;
@@ -72,18 +84,27 @@ Channel channel_of(const std::filesystem::path& file, const ChannelSpec& spec, s
     }
   }
   if (c.unit.empty()) {
-    throw Error(message(file.string(), ": the unit of channel '", spec.name, "' is unknown; give it as ", spec.name, "=",
-                        spec.column, ":UNIT"));
+    throw Error(message(file.string(),
+                        ": the unit of channel '",
+                        spec.name,
+                        "' is unknown; give it as ",
+                        spec.name,
+                        "=",
+                        spec.column,
+                        ":UNIT"));
   }
   c.samples = std::move(samples);
   return c;
 }
 
-// A key named with an SI unit (radius_m, fill_mass_kg, nominal_rotation_speed_rev_s) holds a number.
+// A key named with an SI unit (radius_m, fill_mass_kg, nominal_rotation_speed_rev_s) holds a
+// number.
 bool names_a_unit(const std::string& key) {
-  for (const char* suffix : {"_m", "_kg", "_s", "_hz", "_rev_s", "_pa", "_kg_m3", "_j", "_v", "_n", "_rad_s"}) {
+  for (const char* suffix :
+       {"_m", "_kg", "_s", "_hz", "_rev_s", "_pa", "_kg_m3", "_j", "_v", "_n", "_rad_s"}) {
     const std::string_view end(suffix);
-    if (key.size() > end.size() && key.compare(key.size() - end.size(), end.size(), end) == 0) return true;
+    if (key.size() > end.size() && key.compare(key.size() - end.size(), end.size(), end) == 0)
+      return true;
   }
   return false;
 }
@@ -92,24 +113,34 @@ bool names_a_unit(const std::string& key) {
 // The recording is checked here rather than at its first reduction: a key given twice, a key
 // with a unit that is not a finite number (radius_m=abc, radius_m=nan), a negative radius, size,
 // fill mass or speed.
-void finish_import(Recording& r, const std::filesystem::path& file, const std::vector<std::string>& metadata_assignments) {
+void finish_import(Recording& r,
+                   const std::filesystem::path& file,
+                   const std::vector<std::string>& metadata_assignments) {
   for (const std::string& assignment : metadata_assignments) {
     const auto equals = assignment.find('=');
     if (equals == std::string::npos || equals == 0) {
       throw Error(message(file.string(), ": metadata '", assignment, "' is not key=value"));
     }
     const std::string key = assignment.substr(0, equals), value = assignment.substr(equals + 1);
-    if (r.metadata.count(key) != 0) throw Error(message(file.string(), ": metadata '", key, "' is given twice"));
+    if (r.metadata.count(key) != 0)
+      throw Error(message(file.string(), ": metadata '", key, "' is given twice"));
     double number = 0.0;
     const auto [ptr, ec] = std::from_chars(value.data(), value.data() + value.size(), number);
     const bool is_number = ec == std::errc() && ptr == value.data() + value.size();
     if (names_a_unit(key) && !(is_number && std::isfinite(number))) {
-      throw Error(message(file.string(), ": metadata ", key, " = '", value, "' must be a finite number (SI units)"));
+      throw Error(message(file.string(),
+                          ": metadata ",
+                          key,
+                          " = '",
+                          value,
+                          "' must be a finite number (SI units)"));
     }
-    const bool magnitude = key == "radius_m" || key == "ball_diameter_m" || key == "cavity_depth_m" ||
-                           key == "cavity_diameter_m" || key == "fill_mass_kg" || key == "nominal_rotation_speed_rev_s";
+    const bool magnitude = key == "radius_m" || key == "ball_diameter_m" ||
+                           key == "cavity_depth_m" || key == "cavity_diameter_m" ||
+                           key == "fill_mass_kg" || key == "nominal_rotation_speed_rev_s";
     if (is_number && magnitude && number < 0.0) {
-      throw Error(message(file.string(), ": metadata ", key, " = ", number, " must not be negative"));
+      throw Error(
+          message(file.string(), ": metadata ", key, " = ", number, " must not be negative"));
     }
     if (is_number) {
       r.metadata[key] = number;
@@ -137,15 +168,20 @@ struct MatFile {
 };
 
 // The samples of `path` ("a.b.c", "a.b(2)") as doubles.
-std::vector<double> mat_samples(MatFile& mat, const std::filesystem::path& source, const std::string& path) {
+std::vector<double> mat_samples(MatFile& mat,
+                                const std::filesystem::path& source,
+                                const std::string& path) {
   std::string spec = path;
   long index = 0;  // 1-based row or column of a matrix; 0: a vector
   if (const auto open = spec.find('('); open != std::string::npos) {
     const auto close = spec.find(')', open);
-    const std::string inside = close == std::string::npos ? "" : spec.substr(open + 1, close - open - 1);
+    const std::string inside =
+        close == std::string::npos ? "" : spec.substr(open + 1, close - open - 1);
     const auto [ptr, ec] = std::from_chars(inside.data(), inside.data() + inside.size(), index);
-    if (close != spec.size() - 1 || ec != std::errc() || ptr != inside.data() + inside.size() || index < 1) {
-      throw Error(message(source.string(), ": variable '", path, "': a row is selected as NAME(K), K = 1, 2, ..."));
+    if (close != spec.size() - 1 || ec != std::errc() || ptr != inside.data() + inside.size() ||
+        index < 1) {
+      throw Error(message(
+          source.string(), ": variable '", path, "': a row is selected as NAME(K), K = 1, 2, ..."));
     }
     spec = spec.substr(0, open);
   }
@@ -162,10 +198,12 @@ std::vector<double> mat_samples(MatFile& mat, const std::filesystem::path& sourc
   mat.variables.push_back(v);
   for (std::size_t k = 1; k < parts.size(); ++k) {
     if (v->class_type != MAT_C_STRUCT) {
-      throw Error(message(source.string(), ": variable '", path, "': '", parts[k - 1], "' is not a struct"));
+      throw Error(message(
+          source.string(), ": variable '", path, "': '", parts[k - 1], "' is not a struct"));
     }
     v = Mat_VarGetStructFieldByName(v, parts[k].c_str(), 0);
-    if (v == nullptr) throw Error(message(source.string(), ": variable '", path, "': no field '", parts[k], "'"));
+    if (v == nullptr)
+      throw Error(message(source.string(), ": variable '", path, "': no field '", parts[k], "'"));
   }
   if (v->isComplex || v->rank != 2 || v->data == nullptr) {
     throw Error(message(source.string(), ": variable '", path, "' is not a real vector or matrix"));
@@ -175,11 +213,20 @@ std::vector<double> mat_samples(MatFile& mat, const std::filesystem::path& sourc
   const std::size_t channels = vector ? 1 : std::min(rows, columns);
   const std::size_t length = vector ? rows * columns : std::max(rows, columns);
   if (index == 0 && !vector) {
-    throw Error(message(source.string(), ": variable '", path, "' is a ", rows, " x ", columns,
-                        " matrix: select a row as ", path, "(K)"));
+    throw Error(message(source.string(),
+                        ": variable '",
+                        path,
+                        "' is a ",
+                        rows,
+                        " x ",
+                        columns,
+                        " matrix: select a row as ",
+                        path,
+                        "(K)"));
   }
   if (index > static_cast<long>(channels)) {
-    throw Error(message(source.string(), ": variable '", path, "' has ", channels, " row(s), not ", index));
+    throw Error(
+        message(source.string(), ": variable '", path, "' has ", channels, " row(s), not ", index));
   }
   const std::size_t channel = index == 0 ? 0 : static_cast<std::size_t>(index - 1);
   // MATLAB stores column-major: element (i, j) at i + rows j.
@@ -192,16 +239,30 @@ std::vector<double> mat_samples(MatFile& mat, const std::filesystem::path& sourc
     for (std::size_t k = 0; k < length; ++k) out[k] = static_cast<double>(data[at(k)]);
   };
   switch (v->class_type) {
-    case MAT_C_DOUBLE: copy(static_cast<const double*>(v->data)); break;
-    case MAT_C_SINGLE: copy(static_cast<const float*>(v->data)); break;
-    case MAT_C_INT16: copy(static_cast<const std::int16_t*>(v->data)); break;
-    case MAT_C_INT32: copy(static_cast<const std::int32_t*>(v->data)); break;
-    case MAT_C_UINT16: copy(static_cast<const std::uint16_t*>(v->data)); break;
+    case MAT_C_DOUBLE:
+      copy(static_cast<const double*>(v->data));
+      break;
+    case MAT_C_SINGLE:
+      copy(static_cast<const float*>(v->data));
+      break;
+    case MAT_C_INT16:
+      copy(static_cast<const std::int16_t*>(v->data));
+      break;
+    case MAT_C_INT32:
+      copy(static_cast<const std::int32_t*>(v->data));
+      break;
+    case MAT_C_UINT16:
+      copy(static_cast<const std::uint16_t*>(v->data));
+      break;
     default:
-      throw Error(message(source.string(), ": variable '", path, "' is not double, single or 16/32-bit integer data"));
+      throw Error(message(source.string(),
+                          ": variable '",
+                          path,
+                          "' is not double, single or 16/32-bit integer data"));
   }
   for (std::size_t k = 0; k < length; ++k) {
-    if (!std::isfinite(out[k])) throw Error(message(source.string(), ": variable '", path, "' sample ", k, " is not finite"));
+    if (!std::isfinite(out[k]))
+      throw Error(message(source.string(), ": variable '", path, "' sample ", k, " is not finite"));
   }
   return out;
 }
@@ -213,39 +274,64 @@ Recording import_mat_file(const std::filesystem::path& path,
                           std::optional<double> sample_rate_hz,
                           const std::string& time_variable,
                           const std::vector<std::string>& metadata_assignments) {
-  if (channels.empty()) throw Error(message(path.string(), ": no channels given (--channel strain=VARIABLE)"));
+  if (channels.empty())
+    throw Error(message(path.string(), ": no channels given (--channel strain=VARIABLE)"));
   check_channel_names(path, channels);
   if (!std::filesystem::exists(path)) throw Error(message(path.string(), ": no such file"));
   MatFile mat;
   mat.file = Mat_Open(path.c_str(), MAT_ACC_RDONLY);
-  if (mat.file == nullptr) throw Error(message(path.string(), ": not a MATLAB file matio can read (v4, v5 or v7.3)"));
+  if (mat.file == nullptr)
+    throw Error(message(path.string(), ": not a MATLAB file matio can read (v4, v5 or v7.3)"));
   Recording r;
   r.source = path;
   if (!time_variable.empty()) {
     const std::vector<double> t = mat_samples(mat, path, time_variable);
-    if (t.size() < 2) throw Error(message(path.string(), ": time variable '", time_variable, "' has fewer than two samples"));
+    if (t.size() < 2)
+      throw Error(message(
+          path.string(), ": time variable '", time_variable, "' has fewer than two samples"));
     const double step = (t.back() - t.front()) / static_cast<double>(t.size() - 1);
     for (std::size_t k = 1; k < t.size(); ++k) {
       if (!(std::abs(t[k] - t[k - 1] - step) <= 0.01 * std::abs(step)) || !(step > 0.0)) {
-        throw Error(message(path.string(), ": time variable '", time_variable, "': uneven sampling at sample ", k,
-                            " (step ", t[k] - t[k - 1], " s against a mean of ", step, " s)"));
+        throw Error(message(path.string(),
+                            ": time variable '",
+                            time_variable,
+                            "': uneven sampling at sample ",
+                            k,
+                            " (step ",
+                            t[k] - t[k - 1],
+                            " s against a mean of ",
+                            step,
+                            " s)"));
       }
     }
     r.sample_rate_hz = 1.0 / step;
     if (sample_rate_hz && std::abs(*sample_rate_hz - r.sample_rate_hz) > 0.01 * r.sample_rate_hz) {
-      throw Error(message(path.string(), ": --sample-rate-hz ", *sample_rate_hz, " disagrees with the time variable's ",
-                          r.sample_rate_hz, " Hz"));
+      throw Error(message(path.string(),
+                          ": --sample-rate-hz ",
+                          *sample_rate_hz,
+                          " disagrees with the time variable's ",
+                          r.sample_rate_hz,
+                          " Hz"));
     }
   } else if (sample_rate_hz) {
     r.sample_rate_hz = *sample_rate_hz;
   } else {
-    throw Error(message(path.string(), ": give the sample rate (--sample-rate-hz) or a time variable (--time NAME)"));
+    throw Error(
+        message(path.string(),
+                ": give the sample rate (--sample-rate-hz) or a time variable (--time NAME)"));
   }
   for (const ChannelSpec& spec : channels) {
     r.channels.push_back(channel_of(path, spec, mat_samples(mat, path, spec.column)));
     if (r.channels.back().samples.size() != r.channels.front().samples.size()) {
-      throw Error(message(path.string(), ": variable '", spec.column, "' has ", r.channels.back().samples.size(),
-                          " samples, '", channels.front().column, "' ", r.channels.front().samples.size()));
+      throw Error(message(path.string(),
+                          ": variable '",
+                          spec.column,
+                          "' has ",
+                          r.channels.back().samples.size(),
+                          " samples, '",
+                          channels.front().column,
+                          "' ",
+                          r.channels.front().samples.size()));
     }
   }
   finish_import(r, path, metadata_assignments);
@@ -256,7 +342,8 @@ Recording import_daq_table(const std::filesystem::path& csv,
                            const std::vector<ChannelSpec>& channels,
                            std::optional<double> sample_rate_hz,
                            const std::vector<std::string>& metadata_assignments) {
-  if (channels.empty()) throw Error(message(csv.string(), ": no channels given (--channel strain=COLUMN)"));
+  if (channels.empty())
+    throw Error(message(csv.string(), ": no channels given (--channel strain=COLUMN)"));
   check_channel_names(csv, channels);
   const auto table = reduce::read_signal_table(csv);
   Recording r;

@@ -22,22 +22,30 @@ std::string names_of(const std::vector<Channel>& channels) {
 }  // namespace
 
 const Channel& Recording::channel(std::string_view name) const {
-  const auto found = std::find_if(channels.begin(), channels.end(), [&](const Channel& c) { return c.name == name; });
+  const auto found = std::find_if(
+      channels.begin(), channels.end(), [&](const Channel& c) { return c.name == name; });
   if (found == channels.end()) {
-    throw Error(message(source.string(), ": no channel '", name, "' (channels: ", names_of(channels), ")"));
+    throw Error(
+        message(source.string(), ": no channel '", name, "' (channels: ", names_of(channels), ")"));
   }
   return *found;
 }
 
 bool Recording::has_channel(std::string_view name) const {
-  return std::any_of(channels.begin(), channels.end(), [&](const Channel& c) { return c.name == name; });
+  return std::any_of(
+      channels.begin(), channels.end(), [&](const Channel& c) { return c.name == name; });
 }
 
 double Recording::number(std::string_view key) const {
   const auto found = metadata.find(std::string(key));
-  if (found == metadata.end()) throw Error(message(source.string(), ": metadata '", key, "' is missing"));
+  if (found == metadata.end())
+    throw Error(message(source.string(), ": metadata '", key, "' is missing"));
   if (const double* value = std::get_if<double>(&found->second)) return *value;
-  throw Error(message(source.string(), ": metadata '", key, "' is text ('", std::get<std::string>(found->second),
+  throw Error(message(source.string(),
+                      ": metadata '",
+                      key,
+                      "' is text ('",
+                      std::get<std::string>(found->second),
                       "'), a number was expected"));
 }
 
@@ -57,7 +65,8 @@ Recording read_recording(const std::filesystem::path& path) {
   const auto format = root.find("format");
   if (format == root.end() || !std::holds_alternative<std::string>(format->second) ||
       std::get<std::string>(format->second) != kFormat) {
-    throw Error(message(name, ": not a damprig recording (root attribute format != '", kFormat, "')"));
+    throw Error(
+        message(name, ": not a damprig recording (root attribute format != '", kFormat, "')"));
   }
   const auto rate = root.find("sample_rate_hz");
   if (rate == root.end() || !std::holds_alternative<double>(rate->second)) {
@@ -70,9 +79,11 @@ Recording read_recording(const std::filesystem::path& path) {
   // No strain-gauge DAQ samples at a GHz, nor below a sample a second (a beam rig's modes are of
   // hertz and more); a rate outside that is a unit or a format mistake (kHz for Hz, a period).
   if (r.sample_rate_hz > 1e9 || r.sample_rate_hz < 1.0) {
-    throw Error(message(name, ": sample rate ", r.sample_rate_hz, " Hz is not plausible (1 Hz to 1e9 Hz)"));
+    throw Error(
+        message(name, ": sample rate ", r.sample_rate_hz, " Hz is not plausible (1 Hz to 1e9 Hz)"));
   }
-  if (const auto start = root.find("start_time"); start != root.end() && std::holds_alternative<std::string>(start->second)) {
+  if (const auto start = root.find("start_time");
+      start != root.end() && std::holds_alternative<std::string>(start->second)) {
     r.start_time = std::get<std::string>(start->second);
   }
   if (hdf5::has_link(file.root(), "metadata")) {
@@ -99,16 +110,30 @@ Recording read_recording(const std::filesystem::path& path) {
       throw Error(message(name, ": channel '", channel_name, "' has no unit attribute"));
     }
     c.unit = std::get<std::string>(unit->second);
-    if (const auto q = attributes.find("quantity"); q != attributes.end() && std::holds_alternative<std::string>(q->second)) {
+    if (const auto q = attributes.find("quantity");
+        q != attributes.end() && std::holds_alternative<std::string>(q->second)) {
       c.quantity = std::get<std::string>(q->second);
     }
-    const auto bad = std::find_if(c.samples.begin(), c.samples.end(), [](double v) { return !std::isfinite(v); });
+    const auto bad = std::find_if(
+        c.samples.begin(), c.samples.end(), [](double v) { return !std::isfinite(v); });
     if (bad != c.samples.end()) {
-      throw Error(message(name, ": channel '", channel_name, "' sample ", bad - c.samples.begin(), " is not finite"));
+      throw Error(message(name,
+                          ": channel '",
+                          channel_name,
+                          "' sample ",
+                          bad - c.samples.begin(),
+                          " is not finite"));
     }
     if (!r.channels.empty() && c.samples.size() != r.channels.front().samples.size()) {
-      throw Error(message(name, ": channel '", channel_name, "' has ", c.samples.size(), " samples but '",
-                          r.channels.front().name, "' has ", r.channels.front().samples.size()));
+      throw Error(message(name,
+                          ": channel '",
+                          channel_name,
+                          "' has ",
+                          c.samples.size(),
+                          " samples but '",
+                          r.channels.front().name,
+                          "' has ",
+                          r.channels.front().samples.size()));
     }
     r.channels.push_back(std::move(c));
   }
@@ -138,7 +163,8 @@ void write_recording(const std::filesystem::path& path, const Recording& recordi
       while (from < a.group.size()) {
         const std::size_t to = std::min(a.group.find('/', from), a.group.size());
         const std::string part = a.group.substr(from, to - from);
-        groups.push_back(hdf5::has_link(at, part) ? hdf5::open_group(file, at, part) : hdf5::create_group(file, at, part));
+        groups.push_back(hdf5::has_link(at, part) ? hdf5::open_group(file, at, part)
+                                                  : hdf5::create_group(file, at, part));
         at = groups.back().get();
         from = to + 1;
       }
@@ -147,7 +173,8 @@ void write_recording(const std::filesystem::path& path, const Recording& recordi
       hdf5::write_attribute(file, dataset.get(), "unit", a.unit);
     }
     hdf5::write_attribute_group(file, file.root(), "metadata", recording.metadata);
-    if (!recording.truth.empty()) hdf5::write_attribute_group(file, file.root(), "truth", recording.truth);
+    if (!recording.truth.empty())
+      hdf5::write_attribute_group(file, file.root(), "truth", recording.truth);
     hdf5::write_attribute_group(file, file.root(), "provenance", recording.provenance);
   });
 }

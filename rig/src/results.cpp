@@ -44,29 +44,30 @@ void write_results(const std::filesystem::path& path,
       hdf5::write_attribute(file, g.get(), "error", r.error);
       hdf5::write_attribute(file, g.get(), "decays", static_cast<double>(r.decays.size()));
       for (const DecayResult& d : r.decays) {
-        const Metadata scalars{{"recording", d.recording},
-                               {"index", static_cast<double>(d.index)},
-                               {"configuration", d.configuration},
-                               {"container_id", d.container_id},
-                               {"ball_diameter_m", d.ball_diameter_m},
-                               {"radius_m", d.radius_m},
-                               {"accepted", d.accepted ? 1.0 : 0.0},
-                               {"reason", d.reason},
-                               {"status", std::string(reduce::to_string(d.analysis.status))},
-                               {"rotation_speed_rev_s", d.rotation_speed_rev_s},
-                               {"gamma_r", d.gamma_r},
-                               {"strain_to_tip_ratio", d.strain_to_tip_ratio},
-                               {"release_gamma", d.release_gamma},
-                               {"start_time_s", d.analysis.start_time_s},
-                               {"end_time_s", d.analysis.end_time_s},
-                               {"cycles", static_cast<double>(d.analysis.cycles)},
-                               {"initial_amplitude_m", d.analysis.initial_amplitude},
-                               {"natural_frequency_hz", d.analysis.natural_frequency_hz},
-                               {"damping_ratio", d.analysis.damping_ratio},
-                               {"natural_frequency_hz_logdec", d.analysis.natural_frequency_hz_logdec},
-                               {"damping_ratio_logdec", d.analysis.damping_ratio_logdec},
-                               {"natural_frequency_hz_freevib", d.analysis.natural_frequency_hz_freevib},
-                               {"damping_ratio_freevib", d.analysis.damping_ratio_freevib}};
+        const Metadata scalars{
+            {"recording", d.recording},
+            {"index", static_cast<double>(d.index)},
+            {"configuration", d.configuration},
+            {"container_id", d.container_id},
+            {"ball_diameter_m", d.ball_diameter_m},
+            {"radius_m", d.radius_m},
+            {"accepted", d.accepted ? 1.0 : 0.0},
+            {"reason", d.reason},
+            {"status", std::string(reduce::to_string(d.analysis.status))},
+            {"rotation_speed_rev_s", d.rotation_speed_rev_s},
+            {"gamma_r", d.gamma_r},
+            {"strain_to_tip_ratio", d.strain_to_tip_ratio},
+            {"release_gamma", d.release_gamma},
+            {"start_time_s", d.analysis.start_time_s},
+            {"end_time_s", d.analysis.end_time_s},
+            {"cycles", static_cast<double>(d.analysis.cycles)},
+            {"initial_amplitude_m", d.analysis.initial_amplitude},
+            {"natural_frequency_hz", d.analysis.natural_frequency_hz},
+            {"damping_ratio", d.analysis.damping_ratio},
+            {"natural_frequency_hz_logdec", d.analysis.natural_frequency_hz_logdec},
+            {"damping_ratio_logdec", d.analysis.damping_ratio_logdec},
+            {"natural_frequency_hz_freevib", d.analysis.natural_frequency_hz_freevib},
+            {"damping_ratio_freevib", d.analysis.damping_ratio_freevib}};
         hdf5::write_attribute_group(file, decays_group.get(), decay_group_name(d), scalars);
         const auto dg = hdf5::open_group(file, decays_group.get(), decay_group_name(d));
         std::vector<double> t, a, f, zeta, gamma, ratio, cycle;
@@ -111,7 +112,8 @@ ResultsFile read_results(const std::filesystem::path& path) {
   const auto file = hdf5::File::open_read_only(path);
   const auto root = hdf5::read_attributes(file, file.root(), "the root group");
   if (hdf5::attribute_text(root, "format") != kFormat) {
-    throw Error(message(path.string(), ": not a damprig results file (root attribute format != '", kFormat, "')"));
+    throw Error(message(
+        path.string(), ": not a damprig results file (root attribute format != '", kFormat, "')"));
   }
   ResultsFile out;
   {
@@ -152,9 +154,14 @@ ResultsFile read_results(const std::filesystem::path& path) {
     const auto gamma = hdf5::read_vector(file, g.get(), "gamma");
     const auto ratio = hdf5::read_vector(file, g.get(), "gamma_over_gamma_r");
     // Files written before the curves carried their cycle number count the points instead.
-    const auto cycle = hdf5::has_link(g.get(), "cycle") ? hdf5::read_vector(file, g.get(), "cycle") : std::vector<double>{};
+    const auto cycle = hdf5::has_link(g.get(), "cycle") ? hdf5::read_vector(file, g.get(), "cycle")
+                                                        : std::vector<double>{};
     for (std::size_t k = 0; k < t.size(); ++k) {
-      d.curve.push_back({t[k], amp[k], f[k], zeta[k], gamma[k],
+      d.curve.push_back({t[k],
+                         amp[k],
+                         f[k],
+                         zeta[k],
+                         gamma[k],
                          ratio[k] < 0.0 ? std::numeric_limits<double>::infinity() : ratio[k],
                          k < cycle.size() ? static_cast<std::size_t>(cycle[k]) : k});
     }

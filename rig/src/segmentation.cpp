@@ -4,8 +4,8 @@
 #include <cmath>
 #include <numeric>
 
-#include "damprig/reduce/analytic_signal.hpp"
 #include "damprig/core/error.hpp"
+#include "damprig/reduce/analytic_signal.hpp"
 #include "damprig/reduce/spectrum.hpp"
 #include "damprig/reduce/zero_phase_filter.hpp"
 
@@ -20,19 +20,24 @@ std::vector<DecaySegment> segment_decays(std::span<const double> x,
   double f0 = options.expected_frequency_hz;
   if (f0 <= 0.0) {
     std::vector<double> centred(x.begin(), x.end());
-    const double mean = std::accumulate(centred.begin(), centred.end(), 0.0) / static_cast<double>(n);
+    const double mean =
+        std::accumulate(centred.begin(), centred.end(), 0.0) / static_cast<double>(n);
     for (double& v : centred) v -= mean;
     std::size_t length = n;
     while (length > 8 * n / 9 && reduce::fast_fft_length(length) != length) --length;
-    const auto psd = reduce::welch_psd(centred, fs, length, 0.0, reduce::SpectralWindow::kRectangular);
+    const auto psd =
+        reduce::welch_psd(centred, fs, length, 0.0, reduce::SpectralWindow::kRectangular);
     f0 = reduce::prominent_peak_hz(psd, 3.0 * fs / static_cast<double>(n), 0.45 * fs);
   }
-  // A band of f0 / 2 .. 1.5 f0 needs f0 / 2 below 0.45 fs (an expected frequency beyond the record's
-  // Nyquist frequency finds nothing).
+  // A band of f0 / 2 .. 1.5 f0 needs f0 / 2 below 0.45 fs (an expected frequency beyond the
+  // record's Nyquist frequency finds nothing).
   if (f0 <= 0.0 || 0.5 * f0 >= 0.45 * fs) return segments;
   const auto band = reduce::zero_phase_bandpass(x, 0.5 * f0, std::min(1.5 * f0, 0.45 * fs), fs);
-  const auto envelope = reduce::zero_phase_lowpass(
-      reduce::instantaneous_amplitude(reduce::analytic_signal(band, {reduce::EndTreatment::kMirror, 0})), 0.25 * f0, fs);
+  const auto envelope =
+      reduce::zero_phase_lowpass(reduce::instantaneous_amplitude(reduce::analytic_signal(
+                                     band, {reduce::EndTreatment::kMirror, 0})),
+                                 0.25 * f0,
+                                 fs);
   std::vector<double> sorted = envelope;
   const auto tenth = static_cast<std::ptrdiff_t>(sorted.size() / 10);
   std::nth_element(sorted.begin(), sorted.begin() + tenth, sorted.end());
@@ -53,7 +58,8 @@ std::vector<DecaySegment> segment_decays(std::span<const double> x,
 
   // Peak-to-peak of the raw record over [from, to).
   const auto swing = [&x](std::size_t from, std::size_t to) {
-    const auto [low, high] = std::minmax_element(x.begin() + static_cast<std::ptrdiff_t>(from), x.begin() + static_cast<std::ptrdiff_t>(to));
+    const auto [low, high] = std::minmax_element(x.begin() + static_cast<std::ptrdiff_t>(from),
+                                                 x.begin() + static_cast<std::ptrdiff_t>(to));
     return *high - *low;
   };
   std::size_t k = 0;
@@ -65,14 +71,16 @@ std::vector<DecaySegment> segment_decays(std::span<const double> x,
     std::size_t fall = k - 1;
     // The smoothed envelope's end effects can drop it below the threshold in the record's last two
     // periods: a run that gets there ran to the end (it was not caught).
-    // (The raw record is judged there, by its swing over the last period: the band-passed one has end
-    // effects of its own.)
-    if (fall + 1 < n && fall + 1 + 2 * period >= n && swing(fall + 1 - std::min(fall + 1, period), n) > 2.0 * threshold) {
+    // (The raw record is judged there, by its swing over the last period: the band-passed one has
+    // end effects of its own.)
+    if (fall + 1 < n && fall + 1 + 2 * period >= n &&
+        swing(fall + 1 - std::min(fall + 1, period), n) > 2.0 * threshold) {
       fall = n - 1;
     }
     // Likewise at the start: a record that swings by more than the threshold's double within its
     // first period begins while the tip vibrates, whatever the envelope's start-up says.
-    const bool vibrating_at_start = rise == 0 || (rise <= 2 * period && swing(0, std::min(n, period)) > 2.0 * threshold);
+    const bool vibrating_at_start =
+        rise == 0 || (rise <= 2 * period && swing(0, std::min(n, period)) > 2.0 * threshold);
     DecaySegment s;
     // One period of margin before the release. The smoothed envelope falls a few periods after a
     // cam catch (an abrupt, forced end) has begun: stop four periods short of the fall.

@@ -64,7 +64,8 @@ StaticCalibration fit_unit_points(std::span<const double> y, std::span<const dou
     c.nonlinearity_fraction = span_y > 0.0 ? std::abs(q(0)) * span_v * span_v / 4.0 / span_y : 0.0;
     c.nonlinear = c.nonlinearity_fraction > 0.01;
     if (c.nonlinear) {
-      c.warnings.push_back(message("the response is not linear: the quadratic term is ", 100.0 * c.nonlinearity_fraction,
+      c.warnings.push_back(message("the response is not linear: the quadratic term is ",
+                                   100.0 * c.nonlinearity_fraction,
                                    " % of full scale"));
     }
   }
@@ -85,7 +86,8 @@ StaticCalibration fit_unit_points(std::span<const double> y, std::span<const dou
     }
     c.hysteresis_fraction = worst / (*v_max - *v_min);
     if (c.hysteresis_fraction > 0.02) {
-      c.warnings.push_back(message("loading/unloading hysteresis of ", 100.0 * c.hysteresis_fraction, " % of full scale"));
+      c.warnings.push_back(message(
+          "loading/unloading hysteresis of ", 100.0 * c.hysteresis_fraction, " % of full scale"));
     }
   }
   if (c.r_squared < 0.999) c.warnings.push_back(message("R^2 = ", c.r_squared, " is below 0.999"));
@@ -104,19 +106,27 @@ StaticCalibration fit_static_calibration(std::span<const double> y,
   if (*v_max - *v_min <= 0.0) throw Error(message(source, ": the bridge voltage does not change"));
   const auto [y_min, y_max] = std::minmax_element(y.begin(), y.end());
   if (*y_max - *y_min <= 0.0) {
-    throw Error(message(source, ": the tip displacement does not change (", *y_min, " m at every point): no gain to fit"));
+    throw Error(message(source,
+                        ": the tip displacement does not change (",
+                        *y_min,
+                        " m at every point): no gain to fit"));
   }
   // The least squares square the columns: points in units far from one (1e300 m, 1e-300 V) gave
   // NaN gains. They are fitted scaled by powers of two (exact) and the results scaled back.
   const int ey = reduce::unit_exponent(y), ev = reduce::unit_exponent(v);
-  StaticCalibration c = fit_unit_points(reduce::scaled_by_power_of_two(y, -ey), reduce::scaled_by_power_of_two(v, -ev));
+  StaticCalibration c = fit_unit_points(reduce::scaled_by_power_of_two(y, -ey),
+                                        reduce::scaled_by_power_of_two(v, -ev));
   c.gain_m_per_v = std::ldexp(c.gain_m_per_v, ey - ev);
   c.gain_standard_error_m_per_v = std::ldexp(c.gain_standard_error_m_per_v, ey - ev);
   c.offset_m = std::ldexp(c.offset_m, ey);
   c.offset_standard_error_m = std::ldexp(c.offset_standard_error_m, ey);
   c.residual_std_m = std::ldexp(c.residual_std_m, ey);
   if (!std::isfinite(c.gain_m_per_v) || !std::isfinite(c.offset_m) || c.gain_m_per_v == 0.0) {
-    throw Error(message(source, ": the gain ", c.gain_m_per_v, " m/V and offset ", c.offset_m,
+    throw Error(message(source,
+                        ": the gain ",
+                        c.gain_m_per_v,
+                        " m/V and offset ",
+                        c.offset_m,
                         " m are outside the range of a double: check the columns' units (m, V)"));
   }
   return c;
@@ -127,12 +137,16 @@ StaticCalibration calibrate_from_file(const std::filesystem::path& csv) {
   const auto column = [&](const std::string& name) -> const std::vector<double>& {
     const auto found = std::find(table.column_names.begin(), table.column_names.end(), name);
     if (found == table.column_names.end()) {
-      throw Error(message(csv.string(), ": no column '", name, "' (a calibration file has columns "
-                                                              "tip_displacement_m,bridge_voltage_v)"));
+      throw Error(message(csv.string(),
+                          ": no column '",
+                          name,
+                          "' (a calibration file has columns "
+                          "tip_displacement_m,bridge_voltage_v)"));
     }
     return table.columns[static_cast<std::size_t>(found - table.column_names.begin())];
   };
-  return fit_static_calibration(column("tip_displacement_m"), column("bridge_voltage_v"), csv.string());
+  return fit_static_calibration(
+      column("tip_displacement_m"), column("bridge_voltage_v"), csv.string());
 }
 
 StaticCalibration read_calibration_json(const std::filesystem::path& path) {

@@ -21,21 +21,25 @@ double median(std::vector<double> v) {
 
 }  // namespace
 
-SystemCharacterization characterize_system(const std::vector<RecordingReduction>& recordings, const BeamModel& beam) {
+SystemCharacterization characterize_system(const std::vector<RecordingReduction>& recordings,
+                                           const BeamModel& beam) {
   SystemCharacterization out;
   std::vector<const DecayResult*> empty;
   for (const auto& r : recordings) {
     for (const auto& d : r.decays) {
       const auto& c = d.configuration;
-      if (d.accepted && c.size() >= 6 && c.compare(c.size() - 6, 6, "-empty") == 0) empty.push_back(&d);
+      if (d.accepted && c.size() >= 6 && c.compare(c.size() - 6, 6, "-empty") == 0)
+        empty.push_back(&d);
     }
   }
-  std::sort(empty.begin(), empty.end(),
-            [](const DecayResult* a, const DecayResult* b) { return a->rotation_speed_rev_s < b->rotation_speed_rev_s; });
+  std::sort(empty.begin(), empty.end(), [](const DecayResult* a, const DecayResult* b) {
+    return a->rotation_speed_rev_s < b->rotation_speed_rev_s;
+  });
   for (std::size_t i = 0; i < empty.size();) {
     std::size_t j = i;
     std::vector<double> speed, f, zeta;
-    while (j < empty.size() && empty[j]->rotation_speed_rev_s <= empty[i]->rotation_speed_rev_s * 1.02 + 1e-6) {
+    while (j < empty.size() &&
+           empty[j]->rotation_speed_rev_s <= empty[i]->rotation_speed_rev_s * 1.02 + 1e-6) {
       speed.push_back(empty[j]->rotation_speed_rev_s);
       f.push_back(empty[j]->analysis.natural_frequency_hz);
       zeta.push_back(empty[j]->analysis.damping_ratio);
@@ -78,7 +82,9 @@ SystemCharacterization characterize_system(const std::vector<RecordingReduction>
   return out;
 }
 
-void write_system(const std::filesystem::path& path, const SystemCharacterization& s, Metadata provenance) {
+void write_system(const std::filesystem::path& path,
+                  const SystemCharacterization& s,
+                  Metadata provenance) {
   provenance["tool"] = std::string("damprig");
   provenance["version"] = std::string(damprig::version());
   provenance["commit"] = std::string(damprig::git_commit());
@@ -86,10 +92,13 @@ void write_system(const std::filesystem::path& path, const SystemCharacterizatio
     hdf5::write_attribute(file, file.root(), "format", std::string("damprig-system"));
     hdf5::write_attribute(file, file.root(), "format_version", 1.0);
     hdf5::write_attribute(file, file.root(), "status", s.status);
-    hdf5::write_attribute(file, file.root(), "natural_frequency_at_rest_hz", s.natural_frequency_at_rest_hz);
+    hdf5::write_attribute(
+        file, file.root(), "natural_frequency_at_rest_hz", s.natural_frequency_at_rest_hz);
     hdf5::write_attribute(file, file.root(), "southwell_coefficient", s.southwell_coefficient);
-    hdf5::write_attribute(file, file.root(), "southwell_standard_error", s.southwell_standard_error);
-    hdf5::write_attribute(file, file.root(), "model_southwell_coefficient", s.model_southwell_coefficient);
+    hdf5::write_attribute(
+        file, file.root(), "southwell_standard_error", s.southwell_standard_error);
+    hdf5::write_attribute(
+        file, file.root(), "model_southwell_coefficient", s.model_southwell_coefficient);
     hdf5::write_attribute_group(file, file.root(), "provenance", provenance);
     std::vector<double> omega, f, zeta, m, k, c, count;
     for (const auto& p : s.points) {
@@ -117,7 +126,8 @@ SystemCharacterization read_system(const std::filesystem::path& path) {
   const auto text = [&](const char* key) { return hdf5::attribute_text(root, key); };
   const auto number = [&](const char* key) { return hdf5::attribute_number(root, key); };
   if (text("format") != "damprig-system") {
-    throw Error(damprig::detail::message(path.string(), ": not a damprig system file (from damprig characterize)"));
+    throw Error(damprig::detail::message(
+        path.string(), ": not a damprig system file (from damprig characterize)"));
   }
   SystemCharacterization s;
   s.status = text("status");
@@ -133,7 +143,8 @@ SystemCharacterization read_system(const std::filesystem::path& path) {
   const auto c = hdf5::read_vector(file, file.root(), "equivalent_damping_n_s_m");
   const auto count = hdf5::read_vector(file, file.root(), "decays");
   for (std::size_t i = 0; i < omega.size(); ++i) {
-    s.points.push_back({omega[i], f[i], zeta[i], m[i], k[i], c[i], static_cast<std::size_t>(count[i])});
+    s.points.push_back(
+        {omega[i], f[i], zeta[i], m[i], k[i], c[i], static_cast<std::size_t>(count[i])});
   }
   return s;
 }

@@ -23,7 +23,8 @@ double percentile(std::vector<double> v, double p) {
 
 TachoPulses tacho_pulses(std::span<const double> tacho, double fs, const std::string& source) {
   TachoPulses out;
-  if (tacho.size() < 4) throw Error(damprig::detail::message(source, ": the tacho channel is too short"));
+  if (tacho.size() < 4)
+    throw Error(damprig::detail::message(source, ": the tacho channel is too short"));
   if (!std::all_of(tacho.begin(), tacho.end(), [](double v) { return std::isfinite(v); })) {
     throw Error(damprig::detail::message(source, ": the tacho channel holds non-finite samples"));
   }
@@ -54,8 +55,11 @@ TachoPulses tacho_pulses(std::span<const double> tacho, double fs, const std::st
     if (!armed && tacho[k] < level - band) armed = true;
   }
   if (raw.size() < 2) {
-    throw Error(damprig::detail::message(source, ": the tacho channel has ", raw.size(),
-                                         " pulse(s); at least two are needed for the rotation speed"));
+    throw Error(
+        damprig::detail::message(source,
+                                 ": the tacho channel has ",
+                                 raw.size(),
+                                 " pulse(s); at least two are needed for the rotation speed"));
   }
   std::vector<double> intervals;
   for (std::size_t i = 1; i < raw.size(); ++i) intervals.push_back(raw[i] - raw[i - 1]);
@@ -89,7 +93,8 @@ double rotation_speed_rev_s(const TachoPulses& pulses, double from_s, double to_
     first = 0;
     last = pulses.time_s.size() - 1;
   }
-  return (pulses.revolutions[last] - pulses.revolutions[first]) / (pulses.time_s[last] - pulses.time_s[first]);
+  return (pulses.revolutions[last] - pulses.revolutions[first]) /
+         (pulses.time_s[last] - pulses.time_s[first]);
 }
 
 }  // namespace damprig::rig

@@ -6,9 +6,9 @@
 #include <numbers>
 #include <random>
 
-#include "damprig/reduce/dimensionless_groups.hpp"
 #include "damprig/core/error.hpp"
 #include "damprig/core/version.hpp"
+#include "damprig/reduce/dimensionless_groups.hpp"
 
 namespace damprig::rig {
 namespace {
@@ -25,7 +25,9 @@ double zone_weight(const ParticleDamperConfiguration& pd, double gamma_ratio) {
 
 }  // namespace
 
-double virtual_damping_ratio(const ParticleDamperConfiguration& pd, double gamma_ratio, double gamma_r) {
+double virtual_damping_ratio(const ParticleDamperConfiguration& pd,
+                             double gamma_ratio,
+                             double gamma_r) {
   if (pd.empty()) return pd.structural_damping_ratio;
   const double low = pd.low_zone_damping_ratio / (1.0 + std::pow(gamma_r / pd.locking_gamma_r, 2));
   const double s = zone_weight(pd, gamma_ratio);
@@ -43,7 +45,8 @@ std::vector<Channel> instrument_tip_displacement(const BeamDescription& beam,
   const BeamState state = BeamModel(beam).at(test.rotation_speed_rev_s);
   const double fs = test.sample_rate_hz;
   const std::size_t n = tip_m.size();
-  // One generator in a fixed order (line phases, strain noise, tacho noise): the same test, the same bits.
+  // One generator in a fixed order (line phases, strain noise, tacho noise): the same test, the
+  // same bits.
   std::mt19937_64 generator(test.seed);
   std::normal_distribution<double> noise(0.0, 1.0);
   std::uniform_real_distribution<double> phase(0.0, 2.0 * kPi);
@@ -59,8 +62,10 @@ std::vector<Channel> instrument_tip_displacement(const BeamDescription& beam,
                                    test.twice_per_rev_m * std::cos(2.0 * omega_t + phase2)
                              : 0.0;
     // The gauge reads curvature: the vibrating part scales with the strain-to-tip ratio.
-    const double reading = state.strain_to_tip_ratio * (tip_m[k] + lines) + state.static_tip_offset_m;
-    strain.samples[k] = reading / test.calibration_gain_m_per_v + test.bridge_offset_v + test.strain_noise_v * noise(generator);
+    const double reading =
+        state.strain_to_tip_ratio * (tip_m[k] + lines) + state.static_tip_offset_m;
+    strain.samples[k] = reading / test.calibration_gain_m_per_v + test.bridge_offset_v +
+                        test.strain_noise_v * noise(generator);
   }
   channels.push_back(std::move(strain));
   if (test.rotation_speed_rev_s > 0.0) {
@@ -85,7 +90,8 @@ Recording synthesize_recording(const BeamDescription& beam_in,
   const double fs = test.sample_rate_hz;
   const auto n = static_cast<std::size_t>(std::llround(test.duration_s * fs));
   const double omega_n = 2.0 * kPi * state.natural_frequency_hz;
-  const double gamma_r = reduce::centrifugal_acceleration_factor(pd.radius_m, test.rotation_speed_rev_s);
+  const double gamma_r =
+      reduce::centrifugal_acceleration_factor(pd.radius_m, test.rotation_speed_rev_s);
   const double g = reduce::kStandardGravity;
 
   // Tip displacement from the static position (gravity sag is added to the measured strain below).
@@ -112,7 +118,8 @@ Recording synthesize_recording(const BeamDescription& beam_in,
     const double t = static_cast<double>(k) / fs;
     // Release schedule: release r happens at first_release_s + r * period_between.
     const double since_first = t - test.first_release_s;
-    const int r = since_first >= 0.0 ? static_cast<int>(std::floor(since_first / period_between)) : -1;
+    const int r =
+        since_first >= 0.0 ? static_cast<int>(std::floor(since_first / period_between)) : -1;
     const double in_cycle = since_first - r * period_between;
     const bool should_be_free = r >= 0 && r < test.releases && in_cycle < test.decay_s;
     if (should_be_free && !free) {
@@ -130,8 +137,10 @@ Recording synthesize_recording(const BeamDescription& beam_in,
       tip[k] = x;
       for (int s = 0; s < substeps; ++s) {
         const double k1x = v, k1v = acceleration(x, v);
-        const double k2x = v + 0.5 * h * k1v, k2v = acceleration(x + 0.5 * h * k1x, v + 0.5 * h * k1v);
-        const double k3x = v + 0.5 * h * k2v, k3v = acceleration(x + 0.5 * h * k2x, v + 0.5 * h * k2v);
+        const double k2x = v + 0.5 * h * k1v,
+                     k2v = acceleration(x + 0.5 * h * k1x, v + 0.5 * h * k1v);
+        const double k3x = v + 0.5 * h * k2v,
+                     k3v = acceleration(x + 0.5 * h * k2x, v + 0.5 * h * k2v);
         const double k4x = v + h * k3v, k4v = acceleration(x + h * k3x, v + h * k3v);
         x += h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
         v += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
@@ -140,7 +149,9 @@ Recording synthesize_recording(const BeamDescription& beam_in,
       // Held by the cam, or being brought back to it by a cosine ramp after a catch.
       const double since_catch = t - released_at;
       const bool ramping = r >= 0 && since_catch < catch_ramp_s;
-      tip[k] = ramping ? caught_from + (x0 - caught_from) * 0.5 * (1.0 - std::cos(kPi * since_catch / catch_ramp_s)) : x0;
+      tip[k] = ramping ? caught_from + (x0 - caught_from) * 0.5 *
+                                           (1.0 - std::cos(kPi * since_catch / catch_ramp_s))
+                       : x0;
     }
   }
 
@@ -148,21 +159,23 @@ Recording synthesize_recording(const BeamDescription& beam_in,
   rec.sample_rate_hz = fs;
   rec.start_time = "2026-12-13T10:00:00Z";
   rec.channels = instrument_tip_displacement(beam, tip, test);
-  rec.metadata = {{"rig_id", std::string("virtual-rig")},
-                  {"beam_id", std::string("virtual-beam")},
-                  {"container_id", pd.container_id},
-                  {"cavity_diameter_m", pd.cavity_diameter_m},
-                  {"cavity_depth_m", pd.cavity_depth_m},
-                  {"ball_diameter_m", pd.ball_diameter_m},
-                  {"ball_material", std::string(pd.empty() ? "none" : "steel")},
-                  {"fill_mass_kg", pd.empty() ? 0.0 : pd.fill_mass_kg},
-                  {"radius_m", pd.radius_m},
-                  {"nominal_rotation_speed_rev_s", test.rotation_speed_rev_s},
-                  {"operator_notes", std::string("synthetic recording from the damprig virtual rig")}};
+  rec.metadata = {
+      {"rig_id", std::string("virtual-rig")},
+      {"beam_id", std::string("virtual-beam")},
+      {"container_id", pd.container_id},
+      {"cavity_diameter_m", pd.cavity_diameter_m},
+      {"cavity_depth_m", pd.cavity_depth_m},
+      {"ball_diameter_m", pd.ball_diameter_m},
+      {"ball_material", std::string(pd.empty() ? "none" : "steel")},
+      {"fill_mass_kg", pd.empty() ? 0.0 : pd.fill_mass_kg},
+      {"radius_m", pd.radius_m},
+      {"nominal_rotation_speed_rev_s", test.rotation_speed_rev_s},
+      {"operator_notes", std::string("synthetic recording from the damprig virtual rig")}};
   const BeamState rest = BeamModel(beam).at(0.0);
   rec.truth = {{"natural_frequency_hz", state.natural_frequency_hz},
                {"natural_frequency_at_rest_hz", rest.natural_frequency_hz},
-               {"southwell_coefficient", BeamModel(beam).southwell_coefficient(std::max(1.0, test.rotation_speed_rev_s))},
+               {"southwell_coefficient",
+                BeamModel(beam).southwell_coefficient(std::max(1.0, test.rotation_speed_rev_s))},
                {"strain_to_tip_ratio", state.strain_to_tip_ratio},
                {"static_tip_offset_m", state.static_tip_offset_m},
                {"rotation_speed_rev_s", test.rotation_speed_rev_s},
@@ -228,7 +241,9 @@ VirtualCampaign sample_campaign(std::uint64_t seed) {
     double ball_diameter_m, tau, zeta_high, lock;
   };
   // Bigger balls: fewer layers, damping kept to higher Gamma_R (Els 2009).
-  const std::vector<Kind> kinds{{"B-empty", 0.0, 1.0, 0.0, 1.0}, {"B-2mm", 0.002, 1.3, 0.040, 5.0}, {"B-4mm", 0.004, 0.8, 0.030, 12.0}};
+  const std::vector<Kind> kinds{{"B-empty", 0.0, 1.0, 0.0, 1.0},
+                                {"B-2mm", 0.002, 1.3, 0.040, 5.0},
+                                {"B-4mm", 0.004, 0.8, 0.030, 12.0}};
   std::uint64_t run_seed = seed;
   for (const Kind& kind : kinds) {
     for (double speed : speeds) {

@@ -20,7 +20,9 @@ TEST(ConfigKeys, MistypedKeySuggestsTheNearestAndAStrangerNone) {
   EXPECT_EQ(nearest_key("sed", known), "seed");
   EXPECT_EQ(nearest_key("temperature_k", known), "");
   const std::string m = unknown_key_message("diamter_m", "particles", known);
-  EXPECT_NE(m.find("unknown key 'diamter_m' in [particles] (did you mean 'diameter_m'?"), std::string::npos) << m;
+  EXPECT_NE(m.find("unknown key 'diamter_m' in [particles] (did you mean 'diameter_m'?"),
+            std::string::npos)
+      << m;
   EXPECT_NE(m.find("known: count, diameter_m, density_kg_m3, seed"), std::string::npos) << m;
 }
 

@@ -25,7 +25,8 @@ fs::path scratch(const std::string& name) {
 }
 
 std::size_t files_in(const fs::path& dir) {
-  return static_cast<std::size_t>(std::distance(fs::directory_iterator(dir), fs::directory_iterator()));
+  return static_cast<std::size_t>(
+      std::distance(fs::directory_iterator(dir), fs::directory_iterator()));
 }
 
 TEST(Sha256, MatchesThePublishedTestVectors) {
@@ -52,7 +53,8 @@ TEST(RequireFile, NamesAFolderAndAMissingFileAndPassesAFile) {
     }
     return std::string("no error");
   };
-  EXPECT_EQ(message_of(file.parent_path()), file.parent_path().string() + ": is a folder, not a file");
+  EXPECT_EQ(message_of(file.parent_path()),
+            file.parent_path().string() + ": is a folder, not a file");
   EXPECT_EQ(message_of(scratch("absent.txt")), scratch("absent.txt").string() + ": no such file");
   // A checksum of a folder says so too (it read as an error "while checksumming").
   EXPECT_THROW(sha256_file(file.parent_path()), Error);
@@ -100,7 +102,8 @@ TEST(AtomicWrite, FailedWriterLeavesThePreviousFileUntouched) {
 
 TEST(AtomicWrite, MissingFolderIsAClearError) {
   try {
-    write_file_atomically("/nonexistent_damprig_dir/out.csv", [](std::ostream& out) { out << "x"; });
+    write_file_atomically("/nonexistent_damprig_dir/out.csv",
+                          [](std::ostream& out) { out << "x"; });
     FAIL() << "no error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent_damprig_dir/out.csv"), std::string::npos);
@@ -123,7 +126,7 @@ TEST(AtomicWrite, StaleTemporariesOfDeadWritersAreRemoved) {
   for (const auto& p : {stale, live, other}) std::ofstream(p) << "partial";
   write_file_atomically(dir / "out.csv", [](std::ostream& out) { out << "x\n"; });
   EXPECT_FALSE(fs::exists(stale));
-  EXPECT_TRUE(fs::exists(live));   // the parent process is alive
+  EXPECT_TRUE(fs::exists(live));    // the parent process is alive
   EXPECT_FALSE(fs::exists(other));  // any output's temporary, its writer gone
   EXPECT_TRUE(fs::exists(dir / "out.csv"));
   fs::remove_all(dir);

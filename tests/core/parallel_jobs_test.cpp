@@ -18,11 +18,16 @@ TEST(RunJobs, EveryJobRunsExactlyOnceForAnyThreadCount) {
       std::vector<std::atomic<int>> runs(count);
       std::size_t last_done = 0;
       bool ordered = true;
-      run_jobs(count, threads, [&](std::size_t k) { ++runs[k]; }, [&](std::size_t done, std::size_t total) {
-        ordered = ordered && done == last_done + 1 && total == count;
-        last_done = done;
-      });
-      for (std::size_t k = 0; k < count; ++k) EXPECT_EQ(runs[k].load(), 1) << k << " with " << threads << " threads";
+      run_jobs(
+          count,
+          threads,
+          [&](std::size_t k) { ++runs[k]; },
+          [&](std::size_t done, std::size_t total) {
+            ordered = ordered && done == last_done + 1 && total == count;
+            last_done = done;
+          });
+      for (std::size_t k = 0; k < count; ++k)
+        EXPECT_EQ(runs[k].load(), 1) << k << " with " << threads << " threads";
       EXPECT_TRUE(ordered);
       EXPECT_EQ(last_done, count);
     }

@@ -26,15 +26,16 @@ fs::path scratch(const std::string& name) {
   return dir / name;
 }
 
-// 40 frictional, rolling balls dropped into a cylinder on an SDOF mount that starts displaced: every
-// part of the state (springs, rolling torques, wall contacts, the container) is exercised.
+// 40 frictional, rolling balls dropped into a cylinder on an SDOF mount that starts displaced:
+// every part of the state (springs, rolling torques, wall contacts, the container) is exercised.
 SimulationSetup bed_setup(ContainerMotion motion = ContainerMotion::kSdof) {
   SimulationSetup s;
   s.model = NormalModel::kHertzMindlin;
   s.particle_particle = {0.3, 0.3, 0.02};  // a dead bed: it lands and stays in contact
   s.particle_wall = {0.3, 0.4, 0.01};
   s.rolling = RollingModel::kElasticPlastic;
-  s.planes = {{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()}, {Eigen::Vector3d(0, 0, 0.03), -Eigen::Vector3d::UnitZ()}};
+  s.planes = {{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()},
+              {Eigen::Vector3d(0, 0, 0.03), -Eigen::Vector3d::UnitZ()}};
   s.cylinders = {{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), 0.008}};
   s.body_acceleration_m_s2 = {0.0, 0.0, -9.81};
   s.container.motion = motion;
@@ -53,7 +54,9 @@ std::vector<Sphere> dropped_balls(int count = 40) {
   for (int k = 0; k < count; ++k) {
     Sphere b;
     b.radius_m = kRadius;
-    b.position_m = {-0.004 + 0.004 * (k % 3) + 0.0001 * (k % 7), -0.004 + 0.004 * ((k / 3) % 3), 0.002 + 0.0035 * (k / 9)};
+    b.position_m = {-0.004 + 0.004 * (k % 3) + 0.0001 * (k % 7),
+                    -0.004 + 0.004 * ((k / 3) % 3),
+                    0.002 + 0.0035 * (k / 9)};
     b.velocity_m_s = {0.05 * ((k * 7) % 5 - 2), 0.05 * ((k * 3) % 5 - 2), -0.2};
     balls.push_back(b);
   }
@@ -65,7 +68,8 @@ void expect_same_bits(const Simulation& a, const Simulation& b) {
   for (std::size_t i = 0; i < a.spheres().size(); ++i) {
     ASSERT_EQ(a.spheres()[i].position_m, b.spheres()[i].position_m) << "ball " << i;
     ASSERT_EQ(a.spheres()[i].velocity_m_s, b.spheres()[i].velocity_m_s) << "ball " << i;
-    ASSERT_EQ(a.spheres()[i].angular_velocity_rad_s, b.spheres()[i].angular_velocity_rad_s) << "ball " << i;
+    ASSERT_EQ(a.spheres()[i].angular_velocity_rad_s, b.spheres()[i].angular_velocity_rad_s)
+        << "ball " << i;
   }
   ASSERT_EQ(a.container_displacement_m(), b.container_displacement_m());
   ASSERT_EQ(a.container_velocity_m_s(), b.container_velocity_m_s());
@@ -160,7 +164,8 @@ TEST(BedState, BadFilesAreRefusedWithTheirName) {
 // silently replace the first) and a negative stiffness (a spring storing negative energy).
 TEST(BedState, DuplicateContactsAndNegativeStiffnessesAreRefused) {
   Simulation sim(bed_setup(), dropped_balls());
-  for (int k = 0; k < 40 && sim.state().pairs.empty(); ++k) sim.run(sim.stable_time_step_s(2.0), 2000, 2.0);
+  for (int k = 0; k < 40 && sim.state().pairs.empty(); ++k)
+    sim.run(sim.stable_time_step_s(2.0), 2000, 2.0);
   const BedState good = sim.state();
   ASSERT_FALSE(good.pairs.empty());
   ASSERT_FALSE(good.walls.empty());
@@ -256,7 +261,8 @@ TEST(BedState, DrivenContainerWorkClosesTheEnergyBalance) {
   ASSERT_GT(dissipated, 1e-4);
   const double turnover = dissipated + std::abs(work);
   const double imbalance = (end.total() - start.total()) + dissipated - work;
-  EXPECT_LT(std::abs(imbalance), 0.01 * turnover) << "work " << work << " J, dissipated " << dissipated;
+  EXPECT_LT(std::abs(imbalance), 0.01 * turnover)
+      << "work " << work << " J, dissipated " << dissipated;
   // Without the container's work the books would be off by the work itself.
   EXPECT_GT(std::abs(imbalance - work), 0.3 * turnover);
 }

@@ -80,7 +80,10 @@ void expect_same_bits(double block, double single, const char* what, std::size_t
 
 // books false: update_block_without_books, whose forces and springs must be the same bits and
 // whose dissipation is not computed.
-void check_blocks(const ContactLaw& law, const std::vector<Case>& cases, int fill, bool books = true) {
+void check_blocks(const ContactLaw& law,
+                  const std::vector<Case>& cases,
+                  int fill,
+                  bool books = true) {
   ASSERT_TRUE(law.blockable());
   for (std::size_t first = 0; first < cases.size(); first += static_cast<std::size_t>(fill)) {
     ContactBlock b;
@@ -110,10 +113,12 @@ void check_blocks(const ContactLaw& law, const std::vector<Case>& cases, int fil
       law.update(cases[k].in, h, r);
       for (int x = 0; x < 3; ++x) {
         expect_same_bits(b.force_n[x][i], r.force_n[x], "force", k);
-        expect_same_bits(b.tangential_force_n[x][i], r.tangential_force_n[x], "tangential force", k);
+        expect_same_bits(
+            b.tangential_force_n[x][i], r.tangential_force_n[x], "tangential force", k);
         expect_same_bits(b.spring_m[x][i], h.tangential_spring_m[x], "spring", k);
       }
-      expect_same_bits(b.tangential_stiffness_n_m[i], h.tangential_stiffness_n_m, "tangential stiffness", k);
+      expect_same_bits(
+          b.tangential_stiffness_n_m[i], h.tangential_stiffness_n_m, "tangential stiffness", k);
       if (!books) continue;
       expect_same_bits(b.normal_damping_j[i], r.normal_damping_j, "normal damping", k);
       expect_same_bits(b.tangential_damping_j[i], r.tangential_damping_j, "tangential damping", k);
@@ -125,7 +130,8 @@ void check_blocks(const ContactLaw& law, const std::vector<Case>& cases, int fil
 
 TEST(ContactBlock, EveryContactOfABlockHasTheBitsOfItsSingleUpdate) {
   const Material steel;
-  const double e_star = effective_youngs_modulus(steel, steel), g_star = effective_shear_modulus(steel, steel);
+  const double e_star = effective_youngs_modulus(steel, steel),
+               g_star = effective_shear_modulus(steel, steel);
   const std::vector<Case> cases = contacts(11);
   for (NormalModel model : {NormalModel::kHertzMindlin, NormalModel::kLinearSpringDashpot}) {
     for (double e : {0.3, 0.8, 1.0}) {
@@ -133,8 +139,9 @@ TEST(ContactBlock, EveryContactOfABlockHasTheBitsOfItsSingleUpdate) {
         const ContactLaw law(model, e_star, g_star, {e, mu, 0.0});
         for (int fill : {1, 3, ContactBlock::kCapacity}) {
           for (bool books : {true, false}) {
-            SCOPED_TRACE(testing::Message() << "model " << static_cast<int>(model) << " e " << e << " mu " << mu
-                                            << " fill " << fill << " books " << books);
+            SCOPED_TRACE(testing::Message()
+                         << "model " << static_cast<int>(model) << " e " << e << " mu " << mu
+                         << " fill " << fill << " books " << books);
             check_blocks(law, cases, fill, books);
           }
         }
@@ -146,8 +153,10 @@ TEST(ContactBlock, EveryContactOfABlockHasTheBitsOfItsSingleUpdate) {
 TEST(ContactBlock, TheCasesCoverSlidingStickingAndTheExactRotation) {
   // The comparison above means something only if the law took each branch.
   const Material steel;
-  const ContactLaw law(NormalModel::kHertzMindlin, effective_youngs_modulus(steel, steel),
-                       effective_shear_modulus(steel, steel), {0.8, 0.3, 0.0});
+  const ContactLaw law(NormalModel::kHertzMindlin,
+                       effective_youngs_modulus(steel, steel),
+                       effective_shear_modulus(steel, steel),
+                       {0.8, 0.3, 0.0});
   int sliding = 0, sticking = 0, turned = 0;
   for (const Case& c : contacts(11)) {
     ContactHistory h = c.history;
@@ -166,14 +175,33 @@ TEST(ContactBlock, TheCasesCoverSlidingStickingAndTheExactRotation) {
 
 TEST(ContactBlock, OnlyLawsWithoutRollingResistanceAreBlockable) {
   const Material steel;
-  const double e_star = effective_youngs_modulus(steel, steel), g_star = effective_shear_modulus(steel, steel);
-  EXPECT_TRUE(ContactLaw(NormalModel::kHertzMindlin, e_star, g_star, {0.8, 0.3, 0.1}, 1.0, RollingModel::kNone).blockable());
+  const double e_star = effective_youngs_modulus(steel, steel),
+               g_star = effective_shear_modulus(steel, steel);
   EXPECT_TRUE(
-      ContactLaw(NormalModel::kHertzMindlin, e_star, g_star, {0.8, 0.3, 0.0}, 1.0, RollingModel::kElasticPlastic).blockable());
-  EXPECT_FALSE(
-      ContactLaw(NormalModel::kHertzMindlin, e_star, g_star, {0.8, 0.3, 0.1}, 1.0, RollingModel::kConstantTorque).blockable());
-  EXPECT_FALSE(
-      ContactLaw(NormalModel::kHertzMindlin, e_star, g_star, {0.8, 0.3, 0.1}, 1.0, RollingModel::kElasticPlastic).blockable());
+      ContactLaw(
+          NormalModel::kHertzMindlin, e_star, g_star, {0.8, 0.3, 0.1}, 1.0, RollingModel::kNone)
+          .blockable());
+  EXPECT_TRUE(ContactLaw(NormalModel::kHertzMindlin,
+                         e_star,
+                         g_star,
+                         {0.8, 0.3, 0.0},
+                         1.0,
+                         RollingModel::kElasticPlastic)
+                  .blockable());
+  EXPECT_FALSE(ContactLaw(NormalModel::kHertzMindlin,
+                          e_star,
+                          g_star,
+                          {0.8, 0.3, 0.1},
+                          1.0,
+                          RollingModel::kConstantTorque)
+                   .blockable());
+  EXPECT_FALSE(ContactLaw(NormalModel::kHertzMindlin,
+                          e_star,
+                          g_star,
+                          {0.8, 0.3, 0.1},
+                          1.0,
+                          RollingModel::kElasticPlastic)
+                   .blockable());
 }
 
 }  // namespace

@@ -1,10 +1,10 @@
 // Case files and the rig procedure's building blocks: random insertion and the settled bed.
-#include "damprig/dem/procedure.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
+
+#include "damprig/dem/procedure.hpp"
 
 namespace damprig::dem {
 namespace {
@@ -35,7 +35,8 @@ TEST(PouredBed, FiveHundredThreeMillimetreBallsInATwentyMillimetreCylinder) {
   const double dt = 2.5e-7;
   sim.run(dt, static_cast<long>(0.4 / dt), 2.0);
   const EnergyState e = sim.energy();
-  EXPECT_LT(e.translational_j + e.rotational_j, 1e-7);  // settled: ~1e-4 of the potential energy released
+  EXPECT_LT(e.translational_j + e.rotational_j,
+            1e-7);  // settled: ~1e-4 of the potential energy released
   const BedMeasure bed = measure_bed(c, sim.spheres());
   EXPECT_GT(bed.bulk_packing_fraction, 0.50);
   EXPECT_LT(bed.bulk_packing_fraction, 0.58);
@@ -52,9 +53,10 @@ TEST(PouredBed, FiveHundredThreeMillimetreBallsInATwentyMillimetreCylinder) {
   for (const Sphere& s : sim.spheres()) top = std::max(top, s.position_m.z() + 0.04 + s.radius_m);
   EXPECT_GT(top, bed.fill_height_m);
   EXPECT_LT(top, bed.fill_height_m + 1.5 * 0.003);
-  std::cout << "poured bed: bulk packing fraction " << bed.bulk_packing_fraction << ", packing fraction "
-            << bed.packing_fraction << ", fill height " << bed.fill_height_m
-            << " m, n_d " << bed.equivalent_layers << ", highest top " << top << " m\n";
+  std::cout << "poured bed: bulk packing fraction " << bed.bulk_packing_fraction
+            << ", packing fraction " << bed.packing_fraction << ", fill height "
+            << bed.fill_height_m << " m, n_d " << bed.equivalent_layers << ", highest top " << top
+            << " m\n";
 }
 
 // The bed's measure at a rig at standstill: a radial cavity (axis x, 20 mm across, 16 mm deep)
@@ -84,7 +86,8 @@ TEST(BedMeasure, AtStandstillARadialCavitysBedIsMeasuredFromTheSideWall) {
   EXPECT_NEAR(still.fill_height_m, 2.0 * r, 1e-15);
   EXPECT_NEAR(still.equivalent_layers, 1.0, 1e-12);
   const double h = 2.0 * r;
-  const double segment = big_r * big_r * std::acos((big_r - h) / big_r) - (big_r - h) * std::sqrt(2.0 * big_r * h - h * h);
+  const double segment = big_r * big_r * std::acos((big_r - h) / big_r) -
+                         (big_r - h) * std::sqrt(2.0 * big_r * h - h * h);
   const double balls = 3.0 * 4.0 / 3.0 * std::numbers::pi * r * r * r;
   EXPECT_NEAR(still.packing_fraction, balls / (0.016 * segment), 1e-12);
   // At 2 rev/s (71 m/s^2 outwards against 9.81 down) the floor is the outer cap, 8 mm beyond the

@@ -33,7 +33,8 @@ TEST(Diagnostics, EnergiesOfAHandMadeBedAreTheirClosedForms) {
   EXPECT_NEAR(e.potential_j, -m * 9.81 * 0.002, 1e-18);
   // Hertz: 8/15 E* sqrt(R*) delta^5/2 with E* = E / 2 (1 - nu^2) for steel on steel, R* = r / 2.
   const double e_star = 200e9 / (2.0 * (1.0 - 0.09));
-  EXPECT_NEAR(e.normal_elastic_j, 8.0 / 15.0 * e_star * std::sqrt(0.5 * r) * std::pow(1e-6, 2.5), 1e-15);
+  EXPECT_NEAR(
+      e.normal_elastic_j, 8.0 / 15.0 * e_star * std::sqrt(0.5 * r) * std::pow(1e-6, 2.5), 1e-15);
   EXPECT_NEAR(e.tangential_elastic_j, 0.5 * 4e5 * 4e-14, 1e-20);
   EXPECT_DOUBLE_EQ(e.ball_ball.normal_damping_j, 1e-6);
   EXPECT_DOUBLE_EQ(e.ball_ball.friction_j, 3e-6);

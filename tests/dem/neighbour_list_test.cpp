@@ -106,7 +106,8 @@ void expect_matches_naive(const Built& b, double skin) {
 }
 
 TEST(NeighbourList, ListsExactlyThePairsANaiveSearchFinds) {
-  for (const auto& [n, box] : std::vector<std::pair<int, double>>{{200, 0.02}, {500, 0.015}, {50, 0.005}}) {
+  for (const auto& [n, box] :
+       std::vector<std::pair<int, double>>{{200, 0.02}, {500, 0.015}, {50, 0.005}}) {
     Built b;
     b.balls = random_balls(n, static_cast<std::uint64_t>(n), box);
     sort_and_build(b, 3e-4, true);
@@ -126,7 +127,8 @@ TEST(NeighbourList, HandlesOneBallAStrayBallAndOneCell) {
   expect_matches_naive(stray, 3e-4);
   // Every ball within one cell's reach of every other.
   Built packed;
-  packed.balls = random_balls(40, 3, 0.0005);  // 0.87 mm across at most, every reach at least 1.3 mm
+  packed.balls =
+      random_balls(40, 3, 0.0005);  // 0.87 mm across at most, every reach at least 1.3 mm
   sort_and_build(packed, 3e-4, true);
   expect_matches_naive(packed, 3e-4);
   EXPECT_EQ(packed.list.other.size(), 40u * 39u / 2u);

@@ -87,7 +87,8 @@ TEST(Procedure, DecayStopsAfterTheCyclesAsked) {
   // The fifth maximum after the release lies 5 damped periods on; it is confirmed once the tip has
   // fallen 1 % of the release displacement below it, acos(0.99) / 2 pi = 0.0225 of a period later.
   const double period = 1.0 / (10.0 * std::sqrt(1.0 - 0.02 * 0.02));
-  const double decay = static_cast<double>(r.tip_displacement_m.size() - r.release_index) / r.sample_rate_hz;
+  const double decay =
+      static_cast<double>(r.tip_displacement_m.size() - r.release_index) / r.sample_rate_hz;
   EXPECT_NEAR(decay, (5.0 + 0.0225) * period, 0.01 * period + 1.0 / r.sample_rate_hz);
 }
 
@@ -104,7 +105,8 @@ TEST(Procedure, DecayStopsBelowTheAmplitudeAsked) {
   whole.decay_s = 0.3;
   const DemRunResult w = run_dem_case(whole);
   EXPECT_EQ(w.stop_reason, "decay_s");
-  EXPECT_EQ(w.tip_displacement_m.size() - w.release_index, static_cast<std::size_t>(0.3 * w.sample_rate_hz));
+  EXPECT_EQ(w.tip_displacement_m.size() - w.release_index,
+            static_cast<std::size_t>(0.3 * w.sample_rate_hz));
 }
 
 TEST(Procedure, EveryTimeCountsFromTheRecordsFirstSample) {
@@ -127,8 +129,8 @@ TEST(Procedure, EveryTimeCountsFromTheRecordsFirstSample) {
 
 TEST(Procedure, EnergyBalanceIsMeaningfulForEveryMotion) {
   // A shallow bed shaken by a prescribed container, and the same bed poured in a fixed one: before,
-  // both reported 0 (the energy at the release of a poured bed is negative, and the container's work
-  // was missing); now the books close to the integrator's first-order error and are not 0.
+  // both reported 0 (the energy at the release of a poured bed is negative, and the container's
+  // work was missing); now the books close to the integrator's first-order error and are not 0.
   DemCase c;
   c.count = 30;
   c.ball_diameter_m = 0.003;
@@ -148,7 +150,8 @@ TEST(Procedure, EnergyBalanceIsMeaningfulForEveryMotion) {
   const DemRunResult shaken = run_dem_case(c);
   EXPECT_GT(shaken.energy_balance_error, 0.0);
   EXPECT_LT(shaken.energy_balance_error, 0.03);
-  const double work = shaken.energy.back().container_work_j - shaken.energy.front().container_work_j;
+  const double work =
+      shaken.energy.back().container_work_j - shaken.energy.front().container_work_j;
   EXPECT_GT(work, 1e-4);
   c.motion = ContainerMotion::kFixed;
   const DemRunResult fixed = run_dem_case(c);
@@ -207,9 +210,12 @@ TEST(Procedure, ABedSavedAtTheReleaseGivesTheDecayOfTheRunInOneGo) {
   ASSERT_FALSE(at_release.walls.empty());  // the bed rests on the walls
   const DemRunResult resumed = record_release(c, at_release);
   ASSERT_GT(resumed.tip_displacement_m.size(), 10u);
-  ASSERT_EQ(whole.tip_displacement_m.size() - whole.release_index, resumed.tip_displacement_m.size() - resumed.release_index);
+  ASSERT_EQ(whole.tip_displacement_m.size() - whole.release_index,
+            resumed.tip_displacement_m.size() - resumed.release_index);
   for (std::size_t k = 0; k + resumed.release_index < resumed.tip_displacement_m.size(); ++k) {
-    ASSERT_EQ(resumed.tip_displacement_m[resumed.release_index + k], whole.tip_displacement_m[whole.release_index + k]) << k;
+    ASSERT_EQ(resumed.tip_displacement_m[resumed.release_index + k],
+              whole.tip_displacement_m[whole.release_index + k])
+        << k;
   }
 }
 
@@ -258,9 +264,9 @@ TEST(Procedure, TimeStepFactorScalesTheStepAndItsLimit) {
 }
 
 // A validation ball thrown at 300 m/s sets the step: 1/20 of the Hertz contact time of a steel ball
-// on a steel wall at twice its speed plus 1 m/s (2.87 (m^2 / (R E*^2 v))^(1/5), E* = E / 2 (1 - nu^2)),
-// shorter than the 0.2 Rayleigh steps of the same ball at rest. (The bound knew only the beam's
-// swing: the thrown ball's run lost 3 % of its energy to the coarse step, 1 % now.)
+// on a steel wall at twice its speed plus 1 m/s (2.87 (m^2 / (R E*^2 v))^(1/5), E* = E / 2 (1 -
+// nu^2)), shorter than the 0.2 Rayleigh steps of the same ball at rest. (The bound knew only the
+// beam's swing: the thrown ball's run lost 3 % of its energy to the coarse step, 1 % now.)
 TEST(Procedure, AThrownBallSetsTheStepByItsImpact) {
   DemCase c = free_fall();
   const double at_rest = case_time_step_s(c);

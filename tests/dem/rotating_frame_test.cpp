@@ -67,8 +67,10 @@ TEST(RotatingFrame, FreeBallFollowsTheInertialStraightLineSeenFromTheSpinningFra
     const Eigen::Vector3d r0 = ball.position_m - s.rotation_centre_m;
     const Eigen::Vector3d inertial = r0 + (ball.velocity_m_s + omega.cross(r0)) * t;
     const Eigen::Vector3d expected =
-        s.rotation_centre_m + Eigen::AngleAxisd(-s.rotation_speed_rad_s * t, s.rotation_axis) * inertial;
-    along_axis = std::abs(sim.spheres()[0].position_m.z() - (ball.position_m.z() + ball.velocity_m_s.z() * t));
+        s.rotation_centre_m +
+        Eigen::AngleAxisd(-s.rotation_speed_rad_s * t, s.rotation_axis) * inertial;
+    along_axis = std::abs(sim.spheres()[0].position_m.z() -
+                          (ball.position_m.z() + ball.velocity_m_s.z() * t));
     return (sim.spheres()[0].position_m - expected).norm();
   };
   const double dt = Simulation(s, {ball}).stable_time_step_s(1.0);
@@ -77,7 +79,8 @@ TEST(RotatingFrame, FreeBallFollowsTheInertialStraightLineSeenFromTheSpinningFra
   // The Coriolis force, like the dashpots, is taken with the velocity of the half step before
   // (velocity Verlet's), so the scheme is first order in it: the error is about Omega dt (Omega
   // t) |x - c| = 4.1e-6 x 1.57 x 0.46 m = 2.9 um, and halves with the step.
-  const double bound = s.rotation_speed_rad_s * dt * s.rotation_speed_rad_s * duration * (ball.position_m - s.rotation_centre_m).norm();
+  const double bound = s.rotation_speed_rad_s * dt * s.rotation_speed_rad_s * duration *
+                       (ball.position_m - s.rotation_centre_m).norm();
   EXPECT_LT(coarse, 1.5 * bound);
   EXPECT_NEAR(coarse / fine, 2.0, 0.1);
   // Along the axis the ball drifts at its own speed, untouched by either term: to the rounding of
@@ -94,7 +97,8 @@ TEST(RotatingFrame, SettledBedLoadsTheWallsWithItsWeightUnderTheCombinedBodyForc
   for (int i = 0; i < 12; ++i) {
     Sphere b;
     b.radius_m = kRadius;
-    b.position_m = {0.444 + 0.0035 * (i % 4), -0.0018 + 0.0036 * ((i / 4) % 2), -0.002 + 0.0035 * (i / 8)};
+    b.position_m = {
+        0.444 + 0.0035 * (i % 4), -0.0018 + 0.0036 * ((i / 4) % 2), -0.002 + 0.0035 * (i / 8)};
     balls.push_back(b);
   }
   Simulation sim(s, balls);
@@ -103,7 +107,8 @@ TEST(RotatingFrame, SettledBedLoadsTheWallsWithItsWeightUnderTheCombinedBodyForc
   Eigen::Vector3d expected = Eigen::Vector3d::Zero();
   for (const auto& b : sim.spheres()) {
     expected += ball_mass() * (Eigen::Vector3d(0, 0, -9.81) +
-                               s.rotation_speed_rad_s * s.rotation_speed_rad_s * Eigen::Vector3d(b.position_m.x(), b.position_m.y(), 0));
+                               s.rotation_speed_rad_s * s.rotation_speed_rad_s *
+                                   Eigen::Vector3d(b.position_m.x(), b.position_m.y(), 0));
   }
   // A quiet bed: walls carry the combined body force to 1 %.
   EXPECT_NEAR(sim.wall_force_n().x(), expected.x(), 0.01 * expected.norm());
@@ -121,7 +126,8 @@ TEST(Container, EmptyContainerOnTheSdofBeamFollowsTheAnalyticDecay) {
   for (int i = 1; i <= 10; ++i) {
     sim.run(dt, 1000, 1.0);
     const double t = sim.time_s();
-    const double exact = 1e-3 * std::exp(-sigma * t) * (std::cos(wd * t) + sigma / wd * std::sin(wd * t));
+    const double exact =
+        1e-3 * std::exp(-sigma * t) * (std::cos(wd * t) + sigma / wd * std::sin(wd * t));
     // Velocity Verlet at 5000 steps per period: 1e-4 of the initial amplitude.
     EXPECT_NEAR(sim.container_displacement_m(), exact, 1e-7) << t;
   }

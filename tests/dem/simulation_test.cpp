@@ -62,9 +62,10 @@ TEST(ContactLaw, RayleighStepOfA2mmSteelBall) {
 TEST(Simulation, LinearSpringDashpotGivesExactlyTheRestitutionAtEverySpeed) {
   for (double e : {0.5, 0.8, 0.95}) {
     for (double v : {0.1, 0.5, 2.0}) {
-      // Velocity Verlet at dt = t_c / 400: the dashpot sees half-step velocities, a first-order error
-      // of ~0.1 % at e = 0.5.
-      EXPECT_NEAR(impact_on_wall(NormalModel::kLinearSpringDashpot, e, v).restitution, e, 0.002 * e) << e << " " << v;
+      // Velocity Verlet at dt = t_c / 400: the dashpot sees half-step velocities, a first-order
+      // error of ~0.1 % at e = 0.5.
+      EXPECT_NEAR(impact_on_wall(NormalModel::kLinearSpringDashpot, e, v).restitution, e, 0.002 * e)
+          << e << " " << v;
     }
   }
 }
@@ -73,8 +74,9 @@ TEST(Simulation, HertzMindlinRestitutionIsSpeedIndependentAndNearTheInput) {
   for (double e : {0.5, 0.8}) {
     const double slow = impact_on_wall(NormalModel::kHertzMindlin, e, 0.1).restitution;
     const double fast = impact_on_wall(NormalModel::kHertzMindlin, e, 2.0).restitution;
-    // The delta^{1/4} dashpot makes the restitution independent of the speed (dimensional analysis);
-    // with the sqrt(5/6) factor the LIGGGHTS form reproduces e itself (measured to 0.05 %).
+    // The delta^{1/4} dashpot makes the restitution independent of the speed (dimensional
+    // analysis); with the sqrt(5/6) factor the LIGGGHTS form reproduces e itself (measured to 0.05
+    // %).
     EXPECT_NEAR(slow, fast, 0.003 * e) << e;
     EXPECT_NEAR(slow, e, 0.005 * e) << e;
   }
@@ -87,10 +89,13 @@ TEST(Simulation, ElasticHertzImpactLastsTheHertzContactTime) {
   ball.radius_m = kRadius;
   const double m = 7850.0 * 4.0 / 3.0 * std::numbers::pi * std::pow(kRadius, 3);
   const Material steel;
-  const ContactLaw law(NormalModel::kHertzMindlin, effective_youngs_modulus(steel, steel), effective_shear_modulus(steel, steel),
+  const ContactLaw law(NormalModel::kHertzMindlin,
+                       effective_youngs_modulus(steel, steel),
+                       effective_shear_modulus(steel, steel),
                        {1.0, 0.0});
   // Hertz: t_c = 2.87 (m*^2 / (R* E*^2 v))^{1/5} (equations.md); the constant is 2.868: 0.5 %.
-  EXPECT_NEAR(impact.contact_time_s, law.hertz_contact_time_s(kRadius, m, v), 0.01 * impact.contact_time_s);
+  EXPECT_NEAR(
+      impact.contact_time_s, law.hertz_contact_time_s(kRadius, m, v), 0.01 * impact.contact_time_s);
   EXPECT_NEAR(impact.restitution, 1.0, 1e-4);
 }
 
@@ -111,8 +116,10 @@ ObliqueRebound oblique_impact(double vn, double vt, double e, double mu) {
     if (sim.contacts() == 0 && sim.spheres()[0].velocity_m_s.z() > 0.0) break;
   }
   const Sphere& out = sim.spheres()[0];
-  // Spin about +y rolls the ball forwards along +x on the plane below it: omega x (-R z) = -omega R x.
-  return {out.velocity_m_s.z() / vn, out.velocity_m_s.x(), out.angular_velocity_rad_s.y() * kRadius};
+  // Spin about +y rolls the ball forwards along +x on the plane below it: omega x (-R z) = -omega R
+  // x.
+  return {
+      out.velocity_m_s.z() / vn, out.velocity_m_s.x(), out.angular_velocity_rad_s.y() * kRadius};
 }
 
 TEST(Simulation, ObliqueImpactInGrossSlidingFollowsCoulombImpulseTheory) {
@@ -148,7 +155,9 @@ TEST(Simulation, HeadOnBallsConserveMomentumAndRestituteLikeAWallImpact) {
   b.velocity_m_s = {-0.5, 0.0, 0.0};
   Simulation sim(s, {a, b});
   const double dt = sim.stable_time_step_s(1.0) / 10.0;
-  for (int i = 0; i < 100000 && !(sim.contacts() == 0 && sim.spheres()[0].velocity_m_s.x() < 0.0); ++i) sim.run(dt, 1, 1.0);
+  for (int i = 0; i < 100000 && !(sim.contacts() == 0 && sim.spheres()[0].velocity_m_s.x() < 0.0);
+       ++i)
+    sim.run(dt, 1, 1.0);
   const auto& out = sim.spheres();
   EXPECT_NEAR(out[0].velocity_m_s.x() + out[1].velocity_m_s.x(), 0.0, 1e-12);  // momentum
   EXPECT_NEAR((out[1].velocity_m_s.x() - out[0].velocity_m_s.x()) / 1.0, 0.8, 0.002 * 0.8);
@@ -157,7 +166,8 @@ TEST(Simulation, HeadOnBallsConserveMomentumAndRestituteLikeAWallImpact) {
 TEST(Simulation, ElasticFrictionlessBallsInACylinderConserveEnergy) {
   // Three balls in a 20 mm cavity (side wall and two caps), e = 1, mu = 0, no body force.
   SimulationSetup s = wall_setup(NormalModel::kHertzMindlin, 1.0, 0.0);
-  s.planes = {{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()}, {Eigen::Vector3d(0, 0, 0.01), -Eigen::Vector3d::UnitZ()}};
+  s.planes = {{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()},
+              {Eigen::Vector3d(0, 0, 0.01), -Eigen::Vector3d::UnitZ()}};
   s.cylinders = {{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), 0.01}};
   std::vector<Sphere> balls(3);
   const double speeds[3][3] = {{0.7, -0.3, 0.2}, {-0.4, 0.5, -0.6}, {0.1, 0.2, 0.9}};
@@ -168,8 +178,8 @@ TEST(Simulation, ElasticFrictionlessBallsInACylinderConserveEnergy) {
   }
   Simulation sim(s, balls);
   const double initial = sim.energy().total();
-  // The energy error of an impact scales with dt^2 (the Hertz potential is only C^1 at first touch):
-  // at a quarter of the stable step it stays below 1e-4 over 0.1 s of impacts.
+  // The energy error of an impact scales with dt^2 (the Hertz potential is only C^1 at first
+  // touch): at a quarter of the stable step it stays below 1e-4 over 0.1 s of impacts.
   const double dt = sim.stable_time_step_s(2.0) / 4.0;
   sim.run(dt, static_cast<long>(0.1 / dt), 2.0);  // 0.1 s: dozens of wall and ball impacts
   EXPECT_NEAR(sim.energy().total(), initial, 1e-4 * initial);
@@ -179,7 +189,8 @@ TEST(Simulation, EnergyBalanceClosesWithDampingAndFriction) {
   // Inelastic, frictional balls in the cylinder: kinetic + elastic + dissipated stays the initial
   // energy (the bookkeeping integrates the dashpot power per step: 1 % after many impacts).
   SimulationSetup s = wall_setup(NormalModel::kHertzMindlin, 0.7, 0.3);
-  s.planes = {{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()}, {Eigen::Vector3d(0, 0, 0.01), -Eigen::Vector3d::UnitZ()}};
+  s.planes = {{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()},
+              {Eigen::Vector3d(0, 0, 0.01), -Eigen::Vector3d::UnitZ()}};
   s.cylinders = {{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), 0.01}};
   std::vector<Sphere> balls(3);
   for (int i = 0; i < 3; ++i) {
@@ -204,7 +215,9 @@ std::vector<Sphere> dropped_balls(int count) {
   for (int k = 0; k < count; ++k) {
     Sphere b;
     b.radius_m = kRadius;
-    b.position_m = {-0.004 + 0.004 * (k % 3) + 0.0001 * (k % 7), -0.004 + 0.004 * ((k / 3) % 3), 0.002 + 0.0035 * (k / 9)};
+    b.position_m = {-0.004 + 0.004 * (k % 3) + 0.0001 * (k % 7),
+                    -0.004 + 0.004 * ((k / 3) % 3),
+                    0.002 + 0.0035 * (k / 9)};
     b.velocity_m_s = {0.05 * ((k * 7) % 5 - 2), 0.05 * ((k * 3) % 5 - 2), -0.2};
     balls.push_back(b);
   }
@@ -212,12 +225,13 @@ std::vector<Sphere> dropped_balls(int count) {
 }
 
 TEST(Simulation, FrictionlessLowRestitutionBedKeepsItsBooks) {
-  // 40 balls dropped into a cylinder, e = 0.3, no friction: every contact slides, and the spring the
-  // sliding law keeps (-c_t v_t / k_t) still holds energy when the contact ends. That energy is
+  // 40 balls dropped into a cylinder, e = 0.3, no friction: every contact slides, and the spring
+  // the sliding law keeps (-c_t v_t / k_t) still holds energy when the contact ends. That energy is
   // lost, and counted: before, the books of this bed were off by more than its whole dissipation
   // (which came out negative); the integrator's own first-order error is 2 % at the stable step.
   SimulationSetup s = wall_setup(NormalModel::kHertzMindlin, 0.3, 0.0);
-  s.planes = {{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()}, {Eigen::Vector3d(0, 0, 0.03), -Eigen::Vector3d::UnitZ()}};
+  s.planes = {{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()},
+              {Eigen::Vector3d(0, 0, 0.03), -Eigen::Vector3d::UnitZ()}};
   s.cylinders = {{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), 0.008}};
   s.body_acceleration_m_s2 = {0.0, 0.0, -9.81};
   Simulation sim(s, dropped_balls(40));
@@ -238,7 +252,8 @@ TEST(Simulation, AWallThatMovesOntoABallAtRestPushesIt) {
   s.container.motion = ContainerMotion::kPrescribed;
   s.container.vibration_axis = Eigen::Vector3d::UnitZ();
   s.container.amplitude_m = 5e-3;
-  s.container.frequency_hz = 10.0;  // the floor's speed at the touch: 2 pi f sqrt(A^2 - (2 mm)^2) = 0.29 m/s
+  s.container.frequency_hz =
+      10.0;  // the floor's speed at the touch: 2 pi f sqrt(A^2 - (2 mm)^2) = 0.29 m/s
   Sphere ball;
   ball.radius_m = kRadius;
   ball.position_m = {0.0, 0.0, kRadius + 2e-3};
@@ -268,7 +283,7 @@ TEST(Simulation, ABallInACornerFeelsEveryWallItTouches) {
   for (int axis = 0; axis < 3; ++axis) {
     const Eigen::Vector3d e = Eigen::Vector3d::Unit(axis);
     s.planes.push_back({Eigen::Vector3d::Zero(), e});  // walls 0, 2, 4
-    s.planes.push_back({side * e, -e});                 // walls 1, 3, 5
+    s.planes.push_back({side * e, -e});                // walls 1, 3, 5
   }
   const Eigen::Vector3d overlap(1e-6, 2e-6, 4e-6);
   Sphere ball;
@@ -379,7 +394,9 @@ void expect_rolling_deceleration(RollingModel model) {
   // 1 %: the ball starts with a small vertical oscillation about the static overlap, and the
   // rolling spring needs k_r / M of a radian to reach its cap.
   EXPECT_NEAR(sim.spheres()[0].velocity_m_s.x(), expected, 0.01 * (0.1 - expected));
-  EXPECT_NEAR(sim.spheres()[0].angular_velocity_rad_s.y() * kRadius, sim.spheres()[0].velocity_m_s.x(), 1e-4);
+  EXPECT_NEAR(sim.spheres()[0].angular_velocity_rad_s.y() * kRadius,
+              sim.spheres()[0].velocity_m_s.x(),
+              1e-4);
   const EnergyState e = sim.energy();
   const double lost = before - e.translational_j - e.rotational_j;
   EXPECT_NEAR(e.ball_wall.rolling_j, lost, 0.02 * lost);
@@ -406,9 +423,13 @@ TEST(Simulation, DissipationIsSplitBetweenBallBallAndBallWallContacts) {
     ball.velocity_m_s = {0.0, 0.0, -v};
     Simulation sim(wall_setup(NormalModel::kLinearSpringDashpot, e), {ball});
     const double dt = sim.stable_time_step_s(v) / 20.0;
-    for (int i = 0; i < 200000 && !(sim.contacts() == 0 && sim.spheres()[0].velocity_m_s.z() > 0.0); ++i) sim.run(dt, 1, v);
+    for (int i = 0; i < 200000 && !(sim.contacts() == 0 && sim.spheres()[0].velocity_m_s.z() > 0.0);
+         ++i)
+      sim.run(dt, 1, v);
     const EnergyState state = sim.energy();
-    EXPECT_NEAR(state.ball_wall.normal_damping_j, 0.5 * m * v * v * (1.0 - e * e), 0.005 * 0.5 * m * v * v * (1.0 - e * e));
+    EXPECT_NEAR(state.ball_wall.normal_damping_j,
+                0.5 * m * v * v * (1.0 - e * e),
+                0.005 * 0.5 * m * v * v * (1.0 - e * e));
     EXPECT_EQ(state.ball_ball.total(), 0.0);
   }
   {
@@ -422,7 +443,9 @@ TEST(Simulation, DissipationIsSplitBetweenBallBallAndBallWallContacts) {
     }
     Simulation sim(s, balls);
     const double dt = sim.stable_time_step_s(2.0 * v) / 20.0;
-    for (int i = 0; i < 200000 && !(sim.contacts() == 0 && sim.spheres()[0].velocity_m_s.x() < 0.0); ++i) sim.run(dt, 1, 2.0 * v);
+    for (int i = 0; i < 200000 && !(sim.contacts() == 0 && sim.spheres()[0].velocity_m_s.x() < 0.0);
+         ++i)
+      sim.run(dt, 1, 2.0 * v);
     const EnergyState state = sim.energy();
     const double expected = 0.5 * (0.5 * m) * (2.0 * v) * (2.0 * v) * (1.0 - e * e);
     EXPECT_NEAR(state.ball_ball.normal_damping_j, expected, 0.005 * expected);
@@ -445,16 +468,21 @@ TEST(Simulation, GranularTemperatureIsTheMeanFluctuationEnergy) {
 }
 
 // A frictional bed of 60 balls dropped into the cylinder, returned after `steps` steps.
-std::vector<Sphere> dropped_bed(int threads, double skin_m, long steps, EnergyState* energy = nullptr,
-                                bool adaptive = false, long* threaded_steps = nullptr) {
+std::vector<Sphere> dropped_bed(int threads,
+                                double skin_m,
+                                long steps,
+                                EnergyState* energy = nullptr,
+                                bool adaptive = false,
+                                long* threaded_steps = nullptr) {
   SimulationSetup s = wall_setup(NormalModel::kHertzMindlin, 0.6, 0.3);
-  s.planes = {{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()}, {Eigen::Vector3d(0, 0, 0.03), -Eigen::Vector3d::UnitZ()}};
+  s.planes = {{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()},
+              {Eigen::Vector3d(0, 0, 0.03), -Eigen::Vector3d::UnitZ()}};
   s.cylinders = {{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), 0.008}};
   s.body_acceleration_m_s2 = {0.0, 0.0, -9.81};
   s.rolling = RollingModel::kElasticPlastic;
   s.particle_particle.rolling_friction = 0.02;
   s.threads = threads;
-  s.min_balls_per_thread = 1;  // threads even for this small bed
+  s.min_balls_per_thread = 1;     // threads even for this small bed
   s.adaptive_threads = adaptive;  // false: the team at every step, not only while it is faster
   s.neighbour_skin_m = skin_m;
   Simulation sim(s, dropped_balls(60));
@@ -479,11 +507,14 @@ TEST(Simulation, ThreadsAndNeighbourSkinDoNotChangeTheTrajectoriesBitForBit) {
   // The balls did collide with each other, and roll.
   ASSERT_GT(energy.ball_ball.normal_damping_j, 0.01 * energy.ball_wall.normal_damping_j);
   ASSERT_NE(energy.ball_ball.rolling_j, 0.0);  // may be negative: see contact_law.hpp on epsd2
-  for (const auto& [threads, skin] : std::vector<std::pair<int, double>>{{1, 3e-4}, {2, 3e-4}, {2, 3e-3}, {1, 3e-4}, {1, 1.8e-3}}) {
+  for (const auto& [threads, skin] : std::vector<std::pair<int, double>>{
+           {1, 3e-4}, {2, 3e-4}, {2, 3e-3}, {1, 3e-4}, {1, 1.8e-3}}) {
     const std::vector<Sphere> other = dropped_bed(threads, skin, steps);
     for (std::size_t i = 0; i < reference.size(); ++i) {
-      ASSERT_EQ(other[i].position_m, reference[i].position_m) << threads << " threads, skin " << skin << ", ball " << i;
-      ASSERT_EQ(other[i].angular_velocity_rad_s, reference[i].angular_velocity_rad_s) << threads << " " << skin;
+      ASSERT_EQ(other[i].position_m, reference[i].position_m)
+          << threads << " threads, skin " << skin << ", ball " << i;
+      ASSERT_EQ(other[i].angular_velocity_rad_s, reference[i].angular_velocity_rad_s)
+          << threads << " " << skin;
     }
   }
 }
@@ -497,7 +528,8 @@ TEST(Simulation, WithoutEnergyBooksTheMotionIsTheSameToTheBitAndNothingIsBooked)
     std::vector<EnergyState> energies;
     for (const bool books : {true, false}) {
       SimulationSetup s = wall_setup(NormalModel::kHertzMindlin, 0.6, 0.3);
-      s.planes = {{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()}, {Eigen::Vector3d(0, 0, 0.03), -Eigen::Vector3d::UnitZ()}};
+      s.planes = {{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()},
+                  {Eigen::Vector3d(0, 0, 0.03), -Eigen::Vector3d::UnitZ()}};
       s.cylinders = {{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), 0.008}};
       s.body_acceleration_m_s2 = {0.0, 0.0, -9.81};
       s.rolling = rolling;
@@ -519,7 +551,8 @@ TEST(Simulation, WithoutEnergyBooksTheMotionIsTheSameToTheBitAndNothingIsBooked)
     for (std::size_t i = 0; i < beds[0].size(); ++i) {
       ASSERT_EQ(beds[1][i].position_m, beds[0][i].position_m) << "ball " << i;
       ASSERT_EQ(beds[1][i].velocity_m_s, beds[0][i].velocity_m_s) << "ball " << i;
-      ASSERT_EQ(beds[1][i].angular_velocity_rad_s, beds[0][i].angular_velocity_rad_s) << "ball " << i;
+      ASSERT_EQ(beds[1][i].angular_velocity_rad_s, beds[0][i].angular_velocity_rad_s)
+          << "ball " << i;
     }
   }
 }

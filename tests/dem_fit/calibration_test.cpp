@@ -29,19 +29,28 @@ constexpr double kTrueRestitution = 0.8;
 // cap), released from 3 mm at 25 Hz: Gamma = 7.5, the ball flies between the caps. A soft modulus
 // (2 GPa) makes the time step long; the decay's 15 cycles take well under a second to simulate.
 std::string case_text(double restitution, double decay_s = 0.6) {
-  return "[particles]\ncount = 1\ndiameter_m = 0.003\ndensity_kg_m3 = 7850.0\nyoungs_modulus_pa = 2e9\npoisson_ratio = 0.3\n"
-         "seed = 1\n[walls]\nyoungs_modulus_pa = 2e9\npoisson_ratio = 0.3\n[contact]\nmodel = \"hertz_mindlin\"\n"
-         "restitution_ball_ball = " + std::to_string(restitution) + "\nrestitution_ball_wall = " + std::to_string(restitution) +
-         "\nfriction_ball_ball = 0.05\nfriction_ball_wall = 0.05\n[cavity]\ncontainer_id = \"T\"\ndiameter_m = 0.010\n"
-         "depth_m = 0.010\naxis = \"vibration\"\nradius_m = 0.3\n[frame]\nrotation_speed_rev_s = 0.0\n[beam]\nmotion = \"sdof\"\n"
-         "equivalent_mass_kg = 0.003\nnatural_frequency_hz = 25.0\ndamping_ratio = 0.003\n[procedure]\nsettle_max_s = 0.05\n"
-         "release_displacement_m = 0.003\nramp_s = 0.02\nhold_min_s = 0.1\nhold_max_s = 0.1\ndecay_s = " + std::to_string(decay_s) +
-         "\noutput_interval_s = 2e-4\n";
+  return "[particles]\ncount = 1\ndiameter_m = 0.003\ndensity_kg_m3 = 7850.0\nyoungs_modulus_pa = "
+         "2e9\npoisson_ratio = 0.3\n"
+         "seed = 1\n[walls]\nyoungs_modulus_pa = 2e9\npoisson_ratio = 0.3\n[contact]\nmodel = "
+         "\"hertz_mindlin\"\n"
+         "restitution_ball_ball = " +
+         std::to_string(restitution) + "\nrestitution_ball_wall = " + std::to_string(restitution) +
+         "\nfriction_ball_ball = 0.05\nfriction_ball_wall = 0.05\n[cavity]\ncontainer_id = "
+         "\"T\"\ndiameter_m = 0.010\n"
+         "depth_m = 0.010\naxis = \"vibration\"\nradius_m = 0.3\n[frame]\nrotation_speed_rev_s = "
+         "0.0\n[beam]\nmotion = \"sdof\"\n"
+         "equivalent_mass_kg = 0.003\nnatural_frequency_hz = 25.0\ndamping_ratio = "
+         "0.003\n[procedure]\nsettle_max_s = 0.05\n"
+         "release_displacement_m = 0.003\nramp_s = 0.02\nhold_min_s = 0.1\nhold_max_s = "
+         "0.1\ndecay_s = " +
+         std::to_string(decay_s) + "\noutput_interval_s = 2e-4\n";
 }
 
 // A folder per test: ctest runs the tests of this file as separate processes, side by side.
 fs::path folder() {
-  return scratch_path(std::string("calibration_test_") + ::testing::UnitTest::GetInstance()->current_test_info()->name(), "x")
+  return scratch_path(std::string("calibration_test_") +
+                          ::testing::UnitTest::GetInstance()->current_test_info()->name(),
+                      "x")
       .parent_path();
 }
 
@@ -71,23 +80,29 @@ const fs::path& measured_results() {
 
 // The twin experiment's solver; the tests of the machinery (threads, cache) use a lighter one.
 const std::string kTwinSolver =
-    "explore_points_per_parameter = 4\nnoise_repeats = 4\nseeds_per_point = 4\nmax_iterations = 10\n";
+    "explore_points_per_parameter = 4\nnoise_repeats = 4\nseeds_per_point = 4\nmax_iterations = "
+    "10\n";
 const std::string kLightSolver =
-    "explore_points_per_parameter = 2\nnoise_repeats = 2\nseeds_per_point = 2\nstarts = 1\nmax_iterations = 3\n";
+    "explore_points_per_parameter = 2\nnoise_repeats = 2\nseeds_per_point = 2\nstarts = "
+    "1\nmax_iterations = 3\n";
 
-fs::path fit_file(const std::string& name, const std::string& solver = kLightSolver, double decay_s = 0.6,
+fs::path fit_file(const std::string& name,
+                  const std::string& solver = kLightSolver,
+                  double decay_s = 0.6,
                   const std::string& configuration = "T-3mm") {
   const fs::path case_file = folder() / (name + ".case.toml");
   std::ofstream(case_file) << case_text(0.5, decay_s);  // the case's own restitution is replaced
   const fs::path p = folder() / (name + ".toml");
-  std::ofstream(p) << "name = \"twin\"\nresults = \"" << measured_results().string() << "\"\nseed = 1\n"
-                   << "[[target]]\nname = \"one ball\"\ncase = \"" << case_file.filename().string() << "\"\n"
-                   << "configuration = \"" << configuration << "\"\nrotation_speed_rev_s = 0.0\n"
-                   << "[[parameter]]\nname = \"restitution\"\n"
-                   << "keys = [\"contact.restitution_ball_ball\", \"contact.restitution_ball_wall\"]\n"
-                   << "start = 0.65\nlower = 0.6\nupper = 0.97\n"
-                   << "[residuals]\nbins = 4\n"
-                   << "[solver]\n" << solver;
+  std::ofstream(p)
+      << "name = \"twin\"\nresults = \"" << measured_results().string() << "\"\nseed = 1\n"
+      << "[[target]]\nname = \"one ball\"\ncase = \"" << case_file.filename().string() << "\"\n"
+      << "configuration = \"" << configuration << "\"\nrotation_speed_rev_s = 0.0\n"
+      << "[[parameter]]\nname = \"restitution\"\n"
+      << "keys = [\"contact.restitution_ball_ball\", \"contact.restitution_ball_wall\"]\n"
+      << "start = 0.65\nlower = 0.6\nupper = 0.97\n"
+      << "[residuals]\nbins = 4\n"
+      << "[solver]\n"
+      << solver;
   return p;
 }
 
@@ -99,15 +114,19 @@ TEST(Calibration, TwinExperimentRecoversTheRestitutionWithinItsUncertainty) {
   ASSERT_EQ(r.values.size(), 1u);
   const double uncertainty = std::hypot(r.std_errors[0], r.seed_scatter[0]);
   EXPECT_LE(std::abs(r.values[0] - kTrueRestitution), 3.0 * uncertainty)
-      << "e = " << r.values[0] << " +- " << r.std_errors[0] << " (seed scatter " << r.seed_scatter[0] << ")";
+      << "e = " << r.values[0] << " +- " << r.std_errors[0] << " (seed scatter "
+      << r.seed_scatter[0] << ")";
   // Not absurdly large: a twentieth of the box, and the fit is as good as the noise says.
   EXPECT_LT(uncertainty, 0.05 * (0.97 - 0.6));
   EXPECT_GT(uncertainty, 0.0);
   EXPECT_TRUE(r.consistent_with_noise) << r.reduced_chi_square;
-  std::cout << "twin: e = " << r.values[0] << " +- " << r.std_errors[0] << " (seed scatter " << r.seed_scatter[0]
-            << "), chi^2/dof " << r.reduced_chi_square << ", " << r.simulations.size() << " simulations\n";
+  std::cout << "twin: e = " << r.values[0] << " +- " << r.std_errors[0] << " (seed scatter "
+            << r.seed_scatter[0] << "), chi^2/dof " << r.reduced_chi_square << ", "
+            << r.simulations.size() << " simulations\n";
   EXPECT_TRUE(r.status == "noise_floor" || r.status == "converged")
-      << r.status << " after " << r.iterations << " iterations, chi^2/dof " << r.reduced_chi_square << "\n" << r.solver_report;
+      << r.status << " after " << r.iterations << " iterations, chi^2/dof " << r.reduced_chi_square
+      << "\n"
+      << r.solver_report;
   ASSERT_EQ(r.singular_values.size(), 1u);
   EXPECT_GT(r.singular_values[0], 0.0);
   // The start was 0.65, the explored points spread over the box, and the per-target report fits.
@@ -129,7 +148,8 @@ TEST(Calibration, SameInputsGiveTheSameFitOnOneOrTwoThreads) {
   EXPECT_EQ(a.cost, b.cost);
   EXPECT_EQ(a.iterations, b.iterations);
   ASSERT_EQ(a.simulations.size(), b.simulations.size());
-  for (std::size_t k = 0; k < a.simulations.size(); ++k) EXPECT_EQ(a.simulations[k].damping_ratio, b.simulations[k].damping_ratio);
+  for (std::size_t k = 0; k < a.simulations.size(); ++k)
+    EXPECT_EQ(a.simulations[k].damping_ratio, b.simulations[k].damping_ratio);
   // FIT.h5 holds the fitted keys: both restitutions at the fitted value.
   const fs::path out = folder() / "determinism.h5";
   write_fit(out, config, a, "test", "none");
@@ -151,7 +171,8 @@ TEST(Calibration, TheRunCacheMakesARepeatedFitFreeAndSurvivesADamagedEntry) {
   std::size_t ran = 0;
   for (const auto& s : first.simulations) ran += s.from_cache ? 0 : 1;
   EXPECT_GT(ran, 0u);
-  const auto entries = static_cast<std::size_t>(std::distance(fs::directory_iterator(cache), fs::directory_iterator()));
+  const auto entries = static_cast<std::size_t>(
+      std::distance(fs::directory_iterator(cache), fs::directory_iterator()));
   EXPECT_EQ(entries, ran);  // one entry per run, no temporaries left
   const FitResult again = run_fit(config, options);
   for (const auto& s : again.simulations) EXPECT_TRUE(s.from_cache);

@@ -24,7 +24,8 @@ rig::DecayCurvePoint point(double amplitude, double f, double zeta) {
 TEST(AmplitudeBins, AreLogarithmicallySpaced) {
   const auto e = amplitude_bin_edges(1e-4, 1e-2, 4);
   ASSERT_EQ(e.size(), 5u);
-  for (std::size_t k = 0; k < e.size(); ++k) EXPECT_NEAR(e[k], 1e-4 * std::pow(10.0, 0.5 * static_cast<double>(k)), 1e-16);
+  for (std::size_t k = 0; k < e.size(); ++k)
+    EXPECT_NEAR(e[k], 1e-4 * std::pow(10.0, 0.5 * static_cast<double>(k)), 1e-16);
   EXPECT_EQ(e.front(), 1e-4);
   EXPECT_EQ(e.back(), 1e-2);  // exactly, so that the largest point is not lost to rounding
   // The callers check the range first: a bad one here is a programming error.
@@ -39,8 +40,12 @@ TEST(MeasuredCurve, BinMeansAndStandardErrors) {
   // f 10, 10, 13 (mean 11, s = sqrt 3). Bin 1: one point only, below min_points. A NaN point
   // and one outside the range count nowhere.
   const std::vector<rig::DecayCurvePoint> points = {
-      point(1.1e-3, 10.0, 0.01), point(1.5e-3, 10.0, 0.02), point(1.9e-3, 13.0, 0.03), point(3e-3, 9.0, 0.05),
-      point(1.2e-3, std::numeric_limits<double>::quiet_NaN(), 0.5), point(5e-3, 1.0, 1.0)};
+      point(1.1e-3, 10.0, 0.01),
+      point(1.5e-3, 10.0, 0.02),
+      point(1.9e-3, 13.0, 0.03),
+      point(3e-3, 9.0, 0.05),
+      point(1.2e-3, std::numeric_limits<double>::quiet_NaN(), 0.5),
+      point(5e-3, 1.0, 1.0)};
   const BinnedCurve c = bin_measured_curve(points, edges, 2);
   ASSERT_EQ(c.damping_ratio.size(), 2u);
   EXPECT_EQ(c.points[0], 3u);
@@ -55,7 +60,8 @@ TEST(MeasuredCurve, BinMeansAndStandardErrors) {
 }
 
 TEST(SimulatedCurve, EmptyBinsAreInterpolatedInLogAmplitude) {
-  const auto edges = amplitude_bin_edges(1e-4, 1.6e-3, 4);  // centres 1.41e-4, 2.83e-4, 5.66e-4, 1.13e-3
+  const auto edges =
+      amplitude_bin_edges(1e-4, 1.6e-3, 4);  // centres 1.41e-4, 2.83e-4, 5.66e-4, 1.13e-3
   // zeta = 0.01 + 0.002 ln(A / 1e-4), f = 20 - ln(A / 1e-4): linear in ln A, so the interpolation
   // is exact. Points only in the first and last bins; the middle two are interpolated.
   auto zeta = [](double a) { return 0.01 + 0.002 * std::log(a / 1e-4); };
@@ -71,13 +77,15 @@ TEST(SimulatedCurve, EmptyBinsAreInterpolatedInLogAmplitude) {
   }
   // A curve that covers only the middle: the outer bins take the nearest point's values.
   const std::vector<double> mid = {3e-4, 5e-4};
-  const auto t = simulated_on_bins(mid, {f(mid[0]), f(mid[1])}, {zeta(mid[0]), zeta(mid[1])}, edges);
+  const auto t =
+      simulated_on_bins(mid, {f(mid[0]), f(mid[1])}, {zeta(mid[0]), zeta(mid[1])}, edges);
   EXPECT_EQ(t.extrapolated, 2u);
   EXPECT_EQ(t.damping_ratio[0], zeta(3e-4));
   EXPECT_EQ(t.damping_ratio[3], zeta(5e-4));
   // Nothing usable: refused.
   EXPECT_THROW(simulated_on_bins({}, {}, {}, edges), Error);
-  EXPECT_THROW(simulated_on_bins({std::numeric_limits<double>::quiet_NaN()}, {1.0}, {0.1}, edges), Error);
+  EXPECT_THROW(simulated_on_bins({std::numeric_limits<double>::quiet_NaN()}, {1.0}, {0.1}, edges),
+               Error);
 }
 
 }  // namespace

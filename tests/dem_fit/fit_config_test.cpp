@@ -21,7 +21,9 @@ using damprig::testing::scratch_path;
 // A folder per test: ctest runs the tests of this file as separate processes, side by side.
 fs::path folder() {
   const fs::path dir =
-      scratch_path(std::string("fit_config_test_") + ::testing::UnitTest::GetInstance()->current_test_info()->name(), "x")
+      scratch_path(std::string("fit_config_test_") +
+                       ::testing::UnitTest::GetInstance()->current_test_info()->name(),
+                   "x")
           .parent_path();
   std::ofstream(dir / "results.h5") << "stand-in";
   std::ofstream(dir / "case.toml") << "[particles]\ncount = 1\n";
@@ -34,9 +36,11 @@ fs::path write(const std::string& name, const std::string& text) {
   return p;
 }
 
-const std::string kTarget = "[[target]]\ncase = \"case.toml\"\nconfiguration = \"T-3mm\"\nrotation_speed_rev_s = 0.0\n";
+const std::string kTarget =
+    "[[target]]\ncase = \"case.toml\"\nconfiguration = \"T-3mm\"\nrotation_speed_rev_s = 0.0\n";
 const std::string kParameter =
-    "[[parameter]]\nname = \"restitution\"\nkeys = [\"contact.restitution_ball_ball\", \"contact.restitution_ball_wall\"]\n"
+    "[[parameter]]\nname = \"restitution\"\nkeys = [\"contact.restitution_ball_ball\", "
+    "\"contact.restitution_ball_wall\"]\n"
     "start = 0.7\nlower = 0.5\nupper = 0.95\n";
 
 // The message of the error read_fit_config throws, "" when it does not.
@@ -51,10 +55,12 @@ std::string refusal(const std::string& text) {
 }
 
 TEST(FitConfig, ReadsTargetsParametersAndSettings) {
-  const fs::path p = write("fit.toml", "name = \"twin\"\nresults = \"results.h5\"\nseed = 5\n" + kTarget + kParameter +
-                                           "[[parameter]]\nkeys = [\"contact.youngs_modulus_scale\"]\nstart = 1.0\n"
-                                           "lower = 0.01\nupper = 2.0\n[residuals]\nbins = 5\ndamping_weight = 2.0\n"
-                                           "[solver]\nseeds_per_point = 3\nmax_iterations = 4\nreuse_settled_bed = false\n");
+  const fs::path p =
+      write("fit.toml",
+            "name = \"twin\"\nresults = \"results.h5\"\nseed = 5\n" + kTarget + kParameter +
+                "[[parameter]]\nkeys = [\"contact.youngs_modulus_scale\"]\nstart = 1.0\n"
+                "lower = 0.01\nupper = 2.0\n[residuals]\nbins = 5\ndamping_weight = 2.0\n"
+                "[solver]\nseeds_per_point = 3\nmax_iterations = 4\nreuse_settled_bed = false\n");
   const FitConfig f = read_fit_config(p);
   EXPECT_EQ(f.name, "twin");
   EXPECT_EQ(f.seed, 5u);
@@ -82,48 +88,77 @@ TEST(FitConfig, RefusesBadFilesNamingFileLineAndKey) {
   EXPECT_NE(m.find("max_iteration"), std::string::npos) << m;
   EXPECT_NE(m.find("max_iterations"), std::string::npos) << m;
   // Bounds in the wrong order (line 9: the parameter's 'lower').
-  m = refusal(head + kTarget + "[[parameter]]\nkeys = [\"contact.friction_ball_ball\"]\nstart = 0.3\nlower = 0.9\nupper = 0.1\n");
+  m = refusal(head + kTarget +
+              "[[parameter]]\nkeys = [\"contact.friction_ball_ball\"]\nstart = 0.3\nlower = "
+              "0.9\nupper = 0.1\n");
   EXPECT_NE(m.find("fit.toml:9:"), std::string::npos) << m;
   EXPECT_NE(m.find("'lower' must be below 'upper'"), std::string::npos) << m;
   // Start outside the bounds, and on a bound.
-  m = refusal(head + kTarget + "[[parameter]]\nkeys = [\"contact.friction_ball_ball\"]\nstart = 0.9\nlower = 0.1\nupper = 0.5\n");
+  m = refusal(head + kTarget +
+              "[[parameter]]\nkeys = [\"contact.friction_ball_ball\"]\nstart = 0.9\nlower = "
+              "0.1\nupper = 0.5\n");
   EXPECT_NE(m.find("fit.toml:8:"), std::string::npos) << m;
   EXPECT_NE(m.find("'start' must lie strictly between"), std::string::npos) << m;
-  EXPECT_NE(refusal(head + kTarget + "[[parameter]]\nkeys = [\"contact.friction_ball_ball\"]\nstart = 0.1\nlower = 0.1\nupper = 0.5\n"), "");
+  EXPECT_NE(refusal(head + kTarget +
+                    "[[parameter]]\nkeys = [\"contact.friction_ball_ball\"]\nstart = 0.1\nlower = "
+                    "0.1\nupper = 0.5\n"),
+            "");
   // A key that is not a parameter, and one key in two parameters.
-  m = refusal(head + kTarget + "[[parameter]]\nkeys = [\"contact.restitution_ball_bal\"]\nstart = 0.5\nlower = 0.1\nupper = 0.9\n");
+  m = refusal(head + kTarget +
+              "[[parameter]]\nkeys = [\"contact.restitution_ball_bal\"]\nstart = 0.5\nlower = "
+              "0.1\nupper = 0.9\n");
   EXPECT_NE(m.find("cannot be fitted"), std::string::npos) << m;
   EXPECT_NE(m.find("contact.restitution_ball_ball"), std::string::npos) << m;  // the nearest
-  m = refusal(head + kTarget + kParameter + "[[parameter]]\nkeys = [\"contact.restitution_ball_wall\"]\nstart = 0.5\nlower = 0.1\nupper = 0.9\n");
+  m = refusal(head + kTarget + kParameter +
+              "[[parameter]]\nkeys = [\"contact.restitution_ball_wall\"]\nstart = 0.5\nlower = "
+              "0.1\nupper = 0.9\n");
   EXPECT_NE(m.find("set by two parameters"), std::string::npos) << m;
   // Coefficients and moduli tied together; a modulus with a bound at 0.
-  EXPECT_NE(refusal(head + kTarget + "[[parameter]]\nkeys = [\"contact.friction_ball_ball\", \"walls.youngs_modulus_pa\"]\n"
-                                     "start = 0.5\nlower = 0.1\nupper = 0.9\n")
-                .find("coefficients or moduli"),
-            std::string::npos);
-  EXPECT_NE(refusal(head + kTarget + "[[parameter]]\nkeys = [\"contact.youngs_modulus_scale\"]\nstart = 0.5\nlower = 0.0\nupper = 2.0\n")
+  EXPECT_NE(
+      refusal(
+          head + kTarget +
+          "[[parameter]]\nkeys = [\"contact.friction_ball_ball\", \"walls.youngs_modulus_pa\"]\n"
+          "start = 0.5\nlower = 0.1\nupper = 0.9\n")
+          .find("coefficients or moduli"),
+      std::string::npos);
+  EXPECT_NE(refusal(head + kTarget +
+                    "[[parameter]]\nkeys = [\"contact.youngs_modulus_scale\"]\nstart = 0.5\nlower "
+                    "= 0.0\nupper = 2.0\n")
                 .find("'lower' > 0"),
             std::string::npos);
   // A bound the case itself refuses (restitution above 1).
-  EXPECT_NE(refusal(head + kTarget + "[[parameter]]\nkeys = [\"contact.restitution_ball_ball\"]\nstart = 0.5\nlower = 0.1\nupper = 1.5\n")
+  EXPECT_NE(refusal(head + kTarget +
+                    "[[parameter]]\nkeys = [\"contact.restitution_ball_ball\"]\nstart = 0.5\nlower "
+                    "= 0.1\nupper = 1.5\n")
                 .find("not a valid case value"),
             std::string::npos);
   // Missing results file, missing case file, a target named twice over.
   m = refusal("results = \"nowhere.h5\"\n" + kTarget + kParameter);
   EXPECT_NE(m.find("nowhere.h5 does not exist"), std::string::npos) << m;
-  m = refusal(head + "[[target]]\ncase = \"nocase.toml\"\nconfiguration = \"T-3mm\"\nrotation_speed_rev_s = 0.0\n" + kParameter);
+  m = refusal(head +
+              "[[target]]\ncase = \"nocase.toml\"\nconfiguration = \"T-3mm\"\nrotation_speed_rev_s "
+              "= 0.0\n" +
+              kParameter);
   EXPECT_NE(m.find("nocase.toml does not exist"), std::string::npos) << m;
-  m = refusal(head + "[[target]]\ncase = \"case.toml\"\nconfiguration = \"T-3mm\"\nrotation_speed_rev_s = 0.0\nrecording = \"a.h5\"\n"
-                     "decay = 1\n" + kParameter);
+  m = refusal(head +
+              "[[target]]\ncase = \"case.toml\"\nconfiguration = \"T-3mm\"\nrotation_speed_rev_s = "
+              "0.0\nrecording = \"a.h5\"\n"
+              "decay = 1\n" +
+              kParameter);
   EXPECT_NE(m.find("either"), std::string::npos) << m;
   // No targets, no parameters, bad solver and residual settings.
   EXPECT_NE(refusal(head + kParameter).find("[[target]]"), std::string::npos);
   EXPECT_NE(refusal(head + kTarget).find("[[parameter]]"), std::string::npos);
-  EXPECT_NE(refusal(head + kTarget + kParameter + "[solver]\nnoise_repeats = 1\n").find("noise_repeats"), std::string::npos);
-  EXPECT_NE(refusal(head + kTarget + kParameter + "[residuals]\namplitude_min_m = 2e-3\namplitude_max_m = 1e-3\n")
+  EXPECT_NE(
+      refusal(head + kTarget + kParameter + "[solver]\nnoise_repeats = 1\n").find("noise_repeats"),
+      std::string::npos);
+  EXPECT_NE(refusal(head + kTarget + kParameter +
+                    "[residuals]\namplitude_min_m = 2e-3\namplitude_max_m = 1e-3\n")
                 .find("below 'amplitude_max_m'"),
             std::string::npos);
-  EXPECT_NE(refusal(head + kTarget + kParameter + "[residuals]\ndamping_weight = 0.0\nfrequency_weight = 0.0\n").find("weights"),
+  EXPECT_NE(refusal(head + kTarget + kParameter +
+                    "[residuals]\ndamping_weight = 0.0\nfrequency_weight = 0.0\n")
+                .find("weights"),
             std::string::npos);
   EXPECT_NE(refusal("results = [1\n").find("fit.toml:1"), std::string::npos);  // not TOML
   m = refusal(head + "seed = nan\n" + kTarget + kParameter);

@@ -22,7 +22,9 @@ std::vector<Complex> naive_analytic_signal(const std::vector<double>& x) {
   std::vector<Complex> spectrum(n);
   for (std::size_t k = 0; k < n; ++k) {
     for (std::size_t j = 0; j < n; ++j) {
-      spectrum[k] += x[j] * std::polar(1.0, -2.0 * kPi * static_cast<double>(k * j % n) / static_cast<double>(n));
+      spectrum[k] +=
+          x[j] *
+          std::polar(1.0, -2.0 * kPi * static_cast<double>(k * j % n) / static_cast<double>(n));
     }
   }
   for (std::size_t k = 0; k < n; ++k) {
@@ -37,7 +39,9 @@ std::vector<Complex> naive_analytic_signal(const std::vector<double>& x) {
   std::vector<Complex> out(n);
   for (std::size_t j = 0; j < n; ++j) {
     for (std::size_t k = 0; k < n; ++k) {
-      out[j] += spectrum[k] * std::polar(1.0, 2.0 * kPi * static_cast<double>(k * j % n) / static_cast<double>(n));
+      out[j] +=
+          spectrum[k] *
+          std::polar(1.0, 2.0 * kPi * static_cast<double>(k * j % n) / static_cast<double>(n));
     }
     out[j] /= static_cast<double>(n);
   }
@@ -123,7 +127,8 @@ TEST(AnalyticSignal, ParsevalDoublesTheEnergyOfTheAcComponents) {
 }
 
 TEST(InstantaneousFrequency, ToneNearNyquistHasNoWrapAroundErrors) {
-  // 0.45 fs: the phase advances by 0.9 pi per sample; a central arg(X_{k+1} conj X_{k-1}) would wrap.
+  // 0.45 fs: the phase advances by 0.9 pi per sample; a central arg(X_{k+1} conj X_{k-1}) would
+  // wrap.
   const double fs = 1000.0;
   const auto x = testing::tone(fs, 2000, 450.0, 1.0);
   const auto f = instantaneous_frequency_hz(analytic_signal(x), fs);
@@ -131,7 +136,8 @@ TEST(InstantaneousFrequency, ToneNearNyquistHasNoWrapAroundErrors) {
 }
 
 TEST(InstantaneousFrequency, LinearChirpFollowsItsSweep) {
-  // x = cos(2 pi (f0 t + c t^2 / 2)): f(t) = f0 + c t, away from the ends (the chirp is not periodic).
+  // x = cos(2 pi (f0 t + c t^2 / 2)): f(t) = f0 + c t, away from the ends (the chirp is not
+  // periodic).
   const double fs = 2000.0, f0 = 50.0, c = 20.0;
   const std::size_t n = 8000;
   std::vector<double> x(n);

@@ -13,8 +13,8 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-// Closed form: x = e^{-zeta wn t}(cos wd t + zeta wn / wd sin wd t); every window must give zeta and
-// f_n of the model, from the first cycle to the last.
+// Closed form: x = e^{-zeta wn t}(cos wd t + zeta wn / wd sin wd t); every window must give zeta
+// and f_n of the model, from the first cycle to the last.
 TEST(LocalFitCycles, ViscousDecayGivesZetaAndFnInEveryCycleFromTheFirst) {
   const double fs = 2000.0, fn = 12.0, zeta = 0.02;
   const auto x = testing::sdof_release(fs, 6000, fn, zeta, 1.0);
@@ -28,7 +28,8 @@ TEST(LocalFitCycles, ViscousDecayGivesZetaAndFnInEveryCycleFromTheFirst) {
       EXPECT_NEAR(c.damping_ratio, zeta, 1e-4 * zeta) << c.cycle;
       EXPECT_NEAR(c.natural_frequency_hz, fn, 1e-6 * fn) << c.cycle;
       // The envelope of the closed form at the window's centre.
-      const double envelope = std::exp(-zeta * 2.0 * kPi * fn * c.time_s) / std::sqrt(1.0 - zeta * zeta);
+      const double envelope =
+          std::exp(-zeta * 2.0 * kPi * fn * c.time_s) / std::sqrt(1.0 - zeta * zeta);
       EXPECT_NEAR(c.amplitude, envelope, 1e-6) << c.cycle;
     }
   }
@@ -106,8 +107,12 @@ TEST(FreeDecayEdges, HighDampingZoneInTheFirstCyclesShowsInTheCurves) {
     EXPECT_GT(r.per_cycle[1].damping_ratio, 0.03);
     for (std::size_t i = 0; i < 8; ++i) {
       const DecayCycle& c = r.per_cycle[i];
-      EXPECT_NEAR(c.damping_ratio, d.damping_ratio(c.amplitude), 0.05 * d.damping_ratio(c.amplitude)) << i;
-      EXPECT_NEAR(c.natural_frequency_hz, d.natural_frequency_hz(c.amplitude), 0.002 * setup.frequency_hz) << i;
+      EXPECT_NEAR(
+          c.damping_ratio, d.damping_ratio(c.amplitude), 0.05 * d.damping_ratio(c.amplitude))
+          << i;
+      EXPECT_NEAR(
+          c.natural_frequency_hz, d.natural_frequency_hz(c.amplitude), 0.002 * setup.frequency_hz)
+          << i;
     }
     // The release amplitude is the hold displacement.
     EXPECT_NEAR(r.initial_amplitude, setup.x0, 0.01 * setup.x0);
@@ -123,17 +128,19 @@ TEST(FreeDecayEdges, CoulombDecayFollowsTheEquivalentLawDownToTheLastCycles) {
   setup.noise = 2e-4;
   const auto d = testing::known_decay(setup);
   const FreeDecayResult r = analyze_free_decay(d.x, d.sample_rate_hz);
-  ASSERT_TRUE(r.status == DecayStatus::kOk || r.status == DecayStatus::kFitNotConverged) << r.message;
+  ASSERT_TRUE(r.status == DecayStatus::kOk || r.status == DecayStatus::kFitNotConverged)
+      << r.message;
   ASSERT_GT(r.per_cycle.size(), 15u);
-  // The mass sticks within a cycle of A = 4 F/k. A two-period window centred there reaches the stick
-  // and is no cycle before it; every point centred earlier must follow the law.
+  // The mass sticks within a cycle of A = 4 F/k. A two-period window centred there reaches the
+  // stick and is no cycle before it; every point centred earlier must follow the law.
   const double per_cycle_loss = 4.0 * setup.friction_over_stiffness;
   std::size_t checked = 0;
   double last_checked = 1.0;
   for (const DecayCycle& c : r.per_cycle) {
     if (c.amplitude < per_cycle_loss * 1.5) continue;
     const double expected = d.damping_ratio(c.amplitude);
-    EXPECT_NEAR(c.damping_ratio, expected, 0.10 * expected) << "cycle " << c.cycle << ", A = " << c.amplitude;
+    EXPECT_NEAR(c.damping_ratio, expected, 0.10 * expected)
+        << "cycle " << c.cycle << ", A = " << c.amplitude;
     EXPECT_NEAR(c.natural_frequency_hz, setup.frequency_hz, 0.01 * setup.frequency_hz) << c.cycle;
     last_checked = std::min(last_checked, c.amplitude);
     ++checked;

@@ -5,7 +5,8 @@
 namespace damprig::reduce {
 namespace {
 
-// Small inline table worked by hand: Gamma = A (2 pi f)^2 / 9.81, Gamma_R = R (2 pi Omega)^2 / 9.81.
+// Small inline table worked by hand: Gamma = A (2 pi f)^2 / 9.81, Gamma_R = R (2 pi Omega)^2
+// / 9.81.
 TEST(DimensionlessGroups, MatchHandWorkedValues) {
   EXPECT_NEAR(peak_acceleration_factor(1e-3, 20.0), 1.609721, 1e-6);
   EXPECT_NEAR(peak_acceleration_factor(5e-3, 10.0), 2.012152, 1e-6);

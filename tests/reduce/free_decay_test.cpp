@@ -14,11 +14,17 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 constexpr double kFs = 2000.0;
 
-void expect_all_estimators_within(const FreeDecayResult& r, double fn, double zeta, double tolerance) {
+void expect_all_estimators_within(const FreeDecayResult& r,
+                                  double fn,
+                                  double zeta,
+                                  double tolerance) {
   ASSERT_EQ(r.status, DecayStatus::kOk) << r.message;
-  EXPECT_LT(testing::relative_error(r.damping_ratio, zeta), tolerance) << "least squares " << r.damping_ratio;
-  EXPECT_LT(testing::relative_error(r.damping_ratio_logdec, zeta), tolerance) << "log dec " << r.damping_ratio_logdec;
-  EXPECT_LT(testing::relative_error(r.damping_ratio_freevib, zeta), tolerance) << "FREEVIB " << r.damping_ratio_freevib;
+  EXPECT_LT(testing::relative_error(r.damping_ratio, zeta), tolerance)
+      << "least squares " << r.damping_ratio;
+  EXPECT_LT(testing::relative_error(r.damping_ratio_logdec, zeta), tolerance)
+      << "log dec " << r.damping_ratio_logdec;
+  EXPECT_LT(testing::relative_error(r.damping_ratio_freevib, zeta), tolerance)
+      << "FREEVIB " << r.damping_ratio_freevib;
   EXPECT_LT(testing::relative_error(r.natural_frequency_hz, fn), 1e-3);
   EXPECT_LT(testing::relative_error(r.natural_frequency_hz_logdec, fn), 1e-3);
   EXPECT_LT(testing::relative_error(r.natural_frequency_hz_freevib, fn), 1e-3);
@@ -47,7 +53,8 @@ TEST(FreeDecay, CoulombFrictionDampingFollowsTwoFOverPiKA) {
   auto x = testing::integrate_oscillator(kFs, 30000, 1e-3, 0.0, accel, 16);
   testing::add_white_noise(x, 1e-7, 3);
   const FreeDecayResult r = analyze_free_decay(x, kFs);
-  ASSERT_TRUE(r.status == DecayStatus::kOk || r.status == DecayStatus::kFitNotConverged) << r.message;
+  ASSERT_TRUE(r.status == DecayStatus::kOk || r.status == DecayStatus::kFitNotConverged)
+      << r.message;
   std::size_t checked = 0;
   for (const DecayCycle& c : r.per_cycle) {
     if (c.amplitude < 2e-4 || c.amplitude > 9e-4) continue;
@@ -63,10 +70,13 @@ TEST(FreeDecay, HardeningDuffingBackboneFollowsHarmonicBalance) {
   // x'' + 2 zeta wn x' + wn^2 (x + kappa x^3) = 0: f(A) = f_n sqrt(1 + 3/4 kappa A^2). With
   // kappa A0^2 = 0.2 the harmonic-balance backbone is within 0.04 % of the exact (elliptic) one.
   const double fn = 12.0, wn = 2.0 * kPi * fn, zeta = 0.005, a0 = 1e-3, kappa = 0.2 / (a0 * a0);
-  const auto accel = [&](double x, double v) { return -2.0 * zeta * wn * v - wn * wn * (x + kappa * x * x * x); };
+  const auto accel = [&](double x, double v) {
+    return -2.0 * zeta * wn * v - wn * wn * (x + kappa * x * x * x);
+  };
   const auto x = testing::integrate_oscillator(kFs, 60000, a0, 0.0, accel, 8);
   const FreeDecayResult r = analyze_free_decay(x, kFs);
-  ASSERT_TRUE(r.status == DecayStatus::kOk || r.status == DecayStatus::kFitNotConverged) << r.message;
+  ASSERT_TRUE(r.status == DecayStatus::kOk || r.status == DecayStatus::kFitNotConverged)
+      << r.message;
   // The first cycles after the release carry the ringing of the low-pass filters over the joint
   // between the model extension and the record (the model is linear, the record is not): within 2 %
   // for the first five cycles kept, 0.5 % after.
@@ -151,19 +161,24 @@ TEST(FreeDecay, ReportsOutcomesAsStatuses) {
   above.min_frequency_hz = 2000.0;  // beyond 0.45 fs = 900 Hz
   const FreeDecayResult empty = analyze_free_decay(decay, kFs, 0.0, above);
   EXPECT_EQ(empty.status, DecayStatus::kNoDecayFound);
-  EXPECT_NE(empty.message.find("the search band from 2000 Hz to 900 Hz is empty"), std::string::npos) << empty.message;
+  EXPECT_NE(empty.message.find("the search band from 2000 Hz to 900 Hz is empty"),
+            std::string::npos)
+      << empty.message;
   FreeDecayOptions beyond;
   beyond.min_frequency_hz = 1200.0;  // both edges given, above the Nyquist frequency of 1000 Hz
   beyond.max_frequency_hz = 1800.0;
   const FreeDecayResult nyquist = analyze_free_decay(decay, kFs, 0.0, beyond);
   EXPECT_EQ(nyquist.status, DecayStatus::kNoDecayFound);
-  EXPECT_NE(nyquist.message.find("from 1200 Hz to 1800 Hz lies above the Nyquist frequency (1000 Hz"), std::string::npos)
+  EXPECT_NE(
+      nyquist.message.find("from 1200 Hz to 1800 Hz lies above the Nyquist frequency (1000 Hz"),
+      std::string::npos)
       << nyquist.message;
   FreeDecayOptions on_order;
   on_order.rotation_speed_rev_s = 7.5;  // orders at 7.5 and 15 Hz: the mode is the second
   const FreeDecayResult removed = analyze_free_decay(decay, kFs, 0.0, on_order);
   EXPECT_EQ(removed.status, DecayStatus::kNoDecayFound);
-  EXPECT_NE(removed.message.find("once the rotation orders at 7.5, 15 Hz were removed"), std::string::npos)
+  EXPECT_NE(removed.message.find("once the rotation orders at 7.5, 15 Hz were removed"),
+            std::string::npos)
       << removed.message;
 }
 
@@ -192,10 +207,14 @@ TEST(FreeDecay, TheRecordsUnitChangesNoEstimate) {
     for (double& v : scaled) v *= unit;
     const FreeDecayResult r = analyze_free_decay(scaled, kFs);
     expect_all_estimators_within(r, 15.0, 0.02, 0.02);
-    EXPECT_NEAR(r.initial_amplitude / unit, reference.initial_amplitude, 1e-6 * reference.initial_amplitude);
-    EXPECT_NEAR(r.fit.initial_amplitude / unit, 1.0, 0.02);  // the decay starts at x0 = 1 before scaling
+    EXPECT_NEAR(r.initial_amplitude / unit,
+                reference.initial_amplitude,
+                1e-6 * reference.initial_amplitude);
+    EXPECT_NEAR(
+        r.fit.initial_amplitude / unit, 1.0, 0.02);  // the decay starts at x0 = 1 before scaling
     ASSERT_FALSE(r.per_cycle.empty());
-    EXPECT_NEAR(r.per_cycle.front().amplitude / unit, reference.per_cycle.front().amplitude,
+    EXPECT_NEAR(r.per_cycle.front().amplitude / unit,
+                reference.per_cycle.front().amplitude,
                 1e-6 * reference.per_cycle.front().amplitude);
   }
 }
@@ -210,7 +229,8 @@ TEST(FreeDecay, AnalysedModeIsTheDominantOneOfTheDisplacement) {
   for (std::size_t k = 0; k < a.size(); ++k) {
     const double t = static_cast<double>(k) / fs;
     const double w1 = 2.0 * kPi * f1, w2 = 2.0 * kPi * f2;
-    a[k] = -w1 * w1 * std::exp(-0.01 * w1 * t) * std::cos(w1 * t) - w2 * w2 * 0.1 * std::exp(-0.002 * w2 * t) * std::cos(w2 * t);
+    a[k] = -w1 * w1 * std::exp(-0.01 * w1 * t) * std::cos(w1 * t) -
+           w2 * w2 * 0.1 * std::exp(-0.002 * w2 * t) * std::cos(w2 * t);
   }
   testing::add_white_noise(a, 1.0, 9);
   FreeDecayOptions options;
@@ -223,14 +243,16 @@ TEST(FreeDecay, AnalysedModeIsTheDominantOneOfTheDisplacement) {
 // The steps of analyze_free_decay, each on a record of known shape.
 
 // The band is [f0/2, 3 f0/2] of order-4 Butterworth passes run forward and backward: at f0 its gain
-// is the closed form |H|^2 = 1/(1 + (t(f0)/t(3f0/2))^8) x 1/(1 + (t(f0/2)/t(f0))^8), t(f) = tan(pi f/fs)
-// (zero_phase_filter.hpp), 0.959 here: the band and the envelope of a tone are the tone times it.
+// is the closed form |H|^2 = 1/(1 + (t(f0)/t(3f0/2))^8) x 1/(1 + (t(f0/2)/t(f0))^8), t(f) = tan(pi
+// f/fs) (zero_phase_filter.hpp), 0.959 here: the band and the envelope of a tone are the tone times
+// it.
 TEST(FreeDecaySteps, BandEnvelopeOfAToneIsItsAmplitudeTimesTheBandsGain) {
   const double f0 = 20.0;
   const auto x = testing::tone(kFs, 8000, f0, 0.3);
   const BandEnvelope b = band_envelope(x, kFs, f0);
   const auto t = [](double f) { return std::tan(kPi * f / kFs); };
-  const double gain = 1.0 / (1.0 + std::pow(t(f0) / t(1.5 * f0), 8)) / (1.0 + std::pow(t(0.5 * f0) / t(f0), 8));
+  const double gain =
+      1.0 / (1.0 + std::pow(t(f0) / t(1.5 * f0), 8)) / (1.0 + std::pow(t(0.5 * f0) / t(f0), 8));
   for (std::size_t k = 1000; k < 7000; ++k) {
     // The Hilbert envelope of a tone that is not periodic in the record ripples by ~0.1 %.
     EXPECT_NEAR(b.envelope[k], 0.3 * gain, 1e-3 * 0.3) << k;
@@ -240,8 +262,10 @@ TEST(FreeDecaySteps, BandEnvelopeOfAToneIsItsAmplitudeTimesTheBandsGain) {
 
 TEST(FreeDecaySteps, DecayEndIsTheFirstSampleBelowTheThreshold) {
   std::vector<double> envelope(100);
-  for (std::size_t k = 0; k < envelope.size(); ++k) envelope[k] = std::exp(-0.05 * static_cast<double>(k));
-  // e^{-0.05 k} < 0.1 from k = 47 (0.0954) on; from = 50 gives 50; a threshold never reached, the last.
+  for (std::size_t k = 0; k < envelope.size(); ++k)
+    envelope[k] = std::exp(-0.05 * static_cast<double>(k));
+  // e^{-0.05 k} < 0.1 from k = 47 (0.0954) on; from = 50 gives 50; a threshold never reached, the
+  // last.
   EXPECT_EQ(decay_end(envelope, 0, 0.1), 47u);
   EXPECT_EQ(decay_end(envelope, 50, 0.1), 50u);
   EXPECT_EQ(decay_end(envelope, 0, 1e-9), 99u);
@@ -261,13 +285,15 @@ TEST(FreeDecaySteps, CoarseStartThenReleaseStartWithRotationLinesInTheHold) {
   }
   testing::add_white_noise(x, 1e-4, 8);
   const BandEnvelope b = band_envelope(x, fs, fn);
-  const auto peak = static_cast<std::size_t>(std::max_element(b.envelope.begin() + 500, b.envelope.end() - 500) - b.envelope.begin());
+  const auto peak = static_cast<std::size_t>(
+      std::max_element(b.envelope.begin() + 500, b.envelope.end() - 500) - b.envelope.begin());
   const std::size_t coarse = coarse_decay_start(b.band, fs, fn, peak);
   const double period = fs / fn;
   EXPECT_GE(static_cast<double>(coarse), 3000.0 - 0.1 * period);
   EXPECT_LE(static_cast<double>(coarse), 3000.0 + 1.0 * period);
   const double lines[] = {1.0, 2.0};
-  const std::size_t release = release_start(x, fs, fn, lines, coarse, x.size() - 1, b.envelope, 1.0, 1e-4);
+  const std::size_t release =
+      release_start(x, fs, fn, lines, coarse, x.size() - 1, b.envelope, 1.0, 1e-4);
   EXPECT_NEAR(static_cast<double>(release), 3000.0, 0.01 * period);
 }
 

@@ -15,7 +15,8 @@ TEST(Freevib, ExponentialEnvelopeGivesSigmaAndTheUndampedFrequency) {
   const double fs = 2000.0, fd = 12.0, sigma = 3.0;
   const std::size_t n = 8000;
   std::vector<double> amplitude(n), frequency(n, fd);
-  for (std::size_t k = 0; k < n; ++k) amplitude[k] = 0.5 * std::exp(-sigma * static_cast<double>(k) / fs);
+  for (std::size_t k = 0; k < n; ++k)
+    amplitude[k] = 0.5 * std::exp(-sigma * static_cast<double>(k) / fs);
   const FreevibCurves c = freevib(amplitude, frequency, fs);
   const double wd = 2.0 * kPi * fd;
   const double w0 = std::sqrt(wd * wd + sigma * sigma);
@@ -31,7 +32,8 @@ TEST(Freevib, ConstantAmplitudeWithDriftingFrequencyHasOnlyTheFrequencyTerm) {
   const double fs = 2000.0, a = 2.0 * kPi * 20.0, b = 2.0;
   const std::size_t n = 6000;
   std::vector<double> amplitude(n, 1.0), frequency(n);
-  for (std::size_t k = 0; k < n; ++k) frequency[k] = (a + b * static_cast<double>(k) / fs) / (2.0 * kPi);
+  for (std::size_t k = 0; k < n; ++k)
+    frequency[k] = (a + b * static_cast<double>(k) / fs) / (2.0 * kPi);
   const FreevibCurves c = freevib(amplitude, frequency, fs);
   for (std::size_t k = 200; k + 200 < n; ++k) {
     const double omega = a + b * static_cast<double>(k) / fs;

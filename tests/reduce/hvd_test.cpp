@@ -66,8 +66,8 @@ TEST(Hvd, TheRecordsUnitChangesNoComponent) {
 }
 
 TEST(Hvd, SeparatesADecayingToneFromAConstantLine) {
-  // e^{-0.1 t} cos(2 pi 15 t) over 10 s stays above the 0.2-amplitude line at 40 Hz, so it is always
-  // the dominant component.
+  // e^{-0.1 t} cos(2 pi 15 t) over 10 s stays above the 0.2-amplitude line at 40 Hz, so it is
+  // always the dominant component.
   const double fs = 1000.0;
   const std::size_t n = 10000;
   std::vector<double> x(n), envelope(n);
@@ -122,7 +122,8 @@ TEST(Hvd, EnergyFractionsOfAShortRecordSumToAtMostOne) {
       residual += result.residual[k] * result.residual[k];
     }
     for (const HvdComponent& c : result.components) fractions += c.energy_fraction;
-    const double first = result.components.empty() ? 0.0 : result.components.front().energy_fraction;
+    const double first =
+        result.components.empty() ? 0.0 : result.components.front().energy_fraction;
     EXPECT_LE(fractions, std::max(first, 1.02 * (1.0 - residual / total)) + 1e-12) << seed;
     EXPECT_LE(fractions, 1.02) << seed;
   }

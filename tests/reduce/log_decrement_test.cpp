@@ -14,8 +14,8 @@ TEST(LogDecrement, RecoversDampingAndFrequencyOfACleanDecay) {
     const PeakDecayEstimate e = log_decrement(x, fs, 15.0);
     ASSERT_EQ(e.status, PeakDecayStatus::kOk);
     EXPECT_LT(testing::relative_error(e.damping_ratio, zeta), 0.002) << zeta;
-    // At zeta = 0.05 nearly all the weight sits on the first few crests, which the smoothing filter's
-    // start-up near the record start shifts slightly: 1e-4 holds at 0.01, 5e-4 at 0.05.
+    // At zeta = 0.05 nearly all the weight sits on the first few crests, which the smoothing
+    // filter's start-up near the record start shifts slightly: 1e-4 holds at 0.01, 5e-4 at 0.05.
     EXPECT_LT(testing::relative_error(e.natural_frequency_hz, 15.0), 5e-4) << zeta;
   }
 }

@@ -37,7 +37,8 @@ class SignalTableTest : public ::testing::Test {
     return text;
   }
   // The message of the damprig::Error thrown by reading and selecting, or "" if none.
-  static std::string error_of(const std::filesystem::path& path, const std::string& column = "",
+  static std::string error_of(const std::filesystem::path& path,
+                              const std::string& column = "",
                               std::optional<double> rate = std::nullopt) {
     try {
       select_signal(read_signal_table(path), column, rate);
@@ -50,11 +51,11 @@ class SignalTableTest : public ::testing::Test {
 };
 
 TEST_F(SignalTableTest, ReadsEverySeparatorWithAndWithoutHeader) {
-  for (const auto& [name, text] :
-       std::vector<std::pair<std::string, std::string>>{{"comma.csv", "t,x\n" + rows(20, ",")},
-                                                        {"semicolon.csv", "t;x\n" + rows(20, ";", true)},
-                                                        {"tab.txt", rows(20, "\t")},
-                                                        {"spaces.txt", "# comment\n" + rows(20, "   ")}}) {
+  for (const auto& [name, text] : std::vector<std::pair<std::string, std::string>>{
+           {"comma.csv", "t,x\n" + rows(20, ",")},
+           {"semicolon.csv", "t;x\n" + rows(20, ";", true)},
+           {"tab.txt", rows(20, "\t")},
+           {"spaces.txt", "# comment\n" + rows(20, "   ")}}) {
     const auto signal = select_signal(read_signal_table(write(name, text)), "", std::nullopt);
     ASSERT_EQ(signal.samples.size(), 20u) << name;
     EXPECT_NEAR(signal.sample_rate_hz, 100.0, 1e-9) << name;
@@ -65,7 +66,8 @@ TEST_F(SignalTableTest, ReadsEverySeparatorWithAndWithoutHeader) {
 TEST_F(SignalTableTest, AUtf8ByteOrderMarkIsNotPartOfTheFirstField) {
   // With a header: the first column is named "t", not "\xEF\xBB\xBFt"; without one, the first row
   // is data, not a header.
-  const auto named = read_signal_table(write("bom_header.csv", "\xEF\xBB\xBFt,x\n" + rows(20, ",")));
+  const auto named =
+      read_signal_table(write("bom_header.csv", "\xEF\xBB\xBFt,x\n" + rows(20, ",")));
   ASSERT_EQ(named.column_names.size(), 2U);
   EXPECT_EQ(named.column_names[0], "t");
   EXPECT_EQ(named.columns[0].size(), 20U);
@@ -76,7 +78,8 @@ TEST_F(SignalTableTest, AUtf8ByteOrderMarkIsNotPartOfTheFirstField) {
 
 TEST_F(SignalTableTest, SelectsAColumnByNameOrIndex) {
   std::string text = "time_s,a,b\n";
-  for (int k = 0; k < 20; ++k) text += std::to_string(k * 0.01) + "," + std::to_string(k) + "," + std::to_string(-k) + "\n";
+  for (int k = 0; k < 20; ++k)
+    text += std::to_string(k * 0.01) + "," + std::to_string(k) + "," + std::to_string(-k) + "\n";
   const auto table = read_signal_table(write("columns.csv", text));
   EXPECT_DOUBLE_EQ(select_signal(table, "b", std::nullopt).samples[4], -4.0);
   EXPECT_DOUBLE_EQ(select_signal(table, "3", std::nullopt).samples[4], -4.0);
@@ -99,35 +102,46 @@ TEST_F(SignalTableTest, BadInputNamesTheFileAndLine) {
 
   std::string with_nan = "t,x\n" + rows(20, ",");
   with_nan.replace(with_nan.find("\n0.050000,2.500000"), 18, "\n0.050000,nan");
-  EXPECT_NE(error_of(write("nan.csv", with_nan)).find("nan.csv:7: column 'x' holds a non-finite"), std::string::npos);
+  EXPECT_NE(error_of(write("nan.csv", with_nan)).find("nan.csv:7: column 'x' holds a non-finite"),
+            std::string::npos);
 
   std::string backwards = "t,x\n" + rows(20, ",");
   backwards.replace(backwards.find("\n0.050000,"), 10, "\n0.030000,");
-  EXPECT_NE(error_of(write("backwards.csv", backwards)).find("backwards.csv:7: time"), std::string::npos);
+  EXPECT_NE(error_of(write("backwards.csv", backwards)).find("backwards.csv:7: time"),
+            std::string::npos);
 
   std::string uneven = "t,x\n" + rows(20, ",");
   uneven.replace(uneven.find("\n0.050000,"), 10, "\n0.052000,");
-  EXPECT_NE(error_of(write("uneven.csv", uneven)).find("uneven.csv:7: uneven sampling"), std::string::npos);
+  EXPECT_NE(error_of(write("uneven.csv", uneven)).find("uneven.csv:7: uneven sampling"),
+            std::string::npos);
 
-  EXPECT_NE(error_of(write("short.csv", "t,x\n" + rows(10, ","))).find("10 samples; at least 16"), std::string::npos);
-  EXPECT_NE(error_of(write("column.csv", "t,x\n" + rows(20, ",")), "strain").find("no column 'strain' (columns: t, x)"),
+  EXPECT_NE(error_of(write("short.csv", "t,x\n" + rows(10, ","))).find("10 samples; at least 16"),
             std::string::npos);
-  EXPECT_NE(error_of(write("ragged.csv", "t,x\n" + rows(5, ",") + "0.05\n")).find("ragged.csv:7: 1 fields"),
+  EXPECT_NE(error_of(write("column.csv", "t,x\n" + rows(20, ",")), "strain")
+                .find("no column 'strain' (columns: t, x)"),
             std::string::npos);
-  EXPECT_NE(error_of(write("text.csv", "t,x\n" + rows(5, ",") + "0.05,abc\n")).find("text.csv:7: a field is not a number"),
+  EXPECT_NE(error_of(write("ragged.csv", "t,x\n" + rows(5, ",") + "0.05\n"))
+                .find("ragged.csv:7: 1 fields"),
+            std::string::npos);
+  EXPECT_NE(error_of(write("text.csv", "t,x\n" + rows(5, ",") + "0.05,abc\n"))
+                .find("text.csv:7: a field is not a number"),
             std::string::npos);
   EXPECT_NE(error_of(write("empty.csv", "t,x\n")).find("no data rows"), std::string::npos);
   // Files that are not text: an HDF5 file (its superblock signature, from the HDF5 format
   // specification), a MATLAB v5 export (its text header, then binary), any file with NUL bytes.
   const std::string hdf5_signature("\x89HDF\r\n\x1a\n\0\0\0\0", 12);
-  EXPECT_NE(error_of(write("rec.h5", hdf5_signature + std::string(100, '\0'))).find("rec.h5: an HDF5 file, not a text signal"),
+  EXPECT_NE(error_of(write("rec.h5", hdf5_signature + std::string(100, '\0')))
+                .find("rec.h5: an HDF5 file, not a text signal"),
             std::string::npos);
-  const std::string matlab = "MATLAB 5.0 MAT-file, Platform: GLNXA64" + std::string(90, ' ') + std::string("\0\x01IM", 4);
+  const std::string matlab =
+      "MATLAB 5.0 MAT-file, Platform: GLNXA64" + std::string(90, ' ') + std::string("\0\x01IM", 4);
   EXPECT_NE(error_of(write("daq.mat", matlab)).find("daq.mat: a MATLAB file"), std::string::npos);
-  EXPECT_NE(error_of(write("binary.csv", "t,x\n0,1\n" + std::string(3, '\0'))).find("binary.csv: a binary file"),
+  EXPECT_NE(error_of(write("binary.csv", "t,x\n0,1\n" + std::string(3, '\0')))
+                .find("binary.csv: a binary file"),
             std::string::npos);
   // Time says 100 Hz, the user says 1000 Hz: inconsistent units.
-  EXPECT_NE(error_of(write("rate.csv", "t,x\n" + rows(20, ",")), "", 1000.0).find("inconsistent"), std::string::npos);
+  EXPECT_NE(error_of(write("rate.csv", "t,x\n" + rows(20, ",")), "", 1000.0).find("inconsistent"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -12,7 +12,14 @@ namespace damprig::reduce {
 namespace {
 
 TEST(UnitScale, TheLargestSampleLandsInAHalfOpenOctaveBelowOne) {
-  for (double peak : {1e-300, 3e-9, 0.5, 0.75, 1.0, 6.0, 1e300, std::numeric_limits<double>::max(),
+  for (double peak : {1e-300,
+                      3e-9,
+                      0.5,
+                      0.75,
+                      1.0,
+                      6.0,
+                      1e300,
+                      std::numeric_limits<double>::max(),
                       std::numeric_limits<double>::denorm_min()}) {
     SCOPED_TRACE(peak);
     const std::vector<double> x = {0.25 * peak, -peak, 0.0};

@@ -19,8 +19,8 @@ double butterworth_lowpass_power(double f, double fc, double fs, int n) {
 }
 
 // Amplitude and phase of the f-component of y over whole cycles in the middle of the record.
-std::pair<double, double> tone_amplitude_phase(const std::vector<double>& y, double fs, double f,
-                                               std::size_t from, std::size_t to) {
+std::pair<double, double> tone_amplitude_phase(
+    const std::vector<double>& y, double fs, double f, std::size_t from, std::size_t to) {
   double c = 0.0, s = 0.0;
   for (std::size_t k = from; k < to; ++k) {
     const double phase = 2.0 * kPi * f * static_cast<double>(k) / fs;
@@ -57,8 +57,10 @@ TEST(ZeroPhaseLowpass, MeasuredResponseIsTheSquaredMagnitudeWithZeroPhase) {
     const auto x = testing::tone(fs, n, f, 1.0, 0.7);
     const auto y = zero_phase_lowpass(x, fc, fs, 4);
     // Whole cycles of f in the middle half, clear of the ends.
-    const std::size_t cycles = static_cast<std::size_t>(std::floor(0.5 * static_cast<double>(n) / fs * f));
-    const std::size_t length = static_cast<std::size_t>(std::lround(static_cast<double>(cycles) * fs / f));
+    const std::size_t cycles =
+        static_cast<std::size_t>(std::floor(0.5 * static_cast<double>(n) / fs * f));
+    const std::size_t length =
+        static_cast<std::size_t>(std::lround(static_cast<double>(cycles) * fs / f));
     const auto [amplitude, phase] = tone_amplitude_phase(y, fs, f, n / 4, n / 4 + length);
     EXPECT_NEAR(amplitude, butterworth_lowpass_power(f, fc, fs, 4), 2e-3) << "f = " << f;
     if (amplitude > 0.1) {

@@ -28,15 +28,22 @@ double nondimensional_frequency(const BeamModel& model, double lambda) {
 }
 
 TEST(BeamModel, RotatingUniformCantileverMatchesPublishedFrequencies) {
-  // First flapwise frequency against the rotation parameter, no hub radius (Wright, Smith, Thompson &
-  // Worley 1982, J. Appl. Mech. 49:197; Hodges & Rutkowski 1981, AIAA J. 19:1459).
+  // First flapwise frequency against the rotation parameter, no hub radius (Wright, Smith, Thompson
+  // & Worley 1982, J. Appl. Mech. 49:197; Hodges & Rutkowski 1981, AIAA J. 19:1459).
   const BeamModel model(unit_beam());
-  const std::vector<std::pair<double, double>> published{{0, 3.5160},  {1, 3.6816},  {2, 4.1373},
-                                                         {3, 4.7973},  {4, 5.5850},  {6, 7.3604},
-                                                         {8, 9.2568},  {10, 11.2023}, {12, 13.1702}};
+  const std::vector<std::pair<double, double>> published{{0, 3.5160},
+                                                         {1, 3.6816},
+                                                         {2, 4.1373},
+                                                         {3, 4.7973},
+                                                         {4, 5.5850},
+                                                         {6, 7.3604},
+                                                         {8, 9.2568},
+                                                         {10, 11.2023},
+                                                         {12, 13.1702}};
   for (const auto& [lambda, omega] : published) {
     // Tables give five significant figures; 10 Ritz polynomials converge well past that.
-    EXPECT_NEAR(nondimensional_frequency(model, lambda), omega, 2e-4 * omega) << "lambda = " << lambda;
+    EXPECT_NEAR(nondimensional_frequency(model, lambda), omega, 2e-4 * omega)
+        << "lambda = " << lambda;
   }
 }
 
@@ -44,7 +51,8 @@ TEST(BeamModel, RotatingUniformCantileverMatchesPublishedFrequencies) {
 // mu = M / (m L), no rotary inertia), by bisection on the first bracket.
 double tip_mass_root(double mu) {
   const auto f = [mu](double b) {
-    return 1.0 + std::cos(b) * std::cosh(b) + mu * b * (std::cos(b) * std::sinh(b) - std::sin(b) * std::cosh(b));
+    return 1.0 + std::cos(b) * std::cosh(b) +
+           mu * b * (std::cos(b) * std::sinh(b) - std::sin(b) * std::cosh(b));
   };
   double lo = 0.1, hi = 1.8751;  // the root falls below the no-mass 1.8751 as mu grows
   for (int i = 0; i < 200; ++i) {
@@ -60,7 +68,8 @@ TEST(BeamModel, TipMassAtRestMatchesTheExactFrequencyEquation) {
     b.tip_mass_kg = mu;
     const BeamModel model(b);
     const double beta = tip_mass_root(mu);
-    EXPECT_NEAR(nondimensional_frequency(model, 0.0), beta * beta, 1e-4 * beta * beta) << "mu = " << mu;
+    EXPECT_NEAR(nondimensional_frequency(model, 0.0), beta * beta, 1e-4 * beta * beta)
+        << "mu = " << mu;
   }
 }
 
@@ -109,7 +118,8 @@ TEST(BeamModel, StrainRatioAtRestAndSagAreTheClassicalValues) {
 }
 
 TEST(BeamModel, ModalMassOfAUniformCantileverIsAQuarterOfItsMass) {
-  // First mode normalised to a unit tip: m_e = 0.2500 m L (exact modal mass of the clamped-free mode).
+  // First mode normalised to a unit tip: m_e = 0.2500 m L (exact modal mass of the clamped-free
+  // mode).
   const BeamState rest = BeamModel(unit_beam()).at(0.0);
   EXPECT_NEAR(rest.modal_mass_kg, 0.25, 1e-3);
 }

@@ -11,7 +11,8 @@ namespace {
 
 // One decay at gamma_r whose cycles run from Gamma/Gamma_R = ratio_from down to 0.1 (geometric
 // steps), zeta = high above tau, low_of_decay below.
-DecayResult decay_with_step(double gamma_r, double ratio_from, double tau, double high, double low_of_decay) {
+DecayResult decay_with_step(
+    double gamma_r, double ratio_from, double tau, double high, double low_of_decay) {
   DecayResult d;
   d.configuration = "B-3mm";
   d.gamma_r = gamma_r;
@@ -32,7 +33,8 @@ TEST(DampingZones, StepInZetaGivesItsTransitionAndLevels) {
   const double tau = 1.3, high = 0.04;
   std::vector<DecayResult> decays;
   // Five speeds; each decay keeps its own low level (it falls with Gamma_R).
-  for (double gamma_r : {1.0, 2.0, 4.0, 8.0, 16.0}) decays.push_back(decay_with_step(gamma_r, 6.0, tau, high, 0.006 / std::sqrt(gamma_r)));
+  for (double gamma_r : {1.0, 2.0, 4.0, 8.0, 16.0})
+    decays.push_back(decay_with_step(gamma_r, 6.0, tau, high, 0.006 / std::sqrt(gamma_r)));
   std::vector<const DecayResult*> pointers;
   for (const auto& d : decays) pointers.push_back(&d);
   const DampingZones z = classify_damping_zones("B-3mm", pointers, std::nan(""));

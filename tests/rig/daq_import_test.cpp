@@ -17,16 +17,20 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path scratch(const std::string& name) { return damprig::testing::scratch_path("damprig_daq_import_test", name); }
+fs::path scratch(const std::string& name) {
+  return damprig::testing::scratch_path("damprig_daq_import_test", name);
+}
 
 constexpr std::size_t kSamples = 1000;
 constexpr double kRate = 2048.0;
 
-double strain_at(std::size_t k) { return 0.1 * std::cos(2.0 * std::numbers::pi * 8.0 * static_cast<double>(k) / kRate); }
+double strain_at(std::size_t k) {
+  return 0.1 * std::cos(2.0 * std::numbers::pi * 8.0 * static_cast<double>(k) / kRate);
+}
 double tacho_at(std::size_t k) { return (k % 200) < 4 ? 5.0 : 0.0; }
 
-// A struct `Rig` with `Out.Data` (2 x N: strain, tacho, as a DAQ app stores channels) and `Out.Time`
-// (1 x N), plus a plain vector `speed` (N x 1), in the given MATLAB version.
+// A struct `Rig` with `Out.Data` (2 x N: strain, tacho, as a DAQ app stores channels) and
+// `Out.Time` (1 x N), plus a plain vector `speed` (N x 1), in the given MATLAB version.
 void write_mat(const fs::path& path, mat_ft version) {
   mat_t* mat = Mat_CreateVer(path.c_str(), nullptr, version);
   ASSERT_NE(mat, nullptr);
@@ -36,12 +40,21 @@ void write_mat(const fs::path& path, mat_ft version) {
     data[2 * k + 1] = tacho_at(k);
     time[k] = static_cast<double>(k) / kRate;
   }
-  std::size_t data_dims[2] = {2, kSamples}, time_dims[2] = {1, kSamples}, speed_dims[2] = {kSamples, 1}, one[2] = {1, 1};
+  std::size_t data_dims[2] = {2, kSamples}, time_dims[2] = {1, kSamples},
+              speed_dims[2] = {kSamples, 1}, one[2] = {1, 1};
   const char* out_fields[] = {"Data", "Time"};
   const char* rig_fields[] = {"Out"};
   matvar_t* out = Mat_VarCreateStruct("Out", 2, one, out_fields, 2);
-  Mat_VarSetStructFieldByName(out, "Data", 0, Mat_VarCreate(nullptr, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, data_dims, data.data(), 0));
-  Mat_VarSetStructFieldByName(out, "Time", 0, Mat_VarCreate(nullptr, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, time_dims, time.data(), 0));
+  Mat_VarSetStructFieldByName(
+      out,
+      "Data",
+      0,
+      Mat_VarCreate(nullptr, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, data_dims, data.data(), 0));
+  Mat_VarSetStructFieldByName(
+      out,
+      "Time",
+      0,
+      Mat_VarCreate(nullptr, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, time_dims, time.data(), 0));
   matvar_t* rig = Mat_VarCreateStruct("Rig", 2, one, rig_fields, 1);
   Mat_VarSetStructFieldByName(rig, "Out", 0, out);
   ASSERT_EQ(Mat_VarWrite(mat, rig, MAT_COMPRESSION_NONE), 0);
@@ -52,7 +65,9 @@ void write_mat(const fs::path& path, mat_ft version) {
   Mat_Close(mat);
 }
 
-std::string error_of(const fs::path& path, const std::vector<ChannelSpec>& channels, const std::string& time) {
+std::string error_of(const fs::path& path,
+                     const std::vector<ChannelSpec>& channels,
+                     const std::string& time) {
   try {
     import_mat_file(path, channels, std::nullopt, time, {});
   } catch (const Error& e) {
@@ -62,12 +77,18 @@ std::string error_of(const fs::path& path, const std::vector<ChannelSpec>& chann
 }
 
 TEST(MatImport, Version5And73FilesGiveTheirChannelsAndRateExactly) {
-  for (const auto& [version, name] : {std::pair{MAT_FT_MAT5, "v5.mat"}, std::pair{MAT_FT_MAT73, "v73.mat"}}) {
+  for (const auto& [version, name] :
+       {std::pair{MAT_FT_MAT5, "v5.mat"}, std::pair{MAT_FT_MAT73, "v73.mat"}}) {
     SCOPED_TRACE(name);
     const auto path = scratch(name);
     write_mat(path, version);
-    const Recording r = import_mat_file(path, {{"strain", "Rig.Out.Data(1)", ""}, {"tacho", "Rig.Out.Data(2)", ""}, {"speed", "speed", ""}},
-                                        std::nullopt, "Rig.Out.Time", {"radius_m=0.45", "container_id=B"});
+    const Recording r = import_mat_file(path,
+                                        {{"strain", "Rig.Out.Data(1)", ""},
+                                         {"tacho", "Rig.Out.Data(2)", ""},
+                                         {"speed", "speed", ""}},
+                                        std::nullopt,
+                                        "Rig.Out.Time",
+                                        {"radius_m=0.45", "container_id=B"});
     EXPECT_NEAR(r.sample_rate_hz, kRate, 1e-9 * kRate);
     ASSERT_EQ(r.channels.size(), 3u);
     EXPECT_EQ(r.channels[0].unit, "V");
@@ -86,18 +107,27 @@ TEST(MatImport, Version5And73FilesGiveTheirChannelsAndRateExactly) {
 TEST(MatImport, MistakesNameTheFileAndTheVariable) {
   const auto path = scratch("mistakes.mat");
   write_mat(path, MAT_FT_MAT5);
-  EXPECT_NE(error_of(path, {{"strain", "Rig.Out.Dta(1)", ""}}, "Rig.Out.Time").find("mistakes.mat: variable 'Rig.Out.Dta(1)': no field 'Dta'"),
+  EXPECT_NE(error_of(path, {{"strain", "Rig.Out.Dta(1)", ""}}, "Rig.Out.Time")
+                .find("mistakes.mat: variable 'Rig.Out.Dta(1)': no field 'Dta'"),
             std::string::npos);
-  EXPECT_NE(error_of(path, {{"strain", "Rig.Out.Data", ""}}, "Rig.Out.Time").find("is a 2 x 1000 matrix: select a row"),
+  EXPECT_NE(error_of(path, {{"strain", "Rig.Out.Data", ""}}, "Rig.Out.Time")
+                .find("is a 2 x 1000 matrix: select a row"),
             std::string::npos);
-  EXPECT_NE(error_of(path, {{"strain", "Rig.Out.Data(3)", ""}}, "Rig.Out.Time").find("has 2 row(s), not 3"), std::string::npos);
-  EXPECT_NE(error_of(path, {{"strain", "nothing", ""}}, "Rig.Out.Time").find("mistakes.mat: no variable 'nothing'"), std::string::npos);
-  EXPECT_NE(error_of(path, {{"strain", "speed", ""}}, "").find("give the sample rate"), std::string::npos);
+  EXPECT_NE(error_of(path, {{"strain", "Rig.Out.Data(3)", ""}}, "Rig.Out.Time")
+                .find("has 2 row(s), not 3"),
+            std::string::npos);
+  EXPECT_NE(error_of(path, {{"strain", "nothing", ""}}, "Rig.Out.Time")
+                .find("mistakes.mat: no variable 'nothing'"),
+            std::string::npos);
+  EXPECT_NE(error_of(path, {{"strain", "speed", ""}}, "").find("give the sample rate"),
+            std::string::npos);
   // The tacho row as a time base is not uniform.
-  EXPECT_NE(error_of(path, {{"strain", "speed", ""}}, "Rig.Out.Data(2)").find("uneven sampling"), std::string::npos);
+  EXPECT_NE(error_of(path, {{"strain", "speed", ""}}, "Rig.Out.Data(2)").find("uneven sampling"),
+            std::string::npos);
   const auto text = scratch("text.mat");
   std::ofstream(text) << "not a mat file\n";
-  EXPECT_NE(error_of(text, {{"strain", "speed", ""}}, "").find("text.mat: not a MATLAB file"), std::string::npos);
+  EXPECT_NE(error_of(text, {{"strain", "speed", ""}}, "").find("text.mat: not a MATLAB file"),
+            std::string::npos);
 }
 
 TEST(CsvImport, ChannelsFollowTheirColumnsAndUnits) {
@@ -105,21 +135,27 @@ TEST(CsvImport, ChannelsFollowTheirColumnsAndUnits) {
   {
     std::ofstream out(path);
     out << "time_s,bridge_v,tacho_v\n";
-    for (std::size_t k = 0; k < kSamples; ++k) out << static_cast<double>(k) / 1000.0 << ',' << strain_at(k) << ',' << tacho_at(k) << '\n';
+    for (std::size_t k = 0; k < kSamples; ++k)
+      out << static_cast<double>(k) / 1000.0 << ',' << strain_at(k) << ',' << tacho_at(k) << '\n';
   }
-  const Recording r = import_daq_table(path, {{"strain", "bridge_v", ""}, {"tacho", "3", ""}}, std::nullopt, {"radius_m=0.3"});
+  const Recording r = import_daq_table(
+      path, {{"strain", "bridge_v", ""}, {"tacho", "3", ""}}, std::nullopt, {"radius_m=0.3"});
   EXPECT_NEAR(r.sample_rate_hz, 1000.0, 1e-6);
   ASSERT_EQ(r.channels.size(), 2u);
-  EXPECT_NEAR(r.channels[0].samples[10], strain_at(10), 1e-6);  // the CSV holds 6 significant digits
+  EXPECT_NEAR(
+      r.channels[0].samples[10], strain_at(10), 1e-6);  // the CSV holds 6 significant digits
   EXPECT_EQ(r.channels[1].samples[2], 5.0);
   try {
     import_daq_table(path, {{"position", "2", ""}}, std::nullopt, {});
     FAIL();
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("the unit of channel 'position' is unknown"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("the unit of channel 'position' is unknown"),
+              std::string::npos)
+        << e.what();
   }
   // A bridge exported in mV and a speed as rpm become V and rev/s (the recording format's units).
-  const Recording milli = import_daq_table(path, {{"strain", "bridge_v", "mV"}, {"speed", "3", "rpm"}}, std::nullopt, {});
+  const Recording milli = import_daq_table(
+      path, {{"strain", "bridge_v", "mV"}, {"speed", "3", "rpm"}}, std::nullopt, {});
   EXPECT_EQ(milli.channels[0].unit, "V");
   EXPECT_NEAR(milli.channels[0].samples[10], 1e-3 * strain_at(10), 1e-9);
   EXPECT_EQ(milli.channels[1].unit, "rev/s");
@@ -134,24 +170,38 @@ TEST(CsvImport, MistakesAreRefusedAtTheImport) {
   {
     std::ofstream out(path);
     out << "time_s,bridge_v,tacho_v\n";
-    for (std::size_t k = 0; k < kSamples; ++k) out << static_cast<double>(k) / 1000.0 << ',' << strain_at(k) << ',' << tacho_at(k) << '\n';
+    for (std::size_t k = 0; k < kSamples; ++k)
+      out << static_cast<double>(k) / 1000.0 << ',' << strain_at(k) << ',' << tacho_at(k) << '\n';
   }
-  const auto refused = [&](const std::vector<ChannelSpec>& channels, const std::vector<std::string>& metadata,
+  const auto refused = [&](const std::vector<ChannelSpec>& channels,
+                           const std::vector<std::string>& metadata,
                            const std::string& why) {
     try {
       import_daq_table(path, channels, std::nullopt, metadata);
       ADD_FAILURE() << "accepted: " << why;
     } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find("export_mistakes.csv: " + why), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("export_mistakes.csv: " + why), std::string::npos)
+          << e.what();
     }
   };
   refused({{"strain", "2", ""}, {"strain", "3", ""}}, {}, "channel 'strain' is given twice");
-  refused({{"strain", "2", "m/s"}}, {}, "channel 'strain' is a bridge_voltage in V; its unit 'm/s' cannot be converted");
-  refused({{"strain", "2", ""}}, {"radius_m=0.4", "radius_m=0.5"}, "metadata 'radius_m' is given twice");
-  refused({{"strain", "2", ""}}, {"radius_m=abc"}, "metadata radius_m = 'abc' must be a finite number");
-  refused({{"strain", "2", ""}}, {"fill_mass_kg=nan"}, "metadata fill_mass_kg = 'nan' must be a finite number");
-  refused({{"strain", "2", ""}}, {"radius_m=-0.45"}, "metadata radius_m = -0.45 must not be negative");
-  EXPECT_NO_THROW(import_daq_table(path, {{"strain", "2", ""}}, std::nullopt, {"radius_m=0.45", "container_id=B", "operator_notes=x"}));
+  refused({{"strain", "2", "m/s"}},
+          {},
+          "channel 'strain' is a bridge_voltage in V; its unit 'm/s' cannot be converted");
+  refused({{"strain", "2", ""}},
+          {"radius_m=0.4", "radius_m=0.5"},
+          "metadata 'radius_m' is given twice");
+  refused(
+      {{"strain", "2", ""}}, {"radius_m=abc"}, "metadata radius_m = 'abc' must be a finite number");
+  refused({{"strain", "2", ""}},
+          {"fill_mass_kg=nan"},
+          "metadata fill_mass_kg = 'nan' must be a finite number");
+  refused(
+      {{"strain", "2", ""}}, {"radius_m=-0.45"}, "metadata radius_m = -0.45 must not be negative");
+  EXPECT_NO_THROW(import_daq_table(path,
+                                   {{"strain", "2", ""}},
+                                   std::nullopt,
+                                   {"radius_m=0.45", "container_id=B", "operator_notes=x"}));
 }
 
 }  // namespace

@@ -2,10 +2,9 @@
 
 #include <gtest/gtest.h>
 
-#include <thread>
-
 #include <filesystem>
 #include <fstream>
+#include <thread>
 
 #include "damprig/core/error.hpp"
 #include "damprig/core/output_file.hpp"
@@ -16,7 +15,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path scratch(const std::string& name) { return damprig::testing::scratch_path("damprig_recording_test", name); }
+fs::path scratch(const std::string& name) {
+  return damprig::testing::scratch_path("damprig_recording_test", name);
+}
 
 Recording example() {
   Recording r;
@@ -86,7 +87,8 @@ TEST(Recording, BadFilesGiveClearErrors) {
     r.channel("accelerometer");
     FAIL();
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("no channel 'accelerometer' (channels: strain, tacho)"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("no channel 'accelerometer' (channels: strain, tacho)"),
+              std::string::npos);
   }
   try {
     r.number("fill_mass_kg");
@@ -111,11 +113,15 @@ TEST(Recording, ImplausibleSampleRateIsRefused) {
   Recording r = example();
   r.sample_rate_hz = 1e308;
   write_recording(path, r);
-  EXPECT_NE(message_of(path).find("rate.h5: sample rate 1e+308 Hz is not plausible"), std::string::npos) << message_of(path);
+  EXPECT_NE(message_of(path).find("rate.h5: sample rate 1e+308 Hz is not plausible"),
+            std::string::npos)
+      << message_of(path);
   // A period written for a rate (1 ms as 1e-3 Hz) is refused too.
   r.sample_rate_hz = 1e-3;
   write_recording(path, r);
-  EXPECT_NE(message_of(path).find("rate.h5: sample rate 0.001 Hz is not plausible"), std::string::npos) << message_of(path);
+  EXPECT_NE(message_of(path).find("rate.h5: sample rate 0.001 Hz is not plausible"),
+            std::string::npos)
+      << message_of(path);
 }
 
 // A corrupt file read from two fresh threads in turn: each gets damprig's message, and no HDF5-DIAG

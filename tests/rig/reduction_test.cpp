@@ -30,7 +30,9 @@ const VirtualCampaign::Run& run_of(const VirtualCampaign& c, const std::string& 
   throw std::logic_error("no run " + name);
 }
 
-double truth(const Recording& r, const std::string& key) { return std::get<double>(r.truth.at(key)); }
+double truth(const Recording& r, const std::string& key) {
+  return std::get<double>(r.truth.at(key));
+}
 
 TEST(Reduction, EmptyContainerRunRecoversFrequencySpeedAndStructuralDamping) {
   const auto c = campaign();
@@ -45,7 +47,9 @@ TEST(Reduction, EmptyContainerRunRecoversFrequencySpeedAndStructuralDamping) {
       ++analysed;
       SCOPED_TRACE(name);
       EXPECT_NEAR(d.rotation_speed_rev_s, run.test.rotation_speed_rev_s, 1e-3);
-      EXPECT_NEAR(d.analysis.natural_frequency_hz, truth(rec, "natural_frequency_hz"), 0.005 * truth(rec, "natural_frequency_hz"));
+      EXPECT_NEAR(d.analysis.natural_frequency_hz,
+                  truth(rec, "natural_frequency_hz"),
+                  0.005 * truth(rec, "natural_frequency_hz"));
       // Structural damping 0.004 from a 3 s decay: 5 %.
       EXPECT_NEAR(d.analysis.damping_ratio, 0.004, 0.05 * 0.004);
       // The rotation-corrected amplitude at release is the cam displacement (8 mm), within 5 %
@@ -67,7 +71,8 @@ TEST(Reduction, CampaignRecoversZonesAndSouthwellCoefficient) {
       reductions.push_back(reduce_recording(rec, settings_for(c)));
       if (run.pd.empty()) {
         for (const auto& d : reductions.back().decays) {
-          if (d.accepted) empty_frequency.push_back({d.rotation_speed_rev_s, d.analysis.natural_frequency_hz});
+          if (d.accepted)
+            empty_frequency.push_back({d.rotation_speed_rev_s, d.analysis.natural_frequency_hz});
         }
       }
     }
@@ -83,7 +88,8 @@ TEST(Reduction, CampaignRecoversZonesAndSouthwellCoefficient) {
   EXPECT_NEAR(z.high_zone_damping_ratio, 0.034, 0.15 * 0.034);
   EXPECT_GT(z.low_zone_damping_ratio, 0.004);
   EXPECT_LT(z.low_zone_damping_ratio, 0.0105);
-  // Low zone: its added damping halves at Gamma_R_lock = 12; the half-of-largest crossing is within 30 %.
+  // Low zone: its added damping halves at Gamma_R_lock = 12; the half-of-largest crossing is within
+  // 30 %.
   EXPECT_NEAR(z.low_zone_limit_gamma_r, 12.0, 0.3 * 12.0);
   EXPECT_NEAR(z.reference_damping_ratio, 0.004, 0.1 * 0.004);
 
@@ -108,7 +114,8 @@ TEST(Reduction, SpeedChannelServesInsteadOfATacho) {
   const auto& run = run_of(c, "B-empty_02.00");
   Recording rec = synthesize_recording(c.beam, run.pd, run.test);
   rec.source = "speed.h5";
-  rec.channels[1] = {"speed", "rotation_speed", "rev/s", std::vector<double>(rec.channels[0].samples.size(), 2.0)};
+  rec.channels[1] = {
+      "speed", "rotation_speed", "rev/s", std::vector<double>(rec.channels[0].samples.size(), 2.0)};
   const auto reduced = reduce_recording(rec, settings_for(c));
   ASSERT_FALSE(reduced.decays.empty());
   for (const auto& d : reduced.decays) EXPECT_DOUBLE_EQ(d.rotation_speed_rev_s, 2.0);
@@ -143,7 +150,9 @@ TEST(Reduction, NoisyTachoAtStandstillGivesZeroSpeedAndTheDecays) {
     reduce_recording(rec, settings_for(c));
     FAIL();
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("standstill.h5: the tacho channel holds no pulses"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("standstill.h5: the tacho channel holds no pulses"),
+              std::string::npos)
+        << e.what();
   }
 }
 
@@ -160,7 +169,8 @@ TEST(Reduction, ReleaseIsLocatedWithinATenthOfAPeriod) {
     for (const auto& d : reduced.decays) {
       if (!d.accepted) continue;
       const double period = 1.0 / d.analysis.natural_frequency_hz;
-      const double release = first + std::round((d.analysis.start_time_s - first) / interval) * interval;
+      const double release =
+          first + std::round((d.analysis.start_time_s - first) / interval) * interval;
       EXPECT_NEAR(d.analysis.start_time_s, release, 0.1 * period) << name;
       ++checked;
     }
@@ -186,7 +196,8 @@ TEST(Reduction, AbsurdValuesAreRefusedWithTheRecordingsName) {
   Recording huge = good;
   huge.source = "huge.h5";
   for (double& v : huge.channels[0].samples) v *= 1e160;
-  EXPECT_NE(message(huge).find("huge.h5: channel 'strain' reaches"), std::string::npos) << message(huge);
+  EXPECT_NE(message(huge).find("huge.h5: channel 'strain' reaches"), std::string::npos)
+      << message(huge);
   for (double radius : {-0.45, std::nan("")}) {
     Recording r = good;
     r.source = "radius.h5";
@@ -198,12 +209,15 @@ TEST(Reduction, AbsurdValuesAreRefusedWithTheRecordingsName) {
   Recording slow = good;
   slow.source = "slow.h5";
   slow.sample_rate_hz = 20.0;
-  EXPECT_NE(message(slow).find("slow.h5: sample rate 20 Hz is too low for the beam's first mode"), std::string::npos)
+  EXPECT_NE(message(slow).find("slow.h5: sample rate 20 Hz is too low for the beam's first mode"),
+            std::string::npos)
       << message(slow);
   Recording d = good;
   d.source = "diameter.h5";
   d.metadata["ball_diameter_m"] = -0.002;
-  EXPECT_NE(message(d).find("diameter.h5: metadata ball_diameter_m = -0.002 m must be >= 0"), std::string::npos) << message(d);
+  EXPECT_NE(message(d).find("diameter.h5: metadata ball_diameter_m = -0.002 m must be >= 0"),
+            std::string::npos)
+      << message(d);
 }
 
 TEST(Reduction, WrongUnitsAndMissingChannelsAreClearErrors) {
@@ -216,14 +230,18 @@ TEST(Reduction, WrongUnitsAndMissingChannelsAreClearErrors) {
     reduce_recording(rec, settings_for(c));
     FAIL();
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("units.h5: channel 'strain' has unit 'mV'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("units.h5: channel 'strain' has unit 'mV'"),
+              std::string::npos)
+        << e.what();
   }
   rec.channels.erase(rec.channels.begin());
   try {
     reduce_recording(rec, settings_for(c));
     FAIL();
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("units.h5: no channel 'strain' (channels: tacho)"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("units.h5: no channel 'strain' (channels: tacho)"),
+              std::string::npos)
+        << e.what();
   }
 }
 

@@ -13,7 +13,9 @@
 namespace damprig::rig {
 namespace {
 
-double truth(const Recording& r, const std::string& key) { return std::get<double>(r.truth.at(key)); }
+double truth(const Recording& r, const std::string& key) {
+  return std::get<double>(r.truth.at(key));
+}
 
 const VirtualCampaign::Run& run_of(const VirtualCampaign& c, const std::string& name) {
   for (const auto& r : c.runs) {
@@ -37,7 +39,8 @@ TEST(Segmentation, FindsEachReleaseOfAVirtualRecording) {
     // The zero-phase band-pass spreads the release backwards by ~1/f_low, and the segment starts a
     // period before the threshold: within 0.5 s before the release (the decay analysis then finds
     // the release itself).
-    const double first = static_cast<double>(accepted[static_cast<std::size_t>(i)].first) / rec.sample_rate_hz;
+    const double first =
+        static_cast<double>(accepted[static_cast<std::size_t>(i)].first) / rec.sample_rate_hz;
     EXPECT_GT(first, release - 0.5);
     EXPECT_LT(first, release + 0.05);
   }
@@ -71,14 +74,18 @@ TEST(Segmentation, DecaysCutByTheRecordsEdgesAreMarked) {
   std::vector<double> x(30000, 0.0);
   for (std::size_t k = 0; k < x.size(); ++k) {
     const double t = static_cast<double>(k) / fs;
-    if (t < 1.5) x[k] = std::exp(-0.5 * (t + 0.5)) * std::cos(2.0 * std::numbers::pi * f * t);  // running at t = 0
-    if (t >= 3.0) x[k] = std::exp(-0.2 * (t - 3.0)) * std::cos(2.0 * std::numbers::pi * f * (t - 3.0));
+    if (t < 1.5)
+      x[k] = std::exp(-0.5 * (t + 0.5)) *
+             std::cos(2.0 * std::numbers::pi * f * t);  // running at t = 0
+    if (t >= 3.0)
+      x[k] = std::exp(-0.2 * (t - 3.0)) * std::cos(2.0 * std::numbers::pi * f * (t - 3.0));
   }
   testing::add_white_noise(x, 1e-4, 3);
   const auto segments = segment_decays(x, fs, {f, 8.0, 8.0});
   ASSERT_EQ(segments.size(), 2u);
   EXPECT_FALSE(segments[0].accepted);
-  EXPECT_NE(segments[0].reason.find("partial: vibrating when the recording starts"), std::string::npos);
+  EXPECT_NE(segments[0].reason.find("partial: vibrating when the recording starts"),
+            std::string::npos);
   EXPECT_TRUE(segments[1].accepted);
   EXPECT_NE(segments[1].reason.find("truncated"), std::string::npos);
   EXPECT_EQ(segments[1].last, x.size() - 1);

@@ -8,7 +8,8 @@
 namespace damprig::rig {
 namespace {
 
-std::pair<std::vector<double>, std::vector<double>> split(const std::vector<std::pair<double, double>>& rows) {
+std::pair<std::vector<double>, std::vector<double>> split(
+    const std::vector<std::pair<double, double>>& rows) {
   std::vector<double> y, v;
   for (const auto& [a, b] : rows) {
     y.push_back(a);
@@ -29,21 +30,22 @@ TEST(StaticCalibration, RecoversTheTrueGainWithinItsStandardError) {
 }
 
 // The same points in units far from one: displacements times 1e300 or voltages times 1e-300 (and
-// the reverse) give the gain and offset scaled accordingly, within the same standard errors, and the
-// same R^2 and hysteresis (before the fit worked at unit scale they came out NaN); a gain beyond the
-// range of a double is refused. A rig whose tip
-// never moved has no gain, and is refused.
+// the reverse) give the gain and offset scaled accordingly, within the same standard errors, and
+// the same R^2 and hysteresis (before the fit worked at unit scale they came out NaN); a gain
+// beyond the range of a double is refused. A rig whose tip never moved has no gain, and is refused.
 TEST(StaticCalibration, TheColumnsUnitsChangeNoResult) {
   const auto [y, v] = split(synthesize_static_calibration(2.5e-3, 0.08, 5e-3, 10, 0.01, 3e-4, 7));
   const StaticCalibration reference = fit_static_calibration(y, v, "test");
-  for (const auto& [y_unit, v_unit] : {std::pair{1e300, 1.0}, std::pair{1.0, 1e-300}, std::pair{1e-150, 1e150}}) {
+  for (const auto& [y_unit, v_unit] :
+       {std::pair{1e300, 1.0}, std::pair{1.0, 1e-300}, std::pair{1e-150, 1e150}}) {
     SCOPED_TRACE(y_unit);
     std::vector<double> ys = y, vs = v;
     for (double& x : ys) x *= y_unit;
     for (double& x : vs) x *= v_unit;
     const StaticCalibration c = fit_static_calibration(ys, vs, "test");
     const double gain_unit = y_unit / v_unit;
-    EXPECT_NEAR(c.gain_m_per_v / gain_unit, 2.5e-3, 4.0 * c.gain_standard_error_m_per_v / gain_unit);
+    EXPECT_NEAR(
+        c.gain_m_per_v / gain_unit, 2.5e-3, 4.0 * c.gain_standard_error_m_per_v / gain_unit);
     EXPECT_NEAR(c.gain_m_per_v / gain_unit, reference.gain_m_per_v, 1e-12 * reference.gain_m_per_v);
     EXPECT_NEAR(c.offset_m / y_unit, reference.offset_m, 1e-9 * std::abs(reference.offset_m));
     EXPECT_NEAR(c.r_squared, reference.r_squared, 1e-12);
@@ -59,7 +61,9 @@ TEST(StaticCalibration, TheColumnsUnitsChangeNoResult) {
     fit_static_calibration(still, v, "still.csv");
     ADD_FAILURE() << "a tip that never moved was calibrated";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("still.csv: the tip displacement does not change"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("still.csv: the tip displacement does not change"),
+              std::string::npos)
+        << e.what();
   }
 }
 

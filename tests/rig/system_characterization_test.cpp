@@ -45,7 +45,9 @@ TEST(SystemCharacterization, SouthwellLawIsRecoveredFromExactPoints) {
     EXPECT_DOUBLE_EQ(p.damping_ratio, 0.004);
     const double omega = 2.0 * std::numbers::pi * p.natural_frequency_hz;
     EXPECT_DOUBLE_EQ(p.equivalent_mass_kg, beam.at(p.rotation_speed_rev_s).modal_mass_kg);
-    EXPECT_NEAR(p.equivalent_stiffness_n_m, p.equivalent_mass_kg * omega * omega, 1e-12 * p.equivalent_stiffness_n_m);
+    EXPECT_NEAR(p.equivalent_stiffness_n_m,
+                p.equivalent_mass_kg * omega * omega,
+                1e-12 * p.equivalent_stiffness_n_m);
     EXPECT_NEAR(p.equivalent_damping_n_s_m, 2.0 * 0.004 * p.equivalent_mass_kg * omega, 1e-15);
   }
 }
@@ -53,7 +55,8 @@ TEST(SystemCharacterization, SouthwellLawIsRecoveredFromExactPoints) {
 TEST(SystemCharacterization, FewerThanThreeSpeedsSayWhy) {
   const BeamModel beam(sample_campaign(1).beam);
   const auto system = characterize_system({empty_runs({0.0, 2.0}, 6.8, 1.36)}, beam);
-  EXPECT_NE(system.status.find("fewer than three rotation speeds"), std::string::npos) << system.status;
+  EXPECT_NE(system.status.find("fewer than three rotation speeds"), std::string::npos)
+      << system.status;
 }
 
 }  // namespace

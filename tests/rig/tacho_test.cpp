@@ -32,8 +32,14 @@ TEST(Tacho, CleanPulseTrainGivesItsSpeed) {
 TEST(Tacho, MissingAndDoubledPulsesAreRepaired) {
   auto x = pulse_train(2.0, 5000.0, 10.0);
   // Drop the pulse near t = 5.0 s and add a glitch pulse near t = 7.2 s.
-  for (std::size_t k = static_cast<std::size_t>(4.9 * 5000); k < static_cast<std::size_t>(5.3 * 5000); ++k) x[k] = 0.0;
-  for (std::size_t k = static_cast<std::size_t>(7.2 * 5000); k < static_cast<std::size_t>(7.2 * 5000) + 20; ++k) x[k] = 5.0;
+  for (std::size_t k = static_cast<std::size_t>(4.9 * 5000);
+       k < static_cast<std::size_t>(5.3 * 5000);
+       ++k)
+    x[k] = 0.0;
+  for (std::size_t k = static_cast<std::size_t>(7.2 * 5000);
+       k < static_cast<std::size_t>(7.2 * 5000) + 20;
+       ++k)
+    x[k] = 5.0;
   const TachoPulses p = tacho_pulses(x, 5000.0, "test");
   EXPECT_EQ(p.missing, 1);
   EXPECT_EQ(p.doubled, 1);
@@ -49,7 +55,8 @@ TEST(Tacho, FlatOrNoisyChannelIsAStandstill) {
   EXPECT_EQ(rotation_speed_rev_s(a, 0.0, 2.0), 0.0);
   std::vector<double> noisy(50000);
   std::uint64_t state = 7;
-  for (double& v : noisy) {  // uniform noise of 0.02 V about 0.3 V, by a linear congruential generator
+  for (double& v :
+       noisy) {  // uniform noise of 0.02 V about 0.3 V, by a linear congruential generator
     state = state * 6364136223846793005ULL + 1442695040888963407ULL;
     v = 0.3 + 0.02 * (static_cast<double>(state >> 11) / 9007199254740992.0 - 0.5);
   }
@@ -70,7 +77,9 @@ TEST(Tacho, OnePulseIsAClearError) {
     tacho_pulses(x, 5000.0, "run.h5 (channel 'tacho')");
     FAIL();
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("run.h5 (channel 'tacho'): the tacho channel has 1 pulse(s)"), std::string::npos)
+    EXPECT_NE(
+        std::string(e.what()).find("run.h5 (channel 'tacho'): the tacho channel has 1 pulse(s)"),
+        std::string::npos)
         << e.what();
   }
 }

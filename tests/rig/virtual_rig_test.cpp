@@ -21,9 +21,11 @@ TEST(VirtualRig, SameSeedSameRecordingOtherSeedOtherNoise) {
   const auto a = sample_campaign(5), b = sample_campaign(5), c = sample_campaign(6);
   const auto& run = run_of(a, "B-2mm_02.00");
   const auto ra = synthesize_recording(a.beam, run.pd, run.test);
-  const auto rb = synthesize_recording(b.beam, run_of(b, "B-2mm_02.00").pd, run_of(b, "B-2mm_02.00").test);
+  const auto rb =
+      synthesize_recording(b.beam, run_of(b, "B-2mm_02.00").pd, run_of(b, "B-2mm_02.00").test);
   EXPECT_EQ(ra.channel("strain").samples, rb.channel("strain").samples);
-  const auto rc = synthesize_recording(c.beam, run_of(c, "B-2mm_02.00").pd, run_of(c, "B-2mm_02.00").test);
+  const auto rc =
+      synthesize_recording(c.beam, run_of(c, "B-2mm_02.00").pd, run_of(c, "B-2mm_02.00").test);
   EXPECT_NE(ra.channel("strain").samples, rc.channel("strain").samples);
 }
 
@@ -33,8 +35,10 @@ TEST(VirtualRig, TachoCountsOnePulsePerRevolution) {
   const auto rec = synthesize_recording(c.beam, run.pd, run.test);
   const auto& tacho = rec.channel("tacho").samples;
   int rising = 0;
-  for (std::size_t k = 1; k < tacho.size(); ++k) rising += (tacho[k - 1] < 2.5 && tacho[k] >= 2.5) ? 1 : 0;
-  const double revolutions = run.test.rotation_speed_rev_s * static_cast<double>(tacho.size()) / rec.sample_rate_hz;
+  for (std::size_t k = 1; k < tacho.size(); ++k)
+    rising += (tacho[k - 1] < 2.5 && tacho[k] >= 2.5) ? 1 : 0;
+  const double revolutions =
+      run.test.rotation_speed_rev_s * static_cast<double>(tacho.size()) / rec.sample_rate_hz;
   EXPECT_NEAR(rising, revolutions, 1.0);
 }
 
@@ -51,8 +55,8 @@ TEST(VirtualRig, StaticCalibrationPointsLieOnTheGainLine) {
 }
 
 // A given tip displacement through the instruments: without noise and lines the bridge reads
-// (ratio x + sag) / K + V0 sample by sample (the beam model's ratio and sag at the speed, checked in
-// beam_model_test); the noise has the stated deviation; the tacho pulses once per revolution.
+// (ratio x + sag) / K + V0 sample by sample (the beam model's ratio and sag at the speed, checked
+// in beam_model_test); the noise has the stated deviation; the tacho pulses once per revolution.
 TEST(VirtualRig, InstrumentsReadAGivenTipDisplacementThroughTheBridge) {
   const auto c = sample_campaign(1);
   VirtualTest test;
@@ -61,20 +65,23 @@ TEST(VirtualRig, InstrumentsReadAGivenTipDisplacementThroughTheBridge) {
   test.twice_per_rev_m = 0.0;
   test.strain_noise_v = 0.0;
   std::vector<double> tip(20000);
-  for (std::size_t k = 0; k < tip.size(); ++k) tip[k] = 3e-3 * std::sin(0.01 * static_cast<double>(k));
+  for (std::size_t k = 0; k < tip.size(); ++k)
+    tip[k] = 3e-3 * std::sin(0.01 * static_cast<double>(k));
   const auto channels = instrument_tip_displacement(c.beam, tip, test);
   ASSERT_EQ(channels.size(), 2u);
   ASSERT_EQ(channels[0].name, "strain");
   ASSERT_EQ(channels[0].unit, "V");
   const BeamState state = BeamModel(c.beam).at(1.5);
   for (std::size_t k = 0; k < tip.size(); k += 97) {
-    const double expected = (state.strain_to_tip_ratio * tip[k] + state.static_tip_offset_m) / test.calibration_gain_m_per_v +
+    const double expected = (state.strain_to_tip_ratio * tip[k] + state.static_tip_offset_m) /
+                                test.calibration_gain_m_per_v +
                             test.bridge_offset_v;
     EXPECT_NEAR(channels[0].samples[k], expected, 1e-12);
   }
   int rising = 0;
   const auto& tacho = channels[1].samples;
-  for (std::size_t k = 1; k < tacho.size(); ++k) rising += (tacho[k - 1] < 2.5 && tacho[k] >= 2.5) ? 1 : 0;
+  for (std::size_t k = 1; k < tacho.size(); ++k)
+    rising += (tacho[k - 1] < 2.5 && tacho[k] >= 2.5) ? 1 : 0;
   EXPECT_NEAR(rising, 1.5 * static_cast<double>(tip.size()) / test.sample_rate_hz, 1.0);
 
   test.rotation_speed_rev_s = 0.0;

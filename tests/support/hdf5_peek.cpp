@@ -6,7 +6,9 @@
 
 namespace damprig::testing {
 
-std::vector<double> read_dataset(const std::filesystem::path& file, const std::string& name, std::vector<hsize_t>& shape) {
+std::vector<double> read_dataset(const std::filesystem::path& file,
+                                 const std::string& name,
+                                 std::vector<hsize_t>& shape) {
   const hid_t f = H5Fopen(file.string().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   EXPECT_GE(f, 0) << file;
   const hid_t d = H5Dopen2(f, name.c_str(), H5P_DEFAULT);
@@ -24,7 +26,9 @@ std::vector<double> read_dataset(const std::filesystem::path& file, const std::s
   return values;
 }
 
-double read_number_attribute(const std::filesystem::path& file, const std::string& object, const std::string& name) {
+double read_number_attribute(const std::filesystem::path& file,
+                             const std::string& object,
+                             const std::string& name) {
   double v = std::nan("");
   const hid_t f = H5Fopen(file.string().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   EXPECT_GE(f, 0) << file;

@@ -11,9 +11,14 @@
 namespace damprig::testing {
 
 // A dataset as doubles, row-major, and its shape; an unreadable file or dataset fails the test.
-std::vector<double> read_dataset(const std::filesystem::path& file, const std::string& name, std::vector<hsize_t>& shape);
+std::vector<double> read_dataset(const std::filesystem::path& file,
+                                 const std::string& name,
+                                 std::vector<hsize_t>& shape);
 
-// A numeric attribute of the object at `object` ("/metadata"); NaN (and a failed test) when missing.
-double read_number_attribute(const std::filesystem::path& file, const std::string& object, const std::string& name);
+// A numeric attribute of the object at `object` ("/metadata"); NaN (and a failed test) when
+// missing.
+double read_number_attribute(const std::filesystem::path& file,
+                             const std::string& object,
+                             const std::string& name);
 
 }  // namespace damprig::testing

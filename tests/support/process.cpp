@@ -76,6 +76,8 @@ std::filesystem::path scratch_path(const std::string& folder, const std::string&
   return dir / name;
 }
 
-std::string data_path(const std::string& relative) { return std::string(DAMPRIG_DATA_DIR) + "/" + relative; }
+std::string data_path(const std::string& relative) {
+  return std::string(DAMPRIG_DATA_DIR) + "/" + relative;
+}
 
 }  // namespace damprig::testing

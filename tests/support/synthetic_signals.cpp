@@ -12,8 +12,8 @@ std::vector<double> time_base(double sample_rate_hz, std::size_t n) {
   return t;
 }
 
-std::vector<double> tone(double sample_rate_hz, std::size_t n, double frequency_hz, double amplitude,
-                         double phase_rad) {
+std::vector<double> tone(
+    double sample_rate_hz, std::size_t n, double frequency_hz, double amplitude, double phase_rad) {
   std::vector<double> x(n);
   for (std::size_t k = 0; k < n; ++k) {
     const double t = static_cast<double>(k) / sample_rate_hz;
@@ -22,8 +22,11 @@ std::vector<double> tone(double sample_rate_hz, std::size_t n, double frequency_
   return x;
 }
 
-std::vector<double> sdof_release(double sample_rate_hz, std::size_t n, double natural_frequency_hz,
-                                 double damping_ratio, double x0) {
+std::vector<double> sdof_release(double sample_rate_hz,
+                                 std::size_t n,
+                                 double natural_frequency_hz,
+                                 double damping_ratio,
+                                 double x0) {
   const double wn = 2.0 * std::numbers::pi * natural_frequency_hz;
   const double wd = wn * std::sqrt(1.0 - damping_ratio * damping_ratio);
   const double sigma = damping_ratio * wn;
@@ -35,7 +38,10 @@ std::vector<double> sdof_release(double sample_rate_hz, std::size_t n, double na
   return x;
 }
 
-std::vector<double> integrate_oscillator(double sample_rate_hz, std::size_t n, double x0, double v0,
+std::vector<double> integrate_oscillator(double sample_rate_hz,
+                                         std::size_t n,
+                                         double x0,
+                                         double v0,
                                          const std::function<double(double, double)>& acceleration,
                                          int substeps) {
   std::vector<double> out(n);
@@ -45,8 +51,10 @@ std::vector<double> integrate_oscillator(double sample_rate_hz, std::size_t n, d
     out[k] = x;
     for (int s = 0; s < substeps; ++s) {
       const double k1x = v, k1v = acceleration(x, v);
-      const double k2x = v + 0.5 * h * k1v, k2v = acceleration(x + 0.5 * h * k1x, v + 0.5 * h * k1v);
-      const double k3x = v + 0.5 * h * k2v, k3v = acceleration(x + 0.5 * h * k2x, v + 0.5 * h * k2v);
+      const double k2x = v + 0.5 * h * k1v,
+                   k2v = acceleration(x + 0.5 * h * k1x, v + 0.5 * h * k1v);
+      const double k3x = v + 0.5 * h * k2v,
+                   k3v = acceleration(x + 0.5 * h * k2x, v + 0.5 * h * k2v);
       const double k4x = v + h * k3v, k4v = acceleration(x + h * k3x, v + h * k3v);
       x += h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
       v += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
@@ -90,7 +98,8 @@ KnownDecay known_decay(const KnownDecaySetup& s) {
   return d;
 }
 
-KnownDecaySetup high_damping_zone_setup(double high, double low, double a_t, double w, double shift) {
+KnownDecaySetup high_damping_zone_setup(
+    double high, double low, double a_t, double w, double shift) {
   KnownDecaySetup s;
   const auto logistic = [a_t, w](double a) { return 1.0 / (1.0 + std::exp(-(a - a_t) / w)); };
   s.viscous_damping_ratio = [=](double a) { return low + (high - low) * logistic(a); };

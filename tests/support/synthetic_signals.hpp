@@ -12,16 +12,25 @@ namespace damprig::testing {
 std::vector<double> time_base(double sample_rate_hz, std::size_t n);
 
 // A cos(2 pi f t + phase).
-std::vector<double> tone(double sample_rate_hz, std::size_t n, double frequency_hz, double amplitude,
+std::vector<double> tone(double sample_rate_hz,
+                         std::size_t n,
+                         double frequency_hz,
+                         double amplitude,
                          double phase_rad = 0.0);
 
 // Free response of a linear SDOF released from x0 at rest:
 //   x = x0 e^{-zeta wn t} (cos wd t + zeta wn / wd sin wd t).
-std::vector<double> sdof_release(double sample_rate_hz, std::size_t n, double natural_frequency_hz,
-                                 double damping_ratio, double x0);
+std::vector<double> sdof_release(double sample_rate_hz,
+                                 std::size_t n,
+                                 double natural_frequency_hz,
+                                 double damping_ratio,
+                                 double x0);
 
 // x'' = acceleration(x, x') from (x0, v0), RK4 with `substeps` steps per sample.
-std::vector<double> integrate_oscillator(double sample_rate_hz, std::size_t n, double x0, double v0,
+std::vector<double> integrate_oscillator(double sample_rate_hz,
+                                         std::size_t n,
+                                         double x0,
+                                         double v0,
                                          const std::function<double(double, double)>& acceleration,
                                          int substeps = 8);
 
@@ -38,7 +47,7 @@ struct KnownDecay {
   double release_time_s = 0.0;
   std::function<double(double)> damping_ratio;         // of the envelope A [-]
   std::function<double(double)> natural_frequency_hz;  // of the envelope A [Hz]
-  double stick_amplitude = 0.0;                        // Coulomb: below about this A the mass sticks
+  double stick_amplitude = 0.0;  // Coulomb: below about this A the mass sticks
 };
 
 struct KnownDecaySetup {
@@ -58,8 +67,11 @@ KnownDecay known_decay(const KnownDecaySetup& setup);
 
 // The particle-damper shape: zeta falls from `high` to `low` through a logistic transition at
 // amplitude a_t of width w, and f_n is lower by `shift` (relative) above the transition.
-KnownDecaySetup high_damping_zone_setup(double high = 0.04, double low = 0.006, double a_t = 0.45,
-                                        double w = 0.05, double shift = 0.03);
+KnownDecaySetup high_damping_zone_setup(double high = 0.04,
+                                        double low = 0.006,
+                                        double a_t = 0.45,
+                                        double w = 0.05,
+                                        double shift = 0.03);
 
 // Relative difference |a - b| / |b|.
 double relative_error(double a, double b);

@@ -36,7 +36,8 @@ TEST(CliVersion, NamesTheCommitTheBinaryWasBuiltFrom) {
   ProcessResult head, changes;
   try {
     head = run_program({"git", "-C", source.string(), "rev-parse", "HEAD"});
-    changes = run_program({"git", "-C", source.string(), "status", "--porcelain", "--untracked-files=no"});
+    changes = run_program(
+        {"git", "-C", source.string(), "status", "--porcelain", "--untracked-files=no"});
   } catch (const std::runtime_error&) {
     GTEST_SKIP() << "git is not installed";
   }
@@ -51,8 +52,8 @@ TEST(CliVersion, NamesTheCommitTheBinaryWasBuiltFrom) {
 
 TEST(CliDecay, ReleaseRecordGivesTheTrueDampingAndFrequency) {
   const auto t = truth()["release_15hz.csv"];
-  const auto result = run_damprig({"decay", data_path("decays/release_15hz.csv"), "--rotation-speed-rev-s",
-                                   "5", "--json"});
+  const auto result = run_damprig(
+      {"decay", data_path("decays/release_15hz.csv"), "--rotation-speed-rev-s", "5", "--json"});
   ASSERT_EQ(result.exit_code, 0) << result.err;
   const auto j = nlohmann::json::parse(result.out);
   EXPECT_EQ(j["status"], "ok");
@@ -72,7 +73,8 @@ TEST(CliDecay, CurvesFollowTheAmplitudeDependentDampingLaw) {
   const auto t = truth()["amplitude_dependent.csv"];
   const auto curves = scratch("curves.csv");
   fs::remove(curves);
-  const auto result = run_damprig({"decay", data_path("decays/amplitude_dependent.csv"), "--curves", curves.string()});
+  const auto result = run_damprig(
+      {"decay", data_path("decays/amplitude_dependent.csv"), "--curves", curves.string()});
   ASSERT_TRUE(result.exit_code == 0 || result.exit_code == 3) << result.err;
   ASSERT_TRUE(fs::exists(curves)) << result.out;
   std::istringstream lines(read_text(curves));
@@ -91,8 +93,9 @@ TEST(CliDecay, CurvesFollowTheAmplitudeDependentDampingLaw) {
     EXPECT_GT(time, previous_t);
     previous_t = time;
     ++rows;
-    // Where the friction takes less than 5 % of the amplitude per cycle (A > 4 F/k / 0.05 = 3.2e-4),
-    // the equivalent-linear law holds; below, a cycle's average of 1/A is no longer 1/(its mean A).
+    // Where the friction takes less than 5 % of the amplitude per cycle (A > 4 F/k / 0.05
+    // = 3.2e-4), the equivalent-linear law holds; below, a cycle's average of 1/A is no longer
+    // 1/(its mean A).
     if (a > 3.2e-4 && a < 1.5e-3) {
       const double expected = zeta_v + 2.0 * f_over_k / (3.14159265358979 * a);
       EXPECT_NEAR(zeta, expected, 0.05 * expected) << "A = " << a;
@@ -111,7 +114,8 @@ TEST(CliDecay, HumanSummaryByDefault) {
 
 TEST(CliHilbert, WritesTheDocumentedColumns) {
   const auto out = scratch("hilbert.csv");
-  const auto result = run_damprig({"hilbert", data_path("decays/two_modes.csv"), "-o", out.string()});
+  const auto result =
+      run_damprig({"hilbert", data_path("decays/two_modes.csv"), "-o", out.string()});
   ASSERT_EQ(result.exit_code, 0) << result.err;
   const auto text = read_text(out);
   EXPECT_NE(text.find("\nt,x,hilbert,amplitude,phase_rad,frequency_hz\n"), std::string::npos);
@@ -123,21 +127,25 @@ TEST(CliHilbert, WritesTheDocumentedColumns) {
 }
 
 TEST(CliHvd, JsonListsTheTwoModesLargestFirst) {
-  const auto result = run_damprig({"hvd", data_path("decays/two_modes.csv"), "--components", "2", "--json"});
+  const auto result =
+      run_damprig({"hvd", data_path("decays/two_modes.csv"), "--components", "2", "--json"});
   ASSERT_EQ(result.exit_code, 0) << result.err;
   const auto j = nlohmann::json::parse(result.out);
   ASSERT_EQ(j["components"].size(), 2u);
   EXPECT_NEAR(j["components"][0]["mean_frequency_hz"].get<double>(), 10.0, 0.05);
   EXPECT_NEAR(j["components"][1]["mean_frequency_hz"].get<double>(), 23.0, 0.12);
-  EXPECT_GT(j["components"][0]["energy_fraction"].get<double>(), j["components"][1]["energy_fraction"].get<double>());
+  EXPECT_GT(j["components"][0]["energy_fraction"].get<double>(),
+            j["components"][1]["energy_fraction"].get<double>());
 }
 
 TEST(CliHvd, CsvHasResidualAndComponentColumns) {
   const auto out = scratch("hvd.csv");
-  const auto result = run_damprig({"hvd", data_path("decays/two_modes.csv"), "--components", "2", "-o", out.string()});
+  const auto result = run_damprig(
+      {"hvd", data_path("decays/two_modes.csv"), "--components", "2", "-o", out.string()});
   ASSERT_EQ(result.exit_code, 0) << result.err;
-  EXPECT_NE(read_text(out).find("\nt,residual,c1,amplitude1,frequency_hz1,c2,amplitude2,frequency_hz2\n"),
-            std::string::npos);
+  EXPECT_NE(
+      read_text(out).find("\nt,residual,c1,amplitude1,frequency_hz1,c2,amplitude2,frequency_hz2\n"),
+      std::string::npos);
 }
 
 struct BadInput {
@@ -151,7 +159,9 @@ TEST(CliBadInput, ExitsTwoWithTheFileAndTheProblem) {
   const auto table = [](const std::string& row5) {
     std::string text = "t,x\n";
     for (int k = 0; k < 40; ++k) {
-      text += (k == 5 && !row5.empty()) ? row5 : std::to_string(k * 0.001) + "," + std::to_string(std::sin(k));
+      text += (k == 5 && !row5.empty())
+                  ? row5
+                  : std::to_string(k * 0.001) + "," + std::to_string(std::sin(k));
       text += "\n";
     }
     return text;
@@ -181,9 +191,11 @@ TEST(CliBadInput, ExitsTwoWithTheFileAndTheProblem) {
   const auto missing_column = run_damprig({"decay", path.string(), "--column", "strain"});
   EXPECT_EQ(missing_column.exit_code, 2);
   EXPECT_NE(missing_column.err.find("no column 'strain'"), std::string::npos);
-  const auto missing_file = run_damprig({"hvd", scratch("absent.csv").string(), "--components", "1"});
+  const auto missing_file =
+      run_damprig({"hvd", scratch("absent.csv").string(), "--components", "1"});
   EXPECT_EQ(missing_file.exit_code, 2);
-  EXPECT_NE(missing_file.err.find("absent.csv: cannot open the file (no such file)"), std::string::npos);
+  EXPECT_NE(missing_file.err.find("absent.csv: cannot open the file (no such file)"),
+            std::string::npos);
 }
 
 // A folder given where a file is expected (say `reduce data/campaign` for its campaign.toml): a
@@ -206,7 +218,8 @@ TEST(CliBadInput, AFolderWhereAFileIsExpectedIsNamedAsAFolder) {
            {"dem", "fit", f, "-o", out}}) {
     const auto result = run_damprig(args);
     EXPECT_EQ(result.exit_code, 2) << args[0] << " " << args[1] << ": " << result.err;
-    EXPECT_NE(result.err.find(f + ": is a folder, not a file"), std::string::npos) << args[0] << ": " << result.err;
+    EXPECT_NE(result.err.find(f + ": is a folder, not a file"), std::string::npos)
+        << args[0] << ": " << result.err;
   }
   EXPECT_FALSE(fs::exists(out));
 }
@@ -221,8 +234,11 @@ TEST(CliBadInput, NoOutputFileIsLeftWhenTheInputIsBad) {
 
 TEST(CliUsage, BadUsageExitsOne) {
   EXPECT_EQ(run_damprig({}).exit_code, 1);
-  EXPECT_EQ(run_damprig({"hvd", data_path("decays/two_modes.csv")}).exit_code, 1);  // --components missing
-  EXPECT_EQ(run_damprig({"decay", data_path("decays/two_modes.csv"), "--noise-floor-factor", "-3"}).exit_code, 1);
+  EXPECT_EQ(run_damprig({"hvd", data_path("decays/two_modes.csv")}).exit_code,
+            1);  // --components missing
+  EXPECT_EQ(run_damprig({"decay", data_path("decays/two_modes.csv"), "--noise-floor-factor", "-3"})
+                .exit_code,
+            1);
   EXPECT_EQ(run_damprig({"decay", "--help"}).exit_code, 0);
 }
 
@@ -237,13 +253,19 @@ TEST(CliUsage, NumberOptionsMustBeFiniteAndInRangeAndSaySo) {
     std::string expected;
   };
   const std::vector<Case> cases{
-      {{"decay", signal, "--rotation-speed-rev-s", "nan"}, "'nan' must be a finite number at least 0 rev/s"},
-      {{"decay", signal, "--rotation-speed-rev-s", "-2"}, "'-2' must be a finite number at least 0 rev/s"},
-      {{"decay", signal, "--window-cycles", "nan"}, "'nan' must be a finite number from 0.5 to 10 periods"},
-      {{"decay", signal, "--max-frequency-hz", "inf"}, "'inf' must be a finite number at least 0 Hz"},
+      {{"decay", signal, "--rotation-speed-rev-s", "nan"},
+       "'nan' must be a finite number at least 0 rev/s"},
+      {{"decay", signal, "--rotation-speed-rev-s", "-2"},
+       "'-2' must be a finite number at least 0 rev/s"},
+      {{"decay", signal, "--window-cycles", "nan"},
+       "'nan' must be a finite number from 0.5 to 10 periods"},
+      {{"decay", signal, "--max-frequency-hz", "inf"},
+       "'inf' must be a finite number at least 0 Hz"},
       {{"decay", signal, "--sample-rate-hz", "0"}, "'0' must be a finite number above 0 Hz"},
-      {{"hvd", signal, "--components", "1", "--cutoff-hz", "-5"}, "'-5' must be a finite number above 0 Hz"},
-      {{"beam", beam, "--rotation-speed-rev-s", "nan"}, "'nan' must be a finite number at least 0 rev/s"},
+      {{"hvd", signal, "--components", "1", "--cutoff-hz", "-5"},
+       "'-5' must be a finite number above 0 Hz"},
+      {{"beam", beam, "--rotation-speed-rev-s", "nan"},
+       "'nan' must be a finite number at least 0 rev/s"},
       {{"beam", beam, "--rotation-speed-rev-s", "fast"}, "'fast' is not a number"},
   };
   for (const Case& c : cases) {
@@ -255,7 +277,10 @@ TEST(CliUsage, NumberOptionsMustBeFiniteAndInRangeAndSaySo) {
   // A cut-off the file's sample rate cannot hold (0.45 fs at most) names the file and the rate.
   const auto high = run_damprig({"hvd", signal, "--components", "1", "--cutoff-hz", "1e9"});
   EXPECT_EQ(high.exit_code, 2) << high.err;
-  EXPECT_NE(high.err.find("two_modes.csv: --cutoff-hz 1000000000 Hz lies above 0.45 of the file's sample rate"), std::string::npos)
+  EXPECT_NE(
+      high.err.find(
+          "two_modes.csv: --cutoff-hz 1000000000 Hz lies above 0.45 of the file's sample rate"),
+      std::string::npos)
       << high.err;
   // In range, a leading '+' included, the analysis runs.
   EXPECT_EQ(run_damprig({"beam", beam, "--rotation-speed-rev-s", "+2"}).exit_code, 0);
@@ -267,7 +292,8 @@ TEST(CliDecay, NoDecayExitsThree) {
   add_white_noise(noise, 1.0, 8);
   std::ofstream out(path);
   out << "t,x\n";
-  for (std::size_t k = 0; k < noise.size(); ++k) out << static_cast<double>(k) * 0.001 << "," << noise[k] << "\n";
+  for (std::size_t k = 0; k < noise.size(); ++k)
+    out << static_cast<double>(k) * 0.001 << "," << noise[k] << "\n";
   out.close();
   const auto result = run_damprig({"decay", path.string(), "--json"});
   EXPECT_EQ(result.exit_code, 3);
@@ -280,10 +306,20 @@ TEST(CliDecay, TwoModesGiveTheDominantOneOrTheOneInTheBand) {
   const auto t = truth()["two_modes.csv"];
   auto r = run_damprig({"decay", data_path("decays/two_modes.csv"), "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NEAR(nlohmann::json::parse(r.out)["natural_frequency_hz"].get<double>(), t["modes_hz"][0].get<double>(), 0.01);
-  r = run_damprig({"decay", data_path("decays/two_modes.csv"), "--json", "--min-frequency-hz", "15", "--max-frequency-hz", "40"});
+  EXPECT_NEAR(nlohmann::json::parse(r.out)["natural_frequency_hz"].get<double>(),
+              t["modes_hz"][0].get<double>(),
+              0.01);
+  r = run_damprig({"decay",
+                   data_path("decays/two_modes.csv"),
+                   "--json",
+                   "--min-frequency-hz",
+                   "15",
+                   "--max-frequency-hz",
+                   "40"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NEAR(nlohmann::json::parse(r.out)["natural_frequency_hz"].get<double>(), t["modes_hz"][1].get<double>(), 0.02);
+  EXPECT_NEAR(nlohmann::json::parse(r.out)["natural_frequency_hz"].get<double>(),
+              t["modes_hz"][1].get<double>(),
+              0.02);
 }
 
 }  // namespace

@@ -19,14 +19,16 @@ namespace fs = std::filesystem;
 
 // A folder per test: ctest runs the tests of this file as separate processes, side by side.
 fs::path scratch(const std::string& name) {
-  return scratch_path(std::string("dem_fit_cli_test_") + ::testing::UnitTest::GetInstance()->current_test_info()->name(),
+  return scratch_path(std::string("dem_fit_cli_test_") +
+                          ::testing::UnitTest::GetInstance()->current_test_info()->name(),
                       name);
 }
 
 // The sample campaign reduced, as the README's demo does.
 fs::path sample_results() {
   const fs::path out = scratch("results.h5");
-  const auto r = run_damprig({"reduce", data_path("dem-campaign/campaign.toml"), "-o", out.string()});
+  const auto r =
+      run_damprig({"reduce", data_path("dem-campaign/campaign.toml"), "-o", out.string()});
   EXPECT_EQ(r.exit_code, 0) << r.err;
   return out;
 }
@@ -34,33 +36,43 @@ fs::path sample_results() {
 // A small fit: the restitution alone, from the decays at rest.
 fs::path small_fit(const std::string& extra = "") {
   const fs::path p = scratch("fit.toml");
-  std::ofstream(p) << "results = \"results.h5\"\n" << extra << "[[target]]\ncase = \"" << data_path("dem-campaign/T_1ball.toml")
-                   << "\"\nconfiguration = \"T-3mm\"\nrotation_speed_rev_s = 0.0\n"
-                   << "[[parameter]]\nname = \"restitution\"\n"
-                   << "keys = [\"contact.restitution_ball_ball\", \"contact.restitution_ball_wall\"]\n"
-                   << "start = 0.65\nlower = 0.5\nupper = 0.97\n[residuals]\nbins = 4\n"
-                   << "[solver]\nexplore_points_per_parameter = 3\nnoise_repeats = 3\nseeds_per_point = 2\nstarts = 1\n"
-                   << "max_iterations = 6\n";
+  std::ofstream(p)
+      << "results = \"results.h5\"\n"
+      << extra << "[[target]]\ncase = \"" << data_path("dem-campaign/T_1ball.toml")
+      << "\"\nconfiguration = \"T-3mm\"\nrotation_speed_rev_s = 0.0\n"
+      << "[[parameter]]\nname = \"restitution\"\n"
+      << "keys = [\"contact.restitution_ball_ball\", \"contact.restitution_ball_wall\"]\n"
+      << "start = 0.65\nlower = 0.5\nupper = 0.97\n[residuals]\nbins = 4\n"
+      << "[solver]\nexplore_points_per_parameter = 3\nnoise_repeats = 3\nseeds_per_point = "
+         "2\nstarts = 1\n"
+      << "max_iterations = 6\n";
   return p;
 }
 
-
 // The beam model of the DEM sample campaign at a speed, from `damprig beam --json`.
 nlohmann::json beam_at(double speed) {
-  const auto r = run_damprig({"beam", data_path("dem-campaign/beam.toml"), "--rotation-speed-rev-s", std::to_string(speed), "--json"});
+  const auto r = run_damprig({"beam",
+                              data_path("dem-campaign/beam.toml"),
+                              "--rotation-speed-rev-s",
+                              std::to_string(speed),
+                              "--json"});
   EXPECT_EQ(r.exit_code, 0) << r.err;
   return nlohmann::json::parse(r.out);
 }
 
 // The sample case at one speed and seed with the beam `beam_section` instead of its table.
-fs::path sample_case_with(const std::string& name, double speed, int seed, const std::string& beam_section) {
+fs::path sample_case_with(const std::string& name,
+                          double speed,
+                          int seed,
+                          const std::string& beam_section) {
   std::ifstream in(data_path("dem-campaign/T_1ball.toml"));
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const auto beam = text.find("[beam]");
   const auto procedure = text.find("[procedure]");
   text = text.substr(0, beam) + beam_section + "\n" + text.substr(procedure);
   const std::string speed_key = "rotation_speed_rev_s = 0.0";
-  text.replace(text.find(speed_key), speed_key.size(), "rotation_speed_rev_s = " + std::to_string(speed));
+  text.replace(
+      text.find(speed_key), speed_key.size(), "rotation_speed_rev_s = " + std::to_string(speed));
   text.replace(text.find("seed = 7"), 8, "seed = " + std::to_string(seed));
   const fs::path p = scratch(name);
   std::ofstream(p) << text;
@@ -71,10 +83,12 @@ TEST(CliDemFit, FitsTheSampleCampaignAndWritesFitH5) {
   sample_results();
   const fs::path out = scratch("fit.h5");
   fs::remove(out);
-  const auto r = run_damprig({"dem", "fit", small_fit().string(), "-o", out.string(), "--json", "--threads", "2"});
+  const auto r = run_damprig(
+      {"dem", "fit", small_fit().string(), "-o", out.string(), "--json", "--threads", "2"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  for (const char* key : {"status", "parameters", "cost", "iterations", "simulations", "wall_time_s"}) {
+  for (const char* key :
+       {"status", "parameters", "cost", "iterations", "simulations", "wall_time_s"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
   // (The value lies in the box by construction of the logit; whether it is right is the twin
@@ -98,7 +112,8 @@ TEST(CliDemFit, FitsTheSampleCampaignAndWritesFitH5) {
   const std::string head((std::istreambuf_iterator<char>(svg)), std::istreambuf_iterator<char>());
   EXPECT_NE(head.find("<svg"), std::string::npos);
   EXPECT_NE(head.find("restitution"), std::string::npos);
-  const auto refused = run_damprig({"plot", "fit", scratch("results.h5").string(), "-o", scratch("bad.svg").string()});
+  const auto refused = run_damprig(
+      {"plot", "fit", scratch("results.h5").string(), "-o", scratch("bad.svg").string()});
   EXPECT_EQ(refused.exit_code, 2);
   EXPECT_NE(refused.err.find("not a FIT.h5"), std::string::npos) << refused.err;
   // Without --json: the parameters with their errors.
@@ -118,12 +133,24 @@ TEST(CliDemFit, BadInputsAreRefusedBeforeAnyRunWithoutOutput) {
   EXPECT_NE(r.err.find("fit.toml:2: unknown key 'bins'"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(out));
   // A results file that is not there.
-  r = run_damprig({"dem", "fit", small_fit().string(), "--results", scratch("nowhere.h5").string(), "-o", out.string()});
+  r = run_damprig({"dem",
+                   "fit",
+                   small_fit().string(),
+                   "--results",
+                   scratch("nowhere.h5").string(),
+                   "-o",
+                   out.string()});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("nowhere.h5: no such results file"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(out));
   // A results file that is not a results file.
-  r = run_damprig({"dem", "fit", small_fit().string(), "--results", data_path("dem-campaign/T_1ball.toml"), "-o", out.string()});
+  r = run_damprig({"dem",
+                   "fit",
+                   small_fit().string(),
+                   "--results",
+                   data_path("dem-campaign/T_1ball.toml"),
+                   "-o",
+                   out.string()});
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_FALSE(fs::exists(out));
   // The output over an input.
@@ -132,7 +159,12 @@ TEST(CliDemFit, BadInputsAreRefusedBeforeAnyRunWithoutOutput) {
   // predict from a file that is not a FIT.h5: no output folder appears.
   const fs::path folder = scratch("predicted");
   fs::remove_all(folder);
-  r = run_damprig({"dem", "predict", scratch("results.h5").string(), data_path("dem-campaign/sweep.toml"), "-o", folder.string()});
+  r = run_damprig({"dem",
+                   "predict",
+                   scratch("results.h5").string(),
+                   data_path("dem-campaign/sweep.toml"),
+                   "-o",
+                   folder.string()});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("not a FIT.h5"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(folder));
@@ -141,25 +173,44 @@ TEST(CliDemFit, BadInputsAreRefusedBeforeAnyRunWithoutOutput) {
 TEST(CliDemFit, PredictRunsTheSweepWithTheFittedParametersAsACampaign) {
   sample_results();
   const fs::path fit = scratch("fit.h5");
-  ASSERT_EQ(run_damprig({"dem", "fit", small_fit().string(), "-o", fit.string(), "--threads", "2"}).exit_code, 0);
+  ASSERT_EQ(run_damprig({"dem", "fit", small_fit().string(), "-o", fit.string(), "--threads", "2"})
+                .exit_code,
+            0);
   const fs::path folder = scratch("predicted");
   fs::remove_all(folder);
-  auto r = run_damprig({"dem", "predict", fit.string(), data_path("dem-campaign/sweep.toml"), "-o", folder.string(), "--json",
-                        "--threads", "2"});
+  auto r = run_damprig({"dem",
+                        "predict",
+                        fit.string(),
+                        data_path("dem-campaign/sweep.toml"),
+                        "-o",
+                        folder.string(),
+                        "--json",
+                        "--threads",
+                        "2"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["runs"].get<int>(), 2);
   EXPECT_TRUE(j["parameters"].contains("contact.restitution_ball_wall"));
   // The runs carry the fitted restitution in their metadata, and damprig reduce reads the campaign.
-  const double fitted = nlohmann::json::parse(run_damprig({"dem", "fit", small_fit().string(), "-o", fit.string(), "--json",
-                                                          "--threads", "2"})
-                                                 .out)["parameters"]["restitution"]["value"]
-                           .get<double>();
+  const double fitted =
+      nlohmann::json::parse(
+          run_damprig(
+              {"dem", "fit", small_fit().string(), "-o", fit.string(), "--json", "--threads", "2"})
+              .out)["parameters"]["restitution"]["value"]
+          .get<double>();
   for (const char* file : {"T_1ball_01.00rps.h5", "T_1ball_03.00rps.h5"}) {
-    EXPECT_EQ(read_number_attribute(folder / file, "/metadata", "dem_restitution_ball_ball"), fitted) << file;
-    EXPECT_EQ(read_number_attribute(folder / file, "/metadata", "dem_restitution_ball_wall"), fitted) << file;
+    EXPECT_EQ(read_number_attribute(folder / file, "/metadata", "dem_restitution_ball_ball"),
+              fitted)
+        << file;
+    EXPECT_EQ(read_number_attribute(folder / file, "/metadata", "dem_restitution_ball_wall"),
+              fitted)
+        << file;
   }
-  r = run_damprig({"reduce", (folder / "campaign.toml").string(), "-o", (folder / "results.h5").string(), "--json"});
+  r = run_damprig({"reduce",
+                   (folder / "campaign.toml").string(),
+                   "-o",
+                   (folder / "results.h5").string(),
+                   "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto reduced = nlohmann::json::parse(r.out.substr(r.out.find('{')));
   ASSERT_EQ(reduced["decays"].size(), 2u);
@@ -167,60 +218,96 @@ TEST(CliDemFit, PredictRunsTheSweepWithTheFittedParametersAsACampaign) {
 
   // With --system each run's beam is SYSTEM.h5's at its speed (the sweep's 1 and 3 rev/s are points
   // of it), not the case's table.
-  r = run_damprig({"characterize", data_path("dem-campaign/campaign.toml"), "-o", scratch("system.h5").string(), "--json"});
+  r = run_damprig({"characterize",
+                   data_path("dem-campaign/campaign.toml"),
+                   "-o",
+                   scratch("system.h5").string(),
+                   "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto system = nlohmann::json::parse(r.out.substr(r.out.find('{')));
   const fs::path beside = scratch("predicted_with_system");
   fs::remove_all(beside);
-  r = run_damprig({"dem", "predict", fit.string(), data_path("dem-campaign/sweep.toml"), "-o", beside.string(), "--system",
+  r = run_damprig({"dem",
+                   "predict",
+                   fit.string(),
+                   data_path("dem-campaign/sweep.toml"),
+                   "-o",
+                   beside.string(),
+                   "--system",
                    scratch("system.h5").string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   int matched = 0;
   for (const auto& p : system["points"]) {
     const double speed = p["rotation_speed_rev_s"].get<double>();
-    const fs::path file = beside / (std::abs(speed - 1.0) < 0.05 ? "T_1ball_01.00rps.h5" : "T_1ball_03.00rps.h5");
+    const fs::path file =
+        beside / (std::abs(speed - 1.0) < 0.05 ? "T_1ball_01.00rps.h5" : "T_1ball_03.00rps.h5");
     if (std::abs(speed - 1.0) >= 0.05 && std::abs(speed - 3.0) >= 0.05) continue;
     // The measured speed is within 0.5 % of the nominal one: interpolation moves f_n by far less.
-    EXPECT_NEAR(read_number_attribute(file, "/metadata", "dem_natural_frequency_hz"), p["natural_frequency_hz"].get<double>(),
+    EXPECT_NEAR(read_number_attribute(file, "/metadata", "dem_natural_frequency_hz"),
+                p["natural_frequency_hz"].get<double>(),
                 1e-4 * p["natural_frequency_hz"].get<double>());
-    EXPECT_NEAR(read_number_attribute(file, "/metadata", "dem_equivalent_mass_kg"), p["equivalent_mass_kg"].get<double>(), 1e-9);
-    EXPECT_NEAR(read_number_attribute(file, "/metadata", "dem_damping_ratio"), p["damping_ratio"].get<double>(), 1e-4);
+    EXPECT_NEAR(read_number_attribute(file, "/metadata", "dem_equivalent_mass_kg"),
+                p["equivalent_mass_kg"].get<double>(),
+                1e-9);
+    EXPECT_NEAR(read_number_attribute(file, "/metadata", "dem_damping_ratio"),
+                p["damping_ratio"].get<double>(),
+                1e-4);
     ++matched;
   }
   EXPECT_EQ(matched, 2);
 }
 
 // damprig synth dem-campaign: the strain channel is the DEM's tip seen through the bridge (checked
-// against `damprig dem run` of the same case and `damprig beam`'s ratio and sag), the tacho gives the
-// speed, and characterize finds the beam model's f0 and Southwell coefficient in the empty runs.
+// against `damprig dem run` of the same case and `damprig beam`'s ratio and sag), the tacho gives
+// the speed, and characterize finds the beam model's f0 and Southwell coefficient in the empty
+// runs.
 TEST(CliDemCampaign, TheRigRecordsTheDemTipThroughTheBridgeAndCharacterizeFindsTheBeam) {
   const fs::path dir = scratch("campaign");
   fs::remove_all(dir);
-  auto r = run_damprig({"synth", "dem-campaign", data_path("dem-campaign/T_1ball.toml"), "--beam",
-                        data_path("dem-campaign/beam.toml"), "-o", dir.string(), "--speeds", "0,1,2", "--seeds", "7",
-                        "--threads", "2"});
+  auto r = run_damprig({"synth",
+                        "dem-campaign",
+                        data_path("dem-campaign/T_1ball.toml"),
+                        "--beam",
+                        data_path("dem-campaign/beam.toml"),
+                        "-o",
+                        dir.string(),
+                        "--speeds",
+                        "0,1,2",
+                        "--seeds",
+                        "7",
+                        "--threads",
+                        "2"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* f : {"recordings/T-3mm_0.00rps_s7.h5", "recordings/T-3mm_2.00rps_s7.h5", "recordings/T-empty_1.00rps.h5",
-                        "calibration.csv", "campaign.toml", "truth.json"}) {
+  for (const char* f : {"recordings/T-3mm_0.00rps_s7.h5",
+                        "recordings/T-3mm_2.00rps_s7.h5",
+                        "recordings/T-empty_1.00rps.h5",
+                        "calibration.csv",
+                        "campaign.toml",
+                        "truth.json"}) {
     EXPECT_TRUE(fs::exists(dir / f)) << f;
   }
 
   // The same case run by `dem run`, its beam the model's values at rest (printed exactly by JSON).
   const auto b0 = beam_at(0.0);
-  const fs::path rest = sample_case_with("rest.toml", 0.0, 7,
-                                         "[beam]\nmotion = \"sdof\"\nequivalent_mass_kg = " + b0["modal_mass_kg"].dump() +
-                                             "\nnatural_frequency_hz = " + b0["natural_frequency_hz"].dump() +
-                                             "\ndamping_ratio = 0.003\n");
+  const fs::path rest = sample_case_with(
+      "rest.toml",
+      0.0,
+      7,
+      "[beam]\nmotion = \"sdof\"\nequivalent_mass_kg = " + b0["modal_mass_kg"].dump() +
+          "\nnatural_frequency_hz = " + b0["natural_frequency_hz"].dump() +
+          "\ndamping_ratio = 0.003\n");
   r = run_damprig({"dem", "run", rest.string(), "-o", scratch("rest.h5").string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::vector<hsize_t> shape;
-  const std::vector<double> tip = read_dataset(scratch("rest.h5"), "channels/tip_displacement", shape);
+  const std::vector<double> tip =
+      read_dataset(scratch("rest.h5"), "channels/tip_displacement", shape);
   const fs::path recording = dir / "recordings/T-3mm_0.00rps_s7.h5";
   const std::vector<double> strain = read_dataset(recording, "channels/strain", shape);
   const double gain = read_number_attribute(recording, "/truth", "calibration_gain_m_per_v");
   const double offset = read_number_attribute(recording, "/truth", "bridge_offset_v");
-  const auto lead = static_cast<std::size_t>(std::llround(read_number_attribute(recording, "/metadata", "dem_lead_in_s") *
-                                                       read_number_attribute(recording, "/", "sample_rate_hz")));
+  const auto lead = static_cast<std::size_t>(
+      std::llround(read_number_attribute(recording, "/metadata", "dem_lead_in_s") *
+                   read_number_attribute(recording, "/", "sample_rate_hz")));
   ASSERT_GT(lead, 0u);
   ASSERT_EQ(strain.size(), tip.size() + lead);
   const double ratio = b0["strain_to_tip_ratio"].get<double>();
@@ -235,41 +322,71 @@ TEST(CliDemCampaign, TheRigRecordsTheDemTipThroughTheBridgeAndCharacterizeFindsT
   EXPECT_GT(largest, 2.5e-3);  // the 3 mm release is in it
 
   // reduce: the speed from the tacho; characterize: the beam model's f0 and S from the empty runs.
-  r = run_damprig({"reduce", (dir / "campaign.toml").string(), "-o", (dir / "results.h5").string(), "--json"});
+  r = run_damprig(
+      {"reduce", (dir / "campaign.toml").string(), "-o", (dir / "results.h5").string(), "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto reduced = nlohmann::json::parse(r.out.substr(r.out.find('{')));
   ASSERT_EQ(reduced["decays"].size(), 6u);
   for (const auto& d : reduced["decays"]) {
     EXPECT_TRUE(d["accepted"].get<bool>()) << d.dump();
     const double nominal = std::round(d["rotation_speed_rev_s"].get<double>());
-    EXPECT_NEAR(d["rotation_speed_rev_s"].get<double>(), nominal, 0.005 * std::max(1.0, nominal)) << d.dump();
+    EXPECT_NEAR(d["rotation_speed_rev_s"].get<double>(), nominal, 0.005 * std::max(1.0, nominal))
+        << d.dump();
   }
-  r = run_damprig({"characterize", (dir / "campaign.toml").string(), "-o", (dir / "system.h5").string(), "--json"});
+  r = run_damprig({"characterize",
+                   (dir / "campaign.toml").string(),
+                   "-o",
+                   (dir / "system.h5").string(),
+                   "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto system = nlohmann::json::parse(r.out.substr(r.out.find('{')));
-  EXPECT_NEAR(system["natural_frequency_at_rest_hz"].get<double>(), b0["natural_frequency_hz"].get<double>(),
+  EXPECT_NEAR(system["natural_frequency_at_rest_hz"].get<double>(),
+              b0["natural_frequency_hz"].get<double>(),
               1e-3 * b0["natural_frequency_hz"].get<double>());
-  EXPECT_NEAR(system["southwell_coefficient"].get<double>(), b0["southwell_coefficient"].get<double>(),
+  EXPECT_NEAR(system["southwell_coefficient"].get<double>(),
+              b0["southwell_coefficient"].get<double>(),
               0.02 * b0["southwell_coefficient"].get<double>());
-  for (const auto& p : system["points"]) EXPECT_NEAR(p["damping_ratio"].get<double>(), 0.003, 3e-4) << p.dump();
+  for (const auto& p : system["points"])
+    EXPECT_NEAR(p["damping_ratio"].get<double>(), 0.003, 3e-4) << p.dump();
 }
 
 TEST(CliDemCampaign, RefusesAHeldContainerRepeatedSpeedsAndAMissingBeamWithoutOutput) {
   const fs::path dir = scratch("campaign");
   fs::remove_all(dir);
   const fs::path held = sample_case_with("held.toml", 0.0, 7, "[beam]\nmotion = \"fixed\"\n");
-  auto r = run_damprig({"synth", "dem-campaign", held.string(), "--beam", data_path("dem-campaign/beam.toml"), "-o", dir.string()});
+  auto r = run_damprig({"synth",
+                        "dem-campaign",
+                        held.string(),
+                        "--beam",
+                        data_path("dem-campaign/beam.toml"),
+                        "-o",
+                        dir.string()});
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("held.toml: the campaign records the beam's tip, so [beam] motion must be \"sdof\""), std::string::npos)
+  EXPECT_NE(
+      r.err.find(
+          "held.toml: the campaign records the beam's tip, so [beam] motion must be \"sdof\""),
+      std::string::npos)
       << r.err;
   EXPECT_FALSE(fs::exists(dir));
-  r = run_damprig({"synth", "dem-campaign", data_path("dem-campaign/T_1ball.toml"), "--beam", data_path("dem-campaign/beam.toml"),
-                   "-o", dir.string(), "--speeds", "0,1,0"});
+  r = run_damprig({"synth",
+                   "dem-campaign",
+                   data_path("dem-campaign/T_1ball.toml"),
+                   "--beam",
+                   data_path("dem-campaign/beam.toml"),
+                   "-o",
+                   dir.string(),
+                   "--speeds",
+                   "0,1,0"});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("speed 0 listed twice"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir));
-  r = run_damprig({"synth", "dem-campaign", data_path("dem-campaign/T_1ball.toml"), "--beam", scratch("nowhere.toml").string(),
-                   "-o", dir.string()});
+  r = run_damprig({"synth",
+                   "dem-campaign",
+                   data_path("dem-campaign/T_1ball.toml"),
+                   "--beam",
+                   scratch("nowhere.toml").string(),
+                   "-o",
+                   dir.string()});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("nowhere.toml"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir));
@@ -280,14 +397,31 @@ TEST(CliDemFit, MpirunWithThreeRanksGivesTheThreadedResult) {
   GTEST_SKIP() << "built without MPI";
 #else
   sample_results();
-  const auto threaded = run_damprig({"dem", "fit", small_fit().string(), "-o", scratch("threads.h5").string(), "--json",
-                                     "--threads", "2"});
+  const auto threaded = run_damprig({"dem",
+                                     "fit",
+                                     small_fit().string(),
+                                     "-o",
+                                     scratch("threads.h5").string(),
+                                     "--json",
+                                     "--threads",
+                                     "2"});
   ASSERT_EQ(threaded.exit_code, 0) << threaded.err;
   // Rank 0 fits, ranks 1 and 2 simulate. The sanitizer build's leak check would count Open MPI's
   // own allocations at exit, so it is off for the ranks.
   ::setenv("ASAN_OPTIONS", "detect_leaks=0", 1);
-  const auto ranks = run_program({"mpirun", "--allow-run-as-root", "--oversubscribe", "-x", "ASAN_OPTIONS", "-np", "3",
-                                  DAMPRIG_EXECUTABLE, "dem", "fit", small_fit().string(), "-o", scratch("mpi.h5").string(),
+  const auto ranks = run_program({"mpirun",
+                                  "--allow-run-as-root",
+                                  "--oversubscribe",
+                                  "-x",
+                                  "ASAN_OPTIONS",
+                                  "-np",
+                                  "3",
+                                  DAMPRIG_EXECUTABLE,
+                                  "dem",
+                                  "fit",
+                                  small_fit().string(),
+                                  "-o",
+                                  scratch("mpi.h5").string(),
                                   "--json"});
   ASSERT_EQ(ranks.exit_code, 0) << ranks.err;
   const auto a = nlohmann::json::parse(threaded.out);

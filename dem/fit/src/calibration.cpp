@@ -39,7 +39,8 @@ constexpr double kFrequencySigmaFloor = 1e-6;
 
 std::string describe(const FitConfig& config, const std::vector<double>& values) {
   std::ostringstream out;
-  for (std::size_t k = 0; k < values.size(); ++k) out << (k ? ", " : "") << config.parameters[k].name << " = " << values[k];
+  for (std::size_t k = 0; k < values.size(); ++k)
+    out << (k ? ", " : "") << config.parameters[k].name << " = " << values[k];
   return out.str();
 }
 
@@ -62,7 +63,9 @@ rig::ReductionSettings settings_from(const rig::ResultsFile& results) {
   return s;
 }
 
-double mean(const std::vector<double>& v) { return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size()); }
+double mean(const std::vector<double>& v) {
+  return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+}
 
 double standard_deviation(const std::vector<double>& v) {
   if (v.size() < 2) return 0.0;
@@ -77,10 +80,16 @@ using Request = RunRequest;
 // Runs, caches and logs the DEM simulations of a fit and turns them into residuals.
 class Evaluator {
  public:
-  Evaluator(const FitConfig& config, std::vector<PreparedTarget>& targets, const FitOptions& options,
+  Evaluator(const FitConfig& config,
+            std::vector<PreparedTarget>& targets,
+            const FitOptions& options,
             const TrialSimulator& simulator)
-      : config_(config), targets_(targets), options_(options), simulator_(simulator),
-        cache_(options.cache), start_(Clock::now()) {
+      : config_(config),
+        targets_(targets),
+        options_(options),
+        simulator_(simulator),
+        cache_(options.cache),
+        start_(Clock::now()) {
     for (const auto& p : config_.parameters) start_values_.push_back(p.start);
   }
 
@@ -112,7 +121,8 @@ class Evaluator {
     // The same point twice in one batch is one run.
     std::vector<std::size_t> unique;
     for (std::size_t k : missing) {
-      const bool seen = std::any_of(unique.begin(), unique.end(), [&](std::size_t u) { return out[u].key == out[k].key; });
+      const bool seen = std::any_of(
+          unique.begin(), unique.end(), [&](std::size_t u) { return out[u].key == out[k].key; });
       if (!seen) unique.push_back(k);
     }
     running_ = unique.size();
@@ -165,8 +175,10 @@ class Evaluator {
 
   // The whitened residuals of every target at each point, each simulated value the mean over the
   // point's seeds_per_point seeds from `seed` on; errors[p] says why point p has none.
-  bool residuals(const std::vector<std::vector<double>>& points, std::uint64_t seed,
-                 std::vector<std::vector<double>>& residuals_out, std::vector<std::string>& errors) {
+  bool residuals(const std::vector<std::vector<double>>& points,
+                 std::uint64_t seed,
+                 std::vector<std::vector<double>>& residuals_out,
+                 std::vector<std::string>& errors) {
     const std::size_t seeds = static_cast<std::size_t>(config_.solver.seeds_per_point);
     std::vector<Request> requests;
     for (const auto& v : points) {
@@ -203,15 +215,18 @@ class Evaluator {
 
   // The simulated side of a target's residual vector, the mean over `runs`: per used bin zeta (when
   // its weight is not 0), then f / f_meas - 1 (likewise).
-  std::vector<double> simulated_vector(std::size_t t, const std::vector<const SimulatedDecay*>& runs) const {
+  std::vector<double> simulated_vector(std::size_t t,
+                                       const std::vector<const SimulatedDecay*>& runs) const {
     const PreparedTarget& target = targets_[t];
     std::vector<double> v(target.used_bins.size() * kinds(), 0.0);
     for (const SimulatedDecay* s : runs) {
-      const auto on = simulated_on_bins(s->amplitude_m, s->frequency_hz, s->damping_ratio, target.measured.edges_m);
+      const auto on = simulated_on_bins(
+          s->amplitude_m, s->frequency_hz, s->damping_ratio, target.measured.edges_m);
       std::size_t i = 0;
       for (std::size_t b : target.used_bins) {
         if (config_.residuals.damping_weight > 0.0) v[i++] += on.damping_ratio[b];
-        if (config_.residuals.frequency_weight > 0.0) v[i++] += on.frequency_hz[b] / target.measured.frequency_hz[b] - 1.0;
+        if (config_.residuals.frequency_weight > 0.0)
+          v[i++] += on.frequency_hz[b] / target.measured.frequency_hz[b] - 1.0;
       }
     }
     for (double& x : v) x /= static_cast<double>(runs.size());
@@ -234,8 +249,12 @@ class Evaluator {
     const PreparedTarget& target = targets_[t];
     std::vector<double> v;
     for (std::size_t b : target.used_bins) {
-      if (config_.residuals.damping_weight > 0.0) v.push_back(std::pow(target.measured.damping_scatter[b], 2) + kDampingSigmaFloor * kDampingSigmaFloor);
-      if (config_.residuals.frequency_weight > 0.0) v.push_back(std::pow(target.measured.frequency_scatter[b], 2) + kFrequencySigmaFloor * kFrequencySigmaFloor);
+      if (config_.residuals.damping_weight > 0.0)
+        v.push_back(std::pow(target.measured.damping_scatter[b], 2) +
+                    kDampingSigmaFloor * kDampingSigmaFloor);
+      if (config_.residuals.frequency_weight > 0.0)
+        v.push_back(std::pow(target.measured.frequency_scatter[b], 2) +
+                    kFrequencySigmaFloor * kFrequencySigmaFloor);
     }
     return v;
   }
@@ -256,8 +275,10 @@ class Evaluator {
     const auto k = static_cast<Eigen::Index>(simulated.size());
     const std::vector<double> measured = measured_vector(t);
     Eigen::VectorXd d(k);
-    for (Eigen::Index i = 0; i < k; ++i) d(i) = simulated[static_cast<std::size_t>(i)] - measured[static_cast<std::size_t>(i)];
-    const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> l(target.noise_cholesky.data(), k, k);
+    for (Eigen::Index i = 0; i < k; ++i)
+      d(i) = simulated[static_cast<std::size_t>(i)] - measured[static_cast<std::size_t>(i)];
+    const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>
+        l(target.noise_cholesky.data(), k, k);
     const Eigen::VectorXd r = l.triangularView<Eigen::Lower>().solve(d);
     return {r.data(), r.data() + r.size()};
   }
@@ -270,7 +291,8 @@ class Evaluator {
     const std::size_t k = target.used_bins.size() * kinds();
     const std::vector<double> var = measured_variance(t);
     const std::vector<double> w = weights(t);
-    Eigen::MatrixXd dem = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(k));
+    Eigen::MatrixXd dem =
+        Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(k));
     std::vector<double> m(k, 0.0);
     for (const auto& v : repeats) {
       for (std::size_t i = 0; i < k; ++i) m[i] += v[i] / static_cast<double>(repeats.size());
@@ -286,7 +308,8 @@ class Evaluator {
     }
     dem /= static_cast<double>(config_.solver.seeds_per_point);
     Eigen::MatrixXd c = dem;
-    for (std::size_t i = 0; i < k; ++i) c(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(i)) += var[i];
+    for (std::size_t i = 0; i < k; ++i)
+      c(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(i)) += var[i];
     for (std::size_t i = 0; i < k; ++i) {
       for (std::size_t j = 0; j < k; ++j) {
         const auto a = static_cast<Eigen::Index>(i);
@@ -296,21 +319,24 @@ class Evaluator {
       }
     }
     const Eigen::LLT<Eigen::MatrixXd> llt(c);
-    DAMPRIG_CHECK(llt.info() == Eigen::Success, "the residuals' noise covariance is not positive definite");
+    DAMPRIG_CHECK(llt.info() == Eigen::Success,
+                  "the residuals' noise covariance is not positive definite");
     const Eigen::MatrixXd l = llt.matrixL();
     target.noise_cholesky.assign(k * k, 0.0);
     target.noise_sigma.assign(k, 0.0);
     target.dem_sigma.assign(k, 0.0);
     for (std::size_t i = 0; i < k; ++i) {
       const auto a = static_cast<Eigen::Index>(i);
-      for (std::size_t j = 0; j < k; ++j) target.noise_cholesky[i * k + j] = l(a, static_cast<Eigen::Index>(j));
+      for (std::size_t j = 0; j < k; ++j)
+        target.noise_cholesky[i * k + j] = l(a, static_cast<Eigen::Index>(j));
       target.noise_sigma[i] = std::sqrt(c(a, a)) * w[i];
       target.dem_sigma[i] = std::sqrt(dem(a, a)) * w[i];
     }
     // The DEM's part after whitening, N = L^-1 S L^-T: what two runs at one point differ by.
     const Eigen::MatrixXd half = llt.matrixL().solve(dem);
     const Eigen::MatrixXd n = llt.matrixL().solve(half.transpose());
-    target.dem_whitened_noise.assign(n.data(), n.data() + n.size());  // symmetric: the order does not matter
+    target.dem_whitened_noise.assign(n.data(),
+                                     n.data() + n.size());  // symmetric: the order does not matter
   }
 
   // The expected norm of the difference of the whitened residuals of two nearby points that differ
@@ -332,7 +358,8 @@ class Evaluator {
     for (const auto& t : targets_) {
       const std::size_t k = t.noise_sigma.size();
       for (std::size_t i = 0; i < k; ++i) {
-        for (std::size_t j = 0; j < k; ++j) s += r[offset + i] * t.dem_whitened_noise[i * k + j] * r[offset + j];
+        for (std::size_t j = 0; j < k; ++j)
+          s += r[offset + i] * t.dem_whitened_noise[i * k + j] * r[offset + j];
       }
       offset += k;
     }
@@ -341,7 +368,10 @@ class Evaluator {
 
   const PreparedTarget& target(std::size_t t) const { return targets_[t]; }
 
-  void set_phase(const std::string& phase, int iteration, double cost, const std::vector<double>& values) {
+  void set_phase(const std::string& phase,
+                 int iteration,
+                 double cost,
+                 const std::vector<double>& values) {
     std::lock_guard<std::mutex> lock(progress_mutex_);
     phase_ = phase;
     iteration_ = iteration;
@@ -352,22 +382,26 @@ class Evaluator {
 
   const std::vector<SimulatedDecay>& log() const { return log_; }
   std::size_t kinds() const {
-    return (config_.residuals.damping_weight > 0.0 ? 1u : 0u) + (config_.residuals.frequency_weight > 0.0 ? 1u : 0u);
+    return (config_.residuals.damping_weight > 0.0 ? 1u : 0u) +
+           (config_.residuals.frequency_weight > 0.0 ? 1u : 0u);
   }
 
  private:
   std::string key_of(const Request& r) const {
     const PreparedTarget& t = targets_[r.target];
     std::ostringstream k;
-    k << "damprig fit run 1\nversion " << damprig::version() << " commit " << damprig::git_commit() << "\ncase "
-      << t.case_sha256 << "\nspeed " << detail::exact(t.base.rotation_speed_rev_s) << " m_e "
-      << detail::exact(t.base.equivalent_mass_kg) << " f_n " << detail::exact(t.base.natural_frequency_hz) << " zeta "
+    k << "damprig fit run 1\nversion " << damprig::version() << " commit " << damprig::git_commit()
+      << "\ncase " << t.case_sha256 << "\nspeed " << detail::exact(t.base.rotation_speed_rev_s)
+      << " m_e " << detail::exact(t.base.equivalent_mass_kg) << " f_n "
+      << detail::exact(t.base.natural_frequency_hz) << " zeta "
       << detail::exact(t.base.damping_ratio) << "\nseed " << r.seed << "\n";
     for (std::size_t p = 0; p < r.values.size(); ++p) {
-      for (const auto& key : config_.parameters[p].keys) k << key << " = " << detail::exact(r.values[p]) << "\n";
+      for (const auto& key : config_.parameters[p].keys)
+        k << key << " = " << detail::exact(r.values[p]) << "\n";
     }
     const rig::ReductionSettings& settings = simulator_.settings();
-    k << "reduction " << settings.rotation_orders << ' ' << detail::exact(settings.noise_floor_factor) << "\n";
+    k << "reduction " << settings.rotation_orders << ' '
+      << detail::exact(settings.noise_floor_factor) << "\n";
     if (config_.solver.reuse_settled_bed) {
       k << "settled with";
       for (double v : start_values_) k << ' ' << detail::exact(v);
@@ -440,14 +474,19 @@ double half_sum_of_squares(const std::vector<double>& r) {
 // go out together; a step whose change the DEM's noise could explain is taken again, longer.
 class DemCost final : public ceres::CostFunction {
  public:
-  DemCost(const FitConfig& config, Evaluator& evaluator, std::uint64_t seed, const std::vector<double>& u_lower,
+  DemCost(const FitConfig& config,
+          Evaluator& evaluator,
+          std::uint64_t seed,
+          const std::vector<double>& u_lower,
           const std::vector<double>& u_upper)
       : config_(config), evaluator_(evaluator), seed_(seed), lower_(u_lower), upper_(u_upper) {
     set_num_residuals(static_cast<int>(evaluator.residual_count()));
     mutable_parameter_block_sizes()->push_back(static_cast<std::int32_t>(config.parameters.size()));
   }
 
-  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+  bool Evaluate(double const* const* parameters,
+                double* residuals,
+                double** jacobians) const override {
     const std::size_t n = config_.parameters.size();
     const std::size_t m = static_cast<std::size_t>(num_residuals());
     const double* u = parameters[0];
@@ -494,7 +533,8 @@ class DemCost final : public ceres::CostFunction {
       }
     }
     for (std::size_t i = 0; i < m; ++i) {
-      for (std::size_t j = 0; j < n; ++j) jacobians[0][i * n + j] = (r[j + 1][i] - r[0][i]) / steps[j];
+      for (std::size_t j = 0; j < n; ++j)
+        jacobians[0][i * n + j] = (r[j + 1][i] - r[0][i]) / steps[j];
     }
     return true;
   }
@@ -540,7 +580,8 @@ class NoiseFloor final : public ceres::IterationCallback {
     // Only a fit the noise could explain is at the floor: chi^2 / dof within 3 of its standard
     // deviations (sqrt(2 / dof)) above 1. A worse one goes on (a rejected step shrinks the region).
     const double dof = static_cast<double>(evaluator_.residual_count() - config_.parameters.size());
-    // (For a rejected step Ceres reports the rejected point's cost; the current one is that plus the change.)
+    // (For a rejected step Ceres reports the rejected point's cost; the current one is that plus
+    // the change.)
     const double current = s.step_is_successful ? s.cost : s.cost + s.cost_change;
     const bool explained = 2.0 * current / dof <= 1.0 + 3.0 * std::sqrt(2.0 / dof);
     // There, a rejected step is no information: the point it left may have been a lucky draw of
@@ -571,7 +612,11 @@ struct Solve {
   bool covariance_ok = false;
 };
 
-Solve solve(const FitConfig& config, Evaluator& evaluator, std::vector<double> u, std::uint64_t seed, bool with_covariance) {
+Solve solve(const FitConfig& config,
+            Evaluator& evaluator,
+            std::vector<double> u,
+            std::uint64_t seed,
+            bool with_covariance) {
   const std::size_t n = config.parameters.size();
   const UnboundedBox box = unbounded_box(config);
   const std::vector<double>& lower = box.lower;
@@ -607,23 +652,30 @@ Solve solve(const FitConfig& config, Evaluator& evaluator, std::vector<double> u
   std::ostringstream report;
   report << summary.BriefReport() << "\n" << summary.message << "\n";
   for (const auto& it : summary.iterations) {
-    report << "iteration " << it.iteration << ": cost " << it.cost << " (of the point tried), change " << it.cost_change << ", |step| "
-           << it.step_norm << ", radius " << it.trust_region_radius << (it.step_is_successful ? "" : " (rejected)") << "\n";
+    report << "iteration " << it.iteration << ": cost " << it.cost
+           << " (of the point tried), change " << it.cost_change << ", |step| " << it.step_norm
+           << ", radius " << it.trust_region_radius << (it.step_is_successful ? "" : " (rejected)")
+           << "\n";
     out.iteration_cost.push_back(it.cost);
   }
   out.report = report.str();
   if (summary.termination_type == ceres::FAILURE) {
-    throw Error(message(config.source.string(), ": the solver failed at ", describe(config, to_values(config, u.data())),
-                        ": ", summary.message));
+    throw Error(message(config.source.string(),
+                        ": the solver failed at ",
+                        describe(config, to_values(config, u.data())),
+                        ": ",
+                        summary.message));
   }
   out.status = floor.reached ? "noise_floor"
-               : summary.termination_type == ceres::CONVERGENCE || summary.termination_type == ceres::USER_SUCCESS
+               : summary.termination_type == ceres::CONVERGENCE ||
+                       summary.termination_type == ceres::USER_SUCCESS
                    ? "converged"
                    : "no_convergence";
   if (with_covariance) {
     ceres::Covariance::Options co;
     co.algorithm_type = ceres::DENSE_SVD;
-    co.null_space_rank = -1;  // a combination the data cannot identify gets an infinite error, not a failure
+    co.null_space_rank =
+        -1;  // a combination the data cannot identify gets an infinite error, not a failure
     co.min_reciprocal_condition_number = 1e-14;
     ceres::Covariance covariance(co);
     std::vector<std::pair<const double*, const double*>> blocks{{u.data(), u.data()}};
@@ -641,13 +693,15 @@ std::vector<std::vector<double>> sobol_design(const FitConfig& config, std::size
   const std::size_t n = config.parameters.size();
   boost::random::sobol engine(n);
   std::vector<std::vector<double>> points;
-  const double scale = 1.0 / (static_cast<double>(engine.max()) - static_cast<double>(engine.min()) + 1.0);
+  const double scale =
+      1.0 / (static_cast<double>(engine.max()) - static_cast<double>(engine.min()) + 1.0);
   for (std::size_t i = 0; i < count; ++i) {
     std::vector<double> v(n);
     for (std::size_t k = 0; k < n; ++k) {
       const double s = 0.01 + 0.98 * (static_cast<double>(engine() - engine.min()) * scale);
       const FitParameter& p = config.parameters[k];
-      v[k] = p.transform == Transform::kLog ? p.lower * std::pow(p.upper / p.lower, s) : p.lower + s * (p.upper - p.lower);
+      v[k] = p.transform == Transform::kLog ? p.lower * std::pow(p.upper / p.lower, s)
+                                            : p.lower + s * (p.upper - p.lower);
     }
     points.push_back(std::move(v));
   }
@@ -655,7 +709,8 @@ std::vector<std::vector<double>> sobol_design(const FitConfig& config, std::size
 }
 
 // The share of the explored cost's variance that a quadratic in each parameter alone explains.
-std::vector<double> sensitivity(const FitConfig& config, const std::vector<ExploredPoint>& explored) {
+std::vector<double> sensitivity(const FitConfig& config,
+                                const std::vector<ExploredPoint>& explored) {
   std::vector<const ExploredPoint*> finite;
   for (const auto& e : explored) {
     if (std::isfinite(e.cost)) finite.push_back(&e);
@@ -664,7 +719,8 @@ std::vector<double> sensitivity(const FitConfig& config, const std::vector<Explo
   std::vector<double> out(n, std::numeric_limits<double>::quiet_NaN());
   if (finite.size() < 4) return out;
   Eigen::VectorXd y(static_cast<Eigen::Index>(finite.size()));
-  for (std::size_t i = 0; i < finite.size(); ++i) y(static_cast<Eigen::Index>(i)) = std::log1p(finite[i]->cost);
+  for (std::size_t i = 0; i < finite.size(); ++i)
+    y(static_cast<Eigen::Index>(i)) = std::log1p(finite[i]->cost);
   const double total = (y.array() - y.mean()).square().sum();
   for (std::size_t k = 0; k < n; ++k) {
     Eigen::MatrixXd a(y.size(), 3);
@@ -679,53 +735,79 @@ std::vector<double> sensitivity(const FitConfig& config, const std::vector<Explo
   return out;
 }
 
-void require_all(const std::vector<std::string>& errors, const FitConfig& config,
-                 const std::vector<std::vector<double>>& points, const std::string& where) {
+void require_all(const std::vector<std::string>& errors,
+                 const FitConfig& config,
+                 const std::vector<std::vector<double>>& points,
+                 const std::string& where) {
   for (std::size_t p = 0; p < errors.size(); ++p) {
     if (!errors[p].empty()) {
-      throw Error(message(config.source.string(), ": ", where, ": the DEM run at ", describe(config, points[p]), " failed (",
-                          errors[p], ")"));
+      throw Error(message(config.source.string(),
+                          ": ",
+                          where,
+                          ": the DEM run at ",
+                          describe(config, points[p]),
+                          " failed (",
+                          errors[p],
+                          ")"));
     }
   }
 }
 
 }  // namespace
 
-rig::SystemPoint system_at(const rig::SystemCharacterization& s, double omega, const std::string& where) {
+rig::SystemPoint system_at(const rig::SystemCharacterization& s,
+                           double omega,
+                           const std::string& where) {
   const auto& p = s.points;
   if (p.empty()) throw Error(message(where, ": the system file has no points"));
   if (p.size() == 1) {
     if (std::abs(p.front().rotation_speed_rev_s - omega) > 0.02 * std::max(1.0, omega)) {
-      throw Error(message(where, ": the system file has only the speed ", p.front().rotation_speed_rev_s, " rev/s, not ", omega));
+      throw Error(message(where,
+                          ": the system file has only the speed ",
+                          p.front().rotation_speed_rev_s,
+                          " rev/s, not ",
+                          omega));
     }
     return p.front();
   }
   const double span = p.back().rotation_speed_rev_s - p.front().rotation_speed_rev_s;
-  if (omega < p.front().rotation_speed_rev_s - 0.02 * span || omega > p.back().rotation_speed_rev_s + 0.02 * span) {
-    throw Error(message(where, ": rotation speed ", omega, " rev/s lies outside the system file's ",
-                        p.front().rotation_speed_rev_s, " to ", p.back().rotation_speed_rev_s, " rev/s"));
+  if (omega < p.front().rotation_speed_rev_s - 0.02 * span ||
+      omega > p.back().rotation_speed_rev_s + 0.02 * span) {
+    throw Error(message(where,
+                        ": rotation speed ",
+                        omega,
+                        " rev/s lies outside the system file's ",
+                        p.front().rotation_speed_rev_s,
+                        " to ",
+                        p.back().rotation_speed_rev_s,
+                        " rev/s"));
   }
   std::size_t k = 1;
   while (k + 1 < p.size() && p[k].rotation_speed_rev_s < omega) ++k;
   const auto& a = p[k - 1];
   const auto& b = p[k];
-  const double w = std::clamp((omega - a.rotation_speed_rev_s) / (b.rotation_speed_rev_s - a.rotation_speed_rev_s), 0.0, 1.0);
+  const double w = std::clamp(
+      (omega - a.rotation_speed_rev_s) / (b.rotation_speed_rev_s - a.rotation_speed_rev_s),
+      0.0,
+      1.0);
   rig::SystemPoint out = a;
   out.rotation_speed_rev_s = omega;
-  out.natural_frequency_hz = a.natural_frequency_hz + w * (b.natural_frequency_hz - a.natural_frequency_hz);
+  out.natural_frequency_hz =
+      a.natural_frequency_hz + w * (b.natural_frequency_hz - a.natural_frequency_hz);
   out.damping_ratio = a.damping_ratio + w * (b.damping_ratio - a.damping_ratio);
   out.equivalent_mass_kg = a.equivalent_mass_kg + w * (b.equivalent_mass_kg - a.equivalent_mass_kg);
   return out;
 }
 
-void apply_system_beam(dem::DemCase& c, const rig::SystemCharacterization& system, const std::string& where) {
+void apply_system_beam(dem::DemCase& c,
+                       const rig::SystemCharacterization& system,
+                       const std::string& where) {
   const rig::SystemPoint s = system_at(system, c.rotation_speed_rev_s, where);
   c.beam_table.clear();
   c.equivalent_mass_kg = s.equivalent_mass_kg;
   c.natural_frequency_hz = s.natural_frequency_hz;
   c.damping_ratio = s.damping_ratio;
 }
-
 
 struct TrialSimulator::Beds {
   struct Entry {
@@ -737,9 +819,13 @@ struct TrialSimulator::Beds {
   std::map<std::pair<std::size_t, std::uint64_t>, std::unique_ptr<Entry>> entries;
 };
 
-TrialSimulator::TrialSimulator(const FitConfig& config, const std::vector<PreparedTarget>& targets,
+TrialSimulator::TrialSimulator(const FitConfig& config,
+                               const std::vector<PreparedTarget>& targets,
                                rig::ReductionSettings settings)
-    : config_(config), targets_(targets), settings_(std::move(settings)), beds_(std::make_unique<Beds>()) {}
+    : config_(config),
+      targets_(targets),
+      settings_(std::move(settings)),
+      beds_(std::make_unique<Beds>()) {}
 
 TrialSimulator::~TrialSimulator() = default;
 
@@ -785,7 +871,8 @@ SimulatedDecay TrialSimulator::simulate(const RunRequest& r) const {
     provenance.commit = damprig::git_commit();
     provenance.case_sha256 = t.case_sha256;
     const rig::Recording recording = dem_recording::run_recording(c, run, provenance);
-    const rig::RecordingReduction reduced = rig::reduce_recording(recording, settings_, t.target.configuration);
+    const rig::RecordingReduction reduced =
+        rig::reduce_recording(recording, settings_, t.target.configuration);
     const rig::DecayResult* decay = nullptr;
     std::string why = "the reduction found no decay";
     for (const auto& d : reduced.decays) {
@@ -800,7 +887,9 @@ SimulatedDecay TrialSimulator::simulate(const RunRequest& r) const {
       s.error = why;
     } else {
       for (const auto& p : decay->curve) {
-        if (!std::isfinite(p.amplitude_m) || !std::isfinite(p.natural_frequency_hz) || !std::isfinite(p.damping_ratio)) continue;
+        if (!std::isfinite(p.amplitude_m) || !std::isfinite(p.natural_frequency_hz) ||
+            !std::isfinite(p.damping_ratio))
+          continue;
         s.amplitude_m.push_back(p.amplitude_m);
         s.frequency_hz.push_back(p.natural_frequency_hz);
         s.damping_ratio.push_back(p.damping_ratio);
@@ -816,7 +905,9 @@ SimulatedDecay TrialSimulator::simulate(const RunRequest& r) const {
   return s;
 }
 
-rig::ReductionSettings reduction_settings(const FitConfig& config) { return settings_from(rig::read_results(config.results)); }
+rig::ReductionSettings reduction_settings(const FitConfig& config) {
+  return settings_from(rig::read_results(config.results));
+}
 
 std::vector<PreparedTarget> prepare_targets(const FitConfig& config) {
   const std::string file = config.source.string();
@@ -839,10 +930,14 @@ std::vector<PreparedTarget> prepare_targets(const FitConfig& config) {
       if (match) decays.push_back(&d);
     }
     if (decays.empty()) {
-      throw Error(message(where, ": ", config.results.string(), " holds no accepted decay ",
-                          target.rotation_speed_rev_s >= 0.0
-                              ? message("of ", target.configuration, " at ", target.rotation_speed_rev_s, " rev/s")
-                              : message(target.recording, " #", target.decay)));
+      throw Error(message(
+          where,
+          ": ",
+          config.results.string(),
+          " holds no accepted decay ",
+          target.rotation_speed_rev_s >= 0.0
+              ? message("of ", target.configuration, " at ", target.rotation_speed_rev_s, " rev/s")
+              : message(target.recording, " #", target.decay)));
     }
     double speed = 0.0;
     for (const auto* d : decays) {
@@ -878,14 +973,18 @@ std::vector<PreparedTarget> prepare_targets(const FitConfig& config) {
       }
       hi *= 1.0001;  // the largest point inside the last bin
     }
-    if (!(lo > 0.0 && hi > lo)) throw Error(message(where, ": the measured decay has no amplitude range to fit"));
-    p.measured = bin_measured_curve(p.measured_points, amplitude_bin_edges(lo, hi, config.residuals.bins),
+    if (!(lo > 0.0 && hi > lo))
+      throw Error(message(where, ": the measured decay has no amplitude range to fit"));
+    p.measured = bin_measured_curve(p.measured_points,
+                                    amplitude_bin_edges(lo, hi, config.residuals.bins),
                                     config.residuals.min_points_per_bin);
     for (std::size_t b = 0; b < p.measured.points.size(); ++b) {
       if (std::isfinite(p.measured.damping_ratio[b])) p.used_bins.push_back(b);
     }
     if (p.used_bins.empty()) {
-      throw Error(message(where, ": no amplitude bin holds ", config.residuals.min_points_per_bin,
+      throw Error(message(where,
+                          ": no amplitude bin holds ",
+                          config.residuals.min_points_per_bin,
                           " measured cycles; widen [residuals] or use fewer bins"));
     }
     out.push_back(std::move(p));
@@ -893,11 +992,14 @@ std::vector<PreparedTarget> prepare_targets(const FitConfig& config) {
   return out;
 }
 
-dem::DemCase trial_case(const FitConfig& config, const PreparedTarget& target, const std::vector<double>& values,
+dem::DemCase trial_case(const FitConfig& config,
+                        const PreparedTarget& target,
+                        const std::vector<double>& values,
                         std::uint64_t seed) {
   dem::DemCase c = target.base;
   for (std::size_t k = 0; k < values.size(); ++k) {
-    for (const auto& key : config.parameters[k].keys) apply_parameter(c, key, values[k], target.base);
+    for (const auto& key : config.parameters[k].keys)
+      apply_parameter(c, key, values[k], target.base);
   }
   c.seed = seed;
   // A trial is judged by its motion alone: the contacts' energy books (about 7 % of a step) are
@@ -918,7 +1020,11 @@ FitResult run_fit(const FitConfig& config, const FitOptions& options) {
     result.start.push_back(p.start);
   }
   if (evaluator.residual_count() <= n) {
-    throw Error(message(config.source.string(), ": ", evaluator.residual_count(), " residuals cannot determine ", n,
+    throw Error(message(config.source.string(),
+                        ": ",
+                        evaluator.residual_count(),
+                        " residuals cannot determine ",
+                        n,
                         " parameters; add targets or amplitude bins"));
   }
 
@@ -929,7 +1035,8 @@ FitResult run_fit(const FitConfig& config, const FitOptions& options) {
   std::vector<std::vector<double>> starts;  // the best explored points, best first
   {
     std::vector<std::vector<double>> points{result.start};
-    const std::size_t count = static_cast<std::size_t>(config.solver.explore_points_per_parameter) * n;
+    const std::size_t count =
+        static_cast<std::size_t>(config.solver.explore_points_per_parameter) * n;
     for (auto& p : sobol_design(config, count)) points.push_back(std::move(p));
     evaluator.set_phase("explore", 0, 0.0, result.start);
     std::vector<std::vector<double>> r;
@@ -945,7 +1052,8 @@ FitResult run_fit(const FitConfig& config, const FitOptions& options) {
     std::stable_sort(ranked.begin(), ranked.end());
     for (std::size_t i = 0; i < ranked.size() && static_cast<int>(i) < config.solver.starts; ++i) {
       std::vector<double> u(n);
-      for (std::size_t k = 0; k < n; ++k) u[k] = to_unbounded(config.parameters[k], points[ranked[i].second][k]);
+      for (std::size_t k = 0; k < n; ++k)
+        u[k] = to_unbounded(config.parameters[k], points[ranked[i].second][k]);
       starts.push_back(std::move(u));
     }
     u0 = starts.front();
@@ -968,8 +1076,15 @@ FitResult run_fit(const FitConfig& config, const FitOptions& options) {
       for (int k = 0; k < config.solver.noise_repeats; ++k) {
         const SimulatedDecay& s = runs[static_cast<std::size_t>(k) * targets.size() + t];
         if (!s.ok) {
-          throw Error(message(config.source.string(), ": target '", targets[t].target.name, "': the DEM run at the search's start (",
-                              describe(config, origin), ", seed ", s.seed, ") failed: ", s.error));
+          throw Error(message(config.source.string(),
+                              ": target '",
+                              targets[t].target.name,
+                              "': the DEM run at the search's start (",
+                              describe(config, origin),
+                              ", seed ",
+                              s.seed,
+                              ") failed: ",
+                              s.error));
         }
         repeats.push_back(evaluator.simulated_vector(t, {&s}));
       }
@@ -993,7 +1108,8 @@ FitResult run_fit(const FitConfig& config, const FitOptions& options) {
   result.iteration_cost = fit.iteration_cost;
   const std::size_t m = evaluator.residual_count();
   result.reduced_chi_square = 2.0 * fit.cost / static_cast<double>(m - n);
-  result.consistent_with_noise = result.reduced_chi_square <= 1.0 + 3.0 * std::sqrt(2.0 / static_cast<double>(m - n));
+  result.consistent_with_noise =
+      result.reduced_chi_square <= 1.0 + 3.0 * std::sqrt(2.0 / static_cast<double>(m - n));
 
   // The whitened Jacobian at the solution (its runs are known by now) and its singular values.
   evaluator.set_phase("uncertainty", result.iterations, fit.cost, result.values);
@@ -1005,15 +1121,19 @@ FitResult run_fit(const FitConfig& config, const FitOptions& options) {
     const double* blocks[] = {fit.u.data()};
     double* jacobians[] = {jac.data()};
     if (!cost.Evaluate(blocks, r.data(), jacobians)) {
-      throw Error(message(config.source.string(), ": the DEM runs at the solution (", describe(config, result.values),
+      throw Error(message(config.source.string(),
+                          ": the DEM runs at the solution (",
+                          describe(config, result.values),
                           ") failed"));
     }
-    const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> j(
-        jac.data(), static_cast<Eigen::Index>(m), static_cast<Eigen::Index>(n));
+    const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>
+        j(jac.data(), static_cast<Eigen::Index>(m), static_cast<Eigen::Index>(n));
     const Eigen::JacobiSVD<Eigen::MatrixXd> svd(j, Eigen::ComputeThinV);
-    for (Eigen::Index k = 0; k < svd.singularValues().size(); ++k) result.singular_values.push_back(svd.singularValues()(k));
+    for (Eigen::Index k = 0; k < svd.singularValues().size(); ++k)
+      result.singular_values.push_back(svd.singularValues()(k));
     for (Eigen::Index row = 0; row < static_cast<Eigen::Index>(n); ++row) {
-      for (Eigen::Index col = 0; col < static_cast<Eigen::Index>(n); ++col) result.right_singular_vectors.push_back(svd.matrixV()(row, col));
+      for (Eigen::Index col = 0; col < static_cast<Eigen::Index>(n); ++col)
+        result.right_singular_vectors.push_back(svd.matrixV()(row, col));
     }
   }
   // Standard errors: the covariance of u (whitened residuals: (J^T J)^-1), scaled by the reduced
@@ -1024,10 +1144,12 @@ FitResult run_fit(const FitConfig& config, const FitOptions& options) {
   if (fit.covariance_ok) {
     for (std::size_t a = 0; a < n; ++a) {
       const double var = fit.covariance[a * n + a] * scale;
-      result.std_errors[a] = std::sqrt(std::max(0.0, var)) * derivative_from_unbounded(config.parameters[a], fit.u[a]);
+      result.std_errors[a] =
+          std::sqrt(std::max(0.0, var)) * derivative_from_unbounded(config.parameters[a], fit.u[a]);
       for (std::size_t b = 0; b < n; ++b) {
         const double d = std::sqrt(fit.covariance[a * n + a] * fit.covariance[b * n + b]);
-        result.correlation[a * n + b] = d > 0.0 ? fit.covariance[a * n + b] / d : std::numeric_limits<double>::quiet_NaN();
+        result.correlation[a * n + b] =
+            d > 0.0 ? fit.covariance[a * n + b] / d : std::numeric_limits<double>::quiet_NaN();
       }
     }
   }
@@ -1036,7 +1158,11 @@ FitResult run_fit(const FitConfig& config, const FitOptions& options) {
   if (config.solver.seed_refits > 0) {
     std::vector<std::vector<double>> fits{result.values};
     for (int k = 1; k <= config.solver.seed_refits; ++k) {
-      const Solve refit = solve(config, evaluator, starts.front(), config.seed + 1000u * static_cast<std::uint64_t>(k), false);
+      const Solve refit = solve(config,
+                                evaluator,
+                                starts.front(),
+                                config.seed + 1000u * static_cast<std::uint64_t>(k),
+                                false);
       fits.push_back(to_values(config, refit.u.data()));
     }
     for (std::size_t a = 0; a < n; ++a) {
@@ -1051,7 +1177,8 @@ FitResult run_fit(const FitConfig& config, const FitOptions& options) {
     const std::size_t seeds = static_cast<std::size_t>(config.solver.seeds_per_point);
     std::vector<Request> requests;
     for (std::size_t t = 0; t < targets.size(); ++t) {
-      for (std::size_t k = 0; k < seeds; ++k) requests.push_back({t, result.values, config.seed + k});
+      for (std::size_t k = 0; k < seeds; ++k)
+        requests.push_back({t, result.values, config.seed + k});
     }
     const auto runs = evaluator.run(requests);
     const bool damping = config.residuals.damping_weight > 0.0;
@@ -1067,11 +1194,19 @@ FitResult run_fit(const FitConfig& config, const FitOptions& options) {
       for (std::size_t k = 0; k < seeds; ++k) {
         const SimulatedDecay& s = runs[t * seeds + k];
         if (!s.ok) {
-          throw Error(message(config.source.string(), ": target '", target.target.name, "': the DEM run at the solution (",
-                              describe(config, result.values), ", seed ", s.seed, ") failed: ", s.error));
+          throw Error(message(config.source.string(),
+                              ": target '",
+                              target.target.name,
+                              "': the DEM run at the solution (",
+                              describe(config, result.values),
+                              ", seed ",
+                              s.seed,
+                              ") failed: ",
+                              s.error));
         }
         group.push_back(&s);
-        const auto on = simulated_on_bins(s.amplitude_m, s.frequency_hz, s.damping_ratio, target.measured.edges_m);
+        const auto on = simulated_on_bins(
+            s.amplitude_m, s.frequency_hz, s.damping_ratio, target.measured.edges_m);
         for (std::size_t b = 0; b < zeta.size(); ++b) {
           zeta[b] += on.damping_ratio[b] / static_cast<double>(seeds);
           f[b] += on.frequency_hz[b] / static_cast<double>(seeds);
@@ -1098,7 +1233,9 @@ FitResult run_fit(const FitConfig& config, const FitOptions& options) {
   }
   result.simulations = evaluator.log();
   for (auto& s : result.simulations) {
-    s.cost = s.ok ? half_sum_of_squares(evaluator.whiten(s.target, evaluator.simulated_vector(s.target, {&s}))) : kInfinity;
+    s.cost = s.ok ? half_sum_of_squares(
+                        evaluator.whiten(s.target, evaluator.simulated_vector(s.target, {&s})))
+                  : kInfinity;
   }
   result.wall_time_s = std::chrono::duration<double>(Clock::now() - started).count();
   return result;

@@ -31,7 +31,8 @@ std::vector<double> amplitude_bin_edges(double lower, double upper, int bins) {
   return edges;
 }
 
-BinnedCurve bin_measured_curve(const std::vector<rig::DecayCurvePoint>& points, const std::vector<double>& edges,
+BinnedCurve bin_measured_curve(const std::vector<rig::DecayCurvePoint>& points,
+                               const std::vector<double>& edges,
                                int min_points) {
   const std::size_t bins = edges.size() - 1;
   BinnedCurve c;
@@ -47,7 +48,8 @@ BinnedCurve bin_measured_curve(const std::vector<rig::DecayCurvePoint>& points, 
     const auto& m = members[b];
     c.points.push_back(m.size());
     if (static_cast<int>(m.size()) < min_points) {
-      for (auto* v : {&c.damping_ratio, &c.frequency_hz, &c.damping_scatter, &c.frequency_scatter}) v->push_back(kNaN);
+      for (auto* v : {&c.damping_ratio, &c.frequency_hz, &c.damping_scatter, &c.frequency_scatter})
+        v->push_back(kNaN);
       continue;
     }
     const double n = static_cast<double>(m.size());
@@ -73,10 +75,13 @@ BinnedCurve bin_measured_curve(const std::vector<rig::DecayCurvePoint>& points, 
   return c;
 }
 
-SimulatedOnBins simulated_on_bins(const std::vector<double>& amplitude_m, const std::vector<double>& frequency_hz,
-                                  const std::vector<double>& damping_ratio, const std::vector<double>& edges) {
-  DAMPRIG_CHECK(amplitude_m.size() == frequency_hz.size() && amplitude_m.size() == damping_ratio.size(),
-                "a simulated curve's columns differ in length");
+SimulatedOnBins simulated_on_bins(const std::vector<double>& amplitude_m,
+                                  const std::vector<double>& frequency_hz,
+                                  const std::vector<double>& damping_ratio,
+                                  const std::vector<double>& edges) {
+  DAMPRIG_CHECK(
+      amplitude_m.size() == frequency_hz.size() && amplitude_m.size() == damping_ratio.size(),
+      "a simulated curve's columns differ in length");
   std::vector<std::size_t> order;
   for (std::size_t i = 0; i < amplitude_m.size(); ++i) {
     if (amplitude_m[i] > 0.0 && std::isfinite(amplitude_m[i]) && std::isfinite(frequency_hz[i]) &&
@@ -84,8 +89,11 @@ SimulatedOnBins simulated_on_bins(const std::vector<double>& amplitude_m, const 
       order.push_back(i);
     }
   }
-  if (order.empty()) throw Error("the simulated decay has no cycle to compare with the measurement");
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return amplitude_m[a] < amplitude_m[b]; });
+  if (order.empty())
+    throw Error("the simulated decay has no cycle to compare with the measurement");
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return amplitude_m[a] < amplitude_m[b];
+  });
   const std::size_t bins = edges.size() - 1;
   SimulatedOnBins s;
   std::vector<double> zeta_sum(bins, 0.0);
@@ -105,8 +113,10 @@ SimulatedOnBins simulated_on_bins(const std::vector<double>& amplitude_m, const 
       continue;
     }
     const double centre = std::sqrt(edges[b] * edges[b + 1]);
-    const auto above = std::lower_bound(order.begin(), order.end(), centre,
-                                        [&](std::size_t i, double a) { return amplitude_m[i] < a; });
+    const auto above =
+        std::lower_bound(order.begin(), order.end(), centre, [&](std::size_t i, double a) {
+          return amplitude_m[i] < a;
+        });
     if (above == order.begin() || above == order.end()) {
       const std::size_t i = above == order.begin() ? order.front() : order.back();
       s.damping_ratio.push_back(damping_ratio[i]);
@@ -116,7 +126,8 @@ SimulatedOnBins simulated_on_bins(const std::vector<double>& amplitude_m, const 
     }
     const std::size_t hi = *above;
     const std::size_t lo = *(above - 1);
-    const double w = std::log(centre / amplitude_m[lo]) / std::log(amplitude_m[hi] / amplitude_m[lo]);
+    const double w =
+        std::log(centre / amplitude_m[lo]) / std::log(amplitude_m[hi] / amplitude_m[lo]);
     s.damping_ratio.push_back(damping_ratio[lo] + w * (damping_ratio[hi] - damping_ratio[lo]));
     s.frequency_hz.push_back(frequency_hz[lo] + w * (frequency_hz[hi] - frequency_hz[lo]));
   }

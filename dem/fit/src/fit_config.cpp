@@ -1,8 +1,9 @@
 #include "damprig/dem_fit/fit_config.hpp"
 
+#include <toml++/toml.h>
+
 #include <algorithm>
 #include <cmath>
-#include <toml++/toml.h>
 
 #include "damprig/core/config_keys.hpp"
 #include "damprig/core/error.hpp"
@@ -14,18 +15,33 @@ namespace {
 namespace fs = std::filesystem;
 using damprig::detail::message;
 
-constexpr std::string_view kTopKeys[] = {"name", "results", "system", "seed", "target", "parameter", "residuals", "solver"};
-constexpr std::string_view kTargetKeys[] = {"name", "case", "configuration", "rotation_speed_rev_s", "recording", "decay"};
+constexpr std::string_view kTopKeys[] = {
+    "name", "results", "system", "seed", "target", "parameter", "residuals", "solver"};
+constexpr std::string_view kTargetKeys[] = {
+    "name", "case", "configuration", "rotation_speed_rev_s", "recording", "decay"};
 constexpr std::string_view kParameterKeys[] = {"name", "keys", "start", "lower", "upper"};
-constexpr std::string_view kResidualKeys[] = {"amplitude_min_m", "amplitude_max_m",  "bins",
-                                              "min_points_per_bin", "damping_weight", "frequency_weight"};
-constexpr std::string_view kSolverKeys[] = {"explore_points_per_parameter", "noise_repeats", "seeds_per_point", "starts", "max_iterations",
-                                            "jacobian_step", "seed_refits", "reuse_settled_bed"};
-constexpr std::string_view kCoefficientKeys[] = {
-    "contact.restitution_ball_ball", "contact.restitution_ball_wall",       "contact.friction_ball_ball",
-    "contact.friction_ball_wall",    "contact.rolling_friction_ball_ball", "contact.rolling_friction_ball_wall"};
-constexpr std::string_view kModulusKeys[] = {"particles.youngs_modulus_pa", "walls.youngs_modulus_pa",
-                                             "contact.youngs_modulus_scale"};
+constexpr std::string_view kResidualKeys[] = {"amplitude_min_m",
+                                              "amplitude_max_m",
+                                              "bins",
+                                              "min_points_per_bin",
+                                              "damping_weight",
+                                              "frequency_weight"};
+constexpr std::string_view kSolverKeys[] = {"explore_points_per_parameter",
+                                            "noise_repeats",
+                                            "seeds_per_point",
+                                            "starts",
+                                            "max_iterations",
+                                            "jacobian_step",
+                                            "seed_refits",
+                                            "reuse_settled_bed"};
+constexpr std::string_view kCoefficientKeys[] = {"contact.restitution_ball_ball",
+                                                 "contact.restitution_ball_wall",
+                                                 "contact.friction_ball_ball",
+                                                 "contact.friction_ball_wall",
+                                                 "contact.rolling_friction_ball_ball",
+                                                 "contact.rolling_friction_ball_wall"};
+constexpr std::string_view kModulusKeys[] = {
+    "particles.youngs_modulus_pa", "walls.youngs_modulus_pa", "contact.youngs_modulus_scale"};
 
 int line_of(const toml::node& n) { return static_cast<int>(n.source().begin.line); }
 
@@ -37,16 +53,21 @@ fs::path resolve(const fs::path& base, const std::string& file) {
 }  // namespace
 
 bool is_fittable_key(const std::string& key) {
-  return std::find(std::begin(kCoefficientKeys), std::end(kCoefficientKeys), key) != std::end(kCoefficientKeys) ||
+  return std::find(std::begin(kCoefficientKeys), std::end(kCoefficientKeys), key) !=
+             std::end(kCoefficientKeys) ||
          std::find(std::begin(kModulusKeys), std::end(kModulusKeys), key) != std::end(kModulusKeys);
 }
 
 Transform transform_of(const std::string& key) {
-  return std::find(std::begin(kModulusKeys), std::end(kModulusKeys), key) != std::end(kModulusKeys) ? Transform::kLog
-                                                                                                   : Transform::kLogit;
+  return std::find(std::begin(kModulusKeys), std::end(kModulusKeys), key) != std::end(kModulusKeys)
+             ? Transform::kLog
+             : Transform::kLogit;
 }
 
-void apply_parameter(dem::DemCase& c, const std::string& key, double value, const dem::DemCase& base) {
+void apply_parameter(dem::DemCase& c,
+                     const std::string& key,
+                     double value,
+                     const dem::DemCase& base) {
   if (key == "contact.restitution_ball_ball") {
     c.ball_ball.restitution = value;
   } else if (key == "contact.restitution_ball_wall") {
@@ -90,7 +111,9 @@ double derivative_from_unbounded(const FitParameter& p, double u) {
   return (p.upper - p.lower) * s * (1.0 - s);
 }
 
-FitConfig read_fit_config(const fs::path& path, const fs::path& results_override, const fs::path& system_override) {
+FitConfig read_fit_config(const fs::path& path,
+                          const fs::path& results_override,
+                          const fs::path& system_override) {
   const std::string file = path.string();
   require_file(path);
   toml::table t;
@@ -100,14 +123,19 @@ FitConfig read_fit_config(const fs::path& path, const fs::path& results_override
     throw Error(message(file, ":", e.source().begin.line, ": ", e.description()));
   }
   refuse_unknown_keys(t, file, "", kTopKeys);
-  auto fail = [&](int line, const std::string& what) { throw Error(message(file, ":", line, ": ", what)); };
-  auto number = [&](const toml::node_view<const toml::node>& v, const std::string& key, double fallback) {
-    if (!v) return fallback;
-    const auto x = v.value<double>();
-    if (!x || !std::isfinite(*x)) fail(line_of(*v.node()), "'" + key + "' must be a finite number");
-    return *x;
+  auto fail = [&](int line, const std::string& what) {
+    throw Error(message(file, ":", line, ": ", what));
   };
-  auto text = [&](const toml::node_view<const toml::node>& v, const std::string& key) -> std::string {
+  auto number =
+      [&](const toml::node_view<const toml::node>& v, const std::string& key, double fallback) {
+        if (!v) return fallback;
+        const auto x = v.value<double>();
+        if (!x || !std::isfinite(*x))
+          fail(line_of(*v.node()), "'" + key + "' must be a finite number");
+        return *x;
+      };
+  auto text = [&](const toml::node_view<const toml::node>& v,
+                  const std::string& key) -> std::string {
     if (!v) return "";
     const auto s = v.value<std::string>();
     if (!s) fail(line_of(*v.node()), "'" + key + "' must be a string");
@@ -121,18 +149,22 @@ FitConfig read_fit_config(const fs::path& path, const fs::path& results_override
   const std::string results = text(ct["results"], "results");
   if (!results_override.empty()) {
     f.results = results_override;
-    if (!fs::is_regular_file(f.results)) throw Error(message(f.results.string(), ": no such results file"));
+    if (!fs::is_regular_file(f.results))
+      throw Error(message(f.results.string(), ": no such results file"));
   } else {
-    if (results.empty()) throw Error(message(file, ": 'results' must name the RESULTS.h5 of damprig reduce"));
+    if (results.empty())
+      throw Error(message(file, ": 'results' must name the RESULTS.h5 of damprig reduce"));
     f.results = resolve(path, results);
     if (!fs::is_regular_file(f.results)) {
-      fail(line_of(*ct["results"].node()), "results file " + f.results.string() + " does not exist");
+      fail(line_of(*ct["results"].node()),
+           "results file " + f.results.string() + " does not exist");
     }
   }
   const std::string system = text(ct["system"], "system");
   if (!system_override.empty()) {
     f.system = system_override;
-    if (!fs::is_regular_file(f.system)) throw Error(message(f.system.string(), ": no such system file"));
+    if (!fs::is_regular_file(f.system))
+      throw Error(message(f.system.string(), ": no such system file"));
   } else if (!system.empty()) {
     f.system = resolve(path, system);
     if (!fs::is_regular_file(f.system)) {
@@ -140,11 +172,13 @@ FitConfig read_fit_config(const fs::path& path, const fs::path& results_override
     }
   }
   const double seed = number(ct["seed"], "seed", 1.0);
-  if (seed < 1.0 || seed != std::floor(seed) || seed > 1e15) fail(line_of(*ct["seed"].node()), "'seed' must be a whole number >= 1");
+  if (seed < 1.0 || seed != std::floor(seed) || seed > 1e15)
+    fail(line_of(*ct["seed"].node()), "'seed' must be a whole number >= 1");
   f.seed = static_cast<std::uint64_t>(seed);
 
   const auto* targets = ct["target"].as_array();
-  if (targets == nullptr || targets->empty()) throw Error(message(file, ": at least one [[target]] is needed"));
+  if (targets == nullptr || targets->empty())
+    throw Error(message(file, ": at least one [[target]] is needed"));
   for (const auto& node : *targets) {
     const auto* tt = node.as_table();
     if (tt == nullptr) fail(line_of(node), "[[target]] must be a table");
@@ -153,35 +187,47 @@ FitConfig read_fit_config(const fs::path& path, const fs::path& results_override
     FitTarget target;
     target.line = line_of(node);
     const std::string case_file = text(v["case"], "case");
-    if (case_file.empty()) fail(target.line, "[[target]] needs 'case', the DEM case file that models it");
+    if (case_file.empty())
+      fail(target.line, "[[target]] needs 'case', the DEM case file that models it");
     target.case_file = resolve(path, case_file);
     if (!fs::is_regular_file(target.case_file)) {
-      fail(line_of(*v["case"].node()), "case file " + target.case_file.string() + " does not exist");
+      fail(line_of(*v["case"].node()),
+           "case file " + target.case_file.string() + " does not exist");
     }
     target.configuration = text(v["configuration"], "configuration");
     target.recording = text(v["recording"], "recording");
     if (v["rotation_speed_rev_s"]) {
       target.rotation_speed_rev_s = number(v["rotation_speed_rev_s"], "rotation_speed_rev_s", 0.0);
-      if (target.rotation_speed_rev_s < 0.0) fail(line_of(*v["rotation_speed_rev_s"].node()), "'rotation_speed_rev_s' must be >= 0 [rev/s]");
+      if (target.rotation_speed_rev_s < 0.0)
+        fail(line_of(*v["rotation_speed_rev_s"].node()),
+             "'rotation_speed_rev_s' must be >= 0 [rev/s]");
     }
     const double decay = number(v["decay"], "decay", 0.0);
-    if (decay < 0.0 || decay != std::floor(decay)) fail(line_of(*v["decay"].node()), "'decay' must be a 1-based index");
+    if (decay < 0.0 || decay != std::floor(decay))
+      fail(line_of(*v["decay"].node()), "'decay' must be a 1-based index");
     target.decay = static_cast<std::size_t>(decay);
     const bool by_speed = !target.configuration.empty() && target.rotation_speed_rev_s >= 0.0;
     const bool by_recording = !target.recording.empty() && target.decay >= 1;
     if (by_speed == by_recording) {
-      fail(target.line, "a [[target]] names either 'configuration' and 'rotation_speed_rev_s', or 'recording' and 'decay'");
+      fail(target.line,
+           "a [[target]] names either 'configuration' and 'rotation_speed_rev_s', or 'recording' "
+           "and 'decay'");
     }
     if (by_recording && (!target.configuration.empty() || target.rotation_speed_rev_s >= 0.0)) {
-      fail(target.line, "a [[target]] named by 'recording' and 'decay' takes neither 'configuration' nor 'rotation_speed_rev_s'");
+      fail(target.line,
+           "a [[target]] named by 'recording' and 'decay' takes neither 'configuration' nor "
+           "'rotation_speed_rev_s'");
     }
     target.name = text(v["name"], "name");
     if (target.name.empty()) {
-      target.name = by_speed ? target.configuration + " at " + std::to_string(target.rotation_speed_rev_s).substr(0, 5) + " rev/s"
-                             : target.recording + " decay " + std::to_string(target.decay);
+      target.name = by_speed
+                        ? target.configuration + " at " +
+                              std::to_string(target.rotation_speed_rev_s).substr(0, 5) + " rev/s"
+                        : target.recording + " decay " + std::to_string(target.decay);
     }
     for (const auto& other : f.targets) {
-      if (other.name == target.name) fail(target.line, "target '" + target.name + "' is listed twice");
+      if (other.name == target.name)
+        fail(target.line, "target '" + target.name + "' is listed twice");
     }
     // The case is read (and validated) now, so that a bad case stops the fit before any run.
     (void)dem::read_dem_case(target.case_file);
@@ -189,7 +235,8 @@ FitConfig read_fit_config(const fs::path& path, const fs::path& results_override
   }
 
   const auto* parameters = ct["parameter"].as_array();
-  if (parameters == nullptr || parameters->empty()) throw Error(message(file, ": at least one [[parameter]] is needed"));
+  if (parameters == nullptr || parameters->empty())
+    throw Error(message(file, ": at least one [[parameter]] is needed"));
   std::vector<std::string> used_keys;
   for (const auto& node : *parameters) {
     const auto* pt = node.as_table();
@@ -200,14 +247,18 @@ FitConfig read_fit_config(const fs::path& path, const fs::path& results_override
     p.line = line_of(node);
     p.name = text(v["name"], "name");
     const auto* keys = v["keys"].as_array();
-    if (keys == nullptr || keys->empty()) fail(p.line, "[[parameter]] needs 'keys', the case-file keys it sets");
+    if (keys == nullptr || keys->empty())
+      fail(p.line, "[[parameter]] needs 'keys', the case-file keys it sets");
     for (const auto& k : *keys) {
       const auto key = k.value<std::string>();
       if (!key) fail(line_of(k), "'keys' must be strings");
       if (!is_fittable_key(*key)) {
-        std::vector<std::string_view> known(std::begin(kCoefficientKeys), std::end(kCoefficientKeys));
+        std::vector<std::string_view> known(std::begin(kCoefficientKeys),
+                                            std::end(kCoefficientKeys));
         known.insert(known.end(), std::begin(kModulusKeys), std::end(kModulusKeys));
-        fail(line_of(k), "'" + *key + "' cannot be fitted (" + unknown_key_message(*key, "parameter.keys", known) + ")");
+        fail(line_of(k),
+             "'" + *key + "' cannot be fitted (" +
+                 unknown_key_message(*key, "parameter.keys", known) + ")");
       }
       if (std::find(used_keys.begin(), used_keys.end(), *key) != used_keys.end()) {
         fail(line_of(k), "key '" + *key + "' is set by two parameters");
@@ -219,7 +270,8 @@ FitConfig read_fit_config(const fs::path& path, const fs::path& results_override
       p.keys.push_back(*key);
     }
     if (p.name.empty()) p.name = p.keys.front();
-    if (p.name.find_first_of("/;\n") != std::string::npos) fail(p.line, "parameter name '" + p.name + "' may not hold '/', ';' or a line break");
+    if (p.name.find_first_of("/;\n") != std::string::npos)
+      fail(p.line, "parameter name '" + p.name + "' may not hold '/', ';' or a line break");
     p.transform = transform_of(p.keys.front());
     for (const char* key : {"start", "lower", "upper"}) {
       if (!v[key]) fail(p.line, std::string("[[parameter]] '") + p.name + "' needs '" + key + "'");
@@ -227,12 +279,16 @@ FitConfig read_fit_config(const fs::path& path, const fs::path& results_override
     p.start = number(v["start"], "start", 0.0);
     p.lower = number(v["lower"], "lower", 0.0);
     p.upper = number(v["upper"], "upper", 0.0);
-    if (!(p.lower < p.upper)) fail(line_of(*v["lower"].node()), "parameter '" + p.name + "': 'lower' must be below 'upper'");
+    if (!(p.lower < p.upper))
+      fail(line_of(*v["lower"].node()),
+           "parameter '" + p.name + "': 'lower' must be below 'upper'");
     if (!(p.lower < p.start && p.start < p.upper)) {
-      fail(line_of(*v["start"].node()), "parameter '" + p.name + "': 'start' must lie strictly between 'lower' and 'upper'");
+      fail(line_of(*v["start"].node()),
+           "parameter '" + p.name + "': 'start' must lie strictly between 'lower' and 'upper'");
     }
     if (p.transform == Transform::kLog && p.lower <= 0.0) {
-      fail(line_of(*v["lower"].node()), "parameter '" + p.name + "': a modulus or scale needs 'lower' > 0");
+      fail(line_of(*v["lower"].node()),
+           "parameter '" + p.name + "': a modulus or scale needs 'lower' > 0");
     }
     for (const auto& other : f.parameters) {
       if (other.name == p.name) fail(p.line, "parameter '" + p.name + "' is listed twice");
@@ -249,7 +305,9 @@ FitConfig read_fit_config(const fs::path& path, const fs::path& results_override
         try {
           dem::validate_dem_case(c);
         } catch (const Error& e) {
-          fail(p.line, "parameter '" + p.name + "': bound " + std::to_string(x) + " is not a valid case value (" + e.what() + ")");
+          fail(p.line,
+               "parameter '" + p.name + "': bound " + std::to_string(x) +
+                   " is not a valid case value (" + e.what() + ")");
         }
       }
     }
@@ -262,17 +320,21 @@ FitConfig read_fit_config(const fs::path& path, const fs::path& results_override
     r.amplitude_min_m = number(v["amplitude_min_m"], "amplitude_min_m", 0.0);
     r.amplitude_max_m = number(v["amplitude_max_m"], "amplitude_max_m", 0.0);
     r.bins = static_cast<int>(number(v["bins"], "bins", r.bins));
-    r.min_points_per_bin = static_cast<int>(number(v["min_points_per_bin"], "min_points_per_bin", r.min_points_per_bin));
+    r.min_points_per_bin = static_cast<int>(
+        number(v["min_points_per_bin"], "min_points_per_bin", r.min_points_per_bin));
     r.damping_weight = number(v["damping_weight"], "damping_weight", r.damping_weight);
     r.frequency_weight = number(v["frequency_weight"], "frequency_weight", r.frequency_weight);
     const int line = line_of(*rt);
-    if (r.amplitude_min_m < 0.0 || r.amplitude_max_m < 0.0) fail(line, "[residuals] amplitudes must be >= 0 [m]");
+    if (r.amplitude_min_m < 0.0 || r.amplitude_max_m < 0.0)
+      fail(line, "[residuals] amplitudes must be >= 0 [m]");
     if (r.amplitude_max_m > 0.0 && r.amplitude_min_m >= r.amplitude_max_m) {
       fail(line, "[residuals] 'amplitude_min_m' must be below 'amplitude_max_m'");
     }
     if (r.bins < 1 || r.bins > 100) fail(line, "[residuals] 'bins' must be from 1 to 100");
-    if (r.min_points_per_bin < 2) fail(line, "[residuals] 'min_points_per_bin' must be >= 2 (a bin's scatter needs two)");
-    if (r.damping_weight < 0.0 || r.frequency_weight < 0.0 || r.damping_weight + r.frequency_weight <= 0.0) {
+    if (r.min_points_per_bin < 2)
+      fail(line, "[residuals] 'min_points_per_bin' must be >= 2 (a bin's scatter needs two)");
+    if (r.damping_weight < 0.0 || r.frequency_weight < 0.0 ||
+        r.damping_weight + r.frequency_weight <= 0.0) {
       fail(line, "[residuals] weights must be >= 0 and not both 0");
     }
   }
@@ -281,25 +343,38 @@ FitConfig read_fit_config(const fs::path& path, const fs::path& results_override
     const toml::node_view<const toml::node> v(st);
     auto& s = f.solver;
     const int line = line_of(*st);
-    s.explore_points_per_parameter = static_cast<int>(number(v["explore_points_per_parameter"], "explore_points_per_parameter", s.explore_points_per_parameter));
-    s.noise_repeats = static_cast<int>(number(v["noise_repeats"], "noise_repeats", s.noise_repeats));
-    s.seeds_per_point = static_cast<int>(number(v["seeds_per_point"], "seeds_per_point", s.seeds_per_point));
+    s.explore_points_per_parameter = static_cast<int>(number(v["explore_points_per_parameter"],
+                                                             "explore_points_per_parameter",
+                                                             s.explore_points_per_parameter));
+    s.noise_repeats =
+        static_cast<int>(number(v["noise_repeats"], "noise_repeats", s.noise_repeats));
+    s.seeds_per_point =
+        static_cast<int>(number(v["seeds_per_point"], "seeds_per_point", s.seeds_per_point));
     s.starts = static_cast<int>(number(v["starts"], "starts", s.starts));
-    s.max_iterations = static_cast<int>(number(v["max_iterations"], "max_iterations", s.max_iterations));
+    s.max_iterations =
+        static_cast<int>(number(v["max_iterations"], "max_iterations", s.max_iterations));
     s.jacobian_step = number(v["jacobian_step"], "jacobian_step", s.jacobian_step);
     s.seed_refits = static_cast<int>(number(v["seed_refits"], "seed_refits", s.seed_refits));
     if (v["reuse_settled_bed"]) {
       const auto b = v["reuse_settled_bed"].value<bool>();
-      if (!b) fail(line_of(*v["reuse_settled_bed"].node()), "'reuse_settled_bed' must be true or false");
+      if (!b)
+        fail(line_of(*v["reuse_settled_bed"].node()), "'reuse_settled_bed' must be true or false");
       s.reuse_settled_bed = *b;
     }
-    if (s.explore_points_per_parameter < 0 || s.explore_points_per_parameter > 1000) fail(line, "[solver] 'explore_points_per_parameter' must be from 0 to 1000");
-    if (s.noise_repeats < 2 || s.noise_repeats > 100) fail(line, "[solver] 'noise_repeats' must be from 2 to 100 (a scatter needs two seeds)");
-    if (s.seeds_per_point < 1 || s.seeds_per_point > 100) fail(line, "[solver] 'seeds_per_point' must be from 1 to 100");
+    if (s.explore_points_per_parameter < 0 || s.explore_points_per_parameter > 1000)
+      fail(line, "[solver] 'explore_points_per_parameter' must be from 0 to 1000");
+    if (s.noise_repeats < 2 || s.noise_repeats > 100)
+      fail(line, "[solver] 'noise_repeats' must be from 2 to 100 (a scatter needs two seeds)");
+    if (s.seeds_per_point < 1 || s.seeds_per_point > 100)
+      fail(line, "[solver] 'seeds_per_point' must be from 1 to 100");
     if (s.starts < 1 || s.starts > 20) fail(line, "[solver] 'starts' must be from 1 to 20");
-    if (s.max_iterations < 0 || s.max_iterations > 1000) fail(line, "[solver] 'max_iterations' must be from 0 to 1000");
-    if (!(s.jacobian_step > 0.0 && s.jacobian_step <= 2.0)) fail(line, "[solver] 'jacobian_step' must be in (0, 2] (a step in the transformed parameter)");
-    if (s.seed_refits < 0 || s.seed_refits > 20) fail(line, "[solver] 'seed_refits' must be from 0 to 20");
+    if (s.max_iterations < 0 || s.max_iterations > 1000)
+      fail(line, "[solver] 'max_iterations' must be from 0 to 1000");
+    if (!(s.jacobian_step > 0.0 && s.jacobian_step <= 2.0))
+      fail(line,
+           "[solver] 'jacobian_step' must be in (0, 2] (a step in the transformed parameter)");
+    if (s.seed_refits < 0 || s.seed_refits > 20)
+      fail(line, "[solver] 'seed_refits' must be from 0 to 20");
   }
   return f;
 }

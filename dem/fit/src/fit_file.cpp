@@ -46,7 +46,9 @@ std::vector<std::string> split(const std::string& text, char separator) {
 
 }  // namespace
 
-std::string calibrated_case_text(const FitConfig& config, const PreparedTarget& target, const std::vector<double>& values) {
+std::string calibrated_case_text(const FitConfig& config,
+                                 const PreparedTarget& target,
+                                 const std::vector<double>& values) {
   toml::table t = toml::parse_file(target.target.case_file.string());
   auto table = [&](const char* name) -> toml::table& {
     if (!t.contains(name)) t.insert_or_assign(name, toml::table{});
@@ -55,8 +57,11 @@ std::string calibrated_case_text(const FitConfig& config, const PreparedTarget& 
   for (std::size_t k = 0; k < values.size(); ++k) {
     for (const auto& key : config.parameters[k].keys) {
       if (key == "contact.youngs_modulus_scale") {
-        table("particles").insert_or_assign("youngs_modulus_pa", target.base.ball_material.youngs_modulus_pa * values[k]);
-        table("walls").insert_or_assign("youngs_modulus_pa", target.base.wall_material.youngs_modulus_pa * values[k]);
+        table("particles")
+            .insert_or_assign("youngs_modulus_pa",
+                              target.base.ball_material.youngs_modulus_pa * values[k]);
+        table("walls").insert_or_assign("youngs_modulus_pa",
+                                        target.base.wall_material.youngs_modulus_pa * values[k]);
         continue;
       }
       const auto dot = key.find('.');
@@ -64,13 +69,16 @@ std::string calibrated_case_text(const FitConfig& config, const PreparedTarget& 
     }
   }
   std::ostringstream out;
-  out << "# Calibrated by damprig dem fit (" << config.source.filename().string() << ", target '" << target.target.name
-      << "') from " << target.target.case_file.filename().string() << ".\n"
+  out << "# Calibrated by damprig dem fit (" << config.source.filename().string() << ", target '"
+      << target.target.name << "') from " << target.target.case_file.filename().string() << ".\n"
       << t << "\n";
   return out.str();
 }
 
-void write_fit(const fs::path& path, const FitConfig& config, const FitResult& r, const std::string& version,
+void write_fit(const fs::path& path,
+               const FitConfig& config,
+               const FitResult& r,
+               const std::string& version,
                const std::string& commit) {
   const std::size_t n = r.names.size();
   hdf5::write_file_atomically(path, [&](hdf5::File& file) {
@@ -86,20 +94,22 @@ void write_fit(const fs::path& path, const FitConfig& config, const FitResult& r
     hdf5::write_attribute(file, root, "seed", static_cast<double>(config.seed));
     hdf5::write_attribute(file, root, "simulations", static_cast<double>(r.simulations.size()));
 
-    std::map<std::string, hdf5::AttributeValue> provenance{{"tool", std::string("damprig dem fit")},
-                                                           {"version", version},
-                                                           {"commit", commit},
-                                                           {"fit_file", config.source.string()},
-                                                           {"fit_file_sha256", damprig::sha256_file(config.source)},
-                                                           {"results_file", config.results.string()},
-                                                           {"results_file_sha256", damprig::sha256_file(config.results)}};
+    std::map<std::string, hdf5::AttributeValue> provenance{
+        {"tool", std::string("damprig dem fit")},
+        {"version", version},
+        {"commit", commit},
+        {"fit_file", config.source.string()},
+        {"fit_file_sha256", damprig::sha256_file(config.source)},
+        {"results_file", config.results.string()},
+        {"results_file_sha256", damprig::sha256_file(config.results)}};
     if (!config.system.empty()) {
       provenance["system_file"] = config.system.string();
       provenance["system_file_sha256"] = damprig::sha256_file(config.system);
     }
     for (std::size_t t = 0; t < config.targets.size(); ++t) {
       provenance[numbered("case_file_", t)] = config.targets[t].case_file.string();
-      provenance[numbered("case_file_sha256_", t)] = damprig::sha256_file(config.targets[t].case_file);
+      provenance[numbered("case_file_sha256_", t)] =
+          damprig::sha256_file(config.targets[t].case_file);
     }
     hdf5::write_attribute_group(file, root, "provenance", provenance);
 
@@ -109,18 +119,24 @@ void write_fit(const fs::path& path, const FitConfig& config, const FitResult& r
       const auto g = hdf5::create_group(file, parameters.get(), numbered("p", k));
       hdf5::write_attribute(file, g.get(), "name", p.name);
       hdf5::write_attribute(file, g.get(), "keys", join(p.keys, ";"));
-      hdf5::write_attribute(file, g.get(), "transform", std::string(p.transform == Transform::kLog ? "log" : "logit"));
+      hdf5::write_attribute(file,
+                            g.get(),
+                            "transform",
+                            std::string(p.transform == Transform::kLog ? "log" : "logit"));
       hdf5::write_attribute(file, g.get(), "value", r.values[k]);
       hdf5::write_attribute(file, g.get(), "std_error", r.std_errors[k]);
       hdf5::write_attribute(file, g.get(), "start", p.start);
       hdf5::write_attribute(file, g.get(), "lower", p.lower);
       hdf5::write_attribute(file, g.get(), "upper", p.upper);
-      if (!r.seed_scatter.empty()) hdf5::write_attribute(file, g.get(), "seed_scatter", r.seed_scatter[k]);
-      if (!r.sensitivity.empty()) hdf5::write_attribute(file, g.get(), "sensitivity", r.sensitivity[k]);
+      if (!r.seed_scatter.empty())
+        hdf5::write_attribute(file, g.get(), "seed_scatter", r.seed_scatter[k]);
+      if (!r.sensitivity.empty())
+        hdf5::write_attribute(file, g.get(), "sensitivity", r.sensitivity[k]);
     }
     hdf5::write_array(file, parameters.get(), "correlation", {n, n}, r.correlation);
     hdf5::write_vector(file, parameters.get(), "singular_values", r.singular_values);
-    hdf5::write_array(file, parameters.get(), "right_singular_vectors", {n, n}, r.right_singular_vectors);
+    hdf5::write_array(
+        file, parameters.get(), "right_singular_vectors", {n, n}, r.right_singular_vectors);
 
     const auto solver = hdf5::create_group(file, root, "solver");
     hdf5::write_attribute(file, solver.get(), "report", r.solver_report);
@@ -200,7 +216,8 @@ FitSummary read_fit(const fs::path& path) {
   const hdf5::File file = hdf5::File::open_read_only(path);
   const auto top = hdf5::read_attributes(file, file.root(), "/");
   if (hdf5::attribute_text(top, "format") != "damprig-fit") {
-    throw Error(message(path.string(), ": not a FIT.h5 of damprig dem fit (no format 'damprig-fit')"));
+    throw Error(
+        message(path.string(), ": not a FIT.h5 of damprig dem fit (no format 'damprig-fit')"));
   }
   FitSummary f;
   f.name = hdf5::attribute_text(top, "name");
@@ -214,10 +231,13 @@ FitSummary read_fit(const fs::path& path) {
     f.names.push_back(hdf5::attribute_text(a, "name"));
     f.values.push_back(hdf5::attribute_number(a, "value"));
     f.std_errors.push_back(hdf5::attribute_number(a, "std_error"));
-    if (!std::isfinite(f.values.back())) throw Error(message(path.string(), ": /parameters/", name, " has no finite value"));
+    if (!std::isfinite(f.values.back()))
+      throw Error(message(path.string(), ": /parameters/", name, " has no finite value"));
     f.keys.push_back(split(hdf5::attribute_text(a, "keys"), ';'));
     for (const auto& key : f.keys.back()) {
-      if (!is_fittable_key(key)) throw Error(message(path.string(), ": /parameters/", name, " names an unknown key '", key, "'"));
+      if (!is_fittable_key(key))
+        throw Error(
+            message(path.string(), ": /parameters/", name, " names an unknown key '", key, "'"));
     }
   }
   const std::size_t n = f.names.size();
@@ -227,12 +247,14 @@ FitSummary read_fit(const fs::path& path) {
   const auto points = hdf5::read_array(file, explored.get(), "parameters", shape);
   const auto costs = hdf5::read_vector(file, explored.get(), "cost");
   if (!costs.empty() && (shape.size() != 2 || shape[0] != costs.size() || shape[1] != n)) {
-    throw Error(message(path.string(), ": /explored/parameters does not match its costs and parameters"));
+    throw Error(
+        message(path.string(), ": /explored/parameters does not match its costs and parameters"));
   }
   for (std::size_t k = 0; k < costs.size(); ++k) {
-    f.explored.push_back({std::vector<double>(points.begin() + static_cast<std::ptrdiff_t>(k * n),
-                                              points.begin() + static_cast<std::ptrdiff_t>((k + 1) * n)),
-                          costs[k]});
+    f.explored.push_back(
+        {std::vector<double>(points.begin() + static_cast<std::ptrdiff_t>(k * n),
+                             points.begin() + static_cast<std::ptrdiff_t>((k + 1) * n)),
+         costs[k]});
   }
   const auto targets = hdf5::open_group(file, file.root(), "targets");
   for (const auto& name : hdf5::link_names(file, targets.get(), "/targets")) {
@@ -246,9 +268,14 @@ FitSummary read_fit(const fs::path& path) {
     t.measured_frequency_hz = hdf5::read_vector(file, g.get(), "measured_frequency_hz");
     t.simulated_frequency_hz = hdf5::read_vector(file, g.get(), "simulated_frequency_hz");
     t.frequency_sigma = hdf5::read_vector(file, g.get(), "relative_frequency_sigma");
-    for (const auto* v : {&t.measured_damping_ratio, &t.simulated_damping_ratio, &t.damping_sigma, &t.measured_frequency_hz,
-                          &t.simulated_frequency_hz, &t.frequency_sigma}) {
-      if (v->size() != t.amplitude_m.size()) throw Error(message(path.string(), ": /targets/", name, " has columns of unequal length"));
+    for (const auto* v : {&t.measured_damping_ratio,
+                          &t.simulated_damping_ratio,
+                          &t.damping_sigma,
+                          &t.measured_frequency_hz,
+                          &t.simulated_frequency_hz,
+                          &t.frequency_sigma}) {
+      if (v->size() != t.amplitude_m.size())
+        throw Error(message(path.string(), ": /targets/", name, " has columns of unequal length"));
     }
     f.targets.push_back(std::move(t));
   }

@@ -17,7 +17,8 @@ RunCache::RunCache(fs::path folder) : folder_(std::move(folder)) {
   if (folder_.empty()) return;
   std::error_code ec;
   fs::create_directories(folder_, ec);
-  if (ec || !fs::is_directory(folder_)) throw Error(damprig::detail::message(folder_.string(), ": cannot make the cache folder"));
+  if (ec || !fs::is_directory(folder_))
+    throw Error(damprig::detail::message(folder_.string(), ": cannot make the cache folder"));
 }
 
 std::string exact(double value) {
@@ -33,7 +34,8 @@ std::optional<SimulatedDecay> RunCache::find(const std::string& key) const {
   if (!in) return std::nullopt;
   try {
     const nlohmann::json j = nlohmann::json::parse(in);
-    if (j.at("format") != "damprig-fit-run" || j.at("format_version") != 1 || j.at("key") != key) return std::nullopt;
+    if (j.at("format") != "damprig-fit-run" || j.at("format_version") != 1 || j.at("key") != key)
+      return std::nullopt;
     SimulatedDecay s;
     run_from_json(j.at("run").dump(), s);
     s.key = key;
@@ -50,7 +52,8 @@ void RunCache::store(const SimulatedDecay& run) const {
                             {"format_version", 1},
                             {"key", run.key},
                             {"run", nlohmann::json::parse(run_to_json(run))}};
-  damprig::write_file_atomically(folder_ / (run.key + ".json"), [&](std::ostream& out) { out << j.dump() << "\n"; });
+  damprig::write_file_atomically(folder_ / (run.key + ".json"),
+                                 [&](std::ostream& out) { out << j.dump() << "\n"; });
 }
 
 }  // namespace detail
@@ -75,7 +78,8 @@ void run_from_json(const std::string& text, SimulatedDecay& s) {
   s.damping_ratio = j.at("damping_ratio").get<std::vector<double>>();
   s.steps = j.at("steps").get<long>();
   s.wall_time_s = j.at("wall_time_s").get<double>();
-  if (s.amplitude_m.size() != s.frequency_hz.size() || s.amplitude_m.size() != s.damping_ratio.size()) {
+  if (s.amplitude_m.size() != s.frequency_hz.size() ||
+      s.amplitude_m.size() != s.damping_ratio.size()) {
     throw std::runtime_error("a run's curve columns differ in length");
   }
 }

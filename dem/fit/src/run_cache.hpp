@@ -1,7 +1,7 @@
 // Private to dem_fit: the on-disk cache of reduced DEM runs, one JSON file per run named by the
 // SHA-256 of everything the run depends on (the case file's bytes, the beam, the trial values, the
-// seed, the settled bed it starts from, the reduction's settings and the code's version and commit).
-// An interrupted fit resumes from it, and a point asked for twice costs one run.
+// seed, the settled bed it starts from, the reduction's settings and the code's version and
+// commit). An interrupted fit resumes from it, and a point asked for twice costs one run.
 #pragma once
 
 #include <filesystem>

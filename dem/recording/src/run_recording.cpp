@@ -11,25 +11,33 @@ const char* normal_model_name(dem::NormalModel m) {
 
 const char* rolling_model_name(dem::RollingModel m) {
   switch (m) {
-    case dem::RollingModel::kConstantTorque: return "cdt";
-    case dem::RollingModel::kElasticPlastic: return "epsd2";
-    default: return "none";
+    case dem::RollingModel::kConstantTorque:
+      return "cdt";
+    case dem::RollingModel::kElasticPlastic:
+      return "epsd2";
+    default:
+      return "none";
   }
 }
 
 // The run as a recording: channels for `damprig reduce`, metadata, energy series and snapshots.
-rig::Recording run_recording(const dem::DemCase& c, const dem::DemRunResult& r, const RunProvenance& p) {
+rig::Recording run_recording(const dem::DemCase& c,
+                             const dem::DemRunResult& r,
+                             const RunProvenance& p) {
   rig::Recording rec;
   rec.sample_rate_hz = r.sample_rate_hz;
   rec.start_time = "1970-01-01T00:00:00Z";
   const std::size_t n = r.tip_displacement_m.size();
   rec.channels.push_back({"tip_displacement", "tip_displacement", "m", r.tip_displacement_m});
-  rec.channels.push_back({"speed", "rotation_speed", "rev/s", std::vector<double>(n, c.rotation_speed_rev_s)});
+  rec.channels.push_back(
+      {"speed", "rotation_speed", "rev/s", std::vector<double>(n, c.rotation_speed_rev_s)});
   rec.channels.push_back({"kinetic_energy", "ball_kinetic_energy", "J", r.kinetic_energy_j});
   if (c.energy_books) {
-    rec.channels.push_back({"dissipated_energy", "dissipated_energy_since_release", "J", r.dissipated_energy_j});
+    rec.channels.push_back(
+        {"dissipated_energy", "dissipated_energy_since_release", "J", r.dissipated_energy_j});
   }
-  const double ball_mass = c.ball_material.density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * std::pow(0.5 * c.ball_diameter_m, 3);
+  const double ball_mass = c.ball_material.density_kg_m3 * 4.0 / 3.0 * std::numbers::pi *
+                           std::pow(0.5 * c.ball_diameter_m, 3);
   rec.metadata = {{"rig_id", std::string("damprig-dem")},
                   {"container_id", c.container_id},
                   {"cavity_diameter_m", c.cavity_diameter_m},
@@ -62,12 +70,16 @@ rig::Recording run_recording(const dem::DemCase& c, const dem::DemRunResult& r, 
                   {"dem_record_start_s", r.record_start_time_s},
                   {"dem_decay_cycles", static_cast<double>(r.decay_cycles)},
                   {"dem_stop_reason", r.stop_reason},
-                  {"dem_time_origin", std::string("every time_s and dem_release_time_s counts from the first sample "
-                                                  "(the start of the recorded hold); dem_record_start_s is that "
-                                                  "sample's time since the insertion of the balls")}};
+                  {"dem_time_origin",
+                   std::string("every time_s and dem_release_time_s counts from the first sample "
+                               "(the start of the recorded hold); dem_record_start_s is that "
+                               "sample's time since the insertion of the balls")}};
   // Without the books there is no balance to give (and no contact dissipation below).
   if (c.energy_books) rec.metadata["dem_energy_balance_error"] = r.energy_balance_error;
-  rec.provenance = {{"tool", p.tool}, {"version", p.version}, {"commit", p.commit}, {"case_sha256", p.case_sha256}};
+  rec.provenance = {{"tool", p.tool},
+                    {"version", p.version},
+                    {"commit", p.commit},
+                    {"case_sha256", p.case_sha256}};
   if (!p.bed_file.empty()) {
     rec.provenance["bed_file"] = p.bed_file;
     rec.provenance["bed_sha256"] = p.bed_sha256;
@@ -89,15 +101,27 @@ rig::Recording run_recording(const dem::DemCase& c, const dem::DemRunResult& r, 
   series("potential_j", "J", [&](std::size_t k) { return e[k].potential_j; });
   series("beam_kinetic_j", "J", [&](std::size_t k) { return e[k].container_kinetic_j; });
   series("beam_potential_j", "J", [&](std::size_t k) { return e[k].container_potential_j; });
-  series("beam_damper_dissipated_j", "J", [&](std::size_t k) { return e[k].container_damper_dissipated_j; });
+  series("beam_damper_dissipated_j", "J", [&](std::size_t k) {
+    return e[k].container_damper_dissipated_j;
+  });
   series("container_work_j", "J", [&](std::size_t k) { return e[k].container_work_j; });
   for (int part = 0; part < 2 && c.energy_books; ++part) {
     const std::string who = part == 0 ? "ball_ball_" : "ball_wall_";
-    const auto pick = [&, part](std::size_t k) -> const dem::Dissipation& { return part == 0 ? e[k].ball_ball : e[k].ball_wall; };
-    series((who + "normal_damping_dissipated_j").c_str(), "J", [&](std::size_t k) { return pick(k).normal_damping_j; });
-    series((who + "tangential_damping_dissipated_j").c_str(), "J", [&](std::size_t k) { return pick(k).tangential_damping_j; });
-    series((who + "friction_dissipated_j").c_str(), "J", [&](std::size_t k) { return pick(k).friction_j; });
-    series((who + "rolling_dissipated_j").c_str(), "J", [&](std::size_t k) { return pick(k).rolling_j; });
+    const auto pick = [&, part](std::size_t k) -> const dem::Dissipation& {
+      return part == 0 ? e[k].ball_ball : e[k].ball_wall;
+    };
+    series((who + "normal_damping_dissipated_j").c_str(), "J", [&](std::size_t k) {
+      return pick(k).normal_damping_j;
+    });
+    series((who + "tangential_damping_dissipated_j").c_str(), "J", [&](std::size_t k) {
+      return pick(k).tangential_damping_j;
+    });
+    series((who + "friction_dissipated_j").c_str(), "J", [&](std::size_t k) {
+      return pick(k).friction_j;
+    });
+    series((who + "rolling_dissipated_j").c_str(), "J", [&](std::size_t k) {
+      return pick(k).rolling_j;
+    });
   }
   series("granular_temperature_j", "J", [&](std::size_t k) { return r.granular_temperature_j[k]; });
   // Particle snapshots: [snapshot][ball][xyz].
@@ -120,7 +144,8 @@ rig::Recording run_recording(const dem::DemCase& c, const dem::DemRunResult& r, 
   rec.arrays.push_back({"dem/particles", "radius_m", "m", {balls}, std::move(radius)});
   rec.arrays.push_back({"dem/particles", "position_m", "m", {s, balls, 3}, std::move(x)});
   rec.arrays.push_back({"dem/particles", "velocity_m_s", "m/s", {s, balls, 3}, std::move(v)});
-  rec.arrays.push_back({"dem/particles", "angular_velocity_rad_s", "rad/s", {s, balls, 3}, std::move(w)});
+  rec.arrays.push_back(
+      {"dem/particles", "angular_velocity_rad_s", "rad/s", {s, balls, 3}, std::move(w)});
   return rec;
 }
 

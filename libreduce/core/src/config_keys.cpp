@@ -35,7 +35,8 @@ std::string nearest_key(std::string_view key, std::span<const std::string_view> 
   return best;
 }
 
-std::string unknown_key_message(std::string_view key, std::string_view table,
+std::string unknown_key_message(std::string_view key,
+                                std::string_view table,
                                 std::span<const std::string_view> known) {
   std::string text = "unknown key '" + std::string(key) + "'";
   if (!table.empty()) text += " in [" + std::string(table) + "]";

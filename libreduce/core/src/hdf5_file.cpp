@@ -28,7 +28,9 @@ void silence_hdf5() {
   throw Error(text);
 }
 
-[[noreturn]] void fail(const File& file, const std::string& what) { throw_clean(message(file.name(), ": ", what)); }
+[[noreturn]] void fail(const File& file, const std::string& what) {
+  throw_clean(message(file.name(), ": ", what));
+}
 
 }  // namespace
 
@@ -71,11 +73,14 @@ File File::create(const std::filesystem::path& path, const std::filesystem::path
 }
 
 void File::close() {
-  if (file_.valid() && H5Fflush(file_.get(), H5F_SCOPE_LOCAL) < 0) fail(*this, "flushing the file failed");
+  if (file_.valid() && H5Fflush(file_.get(), H5F_SCOPE_LOCAL) < 0)
+    fail(*this, "flushing the file failed");
   file_ = Handle();
 }
 
-bool has_link(hid_t location, const std::string& name) { return H5Lexists(location, name.c_str(), H5P_DEFAULT) > 0; }
+bool has_link(hid_t location, const std::string& name) {
+  return H5Lexists(location, name.c_str(), H5P_DEFAULT) > 0;
+}
 
 Handle open_group(const File& file, hid_t location, const std::string& name) {
   if (!has_link(location, name)) fail(file, "missing group '" + name + "'");
@@ -93,11 +98,15 @@ Handle create_group(const File& file, hid_t location, const std::string& name) {
   return Handle(id, H5Gclose);
 }
 
-void write_attribute(const File& file, hid_t object, const std::string& name, const AttributeValue& value) {
+void write_attribute(const File& file,
+                     hid_t object,
+                     const std::string& name,
+                     const AttributeValue& value) {
   Handle space(H5Screate(H5S_SCALAR), H5Sclose);
   if (const double* number = std::get_if<double>(&value)) {
-    Handle attribute(H5Acreate2(object, name.c_str(), H5T_NATIVE_DOUBLE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
-                     H5Aclose);
+    Handle attribute(
+        H5Acreate2(object, name.c_str(), H5T_NATIVE_DOUBLE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+        H5Aclose);
     if (!attribute.valid() || H5Awrite(attribute.get(), H5T_NATIVE_DOUBLE, number) < 0) {
       fail(file, "cannot write attribute '" + name + "'");
     }
@@ -108,19 +117,26 @@ void write_attribute(const File& file, hid_t object, const std::string& name, co
   H5Tset_size(type.get(), text.empty() ? 1 : text.size());
   H5Tset_strpad(type.get(), H5T_STR_NULLTERM);
   H5Tset_cset(type.get(), H5T_CSET_UTF8);
-  Handle attribute(H5Acreate2(object, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  Handle attribute(
+      H5Acreate2(object, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
+      H5Aclose);
   const std::string padded = text.empty() ? std::string(1, '\0') : text;
   if (!attribute.valid() || H5Awrite(attribute.get(), type.get(), padded.data()) < 0) {
     fail(file, "cannot write attribute '" + name + "'");
   }
 }
 
-std::map<std::string, AttributeValue> read_attributes(const File& file, hid_t object, const std::string& what) {
+std::map<std::string, AttributeValue> read_attributes(const File& file,
+                                                      hid_t object,
+                                                      const std::string& what) {
   std::map<std::string, AttributeValue> out;
   H5O_info_t info;  // HDF5 1.10 (Debian 12): H5Oget_info2; 1.12 renamed it H5Oget_info3
-  if (H5Oget_info2(object, &info, H5O_INFO_NUM_ATTRS) < 0) fail(file, "cannot read the attributes of " + what);
+  if (H5Oget_info2(object, &info, H5O_INFO_NUM_ATTRS) < 0)
+    fail(file, "cannot read the attributes of " + what);
   for (hsize_t i = 0; i < info.num_attrs; ++i) {
-    Handle attribute(H5Aopen_by_idx(object, ".", H5_INDEX_NAME, H5_ITER_INC, i, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+    Handle attribute(
+        H5Aopen_by_idx(object, ".", H5_INDEX_NAME, H5_ITER_INC, i, H5P_DEFAULT, H5P_DEFAULT),
+        H5Aclose);
     if (!attribute.valid()) fail(file, "cannot open an attribute of " + what);
     const ssize_t name_length = H5Aget_name(attribute.get(), 0, nullptr);
     std::string name(static_cast<std::size_t>(name_length), '\0');
@@ -129,7 +145,8 @@ std::map<std::string, AttributeValue> read_attributes(const File& file, hid_t ob
     const H5T_class_t type_class = H5Tget_class(type.get());
     if (type_class == H5T_FLOAT || type_class == H5T_INTEGER) {
       double value = 0.0;
-      if (H5Aread(attribute.get(), H5T_NATIVE_DOUBLE, &value) < 0) fail(file, "cannot read attribute '" + name + "'");
+      if (H5Aread(attribute.get(), H5T_NATIVE_DOUBLE, &value) < 0)
+        fail(file, "cannot read attribute '" + name + "'");
       out[name] = value;
     } else if (type_class == H5T_STRING) {
       if (H5Tis_variable_str(type.get()) > 0) {
@@ -139,13 +156,15 @@ std::map<std::string, AttributeValue> read_attributes(const File& file, hid_t ob
         // h5py writes UTF-8 by default: the memory type must carry the file's character set, or
         // HDF5 refuses the conversion.
         H5Tset_cset(memory.get(), H5Tget_cset(type.get()));
-        if (H5Aread(attribute.get(), memory.get(), &text) < 0) fail(file, "cannot read attribute '" + name + "'");
+        if (H5Aread(attribute.get(), memory.get(), &text) < 0)
+          fail(file, "cannot read attribute '" + name + "'");
         out[name] = std::string(text != nullptr ? text : "");
         H5free_memory(text);
       } else {
         const std::size_t size = H5Tget_size(type.get());
         std::string text(size, '\0');
-        if (H5Aread(attribute.get(), type.get(), text.data()) < 0) fail(file, "cannot read attribute '" + name + "'");
+        if (H5Aread(attribute.get(), type.get(), text.data()) < 0)
+          fail(file, "cannot read attribute '" + name + "'");
         text.resize(text.find('\0') == std::string::npos ? text.size() : text.find('\0'));
         out[name] = text;
       }
@@ -154,16 +173,23 @@ std::map<std::string, AttributeValue> read_attributes(const File& file, hid_t ob
   return out;
 }
 
-void write_vector(const File& file, hid_t location, const std::string& name, const std::vector<double>& values) {
+void write_vector(const File& file,
+                  hid_t location,
+                  const std::string& name,
+                  const std::vector<double>& values) {
   write_array(file, location, name, {values.size()}, values);
 }
 
-void write_array(const File& file, hid_t location, const std::string& name, const std::vector<std::size_t>& shape,
+void write_array(const File& file,
+                 hid_t location,
+                 const std::string& name,
+                 const std::vector<std::size_t>& shape,
                  const std::vector<double>& values) {
   std::vector<hsize_t> dims(shape.begin(), shape.end());
   hsize_t count = 1;
   for (hsize_t d : dims) count *= d;
-  if (dims.empty() || count != values.size()) fail(file, "dataset '" + name + "' does not match its shape");
+  if (dims.empty() || count != values.size())
+    fail(file, "dataset '" + name + "' does not match its shape");
   Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
   // Chunked and deflated: recordings are long and compress well (raw samples stay float64). A chunk
   // spans whole rows of the trailing dimensions, up to about 64 Ki values.
@@ -178,16 +204,26 @@ void write_array(const File& file, hid_t location, const std::string& name, cons
     H5Pset_shuffle(properties.get());
     H5Pset_deflate(properties.get(), 4);
   }
-  Handle dataset(H5Dcreate2(location, name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, properties.get(),
+  Handle dataset(H5Dcreate2(location,
+                            name.c_str(),
+                            H5T_IEEE_F64LE,
+                            space.get(),
+                            H5P_DEFAULT,
+                            properties.get(),
                             H5P_DEFAULT),
                  H5Dclose);
   if (!dataset.valid() ||
-      (count > 0 && H5Dwrite(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) < 0)) {
+      (count > 0 &&
+       H5Dwrite(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) <
+           0)) {
     fail(file, "cannot write dataset '" + name + "'");
   }
 }
 
-std::vector<double> read_array(const File& file, hid_t location, const std::string& name, std::vector<std::size_t>& shape) {
+std::vector<double> read_array(const File& file,
+                               hid_t location,
+                               const std::string& name,
+                               std::vector<std::size_t>& shape) {
   if (!has_link(location, name)) fail(file, "missing dataset '" + name + "'");
   Handle dataset(H5Dopen2(location, name.c_str(), H5P_DEFAULT), H5Dclose);
   if (!dataset.valid()) fail(file, "cannot open dataset '" + name + "'");
@@ -200,7 +236,8 @@ std::vector<double> read_array(const File& file, hid_t location, const std::stri
   std::size_t size = 1;
   for (const hsize_t d : dims) size *= static_cast<std::size_t>(d);
   std::vector<double> values(size);
-  if (size > 0 && H5Dread(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) < 0) {
+  if (size > 0 &&
+      H5Dread(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) < 0) {
     fail(file, "cannot read dataset '" + name + "' (truncated or corrupt file?)");
   }
   return values;
@@ -213,13 +250,16 @@ std::vector<double> read_vector(const File& file, hid_t location, const std::str
   return values;
 }
 
-void write_attribute_group(const File& file, hid_t location, const std::string& name,
+void write_attribute_group(const File& file,
+                           hid_t location,
+                           const std::string& name,
                            const std::map<std::string, AttributeValue>& values) {
   const auto group = create_group(file, location, name);
   for (const auto& [key, value] : values) write_attribute(file, group.get(), key, value);
 }
 
-void write_file_atomically(const std::filesystem::path& path, const std::function<void(File&)>& write) {
+void write_file_atomically(const std::filesystem::path& path,
+                           const std::function<void(File&)>& write) {
   const auto temporary = damprig::temporary_path_for(path);
   try {
     auto file = File::create(temporary, path);
@@ -233,13 +273,16 @@ void write_file_atomically(const std::filesystem::path& path, const std::functio
   damprig::commit_temporary(temporary, path);
 }
 
-double attribute_number(const std::map<std::string, AttributeValue>& attributes, const std::string& key) {
+double attribute_number(const std::map<std::string, AttributeValue>& attributes,
+                        const std::string& key) {
   const auto found = attributes.find(key);
-  return found != attributes.end() && std::holds_alternative<double>(found->second) ? std::get<double>(found->second)
-                                                                                    : std::nan("");
+  return found != attributes.end() && std::holds_alternative<double>(found->second)
+             ? std::get<double>(found->second)
+             : std::nan("");
 }
 
-std::string attribute_text(const std::map<std::string, AttributeValue>& attributes, const std::string& key) {
+std::string attribute_text(const std::map<std::string, AttributeValue>& attributes,
+                           const std::string& key) {
   const auto found = attributes.find(key);
   return found != attributes.end() && std::holds_alternative<std::string>(found->second)
              ? std::get<std::string>(found->second)
@@ -251,9 +294,16 @@ std::vector<std::string> link_names(const File& file, hid_t group, const std::st
   if (H5Gget_info(group, &info) < 0) fail(file, "cannot list " + what);
   std::vector<std::string> names;
   for (hsize_t i = 0; i < info.nlinks; ++i) {
-    const ssize_t length = H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
+    const ssize_t length =
+        H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
     std::string name(static_cast<std::size_t>(length), '\0');
-    H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(), static_cast<std::size_t>(length) + 1,
+    H5Lget_name_by_idx(group,
+                       ".",
+                       H5_INDEX_NAME,
+                       H5_ITER_INC,
+                       i,
+                       name.data(),
+                       static_cast<std::size_t>(length) + 1,
                        H5P_DEFAULT);
     names.push_back(name);
   }

@@ -1,8 +1,8 @@
-// Private to the project: a small RAII layer over the HDF5 C API, shared by rig and dem (hid_t never
-// leaves their src/ folders; this header is not installed).
+// Private to the project: a small RAII layer over the HDF5 C API, shared by rig and dem (hid_t
+// never leaves their src/ folders; this header is not installed).
 //
-// Every failure throws damprig::Error naming the file and the object; HDF5's own error stack printing
-// is switched off while damprig works.
+// Every failure throws damprig::Error naming the file and the object; HDF5's own error stack
+// printing is switched off while damprig works.
 #pragma once
 
 #include <hdf5.h>
@@ -55,28 +55,47 @@ bool has_link(hid_t location, const std::string& name);
 Handle open_group(const File& file, hid_t location, const std::string& name);
 Handle create_group(const File& file, hid_t location, const std::string& name);
 
-void write_attribute(const File& file, hid_t object, const std::string& name, const AttributeValue& value);
-std::map<std::string, AttributeValue> read_attributes(const File& file, hid_t object, const std::string& what);
+void write_attribute(const File& file,
+                     hid_t object,
+                     const std::string& name,
+                     const AttributeValue& value);
+std::map<std::string, AttributeValue> read_attributes(const File& file,
+                                                      hid_t object,
+                                                      const std::string& what);
 
-void write_vector(const File& file, hid_t location, const std::string& name, const std::vector<double>& values);
+void write_vector(const File& file,
+                  hid_t location,
+                  const std::string& name,
+                  const std::vector<double>& values);
 // A row-major array of `shape` (values.size() must be the product).
-void write_array(const File& file, hid_t location, const std::string& name, const std::vector<std::size_t>& shape,
+void write_array(const File& file,
+                 hid_t location,
+                 const std::string& name,
+                 const std::vector<std::size_t>& shape,
                  const std::vector<double>& values);
 std::vector<double> read_vector(const File& file, hid_t location, const std::string& name);
 // Any numeric dataset, row-major, with its shape.
-std::vector<double> read_array(const File& file, hid_t location, const std::string& name, std::vector<std::size_t>& shape);
+std::vector<double> read_array(const File& file,
+                               hid_t location,
+                               const std::string& name,
+                               std::vector<std::size_t>& shape);
 
 // A group `name` under `location` holding one attribute per entry.
-void write_attribute_group(const File& file, hid_t location, const std::string& name,
+void write_attribute_group(const File& file,
+                           hid_t location,
+                           const std::string& name,
                            const std::map<std::string, AttributeValue>& values);
 
 // Creates `path` through a temporary file beside it, renamed over it once `write` has returned and
 // the file is flushed; on any failure the temporary is removed and the error passed on.
-void write_file_atomically(const std::filesystem::path& path, const std::function<void(File&)>& write);
+void write_file_atomically(const std::filesystem::path& path,
+                           const std::function<void(File&)>& write);
 
 // A numeric attribute of a read-back set (NaN when missing or text), a text one ("" otherwise).
-double attribute_number(const std::map<std::string, AttributeValue>& attributes, const std::string& key);
-std::string attribute_text(const std::map<std::string, AttributeValue>& attributes, const std::string& key);
+double attribute_number(const std::map<std::string, AttributeValue>& attributes,
+                        const std::string& key);
+std::string attribute_text(const std::map<std::string, AttributeValue>& attributes,
+                           const std::string& key);
 
 // Names of the links directly under a group, in creation-independent (name) order.
 std::vector<std::string> link_names(const File& file, hid_t group, const std::string& what);

@@ -4,10 +4,9 @@
 #include <signal.h>
 #include <unistd.h>
 
-#include <cerrno>
-
 #include <array>
 #include <atomic>
+#include <cerrno>
 #include <fstream>
 #include <memory>
 #include <mutex>
@@ -20,7 +19,8 @@ namespace damprig {
 void remove_stale_temporaries(const std::filesystem::path& folder) {
   namespace fs = std::filesystem;
   std::error_code error;
-  for (fs::directory_iterator it(folder.empty() ? fs::path(".") : folder, error), end; !error && it != end;
+  for (fs::directory_iterator it(folder.empty() ? fs::path(".") : folder, error), end;
+       !error && it != end;
        it.increment(error)) {
     // .NAME.tmp.<pid>.<n>: the writer's process id; a process that no longer exists left it.
     const std::string name = it->path().filename().string();
@@ -113,15 +113,18 @@ std::string hex_digest(EVP_MD_CTX* context) {
 
 void require_file(const std::filesystem::path& path) {
   std::error_code error;
-  if (std::filesystem::is_directory(path, error)) throw Error(detail::message(path.string(), ": is a folder, not a file"));
-  if (!std::filesystem::exists(path, error)) throw Error(detail::message(path.string(), ": no such file"));
+  if (std::filesystem::is_directory(path, error))
+    throw Error(detail::message(path.string(), ": is a folder, not a file"));
+  if (!std::filesystem::exists(path, error))
+    throw Error(detail::message(path.string(), ": no such file"));
 }
 
 std::string sha256_file(const std::filesystem::path& path) {
   require_file(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(detail::message(path.string(), ": cannot open the file to checksum it"));
-  std::unique_ptr<EVP_MD_CTX, decltype(&EVP_MD_CTX_free)> context(EVP_MD_CTX_new(), EVP_MD_CTX_free);
+  std::unique_ptr<EVP_MD_CTX, decltype(&EVP_MD_CTX_free)> context(EVP_MD_CTX_new(),
+                                                                  EVP_MD_CTX_free);
   DAMPRIG_CHECK(context != nullptr, "OpenSSL could not allocate a digest context");
   EVP_DigestInit_ex(context.get(), EVP_sha256(), nullptr);
   std::array<char, 1 << 16> buffer{};
@@ -135,7 +138,8 @@ std::string sha256_file(const std::filesystem::path& path) {
 }
 
 std::string sha256_text(std::string_view text) {
-  std::unique_ptr<EVP_MD_CTX, decltype(&EVP_MD_CTX_free)> context(EVP_MD_CTX_new(), EVP_MD_CTX_free);
+  std::unique_ptr<EVP_MD_CTX, decltype(&EVP_MD_CTX_free)> context(EVP_MD_CTX_new(),
+                                                                  EVP_MD_CTX_free);
   DAMPRIG_CHECK(context != nullptr, "OpenSSL could not allocate a digest context");
   EVP_DigestInit_ex(context.get(), EVP_sha256(), nullptr);
   EVP_DigestUpdate(context.get(), text.data(), text.size());

@@ -9,7 +9,9 @@
 
 namespace damprig {
 
-void run_jobs(std::size_t count, int threads, const std::function<void(std::size_t)>& job,
+void run_jobs(std::size_t count,
+              int threads,
+              const std::function<void(std::size_t)>& job,
               const std::function<void(std::size_t, std::size_t)>& progress) {
   std::atomic<std::size_t> next{0};
   std::atomic<bool> stop{false};
@@ -37,7 +39,8 @@ void run_jobs(std::size_t count, int threads, const std::function<void(std::size
       }
     }
   };
-  const std::size_t workers = std::max<std::size_t>(1, std::min<std::size_t>(static_cast<std::size_t>(std::max(1, threads)), count));
+  const std::size_t workers = std::max<std::size_t>(
+      1, std::min<std::size_t>(static_cast<std::size_t>(std::max(1, threads)), count));
   std::vector<std::thread> pool;
   for (std::size_t t = 1; t < workers; ++t) pool.emplace_back(work);
   work();

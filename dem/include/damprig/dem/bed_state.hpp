@@ -3,8 +3,8 @@
 //
 // What is state and what is setup: the balls (position, velocity, spin), the history of every
 // contact (tangential spring, rolling torque, the stiffnesses they were stored with), the forces of
-// the last evaluation (velocity Verlet's next half-kick uses them), the container's displacement and
-// velocity, the time, and the energy bookkeeping (dissipation so far, the container's work, the
+// the last evaluation (velocity Verlet's next half-kick uses them), the container's displacement
+// and velocity, the time, and the energy bookkeeping (dissipation so far, the container's work, the
 // reference positions of the potential energy). The walls, the contact laws, the frame and the
 // container's motion law are setup (SimulationSetup): a state can be continued with other contact
 // parameters, which is what a calibration does with a settled bed.
@@ -83,17 +83,19 @@ struct BedState {
 // A bed with only its balls (at rest unless given): what a simulation starts from without a file.
 BedState bed_of(std::vector<Sphere> balls);
 
-// Writes `state` to `path` atomically (a temporary file beside it, then a rename), with `attributes`
-// (text or numbers: provenance, the case's geometry) on the root group. Throws damprig::Error
-// naming the file.
+// Writes `state` to `path` atomically (a temporary file beside it, then a rename), with
+// `attributes` (text or numbers: provenance, the case's geometry) on the root group. Throws
+// damprig::Error naming the file.
 using BedAttribute = std::variant<double, std::string>;
-void save_bed_state(const std::filesystem::path& path, const BedState& state,
+void save_bed_state(const std::filesystem::path& path,
+                    const BedState& state,
                     const std::map<std::string, BedAttribute>& attributes = {});
 
 // Reads a bed file; throws damprig::Error naming the file and what is wrong (missing, not a bed
 // file, inconsistent sizes, non-finite values, ids out of range). `attributes` receives the root
 // group's attributes when given.
-BedState load_bed_state(const std::filesystem::path& path, std::map<std::string, BedAttribute>* attributes = nullptr);
+BedState load_bed_state(const std::filesystem::path& path,
+                        std::map<std::string, BedAttribute>* attributes = nullptr);
 
 const char* bed_stage_name(BedStage stage);
 

@@ -1,20 +1,22 @@
-// Soft-sphere contact laws of the bundled DEM, set from observables (moduli, restitution, friction).
+// Soft-sphere contact laws of the bundled DEM, set from observables (moduli, restitution,
+// friction).
 //
 // Effective properties of a contact between bodies i and j (a wall has R = infinity, m = infinity):
-//   1/E* = (1 - nu_i^2)/E_i + (1 - nu_j^2)/E_j,  1/G* = 2(2 - nu_i)(1 + nu_i)/E_i + 2(2 - nu_j)(1 + nu_j)/E_j,
-//   R* = R_i R_j / (R_i + R_j),  m* = m_i m_j / (m_i + m_j),  beta = ln e / sqrt(ln^2 e + pi^2).
+//   1/E* = (1 - nu_i^2)/E_i + (1 - nu_j^2)/E_j,  1/G* = 2(2 - nu_i)(1 + nu_i)/E_i + 2(2 - nu_j)(1 +
+//   nu_j)/E_j, R* = R_i R_j / (R_i + R_j),  m* = m_i m_j / (m_i + m_j),  beta = ln e / sqrt(ln^2 e
+//   + pi^2).
 // Hertz-Mindlin as LIGGGHTS defines it (src/normal_model_hertz.h, tangential_model_history.h):
 //   F_n = k_n delta + gamma_n delta_dot,  k_n = 4/3 E* sqrt(R* delta),  S_n = 2 E* sqrt(R* delta),
 //   gamma_n = -2 sqrt(5/6) beta sqrt(S_n m*);  k_t = S_t = 8 G* sqrt(R* delta),
-//   gamma_t = -2 sqrt(5/6) beta sqrt(S_t m*); the tangential spring is incremental, kept per contact
-//   and capped at mu F_n (Coulomb). Its restitution is independent of the impact speed (the
+//   gamma_t = -2 sqrt(5/6) beta sqrt(S_t m*); the tangential spring is incremental, kept per
+//   contact and capped at mu F_n (Coulomb). Its restitution is independent of the impact speed (the
 //   delta^{1/4} dashpot) and, in the tests, equal to e within 0.05 % for e = 0.5..0.95.
 // Linear spring-dashpot: k_n from the linearised Hertz law at a reference impact speed V,
 //   k_n = 16/15 sqrt(R*) E* (15 m* V^2 / (16 sqrt(R*) E*))^{1/5},  c_n = 2 |beta| sqrt(m* k_n),
 //   which gives exactly e; k_t = 2/7 k_n (the common choice that matches the normal and tangential
 //   periods of a solid sphere), c_t = 2 |beta| sqrt(m* k_t).
-// Rolling resistance (optional, ContactProperties::rolling_friction = mu_r, rolling radius R*), on the
-// relative rolling velocity w_r = (w_i - w_j) less its twist about the normal:
+// Rolling resistance (optional, ContactProperties::rolling_friction = mu_r, rolling radius R*), on
+// the relative rolling velocity w_r = (w_i - w_j) less its twist about the normal:
 //   constant directional torque (LIGGGHTS `cdt`): M_r = -mu_r R* |F_n| w_r / |w_r|;
 //   elastic-plastic spring (LIGGGHTS `epsd2`, no damping): incremental M_r -= k_r w_r dt with
 //   k_r = 2.25 k_n mu_r^2 R*^2, capped at mu_r R* |F_n| (the torque of the `cdt` law). As in
@@ -58,10 +60,10 @@ double effective_shear_modulus(const Material& a, const Material& b);
 
 // The coefficients of one contact at an overlap.
 struct ContactCoefficients {
-  double normal_stiffness = 0.0;       // k_n [N/m]: F_n = k_n delta + gamma_n delta_dot
-  double normal_damping = 0.0;         // gamma_n [N s/m]
-  double tangential_stiffness = 0.0;   // k_t [N/m]
-  double tangential_damping = 0.0;     // gamma_t [N s/m]
+  double normal_stiffness = 0.0;      // k_n [N/m]: F_n = k_n delta + gamma_n delta_dot
+  double normal_damping = 0.0;        // gamma_n [N s/m]
+  double tangential_stiffness = 0.0;  // k_t [N/m]
+  double tangential_damping = 0.0;    // gamma_t [N s/m]
 };
 
 // The memory of one contact between two steps: the incremental tangential spring, the rolling
@@ -150,10 +152,14 @@ class ContactLaw {
   // (normal_damping_j, tangential_damping_j, friction_j) not computed.
   void update_block_without_books(ContactBlock& block, double time_step_s) const;
   // Whether update_block() applies: no rolling law, or one with zero rolling friction.
-  bool blockable() const { return rolling_ == RollingModel::kNone || properties_.rolling_friction <= 0.0; }
+  bool blockable() const {
+    return rolling_ == RollingModel::kNone || properties_.rolling_friction <= 0.0;
+  }
 
   // Coefficients at overlap delta [m] for R* [m] and m* [kg] (inline: it runs for every contact).
-  ContactCoefficients at(double overlap_m, double effective_radius_m, double effective_mass_kg) const {
+  ContactCoefficients at(double overlap_m,
+                         double effective_radius_m,
+                         double effective_mass_kg) const {
     ContactCoefficients c;
     if (overlap_m <= 0.0) return c;
     if (model_ == NormalModel::kHertzMindlin) {
@@ -167,13 +173,17 @@ class ContactLaw {
       c.normal_stiffness = linear_stiffness(effective_radius_m, effective_mass_kg);
       c.normal_damping = 2.0 * std::abs(beta_) * std::sqrt(effective_mass_kg * c.normal_stiffness);
       c.tangential_stiffness = 2.0 / 7.0 * c.normal_stiffness;
-      c.tangential_damping = 2.0 * std::abs(beta_) * std::sqrt(effective_mass_kg * c.tangential_stiffness);
+      c.tangential_damping =
+          2.0 * std::abs(beta_) * std::sqrt(effective_mass_kg * c.tangential_stiffness);
     }
     return c;
   }
 
-  // Elastic energy stored at overlap delta: 8/15 E* sqrt(R*) delta^{5/2} (Hertz) or 1/2 k_n delta^2.
-  double normal_elastic_energy(double overlap_m, double effective_radius_m, double effective_mass_kg) const;
+  // Elastic energy stored at overlap delta: 8/15 E* sqrt(R*) delta^{5/2} (Hertz) or 1/2 k_n
+  // delta^2.
+  double normal_elastic_energy(double overlap_m,
+                               double effective_radius_m,
+                               double effective_mass_kg) const;
 
   // beta of the restitution coefficient.
   double beta() const { return beta_; }
@@ -183,7 +193,9 @@ class ContactLaw {
   RollingModel rolling_model() const { return rolling_; }
 
   // Hertz contact duration of an elastic impact at speed v: 2.87 (m*^2 / (R* E*^2 v))^{1/5} [s].
-  double hertz_contact_time_s(double effective_radius_m, double effective_mass_kg, double speed_m_s) const;
+  double hertz_contact_time_s(double effective_radius_m,
+                              double effective_mass_kg,
+                              double speed_m_s) const;
 
  private:
   double linear_stiffness(double effective_radius_m, double effective_mass_kg) const;
@@ -206,7 +218,9 @@ class ContactLaw {
 // history rotates with the contact. The normal turns little in a step, so the factor
 // sqrt(L / (L - (v.n)^2)) is taken from its series 1 + x/2 + 3x^2/8 (x = (v.n)^2 / L < 1e-6, error
 // below 1e-18): a square root and a division fewer per contact, which were a fifth of its time.
-[[gnu::always_inline]] inline void keep_in_tangent_plane(Eigen::Vector3d& v, double length2, const Eigen::Vector3d& n) {
+[[gnu::always_inline]] inline void keep_in_tangent_plane(Eigen::Vector3d& v,
+                                                         double length2,
+                                                         const Eigen::Vector3d& n) {
   const double along = v.dot(n);
   const double removed = along * along;
   v -= along * n;
@@ -221,7 +235,8 @@ class ContactLaw {
 
 // Inlined into both callers (ball-ball, ball-wall): GCC left it a call, and with it the branches on
 // the model and rolling law that inlining folds.
-[[gnu::always_inline]] inline void ContactLaw::update(const ContactKinematics& in, ContactHistory& c,
+[[gnu::always_inline]] inline void ContactLaw::update(const ContactKinematics& in,
+                                                      ContactHistory& c,
                                                       ContactResult& out) const {
   const Eigen::Vector3d& n = in.normal;
   const double dt = in.time_step_s;
@@ -231,10 +246,12 @@ class ContactLaw {
   const ContactCoefficients k = at(in.overlap_m, in.effective_radius_m, in.effective_mass_kg);
   c.overlap_m = in.overlap_m;
   c.tangential_stiffness_n_m = k.tangential_stiffness;
-  const double v_n = in.relative_velocity_m_s.dot(n);  // separation rate (negative while approaching)
+  const double v_n =
+      in.relative_velocity_m_s.dot(n);  // separation rate (negative while approaching)
   const double normal_force = k.normal_stiffness * in.overlap_m - k.normal_damping * v_n;
   const Eigen::Vector3d v_t = in.relative_velocity_m_s - v_n * n;
-  // Keep the spring in the current tangent plane (rotate it, preserving its length), then extend it.
+  // Keep the spring in the current tangent plane (rotate it, preserving its length), then extend
+  // it.
   Eigen::Vector3d& spring = c.tangential_spring_m;
   if (length2 > 0.0) keep_in_tangent_plane(spring, length2, n);
   spring += v_t * dt;
@@ -265,7 +282,8 @@ class ContactLaw {
   out.rolling_j = 0.0;
   const double mu_r = properties_.rolling_friction;
   if (rolling_ == RollingModel::kNone || mu_r <= 0.0) return;
-  const Eigen::Vector3d w_r = in.relative_spin_rad_s - in.relative_spin_rad_s.dot(n) * n;  // no twist
+  const Eigen::Vector3d w_r =
+      in.relative_spin_rad_s - in.relative_spin_rad_s.dot(n) * n;  // no twist
   const double cap = mu_r * in.effective_radius_m * std::abs(normal_force);
   if (rolling_ == RollingModel::kConstantTorque) {
     const double speed = w_r.norm();
@@ -275,8 +293,11 @@ class ContactLaw {
   }
   // Elastic-plastic spring: rotate into the tangent plane, extend, cap; work not stored is lost.
   const double rolling_before =
-      c.rolling_stiffness_nm_rad > 0.0 ? 0.5 * c.rolling_torque_nm.squaredNorm() / c.rolling_stiffness_nm_rad : 0.0;
-  const double k_r = 2.25 * k.normal_stiffness * mu_r * mu_r * in.effective_radius_m * in.effective_radius_m;
+      c.rolling_stiffness_nm_rad > 0.0
+          ? 0.5 * c.rolling_torque_nm.squaredNorm() / c.rolling_stiffness_nm_rad
+          : 0.0;
+  const double k_r =
+      2.25 * k.normal_stiffness * mu_r * mu_r * in.effective_radius_m * in.effective_radius_m;
   Eigen::Vector3d& torque = c.rolling_torque_nm;
   const double size2 = torque.squaredNorm();
   if (size2 > 0.0) keep_in_tangent_plane(torque, size2, n);

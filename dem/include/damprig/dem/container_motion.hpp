@@ -2,7 +2,8 @@
 // each with its own time origin.
 //   HeldMotion:     the walls stay where they are put (y and y' set from outside: fixed, or the cam
 //                   holding and ramping the tip);
-//   HarmonicMotion: y = A sin 2 pi f (t - t0), its phase 0 at its own start t0 (the release), not at
+//   HarmonicMotion: y = A sin 2 pi f (t - t0), its phase 0 at its own start t0 (the release), not
+//   at
 //                   the start of the run;
 //   SdofMotion:     the equivalent beam, m_e y'' + c_e y' + k_e y = F_walls . axis, driven by the
 //                   balls' forces on the walls.
@@ -24,8 +25,12 @@ struct HarmonicMotion {
   double amplitude_m = 0.0;
   double frequency_hz = 0.0;
   double start_time_s = 0.0;  // t0: phase 0
-  double displacement_m(double t) const { return amplitude_m * std::sin(omega() * (t - start_time_s)); }
-  double velocity_m_s(double t) const { return amplitude_m * omega() * std::cos(omega() * (t - start_time_s)); }
+  double displacement_m(double t) const {
+    return amplitude_m * std::sin(omega() * (t - start_time_s));
+  }
+  double velocity_m_s(double t) const {
+    return amplitude_m * omega() * std::cos(omega() * (t - start_time_s));
+  }
   double omega() const { return 2.0 * std::numbers::pi * frequency_hz; }
 };
 

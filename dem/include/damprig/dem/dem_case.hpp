@@ -56,7 +56,8 @@ struct DemCase {
   double settle_kinetic_energy_j = 1e-9;
   double release_displacement_m = 0.004;
   double ramp_s = 0.05;
-  double hold_min_s = 0.1;  // the shortest recorded hold (the segmentation needs one), at most hold_max_s
+  double hold_min_s =
+      0.1;  // the shortest recorded hold (the segmentation needs one), at most hold_max_s
   double hold_max_s = 0.1;
   double decay_s = 1.0;
   long decay_cycles = 0;          // stop after this many cycles of the decay (0: no limit)
@@ -73,7 +74,8 @@ struct DemCase {
   bool energy_books = true;
   std::string container_id = "DEM";
   // Output and execution.
-  double snapshot_interval_s = 0.0;  // particle states every this often (0: at the release and the end)
+  double snapshot_interval_s =
+      0.0;  // particle states every this often (0: at the release and the end)
   int threads = 1;
 };
 
@@ -86,9 +88,9 @@ DemCase read_dem_case(const std::filesystem::path& path);
 // way a case is built (file, sweep, tests, benches) passes here: run_dem_case calls it.
 void validate_dem_case(const DemCase& c);
 
-// The case with m_e, f_n and zeta interpolated (linearly) from its beam table at its rotation speed;
-// the case itself when it has no table. Throws damprig::Error naming the file when the speed lies
-// outside the table.
+// The case with m_e, f_n and zeta interpolated (linearly) from its beam table at its rotation
+// speed; the case itself when it has no table. Throws damprig::Error naming the file when the speed
+// lies outside the table.
 DemCase beam_at_speed(const DemCase& c);
 
 // The walls, contact laws and frame of a case (container fixed), and its balls: the explicit ones

@@ -3,8 +3,8 @@
 // contact history of each pair carried over from one build to the next by the balls' ids, and for
 // each ball all its pairs in the order of the other ball's id.
 //
-// Ownership: the ball of the smaller id owns a pair when the ids' sum is odd, the larger one when it
-// is even, so that every ball owns about half of its pairs (with "the smaller id owns" the first
+// Ownership: the ball of the smaller id owns a pair when the ids' sum is odd, the larger one when
+// it is even, so that every ball owns about half of its pairs (with "the smaller id owns" the first
 // balls would own all theirs and the threads' shares of the pair work would differ threefold).
 // Storage follows "slots": the balls' order after the last cell sort, so that a thread's share of
 // the balls is a slab of space. The arithmetic does not depend on the slots: every sum runs in the
@@ -45,8 +45,11 @@ class NeighbourList {
   // Lists every pair closer than r_i + r_j + skin among `balls` (already in the order that
   // sort_into_cells returned), ids[slot] the ball's id, and carries each pair's history and contact
   // flag over from the previous build, found through old_slot_of_id (the slot each id had then).
-  void build(const std::vector<Sphere>& balls, const std::vector<int>& ids, const std::vector<double>& mass_kg,
-             double skin_m, const std::vector<int>& old_slot_of_id);
+  void build(const std::vector<Sphere>& balls,
+             const std::vector<int>& ids,
+             const std::vector<double>& mass_kg,
+             double skin_m,
+             const std::vector<int>& old_slot_of_id);
 
   // Pairs owned by slot i: start[i] .. start[i + 1]; the owner's slot (i again, so that the pair
   // pass can walk many rows as one run), the other ball's slot, id, constants, history and contact

@@ -1,9 +1,10 @@
 // The rig's procedure on a DEM case (dem_case.hpp): balls settled in the tip container, held at a
 // tip displacement by the cam, released onto the equivalent SDOF beam, free decay recorded.
 //
-// Procedure, in three phases that a caller can run separately and cache (a calibration settles a bed
-// once and releases it with many contact parameters):
-//   1. settle_bed: insert N balls at random non-overlapping positions in the cavity (seeded), or the
+// Procedure, in three phases that a caller can run separately and cache (a calibration settles a
+// bed once and releases it with many contact parameters):
+//   1. settle_bed: insert N balls at random non-overlapping positions in the cavity (seeded), or
+//   the
 //      explicit ones, and settle them with the container fixed until the kinetic energy is below
 //      settle_kinetic_energy_j or settle_max_s has passed (settle_max_s = 0: no settling);
 //   2. ramp_bed: move the tip quasi-statically to release_displacement_m (a cosine ramp over
@@ -34,18 +35,18 @@ struct Snapshot {
 
 struct DemRunResult {
   double sample_rate_hz = 0.0;
-  std::vector<double> tip_displacement_m;  // from the hold, every output interval
-  std::size_t release_index = 0;           // first sample after the release
-  double record_start_time_s = 0.0;        // the first sample's time since the insertion [s]
-  double release_time_s = 0.0;             // the release, since the first sample [s]
-  long decay_cycles = 0;                   // cycles counted in the decay (when a stop rule asks)
-  std::string stop_reason;                 // decay_s, decay_cycles or stop_amplitude_m
-  std::vector<double> kinetic_energy_j;    // balls, translational + rotational
+  std::vector<double> tip_displacement_m;   // from the hold, every output interval
+  std::size_t release_index = 0;            // first sample after the release
+  double record_start_time_s = 0.0;         // the first sample's time since the insertion [s]
+  double release_time_s = 0.0;              // the release, since the first sample [s]
+  long decay_cycles = 0;                    // cycles counted in the decay (when a stop rule asks)
+  std::string stop_reason;                  // decay_s, decay_cycles or stop_amplitude_m
+  std::vector<double> kinetic_energy_j;     // balls, translational + rotational
   std::vector<double> dissipated_energy_j;  // since the hold, then since the release
-  std::vector<EnergyState> energy;          // the whole bookkeeping at every sample (since the start)
+  std::vector<EnergyState> energy;  // the whole bookkeeping at every sample (since the start)
   std::vector<double> granular_temperature_j;  // at every sample
-  std::vector<Snapshot> snapshots;          // every snapshot_interval_s from the hold on, or at the
-                                            // release and the end
+  std::vector<Snapshot> snapshots;  // every snapshot_interval_s from the hold on, or at the
+                                    // release and the end
   long steps = 0;
   double time_step_s = 0.0;
   double wall_time_s = 0.0;
@@ -55,8 +56,8 @@ struct DemRunResult {
   // NaN without the energy books (DemCase::energy_books), as dissipated_energy_j; energy then has
   // no contact dissipation.
   double energy_balance_error = 0.0;
-  double fill_height_m = 0.0;         // bed height along the cavity axis after settling (BedMeasure)
-  double equivalent_layers = 0.0;     // n_d = fill height / ball diameter
+  double fill_height_m = 0.0;      // bed height along the cavity axis after settling (BedMeasure)
+  double equivalent_layers = 0.0;  // n_d = fill height / ball diameter
   double packing_fraction = 0.0;
   double bulk_packing_fraction = 0.0;
   std::vector<Sphere> final_balls;
@@ -77,10 +78,14 @@ struct BedPhase {
 // thread) with the phase's own fraction. A saved bed passed in must be the case's balls (count and
 // diameter; damprig::Error otherwise); its contact laws and beam are the case's.
 BedPhase settle_bed(const DemCase& c, const std::function<void(double)>& progress = {});
-BedPhase ramp_bed(const DemCase& c, const BedState& settled, const std::function<void(double)>& progress = {});
+BedPhase ramp_bed(const DemCase& c,
+                  const BedState& settled,
+                  const std::function<void(double)>& progress = {});
 // A bed of stage kAtRelease is released at once (no hold is recorded). `at_release`, when given,
 // receives the bed at the instant before the release.
-DemRunResult record_release(const DemCase& c, const BedState& start, const std::function<void(double)>& progress = {},
+DemRunResult record_release(const DemCase& c,
+                            const BedState& start,
+                            const std::function<void(double)>& progress = {},
                             BedState* at_release = nullptr);
 
 // The three phases in a row; `progress(fraction)` is called now and then (from this thread).

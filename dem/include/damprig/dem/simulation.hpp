@@ -9,13 +9,13 @@
 // prescribed (y = A sin 2 pi f (t - t0), its own phase origin) or the mass of an equivalent SDOF
 // oscillator m_e y'' + c_e y' + k_e y = F_walls, driven by the sum of the ball-wall contact forces.
 // Contacts: a Verlet neighbour list (neighbour_list.hpp: pairs closer than r_i + r_j + skin, found
-// with a cell grid), rebuilt when a ball has moved half the skin since the last build; the tangential
-// and rolling springs live beside the list and are carried over at each rebuild. Walls are checked
-// every step, except for the balls whose clearance from them at the last rebuild exceeds what the
-// ball and the walls can have moved since. Without rolling resistance the contacts are updated a
-// block at a time (ContactLaw::update_block, vectorised across the block), otherwise one at a time
-// (ContactLaw::update): the same bits either way. Each ball sums its pairs' loads from one
-// contiguous run (NeighbourList::end_load).
+// with a cell grid), rebuilt when a ball has moved half the skin since the last build; the
+// tangential and rolling springs live beside the list and are carried over at each rebuild. Walls
+// are checked every step, except for the balls whose clearance from them at the last rebuild
+// exceeds what the ball and the walls can have moved since. Without rolling resistance the contacts
+// are updated a block at a time (ContactLaw::update_block, vectorised across the block), otherwise
+// one at a time (ContactLaw::update): the same bits either way. Each ball sums its pairs' loads
+// from one contiguous run (NeighbourList::end_load).
 //
 // State (bed_state.hpp): a simulation starts from a BedState and gives its state at any instant;
 // continuing from a saved state gives the same bits as an uninterrupted run. The contact laws can
@@ -24,13 +24,14 @@
 // Threads (SimulationSetup::threads, OpenMP): pair forces are computed in parallel into per-pair
 // slots and each ball then sums its own slots in a fixed order (body force, the pairs it owns, the
 // pairs others own, walls), so that the result is the same bit for bit for any
-// number of threads. Dissipation is accumulated per ball and summed only when asked for. Threads are
-// used only while they pay: run() times blocks of steps with and without them and keeps the faster
-// (on a machine whose cores are busy, spinning threads made a run 4 to 12 times slower than one).
+// number of threads. Dissipation is accumulated per ball and summed only when asked for. Threads
+// are used only while they pay: run() times blocks of steps with and without them and keeps the
+// faster (on a machine whose cores are busy, spinning threads made a run 4 to 12 times slower than
+// one).
 //
 // Integration: v(t + dt/2) = v(t) + a(t) dt/2; x(t + dt) = x(t) + v(t + dt/2) dt; forces at
-// x(t + dt) with the half-step velocities; v(t + dt) = v(t + dt/2) + a(t + dt) dt/2; likewise for the
-// spin. The time step is checked against stable_time_step_s() and a larger one is refused.
+// x(t + dt) with the half-step velocities; v(t + dt) = v(t + dt/2) + a(t + dt) dt/2; likewise for
+// the spin. The time step is checked against stable_time_step_s() and a larger one is refused.
 #pragma once
 
 #include <Eigen/Core>
@@ -68,14 +69,14 @@ enum class ContainerMotion {
 struct ContainerSetup {
   ContainerMotion motion = ContainerMotion::kFixed;
   Eigen::Vector3d vibration_axis = Eigen::Vector3d::UnitZ();
-  double amplitude_m = 0.0;            // prescribed
-  double frequency_hz = 0.0;           // prescribed
-  double mass_kg = 0.0943;             // m_e (SDOF); Els (2009): 0.0943 kg for beam plus container
-  double stiffness_n_m = 0.0;          // k_e
-  double damping_n_s_m = 0.0;          // c_e
+  double amplitude_m = 0.0;             // prescribed
+  double frequency_hz = 0.0;            // prescribed
+  double mass_kg = 0.0943;              // m_e (SDOF); Els (2009): 0.0943 kg for beam plus container
+  double stiffness_n_m = 0.0;           // k_e
+  double damping_n_s_m = 0.0;           // c_e
   double initial_displacement_m = 0.0;  // y(0)
   double initial_velocity_m_s = 0.0;    // y'(0)
-  double start_time_s = 0.0;            // prescribed: y = A sin 2 pi f (t - start_time_s), its own phase 0
+  double start_time_s = 0.0;  // prescribed: y = A sin 2 pi f (t - start_time_s), its own phase 0
 };
 
 // The contact laws' parameters: what a calibration changes between two runs of one bed.
@@ -98,7 +99,7 @@ struct SimulationSetup {
   RollingModel rolling = RollingModel::kNone;
   ContactProperties particle_particle;
   ContactProperties particle_wall;
-  double reference_speed_m_s = 1.0;                      // linear law only
+  double reference_speed_m_s = 1.0;  // linear law only
   Eigen::Vector3d body_acceleration_m_s2 = Eigen::Vector3d::Zero();
   std::vector<PlaneWall> planes;
   std::vector<CylinderWall> cylinders;
@@ -142,20 +143,23 @@ struct Dissipation {
 struct EnergyState {
   double translational_j = 0.0;
   double rotational_j = 0.0;
-  double normal_elastic_j = 0.0;      // stored in the normal springs
-  double tangential_elastic_j = 0.0;  // stored in the tangential springs
-  double rolling_elastic_j = 0.0;     // stored in the rolling springs (epsd2)
-  double potential_j = 0.0;           // of the body and centrifugal forces, relative to the start
-  double container_kinetic_j = 0.0;   // 1/2 m_e y'^2 (SDOF)
+  double normal_elastic_j = 0.0;       // stored in the normal springs
+  double tangential_elastic_j = 0.0;   // stored in the tangential springs
+  double rolling_elastic_j = 0.0;      // stored in the rolling springs (epsd2)
+  double potential_j = 0.0;            // of the body and centrifugal forces, relative to the start
+  double container_kinetic_j = 0.0;    // 1/2 m_e y'^2 (SDOF)
   double container_potential_j = 0.0;  // 1/2 k_e y^2 (SDOF)
   double container_damper_dissipated_j = 0.0;  // by c_e since the start
-  double container_work_j = 0.0;  // done on the balls by a driven (fixed-path) container since the start
-  Dissipation ball_ball;                        // by ball-ball contacts since the start
-  Dissipation ball_wall;                        // by ball-wall contacts since the start
-  double dissipated() const { return container_damper_dissipated_j + ball_ball.total() + ball_wall.total(); }
+  double container_work_j =
+      0.0;                // done on the balls by a driven (fixed-path) container since the start
+  Dissipation ball_ball;  // by ball-ball contacts since the start
+  Dissipation ball_wall;  // by ball-wall contacts since the start
+  double dissipated() const {
+    return container_damper_dissipated_j + ball_ball.total() + ball_wall.total();
+  }
   double total() const {
-    return translational_j + rotational_j + normal_elastic_j + tangential_elastic_j + rolling_elastic_j + potential_j +
-           container_kinetic_j + container_potential_j;
+    return translational_j + rotational_j + normal_elastic_j + tangential_elastic_j +
+           rolling_elastic_j + potential_j + container_kinetic_j + container_potential_j;
   }
 };
 
@@ -248,7 +252,8 @@ class Simulation {
   struct LargestMoves {
     double x2 = 0.0, y2 = 0.0, z2 = 0.0;
   };
-  // Balls begin .. end: the second half-kick (after gather_forces), and the first half-kick and drift.
+  // Balls begin .. end: the second half-kick (after gather_forces), and the first half-kick and
+  // drift.
   static void second_half_kick(const BallView& v, int begin, int end, double dt);
   static LargestMoves first_half_kick_and_drift(const BallView& v, int begin, int end, double dt);
   static LargestMoves second_and_first_half(const BallView& v, int begin, int end, double dt);
@@ -274,8 +279,9 @@ class Simulation {
   std::vector<Eigen::Vector3d> force_, torque_;
   std::vector<Eigen::Vector3d> start_position_;
   ContactLaw particle_law_, wall_law_;
-  // Storage slots follow the cell order of the last rebuild; id_[slot] is the ball's index as given,
-  // slot_[id] its slot. Every sum runs in id order, so that the numbers do not depend on the slots.
+  // Storage slots follow the cell order of the last rebuild; id_[slot] is the ball's index as
+  // given, slot_[id] its slot. Every sum runs in id order, so that the numbers do not depend on the
+  // slots.
   std::vector<int> id_, slot_;
   mutable std::vector<Sphere> view_;  // spheres() in id order
   // Each slot's position and radius beside spheres_: the pair search reads only these (32 bytes
@@ -309,7 +315,8 @@ class Simulation {
   bool diverged_ = false;  // a rebuild found a ball out of the range of a double
   double time_s_ = 0.0;
   double y_ = 0.0, y_dot_ = 0.0, damper_dissipated_ = 0.0;
-  double container_work_ = 0.0, container_power_ = 0.0;  // on the balls by a driven container [J, W]
+  double container_work_ = 0.0,
+         container_power_ = 0.0;  // on the balls by a driven container [J, W]
   double serial_step_s_ = -1.0, threaded_step_s_ = -1.0;  // measured wall time per step
   long timed_blocks_ = 0, threaded_steps_ = 0, serial_steps_ = 0;
   double stable_step_speed_ = -1.0, stable_step_ = 0.0;  // cache of stable_time_step_s

@@ -1,16 +1,16 @@
 // Analytic signal and instantaneous amplitude, phase and frequency.
 //
-// The analytic signal of a real record x is X = x + i H[x] = A e^{i theta}. It is computed with FFTW:
-// a real-to-complex forward transform, the one-sided spectrum weights h_0 = 1, h_k = 2 for
-// 0 < k < N/2, h_{N/2} = 1 (even N) and 0 above, and an inverse complex transform. Every length N
+// The analytic signal of a real record x is X = x + i H[x] = A e^{i theta}. It is computed with
+// FFTW: a real-to-complex forward transform, the one-sided spectrum weights h_0 = 1, h_k = 2 for 0
+// < k < N/2, h_{N/2} = 1 (even N) and 0 above, and an inverse complex transform. Every length N
 // works, primes included; plans are cached per length and memory alignment in a thread-safe cache
 // (FFTW's planner is not thread-safe, its execution is).
 //
 // Known limits: the FFT treats the record as periodic, so the first and last cycles are distorted
-// (end effects). EndTreatment::kMirror extends the record by its mirror image at both ends before the
-// transform and cuts the extension off afterwards: the extended record is continuous at the joints, so
-// the distortion moves into the discarded extension. It costs a longer transform; trimming the first
-// and last cycle of any result is still advisable.
+// (end effects). EndTreatment::kMirror extends the record by its mirror image at both ends before
+// the transform and cuts the extension off afterwards: the extended record is continuous at the
+// joints, so the distortion moves into the discarded extension. It costs a longer transform;
+// trimming the first and last cycle of any result is still advisable.
 #pragma once
 
 #include <complex>
@@ -46,8 +46,8 @@ std::vector<double> instantaneous_amplitude(std::span<const std::complex<double>
 // which has no wrap-around errors while the frequency stays below the Nyquist frequency.
 std::vector<double> unwrapped_phase(std::span<const std::complex<double>> analytic);
 
-// f_k [Hz] from phase differences: the mean of arg(X_{k+1} conj X_k) and arg(X_k conj X_{k-1}) times
-// fs / 2 pi inside the record (second order, valid up to fs/2), one-sided at the two ends.
+// f_k [Hz] from phase differences: the mean of arg(X_{k+1} conj X_k) and arg(X_k conj X_{k-1})
+// times fs / 2 pi inside the record (second order, valid up to fs/2), one-sided at the two ends.
 std::vector<double> instantaneous_frequency_hz(std::span<const std::complex<double>> analytic,
                                                double sample_rate_hz);
 

@@ -1,15 +1,17 @@
 // Per-cycle amplitude, natural frequency and damping of a free decay that hold up to its edges: the
-// first cycle after the release and the last cycles before the decay sinks into the noise (or, for a
-// Coulomb-like damper, sticks).
+// first cycle after the release and the last cycles before the decay sinks into the noise (or, for
+// a Coulomb-like damper, sticks).
 //
 // Two estimators, both local in time, so that neither borrows signal from before the release or
 // after the end:
-//   - local_fit_cycles: a damped sinusoid e^{-sigma t}(a cos omega_d t + b sin omega_d t) + c fitted
+//   - local_fit_cycles: a damped sinusoid e^{-sigma t}(a cos omega_d t + b sin omega_d t) + c
+//   fitted
 //     by least squares (viscous_decay_fit.hpp, Ceres) over a window of `window_cycles` periods that
 //     steps one local period at a time from the release. Each window gives one point: the envelope
 //     at the window's centre, omega_n = sqrt(omega_d^2 + sigma^2) and zeta = sigma / omega_n. For a
-//     Coulomb decay the envelope falls linearly, by 4 F / k a cycle, and the exponential fitted over
-//     one cycle has sigma = (4 F / k) f / A: zeta = 2 F / (pi k A), the equivalent viscous law.
+//     Coulomb decay the envelope falls linearly, by 4 F / k a cycle, and the exponential fitted
+//     over one cycle has sigma = (4 F / k) f / A: zeta = 2 F / (pi k A), the equivalent viscous
+//     law.
 //   - crest_cycles: crests between zero crossings (parabolic refinement), the swing between two
 //     successive crests (offset-free), the half-cycle log decrement delta = ln(s_j / s_j+1) and
 //     zeta = delta / sqrt(pi^2 + delta^2); the damped period from crests two apart.

@@ -4,24 +4,26 @@
 // Steps, on a record x sampled at fs:
 //   1. rotation-synchronous lines (orders 1..k of a given rotation speed) are fitted and removed;
 //   2. the decay's frequency f0 is the largest peak of the Welch PSD (rotation lines excluded);
-//   3. the envelope of x band-passed to [f0/2, 3 f0/2] locates the decay: it starts at the envelope's
+//   3. the envelope of x band-passed to [f0/2, 3 f0/2] locates the decay: it starts at the
+//   envelope's
 //      maximum (after a release or an impact the amplitude must then decrease) and ends where the
-//      envelope falls below noise_floor_factor times the noise floor (white noise estimated from the
-//      median absolute second difference), or at the end of the record;
-//   4. on [start, end]: the whole-waveform viscous fit (viscous_decay_fit.hpp, Ceres) with the rotation
-//      lines estimated jointly; its offset and lines are then subtracted, the segment is extended at
-//      both ends by the fitted model, low-passed at 1.6 f0 (higher modes out) and its dominant
+//      envelope falls below noise_floor_factor times the noise floor (white noise estimated from
+//      the median absolute second difference), or at the end of the record;
+//   4. on [start, end]: the whole-waveform viscous fit (viscous_decay_fit.hpp, Ceres) with the
+//   rotation
+//      lines estimated jointly; its offset and lines are then subtracted, the segment is extended
+//      at both ends by the fitted model, low-passed at 1.6 f0 (higher modes out) and its dominant
 //      component is taken by HVD (hvd.hpp);
 //   5. FREEVIB (freevib.hpp) on the component gives omega0(t) and zeta(t), averaged per cycle (one
 //      cycle = 2 pi of the component's phase): the backbone f_n(A) and the damping curve zeta(A);
 //   6. the peak-based log decrement (log_decrement.hpp) on the cleaned segment.
 // The scalar FREEVIB estimates are the A^2-weighted means of the per-cycle values.
 //
-// Known limits: one dominant mode; the first and last trim_cycles cycles are dropped from the curves
-// (end effects). For a strongly nonlinear decay the next few cycles after the release still carry
-// the ringing of the low-pass filters over the joint between the (linear) model extension and the
-// record: about 2 % in f_n for a Duffing decay with a 14 % frequency shift, 0.5 % after five cycles.
-// A decay shorter than min_cycles cycles is reported, not analysed.
+// Known limits: one dominant mode; the first and last trim_cycles cycles are dropped from the
+// curves (end effects). For a strongly nonlinear decay the next few cycles after the release still
+// carry the ringing of the low-pass filters over the joint between the (linear) model extension and
+// the record: about 2 % in f_n for a Duffing decay with a 14 % frequency shift, 0.5 % after five
+// cycles. A decay shorter than min_cycles cycles is reported, not analysed.
 #pragma once
 
 #include <cstddef>
@@ -53,36 +55,35 @@ struct FreeDecayOptions {
   double min_frequency_hz = 0.0;      // lower edge of the search for f0 [Hz]; 0: 3 / record length
   double max_frequency_hz = 0.0;      // upper edge [Hz]; 0: 0.45 fs
   double hvd_cutoff_hz = 0.0;         // HVD low-pass cut-off [Hz]; 0: f0 / 4
-  int trim_cycles = 3;                // FREEVIB curves only: cycles dropped at each end (end effects)
-  int min_cycles = 5;                 // fewer cycles in the decay give kTooFewCycles
-  CycleMethod cycle_method = CycleMethod::kLocalFit;  // estimator of the per-cycle curves
+  int trim_cycles = 3;  // FREEVIB curves only: cycles dropped at each end (end effects)
+  int min_cycles = 5;   // fewer cycles in the decay give kTooFewCycles
+  CycleMethod cycle_method = CycleMethod::kLocalFit;        // estimator of the per-cycle curves
   SignalQuantity quantity = SignalQuantity::kDisplacement;  // what x measures (choice of the mode)
-  double window_cycles = 2.0;         // kLocalFit: window length [periods] (docs/algorithms.md)
+  double window_cycles = 2.0;  // kLocalFit: window length [periods] (docs/algorithms.md)
 };
 
 // Meaning of each outcome (numerical outcomes are results, not exceptions).
 enum class DecayStatus {
-  kOk,               // all estimates valid
-  kTooShort,         // fewer than 16 samples
-  kNoDecayFound,     // no peak in the spectrum, no vibration above noise, or amplitude not decreasing
-  kTooFewCycles,     // the decay lasts fewer than min_cycles (+ trimmed) cycles
+  kOk,            // all estimates valid
+  kTooShort,      // fewer than 16 samples
+  kNoDecayFound,  // no peak in the spectrum, no vibration above noise, or amplitude not decreasing
+  kTooFewCycles,  // the decay lasts fewer than min_cycles (+ trimmed) cycles
   kFitNotConverged,  // the least-squares fit did not converge; its estimates are the last iterate
 };
 
 // Stable lower-case name of a status for files and JSON: "ok", "too_short", ...
 const char* to_string(DecayStatus status);
 
-
 struct FreeDecayResult {
   DecayStatus status = DecayStatus::kTooShort;
-  std::string message;                    // why, when status is not kOk
-  double start_time_s = 0.0;              // decay start [s] on the record's time base
-  double end_time_s = 0.0;                // decay end [s]
-  double dominant_frequency_hz = 0.0;     // f0 from the spectrum [Hz]
-  double noise_floor = 0.0;               // in-band noise envelope level [unit]
-  std::size_t cycles = 0;                 // cycles between start and end
-  double natural_frequency_hz = 0.0;      // least squares [Hz]
-  double damping_ratio = 0.0;             // least squares [-]
+  std::string message;                 // why, when status is not kOk
+  double start_time_s = 0.0;           // decay start [s] on the record's time base
+  double end_time_s = 0.0;             // decay end [s]
+  double dominant_frequency_hz = 0.0;  // f0 from the spectrum [Hz]
+  double noise_floor = 0.0;            // in-band noise envelope level [unit]
+  std::size_t cycles = 0;              // cycles between start and end
+  double natural_frequency_hz = 0.0;   // least squares [Hz]
+  double damping_ratio = 0.0;          // least squares [-]
   double natural_frequency_hz_logdec = 0.0;
   double damping_ratio_logdec = 0.0;
   double natural_frequency_hz_freevib = 0.0;
@@ -96,8 +97,8 @@ struct FreeDecayResult {
 
 // The steps of analyze_free_decay, each testable on its own (sample indices into the record).
 
-// Step 3a: x band-passed to [f0/2, 3 f0/2] and the Hilbert envelope of that, smoothed by a zero-phase
-// low-pass at f0/4.
+// Step 3a: x band-passed to [f0/2, 3 f0/2] and the Hilbert envelope of that, smoothed by a
+// zero-phase low-pass at f0/4.
 struct BandEnvelope {
   std::vector<double> band;
   std::vector<double> envelope;
@@ -106,7 +107,9 @@ BandEnvelope band_envelope(std::span<const double> x, double sample_rate_hz, dou
 
 // Step 3b: the coarse start, the band signal's largest excursion within two periods before and one
 // after the envelope's peak.
-std::size_t coarse_decay_start(std::span<const double> band, double sample_rate_hz, double f0_hz,
+std::size_t coarse_decay_start(std::span<const double> band,
+                               double sample_rate_hz,
+                               double f0_hz,
                                std::size_t envelope_peak);
 
 // Step 3c: the first sample at or after `from` where the envelope is below `threshold` (the last

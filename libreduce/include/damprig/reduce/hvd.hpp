@@ -1,8 +1,9 @@
 // Hilbert vibration decomposition (Feldman, J. Sound Vib. 295:518-530, 2006).
 //
-// Splits a record into components of slowly varying amplitude and frequency, largest first. For each
-// component, on the current residual x:
-//   1. the instantaneous frequency F(t) of x's analytic signal X oscillates about the frequency of the
+// Splits a record into components of slowly varying amplitude and frequency, largest first. For
+// each component, on the current residual x:
+//   1. the instantaneous frequency F(t) of x's analytic signal X oscillates about the frequency of
+//   the
 //      largest component; a zero-phase low-pass at the cut-off f_p (below the spacing between
 //      components) gives that frequency f_1(t);
 //   2. synchronous demodulation at the reference phase phi_r = integral 2 pi f_1 dt:
@@ -32,10 +33,11 @@ inline constexpr double kHvdMaxCutoffFraction = 0.45;
 
 struct HvdOptions {
   int max_components = 1;
-  // Low-pass cut-off f_p [Hz] for the instantaneous frequency and the demodulation. 0 picks, for each
-  // component, a quarter of the A^2-weighted mean instantaneous frequency of the current residual.
+  // Low-pass cut-off f_p [Hz] for the instantaneous frequency and the demodulation. 0 picks, for
+  // each component, a quarter of the A^2-weighted mean instantaneous frequency of the current
+  // residual.
   double cutoff_hz = 0.0;
-  int filter_order = 4;                       // Butterworth order of each low-pass pass
+  int filter_order = 4;                        // Butterworth order of each low-pass pass
   double min_residual_energy_fraction = 1e-6;  // stop when the residual's energy falls below this
   // End treatment of each analytic signal. The Hilbert kernel 1/(pi t) decays slowly, so the end
   // errors fall off only as one over the distance to the wrap: keep the default mirror of N/2.

@@ -1,15 +1,15 @@
 // Peak-based damping of a free decay (logarithmic decrement; Els, AIP Conf. Proc. 1542:867, 2013).
 //
 // The record is first low-passed (zero phase, at twice the decay frequency) so that noise does not
-// bias the crests upwards. Crests of y = A e^{-zeta omega_n t} cos(omega_d t + phi) + c are then found
-// at least 0.6 of a period apart and refined by a parabola through the crest sample and its
-// neighbours; ln(y_i - c) is regressed on t_i, weighted by (y_i - c)^2 so that crests near the noise
-// floor count little. The slope is -sigma. The period T is the weighted slope of t_i against the
-// cycle number, which is rounded from the frequency estimate so that a crest lost in noise does not
-// shift the count. omega_n = sqrt((2 pi / T)^2 + sigma^2) and zeta = sigma / omega_n.
+// bias the crests upwards. Crests of y = A e^{-zeta omega_n t} cos(omega_d t + phi) + c are then
+// found at least 0.6 of a period apart and refined by a parabola through the crest sample and its
+// neighbours; ln(y_i - c) is regressed on t_i, weighted by (y_i - c)^2 so that crests near the
+// noise floor count little. The slope is -sigma. The period T is the weighted slope of t_i against
+// the cycle number, which is rounded from the frequency estimate so that a crest lost in noise does
+// not shift the count. omega_n = sqrt((2 pi / T)^2 + sigma^2) and zeta = sigma / omega_n.
 //
-// Known limits: the estimate assumes a viscous (exponential) envelope; for amplitude-dependent damping
-// it is an average over the crests used.
+// Known limits: the estimate assumes a viscous (exponential) envelope; for amplitude-dependent
+// damping it is an average over the crests used.
 #pragma once
 
 #include <cstddef>
@@ -34,10 +34,10 @@ struct PeakDecayEstimate {
   std::vector<double> peak_value;     // refined crest heights above the offset [unit]
 };
 
-// Estimates from x sampled at sample_rate_hz [Hz]; `frequency_hz` is a rough estimate of the decay's
-// frequency [Hz] (it sets the minimum crest spacing and the smoothing), `offset` the level the decay
-// settles to [unit]; crests less than `min_peak` [unit] above the offset are not used (e.g. those
-// within reach of the noise).
+// Estimates from x sampled at sample_rate_hz [Hz]; `frequency_hz` is a rough estimate of the
+// decay's frequency [Hz] (it sets the minimum crest spacing and the smoothing), `offset` the level
+// the decay settles to [unit]; crests less than `min_peak` [unit] above the offset are not used
+// (e.g. those within reach of the noise).
 PeakDecayEstimate log_decrement(std::span<const double> x,
                                 double sample_rate_hz,
                                 double frequency_hz,

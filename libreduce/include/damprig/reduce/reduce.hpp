@@ -17,17 +17,17 @@
 //   version.hpp               version and commit for provenance
 #pragma once
 
+#include "damprig/core/error.hpp"
+#include "damprig/core/output_file.hpp"
+#include "damprig/core/version.hpp"
 #include "damprig/reduce/analytic_signal.hpp"
 #include "damprig/reduce/dimensionless_groups.hpp"
-#include "damprig/core/error.hpp"
 #include "damprig/reduce/free_decay.hpp"
 #include "damprig/reduce/freevib.hpp"
 #include "damprig/reduce/hvd.hpp"
 #include "damprig/reduce/log_decrement.hpp"
-#include "damprig/core/output_file.hpp"
 #include "damprig/reduce/rotation_lines.hpp"
 #include "damprig/reduce/signal_table.hpp"
 #include "damprig/reduce/spectrum.hpp"
-#include "damprig/core/version.hpp"
 #include "damprig/reduce/viscous_decay_fit.hpp"
 #include "damprig/reduce/zero_phase_filter.hpp"

@@ -1,14 +1,14 @@
 // Reading signals from text/CSV exports of a data acquisition system.
 //
-// Rules: lines starting with '#' are comments; the first non-comment line is a header when any of its
-// fields is not a number; the separator is detected on the first data line (comma, else semicolon,
-// else tab, else runs of spaces); with a semicolon separator a decimal comma is accepted. Every row
-// must have the header's number of fields, every value must be a finite number.
+// Rules: lines starting with '#' are comments; the first non-comment line is a header when any of
+// its fields is not a number; the separator is detected on the first data line (comma, else
+// semicolon, else tab, else runs of spaces); with a semicolon separator a decimal comma is
+// accepted. Every row must have the header's number of fields, every value must be a finite number.
 //
 // With two or more columns the first is time [s]: it must increase with a constant step (within 1 %
 // of the mean step, to allow for printed rounding), and the sample rate is (N - 1) / (t_N - t_1).
-// With a sample rate given, a file may hold samples only (one column); if it also holds a time column,
-// the two must agree within 1 %.
+// With a sample rate given, a file may hold samples only (one column); if it also holds a time
+// column, the two must agree within 1 %.
 //
 // Every problem throws damprig::Error naming the file and, where it applies, the line.
 #pragma once

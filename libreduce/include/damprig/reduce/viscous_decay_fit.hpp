@@ -7,9 +7,9 @@
 // (rotation orders) are estimated jointly with the decay. The result gives
 // omega_n = sqrt(omega_d^2 + sigma^2) and zeta = sigma / omega_n.
 //
-// The Jacobian is analytic: the model is evaluated in blocks of samples by phasor recurrences (a few
-// multiplications per sample instead of exp, cos and sin), which makes a 100 000-sample fit take
-// milliseconds. The tests check it against Ceres's numeric differentiation.
+// The Jacobian is analytic: the model is evaluated in blocks of samples by phasor recurrences (a
+// few multiplications per sample instead of exp, cos and sin), which makes a 100 000-sample fit
+// take milliseconds. The tests check it against Ceres's numeric differentiation.
 //
 // Known limits: for amplitude-dependent damping the fit is the best single exponential, an average.
 #pragma once
@@ -21,9 +21,9 @@
 namespace damprig::reduce {
 
 enum class FitStatus {
-  kConverged,         // Ceres reported convergence
-  kNotConverged,      // iteration limit reached; estimates are the last iterate
-  kFailed,            // Ceres failed (e.g. non-finite residuals); estimates are the initial guess
+  kConverged,     // Ceres reported convergence
+  kNotConverged,  // iteration limit reached; estimates are the last iterate
+  kFailed,        // Ceres failed (e.g. non-finite residuals); estimates are the initial guess
 };
 
 struct ViscousDecayGuess {
@@ -33,17 +33,17 @@ struct ViscousDecayGuess {
 
 struct ViscousDecayFit {
   FitStatus status = FitStatus::kFailed;
-  std::string message;                 // Ceres's brief report
-  double decay_rate_1_s = 0.0;         // sigma [1/s]
-  double damped_frequency_hz = 0.0;    // omega_d / 2 pi [Hz]
-  double natural_frequency_hz = 0.0;   // omega_n / 2 pi [Hz]
-  double damping_ratio = 0.0;          // zeta [-]
-  double initial_amplitude = 0.0;      // sqrt(a^2 + b^2) [unit]
-  double cosine_amplitude = 0.0;       // a [unit]
-  double sine_amplitude = 0.0;         // b [unit]
-  double offset = 0.0;                 // c [unit]
+  std::string message;                                            // Ceres's brief report
+  double decay_rate_1_s = 0.0;                                    // sigma [1/s]
+  double damped_frequency_hz = 0.0;                               // omega_d / 2 pi [Hz]
+  double natural_frequency_hz = 0.0;                              // omega_n / 2 pi [Hz]
+  double damping_ratio = 0.0;                                     // zeta [-]
+  double initial_amplitude = 0.0;                                 // sqrt(a^2 + b^2) [unit]
+  double cosine_amplitude = 0.0;                                  // a [unit]
+  double sine_amplitude = 0.0;                                    // b [unit]
+  double offset = 0.0;                                            // c [unit]
   std::vector<double> line_frequency_hz, line_cosine, line_sine;  // f_j [Hz], p_j, q_j [unit]
-  double rms_residual = 0.0;           // [unit]
+  double rms_residual = 0.0;                                      // [unit]
   int iterations = 0;
 };
 

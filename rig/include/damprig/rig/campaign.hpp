@@ -6,7 +6,8 @@
 //   beam = "beam.toml"                    # BEAM.toml (beam_model.hpp)
 //   [[recording]]
 //   file = "recordings/B-3mm_04.0rps.h5"  # paths relative to the manifest
-//   configuration = "B-3mm"               # optional: default "<container_id>-<ball diameter in mm>mm",
+//   configuration = "B-3mm"               # optional: default "<container_id>-<ball diameter in
+//   mm>mm",
 //                                         # "<container_id>-empty" without balls
 //
 // Documented in docs/recording-format.md.

@@ -36,14 +36,14 @@ struct ExtraArray {
 };
 
 struct Recording {
-  double sample_rate_hz = 0.0;        // [Hz], common to all channels
-  std::string start_time;             // ISO 8601, e.g. "2026-12-13T10:00:00Z"
+  double sample_rate_hz = 0.0;  // [Hz], common to all channels
+  std::string start_time;       // ISO 8601, e.g. "2026-12-13T10:00:00Z"
   std::vector<Channel> channels;
-  Metadata metadata;                  // rig_id, container_id, ball_diameter_m, radius_m, ...
-  Metadata truth;                     // true parameters of a synthetic recording (empty for real ones)
-  Metadata provenance;                // tool, version, commit, source checksums
-  std::vector<ExtraArray> arrays;     // written only; read_recording leaves this empty
-  std::filesystem::path source;       // the file it was read from (for messages)
+  Metadata metadata;               // rig_id, container_id, ball_diameter_m, radius_m, ...
+  Metadata truth;                  // true parameters of a synthetic recording (empty for real ones)
+  Metadata provenance;             // tool, version, commit, source checksums
+  std::vector<ExtraArray> arrays;  // written only; read_recording leaves this empty
+  std::filesystem::path source;    // the file it was read from (for messages)
 
   // The channel called `name`; throws damprig::Error naming the file and the channels present.
   const Channel& channel(std::string_view name) const;

@@ -26,8 +26,9 @@
 namespace damprig::rig {
 
 struct ReductionSettings {
-  double gain_m_per_v = std::numeric_limits<double>::quiet_NaN();  // static calibration gain K [m/V]
-  std::optional<BeamModel> beam;    // rotation correction and expected frequency; none: ratio 1
+  double gain_m_per_v =
+      std::numeric_limits<double>::quiet_NaN();  // static calibration gain K [m/V]
+  std::optional<BeamModel> beam;  // rotation correction and expected frequency; none: ratio 1
   int rotation_orders = 2;
   double noise_floor_factor = 3.0;
 };
@@ -49,7 +50,7 @@ struct DecayResult {
   std::string container_id;
   double ball_diameter_m = 0.0;
   double radius_m = 0.0;
-  bool accepted = true;       // false: rejected by segmentation or analysis (see reason)
+  bool accepted = true;  // false: rejected by segmentation or analysis (see reason)
   std::string reason;
   double rotation_speed_rev_s = 0.0;
   double gamma_r = 0.0;
@@ -82,9 +83,10 @@ RecordingReduction reduce_recording(const Recording& recording,
 // Reduces every recording of a campaign on `threads` threads (each recording on one thread; results
 // in manifest order, independent of the thread count). Errors are caught per recording.
 // `progress(done, total)` is called after each recording (from worker threads, serialised).
-std::vector<RecordingReduction> reduce_campaign(const Campaign& campaign,
-                                                const ReductionSettings& settings,
-                                                int threads,
-                                                const std::function<void(std::size_t, std::size_t)>& progress = {});
+std::vector<RecordingReduction> reduce_campaign(
+    const Campaign& campaign,
+    const ReductionSettings& settings,
+    int threads,
+    const std::function<void(std::size_t, std::size_t)>& progress = {});
 
 }  // namespace damprig::rig

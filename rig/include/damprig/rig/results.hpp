@@ -14,7 +14,7 @@
 namespace damprig::rig {
 
 struct ResultsFile {
-  std::vector<DecayResult> decays;   // curves and scalars (analysis holds the scalars read back)
+  std::vector<DecayResult> decays;  // curves and scalars (analysis holds the scalars read back)
   std::vector<DampingZones> zones;
   Metadata provenance;
 };

@@ -29,17 +29,20 @@ struct SystemPoint {
 };
 
 struct SystemCharacterization {
-  std::vector<SystemPoint> points;             // by increasing rotation speed
-  double natural_frequency_at_rest_hz = 0.0;   // f0 from the Southwell fit
-  double southwell_coefficient = 0.0;          // S
+  std::vector<SystemPoint> points;            // by increasing rotation speed
+  double natural_frequency_at_rest_hz = 0.0;  // f0 from the Southwell fit
+  double southwell_coefficient = 0.0;         // S
   double southwell_standard_error = 0.0;
-  double model_southwell_coefficient = 0.0;    // the beam model's, over the same speeds
+  double model_southwell_coefficient = 0.0;  // the beam model's, over the same speeds
   std::string status = "ok";
 };
 
-SystemCharacterization characterize_system(const std::vector<RecordingReduction>& recordings, const BeamModel& beam);
+SystemCharacterization characterize_system(const std::vector<RecordingReduction>& recordings,
+                                           const BeamModel& beam);
 
-void write_system(const std::filesystem::path& path, const SystemCharacterization& system, Metadata provenance);
+void write_system(const std::filesystem::path& path,
+                  const SystemCharacterization& system,
+                  Metadata provenance);
 
 // Reads SYSTEM.h5 back; throws damprig::Error naming the file and problem.
 SystemCharacterization read_system(const std::filesystem::path& path);

@@ -8,10 +8,10 @@
 //   s(x) = 1 / (1 + exp(-x)), x = ln((Gamma/Gamma_R) / tau) / width,
 //   zeta_low(Gamma_R) = zeta_low0 / (1 + (Gamma_R / Gamma_R_lock)^2)   (balls pinned by the field),
 // and in the high zone the particles decouple from the container, so the frequency rises by
-// high_zone_frequency_shift s(x). A cam holds the tip at a displacement, releases it, and catches it
-// again after decay_s; once- and twice-per-revolution lines, sensor noise, a bridge offset and one
-// tacho pulse per revolution complete the recording. Integration is RK4 with 8 steps per sample;
-// the noise generator is seeded, so the same parameters give the same file.
+// high_zone_frequency_shift s(x). A cam holds the tip at a displacement, releases it, and catches
+// it again after decay_s; once- and twice-per-revolution lines, sensor noise, a bridge offset and
+// one tacho pulse per revolution complete the recording. Integration is RK4 with 8 steps per
+// sample; the noise generator is seeded, so the same parameters give the same file.
 #pragma once
 
 #include <cstdint>
@@ -27,17 +27,17 @@ struct ParticleDamperConfiguration {
   std::string container_id = "B";
   double cavity_diameter_m = 0.012;
   double cavity_depth_m = 0.016;
-  double ball_diameter_m = 0.003;   // 0: empty container (reference run)
+  double ball_diameter_m = 0.003;  // 0: empty container (reference run)
   double fill_mass_kg = 0.010;
-  double radius_m = 0.45;           // R, axis to the PD [m]
+  double radius_m = 0.45;  // R, axis to the PD [m]
   // Two-zone damping law (see above).
-  double structural_damping_ratio = 0.004;   // zeta_s, beam and empty container
-  double low_zone_damping_ratio = 0.006;     // zeta_low0 added by the PD
-  double high_zone_damping_ratio = 0.035;    // zeta_high added by the PD
-  double transition_gamma_ratio = 1.0;       // tau: Gamma / Gamma_R at the transition
-  double transition_width = 0.15;            // width in ln(Gamma / Gamma_R)
-  double locking_gamma_r = 8.0;              // Gamma_R at which zeta_low has halved
-  double high_zone_frequency_shift = 0.03;   // fractional frequency rise in the high zone
+  double structural_damping_ratio = 0.004;  // zeta_s, beam and empty container
+  double low_zone_damping_ratio = 0.006;    // zeta_low0 added by the PD
+  double high_zone_damping_ratio = 0.035;   // zeta_high added by the PD
+  double transition_gamma_ratio = 1.0;      // tau: Gamma / Gamma_R at the transition
+  double transition_width = 0.15;           // width in ln(Gamma / Gamma_R)
+  double locking_gamma_r = 8.0;             // Gamma_R at which zeta_low has halved
+  double high_zone_frequency_shift = 0.03;  // fractional frequency rise in the high zone
   bool empty() const { return ball_diameter_m <= 0.0; }
 };
 
@@ -83,7 +83,9 @@ std::vector<std::pair<double, double>> synthesize_static_calibration(double gain
                                                                      std::uint64_t seed);
 
 // The law above: total damping ratio and frequency factor at a Gamma/Gamma_R and Gamma_R.
-double virtual_damping_ratio(const ParticleDamperConfiguration& pd, double gamma_ratio, double gamma_r);
+double virtual_damping_ratio(const ParticleDamperConfiguration& pd,
+                             double gamma_ratio,
+                             double gamma_r);
 double virtual_frequency_factor(const ParticleDamperConfiguration& pd, double gamma_ratio);
 
 }  // namespace damprig::rig

@@ -31,27 +31,27 @@ struct SimulatedDecay {
   std::vector<double> parameters;  // physical values, in the config's order
   std::uint64_t seed = 0;
   bool ok = false;
-  std::string error;               // why not ok (unstable, no decay found, too short)
+  std::string error;                // why not ok (unstable, no decay found, too short)
   std::vector<double> amplitude_m;  // per cycle, from the reduction
   std::vector<double> frequency_hz;
   std::vector<double> damping_ratio;
   long steps = 0;
   double wall_time_s = 0.0;
-  double cost = 0.0;               // 0.5 sum r^2 of this target's residuals (infinite: failed)
+  double cost = 0.0;  // 0.5 sum r^2 of this target's residuals (infinite: failed)
   bool from_cache = false;
-  std::string key;                 // the cache key (SHA-256 of the inputs)
+  std::string key;  // the cache key (SHA-256 of the inputs)
 };
 
-// A run's outcome (ok, error, the reduced curve, steps, wall time) as the text of a JSON object, and
-// back into `run` (its other fields untouched); numbers round-trip exactly. The run cache keeps runs
-// so, and MPI ranks send them so. run_from_json throws std::exception on a malformed text.
+// A run's outcome (ok, error, the reduced curve, steps, wall time) as the text of a JSON object,
+// and back into `run` (its other fields untouched); numbers round-trip exactly. The run cache keeps
+// runs so, and MPI ranks send them so. run_from_json throws std::exception on a malformed text.
 std::string run_to_json(const SimulatedDecay& run);
 void run_from_json(const std::string& text, SimulatedDecay& run);
 
 // A target ready to simulate: the case with the beam at the target's speed, the measured curve.
 struct PreparedTarget {
   FitTarget target;
-  dem::DemCase base;              // the case file's case, beam and speed set
+  dem::DemCase base;  // the case file's case, beam and speed set
   std::string case_sha256;
   std::vector<rig::DecayCurvePoint> measured_points;
   std::size_t measured_decays = 0;
@@ -63,8 +63,8 @@ struct PreparedTarget {
   // noise repeats, over the seeds a point averages), over the weights; its Cholesky factor L
   // (row-major) whitens the residuals, r = L^-1 (sim - meas).
   std::vector<double> noise_cholesky;
-  std::vector<double> noise_sigma;         // sqrt of the covariance's diagonal (without the weights)
-  std::vector<double> dem_sigma;           // the DEM's part of it
+  std::vector<double> noise_sigma;  // sqrt of the covariance's diagonal (without the weights)
+  std::vector<double> dem_sigma;    // the DEM's part of it
   std::vector<double> dem_whitened_noise;  // L^-1 S_dem L^-T
 };
 
@@ -89,14 +89,15 @@ struct RunRequest {
 // Runs a batch of requests somewhere: results[k] for requests[k] (`results` comes sized), `done()`
 // after each run finishes. The default runs them on the threads of this process; `damprig dem fit`
 // under mpirun sends them to the other ranks, which run them with a TrialSimulator of their own.
-using RunBatch = std::function<void(const std::vector<RunRequest>& requests, std::vector<SimulatedDecay>& results,
+using RunBatch = std::function<void(const std::vector<RunRequest>& requests,
+                                    std::vector<SimulatedDecay>& results,
                                     const std::function<void()>& done)>;
 
 struct FitOptions {
   int threads = 1;
   std::filesystem::path cache;  // "" : no cache on disk
   std::function<void(const FitProgress&)> progress;
-  RunBatch runner;              // empty: `threads` threads of this process
+  RunBatch runner;  // empty: `threads` threads of this process
 };
 
 struct ExploredPoint {
@@ -106,16 +107,16 @@ struct ExploredPoint {
 
 struct TargetResiduals {
   std::string name;
-  std::vector<double> amplitude_m;            // used bins' centres
+  std::vector<double> amplitude_m;  // used bins' centres
   std::vector<double> measured_damping_ratio;
   std::vector<double> simulated_damping_ratio;
-  std::vector<double> damping_sigma;          // the noise (measurement and DEM)
-  std::vector<double> dem_damping_sigma;      // the DEM's seed-to-seed part
+  std::vector<double> damping_sigma;      // the noise (measurement and DEM)
+  std::vector<double> dem_damping_sigma;  // the DEM's seed-to-seed part
   std::vector<double> measured_frequency_hz;
   std::vector<double> simulated_frequency_hz;
-  std::vector<double> frequency_sigma;        // relative
+  std::vector<double> frequency_sigma;  // relative
   std::vector<double> dem_frequency_sigma;
-  std::vector<double> residuals;              // whitened (layout of PreparedTarget)
+  std::vector<double> residuals;  // whitened (layout of PreparedTarget)
 };
 
 struct FitResult {
@@ -124,24 +125,24 @@ struct FitResult {
   std::vector<double> start;
   std::vector<double> values;
   std::vector<double> std_errors;
-  std::vector<double> correlation;       // n x n, row-major
-  std::vector<double> singular_values;   // of the whitened Jacobian in u, descending
+  std::vector<double> correlation;             // n x n, row-major
+  std::vector<double> singular_values;         // of the whitened Jacobian in u, descending
   std::vector<double> right_singular_vectors;  // n x n, row-major, column k goes with value k
-  std::vector<double> seed_scatter;      // standard deviation over the seed refits (empty: none)
-  std::vector<double> sensitivity;       // per parameter: share of the explored cost's variance its
-                                         // quadratic alone explains (empty: no exploration)
+  std::vector<double> seed_scatter;  // standard deviation over the seed refits (empty: none)
+  std::vector<double> sensitivity;   // per parameter: share of the explored cost's variance its
+                                     // quadratic alone explains (empty: no exploration)
   double cost = 0.0;
-  double reduced_chi_square = 0.0;       // 2 cost / (m - n)
+  double reduced_chi_square = 0.0;  // 2 cost / (m - n)
   // Whether the misfit is what the noise gives: chi^2 / dof within 3 standard deviations
   // (sqrt(2 / dof)) of 1. When not, the model misses the data or the search stopped in a local
   // minimum (a chaotic objective has many): the standard errors then say little.
   bool consistent_with_noise = false;
   int iterations = 0;
-  std::string solver_report;             // Ceres' brief report, its message and the iterations
-  std::vector<double> iteration_cost;    // Ceres' cost at each iteration
+  std::string solver_report;           // Ceres' brief report, its message and the iterations
+  std::vector<double> iteration_cost;  // Ceres' cost at each iteration
   std::vector<ExploredPoint> explored;
   std::vector<TargetResiduals> targets;
-  std::vector<SimulatedDecay> simulations;  // every run asked for, in order
+  std::vector<SimulatedDecay> simulations;    // every run asked for, in order
   std::vector<std::string> calibrated_cases;  // TOML text per target
   double wall_time_s = 0.0;
 };
@@ -158,8 +159,12 @@ rig::ReductionSettings reduction_settings(const FitConfig& config);
 // The beam of SYSTEM.h5 at a speed: its points interpolated linearly (a speed beyond them by more
 // than 2 % of their span is refused with `where` in the message); apply_system_beam puts m_e, f_n
 // and zeta at the case's rotation speed into the case (its beam table cleared).
-rig::SystemPoint system_at(const rig::SystemCharacterization& system, double rotation_speed_rev_s, const std::string& where);
-void apply_system_beam(dem::DemCase& c, const rig::SystemCharacterization& system, const std::string& where);
+rig::SystemPoint system_at(const rig::SystemCharacterization& system,
+                           double rotation_speed_rev_s,
+                           const std::string& where);
+void apply_system_beam(dem::DemCase& c,
+                       const rig::SystemCharacterization& system,
+                       const std::string& where);
 
 // Simulates and reduces the runs of a fit: the trial case, the DEM (from the target's bed settled
 // once per seed with the start values, when the config asks), the recording in memory and its
@@ -167,7 +172,9 @@ void apply_system_beam(dem::DemCase& c, const rig::SystemCharacterization& syste
 // thread-safe and happens once. The same request gives the same result in any process.
 class TrialSimulator {
  public:
-  TrialSimulator(const FitConfig& config, const std::vector<PreparedTarget>& targets, rig::ReductionSettings settings);
+  TrialSimulator(const FitConfig& config,
+                 const std::vector<PreparedTarget>& targets,
+                 rig::ReductionSettings settings);
   ~TrialSimulator();
   TrialSimulator(const TrialSimulator&) = delete;
   TrialSimulator& operator=(const TrialSimulator&) = delete;
@@ -183,7 +190,9 @@ class TrialSimulator {
 };
 
 // The case a target runs with `values` (physical, the config's order) and insertion `seed`.
-dem::DemCase trial_case(const FitConfig& config, const PreparedTarget& target, const std::vector<double>& values,
+dem::DemCase trial_case(const FitConfig& config,
+                        const PreparedTarget& target,
+                        const std::vector<double>& values,
                         std::uint64_t seed);
 
 // The whole calibration. A run that fails at the start point, in the noise repeats or at the
@@ -192,11 +201,16 @@ dem::DemCase trial_case(const FitConfig& config, const PreparedTarget& target, c
 FitResult run_fit(const FitConfig& config, const FitOptions& options = {});
 
 // The calibrated case file of a target: the case file's keys with the fitted values (TOML).
-std::string calibrated_case_text(const FitConfig& config, const PreparedTarget& target, const std::vector<double>& values);
+std::string calibrated_case_text(const FitConfig& config,
+                                 const PreparedTarget& target,
+                                 const std::vector<double>& values);
 
 // Writes FIT.h5 atomically (docs/dem-fit.md, "FIT.h5"), with provenance.
-void write_fit(const std::filesystem::path& path, const FitConfig& config, const FitResult& result,
-               const std::string& version, const std::string& commit);
+void write_fit(const std::filesystem::path& path,
+               const FitConfig& config,
+               const FitResult& result,
+               const std::string& version,
+               const std::string& commit);
 
 // What `damprig plot fit` shows of a FIT.h5: the parameters, the explored points and the per-target
 // curves; throws damprig::Error naming the file when it is not one.

@@ -32,7 +32,8 @@ struct FitParameter {
 };
 
 // A measured decay to reproduce: by configuration and speed (every accepted decay of the results
-// file at that configuration and within 2 % of that speed) or by recording file name and decay index.
+// file at that configuration and within 2 % of that speed) or by recording file name and decay
+// index.
 struct FitTarget {
   std::string name;
   std::filesystem::path case_file;
@@ -46,21 +47,21 @@ struct FitTarget {
 struct ResidualSettings {
   double amplitude_min_m = 0.0;
   double amplitude_max_m = 0.0;
-  int bins = 8;                    // logarithmically spaced between the two amplitudes
-  int min_points_per_bin = 3;      // measured cycles a bin needs to take part
-  double damping_weight = 1.0;     // multiplies the whitened damping residuals
-  double frequency_weight = 1.0;   // multiplies the whitened frequency residuals
+  int bins = 8;                   // logarithmically spaced between the two amplitudes
+  int min_points_per_bin = 3;     // measured cycles a bin needs to take part
+  double damping_weight = 1.0;    // multiplies the whitened damping residuals
+  double frequency_weight = 1.0;  // multiplies the whitened frequency residuals
 };
 
 struct SolverSettings {
   int explore_points_per_parameter = 10;  // Sobol design over the box (0: none)
-  int noise_repeats = 4;                  // insertion seeds at the start point for the DEM's scatter (>= 2)
-  int seeds_per_point = 1;                // seeds each point's simulated curve averages
-  int starts = 3;                         // searches from the best explored points, best result kept
+  int noise_repeats = 4;    // insertion seeds at the start point for the DEM's scatter (>= 2)
+  int seeds_per_point = 1;  // seeds each point's simulated curve averages
+  int starts = 3;           // searches from the best explored points, best result kept
   int max_iterations = 15;
-  double jacobian_step = 0.3;             // forward-difference step in u, lengthened while under the noise
-  int seed_refits = 0;                    // refits with other seeds, for the parameters' scatter
-  bool reuse_settled_bed = true;          // settle once per target and seed with the start values
+  double jacobian_step = 0.3;     // forward-difference step in u, lengthened while under the noise
+  int seed_refits = 0;            // refits with other seeds, for the parameters' scatter
+  bool reuse_settled_bed = true;  // settle once per target and seed with the start values
 };
 
 struct FitConfig {
@@ -80,7 +81,8 @@ struct FitConfig {
 // simulation; throws damprig::Error naming the file, line and key. `results_override`, when given,
 // replaces the results file FIT.toml names (which then need not exist); `system_override` the same
 // for the system file.
-FitConfig read_fit_config(const std::filesystem::path& path, const std::filesystem::path& results_override = {},
+FitConfig read_fit_config(const std::filesystem::path& path,
+                          const std::filesystem::path& results_override = {},
                           const std::filesystem::path& system_override = {});
 
 // The keys a parameter may tie, and whether a key is a coefficient (logit) or a modulus (log).
@@ -90,7 +92,10 @@ Transform transform_of(const std::string& key);
 
 // The case with `value` written to `key` (a fittable key); the case's own moduli are the base of
 // contact.youngs_modulus_scale.
-void apply_parameter(dem::DemCase& c, const std::string& key, double value, const dem::DemCase& base);
+void apply_parameter(dem::DemCase& c,
+                     const std::string& key,
+                     double value,
+                     const dem::DemCase& base);
 
 // p -> u and back, for a parameter's transform and box.
 double to_unbounded(const FitParameter& p, double value);

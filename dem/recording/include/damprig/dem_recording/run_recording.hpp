@@ -17,11 +17,13 @@ struct RunProvenance {
   std::string version;
   std::string commit;
   std::string case_sha256;
-  std::string bed_file;    // the saved bed it started from ("" when it settled its own)
+  std::string bed_file;  // the saved bed it started from ("" when it settled its own)
   std::string bed_sha256;
 };
 
-rig::Recording run_recording(const dem::DemCase& c, const dem::DemRunResult& r, const RunProvenance& provenance);
+rig::Recording run_recording(const dem::DemCase& c,
+                             const dem::DemRunResult& r,
+                             const RunProvenance& provenance);
 
 // The case's contact model and rolling model as the case file spells them.
 const char* normal_model_name(dem::NormalModel m);

@@ -38,12 +38,16 @@ std::vector<SweepRun> sweep_runs(const Sweep& sweep, const std::filesystem::path
 // Runs them on `threads` threads, one run per thread, each written atomically with `provenance`'s
 // version and commit; `progress(done, total)` after each. On a failure no recording of the sweep is
 // left and the error names the case and speed.
-void run_sweep(const std::vector<SweepRun>& runs, int threads, const std::string& version, const std::string& commit,
+void run_sweep(const std::vector<SweepRun>& runs,
+               int threads,
+               const std::string& version,
+               const std::string& commit,
                const std::function<void(std::size_t, std::size_t)>& progress = {});
 
 // The campaign manifest `folder`/campaign.toml (written atomically): the sweep's name and one
 // [[recording]] per run, its configuration the case's file stem.
-std::filesystem::path write_campaign_manifest(const Sweep& sweep, const std::vector<SweepRun>& runs,
+std::filesystem::path write_campaign_manifest(const Sweep& sweep,
+                                              const std::vector<SweepRun>& runs,
                                               const std::filesystem::path& folder);
 
 }  // namespace damprig::dem_recording

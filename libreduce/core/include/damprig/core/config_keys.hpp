@@ -13,17 +13,22 @@ namespace damprig {
 // Levenshtein distance: insertions, deletions and substitutions, one edit each.
 std::size_t edit_distance(std::string_view a, std::string_view b);
 
-// The known key nearest to `key` (within a third of its length, at least 2 edits), or "" when none is.
+// The known key nearest to `key` (within a third of its length, at least 2 edits), or "" when none
+// is.
 std::string nearest_key(std::string_view key, std::span<const std::string_view> known);
 
-// "unknown key 'diamter_m' in [particles] (did you mean 'diameter_m'?; known: count, diameter_m, ...)".
-std::string unknown_key_message(std::string_view key, std::string_view table,
+// "unknown key 'diamter_m' in [particles] (did you mean 'diameter_m'?; known: count, diameter_m,
+// ...)".
+std::string unknown_key_message(std::string_view key,
+                                std::string_view table,
                                 std::span<const std::string_view> known);
 
 // Throws damprig::Error "FILE:LINE: unknown key ..." for the first key of a parsed TOML table
 // (toml++'s toml::table; a template so that core does not depend on the parser) not in `known`.
 template <typename TomlTable>
-void refuse_unknown_keys(const TomlTable& table, const std::string& file, std::string_view table_name,
+void refuse_unknown_keys(const TomlTable& table,
+                         const std::string& file,
+                         std::string_view table_name,
                          std::span<const std::string_view> known) {
   for (const auto& [key, node] : table) {
     bool found = false;

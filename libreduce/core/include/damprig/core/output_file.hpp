@@ -12,8 +12,9 @@
 
 namespace damprig {
 
-// Writes `path` through `write` atomically: a temporary file in the same folder, flushed and checked,
-// then renamed. Throws damprig::Error naming the file when anything fails (the temporary is removed).
+// Writes `path` through `write` atomically: a temporary file in the same folder, flushed and
+// checked, then renamed. Throws damprig::Error naming the file when anything fails (the temporary
+// is removed).
 void write_file_atomically(const std::filesystem::path& path,
                            const std::function<void(std::ostream&)>& write);
 
@@ -32,8 +33,8 @@ void commit_temporary(const std::filesystem::path& temporary, const std::filesys
 // own misleading terms: no data rows, a missing key, no recordings).
 void require_file(const std::filesystem::path& path);
 
-// SHA-256 of a file's bytes as 64 lower-case hex digits (OpenSSL). Throws damprig::Error if the file
-// cannot be read.
+// SHA-256 of a file's bytes as 64 lower-case hex digits (OpenSSL). Throws damprig::Error if the
+// file cannot be read.
 std::string sha256_file(const std::filesystem::path& path);
 
 // SHA-256 of a text's bytes, the same hex form (cache keys).
