@@ -97,8 +97,10 @@ add_dependencies(dem_cli_test damprig)
 # The calibration (dem_fit): the config file, the amplitude bins, and the twin experiment.
 damprig_add_test(dem_fit_config_test SOURCES dem_fit/fit_config_test.cpp LIBRARIES damprig::dem_fit)
 damprig_add_test(dem_fit_damping_curve_test SOURCES dem_fit/damping_curve_test.cpp LIBRARIES damprig::dem_fit)
+damprig_add_test(dem_fit_emulator_test SOURCES dem_fit/emulator_test.cpp LIBRARIES damprig::dem_fit)
+damprig_add_test(dem_fit_posterior_test SOURCES dem_fit/posterior_test.cpp LIBRARIES damprig::dem_fit)
 damprig_add_test(dem_fit_calibration_test SOURCES dem_fit/calibration_test.cpp LIBRARIES damprig::dem_fit
-  SLOW "Calibration.TwinExperimentRecoversTheRestitutionWithinItsUncertainty")
+  SLOW "Calibration.TwinExperimentsRecoverTheRestitutionWithinTheir95PercentIntervals")
 damprig_add_test(dem_fit_cli_test SOURCES tools/dem_fit_cli_test.cpp LIBRARIES nlohmann_json::nlohmann_json damprig_test_hdf5
   LABELS "cli")
 add_dependencies(dem_fit_cli_test damprig)

@@ -92,7 +92,7 @@ dem_fit::RunBatch MpiRuns::runner() {
   const int workers = size_ - 1;
   return [workers](const std::vector<dem_fit::RunRequest>& requests,
                    std::vector<dem_fit::SimulatedDecay>& results,
-                   const std::function<void()>& done) {
+                   const std::function<void(std::size_t)>& done) {
     std::size_t next = 0;
     int pending = 0;
     for (int w = 1; w <= workers && next < requests.size(); ++w, ++next, ++pending)
@@ -107,7 +107,7 @@ dem_fit::RunBatch MpiRuns::runner() {
       s.parameters = requests[job].values;
       s.seed = requests[job].seed;
       dem_fit::run_from_json(j.at("run").dump(), s);
-      done();
+      done(job);
       if (next < requests.size()) {
         send_text(job_text(next, requests[next]), status.MPI_SOURCE, kJob);
         ++next;

@@ -18,6 +18,7 @@
 #include "damprig/core/error.hpp"
 #include "damprig/core/output_file.hpp"
 #include "damprig/dem_fit/calibration.hpp"
+#include "damprig/dem_fit/prediction.hpp"
 #include "damprig/rig/results.hpp"
 #include "damprig/rig/system_characterization.hpp"
 
@@ -265,7 +266,8 @@ void write_zone_blocks(std::ostream& out,
 
 int run_plot_zones(const PlotOptions& options,
                    const std::string& beside,
-                   const std::string& beside_title) {
+                   const std::string& beside_title,
+                   const std::string& band) {
   namespace fs = std::filesystem;
   const fs::path image(options.output);
   const std::string terminal = terminal_for(image);
@@ -280,6 +282,17 @@ int run_plot_zones(const PlotOptions& options,
     if (sets.back().by_container.empty())
       throw Error(beside + ": no analysed decays with balls in a rotating test to plot");
   }
+  // The prediction's 95 % bands (damprig dem predict), at the speeds where Gamma_R > 0.
+  std::vector<dem_fit::PredictedCurve> bands;
+  if (!band.empty()) {
+    for (auto& c : dem_fit::read_prediction(band)) {
+      if (c.gamma_r > 0.0 && !c.amplitude_m.empty() && c.error.empty())
+        bands.push_back(std::move(c));
+    }
+  }
+  const auto container_of = [](const std::string& configuration) {
+    return configuration.substr(0, configuration.find('-'));
+  };
   const fs::path data = fs::path(image).replace_extension(".dat");
   const fs::path script = fs::path(image).replace_extension(".gp");
   std::set<std::string> containers;
@@ -295,7 +308,18 @@ int run_plot_zones(const PlotOptions& options,
     out << "# damprig plot zones: " << options.input << (beside.empty() ? "" : " beside " + beside)
         << "\n";
     for (const auto& set : sets) write_zone_blocks(out, set, containers);
+    for (const auto& c : bands) {
+      out << "# band of " << c.configuration << " at " << format_number(c.rotation_speed_rev_s)
+          << " rev/s: gamma_over_gamma_r damping_ratio lower_95 upper_95\n";
+      for (std::size_t k = 0; k < c.amplitude_m.size(); ++k) {
+        out << format_number(c.gamma[k] / c.gamma_r) << ' ' << format_number(c.damping_ratio[k])
+            << ' ' << format_number(c.damping_lower_95[k]) << ' '
+            << format_number(c.damping_upper_95[k]) << '\n';
+      }
+      out << "\n\n";
+    }
   });
+  const std::size_t band_index = sets.size() * 2 * containers.size();
   const std::size_t per_set = 2 * containers.size();
   // The measured set in filled markers coloured by Gamma_R; the set beside it in open markers and
   // dashed lines, so that the two read apart in one panel.
@@ -352,6 +376,16 @@ int run_plot_zones(const PlotOptions& options,
           first = false;
         }
       }
+      for (std::size_t b = 0; b < bands.size(); ++b) {
+        if (container_of(bands[b].configuration) != container) continue;
+        out << (first ? "" : ", ") << "'" << data.filename().string() << "' index "
+            << band_index + b
+            << " using 1:3:4 with filledcurves fs transparent solid 0.25 lc rgb 'gray40' title '"
+            << bands[b].configuration << " at " << format_number(bands[b].rotation_speed_rev_s)
+            << " rev/s: 95 % predictive band', '" << data.filename().string() << "' index "
+            << band_index + b << " using 1:2 with lines lc rgb 'gray20' notitle";
+        first = false;
+      }
       out << "\n";
       out << "unset label\nunset arrow\n";
       out << "set title 'Container " << container
@@ -402,7 +436,8 @@ int run_plot_zones(const PlotOptions& options,
 }
 
 // damprig plot fit FIT.h5: per target the measured zeta(A) and f_n(A) with their noise beside the
-// calibrated model's, and the explored points' cost against each parameter.
+// calibrated model's; per parameter its posterior marginal with the 95 % interval and the points
+// the fit ran; for two parameters the 68 % and 95 % highest-density regions over the design.
 int run_plot_fit(const PlotOptions& options) {
   namespace fs = std::filesystem;
   const fs::path image(options.output);
@@ -410,12 +445,13 @@ int run_plot_fit(const PlotOptions& options) {
   const dem_fit::FitSummary fit = dem_fit::read_fit(options.input);
   const fs::path data = fs::path(image).replace_extension(".dat");
   const fs::path script = fs::path(image).replace_extension(".gp");
+  const std::size_t n = fit.names.size();
+  const bool region = n == 2 && fit.posterior.grid;
   damprig::write_file_atomically(data, [&](std::ostream& out) {
     for (const auto& t : fit.targets) {
       out << "# target " << t.name
           << ": amplitude_m measured_damping_ratio simulated_damping_ratio damping_sigma "
-             "measured_frequency_hz "
-             "simulated_frequency_hz frequency_sigma_hz\n";
+             "measured_frequency_hz simulated_frequency_hz frequency_sigma_hz\n";
       for (std::size_t k = 0; k < t.amplitude_m.size(); ++k) {
         out << format_number(t.amplitude_m[k]) << ' ' << format_number(t.measured_damping_ratio[k])
             << ' ' << format_number(t.simulated_damping_ratio[k]) << ' '
@@ -425,28 +461,50 @@ int run_plot_fit(const PlotOptions& options) {
       }
       out << "\n\n";
     }
-    out << "# explored points: cost then the parameters (" << fit.names.size() << ")\n";
-    for (const auto& e : fit.explored) {
-      if (!std::isfinite(e.cost)) continue;
+    out << "# design points that ran: cost then the parameters (" << n << ")\n";
+    for (const auto& e : fit.design) {
+      if (!e.ok || !std::isfinite(e.cost)) continue;
       out << format_number(e.cost);
       for (double v : e.parameters) out << ' ' << format_number(v);
       out << '\n';
     }
-    out << "\n\n# fitted: cost placeholder 0 then the values\n0";
-    for (double v : fit.values) out << ' ' << format_number(v);
-    out << '\n';
+    out << "\n\n";
+    // Each parameter's marginal: the posterior's weight summed over equal values.
+    for (std::size_t k = 0; k < n; ++k) {
+      std::map<double, double> marginal;
+      for (std::size_t i = 0; i < fit.posterior.weight.size(); ++i)
+        marginal[fit.posterior.parameters[i * n + k]] += fit.posterior.weight[i];
+      out << "# marginal of " << fit.names[k] << ": value weight\n";
+      for (const auto& [value, weight] : marginal)
+        out << format_number(value) << ' ' << format_number(weight) << '\n';
+      out << "\n\n";
+    }
+    if (region) {
+      out << "# posterior grid: " << fit.names[0] << ' ' << fit.names[1] << " ln_density\n";
+      const auto g = static_cast<std::size_t>(fit.posterior.grid_size);
+      for (std::size_t row = 0; row < g; ++row) {
+        for (std::size_t col = 0; col < g; ++col) {
+          const std::size_t i = row * g + col;
+          out << format_number(fit.posterior.parameters[i * 2]) << ' '
+              << format_number(fit.posterior.parameters[i * 2 + 1]) << ' '
+              << format_number(fit.posterior.log_density[i]) << '\n';
+        }
+        out << '\n';
+      }
+    }
   });
   const std::string d = data.filename().string();
+  const std::size_t design_index = fit.targets.size();
   const std::size_t rows = fit.targets.size() + 1;
-  const std::size_t columns = std::max<std::size_t>(2, fit.names.size());
+  const std::size_t columns = std::max<std::size_t>(2, n + (region ? 1 : 0));
   damprig::write_file_atomically(script, [&](std::ostream& out) {
     out << "# damprig plot fit: edit and rerun with `gnuplot " << script.filename().string()
         << "`\n";
     out << "set terminal " << terminal << "\nset output '" << image.filename().string() << "'\n";
-    char title[256];
+    char title[512];
     std::snprintf(title,
                   sizeof title,
-                  "%s: %s, chi^2/dof = %.3g",
+                  "Calibration: %s (%s, chi^2/dof = %.3g)",
                   fit.name.c_str(),
                   fit.status.c_str(),
                   fit.reduced_chi_square);
@@ -468,15 +526,35 @@ int run_plot_fit(const PlotOptions& options) {
           << " using 1:6 with linespoints pt 5 lc rgb 'red' title 'calibrated DEM'\n";
       for (std::size_t k = 2; k < columns; ++k) out << "set multiplot next\n";
     }
-    out << "unset logscale x\nset logscale y\nset ylabel 'cost'\n";
-    for (std::size_t k = 0; k < fit.names.size(); ++k) {
-      out << "set title 'explored points' noenhanced\nset xlabel '" << fit.names[k]
-          << "' noenhanced\n";
-      out << "set arrow 1 from " << format_number(fit.values[k]) << ", graph 0 to "
-          << format_number(fit.values[k]) << ", graph 1 nohead dt 2 lc rgb 'red'\n";
-      out << "plot '" << d << "' index " << fit.targets.size() << " using " << k + 2
-          << ":1 with points pt 7 lc rgb 'blue' title 'Sobol design (the fit: dashed)'\nunset "
-             "arrow 1\n";
+    out << "unset logscale x\nset ylabel 'posterior weight'\n";
+    for (std::size_t k = 0; k < n; ++k) {
+      out << "set title '" << fit.names[k] << ": posterior, 95 % interval dashed' noenhanced\n"
+          << "set xlabel '" << fit.names[k] << "' noenhanced\n"
+          << "set xrange [" << format_number(fit.lower[k]) << ":" << format_number(fit.upper[k])
+          << "]\n";
+      for (int e = 0; e < 2; ++e) {
+        const double x = e == 0 ? fit.lower_95[k] : fit.upper_95[k];
+        out << "set arrow " << e + 1 << " from " << format_number(x) << ", graph 0 to "
+            << format_number(x) << ", graph 1 nohead dt 2 lc rgb 'red'\n";
+      }
+      out << "plot '" << d << "' index " << design_index + 1 + k
+          << " using 1:2 with impulses lc rgb 'blue' title 'marginal'\nunset arrow 1\nunset "
+             "arrow 2\n";
+    }
+    if (region) {
+      out << "set title '68 % and 95 % regions, points run' noenhanced\n"
+          << "set xlabel '" << fit.names[0] << "' noenhanced\nset ylabel '" << fit.names[1]
+          << "' noenhanced\n"
+          << "set xrange [" << format_number(fit.lower[0]) << ":" << format_number(fit.upper[0])
+          << "]\nset yrange [" << format_number(fit.lower[1]) << ":" << format_number(fit.upper[1])
+          << "]\n"
+          << "set view map\nset contour base\nunset surface\nset cntrparam levels discrete "
+          << format_number(fit.posterior.level_95) << "," << format_number(fit.posterior.level_68)
+          << "\nunset clabel\n"
+          << "splot '" << d << "' index " << design_index + 1 + n
+          << " using 1:2:3 with lines lc rgb 'red' title 'regions', '" << d << "' index "
+          << design_index << " using 2:3:(0) with points pt 7 ps 0.5 lc rgb 'blue' nocontour "
+          << "title 'runs'\n";
     }
     out << "unset multiplot\n";
   });
@@ -506,8 +584,13 @@ void register_plot_command(CLI::App& app, int& exit_code) {
   auto beside_title = std::make_shared<std::string>("beside");
   zones->add_option("--beside-title", *beside_title, "Legend name of the --beside results")
       ->capture_default_str();
-  zones->callback([options, beside, beside_title, &exit_code] {
-    exit_code = run_plot_zones(*options, *beside, *beside_title);
+  auto band = std::make_shared<std::string>();
+  zones->add_option("--band",
+                    *band,
+                    "prediction.h5 of damprig dem predict: its 95 % predictive bands of zeta "
+                    "drawn in the Gamma/Gamma_R panels");
+  zones->callback([options, beside, beside_title, band, &exit_code] {
+    exit_code = run_plot_zones(*options, *beside, *beside_title, *band);
   });
 
   auto decay_options = std::make_shared<PlotOptions>();
@@ -534,7 +617,9 @@ void register_plot_command(CLI::App& app, int& exit_code) {
 
   auto fit_options = std::make_shared<PlotOptions>();
   CLI::App* fit = plot->add_subcommand(
-      "fit", "Measured against calibrated zeta(A) and f_n(A) per target, explored costs");
+      "fit",
+      "Measured against calibrated zeta(A) and f_n(A) per target, the posterior per parameter and "
+      "its region for two");
   fit->add_option("FIT", fit_options->input, "FIT.h5 from damprig dem fit")->required();
   fit->add_option("-o,--output", fit_options->output, "Image: .svg, .png or .pdf")->required();
   fit->callback([fit_options, &exit_code] { exit_code = run_plot_fit(*fit_options); });

@@ -146,26 +146,22 @@ rig::Recording instrumented(const rig::Recording& run,
                             double lead_in_s,
                             const std::string& case_sha256,
                             const std::string& beam_sha256) {
-  const std::vector<double>& dem_tip = run.channel("tip_displacement").samples;
   // The DEM samples at a whole number of its time steps, not exactly at 1 / output_interval_s.
   test.sample_rate_hz = run.sample_rate_hz;
   // At slow speeds the lead-in is lengthened so that the record spans three revolutions: the tacho
   // needs two pulses at least to give a speed.
-  const double record_s = static_cast<double>(dem_tip.size()) / run.sample_rate_hz;
+  const double record_s =
+      static_cast<double>(run.channel("tip_displacement").samples.size()) / run.sample_rate_hz;
   if (test.rotation_speed_rev_s > 0.0)
     lead_in_s = std::max(lead_in_s, 3.0 / test.rotation_speed_rev_s - record_s);
-  const auto lead = static_cast<std::size_t>(std::llround(lead_in_s * run.sample_rate_hz));
-  std::vector<double> tip(lead, dem_tip.front());
-  tip.insert(tip.end(), dem_tip.begin(), dem_tip.end());
+  const rig::Recording held = dem_recording::with_lead_in(run, lead_in_s);
   rig::Recording rec;
   rec.sample_rate_hz = run.sample_rate_hz;
   rec.start_time = "2026-12-17T10:00:00Z";
-  rec.channels = rig::instrument_tip_displacement(beam, tip, test);
-  rec.metadata = run.metadata;
+  rec.channels =
+      rig::instrument_tip_displacement(beam, held.channel("tip_displacement").samples, test);
+  rec.metadata = held.metadata;
   rec.metadata["rig_id"] = std::string("damprig-dem-virtual-rig");
-  rec.metadata["dem_release_time_s"] =
-      run.number("dem_release_time_s") + static_cast<double>(lead) / run.sample_rate_hz;
-  rec.metadata["dem_lead_in_s"] = static_cast<double>(lead) / run.sample_rate_hz;
   rec.metadata["operator_notes"] =
       std::string("DEM decay recorded through the virtual rig's strain bridge, tacho and noise");
   const rig::BeamState state = rig::BeamModel(beam).at(test.rotation_speed_rev_s);

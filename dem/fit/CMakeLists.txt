@@ -5,9 +5,17 @@ find_package(Boost 1.71 REQUIRED)  # header-only: Boost.Random's Sobol sequence
 add_library(damprig_dem_fit
   src/calibration.cpp
   src/damping_curve.cpp
+  src/emulator.cpp
+  src/exploration.cpp
   src/fit_config.cpp
   src/fit_file.cpp
-  src/run_cache.cpp)
+  src/noise_model.cpp
+  src/posterior.cpp
+  src/prediction.cpp
+  src/run_cache.cpp
+  src/search.cpp
+  src/targets.cpp
+  src/trial_runs.cpp)
 add_library(damprig::dem_fit ALIAS damprig_dem_fit)
 set_target_properties(damprig_dem_fit PROPERTIES EXPORT_NAME dem_fit)
 target_include_directories(damprig_dem_fit PUBLIC

@@ -1,15 +1,20 @@
-// The calibration end to end on a twin experiment: decays simulated at a known restitution (one
+// The calibration end to end on twin experiments: decays simulated at a known restitution (one
 // ball bouncing in a vertical cavity on the SDOF beam, an impact damper whose damping falls steeply
 // with e above 0.7), reduced into a results file, then fitted from elsewhere in the box with other
 // insertion seeds. The truth is the restitution the decays were made with, not anything the fit
-// computes. Also: the same inputs give the same fit on one or two threads, the run cache makes a
-// repeated fit free, and failures name the target and the parameters.
+// computes. Also: the same inputs give the same fit on one or two threads; the run cache makes a
+// repeated fit free, reruns a damaged or altered entry and keeps each run as it ends; a run that
+// fails is retried and never aborts the fit; a fit that cannot run says so as a result; decays
+// selected twice and a box whose corner would take hours are refused before any run.
 #include "damprig/dem_fit/calibration.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
 
 #include "damprig/core/error.hpp"
 #include "damprig/dem/procedure.hpp"
@@ -54,86 +59,119 @@ fs::path folder() {
       .parent_path();
 }
 
-// The "measurement": four releases (insertion seeds 7 to 10) at the true restitution, reduced as
-// damprig reduce does, in one results file.
-const fs::path& measured_results() {
-  static const fs::path path = [] {
-    const fs::path truth_case = folder() / "truth.toml";
-    std::ofstream(truth_case) << case_text(kTrueRestitution);
-    std::vector<rig::RecordingReduction> reductions;
-    for (std::uint64_t seed = 7; seed <= 10; ++seed) {
-      dem::DemCase c = dem::read_dem_case(truth_case);
-      c.seed = seed;
-      const dem::DemRunResult run = dem::run_dem_case(c);
-      rig::Recording recording = dem_recording::run_recording(c, run, {});
-      recording.source = folder() / ("truth_" + std::to_string(seed) + ".h5");
-      reductions.push_back(rig::reduce_recording(recording, {}));
-      reductions.back().recording = recording.source.filename().string();
-      for (auto& d : reductions.back().decays) d.recording = reductions.back().recording;
-    }
-    const fs::path out = folder() / "results.h5";
-    rig::write_results(out, reductions, {}, {});
-    return out;
-  }();
-  return path;
+// The "measurement": four releases (insertion seeds 7 to 10) at a restitution, reduced as damprig
+// reduce does, in one results file per truth.
+fs::path measured_results(double restitution = kTrueRestitution) {
+  static std::map<double, fs::path> made;
+  if (const auto it = made.find(restitution); it != made.end()) return it->second;
+  const std::string tag = std::to_string(static_cast<int>(std::lround(restitution * 1000)));
+  const fs::path truth_case = folder() / ("truth_" + tag + ".toml");
+  std::ofstream(truth_case) << case_text(restitution);
+  std::vector<rig::RecordingReduction> reductions;
+  for (std::uint64_t seed = 7; seed <= 10; ++seed) {
+    dem::DemCase c = dem::read_dem_case(truth_case);
+    c.seed = seed;
+    const dem::DemRunResult run = dem::run_dem_case(c);
+    rig::Recording recording = dem_recording::run_recording(c, run, {});
+    recording.source = folder() / ("truth_" + tag + "_" + std::to_string(seed) + ".h5");
+    reductions.push_back(rig::reduce_recording(recording, {}));
+    reductions.back().recording = recording.source.filename().string();
+    for (auto& d : reductions.back().decays) d.recording = reductions.back().recording;
+  }
+  const fs::path out = folder() / ("results_" + tag + ".h5");
+  rig::write_results(out, reductions, {}, {});
+  made[restitution] = out;
+  return out;
 }
 
 // The twin experiment's solver; the tests of the machinery (threads, cache) use a lighter one.
-const std::string kTwinSolver =
-    "explore_points_per_parameter = 4\nnoise_repeats = 4\nseeds_per_point = 4\nmax_iterations = "
-    "10\n";
+const std::string kTwinSolver = "explore_points_per_parameter = 6\nseeds_per_point = 2\n";
 const std::string kLightSolver =
-    "explore_points_per_parameter = 2\nnoise_repeats = 2\nseeds_per_point = 2\nstarts = "
-    "1\nmax_iterations = 3\n";
+    "explore_points_per_parameter = 3\nnoise_repeats = 2\nseeds_per_point = 2\nmin_rounds = "
+    "1\nmax_rounds = 1\n";
 
 fs::path fit_file(const std::string& name,
                   const std::string& solver = kLightSolver,
                   double decay_s = 0.6,
-                  const std::string& configuration = "T-3mm") {
+                  const std::string& configuration = "T-3mm",
+                  double restitution = kTrueRestitution,
+                  const std::string& parameter_extra = "",
+                  const std::string& targets_extra = "") {
   const fs::path case_file = folder() / (name + ".case.toml");
   std::ofstream(case_file) << case_text(0.5, decay_s);  // the case's own restitution is replaced
   const fs::path p = folder() / (name + ".toml");
   std::ofstream(p)
-      << "name = \"twin\"\nresults = \"" << measured_results().string() << "\"\nseed = 1\n"
+      << "name = \"twin\"\nresults = \"" << measured_results(restitution).string()
+      << "\"\nseed = 1\n"
       << "[[target]]\nname = \"one ball\"\ncase = \"" << case_file.filename().string() << "\"\n"
       << "configuration = \"" << configuration << "\"\nrotation_speed_rev_s = 0.0\n"
-      << "[[parameter]]\nname = \"restitution\"\n"
+      << targets_extra << "[[parameter]]\nname = \"restitution\"\n"
       << "keys = [\"contact.restitution_ball_ball\", \"contact.restitution_ball_wall\"]\n"
       << "start = 0.65\nlower = 0.6\nupper = 0.97\n"
-      << "[residuals]\nbins = 4\n"
+      << parameter_extra << "[residuals]\nbins = 4\n"
       << "[solver]\n"
       << solver;
   return p;
 }
 
-TEST(Calibration, TwinExperimentRecoversTheRestitutionWithinItsUncertainty) {
-  const FitConfig config = read_fit_config(fit_file("twin", kTwinSolver + "seed_refits = 2\n"));
-  FitOptions options;
-  options.threads = 2;
-  const FitResult r = run_fit(config, options);
-  ASSERT_EQ(r.values.size(), 1u);
-  const double uncertainty = std::hypot(r.std_errors[0], r.seed_scatter[0]);
-  EXPECT_LE(std::abs(r.values[0] - kTrueRestitution), 3.0 * uncertainty)
-      << "e = " << r.values[0] << " +- " << r.std_errors[0] << " (seed scatter "
-      << r.seed_scatter[0] << ")";
-  // Not absurdly large: a twentieth of the box, and the fit is as good as the noise says.
-  EXPECT_LT(uncertainty, 0.05 * (0.97 - 0.6));
-  EXPECT_GT(uncertainty, 0.0);
-  EXPECT_TRUE(r.consistent_with_noise) << r.reduced_chi_square;
-  std::cout << "twin: e = " << r.values[0] << " +- " << r.std_errors[0] << " (seed scatter "
-            << r.seed_scatter[0] << "), chi^2/dof " << r.reduced_chi_square << ", "
-            << r.simulations.size() << " simulations\n";
-  EXPECT_TRUE(r.status == "noise_floor" || r.status == "converged")
-      << r.status << " after " << r.iterations << " iterations, chi^2/dof " << r.reduced_chi_square
-      << "\n"
-      << r.solver_report;
-  ASSERT_EQ(r.singular_values.size(), 1u);
-  EXPECT_GT(r.singular_values[0], 0.0);
-  // The start was 0.65, the explored points spread over the box, and the per-target report fits.
-  EXPECT_EQ(r.explored.size(), 4u);
-  ASSERT_EQ(r.targets.size(), 1u);
-  EXPECT_EQ(r.targets[0].residuals.size(), 2 * r.targets[0].amplitude_m.size());
-  for (const auto& s : r.simulations) EXPECT_TRUE(s.ok) << s.error;
+// A runner on this process's thread that lets a test see and change what the fit asks for.
+RunBatch runner(const TrialSimulator& simulator,
+                const std::function<bool(const RunRequest&, std::size_t)>& fail = {}) {
+  return [&simulator, fail](const std::vector<RunRequest>& requests,
+                            std::vector<SimulatedDecay>& results,
+                            const std::function<void(std::size_t)>& done) {
+    for (std::size_t k = 0; k < requests.size(); ++k) {
+      if (fail && fail(requests[k], k)) {
+        results[k].ok = false;
+        results[k].error = "injected failure";
+      } else {
+        results[k] = simulator.simulate(requests[k]);
+      }
+      done(k);
+    }
+  };
+}
+
+TEST(Calibration, TwinExperimentsRecoverTheRestitutionWithinTheir95PercentIntervals) {
+  // The sample's truth and one away from it; the interval must hold each truth and be useful.
+  for (double truth : {kTrueRestitution, 0.7}) {
+    const FitConfig config = read_fit_config(
+        fit_file("twin_" + std::to_string(truth), kTwinSolver, 0.6, "T-3mm", truth));
+    FitOptions options;
+    options.threads = 2;
+    const FitResult r = run_fit(config, options);
+    ASSERT_EQ(r.values.size(), 1u);
+    std::cout << "twin at e = " << truth << ": " << r.status << ", best " << r.values[0]
+              << ", 95 % [" << r.lower_95[0] << ", " << r.upper_95[0] << "], 68 % ["
+              << r.lower_68[0] << ", " << r.upper_68[0] << "], chi^2/dof " << r.reduced_chi_square
+              << ", " << r.simulations.size() << " runs\n";
+    EXPECT_NE(r.status, "failed") << r.message;
+    EXPECT_LE(r.lower_95[0], truth);
+    EXPECT_GE(r.upper_95[0], truth);
+    EXPECT_LE(r.lower_95[0], r.lower_68[0]);
+    EXPECT_GE(r.upper_95[0], r.upper_68[0]);
+    // Useful: a quarter of the box at most (the coverage benchmark's criterion), and not zero.
+    EXPECT_LT(r.upper_95[0] - r.lower_95[0], 0.25 * (0.97 - 0.6));
+    EXPECT_GT(r.upper_95[0] - r.lower_95[0], 0.0);
+    EXPECT_TRUE(std::isfinite(r.reduced_chi_square));
+    EXPECT_GE(r.discrepancy_scale, 1.0);
+    // The reported point lies in the box and is the one the check ran at.
+    EXPECT_GE(r.values[0], 0.6);
+    EXPECT_LE(r.values[0], 0.97);
+    ASSERT_FALSE(r.design.empty());
+    EXPECT_EQ(r.design.back().phase, "check");
+    EXPECT_EQ(r.design.back().parameters, r.values);
+    for (const auto& s : r.simulations) {
+      if (s.phase == "check") {
+        EXPECT_GE(s.seed, config.seed + kCheckSeedOffset);
+      }
+    }
+    ASSERT_EQ(r.targets.size(), 1u);
+    EXPECT_EQ(r.targets[0].residuals.size(), 2 * r.targets[0].amplitude_m.size());
+    double weight = 0.0;
+    for (double w : r.posterior.weight) weight += w;
+    EXPECT_NEAR(weight, 1.0, 1e-12);
+  }
 }
 
 TEST(Calibration, SameInputsGiveTheSameFitOnOneOrTwoThreads) {
@@ -145,8 +183,9 @@ TEST(Calibration, SameInputsGiveTheSameFitOnOneOrTwoThreads) {
   const FitResult a = run_fit(config, one);
   const FitResult b = run_fit(config, two);
   EXPECT_EQ(a.values, b.values);
-  EXPECT_EQ(a.cost, b.cost);
-  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_EQ(a.lower_95, b.lower_95);
+  EXPECT_EQ(a.posterior.weight, b.posterior.weight);
+  EXPECT_EQ(a.rounds, b.rounds);
   ASSERT_EQ(a.simulations.size(), b.simulations.size());
   for (std::size_t k = 0; k < a.simulations.size(); ++k)
     EXPECT_EQ(a.simulations[k].damping_ratio, b.simulations[k].damping_ratio);
@@ -158,9 +197,18 @@ TEST(Calibration, SameInputsGiveTheSameFitOnOneOrTwoThreads) {
   EXPECT_EQ(keys[0].first, "contact.restitution_ball_ball");
   EXPECT_EQ(keys[1].first, "contact.restitution_ball_wall");
   EXPECT_EQ(keys[0].second, a.values[0]);
+  // The posterior's draws are points of its support, the same for the same file.
+  const FitSummary summary = read_fit(out);
+  const auto draws = posterior_draws(summary, 5);
+  ASSERT_EQ(draws.size(), 5u);
+  EXPECT_EQ(draws, posterior_draws(summary, 5));
+  for (const auto& d : draws) {
+    EXPECT_GE(d[0].second, 0.6);
+    EXPECT_LE(d[0].second, 0.97);
+  }
 }
 
-TEST(Calibration, TheRunCacheMakesARepeatedFitFreeAndSurvivesADamagedEntry) {
+TEST(Calibration, TheRunCacheMakesARepeatedFitFreeAndRerunsADamagedOrAlteredEntry) {
   const FitConfig config = read_fit_config(fit_file("cache"));
   const fs::path cache = folder() / "cache";
   fs::remove_all(cache);
@@ -179,25 +227,97 @@ TEST(Calibration, TheRunCacheMakesARepeatedFitFreeAndSurvivesADamagedEntry) {
   EXPECT_EQ(again.values, first.values);
   EXPECT_EQ(again.cost, first.cost);
   // A damaged entry (a fit killed by the disk filling up) is run again, with the same result.
-  std::ofstream(fs::directory_iterator(cache)->path(), std::ios::trunc) << "{\"format\": ";
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(cache)) files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  std::ofstream(files[0], std::ios::trunc) << "{\"format\": ";
+  // An entry whose numbers were changed but whose JSON is valid: its checksum no longer matches.
+  {
+    std::ifstream in(files[1]);
+    nlohmann::json j = nlohmann::json::parse(in);
+    auto& zeta = j["run"]["damping_ratio"];
+    if (!zeta.empty()) zeta[0] = zeta[0].get<double>() * 2.0 + 0.01;
+    j["run"]["steps"] = j["run"]["steps"].get<long>() + 1;
+    std::ofstream(files[1], std::ios::trunc) << j.dump();
+  }
   const FitResult repaired = run_fit(config, options);
   EXPECT_EQ(repaired.values, first.values);
   std::size_t rerun = 0;
   for (const auto& s : repaired.simulations) rerun += s.from_cache ? 0 : 1;
-  EXPECT_EQ(rerun, 1u);
+  EXPECT_EQ(rerun, 2u);
 }
 
-TEST(Calibration, AFailedRunStopsTheFitNamingTheTargetAndTheParameters) {
-  // 0.02 s of decay: half a cycle, the reduction finds no decay to compare.
+TEST(Calibration, EachRunIsCachedAsItEndsNotAtTheEndOfItsBatch) {
+  const FitConfig config = read_fit_config(fit_file("killed"));
+  const std::vector<PreparedTarget> targets = prepare_targets(config);
+  const TrialSimulator simulator(config, targets, reduction_settings(config));
+  const fs::path cache = folder() / "killed_cache";
+  fs::remove_all(cache);
+  FitOptions options;
+  options.cache = cache;
+  // The fit is killed in the exploration's batch, after its fifth run in all.
+  std::size_t finished = 0;
+  options.runner = [&](const std::vector<RunRequest>& requests,
+                       std::vector<SimulatedDecay>& results,
+                       const std::function<void(std::size_t)>& done) {
+    for (std::size_t k = 0; k < requests.size(); ++k) {
+      if (finished == 5) throw std::runtime_error("killed");
+      results[k] = simulator.simulate(requests[k]);
+      done(k);
+      ++finished;
+    }
+  };
+  EXPECT_THROW(run_fit(config, options), std::runtime_error);
+  const auto entries = static_cast<std::size_t>(
+      std::distance(fs::directory_iterator(cache), fs::directory_iterator()));
+  EXPECT_EQ(entries, 5u);
+}
+
+TEST(Calibration, AFailedRunIsRetriedAtAnotherSeedAndNeverAbortsTheFit) {
+  const FitConfig config = read_fit_config(fit_file("retry"));
+  const std::vector<PreparedTarget> targets = prepare_targets(config);
+  const TrialSimulator simulator(config, targets, reduction_settings(config));
+  FitOptions options;
+  // Every run at the fit's second seed fails (as a reduction that rejects a decay would): each is
+  // retried at seed 2 + kRetrySeedOffset.
+  options.runner = runner(
+      simulator, [&](const RunRequest& r, std::size_t) { return r.seed == config.seed + 1; });
+  const FitResult r = run_fit(config, options);
+  EXPECT_NE(r.status, "failed") << r.message;
+  std::size_t failed = 0;
+  std::size_t retried = 0;
+  for (const auto& s : r.simulations) {
+    if (!s.ok) {
+      ++failed;
+      EXPECT_EQ(s.error, "injected failure");
+      EXPECT_TRUE(std::isinf(s.cost));
+    }
+    if (s.seed == config.seed + 1 + kRetrySeedOffset) ++retried;
+  }
+  EXPECT_GT(failed, 0u);
+  EXPECT_GE(retried, failed);
+  EXPECT_LE(r.lower_95[0], r.upper_95[0]);
+}
+
+TEST(Calibration, AFitThatCannotRunSaysSoAsAResultNamingTheTargetTheValuesAndTheSeed) {
+  // 0.02 s of decay: half a cycle, the reduction finds no decay at any point.
   const FitConfig config = read_fit_config(fit_file("too_short", kLightSolver, 0.02));
+  const FitResult r = run_fit(config);
+  EXPECT_EQ(r.status, "failed");
+  EXPECT_NE(r.message.find("too_short.toml"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("one ball"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("restitution = "), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("seed "), std::string::npos) << r.message;
+  EXPECT_FALSE(r.simulations.empty());  // what ran is kept, for FIT.h5
+  for (const auto& s : r.simulations) EXPECT_FALSE(s.ok);
+  // FIT.h5 of a failed fit is written and refused by predict's reader, naming why.
+  const fs::path out = folder() / "too_short.h5";
+  write_fit(out, config, r, "test", "none");
   try {
-    run_fit(config);
-    FAIL() << "the fit went on";
+    read_fitted_keys(out);
+    FAIL() << "a failed fit's parameters were read";
   } catch (const Error& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("too_short.toml"), std::string::npos) << m;
-    EXPECT_NE(m.find("one ball"), std::string::npos) << m;
-    EXPECT_NE(m.find("restitution = 0.65"), std::string::npos) << m;
+    EXPECT_NE(std::string(e.what()).find("the fit failed"), std::string::npos) << e.what();
   }
 }
 
@@ -211,6 +331,57 @@ TEST(Calibration, AMissingDecayIsRefusedBeforeAnyRun) {
     EXPECT_NE(m.find("missing.toml:4: target 'one ball'"), std::string::npos) << m;
     EXPECT_NE(m.find("no accepted decay of B-4mm at 0 rev/s"), std::string::npos) << m;
   }
+}
+
+TEST(Calibration, TheSameDecaysUnderTwoTargetNamesAreRefused) {
+  // Counted twice, they would shrink the errors by sqrt(2).
+  const FitConfig config = read_fit_config(
+      fit_file("twice",
+               kLightSolver,
+               0.6,
+               "T-3mm",
+               kTrueRestitution,
+               "",
+               "[[target]]\nname = \"the same ball\"\ncase = \"twice.case.toml\"\nconfiguration = "
+               "\"T-3mm\"\nrotation_speed_rev_s = 0.0\n"));
+  try {
+    prepare_targets(config);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("twice.toml"), std::string::npos) << m;
+    EXPECT_NE(m.find("'the same ball'"), std::string::npos) << m;
+    EXPECT_NE(m.find("'one ball'"), std::string::npos) << m;
+  }
+}
+
+TEST(Calibration, ABoxWhoseCornerWouldTakeHoursIsRefusedBeforeAnyRun) {
+  // A modulus scale up to 1e12 shortens the time step by (1e12)^0.4: runs of hours.
+  const FitConfig config = read_fit_config(fit_file(
+      "stiff",
+      kLightSolver,
+      0.6,
+      "T-3mm",
+      kTrueRestitution,
+      "[[parameter]]\nname = \"stiffness\"\nkeys = [\"contact.youngs_modulus_scale\"]\nstart = "
+      "1.0\nlower = 0.5\nupper = 1e12\n"));
+  const std::vector<PreparedTarget> targets = prepare_targets(config);
+  const TrialSimulator simulator(config, targets, reduction_settings(config));
+  std::size_t runs = 0;
+  FitOptions options;
+  options.runner = [&](const std::vector<RunRequest>& requests,
+                       std::vector<SimulatedDecay>&,
+                       const std::function<void(std::size_t)>&) { runs += requests.size(); };
+  try {
+    run_fit(config, options);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("stiff.toml"), std::string::npos) << m;
+    EXPECT_NE(m.find("corner"), std::string::npos) << m;
+    EXPECT_NE(m.find("stiffness = 1e+12"), std::string::npos) << m;
+  }
+  EXPECT_EQ(runs, 0u);
 }
 
 }  // namespace

@@ -60,7 +60,7 @@ TEST(FitConfig, ReadsTargetsParametersAndSettings) {
             "name = \"twin\"\nresults = \"results.h5\"\nseed = 5\n" + kTarget + kParameter +
                 "[[parameter]]\nkeys = [\"contact.youngs_modulus_scale\"]\nstart = 1.0\n"
                 "lower = 0.01\nupper = 2.0\n[residuals]\nbins = 5\ndamping_weight = 2.0\n"
-                "[solver]\nseeds_per_point = 3\nmax_iterations = 4\nreuse_settled_bed = false\n");
+                "[solver]\nseeds_per_point = 3\nmax_rounds = 4\nreuse_settled_bed = false\n");
   const FitConfig f = read_fit_config(p);
   EXPECT_EQ(f.name, "twin");
   EXPECT_EQ(f.seed, 5u);
@@ -70,23 +70,23 @@ TEST(FitConfig, ReadsTargetsParametersAndSettings) {
   EXPECT_EQ(f.targets[0].rotation_speed_rev_s, 0.0);
   ASSERT_EQ(f.parameters.size(), 2u);
   EXPECT_EQ(f.parameters[0].keys.size(), 2u);
-  EXPECT_EQ(f.parameters[0].transform, Transform::kLogit);
+  EXPECT_EQ(f.parameters[0].transform, Transform::kLinear);
   EXPECT_EQ(f.parameters[1].name, "contact.youngs_modulus_scale");  // named after its key
   EXPECT_EQ(f.parameters[1].transform, Transform::kLog);
   EXPECT_EQ(f.residuals.bins, 5);
   EXPECT_EQ(f.residuals.damping_weight, 2.0);
   EXPECT_EQ(f.solver.seeds_per_point, 3);
-  EXPECT_EQ(f.solver.max_iterations, 4);
+  EXPECT_EQ(f.solver.max_rounds, 4);
   EXPECT_FALSE(f.solver.reuse_settled_bed);
 }
 
 TEST(FitConfig, RefusesBadFilesNamingFileLineAndKey) {
   const std::string head = "results = \"results.h5\"\n";
   // Unknown key, with the nearest known one.
-  auto m = refusal(head + kTarget + kParameter + "[solver]\nmax_iteration = 3\n");
+  auto m = refusal(head + kTarget + kParameter + "[solver]\nmax_round = 3\n");
   EXPECT_NE(m.find("fit.toml:"), std::string::npos) << m;
-  EXPECT_NE(m.find("max_iteration"), std::string::npos) << m;
-  EXPECT_NE(m.find("max_iterations"), std::string::npos) << m;
+  EXPECT_NE(m.find("max_round"), std::string::npos) << m;
+  EXPECT_NE(m.find("max_rounds"), std::string::npos) << m;
   // Bounds in the wrong order (line 9: the parameter's 'lower').
   m = refusal(head + kTarget +
               "[[parameter]]\nkeys = [\"contact.friction_ball_ball\"]\nstart = 0.3\nlower = "
@@ -175,30 +175,44 @@ TEST(FitConfig, MissingFileIsNamed) {
   }
 }
 
-TEST(FitConfig, TransformsAreTheLogitAndTheLogarithm) {
+TEST(FitConfig, CountsMustBeWholeNumbers) {
+  // A fractional count was once truncated without a word (2.5 seeds gave 2): it is refused,
+  // naming the file, the line and the key.
+  const std::string head = "results = \"results.h5\"\n";
+  for (const std::string& setting : {std::string("[solver]\nseeds_per_point = 2.5\n"),
+                                     std::string("[residuals]\nbins = 2.5\n"),
+                                     std::string("[solver]\nmax_runs = 100.5\n"),
+                                     std::string("[residuals]\nmin_points_per_bin = 3.25\n")}) {
+    const std::string m = refusal(head + kTarget + kParameter + setting);
+    EXPECT_NE(m.find("fit.toml:"), std::string::npos) << m;
+    EXPECT_NE(m.find("must be a whole number"), std::string::npos) << m;
+    const std::string key =
+        setting.substr(setting.find('\n') + 1, setting.find(" =") - setting.find('\n') - 1);
+    EXPECT_NE(m.find("'" + key + "'"), std::string::npos) << m;
+  }
+  // Whole numbers written as floats are whole numbers.
+  const fs::path p =
+      write("fit.toml", head + kTarget + kParameter + "[solver]\nseeds_per_point = 3.0\n");
+  EXPECT_EQ(read_fit_config(p).solver.seeds_per_point, 3);
+}
+
+TEST(FitConfig, TransformsMapTheBoxOntoTheUnitInterval) {
   FitParameter p;
   p.lower = 0.2;
   p.upper = 0.9;
-  p.transform = Transform::kLogit;
-  // Closed forms: u = ln((p - a) / (b - p)); the midpoint maps to 0; dp/du = (b - a) s (1 - s).
-  EXPECT_NEAR(to_unbounded(p, 0.55), 0.0, 1e-15);
-  EXPECT_NEAR(to_unbounded(p, 0.7), std::log(0.5 / 0.2), 1e-14);
-  for (double u : {-30.0, -3.0, 0.0, 0.7, 40.0}) {
-    const double v = from_unbounded(p, u);
-    EXPECT_GE(v, p.lower);
-    EXPECT_LE(v, p.upper);
-    const double s = 1.0 / (1.0 + std::exp(-u));
-    EXPECT_NEAR(derivative_from_unbounded(p, u), 0.7 * s * (1.0 - s), 1e-15);
-    if (std::abs(u) < 10.0) {
-      EXPECT_NEAR(to_unbounded(p, v), u, 1e-12);
-    }
-  }
-  // Far out the logistic stays inside the box and finite (no overflow of exp).
-  EXPECT_EQ(from_unbounded(p, 1e6), 0.9);
-  EXPECT_EQ(from_unbounded(p, -1e6), 0.2);
+  p.transform = Transform::kLinear;
+  // Closed forms: z = (p - a) / (b - a); the box's ends are 0 and 1.
+  EXPECT_EQ(to_unit(p, 0.2), 0.0);
+  EXPECT_NEAR(to_unit(p, 0.55), 0.5, 1e-15);
+  EXPECT_NEAR(to_unit(p, 0.9), 1.0, 1e-15);
+  for (double z : {0.0, 0.25, 0.7, 1.0}) EXPECT_NEAR(to_unit(p, from_unit(p, z)), z, 1e-15);
+  // z = ln(p / a) / ln(b / a): the geometric midpoint maps to 0.5.
   p.transform = Transform::kLog;
-  EXPECT_NEAR(from_unbounded(p, std::log(3.0)), 3.0, 1e-15);
-  EXPECT_NEAR(derivative_from_unbounded(p, std::log(3.0)), 3.0, 1e-15);
+  p.lower = 1e-2;
+  p.upper = 1e2;
+  EXPECT_NEAR(to_unit(p, 1.0), 0.5, 1e-15);
+  EXPECT_NEAR(from_unit(p, 0.75), 10.0, 1e-13);
+  EXPECT_EQ(from_unit(p, 0.0), 1e-2);
 }
 
 TEST(FitConfig, ParametersWriteTheirCaseKeys) {

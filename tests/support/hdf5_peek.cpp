@@ -43,4 +43,19 @@ double read_number_attribute(const std::filesystem::path& file,
   return v;
 }
 
+void write_number_attribute(const std::filesystem::path& file,
+                            const std::string& object,
+                            const std::string& name,
+                            double value) {
+  const hid_t f = H5Fopen(file.string().c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(f, 0) << file;
+  const hid_t a = H5Aopen_by_name(f, object.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT);
+  EXPECT_GE(a, 0) << file << ": " << object << " " << name;
+  if (a >= 0) {
+    EXPECT_GE(H5Awrite(a, H5T_NATIVE_DOUBLE, &value), 0);
+    H5Aclose(a);
+  }
+  H5Fclose(f);
+}
+
 }  // namespace damprig::testing

@@ -21,4 +21,10 @@ double read_number_attribute(const std::filesystem::path& file,
                              const std::string& object,
                              const std::string& name);
 
+// Overwrites a numeric attribute in place (to make a file a reader must refuse).
+void write_number_attribute(const std::filesystem::path& file,
+                            const std::string& object,
+                            const std::string& name,
+                            double value);
+
 }  // namespace damprig::testing

@@ -44,8 +44,7 @@ fs::path small_fit(const std::string& extra = "") {
       << "keys = [\"contact.restitution_ball_ball\", \"contact.restitution_ball_wall\"]\n"
       << "start = 0.65\nlower = 0.5\nupper = 0.97\n[residuals]\nbins = 4\n"
       << "[solver]\nexplore_points_per_parameter = 3\nnoise_repeats = 3\nseeds_per_point = "
-         "2\nstarts = 1\n"
-      << "max_iterations = 6\n";
+         "2\nmin_rounds = 1\nmax_rounds = 1\n";
   return p;
 }
 
@@ -87,21 +86,33 @@ TEST(CliDemFit, FitsTheSampleCampaignAndWritesFitH5) {
       {"dem", "fit", small_fit().string(), "-o", out.string(), "--json", "--threads", "2"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  for (const char* key :
-       {"status", "parameters", "cost", "iterations", "simulations", "wall_time_s"}) {
+  // Every key --help names is there, and --help names every key there.
+  const auto help = run_damprig({"dem", "fit", "--help"});
+  for (const auto& [key, value] : j.items()) {
+    EXPECT_NE(help.out.find(key), std::string::npos) << key << " is not listed in --help";
+  }
+  for (const char* key : {"status",
+                          "parameters",
+                          "correlation",
+                          "reduced_chi_square",
+                          "discrepancy_scale",
+                          "rounds",
+                          "simulations",
+                          "wall_time_s"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
-  // (The value lies in the box by construction of the logit; whether it is right is the twin
-  // experiment's question, calibration_test.)
-  const double e = j["parameters"]["restitution"]["value"].get<double>();
-  const double se = j["parameters"]["restitution"]["std_error"].get<double>();
-  EXPECT_TRUE(std::isfinite(se));
-  EXPECT_GT(se, 0.0);
+  const auto& e = j["parameters"]["restitution"];
+  const double value = e["value"].get<double>();
+  EXPECT_LE(e["lower_95"].get<double>(), e["lower_68"].get<double>());
+  EXPECT_LE(e["upper_68"].get<double>(), e["upper_95"].get<double>());
+  EXPECT_GT(e["std_error"].get<double>(), 0.0);
   EXPECT_GT(j["simulations"].get<int>(), 0);
-  // FIT.h5, read independently: the format tag and the same fitted value, bit for bit.
+  // FIT.h5, read independently: the same numbers, bit for bit.
   ASSERT_TRUE(fs::exists(out));
-  EXPECT_EQ(read_number_attribute(out, "/parameters/p000", "value"), e);
-  EXPECT_EQ(read_number_attribute(out, "/parameters/p000", "std_error"), se);
+  EXPECT_EQ(read_number_attribute(out, "/", "format_version"), 2.0);
+  EXPECT_EQ(read_number_attribute(out, "/parameters/p000", "value"), value);
+  EXPECT_EQ(read_number_attribute(out, "/parameters/p000", "lower_95"),
+            e["lower_95"].get<double>());
   EXPECT_EQ(read_number_attribute(out, "/", "simulations"), j["simulations"].get<double>());
   // plot fit draws it (gnuplot), and refuses a file that is not a FIT.h5.
   const fs::path image = scratch("fit.svg");
@@ -116,11 +127,43 @@ TEST(CliDemFit, FitsTheSampleCampaignAndWritesFitH5) {
       {"plot", "fit", scratch("results.h5").string(), "-o", scratch("bad.svg").string()});
   EXPECT_EQ(refused.exit_code, 2);
   EXPECT_NE(refused.err.find("not a FIT.h5"), std::string::npos) << refused.err;
-  // Without --json: the parameters with their errors.
+  // Without --json: the parameters with their intervals, and no raw solver log line.
   const auto text = run_damprig({"dem", "fit", small_fit().string(), "-o", out.string()});
   ASSERT_EQ(text.exit_code, 0) << text.err;
   EXPECT_NE(text.out.find("restitution = "), std::string::npos) << text.out;
-  EXPECT_NE(text.out.find("+-"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("95 % interval ["), std::string::npos) << text.out;
+  EXPECT_EQ(text.err.find("WARNING"), std::string::npos) << text.err;
+  EXPECT_EQ(text.err.find("InitGoogleLogging"), std::string::npos) << text.err;
+}
+
+TEST(CliDemFit, AFitThatCannotRunExitsThreeWithWhatRanInFitH5) {
+  sample_results();
+  // 0.02 s of decay: no run gives a decay.
+  const fs::path short_case = scratch("short.toml");
+  {
+    std::ifstream in(data_path("dem-campaign/T_1ball.toml"));
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    text.replace(text.find("decay_s = 0.8"), 13, "decay_s = 0.02");
+    std::ofstream(short_case) << text;
+  }
+  const fs::path p = scratch("fit.toml");
+  std::ofstream(p) << "results = \"results.h5\"\n[[target]]\nname = \"at rest\"\ncase = \""
+                   << short_case.string()
+                   << "\"\nconfiguration = \"T-3mm\"\nrotation_speed_rev_s = 0.0\n"
+                   << "[[parameter]]\nname = \"restitution\"\n"
+                   << "keys = [\"contact.restitution_ball_ball\"]\n"
+                   << "start = 0.65\nlower = 0.5\nupper = 0.97\n[residuals]\nbins = 4\n"
+                   << "[solver]\nexplore_points_per_parameter = 2\n";
+  const fs::path out = scratch("failed.h5");
+  fs::remove(out);
+  const auto r = run_damprig({"dem", "fit", p.string(), "-o", out.string()});
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
+  EXPECT_NE(r.err.find("fit.toml"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("'at rest'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("restitution = "), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("WARNING"), std::string::npos) << r.err;
+  ASSERT_TRUE(fs::exists(out));
+  EXPECT_GT(read_number_attribute(out, "/", "simulations"), 0.0);
 }
 
 TEST(CliDemFit, BadInputsAreRefusedBeforeAnyRunWithoutOutput) {
@@ -156,6 +199,14 @@ TEST(CliDemFit, BadInputsAreRefusedBeforeAnyRunWithoutOutput) {
   // The output over an input.
   r = run_damprig({"dem", "fit", small_fit().string(), "-o", scratch("results.h5").string()});
   EXPECT_NE(r.exit_code, 0);
+  // --cache naming -o's file, or the folder -o writes into: refused before any run (exit 1).
+  for (const fs::path& cache : {out, out.parent_path()}) {
+    r = run_damprig(
+        {"dem", "fit", small_fit().string(), "-o", out.string(), "--cache", cache.string()});
+    EXPECT_EQ(r.exit_code, 1) << r.err;
+    EXPECT_NE(r.err.find("--cache"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out));
+  }
   // predict from a file that is not a FIT.h5: no output folder appears.
   const fs::path folder = scratch("predicted");
   fs::remove_all(folder);
@@ -170,12 +221,14 @@ TEST(CliDemFit, BadInputsAreRefusedBeforeAnyRunWithoutOutput) {
   EXPECT_FALSE(fs::exists(folder));
 }
 
-TEST(CliDemFit, PredictRunsTheSweepWithTheFittedParametersAsACampaign) {
+TEST(CliDemFit, PredictRunsTheSweepAtSeedsOfItsOwnWithABandAndACampaign) {
   sample_results();
   const fs::path fit = scratch("fit.h5");
-  ASSERT_EQ(run_damprig({"dem", "fit", small_fit().string(), "-o", fit.string(), "--threads", "2"})
-                .exit_code,
-            0);
+  const auto fitted = run_damprig(
+      {"dem", "fit", small_fit().string(), "-o", fit.string(), "--json", "--threads", "2"});
+  ASSERT_EQ(fitted.exit_code, 0) << fitted.err;
+  const double value =
+      nlohmann::json::parse(fitted.out)["parameters"]["restitution"]["value"].get<double>();
   const fs::path folder = scratch("predicted");
   fs::remove_all(folder);
   auto r = run_damprig({"dem",
@@ -184,28 +237,32 @@ TEST(CliDemFit, PredictRunsTheSweepWithTheFittedParametersAsACampaign) {
                         data_path("dem-campaign/sweep.toml"),
                         "-o",
                         folder.string(),
+                        "--results",
+                        scratch("results.h5").string(),
+                        "--draws",
+                        "4",
                         "--json",
                         "--threads",
                         "2"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  EXPECT_EQ(j["runs"].get<int>(), 2);
+  // Two speeds at the fit's two seeds per point.
+  EXPECT_EQ(j["runs"].get<int>(), 4);
   EXPECT_TRUE(j["parameters"].contains("contact.restitution_ball_wall"));
-  // The runs carry the fitted restitution in their metadata, and damprig reduce reads the campaign.
-  const double fitted =
-      nlohmann::json::parse(
-          run_damprig(
-              {"dem", "fit", small_fit().string(), "-o", fit.string(), "--json", "--threads", "2"})
-              .out)["parameters"]["restitution"]["value"]
-          .get<double>();
-  for (const char* file : {"T_1ball_01.00rps.h5", "T_1ball_03.00rps.h5"}) {
-    EXPECT_EQ(read_number_attribute(folder / file, "/metadata", "dem_restitution_ball_ball"),
-              fitted)
+  EXPECT_GT(j["coverage"]["bins"].get<int>(), 0);
+  // The runs carry the fitted restitution and seeds of the prediction's own (FIT.toml's seed 1 +
+  // 2000000 on), never the campaign's 7 and 8.
+  for (const char* file : {"T_1ball_01.00rps_s2000001.h5",
+                           "T_1ball_01.00rps_s2000002.h5",
+                           "T_1ball_03.00rps_s2000001.h5",
+                           "T_1ball_03.00rps_s2000002.h5"}) {
+    ASSERT_TRUE(fs::exists(folder / file)) << file;
+    EXPECT_EQ(read_number_attribute(folder / file, "/metadata", "dem_restitution_ball_ball"), value)
         << file;
-    EXPECT_EQ(read_number_attribute(folder / file, "/metadata", "dem_restitution_ball_wall"),
-              fitted)
-        << file;
+    EXPECT_GE(read_number_attribute(folder / file, "/metadata", "dem_seed"), 2000001.0) << file;
   }
+  EXPECT_EQ(read_number_attribute(folder / "prediction.h5", "/", "format_version"), 1.0);
+  EXPECT_EQ(read_number_attribute(folder / "prediction.h5", "/", "draws"), 4.0);
   r = run_damprig({"reduce",
                    (folder / "campaign.toml").string(),
                    "-o",
@@ -213,48 +270,55 @@ TEST(CliDemFit, PredictRunsTheSweepWithTheFittedParametersAsACampaign) {
                    "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto reduced = nlohmann::json::parse(r.out.substr(r.out.find('{')));
-  ASSERT_EQ(reduced["decays"].size(), 2u);
+  ASSERT_EQ(reduced["decays"].size(), 4u);
   for (const auto& d : reduced["decays"]) EXPECT_TRUE(d["accepted"].get<bool>()) << d.dump();
-
-  // With --system each run's beam is SYSTEM.h5's at its speed (the sweep's 1 and 3 rev/s are points
-  // of it), not the case's table.
-  r = run_damprig({"characterize",
-                   data_path("dem-campaign/campaign.toml"),
+  // plot zones draws the band beside the measurement.
+  const fs::path image = scratch("zones.svg");
+  r = run_damprig({"plot",
+                   "zones",
+                   scratch("results.h5").string(),
+                   "--beside",
+                   (folder / "results.h5").string(),
+                   "--band",
+                   (folder / "prediction.h5").string(),
                    "-o",
-                   scratch("system.h5").string(),
-                   "--json"});
+                   image.string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const auto system = nlohmann::json::parse(r.out.substr(r.out.find('{')));
-  const fs::path beside = scratch("predicted_with_system");
-  fs::remove_all(beside);
+  std::ifstream gp(fs::path(image).replace_extension(".gp"));
+  const std::string script((std::istreambuf_iterator<char>(gp)), std::istreambuf_iterator<char>());
+  EXPECT_NE(script.find("filledcurves"), std::string::npos);
+}
+
+TEST(CliDemFit, PredictRefusesAFolderHoldingAnInputAndAFitOfAnotherVersion) {
+  sample_results();
+  const fs::path fit = scratch("fit.h5");
+  ASSERT_EQ(run_damprig({"dem", "fit", small_fit().string(), "-o", fit.string(), "--threads", "2"})
+                .exit_code,
+            0);
+  // -o is the folder FIT.h5 lies in: its runs could replace an input.
+  auto r = run_damprig({"dem",
+                        "predict",
+                        fit.string(),
+                        data_path("dem-campaign/sweep.toml"),
+                        "-o",
+                        fit.parent_path().string()});
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("holds the input"), std::string::npos) << r.err;
+  // A FIT.h5 of a format version this build does not write.
+  const fs::path old = scratch("old.h5");
+  fs::copy_file(fit, old, fs::copy_options::overwrite_existing);
+  write_number_attribute(old, "/", "format_version", 1.0);
+  const fs::path folder = scratch("predicted_old");
+  fs::remove_all(folder);
   r = run_damprig({"dem",
                    "predict",
-                   fit.string(),
+                   old.string(),
                    data_path("dem-campaign/sweep.toml"),
                    "-o",
-                   beside.string(),
-                   "--system",
-                   scratch("system.h5").string()});
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  int matched = 0;
-  for (const auto& p : system["points"]) {
-    const double speed = p["rotation_speed_rev_s"].get<double>();
-    const fs::path file =
-        beside / (std::abs(speed - 1.0) < 0.05 ? "T_1ball_01.00rps.h5" : "T_1ball_03.00rps.h5");
-    if (std::abs(speed - 1.0) >= 0.05 && std::abs(speed - 3.0) >= 0.05) continue;
-    // The measured speed is within 0.5 % of the nominal one: interpolation moves f_n by far less.
-    EXPECT_NEAR(read_number_attribute(file, "/metadata", "dem_natural_frequency_hz"),
-                p["natural_frequency_hz"].get<double>(),
-                1e-4 * p["natural_frequency_hz"].get<double>());
-    EXPECT_NEAR(read_number_attribute(file, "/metadata", "dem_equivalent_mass_kg"),
-                p["equivalent_mass_kg"].get<double>(),
-                1e-9);
-    EXPECT_NEAR(read_number_attribute(file, "/metadata", "dem_damping_ratio"),
-                p["damping_ratio"].get<double>(),
-                1e-4);
-    ++matched;
-  }
-  EXPECT_EQ(matched, 2);
+                   folder.string()});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("format_version 1"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(folder));
 }
 
 // damprig synth dem-campaign: the strain channel is the DEM's tip seen through the bridge (checked

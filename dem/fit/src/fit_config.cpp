@@ -29,10 +29,11 @@ constexpr std::string_view kResidualKeys[] = {"amplitude_min_m",
 constexpr std::string_view kSolverKeys[] = {"explore_points_per_parameter",
                                             "noise_repeats",
                                             "seeds_per_point",
-                                            "starts",
-                                            "max_iterations",
-                                            "jacobian_step",
-                                            "seed_refits",
+                                            "batch_points",
+                                            "min_rounds",
+                                            "max_rounds",
+                                            "max_runs",
+                                            "emulator_tolerance",
                                             "reuse_settled_bed"};
 constexpr std::string_view kCoefficientKeys[] = {"contact.restitution_ball_ball",
                                                  "contact.restitution_ball_wall",
@@ -61,7 +62,7 @@ bool is_fittable_key(const std::string& key) {
 Transform transform_of(const std::string& key) {
   return std::find(std::begin(kModulusKeys), std::end(kModulusKeys), key) != std::end(kModulusKeys)
              ? Transform::kLog
-             : Transform::kLogit;
+             : Transform::kLinear;
 }
 
 void apply_parameter(dem::DemCase& c,
@@ -92,23 +93,15 @@ void apply_parameter(dem::DemCase& c,
   }
 }
 
-double to_unbounded(const FitParameter& p, double value) {
-  if (p.transform == Transform::kLog) return std::log(value);
-  return std::log((value - p.lower) / (p.upper - value));
+double to_unit(const FitParameter& p, double value) {
+  if (p.transform == Transform::kLog)
+    return std::log(value / p.lower) / std::log(p.upper / p.lower);
+  return (value - p.lower) / (p.upper - p.lower);
 }
 
-double from_unbounded(const FitParameter& p, double u) {
-  if (p.transform == Transform::kLog) return std::exp(u);
-  // The logistic function written so that it neither overflows nor loses the ends of the box: from
-  // the nearer bound, with the small complement computed directly.
-  if (u >= 0.0) return p.upper - (p.upper - p.lower) * (std::exp(-u) / (1.0 + std::exp(-u)));
-  return p.lower + (p.upper - p.lower) * (std::exp(u) / (1.0 + std::exp(u)));
-}
-
-double derivative_from_unbounded(const FitParameter& p, double u) {
-  if (p.transform == Transform::kLog) return std::exp(u);
-  const double s = u >= 0.0 ? 1.0 / (1.0 + std::exp(-u)) : std::exp(u) / (1.0 + std::exp(u));
-  return (p.upper - p.lower) * s * (1.0 - s);
+double from_unit(const FitParameter& p, double z) {
+  if (p.transform == Transform::kLog) return p.lower * std::pow(p.upper / p.lower, z);
+  return p.lower + z * (p.upper - p.lower);
 }
 
 FitConfig read_fit_config(const fs::path& path,
@@ -134,6 +127,24 @@ FitConfig read_fit_config(const fs::path& path,
           fail(line_of(*v.node()), "'" + key + "' must be a finite number");
         return *x;
       };
+  // A count: a whole number within [lowest, highest], refused (not truncated) otherwise.
+  auto whole = [&](const toml::node_view<const toml::node>& v,
+                   const std::string& key,
+                   int fallback,
+                   int lowest,
+                   int highest) {
+    if (!v) return fallback;
+    const double x = number(v, key, 0.0);
+    if (x != std::floor(x)) {
+      fail(line_of(*v.node()), "'" + key + "' must be a whole number, not " + message(x));
+    }
+    if (x < lowest || x > highest) {
+      fail(line_of(*v.node()),
+           "'" + key + "' must be from " + std::to_string(lowest) + " to " +
+               std::to_string(highest));
+    }
+    return static_cast<int>(x);
+  };
   auto text = [&](const toml::node_view<const toml::node>& v,
                   const std::string& key) -> std::string {
     if (!v) return "";
@@ -319,9 +330,9 @@ FitConfig read_fit_config(const fs::path& path,
     auto& r = f.residuals;
     r.amplitude_min_m = number(v["amplitude_min_m"], "amplitude_min_m", 0.0);
     r.amplitude_max_m = number(v["amplitude_max_m"], "amplitude_max_m", 0.0);
-    r.bins = static_cast<int>(number(v["bins"], "bins", r.bins));
-    r.min_points_per_bin = static_cast<int>(
-        number(v["min_points_per_bin"], "min_points_per_bin", r.min_points_per_bin));
+    r.bins = whole(v["bins"], "bins", r.bins, 1, 100);
+    r.min_points_per_bin =
+        whole(v["min_points_per_bin"], "min_points_per_bin", r.min_points_per_bin, 2, 1000000);
     r.damping_weight = number(v["damping_weight"], "damping_weight", r.damping_weight);
     r.frequency_weight = number(v["frequency_weight"], "frequency_weight", r.frequency_weight);
     const int line = line_of(*rt);
@@ -330,9 +341,6 @@ FitConfig read_fit_config(const fs::path& path,
     if (r.amplitude_max_m > 0.0 && r.amplitude_min_m >= r.amplitude_max_m) {
       fail(line, "[residuals] 'amplitude_min_m' must be below 'amplitude_max_m'");
     }
-    if (r.bins < 1 || r.bins > 100) fail(line, "[residuals] 'bins' must be from 1 to 100");
-    if (r.min_points_per_bin < 2)
-      fail(line, "[residuals] 'min_points_per_bin' must be >= 2 (a bin's scatter needs two)");
     if (r.damping_weight < 0.0 || r.frequency_weight < 0.0 ||
         r.damping_weight + r.frequency_weight <= 0.0) {
       fail(line, "[residuals] weights must be >= 0 and not both 0");
@@ -343,38 +351,30 @@ FitConfig read_fit_config(const fs::path& path,
     const toml::node_view<const toml::node> v(st);
     auto& s = f.solver;
     const int line = line_of(*st);
-    s.explore_points_per_parameter = static_cast<int>(number(v["explore_points_per_parameter"],
-                                                             "explore_points_per_parameter",
-                                                             s.explore_points_per_parameter));
-    s.noise_repeats =
-        static_cast<int>(number(v["noise_repeats"], "noise_repeats", s.noise_repeats));
-    s.seeds_per_point =
-        static_cast<int>(number(v["seeds_per_point"], "seeds_per_point", s.seeds_per_point));
-    s.starts = static_cast<int>(number(v["starts"], "starts", s.starts));
-    s.max_iterations =
-        static_cast<int>(number(v["max_iterations"], "max_iterations", s.max_iterations));
-    s.jacobian_step = number(v["jacobian_step"], "jacobian_step", s.jacobian_step);
-    s.seed_refits = static_cast<int>(number(v["seed_refits"], "seed_refits", s.seed_refits));
+    s.explore_points_per_parameter = whole(v["explore_points_per_parameter"],
+                                           "explore_points_per_parameter",
+                                           s.explore_points_per_parameter,
+                                           1,
+                                           1000);
+    // A scatter needs two seeds.
+    s.noise_repeats = whole(v["noise_repeats"], "noise_repeats", s.noise_repeats, 2, 100);
+    s.seeds_per_point = whole(v["seeds_per_point"], "seeds_per_point", s.seeds_per_point, 1, 100);
+    s.batch_points = whole(v["batch_points"], "batch_points", s.batch_points, 0, 1000);
+    s.min_rounds = whole(v["min_rounds"], "min_rounds", s.min_rounds, 0, 1000);
+    s.max_rounds = whole(v["max_rounds"], "max_rounds", s.max_rounds, 0, 1000);
+    s.max_runs = whole(v["max_runs"], "max_runs", s.max_runs, 1, 100000000);
+    s.emulator_tolerance =
+        number(v["emulator_tolerance"], "emulator_tolerance", s.emulator_tolerance);
     if (v["reuse_settled_bed"]) {
       const auto b = v["reuse_settled_bed"].value<bool>();
       if (!b)
         fail(line_of(*v["reuse_settled_bed"].node()), "'reuse_settled_bed' must be true or false");
       s.reuse_settled_bed = *b;
     }
-    if (s.explore_points_per_parameter < 0 || s.explore_points_per_parameter > 1000)
-      fail(line, "[solver] 'explore_points_per_parameter' must be from 0 to 1000");
-    if (s.noise_repeats < 2 || s.noise_repeats > 100)
-      fail(line, "[solver] 'noise_repeats' must be from 2 to 100 (a scatter needs two seeds)");
-    if (s.seeds_per_point < 1 || s.seeds_per_point > 100)
-      fail(line, "[solver] 'seeds_per_point' must be from 1 to 100");
-    if (s.starts < 1 || s.starts > 20) fail(line, "[solver] 'starts' must be from 1 to 20");
-    if (s.max_iterations < 0 || s.max_iterations > 1000)
-      fail(line, "[solver] 'max_iterations' must be from 0 to 1000");
-    if (!(s.jacobian_step > 0.0 && s.jacobian_step <= 2.0))
-      fail(line,
-           "[solver] 'jacobian_step' must be in (0, 2] (a step in the transformed parameter)");
-    if (s.seed_refits < 0 || s.seed_refits > 20)
-      fail(line, "[solver] 'seed_refits' must be from 0 to 20");
+    if (s.min_rounds > s.max_rounds)
+      fail(line, "[solver] 'min_rounds' must not exceed 'max_rounds'");
+    if (!(s.emulator_tolerance > 0.0 && s.emulator_tolerance <= 10.0))
+      fail(line, "[solver] 'emulator_tolerance' must be in (0, 10]");
   }
   return f;
 }

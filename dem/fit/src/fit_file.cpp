@@ -1,6 +1,7 @@
 // FIT.h5 (docs/dem-fit.md, "FIT.h5") and the calibrated case files.
 #include <toml++/toml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -81,17 +82,26 @@ void write_fit(const fs::path& path,
                const std::string& version,
                const std::string& commit) {
   const std::size_t n = r.names.size();
+  const auto value_or_nan = [](const std::vector<double>& v, std::size_t k) {
+    return k < v.size() ? v[k] : std::numeric_limits<double>::quiet_NaN();
+  };
   hdf5::write_file_atomically(path, [&](hdf5::File& file) {
     const hid_t root = file.root();
     hdf5::write_attribute(file, root, "format", std::string("damprig-fit"));
-    hdf5::write_attribute(file, root, "format_version", 1.0);
+    hdf5::write_attribute(file, root, "format_version", static_cast<double>(kFitFormatVersion));
     hdf5::write_attribute(file, root, "name", config.name);
     hdf5::write_attribute(file, root, "status", r.status);
+    hdf5::write_attribute(file, root, "message", r.message);
     hdf5::write_attribute(file, root, "cost", r.cost);
     hdf5::write_attribute(file, root, "reduced_chi_square", r.reduced_chi_square);
     hdf5::write_attribute(file, root, "consistent_with_noise", r.consistent_with_noise ? 1.0 : 0.0);
-    hdf5::write_attribute(file, root, "iterations", static_cast<double>(r.iterations));
+    hdf5::write_attribute(file, root, "discrepancy_scale", r.discrepancy_scale);
+    hdf5::write_attribute(file, root, "emulator_share", r.emulator_share);
+    hdf5::write_attribute(file, root, "rounds", static_cast<double>(r.rounds));
+    hdf5::write_attribute(file, root, "residuals", static_cast<double>(r.residual_count));
     hdf5::write_attribute(file, root, "seed", static_cast<double>(config.seed));
+    hdf5::write_attribute(
+        file, root, "seeds_per_point", static_cast<double>(config.solver.seeds_per_point));
     hdf5::write_attribute(file, root, "simulations", static_cast<double>(r.simulations.size()));
 
     std::map<std::string, hdf5::AttributeValue> provenance{
@@ -122,73 +132,100 @@ void write_fit(const fs::path& path,
       hdf5::write_attribute(file,
                             g.get(),
                             "transform",
-                            std::string(p.transform == Transform::kLog ? "log" : "logit"));
-      hdf5::write_attribute(file, g.get(), "value", r.values[k]);
-      hdf5::write_attribute(file, g.get(), "std_error", r.std_errors[k]);
+                            std::string(p.transform == Transform::kLog ? "log" : "linear"));
+      hdf5::write_attribute(file, g.get(), "value", value_or_nan(r.values, k));
+      hdf5::write_attribute(file, g.get(), "posterior_mean", value_or_nan(r.posterior_mean, k));
+      hdf5::write_attribute(file, g.get(), "std_error", value_or_nan(r.std_errors, k));
+      hdf5::write_attribute(file, g.get(), "lower_95", value_or_nan(r.lower_95, k));
+      hdf5::write_attribute(file, g.get(), "upper_95", value_or_nan(r.upper_95, k));
+      hdf5::write_attribute(file, g.get(), "lower_68", value_or_nan(r.lower_68, k));
+      hdf5::write_attribute(file, g.get(), "upper_68", value_or_nan(r.upper_68, k));
       hdf5::write_attribute(file, g.get(), "start", p.start);
       hdf5::write_attribute(file, g.get(), "lower", p.lower);
       hdf5::write_attribute(file, g.get(), "upper", p.upper);
-      if (!r.seed_scatter.empty())
-        hdf5::write_attribute(file, g.get(), "seed_scatter", r.seed_scatter[k]);
-      if (!r.sensitivity.empty())
-        hdf5::write_attribute(file, g.get(), "sensitivity", r.sensitivity[k]);
+      hdf5::write_attribute(file, g.get(), "sensitivity", value_or_nan(r.sensitivity, k));
     }
-    hdf5::write_array(file, parameters.get(), "correlation", {n, n}, r.correlation);
-    hdf5::write_vector(file, parameters.get(), "singular_values", r.singular_values);
-    hdf5::write_array(
-        file, parameters.get(), "right_singular_vectors", {n, n}, r.right_singular_vectors);
+    if (r.correlation.size() == n * n)
+      hdf5::write_array(file, parameters.get(), "correlation", {n, n}, r.correlation);
+    if (r.singular_values.size() == n) {
+      hdf5::write_vector(file, parameters.get(), "singular_values", r.singular_values);
+      hdf5::write_array(
+          file, parameters.get(), "right_singular_vectors", {n, n}, r.right_singular_vectors);
+    }
 
-    const auto solver = hdf5::create_group(file, root, "solver");
-    hdf5::write_attribute(file, solver.get(), "report", r.solver_report);
-    hdf5::write_vector(file, solver.get(), "iteration_cost", r.iteration_cost);
+    const auto posterior = hdf5::create_group(file, root, "posterior");
+    const std::size_t points = r.posterior.weight.size();
+    hdf5::write_attribute(
+        file, posterior.get(), "grid_size", static_cast<double>(r.posterior.grid_size));
+    hdf5::write_attribute(file, posterior.get(), "level_68", r.posterior.level_68);
+    hdf5::write_attribute(file, posterior.get(), "level_95", r.posterior.level_95);
+    hdf5::write_array(file, posterior.get(), "parameters", {points, n}, r.posterior.parameters);
+    hdf5::write_vector(file, posterior.get(), "log_density", r.posterior.log_density);
+    hdf5::write_vector(file, posterior.get(), "weight", r.posterior.weight);
 
-    const auto explored = hdf5::create_group(file, root, "explored");
-    std::vector<double> points;
+    const auto design = hdf5::create_group(file, root, "design");
+    std::vector<double> values;
     std::vector<double> costs;
-    for (const auto& e : r.explored) {
-      points.insert(points.end(), e.parameters.begin(), e.parameters.end());
-      costs.push_back(e.cost);
+    std::vector<double> rounds;
+    std::vector<double> ok;
+    std::map<std::string, hdf5::AttributeValue> phases;
+    std::map<std::string, hdf5::AttributeValue> errors;
+    for (std::size_t k = 0; k < r.design.size(); ++k) {
+      const DesignPoint& d = r.design[k];
+      values.insert(values.end(), d.parameters.begin(), d.parameters.end());
+      costs.push_back(d.cost);
+      rounds.push_back(static_cast<double>(d.round));
+      ok.push_back(d.ok ? 1.0 : 0.0);
+      phases[numbered("point_", k)] = d.phase;
+      if (!d.ok) errors[numbered("point_", k)] = d.error;
     }
-    hdf5::write_array(file, explored.get(), "parameters", {r.explored.size(), n}, points);
-    hdf5::write_vector(file, explored.get(), "cost", costs);
+    hdf5::write_array(file, design.get(), "parameters", {r.design.size(), n}, values);
+    hdf5::write_vector(file, design.get(), "cost", costs);
+    hdf5::write_vector(file, design.get(), "round", rounds);
+    hdf5::write_vector(file, design.get(), "ok", ok);
+    hdf5::write_attribute_group(file, design.get(), "phase", phases);
+    hdf5::write_attribute_group(file, design.get(), "errors", errors);
 
     const auto simulations = hdf5::create_group(file, root, "simulations");
     std::vector<double> target;
     std::vector<double> seed;
-    std::vector<double> ok;
+    std::vector<double> run_ok;
     std::vector<double> cost;
     std::vector<double> steps;
-    std::vector<double> values;
+    std::vector<double> run_values;
     std::vector<double> offset{0.0};
     std::vector<double> amplitude;
     std::vector<double> frequency;
     std::vector<double> damping;
-    std::map<std::string, hdf5::AttributeValue> errors;
+    std::map<std::string, hdf5::AttributeValue> run_errors;
+    std::map<std::string, hdf5::AttributeValue> run_phases;
     for (std::size_t k = 0; k < r.simulations.size(); ++k) {
       const SimulatedDecay& s = r.simulations[k];
       target.push_back(static_cast<double>(s.target));
       seed.push_back(static_cast<double>(s.seed));
-      ok.push_back(s.ok ? 1.0 : 0.0);
+      run_ok.push_back(s.ok ? 1.0 : 0.0);
       cost.push_back(s.cost);
       steps.push_back(static_cast<double>(s.steps));
-      values.insert(values.end(), s.parameters.begin(), s.parameters.end());
+      run_values.insert(run_values.end(), s.parameters.begin(), s.parameters.end());
       amplitude.insert(amplitude.end(), s.amplitude_m.begin(), s.amplitude_m.end());
       frequency.insert(frequency.end(), s.frequency_hz.begin(), s.frequency_hz.end());
       damping.insert(damping.end(), s.damping_ratio.begin(), s.damping_ratio.end());
       offset.push_back(static_cast<double>(amplitude.size()));
-      if (!s.ok) errors[numbered("run_", k)] = s.error;
+      run_phases[numbered("run_", k)] = s.phase;
+      if (!s.ok) run_errors[numbered("run_", k)] = s.error;
     }
     hdf5::write_vector(file, simulations.get(), "target", target);
     hdf5::write_vector(file, simulations.get(), "seed", seed);
-    hdf5::write_vector(file, simulations.get(), "ok", ok);
+    hdf5::write_vector(file, simulations.get(), "ok", run_ok);
     hdf5::write_vector(file, simulations.get(), "cost", cost);
     hdf5::write_vector(file, simulations.get(), "steps", steps);
-    hdf5::write_array(file, simulations.get(), "parameters", {r.simulations.size(), n}, values);
+    hdf5::write_array(file, simulations.get(), "parameters", {r.simulations.size(), n}, run_values);
     hdf5::write_vector(file, simulations.get(), "curve_offset", offset);
     hdf5::write_vector(file, simulations.get(), "amplitude_m", amplitude);
     hdf5::write_vector(file, simulations.get(), "natural_frequency_hz", frequency);
     hdf5::write_vector(file, simulations.get(), "damping_ratio", damping);
-    hdf5::write_attribute_group(file, simulations.get(), "errors", errors);
+    hdf5::write_attribute_group(file, simulations.get(), "phase", run_phases);
+    hdf5::write_attribute_group(file, simulations.get(), "errors", run_errors);
 
     const auto targets = hdf5::create_group(file, root, "targets");
     for (std::size_t t = 0; t < r.targets.size(); ++t) {
@@ -196,7 +233,10 @@ void write_fit(const fs::path& path,
       const auto g = hdf5::create_group(file, targets.get(), numbered("t", t));
       hdf5::write_attribute(file, g.get(), "name", tr.name);
       hdf5::write_attribute(file, g.get(), "case_file", config.targets[t].case_file.string());
-      hdf5::write_attribute(file, g.get(), "calibrated_case", r.calibrated_cases[t]);
+      hdf5::write_attribute(file,
+                            g.get(),
+                            "calibrated_case",
+                            t < r.calibrated_cases.size() ? r.calibrated_cases[t] : std::string());
       hdf5::write_vector(file, g.get(), "amplitude_m", tr.amplitude_m);
       hdf5::write_vector(file, g.get(), "measured_damping_ratio", tr.measured_damping_ratio);
       hdf5::write_vector(file, g.get(), "simulated_damping_ratio", tr.simulated_damping_ratio);
@@ -211,6 +251,18 @@ void write_fit(const fs::path& path,
   });
 }
 
+namespace {
+
+double median(std::vector<double> v) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t h = v.size() / 2;
+  return v.size() % 2 ? v[h] : 0.5 * (v[h - 1] + v[h]);
+}
+
+}  // namespace
+
 FitSummary read_fit(const fs::path& path) {
   if (!fs::exists(path)) throw Error(message(path.string(), ": no such file"));
   const hdf5::File file = hdf5::File::open_read_only(path);
@@ -219,10 +271,29 @@ FitSummary read_fit(const fs::path& path) {
     throw Error(
         message(path.string(), ": not a FIT.h5 of damprig dem fit (no format 'damprig-fit')"));
   }
+  const double version = hdf5::attribute_number(top, "format_version");
+  if (version != kFitFormatVersion) {
+    throw Error(message(path.string(),
+                        ": FIT.h5 format_version ",
+                        version,
+                        "; this build reads version ",
+                        kFitFormatVersion,
+                        " (fit again with this damprig)"));
+  }
   FitSummary f;
   f.name = hdf5::attribute_text(top, "name");
   f.status = hdf5::attribute_text(top, "status");
   f.reduced_chi_square = hdf5::attribute_number(top, "reduced_chi_square");
+  f.seed = static_cast<int>(hdf5::attribute_number(top, "seed"));
+  f.seeds_per_point = static_cast<int>(hdf5::attribute_number(top, "seeds_per_point"));
+  if (!(f.seed >= 1) || !(f.seeds_per_point >= 1))
+    throw Error(message(path.string(), ": the seed attributes are missing or not positive"));
+  if (f.status == "failed") {
+    throw Error(message(path.string(),
+                        ": the fit failed (",
+                        hdf5::attribute_text(top, "message"),
+                        "); it holds no fitted parameters"));
+  }
   const auto parameters = hdf5::open_group(file, file.root(), "parameters");
   for (const auto& name : hdf5::link_names(file, parameters.get(), "/parameters")) {
     if (name.rfind('p', 0) != 0 || name.size() != 4) continue;
@@ -231,6 +302,10 @@ FitSummary read_fit(const fs::path& path) {
     f.names.push_back(hdf5::attribute_text(a, "name"));
     f.values.push_back(hdf5::attribute_number(a, "value"));
     f.std_errors.push_back(hdf5::attribute_number(a, "std_error"));
+    f.lower_95.push_back(hdf5::attribute_number(a, "lower_95"));
+    f.upper_95.push_back(hdf5::attribute_number(a, "upper_95"));
+    f.lower.push_back(hdf5::attribute_number(a, "lower"));
+    f.upper.push_back(hdf5::attribute_number(a, "upper"));
     if (!std::isfinite(f.values.back()))
       throw Error(message(path.string(), ": /parameters/", name, " has no finite value"));
     f.keys.push_back(split(hdf5::attribute_text(a, "keys"), ';'));
@@ -242,21 +317,45 @@ FitSummary read_fit(const fs::path& path) {
   }
   const std::size_t n = f.names.size();
   if (n == 0) throw Error(message(path.string(), ": /parameters holds no fitted parameter"));
-  const auto explored = hdf5::open_group(file, file.root(), "explored");
-  std::vector<std::size_t> shape;
-  const auto points = hdf5::read_array(file, explored.get(), "parameters", shape);
-  const auto costs = hdf5::read_vector(file, explored.get(), "cost");
-  if (!costs.empty() && (shape.size() != 2 || shape[0] != costs.size() || shape[1] != n)) {
-    throw Error(
-        message(path.string(), ": /explored/parameters does not match its costs and parameters"));
-  }
+  const auto rows = [&](const hdf5::Handle& group,
+                        const std::string& what,
+                        std::size_t count) -> std::vector<double> {
+    std::vector<std::size_t> shape;
+    auto values = hdf5::read_array(file, group.get(), "parameters", shape);
+    if (count > 0 && (shape.size() != 2 || shape[0] != count || shape[1] != n)) {
+      throw Error(message(path.string(), ": /", what, "/parameters does not match its rows"));
+    }
+    return values;
+  };
+  const auto design = hdf5::open_group(file, file.root(), "design");
+  const auto costs = hdf5::read_vector(file, design.get(), "cost");
+  const auto ok = hdf5::read_vector(file, design.get(), "ok");
+  const auto values = rows(design, "design", costs.size());
+  const auto phases = hdf5::read_attributes(
+      file, hdf5::open_group(file, design.get(), "phase").get(), "/design/phase");
   for (std::size_t k = 0; k < costs.size(); ++k) {
-    f.explored.push_back(
-        {std::vector<double>(points.begin() + static_cast<std::ptrdiff_t>(k * n),
-                             points.begin() + static_cast<std::ptrdiff_t>((k + 1) * n)),
-         costs[k]});
+    DesignPoint d;
+    d.parameters.assign(values.begin() + static_cast<std::ptrdiff_t>(k * n),
+                        values.begin() + static_cast<std::ptrdiff_t>((k + 1) * n));
+    d.cost = costs[k];
+    d.ok = k < ok.size() && ok[k] != 0.0;
+    d.phase = hdf5::attribute_text(phases, numbered("point_", k));
+    f.design.push_back(std::move(d));
   }
+  const auto posterior = hdf5::open_group(file, file.root(), "posterior");
+  const auto pa = hdf5::read_attributes(file, posterior.get(), "/posterior");
+  f.posterior.weight = hdf5::read_vector(file, posterior.get(), "weight");
+  f.posterior.log_density = hdf5::read_vector(file, posterior.get(), "log_density");
+  f.posterior.parameters = rows(posterior, "posterior", f.posterior.weight.size());
+  f.posterior.grid_size = static_cast<int>(hdf5::attribute_number(pa, "grid_size"));
+  f.posterior.grid = f.posterior.grid_size > 0;
+  f.posterior.level_68 = hdf5::attribute_number(pa, "level_68");
+  f.posterior.level_95 = hdf5::attribute_number(pa, "level_95");
+  if (f.posterior.log_density.size() != f.posterior.weight.size() || f.posterior.weight.empty())
+    throw Error(message(path.string(), ": /posterior has no points, or columns of unequal length"));
   const auto targets = hdf5::open_group(file, file.root(), "targets");
+  std::vector<double> damping_sigma;
+  std::vector<double> frequency_sigma;
   for (const auto& name : hdf5::link_names(file, targets.get(), "/targets")) {
     const auto g = hdf5::open_group(file, targets.get(), name);
     TargetResiduals t;
@@ -265,20 +364,31 @@ FitSummary read_fit(const fs::path& path) {
     t.measured_damping_ratio = hdf5::read_vector(file, g.get(), "measured_damping_ratio");
     t.simulated_damping_ratio = hdf5::read_vector(file, g.get(), "simulated_damping_ratio");
     t.damping_sigma = hdf5::read_vector(file, g.get(), "damping_sigma");
+    t.dem_damping_sigma = hdf5::read_vector(file, g.get(), "dem_damping_sigma");
     t.measured_frequency_hz = hdf5::read_vector(file, g.get(), "measured_frequency_hz");
     t.simulated_frequency_hz = hdf5::read_vector(file, g.get(), "simulated_frequency_hz");
     t.frequency_sigma = hdf5::read_vector(file, g.get(), "relative_frequency_sigma");
+    t.dem_frequency_sigma = hdf5::read_vector(file, g.get(), "dem_relative_frequency_sigma");
     for (const auto* v : {&t.measured_damping_ratio,
                           &t.simulated_damping_ratio,
                           &t.damping_sigma,
+                          &t.dem_damping_sigma,
                           &t.measured_frequency_hz,
                           &t.simulated_frequency_hz,
-                          &t.frequency_sigma}) {
+                          &t.frequency_sigma,
+                          &t.dem_frequency_sigma}) {
       if (v->size() != t.amplitude_m.size())
         throw Error(message(path.string(), ": /targets/", name, " has columns of unequal length"));
     }
+    // A prediction band's measurement part: the likelihood's sigma (the measurement and the DEM's
+    // scatter over the measured releases), which errs on the wide side.
+    damping_sigma.insert(damping_sigma.end(), t.damping_sigma.begin(), t.damping_sigma.end());
+    frequency_sigma.insert(
+        frequency_sigma.end(), t.frequency_sigma.begin(), t.frequency_sigma.end());
     f.targets.push_back(std::move(t));
   }
+  f.measured_damping_sigma = median(damping_sigma);
+  f.measured_frequency_sigma = median(frequency_sigma);
   return f;
 }
 
@@ -287,6 +397,29 @@ std::vector<std::pair<std::string, double>> read_fitted_keys(const fs::path& pat
   std::vector<std::pair<std::string, double>> out;
   for (std::size_t k = 0; k < f.values.size(); ++k) {
     for (const auto& key : f.keys[k]) out.emplace_back(key, f.values[k]);
+  }
+  return out;
+}
+
+std::vector<std::vector<std::pair<std::string, double>>> posterior_draws(const FitSummary& fit,
+                                                                         std::size_t count) {
+  const std::size_t n = fit.names.size();
+  std::vector<std::vector<std::pair<std::string, double>>> out;
+  // Systematic resampling: the points at cumulative weights (k + 0.5) / count.
+  double cumulative = 0.0;
+  std::size_t i = 0;
+  for (std::size_t k = 0; k < count; ++k) {
+    const double target = (static_cast<double>(k) + 0.5) / static_cast<double>(count);
+    while (i + 1 < fit.posterior.weight.size() && cumulative + fit.posterior.weight[i] < target) {
+      cumulative += fit.posterior.weight[i];
+      ++i;
+    }
+    std::vector<std::pair<std::string, double>> draw;
+    for (std::size_t p = 0; p < n; ++p) {
+      for (const auto& key : fit.keys[p])
+        draw.emplace_back(key, fit.posterior.parameters[i * n + p]);
+    }
+    out.push_back(std::move(draw));
   }
   return out;
 }

@@ -27,6 +27,10 @@ std::string exact(double value) {
   return buffer;
 }
 
+std::string entry_checksum(const std::string& key, const std::string& run_text) {
+  return damprig::sha256_text(key + "\n" + run_text);
+}
+
 std::optional<SimulatedDecay> RunCache::find(const std::string& key) const {
   if (folder_.empty()) return std::nullopt;
   const fs::path file = folder_ / (key + ".json");
@@ -34,10 +38,13 @@ std::optional<SimulatedDecay> RunCache::find(const std::string& key) const {
   if (!in) return std::nullopt;
   try {
     const nlohmann::json j = nlohmann::json::parse(in);
-    if (j.at("format") != "damprig-fit-run" || j.at("format_version") != 1 || j.at("key") != key)
+    if (j.at("format") != "damprig-fit-run" || j.at("format_version") != 2 || j.at("key") != key)
       return std::nullopt;
+    // An entry whose numbers were changed (by hand, or by a disk) does not match its checksum.
+    const std::string run = j.at("run").dump();
+    if (j.at("checksum") != entry_checksum(key, run)) return std::nullopt;
     SimulatedDecay s;
-    run_from_json(j.at("run").dump(), s);
+    run_from_json(run, s);
     s.key = key;
     s.from_cache = true;
     return s;
@@ -48,10 +55,12 @@ std::optional<SimulatedDecay> RunCache::find(const std::string& key) const {
 
 void RunCache::store(const SimulatedDecay& run) const {
   if (folder_.empty()) return;
+  const nlohmann::json body = nlohmann::json::parse(run_to_json(run));
   const nlohmann::json j = {{"format", "damprig-fit-run"},
-                            {"format_version", 1},
+                            {"format_version", 2},
                             {"key", run.key},
-                            {"run", nlohmann::json::parse(run_to_json(run))}};
+                            {"checksum", entry_checksum(run.key, body.dump())},
+                            {"run", body}};
   damprig::write_file_atomically(folder_ / (run.key + ".json"),
                                  [&](std::ostream& out) { out << j.dump() << "\n"; });
 }

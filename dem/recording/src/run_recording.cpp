@@ -149,4 +149,25 @@ rig::Recording run_recording(const dem::DemCase& c,
   return rec;
 }
 
+rig::Recording with_lead_in(const rig::Recording& run, double lead_in_s) {
+  const auto lead = static_cast<std::size_t>(std::llround(lead_in_s * run.sample_rate_hz));
+  rig::Recording rec;
+  rec.source = run.source;
+  rec.sample_rate_hz = run.sample_rate_hz;
+  rec.start_time = run.start_time;
+  rec.metadata = run.metadata;
+  rec.provenance = run.provenance;
+  rec.truth = run.truth;
+  for (const rig::Channel& c : run.channels) {
+    rig::Channel held = c;
+    held.samples.assign(lead, c.samples.empty() ? 0.0 : c.samples.front());
+    held.samples.insert(held.samples.end(), c.samples.begin(), c.samples.end());
+    rec.channels.push_back(std::move(held));
+  }
+  const double moved = static_cast<double>(lead) / run.sample_rate_hz;
+  rec.metadata["dem_release_time_s"] = run.number("dem_release_time_s") + moved;
+  rec.metadata["dem_lead_in_s"] = moved;
+  return rec;
+}
+
 }  // namespace damprig::dem_recording

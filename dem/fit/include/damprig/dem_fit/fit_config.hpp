@@ -14,10 +14,10 @@
 
 namespace damprig::dem_fit {
 
-// How a parameter is mapped onto the unbounded variable u the optimiser moves: coefficients in an
-// interval by the logit u = ln((p - lower) / (upper - p)), moduli and scales by u = ln p (the box
-// then bounds u).
-enum class Transform { kLogit, kLog };
+// How a parameter's box is mapped onto the unit interval z in [0, 1] on which the fit's prior is
+// uniform: coefficients linearly, z = (p - lower) / (upper - lower); moduli and scales
+// logarithmically, z = ln(p / lower) / ln(upper / lower) (a prior uniform in ln p).
+enum class Transform { kLinear, kLog };
 
 // A fitted parameter: one value written to every key it ties (one restitution for ball-ball and
 // ball-wall, say).
@@ -27,7 +27,7 @@ struct FitParameter {
   double start = 0.0;
   double lower = 0.0;
   double upper = 0.0;
-  Transform transform = Transform::kLogit;
+  Transform transform = Transform::kLinear;
   int line = 0;  // in FIT.toml, for messages
 };
 
@@ -53,15 +53,20 @@ struct ResidualSettings {
   double frequency_weight = 1.0;  // multiplies the whitened frequency residuals
 };
 
+// The search (docs/dem-fit.md, "The solver"): a Sobol exploration, then rounds that add points
+// where the posterior on the emulator needs them, until the emulator's share of the likelihood's
+// variance is small where the posterior lies, or a budget is spent.
 struct SolverSettings {
-  int explore_points_per_parameter = 10;  // Sobol design over the box (0: none)
-  int noise_repeats = 4;    // insertion seeds at the start point for the DEM's scatter (>= 2)
-  int seeds_per_point = 1;  // seeds each point's simulated curve averages
-  int starts = 3;           // searches from the best explored points, best result kept
-  int max_iterations = 15;
-  double jacobian_step = 0.3;     // forward-difference step in u, lengthened while under the noise
-  int seed_refits = 0;            // refits with other seeds, for the parameters' scatter
-  bool reuse_settled_bed = true;  // settle once per target and seed with the start values
+  int explore_points_per_parameter = 10;  // Sobol design over the box (>= 1)
+  int noise_repeats = 4;            // seeds at the best explored point for the DEM's scatter (>= 2)
+  int seeds_per_point = 2;          // seeds each point averages (>= 1)
+  int batch_points = 0;             // points a round adds (0: max(4, 2 n))
+  int min_rounds = 2;               // rounds run whatever the emulator says
+  int max_rounds = 12;              // rounds at most
+  int max_runs = 3000;              // DEM runs at most (the budget; the last round is cut to fit)
+  double emulator_tolerance = 0.1;  // stop when the emulator's variance is below this share of the
+                                    // data's, averaged over the posterior
+  bool reuse_settled_bed = true;    // settle once per target and seed with the start values
 };
 
 struct FitConfig {
@@ -85,7 +90,7 @@ FitConfig read_fit_config(const std::filesystem::path& path,
                           const std::filesystem::path& results_override = {},
                           const std::filesystem::path& system_override = {});
 
-// The keys a parameter may tie, and whether a key is a coefficient (logit) or a modulus (log).
+// The keys a parameter may tie, and whether a key is a coefficient (linear) or a modulus (log).
 // contact.youngs_modulus_scale multiplies the balls' and the walls' moduli of the case file.
 bool is_fittable_key(const std::string& key);
 Transform transform_of(const std::string& key);
@@ -97,10 +102,8 @@ void apply_parameter(dem::DemCase& c,
                      double value,
                      const dem::DemCase& base);
 
-// p -> u and back, for a parameter's transform and box.
-double to_unbounded(const FitParameter& p, double value);
-double from_unbounded(const FitParameter& p, double u);
-// dp/du at u (for the covariance of p from that of u).
-double derivative_from_unbounded(const FitParameter& p, double u);
+// p -> z in [0, 1] and back, for a parameter's transform and box.
+double to_unit(const FitParameter& p, double value);
+double from_unit(const FitParameter& p, double z);
 
 }  // namespace damprig::dem_fit

@@ -25,6 +25,13 @@ rig::Recording run_recording(const dem::DemCase& c,
                              const dem::DemRunResult& r,
                              const RunProvenance& provenance);
 
+// The recording with the cam holding the tip for `lead_in_s` [s] before its first sample (the
+// segmentation wants a hold of a few periods before a release, the DEM records a short one): each
+// channel's first sample repeated, dem_release_time_s moved by the lead-in and dem_lead_in_s
+// added. The energy series and snapshots are left out (they do not cover the lead-in), as they
+// are of what a rig records.
+rig::Recording with_lead_in(const rig::Recording& run, double lead_in_s);
+
 // The case's contact model and rolling model as the case file spells them.
 const char* normal_model_name(dem::NormalModel m);
 const char* rolling_model_name(dem::RollingModel m);
