@@ -61,3 +61,12 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/damprigConfigVersion.cmak
   COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/damprigConfig.cmake ${PROJECT_BINARY_DIR}/damprigConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/damprig)
+
+# The README's demos: they build the damprig executable alone (not the tests) and run it on the
+# sample campaigns; their outputs land in build/demo and build/dem-demo.
+add_custom_target(demo
+  COMMAND bash ${PROJECT_SOURCE_DIR}/data/campaign/demo.sh $<TARGET_FILE:damprig> ${PROJECT_BINARY_DIR}/demo
+  DEPENDS damprig USES_TERMINAL VERBATIM)
+add_custom_target(dem-demo
+  COMMAND bash ${PROJECT_SOURCE_DIR}/data/dem-campaign/demo.sh $<TARGET_FILE:damprig> ${PROJECT_BINARY_DIR}/dem-demo
+  DEPENDS damprig USES_TERMINAL VERBATIM)

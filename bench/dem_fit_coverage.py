@@ -30,16 +30,16 @@ from scipy.stats import qmc
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 CASES = {
-    "one-ball": os.path.join(ROOT, "data", "dem-campaign", "T_1ball.toml"),
+    "one-ball": os.path.join(ROOT, "data", "dem-campaign-one-ball", "T_1ball.toml"),
     "three-balls": os.path.join(HERE, "coverage", "T_3balls.toml"),
 }
-BEAM = os.path.join(ROOT, "data", "dem-campaign", "beam.toml")
+BEAM = os.path.join(ROOT, "data", "dem-campaign-one-ball", "beam.toml")
 SOBOL_SEED = 20261221
 BOX = {"restitution": (0.5, 0.97), "friction": (0.02, 0.6)}
 START = {"restitution": 0.65, "friction": 0.4}
 
 
-def fit_toml(case, results, system):
+def fit_toml(case, results, system, solver=""):
     return f"""name = "coverage twin"
 results = "{results}"
 system = "{system}"
@@ -76,7 +76,7 @@ bins = 5
 
 [solver]
 seeds_per_point = 2
-"""
+""" + solver
 
 
 def case_at(template, restitution, friction):
@@ -95,7 +95,7 @@ def run(command, **kwargs):
     return subprocess.run(command, check=True, capture_output=True, text=True, **kwargs)
 
 
-def twin(damprig, case_template, k, truth, predict, threads):
+def twin(damprig, case_template, k, truth, predict, threads, solver=""):
     with tempfile.TemporaryDirectory(prefix=f"coverage-{k}-") as d:
         case = os.path.join(d, "case.toml")
         with open(case, "w") as f:
@@ -109,7 +109,7 @@ def twin(damprig, case_template, k, truth, predict, threads):
         run([damprig, "characterize", os.path.join(campaign, "campaign.toml"), "-o", system])
         fit = os.path.join(d, "fit.toml")
         with open(fit, "w") as f:
-            f.write(fit_toml(case, results, system))
+            f.write(fit_toml(case, results, system, solver))
         started = time.perf_counter()
         out = subprocess.run([damprig, "dem", "fit", fit, "-o", os.path.join(d, "fit.h5"),
                               "--threads", str(threads), "--json"], capture_output=True, text=True)
@@ -172,6 +172,9 @@ def main():
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--predict", action="store_true", help="check the held-out prediction bands")
     parser.add_argument("--log", help="JSON lines, one per twin (resumed when present)")
+    parser.add_argument("--solver", default="",
+                        help="lines added to FIT.toml's [solver], e.g. 'emulator_tolerance = 0.02'")
+    parser.add_argument("--only", type=int, nargs="*", help="run these twins only")
     a = parser.parse_args()
     damprig = os.path.join(a.build, "tools", "damprig")
     if not os.access(damprig, os.X_OK):
@@ -187,10 +190,11 @@ def main():
     unit = sobol.random_base2(max(1, int(np.ceil(np.log2(a.twins)))))
     names = list(BOX)
     for k in range(a.twins):
-        if k in have:
+        if k in have or (a.only is not None and k not in a.only):
             continue
         truth = [BOX[n][0] + unit[k][i] * (BOX[n][1] - BOX[n][0]) for i, n in enumerate(names)]
-        row = twin(damprig, CASES[a.case], k, truth, a.predict, a.threads)
+        row = twin(damprig, CASES[a.case], k, truth, a.predict, a.threads,
+                   a.solver.replace("\\n", "\n") + "\n")
         rows.append(row)
         with open(log, "a") as f:
             f.write(json.dumps(row) + "\n")

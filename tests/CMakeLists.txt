@@ -108,3 +108,11 @@ find_package(MPI COMPONENTS CXX)
 if(MPI_CXX_FOUND)
   target_compile_definitions(dem_fit_cli_test PRIVATE DAMPRIG_HAVE_MPI=1)  # damprig runs under mpirun
 endif()
+
+# The outputs README.md and docs/ show, against what the demos print (slow: the calibration demo
+# fits the DEM sample campaign).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME DocumentedOutputs.MatchWhatTheDemosPrint
+  COMMAND bash -c "rm -rf \"$1\" && mkdir -p \"$1\" && bash \"$2/data/campaign/demo.sh\" \"$3\" \"$1/demo\" > /dev/null && bash \"$2/data/dem-campaign/demo.sh\" \"$3\" \"$1/dem-demo\" > /dev/null && \"$4\" \"$2/tests/docs/check_documented_outputs.py\" \"$2\" \"$1\""
+    _ ${CMAKE_CURRENT_BINARY_DIR}/documented_outputs ${PROJECT_SOURCE_DIR} $<TARGET_FILE:damprig> ${Python3_EXECUTABLE})
+set_tests_properties(DocumentedOutputs.MatchWhatTheDemosPrint PROPERTIES LABELS "slow" TIMEOUT 1500)

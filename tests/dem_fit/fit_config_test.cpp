@@ -176,8 +176,8 @@ TEST(FitConfig, MissingFileIsNamed) {
 }
 
 TEST(FitConfig, CountsMustBeWholeNumbers) {
-  // A fractional count was once truncated without a word (2.5 seeds gave 2): it is refused,
-  // naming the file, the line and the key.
+  // A fractional count is refused (truncated without a word, 2.5 seeds would give 2), naming the
+  // file, the line and the key.
   const std::string head = "results = \"results.h5\"\n";
   for (const std::string& setting : {std::string("[solver]\nseeds_per_point = 2.5\n"),
                                      std::string("[residuals]\nbins = 2.5\n"),

@@ -28,7 +28,7 @@ fs::path scratch(const std::string& name) {
 fs::path sample_results() {
   const fs::path out = scratch("results.h5");
   const auto r =
-      run_damprig({"reduce", data_path("dem-campaign/campaign.toml"), "-o", out.string()});
+      run_damprig({"reduce", data_path("dem-campaign-one-ball/campaign.toml"), "-o", out.string()});
   EXPECT_EQ(r.exit_code, 0) << r.err;
   return out;
 }
@@ -38,7 +38,7 @@ fs::path small_fit(const std::string& extra = "") {
   const fs::path p = scratch("fit.toml");
   std::ofstream(p)
       << "results = \"results.h5\"\n"
-      << extra << "[[target]]\ncase = \"" << data_path("dem-campaign/T_1ball.toml")
+      << extra << "[[target]]\ncase = \"" << data_path("dem-campaign-one-ball/T_1ball.toml")
       << "\"\nconfiguration = \"T-3mm\"\nrotation_speed_rev_s = 0.0\n"
       << "[[parameter]]\nname = \"restitution\"\n"
       << "keys = [\"contact.restitution_ball_ball\", \"contact.restitution_ball_wall\"]\n"
@@ -51,7 +51,7 @@ fs::path small_fit(const std::string& extra = "") {
 // The beam model of the DEM sample campaign at a speed, from `damprig beam --json`.
 nlohmann::json beam_at(double speed) {
   const auto r = run_damprig({"beam",
-                              data_path("dem-campaign/beam.toml"),
+                              data_path("dem-campaign-one-ball/beam.toml"),
                               "--rotation-speed-rev-s",
                               std::to_string(speed),
                               "--json"});
@@ -64,7 +64,7 @@ fs::path sample_case_with(const std::string& name,
                           double speed,
                           int seed,
                           const std::string& beam_section) {
-  std::ifstream in(data_path("dem-campaign/T_1ball.toml"));
+  std::ifstream in(data_path("dem-campaign-one-ball/T_1ball.toml"));
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const auto beam = text.find("[beam]");
   const auto procedure = text.find("[procedure]");
@@ -141,7 +141,7 @@ TEST(CliDemFit, AFitThatCannotRunExitsThreeWithWhatRanInFitH5) {
   // 0.02 s of decay: no run gives a decay.
   const fs::path short_case = scratch("short.toml");
   {
-    std::ifstream in(data_path("dem-campaign/T_1ball.toml"));
+    std::ifstream in(data_path("dem-campaign-one-ball/T_1ball.toml"));
     std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     text.replace(text.find("decay_s = 0.8"), 13, "decay_s = 0.02");
     std::ofstream(short_case) << text;
@@ -191,7 +191,7 @@ TEST(CliDemFit, BadInputsAreRefusedBeforeAnyRunWithoutOutput) {
                    "fit",
                    small_fit().string(),
                    "--results",
-                   data_path("dem-campaign/T_1ball.toml"),
+                   data_path("dem-campaign-one-ball/T_1ball.toml"),
                    "-o",
                    out.string()});
   EXPECT_EQ(r.exit_code, 2) << r.err;
@@ -213,7 +213,7 @@ TEST(CliDemFit, BadInputsAreRefusedBeforeAnyRunWithoutOutput) {
   r = run_damprig({"dem",
                    "predict",
                    scratch("results.h5").string(),
-                   data_path("dem-campaign/sweep.toml"),
+                   data_path("dem-campaign-one-ball/sweep.toml"),
                    "-o",
                    folder.string()});
   EXPECT_EQ(r.exit_code, 2);
@@ -234,7 +234,7 @@ TEST(CliDemFit, PredictRunsTheSweepAtSeedsOfItsOwnWithABandAndACampaign) {
   auto r = run_damprig({"dem",
                         "predict",
                         fit.string(),
-                        data_path("dem-campaign/sweep.toml"),
+                        data_path("dem-campaign-one-ball/sweep.toml"),
                         "-o",
                         folder.string(),
                         "--results",
@@ -299,7 +299,7 @@ TEST(CliDemFit, PredictRefusesAFolderHoldingAnInputAndAFitOfAnotherVersion) {
   auto r = run_damprig({"dem",
                         "predict",
                         fit.string(),
-                        data_path("dem-campaign/sweep.toml"),
+                        data_path("dem-campaign-one-ball/sweep.toml"),
                         "-o",
                         fit.parent_path().string()});
   EXPECT_EQ(r.exit_code, 1) << r.err;
@@ -313,7 +313,7 @@ TEST(CliDemFit, PredictRefusesAFolderHoldingAnInputAndAFitOfAnotherVersion) {
   r = run_damprig({"dem",
                    "predict",
                    old.string(),
-                   data_path("dem-campaign/sweep.toml"),
+                   data_path("dem-campaign-one-ball/sweep.toml"),
                    "-o",
                    folder.string()});
   EXPECT_EQ(r.exit_code, 2) << r.err;
@@ -330,9 +330,9 @@ TEST(CliDemCampaign, TheRigRecordsTheDemTipThroughTheBridgeAndCharacterizeFindsT
   fs::remove_all(dir);
   auto r = run_damprig({"synth",
                         "dem-campaign",
-                        data_path("dem-campaign/T_1ball.toml"),
+                        data_path("dem-campaign-one-ball/T_1ball.toml"),
                         "--beam",
-                        data_path("dem-campaign/beam.toml"),
+                        data_path("dem-campaign-one-ball/beam.toml"),
                         "-o",
                         dir.string(),
                         "--speeds",
@@ -422,7 +422,7 @@ TEST(CliDemCampaign, RefusesAHeldContainerRepeatedSpeedsAndAMissingBeamWithoutOu
                         "dem-campaign",
                         held.string(),
                         "--beam",
-                        data_path("dem-campaign/beam.toml"),
+                        data_path("dem-campaign-one-ball/beam.toml"),
                         "-o",
                         dir.string()});
   EXPECT_EQ(r.exit_code, 2);
@@ -434,9 +434,9 @@ TEST(CliDemCampaign, RefusesAHeldContainerRepeatedSpeedsAndAMissingBeamWithoutOu
   EXPECT_FALSE(fs::exists(dir));
   r = run_damprig({"synth",
                    "dem-campaign",
-                   data_path("dem-campaign/T_1ball.toml"),
+                   data_path("dem-campaign-one-ball/T_1ball.toml"),
                    "--beam",
-                   data_path("dem-campaign/beam.toml"),
+                   data_path("dem-campaign-one-ball/beam.toml"),
                    "-o",
                    dir.string(),
                    "--speeds",
@@ -446,7 +446,7 @@ TEST(CliDemCampaign, RefusesAHeldContainerRepeatedSpeedsAndAMissingBeamWithoutOu
   EXPECT_FALSE(fs::exists(dir));
   r = run_damprig({"synth",
                    "dem-campaign",
-                   data_path("dem-campaign/T_1ball.toml"),
+                   data_path("dem-campaign-one-ball/T_1ball.toml"),
                    "--beam",
                    scratch("nowhere.toml").string(),
                    "-o",

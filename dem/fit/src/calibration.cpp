@@ -32,6 +32,11 @@ constexpr double kInfinity = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // A box whose slowest corner needs more steps than this many runs at the start is refused.
 constexpr double kMaxCornerFactor = 100.0;
+// The temperature of the posterior that places a round's points.
+constexpr double kAcquisitionTemperature = 4.0;
+// Checks of the best point at most, and the seed step between them.
+constexpr int kMaxChecks = 3;
+constexpr std::uint64_t kCheckSeedStep = 100;
 
 // 0.5 (mean - y)^T C^-1 (mean - y).
 double half_chi_square(const Eigen::VectorXd& mean,
@@ -389,56 +394,83 @@ FitResult run_fit(const FitConfig& config, const FitOptions& options) {
     pool_noise();
   }
 
-  // 4. Rounds: the emulator, its posterior, and new points where the posterior needs them.
+  // 4. Rounds: the emulator, its posterior, and new points where the posterior needs them; then
+  // 5. the best point, the emulator's least-squares fit from the posterior's mode, run again at
+  // fresh seeds. A check whose misfit the noise does not explain says the emulator is wrong where
+  // it put the best point: its runs join the design and the rounds go on (at most kMaxChecks
+  // checks, within the budget).
   std::string status = "budget";
   Emulator emulator;
   std::unique_ptr<EmulatedLikelihood> likelihood;
   WeightedPoints posterior;
-  for (int round = 1;; ++round) {
-    emulator = detail::fit_emulator(points, noise, options.threads);
-    likelihood = std::make_unique<EmulatedLikelihood>(emulator, noise, 1.0);
-    posterior = detail::emulated_posterior(*likelihood, n, options.threads);
-    result.emulator_share = detail::posterior_emulator_share(*likelihood, posterior);
-    result.rounds = round - 1;
-    const std::vector<double> mode = detail::from_unit_cube(config, posterior_mode(posterior));
-    if (round - 1 >= config.solver.min_rounds &&
-        result.emulator_share < config.solver.emulator_tolerance) {
-      status = "converged";
-      break;
+  EvaluatedPoint check;
+  Eigen::VectorXd best_z;
+  const double dof = static_cast<double>(noise.size() - n);
+  const auto runs_left = [&] {
+    const std::size_t used = runs.log().size() + check_seeds * targets.size();
+    const auto budget = static_cast<std::size_t>(config.solver.max_runs);
+    return used <= budget ? budget - used : std::size_t{0};
+  };
+  int round = 1;
+  for (int attempt = 0;; ++attempt) {
+    for (bool refine_once = attempt > 0;; ++round) {
+      emulator = detail::fit_emulator(points, noise, options.threads);
+      likelihood = std::make_unique<EmulatedLikelihood>(emulator, noise, 1.0);
+      posterior = detail::emulated_posterior(*likelihood, n, options.threads);
+      result.emulator_share = detail::posterior_emulator_share(*likelihood, posterior);
+      result.rounds = round - 1;
+      const std::vector<double> mode = detail::from_unit_cube(config, posterior_mode(posterior));
+      if (!refine_once && round - 1 >= config.solver.min_rounds &&
+          result.emulator_share < config.solver.emulator_tolerance) {
+        status = "converged";
+        break;
+      }
+      const std::size_t affordable = std::min(batch, runs_left() / per_point);
+      if (round > config.solver.max_rounds || affordable == 0) {
+        status = "budget";
+        break;
+      }
+      refine_once = false;
+      runs.set_phase("refine", round, mode);
+      // New points where a tempered posterior lies: along the whole of a valley the data allow, so
+      // that an emulator wrong outside the posterior's core is found out there.
+      const WeightedPoints wide =
+          detail::emulated_posterior(*likelihood, n, options.threads, kAcquisitionTemperature);
+      std::vector<std::vector<double>> next;
+      for (const Eigen::VectorXd& z : detail::next_points(wide, *likelihood, emulator, affordable))
+        next.push_back(detail::from_unit_cube(config, z));
+      log_points(detail::evaluate_points(runs, noise, config, next, config.seed, seeds, "refine"),
+                 "refine",
+                 round);
+      pool_noise();
     }
-    const std::size_t left = runs.log().size() + check_seeds * targets.size() <=
-                                     static_cast<std::size_t>(config.solver.max_runs)
-                                 ? static_cast<std::size_t>(config.solver.max_runs) -
-                                       runs.log().size() - check_seeds * targets.size()
-                                 : 0;
-    const std::size_t affordable = std::min(batch, left / per_point);
-    if (round > config.solver.max_rounds || affordable == 0) break;
-    runs.set_phase("refine", round, mode);
-    std::vector<std::vector<double>> next;
-    for (const Eigen::VectorXd& z :
-         detail::next_points(posterior, *likelihood, emulator, affordable))
-      next.push_back(detail::from_unit_cube(config, z));
-    log_points(detail::evaluate_points(runs, noise, config, next, config.seed, seeds, "refine"),
-               "refine",
-               round);
+    best_z = detail::best_fit_point(*likelihood, posterior_mode(posterior));
+    result.values = detail::from_unit_cube(config, best_z);
+    runs.set_phase("check", result.rounds, result.values);
+    check = detail::evaluate_points(runs,
+                                    noise,
+                                    config,
+                                    {result.values},
+                                    config.seed + kCheckSeedOffset +
+                                        kCheckSeedStep * static_cast<std::uint64_t>(attempt),
+                                    static_cast<int>(check_seeds),
+                                    "check")
+                .front();
+    log_points({check}, "check", result.rounds);
+    const bool explained =
+        check.ok &&
+        2.0 *
+                half_chi_square(check.mean,
+                                noise.measured(),
+                                noise.check_covariance(check.z, static_cast<int>(check_seeds))) /
+                dof <=
+            1.0 + 3.0 * std::sqrt(2.0 / dof);
+    if (explained || attempt + 1 >= kMaxChecks || status == "budget" ||
+        runs_left() < per_point * batch + check_seeds * targets.size())
+      break;
     pool_noise();
   }
 
-  // 5. The best point: the emulator's least-squares fit from the posterior's mode, run again at
-  // fresh seeds; its misfit decides the model-discrepancy factor.
-  const Eigen::VectorXd best_z = detail::best_fit_point(*likelihood, posterior_mode(posterior));
-  result.values = detail::from_unit_cube(config, best_z);
-  runs.set_phase("check", result.rounds, result.values);
-  const EvaluatedPoint check = detail::evaluate_points(runs,
-                                                       noise,
-                                                       config,
-                                                       {result.values},
-                                                       config.seed + kCheckSeedOffset,
-                                                       static_cast<int>(check_seeds),
-                                                       "check")
-                                   .front();
-  log_points({check}, "check", result.rounds);
-  const double dof = static_cast<double>(noise.size() - n);
   if (check.ok) {
     result.cost = half_chi_square(check.mean,
                                   noise.measured(),

@@ -178,6 +178,14 @@ GaussianProcess::GaussianProcess(Eigen::MatrixXd z,
   alpha_ = llt_.solve((y_.array() - beta_).matrix());
   log_marginal_likelihood_ =
       gaussian_process_log_likelihood(z_, y_, noise_variance_, hyperparameters_);
+  // Leave-one-out: the error at point i without it is alpha_i / [K^-1]_ii, its variance
+  // 1 / [K^-1]_ii (Rasmussen and Williams, eq. 5.12), so the standardised square is
+  // alpha_i^2 / [K^-1]_ii.
+  if (n >= 3) {
+    const Eigen::VectorXd inverse_diagonal = llt_.solve(Eigen::MatrixXd::Identity(n, n)).diagonal();
+    leave_one_out_ = alpha_.cwiseQuotient(inverse_diagonal.cwiseSqrt());
+    leave_one_out_mean_square_ = leave_one_out_.squaredNorm() / static_cast<double>(n);
+  }
 }
 
 GaussianProcess GaussianProcess::fit(Eigen::MatrixXd z,
@@ -243,9 +251,9 @@ GaussianProcessPrediction GaussianProcess::predict(const Eigen::VectorXd& z) con
   p.mean = beta_ + k.dot(alpha_);
   const Eigen::VectorXd v = llt_.matrixL().solve(k);
   const double mean_part = 1.0 - k_inv_one_.dot(k);
-  p.variance = std::max(
-      0.0,
-      hyperparameters_.signal_variance - v.squaredNorm() + mean_part * mean_part / one_k_inv_one_);
+  p.variance = variance_scale() * std::max(0.0,
+                                           hyperparameters_.signal_variance - v.squaredNorm() +
+                                               mean_part * mean_part / one_k_inv_one_);
   return p;
 }
 
@@ -263,6 +271,23 @@ Emulator Emulator::fit(const Eigen::MatrixXd& z,
   });
   Emulator e;
   for (auto& p : fitted) e.processes_.push_back(std::move(*p));
+  const Eigen::Index m = y.cols();
+  const Eigen::Index n = z.rows();
+  e.error_correlation_ = Eigen::MatrixXd::Identity(m, m);
+  if (n >= 3) {
+    Eigen::MatrixXd errors(n, m);
+    for (Eigen::Index j = 0; j < m; ++j)
+      errors.col(j) = e.processes_[static_cast<std::size_t>(j)].standardised_leave_one_out_errors();
+    const Eigen::MatrixXd centred = errors.rowwise() - errors.colwise().mean();
+    const Eigen::MatrixXd cov = centred.transpose() * centred;
+    const double shrink = static_cast<double>(n) / static_cast<double>(n + m);
+    for (Eigen::Index a = 0; a < m; ++a) {
+      for (Eigen::Index b = 0; b < m; ++b) {
+        const double d = std::sqrt(cov(a, a) * cov(b, b));
+        if (a != b && d > 0.0) e.error_correlation_(a, b) = shrink * cov(a, b) / d;
+      }
+    }
+  }
   return e;
 }
 

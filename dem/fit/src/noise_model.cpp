@@ -30,14 +30,15 @@ NoiseModel::NoiseModel(const FitConfig& config, const std::vector<PreparedTarget
     for (std::size_t b : t.used_bins) {
       if (damping_) {
         measured.push_back(t.measured.damping_ratio[b]);
-        variance.push_back(std::pow(t.measured.damping_scatter[b], 2) +
+        variance.push_back(t.damping_variance_factor * std::pow(t.measured.damping_scatter[b], 2) +
                            kDampingSigmaFloor * kDampingSigmaFloor);
         weights.push_back(config.residuals.damping_weight);
         releases.push_back(static_cast<double>(t.measured_decays));
       }
       if (frequency_) {
         measured.push_back(0.0);
-        variance.push_back(std::pow(t.measured.frequency_scatter[b], 2) +
+        variance.push_back(t.frequency_variance_factor *
+                               std::pow(t.measured.frequency_scatter[b], 2) +
                            kFrequencySigmaFloor * kFrequencySigmaFloor);
         weights.push_back(config.residuals.frequency_weight);
         releases.push_back(static_cast<double>(t.measured_decays));

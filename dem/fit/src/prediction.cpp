@@ -162,7 +162,10 @@ Prediction predict(const fs::path& fit_file,
             p.version = version;
             p.commit = commit;
             p.case_sha256 = sha;
-            recordings[k] = dem_recording::run_recording(j.c, run, p);
+            // Recorded with the cam's hold before the release, so that `damprig reduce` accepts it
+            // as it accepts the campaign's records.
+            recordings[k] = dem_recording::with_lead_in(dem_recording::run_recording(j.c, run, p),
+                                                        kReleaseLeadInS);
           }
         } catch (const std::exception& e) {
           reduced[k].ok = false;

@@ -62,7 +62,9 @@ double EmulatedLikelihood::log_density(const Eigen::VectorXd& z) const {
   emulator_.predict(z, mean, variance);
   const Eigen::VectorXd& w = noise_.weights();
   Eigen::MatrixXd c = noise_.data_covariance(z, scale_);
-  c.diagonal() += variance.cwiseQuotient(w.cwiseProduct(w));
+  // The emulator's covariance across outputs: its variances with the correlation of its errors.
+  const Eigen::VectorXd sd = variance.cwiseSqrt().cwiseQuotient(w);
+  c += sd.asDiagonal() * emulator_.error_correlation() * sd.asDiagonal();
   const Eigen::LLT<Eigen::MatrixXd> llt(c);
   if (llt.info() != Eigen::Success) return -std::numeric_limits<double>::infinity();
   const Eigen::VectorXd r = llt.matrixL().solve(mean - noise_.measured());
@@ -92,7 +94,8 @@ Eigen::VectorXd EmulatedLikelihood::whitened_mean_residual(const Eigen::VectorXd
 
 WeightedPoints emulated_posterior(const EmulatedLikelihood& likelihood,
                                   std::size_t dimensions,
-                                  int threads) {
+                                  int threads,
+                                  double temperature) {
   const auto many = [&](const Eigen::MatrixXd& z, Eigen::VectorXd& out) {
     out.resize(z.rows());
     constexpr Eigen::Index kChunk = 256;
@@ -101,11 +104,14 @@ WeightedPoints emulated_posterior(const EmulatedLikelihood& likelihood,
       const Eigen::Index begin = static_cast<Eigen::Index>(c) * kChunk;
       const Eigen::Index end = std::min(z.rows(), begin + kChunk);
       for (Eigen::Index i = begin; i < end; ++i)
-        out(i) = likelihood.log_density(z.row(i).transpose());
+        out(i) = likelihood.log_density(z.row(i).transpose()) / temperature;
     });
   };
   return weighted_posterior(
-      dimensions, [&](const Eigen::VectorXd& z) { return likelihood.log_density(z); }, {}, many);
+      dimensions,
+      [&](const Eigen::VectorXd& z) { return likelihood.log_density(z) / temperature; },
+      {},
+      many);
 }
 
 double posterior_emulator_share(const EmulatedLikelihood& likelihood, const WeightedPoints& p) {

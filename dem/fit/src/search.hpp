@@ -39,17 +39,20 @@ class EmulatedLikelihood {
   double scale_;
 };
 
-// The posterior on the emulator, its points evaluated on `threads` threads.
+// The posterior on the emulator, its points evaluated on `threads` threads; with a `temperature`
+// above 1 the likelihood's logarithm is divided by it (a wider density, for placing new points
+// along the whole of a valley rather than where the posterior already is).
 WeightedPoints emulated_posterior(const EmulatedLikelihood& likelihood,
                                   std::size_t dimensions,
-                                  int threads);
+                                  int threads,
+                                  double temperature = 1.0);
 
 // The posterior average of the emulator's share (the stopping measure).
 double posterior_emulator_share(const EmulatedLikelihood& likelihood, const WeightedPoints& p);
 
-// `count` new points for a round: half where posterior weight times the emulator's share is
-// largest, half where the weight alone is, each pick shading its neighbourhood (within the
-// emulator's median length scales) so that a batch spreads out.
+// `count` new points for a round from a (tempered) posterior: half where its weight times the
+// emulator's share is largest, half where the weight alone is, each pick shading its neighbourhood
+// (within the emulator's median length scales) so that a batch spreads out.
 std::vector<Eigen::VectorXd> next_points(const WeightedPoints& posterior,
                                          const EmulatedLikelihood& likelihood,
                                          const Emulator& emulator,

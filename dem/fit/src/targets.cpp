@@ -38,6 +38,49 @@ rig::ReductionSettings settings_from(const rig::ResultsFile& results) {
   return s;
 }
 
+// The variance factors of a target's bin means, (1 + rho) / (1 - rho) from the lag-one correlation
+// of consecutive cycles' deviations from their bins' means (PreparedTarget). Consecutive cycles are
+// those of one decay (the points of each decay follow one another, their cycle numbers rising by
+// one).
+void correlation_factors(PreparedTarget& p) {
+  const auto& edges = p.measured.edges_m;
+  const auto bin_of = [&](double a) -> std::ptrdiff_t {
+    if (!(a >= edges.front() && a <= edges.back())) return -1;
+    const auto it = std::upper_bound(edges.begin(), edges.end(), a);
+    return std::min<std::ptrdiff_t>(it - edges.begin() - 1,
+                                    static_cast<std::ptrdiff_t>(edges.size()) - 2);
+  };
+  const auto factor = [&](auto value, const std::vector<double>& mean) {
+    double lag = 0.0;
+    double zero = 0.0;
+    for (std::size_t k = 0; k + 1 < p.measured_points.size(); ++k) {
+      const auto& a = p.measured_points[k];
+      const auto& b = p.measured_points[k + 1];
+      if (b.cycle != a.cycle + 1) continue;
+      const auto ba = bin_of(a.amplitude_m);
+      const auto bb = bin_of(b.amplitude_m);
+      if (ba < 0 || bb < 0) continue;
+      const double ma = mean[static_cast<std::size_t>(ba)];
+      const double mb = mean[static_cast<std::size_t>(bb)];
+      if (!std::isfinite(ma) || !std::isfinite(mb) || !std::isfinite(value(a)) ||
+          !std::isfinite(value(b)))
+        continue;
+      const double ra = value(a) - ma;
+      const double rb = value(b) - mb;
+      lag += ra * rb;
+      zero += 0.5 * (ra * ra + rb * rb);
+    }
+    if (!(zero > 0.0)) return 1.0;
+    const double rho = std::clamp(lag / zero, 0.0, 0.9);
+    return (1.0 + rho) / (1.0 - rho);
+  };
+  p.damping_variance_factor = factor([](const rig::DecayCurvePoint& q) { return q.damping_ratio; },
+                                     p.measured.damping_ratio);
+  p.frequency_variance_factor =
+      factor([](const rig::DecayCurvePoint& q) { return q.natural_frequency_hz; },
+             p.measured.frequency_hz);
+}
+
 }  // namespace
 
 rig::SystemPoint system_at(const rig::SystemCharacterization& s,
@@ -190,6 +233,7 @@ std::vector<PreparedTarget> prepare_targets(const FitConfig& config) {
     for (std::size_t b = 0; b < p.measured.points.size(); ++b) {
       if (std::isfinite(p.measured.damping_ratio[b])) p.used_bins.push_back(b);
     }
+    correlation_factors(p);
     if (p.used_bins.empty()) {
       throw Error(message(where,
                           ": no amplitude bin holds ",

@@ -21,8 +21,6 @@ namespace {
 using damprig::detail::message;
 using Clock = std::chrono::steady_clock;
 
-// The cam's hold before a trial's recorded hold, as `damprig synth dem-campaign` records it.
-constexpr double kTrialLeadInS = 0.5;
 constexpr int kRetries = 2;
 
 }  // namespace
@@ -112,8 +110,8 @@ SimulatedDecay reduce_run(const dem::DemCase& c,
   provenance.case_sha256 = case_sha256;
   // Recorded as the rig records a release: the cam's hold before it, so that the segmentation
   // accepts the run as it accepts the campaign's record of the same run.
-  const rig::Recording recording =
-      dem_recording::with_lead_in(dem_recording::run_recording(c, run, provenance), kTrialLeadInS);
+  const rig::Recording recording = dem_recording::with_lead_in(
+      dem_recording::run_recording(c, run, provenance), kReleaseLeadInS);
   const rig::RecordingReduction reduced = rig::reduce_recording(recording, settings, configuration);
   const rig::DecayResult* decay = nullptr;
   std::string why = "the reduction found no decay";
@@ -217,7 +215,7 @@ std::string TrialRuns::key_of(const RunRequest& r) const {
   }
   const rig::ReductionSettings& settings = simulator_.settings();
   k << "reduction " << settings.rotation_orders << ' ' << exact(settings.noise_floor_factor)
-    << "\nlead-in " << exact(kTrialLeadInS) << "\n";
+    << "\nlead-in " << exact(kReleaseLeadInS) << "\n";
   if (config_.solver.reuse_settled_bed) {
     k << "settled with";
     for (double v : start_values_) k << ' ' << exact(v);

@@ -30,15 +30,18 @@
 
 namespace damprig::dem_fit {
 
-// The seeds a fit draws, beside FIT.toml's `seed` S: design point k of the fit runs seeds S ...
+// The seeds a fit draws, beside FIT.toml's `seed` S: every design point runs seeds S ...
 // S + seeds_per_point - 1 (the same seeds everywhere, so that neighbouring points share their
-// chaos), the noise repeats S ... S + noise_repeats - 1, a run that fails is retried at S +
-// kRetrySeedOffset * attempt + its seed's offset, the best point's check at S + kCheckSeedOffset
-// on, and `dem predict` at S + kPredictSeedOffset on. None of them is a seed of the measured
-// campaign when S is not.
+// settled beds), the noise repeats S ... S + noise_repeats - 1, a run that fails is retried at
+// its seed + kRetrySeedOffset * attempt, the best point's checks at S + kCheckSeedOffset on (100
+// further for each further check), and `dem predict` at S + kPredictSeedOffset on.
 inline constexpr std::uint64_t kRetrySeedOffset = 100000;
 inline constexpr std::uint64_t kCheckSeedOffset = 1000000;
 inline constexpr std::uint64_t kPredictSeedOffset = 2000000;
+
+// The cam's hold a DEM run is recorded with before its own short hold [s], as `damprig synth
+// dem-campaign` records a release: the segmentation wants a hold of a few periods before it.
+inline constexpr double kReleaseLeadInS = 0.5;
 
 // One DEM run of a target, reduced.
 struct SimulatedDecay {
@@ -76,6 +79,12 @@ struct PreparedTarget {
   double rotation_speed_rev_s = 0.0;            // measured
   BinnedCurve measured;
   std::vector<std::size_t> used_bins;  // bins with enough measured points
+  // Neighbouring cycles' estimates share data (a local fit's window spans more than one cycle), so
+  // a bin's mean scatters more than s / sqrt(n) says: its variance carries the factor
+  // (1 + rho) / (1 - rho), rho the lag-one correlation of consecutive cycles' deviations from
+  // their bins' means (pooled over the target's decays), at least 1.
+  double damping_variance_factor = 1.0;
+  double frequency_variance_factor = 1.0;
 };
 
 // Before the first run: what the fit is expected to cost, from the design and the timed runs at

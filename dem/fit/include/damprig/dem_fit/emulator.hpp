@@ -13,13 +13,17 @@
 // their logarithms, several starts, bounded by a penalty). The prediction at a new z is the latent
 // f's posterior mean and variance, the latter including the mean's uncertainty: far from the data
 // the variance grows to s2, which is what lets a calibration see where the emulator cannot be
-// trusted.
+// trusted. The stated variance is checked by leave-one-out cross-validation (Bastos and O'Hagan
+// 2009): where the training points' standardised leave-one-out errors are larger than the process
+// says (their mean square above 1), the predictive variance is scaled up by that mean square, so
+// that a kernel too smooth for the simulator does not make the emulator overconfident.
 //
 // Limits: stationary (one length scale per input over the whole cube); O(N^3) in the training
 // points (a calibration has hundreds at most).
 #pragma once
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <vector>
 
 namespace damprig::dem_fit {
@@ -50,6 +54,12 @@ class GaussianProcess {
 
   GaussianProcessPrediction predict(const Eigen::VectorXd& z) const;
   double log_marginal_likelihood() const { return log_marginal_likelihood_; }
+  // The mean square of the standardised leave-one-out errors, and the factor (at least 1) the
+  // predictive variance carries.
+  double leave_one_out_mean_square() const { return leave_one_out_mean_square_; }
+  double variance_scale() const { return std::max(1.0, leave_one_out_mean_square_); }
+  // Each training point's leave-one-out error over its standard deviation.
+  const Eigen::VectorXd& standardised_leave_one_out_errors() const { return leave_one_out_; }
   double mean_constant() const { return beta_; }
   const GaussianProcessHyperparameters& hyperparameters() const { return hyperparameters_; }
   Eigen::Index training_points() const { return z_.rows(); }
@@ -65,6 +75,8 @@ class GaussianProcess {
   double one_k_inv_one_ = 0.0;
   double beta_ = 0.0;
   double log_marginal_likelihood_ = 0.0;
+  double leave_one_out_mean_square_ = 1.0;
+  Eigen::VectorXd leave_one_out_;
 };
 
 // The Matern 5/2 covariance of two inputs.
@@ -82,7 +94,11 @@ double gaussian_process_log_likelihood(const Eigen::MatrixXd& z,
                                        const GaussianProcessHyperparameters& h,
                                        std::vector<double>* gradient = nullptr);
 
-// One process per simulator output, all on the same training inputs.
+// One process per simulator output, all on the same training inputs. The processes' errors are not
+// independent (a kernel too smooth for the simulator errs alike at neighbouring amplitude bins), so
+// the emulator also carries their correlation, estimated from the standardised leave-one-out errors
+// and shrunk towards the identity by N / (N + m) (N points, m outputs), which a likelihood adds as
+// the emulator's covariance across outputs.
 class Emulator {
  public:
   Emulator() = default;
@@ -95,10 +111,13 @@ class Emulator {
   // Means and latent variances of the m outputs at z.
   void predict(const Eigen::VectorXd& z, Eigen::VectorXd& mean, Eigen::VectorXd& variance) const;
   std::size_t outputs() const { return processes_.size(); }
+  // The correlation of the processes' errors (m x m, the identity with fewer than 3 points).
+  const Eigen::MatrixXd& error_correlation() const { return error_correlation_; }
   const GaussianProcess& process(std::size_t j) const { return processes_[j]; }
 
  private:
   std::vector<GaussianProcess> processes_;
+  Eigen::MatrixXd error_correlation_;
 };
 
 }  // namespace damprig::dem_fit

@@ -58,15 +58,15 @@ struct ResidualSettings {
 // variance is small where the posterior lies, or a budget is spent.
 struct SolverSettings {
   int explore_points_per_parameter = 10;  // Sobol design over the box (>= 1)
-  int noise_repeats = 4;            // seeds at the best explored point for the DEM's scatter (>= 2)
-  int seeds_per_point = 2;          // seeds each point averages (>= 1)
-  int batch_points = 0;             // points a round adds (0: max(4, 2 n))
-  int min_rounds = 2;               // rounds run whatever the emulator says
-  int max_rounds = 12;              // rounds at most
-  int max_runs = 3000;              // DEM runs at most (the budget; the last round is cut to fit)
-  double emulator_tolerance = 0.1;  // stop when the emulator's variance is below this share of the
-                                    // data's, averaged over the posterior
-  bool reuse_settled_bed = true;    // settle once per target and seed with the start values
+  int noise_repeats = 4;    // seeds at the best explored point for the DEM's scatter (>= 2)
+  int seeds_per_point = 2;  // seeds each point averages (>= 1)
+  int batch_points = 0;     // points a round adds (0: max(4, 2 n))
+  int min_rounds = 2;       // rounds run whatever the emulator says
+  int max_rounds = 12;      // rounds at most
+  int max_runs = 3000;      // DEM runs at most (the budget; the last round is cut to fit)
+  double emulator_tolerance = 0.03;  // stop when the emulator's variance is below this share of the
+                                     // data's, averaged over the posterior
+  bool reuse_settled_bed = true;     // settle once per target and seed with the start values
 };
 
 struct FitConfig {
