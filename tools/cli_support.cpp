@@ -5,23 +5,31 @@
 #include <charconv>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <limits>
 
 #include "damprig/core/error.hpp"
 #include "damprig/core/output_file.hpp"
 #include "damprig/core/version.hpp"
+#include "damprig/rig/recording.hpp"
 
 namespace damprig::tools {
 
 void SignalInput::add_options(CLI::App& command) {
   command
-      .add_option(
-          "FILE", path, "Signal file: text/CSV, optional header, time [s] in the first column")
+      .add_option("FILE",
+                  path,
+                  "Signal file: text/CSV (optional header, time [s] in the first column) or a "
+                  "recording (REC.h5, docs/recording-format.md)")
       ->required();
   command.add_option("--column",
                      column,
                      "Signal column by header name or 1-based index (default: the second column)");
+  command.add_option("--channel",
+                     channel,
+                     "A recording's channel by name (default: its only motion channel); its "
+                     "quantity and unit come with it");
   command
       .add_option("--sample-rate-hz",
                   sample_rate_hz,
@@ -29,8 +37,77 @@ void SignalInput::add_options(CLI::App& command) {
       ->check(finite_number_from(0.0, "Hz", true));
 }
 
+namespace {
+
+bool is_hdf5(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  char head[8] = {};
+  in.read(head, sizeof head);
+  return in.gcount() == 8 && std::string(head, 8) == "\x89HDF\r\n\x1a\n";
+}
+
+// Quantities of channels that are not a motion (the rig's tacho, a speed).
+bool is_motion(const std::string& quantity) {
+  return quantity != "tacho_voltage" && quantity != "rotation_speed" &&
+         quantity != "ball_kinetic_energy" && quantity != "dissipated_energy_since_release";
+}
+
+}  // namespace
+
 reduce::SampledSignal SignalInput::load() const {
-  return reduce::select_signal(reduce::read_signal_table(path), column, sample_rate_hz);
+  quantity.clear();
+  unit.clear();
+  if (!is_hdf5(path)) {
+    if (!channel.empty()) {
+      throw CLI::ValidationError("--channel",
+                                 path + " is a text signal: choose its column with --column");
+    }
+    return reduce::select_signal(reduce::read_signal_table(path), column, sample_rate_hz);
+  }
+  if (!column.empty()) {
+    throw CLI::ValidationError("--column",
+                               path + " is a recording: choose its channel with --channel");
+  }
+  const rig::Recording rec = rig::read_recording(path);
+  const rig::Channel* chosen = nullptr;
+  if (!channel.empty()) {
+    chosen = &rec.channel(channel);  // names the channels present when it is not one of them
+  } else {
+    std::string names;
+    std::vector<const rig::Channel*> motion;
+    for (const auto& c : rec.channels) {
+      names += (names.empty() ? "" : ", ") + c.name + " (" + c.quantity + ", " + c.unit + ")";
+      if (is_motion(c.quantity)) motion.push_back(&c);
+    }
+    if (motion.size() != 1) {
+      throw Error(damprig::detail::message(path,
+                                           ": holds ",
+                                           motion.size(),
+                                           " motion channels; name one with --channel (channels: ",
+                                           names,
+                                           ")"));
+    }
+    chosen = motion.front();
+  }
+  if (sample_rate_hz && *sample_rate_hz != rec.sample_rate_hz) {
+    throw CLI::ValidationError("--sample-rate-hz",
+                               path + " is a recording at " + format_number(rec.sample_rate_hz) +
+                                   " Hz; its rate is not overridden");
+  }
+  quantity = chosen->quantity;
+  unit = chosen->unit;
+  reduce::SampledSignal s;
+  s.samples = chosen->samples;
+  s.sample_rate_hz = rec.sample_rate_hz;
+  s.name = chosen->name;
+  return s;
+}
+
+std::optional<reduce::SignalQuantity> analysis_quantity(const std::string& q) {
+  if (q.empty()) return std::nullopt;
+  if (q == "acceleration") return reduce::SignalQuantity::kAcceleration;
+  if (q == "velocity") return reduce::SignalQuantity::kVelocity;
+  return reduce::SignalQuantity::kDisplacement;
 }
 
 nlohmann::json provenance(const std::string& command,

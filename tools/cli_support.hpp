@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "damprig/reduce/free_decay.hpp"
 #include "damprig/reduce/signal_table.hpp"
 
 namespace damprig::tools {
@@ -24,15 +25,27 @@ enum ExitCode : int {
 };
 
 // The FILE argument and the options that say how to read a signal from it.
+// The signal a command analyses: a column of a text/CSV file, or a channel of a recording (an
+// HDF5 file in the recording format, told apart by its content).
 struct SignalInput {
   std::string path;
   std::string column;
+  std::string channel;
   std::optional<double> sample_rate_hz;
 
   void add_options(CLI::App& command);
-  // Reads and checks the file; throws damprig::Error with the file name and line.
+  // Reads and checks the file; throws damprig::Error with the file name and line, or, for a
+  // recording, naming the channels it holds when the one asked for is not among them.
   reduce::SampledSignal load() const;
+  // After load(): the channel's quantity as the recording names it ("acceleration",
+  // "tip_displacement", ...; "" for a text file) and its unit.
+  mutable std::string quantity;
+  mutable std::string unit;
 };
+
+// The analysis quantity a recording's channel quantity means (velocity and acceleration as
+// themselves, every other motion as a displacement), or nothing for "".
+std::optional<reduce::SignalQuantity> analysis_quantity(const std::string& channel_quantity);
 
 // Provenance block: tool version, commit, command, input files with SHA-256, parameters.
 nlohmann::json provenance(const std::string& command,

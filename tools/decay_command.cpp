@@ -14,9 +14,21 @@ namespace {
 struct DecayCommandOptions {
   SignalInput input;
   reduce::FreeDecayOptions analysis;
+  bool quantity_given = false;  // --quantity on the command line
   bool json = false;
   std::string curves;
 };
+
+const char* quantity_name(reduce::SignalQuantity q) {
+  switch (q) {
+    case reduce::SignalQuantity::kVelocity:
+      return "velocity";
+    case reduce::SignalQuantity::kAcceleration:
+      return "acceleration";
+    default:
+      return "displacement";
+  }
+}
 
 nlohmann::json to_json(const reduce::FreeDecayResult& r) {
   return {{"status", reduce::to_string(r.status)},
@@ -66,12 +78,18 @@ void print_summary(const reduce::FreeDecayResult& r, const std::string& path) {
 
 int run_decay(const DecayCommandOptions& options) {
   const reduce::SampledSignal signal = options.input.load();
-  const reduce::FreeDecayResult r = reduce::analyze_free_decay(
-      signal.samples, signal.sample_rate_hz, signal.start_time_s, options.analysis);
-  const auto& a = options.analysis;
+  reduce::FreeDecayOptions a = options.analysis;
+  // A recording's channel says what it measures: analysed as that, unless --quantity says
+  // otherwise.
+  if (const auto q = analysis_quantity(options.input.quantity); q && !options.quantity_given)
+    a.quantity = *q;
+  const reduce::FreeDecayResult r =
+      reduce::analyze_free_decay(signal.samples, signal.sample_rate_hz, signal.start_time_s, a);
   const auto meta = provenance("decay",
                                {options.input.path},
                                {{"column", signal.name},
+                                {"quantity", quantity_name(a.quantity)},
+                                {"unit", options.input.unit},
                                 {"sample_rate_hz", signal.sample_rate_hz},
                                 {"rotation_speed_rev_s", a.rotation_speed_rev_s},
                                 {"rotation_orders", a.rotation_orders},
@@ -155,19 +173,22 @@ void register_decay_command(CLI::App& app, int& exit_code) {
       {"displacement", reduce::SignalQuantity::kDisplacement},
       {"velocity", reduce::SignalQuantity::kVelocity},
       {"acceleration", reduce::SignalQuantity::kAcceleration}};
-  command
-      ->add_option(
-          "--quantity",
-          a.quantity,
-          "What the signal measures; the analysed mode is the dominant one of the displacement")
-      ->transform(CLI::CheckedTransformer(quantities, CLI::ignore_case))
-      ->default_str("displacement");
+  CLI::Option* quantity =
+      command
+          ->add_option("--quantity",
+                       a.quantity,
+                       "What the signal measures; the analysed mode is the dominant one of the "
+                       "displacement (default: a recording channel's own quantity, else "
+                       "displacement)")
+          ->transform(CLI::CheckedTransformer(quantities, CLI::ignore_case))
+          ->default_str("displacement");
   command->add_flag("--json", options->json, "Print the result as JSON");
   command->add_option("--curves",
                       options->curves,
                       "Write per-cycle curves CSV: t [s], cycle (after the release, from 0), "
                       "amplitude, natural_frequency_hz [Hz], damping_ratio [-]");
-  command->callback([options, &exit_code] {
+  command->callback([options, quantity, &exit_code] {
+    options->quantity_given = quantity->count() > 0;
     const auto& band = options->analysis;
     if (band.min_frequency_hz > 0.0 && band.max_frequency_hz > 0.0 &&
         band.min_frequency_hz >= band.max_frequency_hz) {

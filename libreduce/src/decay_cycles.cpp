@@ -14,6 +14,10 @@ constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
 // Fewer samples than this in a window leave the five fit parameters poorly determined.
 constexpr std::size_t kMinWindowSamples = 12;
+// Windows at the start that may be passed over for a frequency off the decay's or an implausible
+// damping, and that damping.
+constexpr std::size_t kSkippedStart = 3;
+constexpr double kMaxStartDamping = 0.3;
 
 }  // namespace
 
@@ -45,8 +49,17 @@ std::vector<DecayCycle> local_fit_cycles(std::span<const double> x,
     const double end_amplitude = fit.initial_amplitude * std::exp(-fit.decay_rate_1_s * 2.0 * half);
     if (end_amplitude < options.min_amplitude) break;
     // A window that has reached the end of a Coulomb decay (stuck) fits no oscillation: its
-    // frequency leaves the neighbourhood of the previous one.
-    if (cycle > 0 && std::abs(fit.damped_frequency_hz - f_d) > 0.25 * f_d) break;
+    // frequency leaves the neighbourhood of the previous one. Before the first cycle is kept, a
+    // window off the decay's own frequency by a tenth or damped beyond kMaxStartDamping (a strike's
+    // transient over the first cycles) is passed over, at most kSkippedStart of them, and seeds no
+    // later fit.
+    if (cycles.empty() && cycle < kSkippedStart &&
+        (std::abs(fit.damped_frequency_hz - frequency_hz) > 0.1 * frequency_hz ||
+         !(fit.damping_ratio < kMaxStartDamping))) {
+      start += fs / frequency_hz;
+      continue;
+    }
+    if (std::abs(fit.damped_frequency_hz - f_d) > 0.25 * f_d) break;
     cycles.push_back({cycle,
                       static_cast<double>(first) / fs + half,
                       amplitude,

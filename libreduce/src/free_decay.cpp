@@ -35,6 +35,11 @@ constexpr double kEdgePeriods = 2.0;
 // decay whose envelope never falls below this fraction of its peak is no decay (a cam may catch a
 // lightly damped decay early, but it must have lost 15 %).
 constexpr double kStationaryRatio = 0.85;
+// The envelope's median in the periods before a decay, against its peak, above which the record is
+// taken to vibrate already.
+constexpr double kVibratingBeforeRatio = 0.2;
+// The share of a decay segment's variance its damped sinusoid must explain.
+constexpr double kMinExplainedVariance = 0.5;
 // The backward model extension is a fit to this many first periods (a nonlinear decay joins it
 // smoothly where the amplitude is largest).
 constexpr double kHeadFitPeriods = 6.0;
@@ -332,6 +337,29 @@ FreeDecayResult analyze_unit_record(std::span<const double> x,
   r.start_time_s = start_time_s + static_cast<double>(start) / fs;
   r.end_time_s = start_time_s + static_cast<double>(end) / fs;
   r.initial_amplitude = peak_envelope;  // refined below from the cleaned segment
+  // A free decay starts from rest (a cam's hold) or from quiet (an impact): the record already
+  // vibrating at a good part of the decay's amplitude in the ten periods before it (three periods
+  // of margin for the band-pass's spread) is a steady or random vibration whose envelope peaked.
+  {
+    const auto p = static_cast<std::size_t>(period);
+    if (start > 13 * p) {
+      std::vector<double> before(envelope.begin() + static_cast<std::ptrdiff_t>(start - 13 * p),
+                                 envelope.begin() + static_cast<std::ptrdiff_t>(start - 3 * p));
+      std::nth_element(before.begin(),
+                       before.begin() + static_cast<std::ptrdiff_t>(before.size() / 2),
+                       before.end());
+      const double level = before[before.size() / 2];
+      if (level > kVibratingBeforeRatio * peak_envelope) {
+        r.status = DecayStatus::kNoDecayFound;
+        r.message = detail::message("the record vibrates at ",
+                                    std::round(100.0 * level / peak_envelope),
+                                    " % of the largest amplitude in the ten periods before ",
+                                    r.start_time_s,
+                                    " s: a steady or random vibration, not a free decay");
+        return r;
+      }
+    }
+  }
   const double cycles = static_cast<double>(end - start) / fs * f0;
   r.cycles = static_cast<std::size_t>(std::max(0.0, std::floor(cycles)));
   if (cycles < options.min_cycles + 2 * options.trim_cycles) {
@@ -377,6 +405,45 @@ FreeDecayResult analyze_unit_record(std::span<const double> x,
   r.fit = fit_viscous_decay(segment, fs, guess, r.line_frequency_hz);
   r.natural_frequency_hz = r.fit.natural_frequency_hz;
   r.damping_ratio = r.fit.damping_ratio;
+  // A free decay of one mode is what the damped sinusoid describes: a record whose fitted damping
+  // is not positive grows or holds its amplitude, and one the model explains less than half of in
+  // the mode's band (a steady random vibration, a machine running) has no decay to report,
+  // whatever its spectrum's peak. (In the band: other modes, which a search band leaves out, are
+  // no misfit.)
+  if (r.fit.status != FitStatus::kFailed) {
+    const std::vector<double> model = viscous_decay_model(r.fit, fs, segment.size());
+    std::vector<double> residual(segment.size());
+    for (std::size_t k = 0; k < segment.size(); ++k) residual[k] = segment[k] - model[k];
+    const double high = std::min(1.5 * f0, 0.45 * fs);
+    const auto in_band = [&](std::span<const double> v) {
+      const std::vector<double> b = zero_phase_bandpass(v, 0.5 * f0, high, fs);
+      double s = 0.0;
+      for (double value : b) s += value * value;
+      return s;
+    };
+    const double total = segment.size() >= 16 ? in_band(segment) : 0.0;
+    const double explained = total > 0.0 ? 1.0 - in_band(residual) / total : 1.0;
+    if (!(r.fit.damping_ratio > 0.0)) {
+      r.status = DecayStatus::kNoDecayFound;
+      r.message = detail::message("the least-squares damping ratio is ",
+                                  r.fit.damping_ratio,
+                                  " from ",
+                                  r.start_time_s,
+                                  " s: the amplitude does not decay");
+      return r;
+    }
+    if (explained < kMinExplainedVariance) {
+      r.status = DecayStatus::kNoDecayFound;
+      r.message = detail::message("a damped sinusoid explains ",
+                                  std::round(100.0 * explained),
+                                  " % of the record's variance in the mode's band from ",
+                                  r.start_time_s,
+                                  " s to ",
+                                  r.end_time_s,
+                                  " s: no free decay of one mode (a steady or random vibration)");
+      return r;
+    }
+  }
 
   LineFit fitted_lines;
   fitted_lines.frequency_hz = r.fit.line_frequency_hz;

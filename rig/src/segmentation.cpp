@@ -62,6 +62,33 @@ std::vector<DecaySegment> segment_decays(std::span<const double> x,
                                                  x.begin() + static_cast<std::ptrdiff_t>(to));
     return *high - *low;
   };
+  // Whether the raw record oscillates over [from, to): about its least-squares line, it crosses
+  // from above +threshold / 2 to below -threshold / 2 (or back) at least twice. A cam moving the
+  // tip (a ramp back to the hold after a catch) swings as much, but monotonically, and does not
+  // count.
+  const auto oscillates = [&x, threshold](std::size_t from, std::size_t to) {
+    const auto m = static_cast<double>(to - from);
+    if (to <= from + 2) return false;
+    double st = 0.0, sx = 0.0, stt = 0.0, stx = 0.0;
+    for (std::size_t i = from; i < to; ++i) {
+      const double t = static_cast<double>(i - from);
+      st += t;
+      sx += x[i];
+      stt += t * t;
+      stx += t * x[i];
+    }
+    const double slope = (m * stx - st * sx) / (m * stt - st * st);
+    const double intercept = (sx - slope * st) / m;
+    int side = 0;
+    int crossings = 0;
+    for (std::size_t i = from; i < to; ++i) {
+      const double r = x[i] - intercept - slope * static_cast<double>(i - from);
+      const int now = r > 0.5 * threshold ? 1 : r < -0.5 * threshold ? -1 : 0;
+      if (now != 0 && side != 0 && now != side) ++crossings;
+      if (now != 0) side = now;
+    }
+    return crossings >= 2;
+  };
   std::size_t k = 0;
   while (k < n) {
     while (k < n && envelope[k] < threshold) ++k;
@@ -71,10 +98,12 @@ std::vector<DecaySegment> segment_decays(std::span<const double> x,
     std::size_t fall = k - 1;
     // The smoothed envelope's end effects can drop it below the threshold in the record's last two
     // periods: a run that gets there ran to the end (it was not caught).
-    // (The raw record is judged there, by its swing over the last period: the band-passed one has
-    // end effects of its own.)
+    // (The raw record is judged there, by its swing over the last period and its oscillation over
+    // the last two: the band-passed one has end effects of its own, and a cam bringing the tip back
+    // after a catch swings without oscillating.)
     if (fall + 1 < n && fall + 1 + 2 * period >= n &&
-        swing(fall + 1 - std::min(fall + 1, period), n) > 2.0 * threshold) {
+        swing(fall + 1 - std::min(fall + 1, period), n) > 2.0 * threshold &&
+        oscillates(n - std::min(n, 2 * period), n)) {
       fall = n - 1;
     }
     // Likewise at the start: a record that swings by more than the threshold's double within its

@@ -56,6 +56,24 @@ TEST(LocalFitCycles, AmplitudeBelowTheLimitEndsTheCurve) {
   EXPECT_GT(cycles.back().amplitude, 0.2);
 }
 
+// A ring-down whose first cycle carries a strike's transient (a 330 Hz burst on a 439 Hz decay, at
+// 10 kHz, over the first period): the first window fits the burst's frequency, far from the
+// decay's, and is passed over; the curve then runs through the decay instead of ending at once.
+TEST(LocalFitCycles, AStrikeTransientInTheFirstCycleIsPassedOver) {
+  const double fs = 10000.0, fn = 439.0, zeta = 0.002;
+  auto x = testing::sdof_release(fs, 20000, fn, zeta, 1.0);
+  for (std::size_t k = 0; k < static_cast<std::size_t>(fs / fn); ++k) {
+    const double t = static_cast<double>(k) / fs;
+    x[k] += 20.0 * std::sin(2.0 * kPi * 330.0 * t) * std::exp(-t * 1000.0);
+  }
+  const auto cycles = local_fit_cycles(x, fs, fn, {2.0, 0.0});
+  ASSERT_GT(cycles.size(), 100u);
+  EXPECT_GE(cycles.front().cycle, 1u);
+  for (const DecayCycle& c : cycles) EXPECT_NEAR(c.natural_frequency_hz, fn, 0.25 * fn) << c.cycle;
+  EXPECT_NEAR(cycles[cycles.size() / 2].damping_ratio, zeta, 0.02 * zeta);
+  EXPECT_NEAR(cycles[cycles.size() / 2].natural_frequency_hz, fn, 1e-3 * fn);
+}
+
 // A hold at x0, then a release from rest: x = x0 cos(wt) e^{..}. The release time is known exactly.
 TEST(LocateRelease, ReleaseFromAHoldIsFoundWithinAHundredthOfAPeriod) {
   const double fs = 5000.0, fn = 20.0;

@@ -182,6 +182,36 @@ TEST(FreeDecay, ReportsOutcomesAsStatuses) {
       << removed.message;
 }
 
+// A machine running steadily (a bearing's vibration: a resonance excited by random forcing, its
+// amplitude wandering but never decaying) has a spectral peak and an envelope that rises and falls,
+// and a growing oscillation fits a negative damping: neither is a free decay.
+TEST(FreeDecay, SteadyRandomVibrationAndAGrowingOscillationAreNoDecay) {
+  // White noise through a lightly damped 1 kHz resonance (zeta 0.005) sampled at 12 kHz, an SDOF
+  // driven by the noise (semi-implicit Euler at 20 substeps a sample): a narrow-band steady
+  // vibration like a bearing's at its housing resonance.
+  const double fs = 12000.0;
+  std::vector<double> forcing(60000, 0.0);
+  testing::add_white_noise(forcing, 1.0, 11);
+  const double w = 2.0 * std::numbers::pi * 1000.0, zeta = 0.005, dt = 1.0 / fs / 20.0;
+  std::vector<double> x(forcing.size(), 0.0);
+  double y = 0.0, v = 0.0;
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    for (int s = 0; s < 20; ++s) {
+      v += (forcing[k] - 2.0 * zeta * w * v - w * w * y) * dt;
+      y += v * dt;
+    }
+    x[k] = y;
+  }
+  const FreeDecayResult steady = analyze_free_decay(x, fs);
+  EXPECT_EQ(steady.status, DecayStatus::kNoDecayFound)
+      << to_string(steady.status) << ": " << steady.message;
+  // A 15 Hz oscillation growing at zeta = -0.005 after a release.
+  const auto growing = testing::sdof_release(kFs, 20000, 15.0, -0.005, 1.0);
+  const FreeDecayResult up = analyze_free_decay(growing, kFs);
+  EXPECT_NE(up.status, DecayStatus::kOk) << up.message;
+  EXPECT_NE(up.status, DecayStatus::kFitNotConverged) << up.message;
+}
+
 TEST(FreeDecay, SameInputGivesIdenticalResults) {
   auto x = testing::sdof_release(kFs, 20000, 15.0, 0.02, 1.0);
   testing::add_white_noise(x, 1e-3, 4);

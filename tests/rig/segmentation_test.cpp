@@ -91,5 +91,35 @@ TEST(Segmentation, DecaysCutByTheRecordsEdgesAreMarked) {
   EXPECT_EQ(segments[1].last, x.size() - 1);
 }
 
+// A cam that catches the decay three periods before the record's end and brings the tip back to the
+// hold (a cosine ramp, as the rig's cam does) swings the raw record as much as vibration would, but
+// does not oscillate: the decay ends before the catch, and is not taken for one cut by the end.
+TEST(Segmentation, ACatchNearTheRecordsEndIsNotTakenForATruncatedDecay) {
+  const double fs = 5000.0, f = 7.2, zeta = 0.003, x0 = 0.012;
+  const double release_s = 0.5, catch_s = 4.5, ramp_s = 0.15, end_s = 4.9;
+  const double w = 2.0 * std::numbers::pi * f;
+  const double wd = w * std::sqrt(1.0 - zeta * zeta);
+  const auto n = static_cast<std::size_t>(end_s * fs);
+  std::vector<double> x(n, x0);
+  double caught_at = x0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double t = static_cast<double>(k) / fs;
+    if (t >= release_s && t < catch_s) {
+      const double s = t - release_s;
+      x[k] = x0 * std::exp(-zeta * w * s) * (std::cos(wd * s) + zeta * w / wd * std::sin(wd * s));
+      caught_at = x[k];
+    } else if (t >= catch_s) {
+      const double r = std::min(1.0, (t - catch_s) / ramp_s);
+      x[k] = caught_at + (x0 - caught_at) * 0.5 * (1.0 - std::cos(std::numbers::pi * r));
+    }
+  }
+  testing::add_white_noise(x, 1e-6, 5);
+  const auto segments = segment_decays(x, fs, {f, 8.0, 8.0});
+  ASSERT_EQ(segments.size(), 1u);
+  EXPECT_TRUE(segments[0].accepted);
+  EXPECT_EQ(segments[0].reason.find("truncated"), std::string::npos) << segments[0].reason;
+  EXPECT_LT(static_cast<double>(segments[0].last) / fs, catch_s);
+}
+
 }  // namespace
 }  // namespace damprig::rig
