@@ -211,9 +211,8 @@ DAMPRIG_SIMD_CLONES void ContactLaw::update_block(ContactBlock& b, double dt) co
   update_block_of<true>(b, dt);
 }
 
-// The books take about 7 % of a B_3mm step (fourteenth session: its decay 1.07x faster without
-// them, the contacts' and the balls' bookkeeping together); a calibration, which reads only the
-// motion, runs without them.
+// The books take about 7 % of a B_3mm step (the contacts' and the balls' bookkeeping together); a
+// calibration, which reads only the motion, runs without them.
 DAMPRIG_SIMD_CLONES void ContactLaw::update_block_without_books(ContactBlock& b, double dt) const {
   update_block_of<false>(b, dt);
 }

@@ -91,8 +91,8 @@ Components components(const Eigen::Vector3d& v) { return {v[0], v[1], v[2]}; }
 
 // Where a ball's centre x lies against the walls moved by `offset`: its height above a plane, and
 // its offset from a cylinder's axis, across the axis (shared by the wall pass and the wall gaps).
-// Always inlined, as body_acceleration and gather_forces below: GCC 12 called them from the step
-// loop and the wall pass, which cost 1.5-2 % of a step.
+// Always inlined, as body_acceleration below: called as functions from the step loop and the wall
+// pass, they cost 1.5-2 % of a step.
 [[gnu::always_inline]] inline double height_above(const PlaneWall& p,
                                                   const Eigen::Vector3d& x,
                                                   const Eigen::Vector3d& offset) {
@@ -182,9 +182,8 @@ Four broadcast(double x) { return Four{x, x, x, x}; }
 }
 
 // An end's load [f t] written as the force sum reads it, a four-wide [f_x f_y f_z t_x] and a
-// two-wide [t_y t_z] vector: two stores instead of six (fifteenth session: -1.3 % instructions on
-// B_3mm's decay, its time unchanged within the VM's noise), and a read of a load still in the
-// store buffer then lies within one store, which can be forwarded.
+// two-wide [t_y t_z] vector: two stores instead of six, and a read of a load still in the store
+// buffer then lies within one store, which can be forwarded.
 [[gnu::always_inline]] inline void put_end_load(EndLoad& e, const Four& head, const Two& tail) {
   auto* at = reinterpret_cast<double*>(&e);
   *reinterpret_cast<FourAt*>(at) = head;
@@ -214,9 +213,7 @@ Four broadcast(double x) { return Four{x, x, x, x}; }
 
 // Contact c's history, and its dissipation added to a ball's record (normal, tangential,
 // friction, and -0 to the rolling slot, which leaves it as it is) in one vector addition instead
-// of three scalar ones. The records are most of the energy books' cost (fifteenth session: B_3mm's
-// 0.3 s decay about 1.06x faster without them, 1.01x more without the contacts' own sums); the
-// vector addition gave about 1.02x in five alternating rounds, not resolved end to end.
+// of three scalar ones: the records are most of the energy books' cost.
 void write_back(const ContactBlock& k, int c, ContactHistory& state, double* d) {
   state.tangential_spring_m = block_vector(k.spring_m, c);
   state.tangential_stiffness_n_m = k.tangential_stiffness_n_m[c];
@@ -521,9 +518,7 @@ void Simulation::update_container_kinematics(double t) {
 
 // The default skin, 0.03 d: a PD's bed is pressed together and moves little, so a thin skin costs
 // few rebuilds and keeps the candidates close to the contacts (B_3mm: about 105 candidates for 90
-// contacts, against 125 at 0.1 d). Against 0.1 d, B_3mm's decay ran 1.016x and the same bed at
-// standstill 1.03x faster, its settling 1.025x (thirteenth session); 0.02 d and 0.01 d gained no
-// more.
+// contacts, against 125 at 0.1 d); a thinner one saves no more.
 double Simulation::skin_m() const {
   if (setup_.neighbour_skin_m >= 0.0) return setup_.neighbour_skin_m;
   double d = 0.0;
@@ -1152,17 +1147,14 @@ template <typename View>
   // The pairs apart add zeros (f - F is f + (-F) to the bit). In a small bed, where nearly every
   // ball has at most six (or eight) pair ends, a ball's sum walks that many in an unrolled loop, a
   // load of negative zeros standing in past its last end: x + (-0) is x to the bit for every x,
-  // -0 included. The loop over each ball's own count ran B_3mm's decay about 1.07x slower
-  // (twelfth session, alternating rounds: most likely its exit, missed once a ball); in the
-  // 1000-ball bed, whose balls have more ends, the unrolled walk was about 1.04x slower than the
-  // loop. Six instead of eight, where nine balls in ten allow it, ran B_3mm about 1.01x faster
-  // (thirteenth session); A_2mm's 2 mm balls have more ends and keep eight. (The negative zeros
-  // are a constant, not an EndLoad: an EndLoad's Eigen members made it a static initialised at
-  // its first use, and its guard cost every ball a test and a register.)
+  // -0 included. A loop over each ball's own count would end at an exit the branch predictor
+  // misses once a ball. Six ends are walked where nine balls in ten have no more, else eight.
+  // (The negative zeros are a constant, not an EndLoad: an EndLoad's Eigen members would make it a
+  // static initialised at its first use, whose guard costs every ball a test and a register.)
   alignas(32) static constexpr double kNoLoad[6] = {-0.0, -0.0, -0.0, -0.0, -0.0, -0.0};
   // A load's six components are added as a four-wide and a two-wide vector (the force and the
   // torque's x; the torque's y and z): two additions an end instead of four, each lane's the one
-  // its component had alone, so the same bits (thirteenth session: B_3mm's decay 1.01x).
+  // its component would have alone, so the same bits.
   static_assert(sizeof(EndLoad) == 6 * sizeof(double), "an end's load is six contiguous doubles");
   const auto parts = [](const EndLoad& e) { return reinterpret_cast<const double*>(&e); };
   Four head = __builtin_shuffle(
@@ -1252,9 +1244,9 @@ template <Simulation::Kicks kKicks>
       *reinterpret_cast<FourAt*>(bytes + kPositionAt) = moved_to;
       const Four d = moved_to - load_extent(v.build_extent[i]);
       const Four d2 = d * d;
-      // Lane by lane: one max a ball, where each ball's squared distance was a sum across lanes
-      // and a max (fifteenth session: B_3mm's 0.02 s decay 69 rebuilds instead of 66, -0.4 %
-      // instructions).
+      // Lane by lane: one max a ball (a sum across lanes and a max a ball would cost more); the
+      // sum of the per-axis maxima bounds every ball's squared distance, so a rebuild may come a
+      // little early, never late.
       worst = worst > d2 ? worst : d2;
     }
     // The spin again, whole, as [v_z w_x w_y w_z]: the pair pass reads it right after as two

@@ -178,9 +178,9 @@ TEST(Reduction, ReleaseIsLocatedWithinATenthOfAPeriod) {
   }
 }
 
-// Absurd inputs are errors that name the recording, at once: a strain channel scaled by 1e160 (the
-// segmentation used to hang, its memory growing), a negative or NaN radius (Gamma_R negative or
-// NaN), a negative ball diameter (it used to make the run an empty container).
+// Absurd inputs are errors that name the recording, at once: a strain channel scaled by 1e160 (on
+// which a segmentation would grow without end), a negative or NaN radius (Gamma_R negative or
+// NaN), a negative ball diameter (which would make the run an empty container).
 TEST(Reduction, AbsurdValuesAreRefusedWithTheRecordingsName) {
   const auto c = campaign();
   const auto& run = run_of(c, "B-4mm_01.40");

@@ -47,7 +47,7 @@ TEST(Tacho, MissingAndDoubledPulsesAreRepaired) {
 }
 
 // At standstill the tacho is a constant level, or noise about it: no pulses, speed 0 (noise
-// crossings used to be read as hundreds of rev/s).
+// crossings read as pulses would give hundreds of rev/s).
 TEST(Tacho, FlatOrNoisyChannelIsAStandstill) {
   const std::vector<double> flat(10000, 0.01);
   const TachoPulses a = tacho_pulses(flat, 5000.0, "run.h5 (channel 'tacho')");

@@ -30,7 +30,7 @@ fs::path scratch(const std::string& name) { return scratch_path("damprig_cli_tes
 
 // Provenance names the code a result came from: the commit the sources were at when the binary
 // was built, marked dirty when tracked files differed, as git itself tells it (a commit taken at
-// configure time once went stale after the next commit and an incremental build).
+// configure time would be stale after the next commit and an incremental build).
 TEST(CliVersion, NamesTheCommitTheBinaryWasBuiltFrom) {
   const fs::path source = fs::path(DAMPRIG_DATA_DIR).parent_path();
   ProcessResult head, changes;

@@ -364,8 +364,8 @@ TEST(CliImport, CsvExportImportsToTheSameDecaysAsTheRecording) {
   EXPECT_NE(bad.err.find("no column 'missing'"), std::string::npos) << bad.err;
 }
 
-// -o (or --curves) naming an input file: refused with exit 1 before any work, the input unchanged
-// (it used to be overwritten with exit 0). Each command gets its own copy of a sample input.
+// -o (or --curves) naming an input file: refused with exit 1 before any work, the input unchanged.
+// Each command gets its own copy of a sample input.
 TEST(CliOutputs, OutputNamingAnInputIsRefusedAndTheInputIsUntouched) {
   const auto copy = [](const std::string& relative, const std::string& name) {
     const auto to = scratch(name);
@@ -409,7 +409,7 @@ TEST(CliOutputs, OutputNamingAnInputIsRefusedAndTheInputIsUntouched) {
 }
 
 // A reduce that fails (exit 2: its only recording is not HDF5) leaves an existing RESULTS.h5 as it
-// was; it used to replace it with a file of 0 decays.
+// was, not replaced by a file of 0 decays.
 TEST(CliOutputs, FailedReduceLeavesTheExistingResultsUntouched) {
   const auto results = scratch("kept_results.h5");
   std::ofstream(results) << "previous results";
@@ -424,7 +424,7 @@ TEST(CliOutputs, FailedReduceLeavesTheExistingResultsUntouched) {
 }
 
 // A recording written from Python by h5py with its defaults (variable-length UTF-8 string
-// attributes, which used to be refused: "cannot read attribute 'unit'"): a 0.5 s hold at 3 mm, then
+// attributes): a 0.5 s hold at 3 mm, then
 // x = 3 mm e^{-0.5 t} cos(2 pi 8 t). The reduction must find 8 Hz and zeta = 0.5 / (2 pi 8).
 TEST(CliInterop, RecordingWrittenByH5pyIsReduced) {
   if (std::system("/usr/bin/python3 -c 'import h5py' 2>/dev/null") != 0)

@@ -110,8 +110,8 @@ struct ContactResult {
 // roots and three divisions that the processor cannot overlap with the next contact's when they
 // come one at a time. Without rolling resistance (blockable()); the rolling laws use update().
 struct ContactBlock {
-  // 32: B_3mm's 88 pair and 50 wall contacts a step take 3 and 2 blocks instead of 6 and 4, and
-  // its decay ran 1.015x faster than with 16 (thirteenth session); which contacts share a block
+  // 32: B_3mm's 88 pair and 50 wall contacts a step fill 3 and 2 blocks, few enough for the
+  // per-block costs to vanish and small enough to stay in cache; which contacts share a block
   // changes no number.
   static constexpr int kCapacity = 32;
   int size = 0;

@@ -123,9 +123,9 @@ struct SimulationSetup {
   // number of the motion is the same to the bit, energy() has no contact dissipation, and a step
   // is about 7-10 % shorter (B_3mm).
   bool energy_books = true;
-  // The largest step advance() accepts, in stable steps (0.2 Rayleigh time, 1/20 of the contact
-  // time). Above 1 the step is coarser than the accuracy rule: an approximation the caller has
-  // checked against the damping it changes (docs/dem-fit.md, "Cost control"); at most 2.
+  // The largest step Simulation::run() accepts, in stable steps (0.2 Rayleigh time, 1/20 of the
+  // contact time). Above 1 the step is coarser than the accuracy rule: an approximation the caller
+  // has checked against the damping it changes (docs/dem-fit.md, "Cost control"); at most 2.
   double time_step_factor = 1.0;
 
   ContactParameters contact_parameters() const;

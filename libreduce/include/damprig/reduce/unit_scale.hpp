@@ -1,8 +1,8 @@
 // Records worked on at unit scale. Spectra, envelopes, energies and least squares square a record
-// and stop on absolute tolerances, so their results depended on the record's unit (a decay of
-// 1e-9 came out 1.2 % off in zeta, one of 1e+-200 was not found). Scaling by a power of two is
-// exact: the analysis sees the same digits at an order-one scale, and its amplitudes are scaled
-// back with the same exponent.
+// and stop on absolute tolerances, so their results would depend on the record's unit (a decay of
+// 1e-9 would come out 1.2 % off in zeta, one of 1e+-200 would not be found). Scaling by a power of
+// two is exact: the analysis sees the same digits at an order-one scale, and its amplitudes are
+// scaled back with the same exponent.
 #pragma once
 
 #include <span>
