@@ -415,10 +415,14 @@ FreeDecayResult analyze_unit_record(std::span<const double> x,
     std::vector<double> residual(segment.size());
     for (std::size_t k = 0; k < segment.size(); ++k) residual[k] = segment[k] - model[k];
     const double high = std::min(1.5 * f0, 0.45 * fs);
+    // The filter's start-up and run-out at the segment's ends (strong where a larger mode outside
+    // the band starts abruptly) are left out: three periods at each end.
+    const auto ends = static_cast<std::size_t>(3 * period);
     const auto in_band = [&](std::span<const double> v) {
       const std::vector<double> b = zero_phase_bandpass(v, 0.5 * f0, high, fs);
+      const std::size_t from = b.size() > 4 * ends ? ends : 0;
       double s = 0.0;
-      for (double value : b) s += value * value;
+      for (std::size_t k = from; k < b.size() - from; ++k) s += b[k] * b[k];
       return s;
     };
     const double total = segment.size() >= 16 ? in_band(segment) : 0.0;
@@ -434,7 +438,11 @@ FreeDecayResult analyze_unit_record(std::span<const double> x,
     }
     if (explained < kMinExplainedVariance) {
       r.status = DecayStatus::kNoDecayFound;
-      r.message = detail::message("a damped sinusoid explains ",
+      r.message = detail::message("a damped sinusoid (",
+                                  r.fit.natural_frequency_hz,
+                                  " Hz, zeta ",
+                                  r.fit.damping_ratio,
+                                  ") explains ",
                                   std::round(100.0 * explained),
                                   " % of the record's variance in the mode's band from ",
                                   r.start_time_s,

@@ -51,6 +51,8 @@ double factor_to(const std::string& unit, const std::string& known) {
     if (unit == "kV") return 1e3;
   }
   if (known == "rev/s" && (unit == "rpm" || unit == "rev/min")) return 1.0 / 60.0;
+  // An accelerometer's standard gravity (ISO 80000-3).
+  if (known == "m/s^2" && (unit == "g" || unit == "g0")) return 9.80665;
   return 0.0;
 }
 

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <sstream>
 
 #include "damprig/core/output_file.hpp"
@@ -362,6 +363,54 @@ TEST(CliImport, CsvExportImportsToTheSameDecaysAsTheRecording) {
       {"import", csv.string(), "-o", scratch("bad.h5").string(), "--channel", "strain=missing"});
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("no column 'missing'"), std::string::npos) << bad.err;
+}
+
+// An accelerometer on a cantilever, exported in g: a 7.85 Hz first mode and a 50 Hz second mode
+// whose acceleration is larger though its displacement is far smaller. Imported as an acceleration,
+// `damprig decay` of the recording analyses it as one and finds the first mode (the dominant one of
+// the displacement); the same numbers as a text column analysed as a displacement pick the second.
+TEST(CliImport, AnAccelerometerRecordingIsAnalysedAsAnAcceleration) {
+  const double fs = 2000.0;
+  const auto csv = scratch("accelerometer.csv");
+  {
+    std::ofstream out(csv);
+    out << "time_s,acc_g\n";
+    out.precision(12);
+    for (int k = 0; k < 20000; ++k) {
+      const double t = k / fs;
+      const double w1 = 2.0 * std::numbers::pi * 7.85, w2 = 2.0 * std::numbers::pi * 50.0;
+      // Displacements 1 mm and 0.2 mm: accelerations 2.4 and 19.7 m/s^2.
+      const double a = -w1 * w1 * 1e-3 * std::exp(-0.009 * w1 * t) * std::cos(w1 * t) -
+                       w2 * w2 * 2e-4 * std::exp(-0.004 * w2 * t) * std::cos(w2 * t);
+      out << t << ',' << a / 9.80665 << '\n';
+    }
+  }
+  const auto rec = scratch("accelerometer.h5");
+  auto r = run_damprig({"import",
+                        csv.string(),
+                        "-o",
+                        rec.string(),
+                        "--channel",
+                        "acceleration=acc_g:g",
+                        "--set",
+                        "radius_m=0"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = run_damprig({"decay", rec.string(), "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(j["natural_frequency_hz"].get<double>(), 7.85, 0.02);
+  EXPECT_EQ(j["provenance"]["parameters"]["quantity"], "acceleration");
+  EXPECT_EQ(j["provenance"]["parameters"]["unit"], "m/s^2");
+  // The text column, taken for a displacement by default, gives the 50 Hz mode.
+  r = run_damprig({"decay", csv.string(), "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(j["natural_frequency_hz"].get<double>(), 50.0, 0.1);
+  EXPECT_EQ(j["provenance"]["parameters"]["quantity"], "displacement");
+  // A channel the recording does not hold is named with those it does.
+  r = run_damprig({"decay", rec.string(), "--channel", "strain"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("acceleration"), std::string::npos) << r.err;
 }
 
 // -o (or --curves) naming an input file: refused with exit 1 before any work, the input unchanged.
