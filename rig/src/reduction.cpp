@@ -24,6 +24,8 @@ constexpr double kSamplesPerPeriodAtLeast = 4.0;
 // Plausibility limits of the analysed channel: a strain bridge reads volts, a beam tip moves mm.
 constexpr double kMaxBridgeVoltageV = 1e3;
 constexpr double kMaxTipDisplacementM = 10.0;
+// A tip's velocity [m/s] or acceleration [m/s^2] beyond this is a unit mistake.
+constexpr double kMaxTipMotion = 1e6;
 
 }  // namespace
 
@@ -47,13 +49,46 @@ RecordingReduction reduce_recording(const Recording& recording,
   out.recording = recording.source.filename().string();
   out.path = recording.source;
   const std::string source = recording.source.string();
-  // A measured recording holds the bridge voltage; a simulated one (damprig dem run) the tip
-  // displacement itself, which needs neither calibration nor rotation correction.
-  const bool direct = !recording.has_channel("strain") && recording.has_channel("tip_displacement");
-  const Channel& strain = recording.channel(direct ? "tip_displacement" : "strain");
-  if (direct && strain.unit != "m") {
-    throw Error(damprig::detail::message(
-        source, ": channel 'tip_displacement' has unit '", strain.unit, "'; m is expected"));
+  // A rig's recording holds the bridge voltage; a simulated one (damprig dem run) the tip
+  // displacement itself, and an imported one may hold the tip's displacement, velocity or
+  // acceleration (an accelerometer at the tip): these need neither calibration nor rotation
+  // correction, and a velocity or acceleration is analysed as such (its amplitudes turned into
+  // displacements by the mode's frequency).
+  const Channel* motion = nullptr;
+  if (!recording.has_channel("strain")) {
+    if (recording.has_channel("tip_displacement")) {
+      motion = &recording.channel("tip_displacement");
+    } else {
+      for (const Channel& c : recording.channels) {
+        if (c.quantity == "displacement" || c.quantity == "velocity" ||
+            c.quantity == "acceleration") {
+          motion = &c;
+          break;
+        }
+      }
+    }
+  }
+  const bool direct = motion != nullptr;
+  const Channel& strain = direct ? *motion : recording.channel("strain");
+  const reduce::SignalQuantity quantity = strain.quantity == "acceleration"
+                                              ? reduce::SignalQuantity::kAcceleration
+                                          : strain.quantity == "velocity"
+                                              ? reduce::SignalQuantity::kVelocity
+                                              : reduce::SignalQuantity::kDisplacement;
+  const char* expected_unit = quantity == reduce::SignalQuantity::kAcceleration ? "m/s^2"
+                              : quantity == reduce::SignalQuantity::kVelocity   ? "m/s"
+                                                                                : "m";
+  if (direct && strain.unit != expected_unit) {
+    throw Error(damprig::detail::message(source,
+                                         ": channel '",
+                                         strain.name,
+                                         "' (",
+                                         strain.quantity,
+                                         ") has unit '",
+                                         strain.unit,
+                                         "'; ",
+                                         expected_unit,
+                                         " is expected"));
   }
   if (!direct && strain.unit != "V") {
     throw Error(damprig::detail::message(source,
@@ -69,7 +104,10 @@ RecordingReduction reduce_recording(const Recording& recording,
   // Values no bridge or tip can give (a unit or export mistake) are refused, not analysed: the
   // segmentation's filters and noise estimates lose every digit on them.
   {
-    const double limit = direct ? kMaxTipDisplacementM : kMaxBridgeVoltageV;
+    const double limit = !direct ? kMaxBridgeVoltageV
+                         : quantity == reduce::SignalQuantity::kDisplacement
+                             ? kMaxTipDisplacementM
+                             : kMaxTipMotion;
     double largest = 0.0;
     for (double v : strain.samples) largest = std::max(largest, std::abs(v));
     if (!(largest <= limit)) {
@@ -85,7 +123,7 @@ RecordingReduction reduce_recording(const Recording& recording,
                                            " ",
                                            strain.unit,
                                            " is not a plausible ",
-                                           direct ? "tip displacement" : "bridge voltage"));
+                                           direct ? "tip motion" : "bridge voltage"));
     }
   }
   const double radius = recording.number("radius_m");
@@ -232,7 +270,30 @@ RecordingReduction reduce_recording(const Recording& recording,
     // The high-damping zone lives in the first cycles after the release: the per-cycle curves come
     // from the local fit, which starts at the release; FREEVIB (its scalars) keeps all but one.
     options.trim_cycles = 1;
+    options.quantity = quantity;
     d.analysis = reduce::analyze_free_decay(tip, fs, t0, options);
+    // A velocity's or an acceleration's amplitudes as the tip's displacement: over omega or
+    // omega^2 of each cycle (one mode); the segment likewise at the decay's frequency.
+    if (quantity != reduce::SignalQuantity::kDisplacement) {
+      const double power = quantity == reduce::SignalQuantity::kVelocity ? 1.0 : 2.0;
+      const auto to_displacement = [power](double a, double f) {
+        return a / std::pow(2.0 * std::numbers::pi * f, power);
+      };
+      for (reduce::DecayCycle& c : d.analysis.per_cycle)
+        c.amplitude = to_displacement(c.amplitude, c.natural_frequency_hz);
+      const double f = d.analysis.natural_frequency_hz;
+      if (f > 0.0) {
+        // The record's first crest holds every mode (an accelerometer favours the higher ones):
+        // the first cycle's amplitude of the analysed mode stands for the release's.
+        d.analysis.initial_amplitude =
+            d.analysis.per_cycle.empty()
+                ? to_displacement(d.analysis.initial_amplitude, f)
+                : d.analysis.per_cycle.front().amplitude;
+        const double scale = (quantity == reduce::SignalQuantity::kAcceleration ? -1.0 : 1.0) *
+                             to_displacement(1.0, f);
+        for (double& v : tip) v *= scale;
+      }
+    }
     d.segment_start_s = t0;
     d.sample_rate_hz = fs;
     if (d.analysis.status != reduce::DecayStatus::kOk &&

@@ -376,13 +376,14 @@ TEST(CliImport, AnAccelerometerRecordingIsAnalysedAsAnAcceleration) {
     std::ofstream out(csv);
     out << "time_s,acc_g\n";
     out.precision(12);
-    for (int k = 0; k < 20000; ++k) {
-      const double t = k / fs;
+    // A second's hold (no acceleration), then the release.
+    for (int k = 0; k < 22000; ++k) {
+      const double t = k < 2000 ? 0.0 : (k - 2000) / fs;
       const double w1 = 2.0 * std::numbers::pi * 7.85, w2 = 2.0 * std::numbers::pi * 50.0;
       // Displacements 1 mm and 0.2 mm: accelerations 2.4 and 19.7 m/s^2.
       const double a = -w1 * w1 * 1e-3 * std::exp(-0.009 * w1 * t) * std::cos(w1 * t) -
                        w2 * w2 * 2e-4 * std::exp(-0.004 * w2 * t) * std::cos(w2 * t);
-      out << t << ',' << a / 9.80665 << '\n';
+      out << k / fs << ',' << (k < 2000 ? 0.0 : a) / 9.80665 << '\n';
     }
   }
   const auto rec = scratch("accelerometer.h5");
@@ -407,6 +408,17 @@ TEST(CliImport, AnAccelerometerRecordingIsAnalysedAsAnAcceleration) {
   j = nlohmann::json::parse(r.out);
   EXPECT_NEAR(j["natural_frequency_hz"].get<double>(), 50.0, 0.1);
   EXPECT_EQ(j["provenance"]["parameters"]["quantity"], "displacement");
+  // damprig reduce takes the recording as it is (no bridge, no calibration): the decay's per-cycle
+  // amplitudes as the tip's displacement, 1 mm at the release.
+  r = run_damprig({"reduce", rec.string(), "-o", scratch("accelerometer_results.h5").string(), "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
+  ASSERT_EQ(j["decays"].size(), 1u);
+  EXPECT_TRUE(j["decays"][0]["accepted"].get<bool>()) << j["decays"][0].dump();
+  EXPECT_NEAR(j["decays"][0]["natural_frequency_hz"].get<double>(), 7.85, 0.02);
+  // Gamma at the release from the displacement amplitude: 1 mm (2 pi 7.85 Hz)^2 / g0 = 0.248.
+  // (The first cycle's amplitude, a period after the release: within 10 %.)
+  EXPECT_NEAR(j["decays"][0]["release_gamma"].get<double>(), 0.248, 0.025);
   // A channel the recording does not hold is named with those it does.
   r = run_damprig({"decay", rec.string(), "--channel", "strain"});
   EXPECT_EQ(r.exit_code, 2);
