@@ -16,9 +16,8 @@ find_package(tomlplusplus REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(HDF5 REQUIRED COMPONENTS C)
 # Bed files are written with damprig::core's private HDF5 layer; hid_t stays behind src/.
-target_include_directories(damprig_dem SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 target_include_directories(damprig_dem PRIVATE ${DAMPRIG_CORE_PRIVATE_INCLUDE_DIR})
-target_link_libraries(damprig_dem PUBLIC damprig::core Eigen3::Eigen PRIVATE tomlplusplus::tomlplusplus OpenMP::OpenMP_CXX ${HDF5_C_LIBRARIES})
+target_link_libraries(damprig_dem PUBLIC damprig::core Eigen3::Eigen PRIVATE tomlplusplus::tomlplusplus OpenMP::OpenMP_CXX HDF5::HDF5)
 damprig_target_options(damprig_dem)
 # sqrt without the errno branch (the DEM never takes the root of a negative number), and no
 # floating-point traps (nothing enables them): GCC may then compute both sides of a select, which

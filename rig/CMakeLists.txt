@@ -22,9 +22,8 @@ target_include_directories(damprig_rig PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # HDF5 and toml++ stay behind src/.
-target_include_directories(damprig_rig SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 target_include_directories(damprig_rig PRIVATE ${DAMPRIG_CORE_PRIVATE_INCLUDE_DIR})
-target_link_libraries(damprig_rig PUBLIC damprig::reduce Threads::Threads PRIVATE ${HDF5_C_LIBRARIES} PkgConfig::MATIO tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+target_link_libraries(damprig_rig PUBLIC damprig::reduce Threads::Threads PRIVATE HDF5::HDF5 PkgConfig::MATIO tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 damprig_target_options(damprig_rig)
 
 install(TARGETS damprig_rig EXPORT damprigTargets

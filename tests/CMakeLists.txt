@@ -54,7 +54,7 @@ damprig_add_test(cli_test SOURCES tools/cli_test.cpp
 add_dependencies(cli_test damprig)
 
 damprig_add_test(beam_model_test SOURCES rig/beam_model_test.cpp LIBRARIES damprig::rig)
-damprig_add_test(recording_test SOURCES rig/recording_test.cpp LIBRARIES damprig::rig)
+damprig_add_test(recording_test SOURCES rig/recording_test.cpp LIBRARIES damprig::rig damprig_test_hdf5)
 damprig_add_test(strain_calibration_test SOURCES rig/strain_calibration_test.cpp LIBRARIES damprig::rig)
 damprig_add_test(tacho_test SOURCES rig/tacho_test.cpp LIBRARIES damprig::rig)
 damprig_add_test(reduction_test SOURCES rig/reduction_test.cpp LIBRARIES damprig::rig)
@@ -82,17 +82,19 @@ damprig_add_test(dem_procedure_test SOURCES dem/procedure_test.cpp LIBRARIES dam
 # bed-state test writes a file that is not a bed with it.
 find_package(HDF5 REQUIRED COMPONENTS C)
 add_library(damprig_test_hdf5 STATIC support/hdf5_peek.cpp)
-target_link_libraries(damprig_test_hdf5 PUBLIC damprig_test_support ${HDF5_C_LIBRARIES})
-target_include_directories(damprig_test_hdf5 SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
+target_link_libraries(damprig_test_hdf5 PUBLIC damprig_test_support HDF5::HDF5)
 damprig_target_options(damprig_test_hdf5)
 # The restart test and the twin experiment run 95 s and 103 s under the sanitizers (a third of that
 # pass); the other bed-state and calibration tests take the same restore and fit paths there.
-damprig_add_test(dem_bed_state_test SOURCES dem/bed_state_test.cpp LIBRARIES damprig::dem ${HDF5_C_LIBRARIES}
+damprig_add_test(dem_bed_state_test SOURCES dem/bed_state_test.cpp LIBRARIES damprig::dem HDF5::HDF5
   SLOW "BedState.RestoreAndContinueGivesTheBitsOfAnUninterruptedRun")
-target_include_directories(dem_bed_state_test SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 damprig_add_test(dem_cli_test SOURCES tools/dem_cli_test.cpp LIBRARIES nlohmann_json::nlohmann_json damprig_test_hdf5
   LABELS "cli")
 add_dependencies(dem_cli_test damprig)
+
+# Where the DEM meets the rig's formats (dem_recording).
+damprig_add_test(dem_recording_run_recording_test SOURCES dem_recording/run_recording_test.cpp
+  LIBRARIES damprig::dem_recording)
 
 # The calibration (dem_fit): the config file, the amplitude bins, and the twin experiment.
 damprig_add_test(dem_fit_config_test SOURCES dem_fit/fit_config_test.cpp LIBRARIES damprig::dem_fit)

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <iostream>
 #include <limits>
+#include <map>
 
 #include "damprig/core/error.hpp"
 #include "damprig/core/output_file.hpp"
@@ -35,6 +36,18 @@ void SignalInput::add_options(CLI::App& command) {
                   sample_rate_hz,
                   "Sample rate [Hz]; lets a file hold samples only (one column)")
       ->check(finite_number_from(0.0, "Hz", true));
+  add_time_unit_option(command, time_unit_s);
+}
+
+void add_time_unit_option(CLI::App& command, double& time_unit_s) {
+  const std::map<std::string, double> units = {{"s", 1.0}, {"ms", 1e-3}, {"us", 1e-6}};
+  command
+      .add_option("--time-unit",
+                  time_unit_s,
+                  "Unit of the time column: s, ms or us (a logger's microseconds); time steps "
+                  "jittered by up to 5 % of their mean are resampled to the mean rate")
+      ->transform(CLI::CheckedTransformer(units, CLI::ignore_case))
+      ->default_str("s");
 }
 
 namespace {
@@ -62,7 +75,14 @@ reduce::SampledSignal SignalInput::load() const {
       throw CLI::ValidationError("--channel",
                                  path + " is a text signal: choose its column with --column");
     }
-    return reduce::select_signal(reduce::read_signal_table(path), column, sample_rate_hz);
+    const reduce::SampledSignal s =
+        reduce::select_signal(reduce::read_signal_table(path), column, sample_rate_hz, time_unit_s);
+    if (s.resampled) {
+      std::cerr << "damprig: note: " << path << ": time steps jittered by up to "
+                << format_number(100.0 * s.timing_jitter) << " % of their mean; resampled to "
+                << format_number(s.sample_rate_hz) << " Hz\n";
+    }
+    return s;
   }
   if (!column.empty()) {
     throw CLI::ValidationError("--column",

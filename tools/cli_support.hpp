@@ -32,6 +32,7 @@ struct SignalInput {
   std::string column;
   std::string channel;
   std::optional<double> sample_rate_hz;
+  double time_unit_s = 1.0;
 
   void add_options(CLI::App& command);
   // Reads and checks the file; throws damprig::Error with the file name and line, or, for a
@@ -42,6 +43,9 @@ struct SignalInput {
   mutable std::string quantity;
   mutable std::string unit;
 };
+
+// --time-unit s|ms|us: the unit of a text file's time column, as seconds per unit.
+void add_time_unit_option(CLI::App& command, double& time_unit_s);
 
 // The analysis quantity a recording's channel quantity means (velocity and acceleration as
 // themselves, every other motion as a displacement), or nothing for "".

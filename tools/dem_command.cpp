@@ -75,7 +75,9 @@ int run_dem(const DemOptions& options) {
   dem::BedState start;
   bool from_bed = !options.from_bed.empty();
   if (from_bed) {
-    start = dem::load_bed_state(options.from_bed);
+    std::map<std::string, dem::BedAttribute> attributes;
+    start = dem::load_bed_state(options.from_bed, &attributes);
+    dem::check_bed_geometry(c, attributes, options.from_bed);
     inputs.push_back(options.from_bed);
     // A bed that does not fit the case is refused now, naming the bed file, not after settling.
     try {

@@ -16,6 +16,8 @@ struct HvdCommandOptions {
   bool json = false;
 };
 
+constexpr std::size_t kSamplesPerComponent = 8;
+
 int run_hvd(const HvdCommandOptions& options) {
   const reduce::SampledSignal signal = options.input.load();
   // A cut-off the user gave above what the low-pass takes was held there without a word.
@@ -30,7 +32,32 @@ int run_hvd(const HvdCommandOptions& options) {
   reduce::HvdOptions hvd_options;
   hvd_options.max_components = options.components;
   hvd_options.cutoff_hz = options.cutoff_hz;
-  const reduce::HvdResult result = reduce::hvd(signal.samples, signal.sample_rate_hz, hvd_options);
+  // A component needs some samples of its own: fewer than kSamplesPerComponent a component is no
+  // decomposition.
+  if (signal.samples.size() < kSamplesPerComponent * static_cast<std::size_t>(options.components)) {
+    throw Error(damprig::detail::message(options.input.path,
+                                         ": ",
+                                         signal.samples.size(),
+                                         " samples are too few for ",
+                                         options.components,
+                                         " components (at least ",
+                                         kSamplesPerComponent,
+                                         " a component)"));
+  }
+  // The record's mean (an accelerometer's offset, a bridge's zero) is no vibration: taken out
+  // first, or the first component locks onto it; it is reported, and the residual holds it again.
+  std::vector<double> centred = signal.samples;
+  double offset = 0.0;
+  for (double v : centred) offset += v;
+  offset /= static_cast<double>(centred.size());
+  for (double& v : centred) v -= offset;
+  reduce::HvdResult result = reduce::hvd(centred, signal.sample_rate_hz, hvd_options);
+  for (double& v : result.residual) v += offset;
+  if (result.components.empty()) {
+    std::cerr << "damprig hvd: " << options.input.path << ": no component found in "
+              << signal.samples.size() << " samples (" << options.components << " asked for)\n";
+    return kNumericalFailure;
+  }
   const auto meta = provenance("hvd",
                                {options.input.path},
                                {{"column", signal.name},
@@ -65,7 +92,7 @@ int run_hvd(const HvdCommandOptions& options) {
                             {"energy_fraction", c.energy_fraction},
                             {"cutoff_hz", c.cutoff_hz}});
     }
-    nlohmann::json report = {{"components", components}, {"provenance", meta}};
+    nlohmann::json report = {{"components", components}, {"offset", offset}, {"provenance", meta}};
     std::cout << report.dump(2) << '\n';
   }
   return kSuccess;
@@ -91,7 +118,8 @@ void register_hvd_command(CLI::App& app, int& exit_code) {
   command->add_option("-o,--output", options->output, "Output CSV (default: standard output)");
   command->add_flag("--json",
                     options->json,
-                    "Print per component mean frequency [Hz] and energy fraction as JSON");
+                    "Print as JSON the offset taken out and per component mean_frequency_hz [Hz] "
+                    "(weighted by the amplitude squared), energy_fraction and cutoff_hz");
   command->callback([options, &exit_code] {
     refuse_output_over_inputs({options->output}, {options->input.path});
     exit_code = run_hvd(*options);

@@ -1,8 +1,10 @@
 // damprig import RAW.csv -o REC.h5 --channel strain=COL --channel tacho=COL: DAQ export to
 // recording.
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <memory>
+#include <string>
 
 #include "cli_support.hpp"
 #include "damprig/core/error.hpp"
@@ -18,9 +20,15 @@ struct ImportOptions {
   std::optional<double> sample_rate_hz;
   std::vector<std::string> metadata;
   std::string time_variable;
+  double time_unit_s = 1.0;
 };
 
 int run_import(const ImportOptions& options) {
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(options.input) &&
+      std::filesystem::file_size(options.input, ec) == 0 && !ec) {
+    throw Error(options.input + ": the file is empty (0 bytes)");
+  }
   std::vector<rig::ChannelSpec> specs;
   for (const std::string& c : options.channels) {
     const auto equals = c.find('=');
@@ -34,18 +42,28 @@ int run_import(const ImportOptions& options) {
     }
     specs.push_back(spec);
   }
-  const bool mat = std::filesystem::path(options.input).extension() == ".mat";
+  // The format by content, not by name (a .MAT, a .dat): a MATLAB file's first bytes say
+  // "MATLAB" (v5 and the v7.3 user block alike).
+  const bool mat = [&] {
+    std::ifstream in(options.input, std::ios::binary);
+    char head[6] = {};
+    in.read(head, sizeof head);
+    return in.gcount() == 6 && std::string(head, 6) == "MATLAB";
+  }();
   if (!mat && !options.time_variable.empty()) {
     throw Error(options.input +
                 ": --time names a variable of a MATLAB file; a CSV's time is its first column");
   }
-  const rig::Recording recording =
-      mat ? rig::import_mat_file(options.input,
-                                 specs,
-                                 options.sample_rate_hz,
-                                 options.time_variable,
-                                 options.metadata)
-          : rig::import_daq_table(options.input, specs, options.sample_rate_hz, options.metadata);
+  const rig::Recording recording = mat ? rig::import_mat_file(options.input,
+                                                              specs,
+                                                              options.sample_rate_hz,
+                                                              options.time_variable,
+                                                              options.metadata)
+                                       : rig::import_daq_table(options.input,
+                                                               specs,
+                                                               options.sample_rate_hz,
+                                                               options.metadata,
+                                                               options.time_unit_s);
   if (!recording.metadata.count("radius_m")) {
     std::cerr << "damprig import: warning: no radius_m given (--set radius_m=...); damprig reduce "
                  "needs it\n";
@@ -83,6 +101,7 @@ void register_import_command(CLI::App& app, int& exit_code) {
       "--time",
       options->time_variable,
       "MATLAB file: the variable holding the time [s] (uniform); else give --sample-rate-hz");
+  add_time_unit_option(*command, options->time_unit_s);
   command
       ->add_option("--sample-rate-hz",
                    options->sample_rate_hz,

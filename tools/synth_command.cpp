@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -355,6 +356,22 @@ int run_synth_dem_campaign(const DemCampaignOptions& o) {
 
 }  // namespace
 
+// Seeds from 1 to 10^15, checked on the text: a negative number would wrap round to 2^64 - k in
+// an unsigned option, and a huge one would saturate.
+CLI::Validator seed_range() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        std::uint64_t value = 0;
+        const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+        if (ec != std::errc() || ptr != text.data() + text.size() || value < 1 ||
+            value > 1000000000000000ULL) {
+          return "a seed is a whole number from 1 to 10^15, not '" + text + "'";
+        }
+        return "";
+      },
+      "SEED in [1, 10^15]");
+}
+
 void register_synth_command(CLI::App& app, int& exit_code) {
   auto options = std::make_shared<SynthOptions>();
   CLI::App* synth =
@@ -363,7 +380,8 @@ void register_synth_command(CLI::App& app, int& exit_code) {
   synth->require_subcommand(1);
   campaign->add_option("-o,--output", options->output, "Output folder")->required();
   campaign->add_option("--seed", options->seed, "Noise seed (same seed, same files)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(seed_range());
   campaign->callback([options, &exit_code] { exit_code = run_synth(*options); });
 
   auto dem = std::make_shared<DemCampaignOptions>();
@@ -389,7 +407,8 @@ void register_synth_command(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   dem_campaign->add_option("--seeds", dem->seeds, "Insertion seeds: one DEM release each per speed")
       ->delimiter(',')
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(seed_range());
   dem_campaign
       ->add_option("--damping-ratio",
                    dem->damping_ratio,
@@ -409,7 +428,8 @@ void register_synth_command(CLI::App& app, int& exit_code) {
   dem_campaign->add_option("--threads", dem->threads, "DEM runs in parallel")
       ->check(CLI::Range(1, 256));
   dem_campaign->add_option("--seed", dem->seed, "Noise seed (same seeds, same files)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(seed_range());
   dem_campaign->callback([dem, &exit_code] { exit_code = run_synth_dem_campaign(*dem); });
 }
 

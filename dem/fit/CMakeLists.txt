@@ -21,11 +21,10 @@ set_target_properties(damprig_dem_fit PROPERTIES EXPORT_NAME dem_fit)
 target_include_directories(damprig_dem_fit PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_include_directories(damprig_dem_fit SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 target_include_directories(damprig_dem_fit PRIVATE ${DAMPRIG_CORE_PRIVATE_INCLUDE_DIR})
 target_link_libraries(damprig_dem_fit
   PUBLIC damprig::dem_recording
-  PRIVATE Ceres::ceres Boost::headers Eigen3::Eigen tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES})
+  PRIVATE Ceres::ceres Boost::headers Eigen3::Eigen tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json HDF5::HDF5)
 damprig_target_options(damprig_dem_fit)
 
 install(TARGETS damprig_dem_fit EXPORT damprigTargets

@@ -88,9 +88,67 @@ void check_bed_fits(const DemCase& c, const BedState& bed) {
                           c.ball_diameter_m));
     }
   }
+  // Every ball inside the case's cavity, whose walls sit where the bed's container displacement
+  // put them (a ball may press into a wall by a fifth of its radius at most: a contact's overlap
+  // is far less).
+  const SimulationSetup s = simulation_setup(c);
+  const Eigen::Vector3d shift = bed.container_displacement_m * s.container.vibration_axis;
+  for (std::size_t k = 0; k < bed.balls.size(); ++k) {
+    const Sphere& b = bed.balls[k];
+    const double slack = 0.2 * b.radius_m;
+    double beyond = 0.0;
+    for (const PlaneWall& p : s.planes)
+      beyond =
+          std::max(beyond, b.radius_m - slack - (b.position_m - p.point_m - shift).dot(p.normal));
+    for (const CylinderWall& w : s.cylinders) {
+      const Eigen::Vector3d d = b.position_m - w.point_m - shift;
+      const double across = (d - d.dot(w.axis) * w.axis).norm();
+      beyond = std::max(beyond, across + b.radius_m - slack - w.radius_m);
+    }
+    if (beyond > 0.0) {
+      throw Error(message(file,
+                          ": the saved bed's ball ",
+                          k,
+                          " lies ",
+                          beyond,
+                          " m beyond the case's cavity (",
+                          c.cavity_diameter_m,
+                          " m across, ",
+                          c.cavity_depth_m,
+                          " m deep, ",
+                          c.radius_m,
+                          " m from the axis): the bed was saved in another cavity"));
+    }
+  }
 }
 
 }  // namespace
+
+void check_bed_geometry(const DemCase& c,
+                        const std::map<std::string, BedAttribute>& attributes,
+                        const std::string& bed_file) {
+  const std::pair<const char*, double> keys[] = {{"cavity_diameter_m", c.cavity_diameter_m},
+                                                 {"cavity_depth_m", c.cavity_depth_m},
+                                                 {"radius_m", c.radius_m},
+                                                 {"rotation_speed_rev_s", c.rotation_speed_rev_s}};
+  for (const auto& [key, value] : keys) {
+    const auto it = attributes.find(key);
+    if (it == attributes.end() || !std::holds_alternative<double>(it->second)) continue;
+    const double saved = std::get<double>(it->second);
+    if (std::abs(saved - value) > 1e-9 * std::max(std::abs(saved), std::abs(value))) {
+      throw Error(message(bed_file,
+                          ": the bed was saved with ",
+                          key,
+                          " = ",
+                          saved,
+                          ", the case ",
+                          c.source.string(),
+                          " has ",
+                          value,
+                          ": a bed runs only in the cavity, radius and speed it was made in"));
+    }
+  }
+}
 
 double case_time_step_s(const DemCase& c) {
   validate_dem_case(c);

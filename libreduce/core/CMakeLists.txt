@@ -27,9 +27,8 @@ target_include_directories(damprig_core PUBLIC
 target_compile_features(damprig_core PUBLIC cxx_std_20)
 # OpenSSL (SHA-256) and HDF5 stay behind src/.
 find_package(HDF5 REQUIRED COMPONENTS C)
-target_include_directories(damprig_core SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 find_package(Threads REQUIRED)
-target_link_libraries(damprig_core PUBLIC Threads::Threads PRIVATE OpenSSL::Crypto ${HDF5_C_LIBRARIES})
+target_link_libraries(damprig_core PUBLIC Threads::Threads PRIVATE OpenSSL::Crypto HDF5::HDF5)
 # src/hdf5_file.hpp is shared with rig and dem through this (build-tree only) folder.
 set(DAMPRIG_CORE_PRIVATE_INCLUDE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/src CACHE INTERNAL "damprig::core's private headers")
 damprig_target_options(damprig_core)

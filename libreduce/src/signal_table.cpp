@@ -175,7 +175,8 @@ SignalTable read_signal_table(const std::filesystem::path& path) {
 
 SampledSignal select_signal(const SignalTable& table,
                             const std::string& column,
-                            std::optional<double> sample_rate_hz) {
+                            std::optional<double> sample_rate_hz,
+                            double time_unit_s) {
   const std::string file = table.path.string();
   const std::size_t columns = table.columns.size();
   const std::size_t rows = columns > 0 ? table.columns.front().size() : 0;
@@ -220,7 +221,8 @@ SampledSignal select_signal(const SignalTable& table,
     signal.sample_rate_hz = *sample_rate_hz;
     return signal;
   }
-  const auto& t = table.columns[0];
+  std::vector<double> t = table.columns[0];
+  for (double& v : t) v *= time_unit_s;
   for (std::size_t i = 1; i < rows; ++i) {
     if (!(t[i] > t[i - 1])) {
       throw Error(message(file,
@@ -233,31 +235,59 @@ SampledSignal select_signal(const SignalTable& table,
                           " s)"));
     }
   }
+  signal.start_time_s = t[0];
+  // A given rate overrides the time column.
+  if (sample_rate_hz) {
+    signal.sample_rate_hz = *sample_rate_hz;
+    return signal;
+  }
   const double mean_step = (t[rows - 1] - t[0]) / static_cast<double>(rows - 1);
+  // The largest deviation, and the first step beyond what is resampled (the line a message names).
+  std::size_t worst = 1;
   for (std::size_t i = 1; i < rows; ++i) {
-    const double step = t[i] - t[i - 1];
-    if (std::abs(step - mean_step) > 0.01 * mean_step) {
-      throw Error(message(file,
-                          ":",
-                          table.line_numbers[i],
-                          ": uneven sampling: time step ",
-                          step,
-                          " s against a mean step of ",
-                          mean_step,
-                          " s"));
+    const double off = std::abs(t[i] - t[i - 1] - mean_step) / mean_step;
+    signal.timing_jitter = std::max(signal.timing_jitter, off);
+    if (off > kResampledJitter) {
+      worst = i;
+      break;
     }
   }
-  const double rate_from_time = 1.0 / mean_step;
-  if (sample_rate_hz && std::abs(*sample_rate_hz - rate_from_time) > 0.01 * rate_from_time) {
+  if (signal.timing_jitter > kResampledJitter) {
+    throw Error(message(file,
+                        ":",
+                        table.line_numbers[worst],
+                        ": uneven sampling: time step ",
+                        t[worst] - t[worst - 1],
+                        " s against a mean step of ",
+                        mean_step,
+                        " s, ",
+                        100.0 * signal.timing_jitter,
+                        " % off; up to ",
+                        100.0 * kResampledJitter,
+                        " % is resampled (is the time column in seconds? --time-unit)"));
+  }
+  signal.sample_rate_hz = 1.0 / mean_step;
+  // No vibration record samples slower than a sample a second: a time column in ms or us read as
+  // seconds.
+  if (signal.sample_rate_hz < 1.0) {
     throw Error(message(file,
                         ": the time column gives a sample rate of ",
-                        rate_from_time,
-                        " Hz but ",
-                        *sample_rate_hz,
-                        " Hz was given (inconsistent units?)"));
+                        signal.sample_rate_hz,
+                        " Hz; is it in ms or us (--time-unit)?"));
   }
-  signal.sample_rate_hz = sample_rate_hz ? *sample_rate_hz : rate_from_time;
-  signal.start_time_s = t[0];
+  if (signal.timing_jitter > kEvenJitter) {
+    // Linear interpolation onto t0 + k * mean_step.
+    std::vector<double> even(rows);
+    std::size_t j = 1;
+    for (std::size_t k = 0; k < rows; ++k) {
+      const double at = t[0] + static_cast<double>(k) * mean_step;
+      while (j + 1 < rows && t[j] < at) ++j;
+      const double w = std::clamp((at - t[j - 1]) / (t[j] - t[j - 1]), 0.0, 1.0);
+      even[k] = signal.samples[j - 1] + w * (signal.samples[j] - signal.samples[j - 1]);
+    }
+    signal.samples = std::move(even);
+    signal.resampled = true;
+  }
   return signal;
 }
 

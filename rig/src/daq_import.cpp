@@ -1,11 +1,16 @@
 #include "damprig/rig/daq_import.hpp"
 
+#include <hdf5.h>
 #include <matio.h>
 
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <iterator>
 #include <string_view>
+#include <vector>
 
 #include "damprig/core/error.hpp"
 #include "damprig/core/output_file.hpp"
@@ -169,6 +174,133 @@ struct MatFile {
   }
 };
 
+const char* class_name(matio_classes c) {
+  switch (c) {
+    case MAT_C_DOUBLE:
+      return "double";
+    case MAT_C_SINGLE:
+      return "single";
+    case MAT_C_INT8:
+      return "int8";
+    case MAT_C_UINT8:
+      return "uint8";
+    case MAT_C_INT16:
+      return "int16";
+    case MAT_C_UINT16:
+      return "uint16";
+    case MAT_C_INT32:
+      return "int32";
+    case MAT_C_UINT32:
+      return "uint32";
+    case MAT_C_INT64:
+      return "int64";
+    case MAT_C_UINT64:
+      return "uint64";
+    case MAT_C_STRUCT:
+      return "struct";
+    case MAT_C_CELL:
+      return "cell";
+    case MAT_C_CHAR:
+      return "char";
+    default:
+      return "other";
+  }
+}
+
+std::string dimensions(const matvar_t* v) {
+  std::string out;
+  for (int k = 0; k < v->rank; ++k) out += (k ? " x " : "") + std::to_string(v->dims[k]);
+  return out;
+}
+
+// The file's variables with their classes and sizes, for a message: "a (double 1 x 400), s
+// (struct 1 x 1)".
+std::string variable_list(MatFile& mat) {
+  std::string out;
+  Mat_Rewind(mat.file);
+  for (matvar_t* v = Mat_VarReadNextInfo(mat.file); v != nullptr;
+       v = Mat_VarReadNextInfo(mat.file)) {
+    out += (out.empty() ? "" : ", ") + std::string(v->name ? v->name : "?") + " (" +
+           class_name(v->class_type) + " " + dimensions(v) + ")";
+    Mat_VarFree(v);
+  }
+  return out.empty() ? "none" : out;
+}
+
+std::string field_list(matvar_t* v) {
+  std::string out;
+  const unsigned count = Mat_VarGetNumberOfFields(v);
+  char* const* names = Mat_VarGetStructFieldnames(v);
+  for (unsigned k = 0; k < count && names != nullptr; ++k)
+    out += (k ? ", " : "") + std::string(names[k] ? names[k] : "?");
+  return out.empty() ? "none" : out;
+}
+
+// A MATLAB v5 file is a 128-byte header and data elements, each an 8-byte tag (type, byte count)
+// and its bytes: one that runs past the file's end (a truncated file, which matio reads as zeros)
+// or an array whose dimensions are negative is refused, naming the element. A zero-byte file says
+// so. Other files (v7.3 is HDF5) are left to matio.
+void check_mat_structure(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (bytes.empty()) throw Error(message(path.string(), ": the file is empty (0 bytes)"));
+  if (bytes.size() < 128 || std::string(bytes.data(), 6) != "MATLAB") return;
+  if (std::string(bytes.data(), std::min<std::size_t>(bytes.size(), 19)).find("MATLAB 5.0") != 0)
+    return;
+  // The endian indicator: "IM" read byte by byte in a file written little-endian.
+  const bool little = bytes[126] == 'I' && bytes[127] == 'M';
+  const auto u32 = [&](std::size_t from) {
+    std::uint32_t v = 0;
+    std::memcpy(&v, bytes.data() + from, 4);
+    return little ? v : __builtin_bswap32(v);
+  };
+  std::size_t at = 128;
+  for (int element = 1; at + 8 <= bytes.size(); ++element) {
+    const std::uint32_t type = u32(at);
+    const std::uint32_t size = u32(at + 4);
+    // A small data element packs type and size in the tag's first four bytes.
+    if ((type >> 16) != 0) {
+      at += 8;
+      continue;
+    }
+    const std::size_t end = at + 8 + size;
+    if (end > bytes.size()) {
+      throw Error(message(path.string(),
+                          ": data element ",
+                          element,
+                          " (at byte ",
+                          at,
+                          ") needs ",
+                          size,
+                          " bytes but the file ends after ",
+                          bytes.size() - at - 8,
+                          ": the file is truncated"));
+    }
+    // miMATRIX (14): array flags, then the dimensions (int32) as a sub-element.
+    if (type == 14 && size >= 24 && u32(at + 8 + 16) == 5) {
+      const std::uint32_t dims_bytes = u32(at + 8 + 20);
+      double elements = 1.0;
+      for (std::uint32_t k = 0; k + 4 <= dims_bytes && at + 8 + 24 + k + 4 <= end; k += 4) {
+        const auto d = static_cast<std::int32_t>(u32(at + 8 + 24 + k));
+        elements *= d;
+        if (d < 0 || elements > static_cast<double>(size)) {
+          throw Error(message(path.string(),
+                              ": data element ",
+                              element,
+                              " (at byte ",
+                              at,
+                              ") claims a dimension of ",
+                              d,
+                              (d < 0 ? "" : ", more elements than its bytes hold"),
+                              ": the file is damaged"));
+        }
+      }
+    }
+    at = end + ((8 - end % 8) % 8);  // elements are 8-byte aligned (compressed ones are not)
+    if (type == 15) at = end;        // miCOMPRESSED
+  }
+}
+
 // The samples of `path` ("a.b.c", "a.b(2)") as doubles.
 std::vector<double> mat_samples(MatFile& mat,
                                 const std::filesystem::path& source,
@@ -196,16 +328,38 @@ std::vector<double> mat_samples(MatFile& mat,
   }
   Mat_Rewind(mat.file);
   matvar_t* v = Mat_VarRead(mat.file, parts.front().c_str());
-  if (v == nullptr) throw Error(message(source.string(), ": no variable '", parts.front(), "'"));
+  if (v == nullptr) {
+    throw Error(message(source.string(),
+                        ": no variable '",
+                        parts.front(),
+                        "' (the file holds: ",
+                        variable_list(mat),
+                        ")"));
+  }
   mat.variables.push_back(v);
   for (std::size_t k = 1; k < parts.size(); ++k) {
     if (v->class_type != MAT_C_STRUCT) {
-      throw Error(message(
-          source.string(), ": variable '", path, "': '", parts[k - 1], "' is not a struct"));
+      throw Error(message(source.string(),
+                          ": variable '",
+                          path,
+                          "': '",
+                          parts[k - 1],
+                          "' is a ",
+                          class_name(v->class_type),
+                          ", not a struct"));
     }
-    v = Mat_VarGetStructFieldByName(v, parts[k].c_str(), 0);
-    if (v == nullptr)
-      throw Error(message(source.string(), ": variable '", path, "': no field '", parts[k], "'"));
+    matvar_t* field = Mat_VarGetStructFieldByName(v, parts[k].c_str(), 0);
+    if (field == nullptr) {
+      throw Error(message(source.string(),
+                          ": variable '",
+                          path,
+                          "': no field '",
+                          parts[k],
+                          "' (its fields: ",
+                          field_list(v),
+                          ")"));
+    }
+    v = field;
   }
   if (v->isComplex || v->rank != 2 || v->data == nullptr) {
     throw Error(message(source.string(), ": variable '", path, "' is not a real vector or matrix"));
@@ -256,11 +410,38 @@ std::vector<double> mat_samples(MatFile& mat,
     case MAT_C_UINT16:
       copy(static_cast<const std::uint16_t*>(v->data));
       break;
+    case MAT_C_INT8:
+      copy(static_cast<const std::int8_t*>(v->data));
+      break;
+    case MAT_C_UINT8:
+      copy(static_cast<const std::uint8_t*>(v->data));
+      break;
+    case MAT_C_UINT32:
+      copy(static_cast<const std::uint32_t*>(v->data));
+      break;
+    case MAT_C_INT64:
+      copy(static_cast<const std::int64_t*>(v->data));
+      break;
+    case MAT_C_UINT64:
+      copy(static_cast<const std::uint64_t*>(v->data));
+      break;
     default:
       throw Error(message(source.string(),
                           ": variable '",
                           path,
-                          "' is not double, single or 16/32-bit integer data"));
+                          "' is ",
+                          class_name(v->class_type),
+                          " data, not double, single or integer samples"));
+  }
+  if (length < reduce::kMinimumSamples) {
+    throw Error(message(source.string(),
+                        ": variable '",
+                        path,
+                        "' has ",
+                        length,
+                        " samples; at least ",
+                        reduce::kMinimumSamples,
+                        " are needed"));
   }
   for (std::size_t k = 0; k < length; ++k) {
     if (!std::isfinite(out[k]))
@@ -280,17 +461,22 @@ Recording import_mat_file(const std::filesystem::path& path,
     throw Error(message(path.string(), ": no channels given (--channel strain=VARIABLE)"));
   check_channel_names(path, channels);
   if (!std::filesystem::exists(path)) throw Error(message(path.string(), ": no such file"));
+  check_mat_structure(path);
+  // HDF5 (a v7.3 file) prints its error stack for a damaged file; the message below says it.
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   MatFile mat;
   mat.file = Mat_Open(path.c_str(), MAT_ACC_RDONLY);
   if (mat.file == nullptr)
     throw Error(message(path.string(), ": not a MATLAB file matio can read (v4, v5 or v7.3)"));
   Recording r;
   r.source = path;
+  std::size_t time_samples = 0;
   if (!time_variable.empty()) {
     const std::vector<double> t = mat_samples(mat, path, time_variable);
     if (t.size() < 2)
       throw Error(message(
           path.string(), ": time variable '", time_variable, "' has fewer than two samples"));
+    time_samples = t.size();
     const double step = (t.back() - t.front()) / static_cast<double>(t.size() - 1);
     for (std::size_t k = 1; k < t.size(); ++k) {
       if (!(std::abs(t[k] - t[k - 1] - step) <= 0.01 * std::abs(step)) || !(step > 0.0)) {
@@ -336,6 +522,15 @@ Recording import_mat_file(const std::filesystem::path& path,
                           r.channels.front().samples.size()));
     }
   }
+  if (time_samples > 0 && time_samples != r.channels.front().samples.size()) {
+    throw Error(message(path.string(),
+                        ": time variable '",
+                        time_variable,
+                        "' has ",
+                        time_samples,
+                        " samples, the channels ",
+                        r.channels.front().samples.size()));
+  }
   finish_import(r, path, metadata_assignments);
   return r;
 }
@@ -343,7 +538,8 @@ Recording import_mat_file(const std::filesystem::path& path,
 Recording import_daq_table(const std::filesystem::path& csv,
                            const std::vector<ChannelSpec>& channels,
                            std::optional<double> sample_rate_hz,
-                           const std::vector<std::string>& metadata_assignments) {
+                           const std::vector<std::string>& metadata_assignments,
+                           double time_unit_s) {
   if (channels.empty())
     throw Error(message(csv.string(), ": no channels given (--channel strain=COLUMN)"));
   check_channel_names(csv, channels);
@@ -351,7 +547,7 @@ Recording import_daq_table(const std::filesystem::path& csv,
   Recording r;
   r.source = csv;
   for (const ChannelSpec& spec : channels) {
-    const auto signal = reduce::select_signal(table, spec.column, sample_rate_hz);
+    const auto signal = reduce::select_signal(table, spec.column, sample_rate_hz, time_unit_s);
     if (r.sample_rate_hz == 0.0) r.sample_rate_hz = signal.sample_rate_hz;
     r.channels.push_back(channel_of(csv, spec, signal.samples));
   }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "damprig/core/error.hpp"
 #include "hdf5_file.hpp"
@@ -67,6 +68,17 @@ Recording read_recording(const std::filesystem::path& path) {
       std::get<std::string>(format->second) != kFormat) {
     throw Error(
         message(name, ": not a damprig recording (root attribute format != '", kFormat, "')"));
+  }
+  // A version this build does not write may mean other channels or units: refused, not guessed.
+  // (A file without the attribute, as a script may write it, is read as version 1.)
+  if (const auto version = root.find("format_version"); version != root.end()) {
+    const double v = std::holds_alternative<double>(version->second)
+                         ? std::get<double>(version->second)
+                         : std::numeric_limits<double>::quiet_NaN();
+    if (v != kFormatVersion) {
+      throw Error(message(
+          name, ": recording format_version ", v, "; this build reads version ", kFormatVersion));
+    }
   }
   const auto rate = root.find("sample_rate_hz");
   if (rate == root.end() || !std::holds_alternative<double>(rate->second)) {

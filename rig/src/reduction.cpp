@@ -70,11 +70,10 @@ RecordingReduction reduce_recording(const Recording& recording,
   }
   const bool direct = motion != nullptr;
   const Channel& strain = direct ? *motion : recording.channel("strain");
-  const reduce::SignalQuantity quantity = strain.quantity == "acceleration"
-                                              ? reduce::SignalQuantity::kAcceleration
-                                          : strain.quantity == "velocity"
-                                              ? reduce::SignalQuantity::kVelocity
-                                              : reduce::SignalQuantity::kDisplacement;
+  const reduce::SignalQuantity quantity =
+      strain.quantity == "acceleration" ? reduce::SignalQuantity::kAcceleration
+      : strain.quantity == "velocity"   ? reduce::SignalQuantity::kVelocity
+                                        : reduce::SignalQuantity::kDisplacement;
   const char* expected_unit = quantity == reduce::SignalQuantity::kAcceleration ? "m/s^2"
                               : quantity == reduce::SignalQuantity::kVelocity   ? "m/s"
                                                                                 : "m";
@@ -104,10 +103,9 @@ RecordingReduction reduce_recording(const Recording& recording,
   // Values no bridge or tip can give (a unit or export mistake) are refused, not analysed: the
   // segmentation's filters and noise estimates lose every digit on them.
   {
-    const double limit = !direct ? kMaxBridgeVoltageV
-                         : quantity == reduce::SignalQuantity::kDisplacement
-                             ? kMaxTipDisplacementM
-                             : kMaxTipMotion;
+    const double limit = !direct                                             ? kMaxBridgeVoltageV
+                         : quantity == reduce::SignalQuantity::kDisplacement ? kMaxTipDisplacementM
+                                                                             : kMaxTipMotion;
     double largest = 0.0;
     for (double v : strain.samples) largest = std::max(largest, std::abs(v));
     if (!(largest <= limit)) {
@@ -285,10 +283,9 @@ RecordingReduction reduce_recording(const Recording& recording,
       if (f > 0.0) {
         // The record's first crest holds every mode (an accelerometer favours the higher ones):
         // the first cycle's amplitude of the analysed mode stands for the release's.
-        d.analysis.initial_amplitude =
-            d.analysis.per_cycle.empty()
-                ? to_displacement(d.analysis.initial_amplitude, f)
-                : d.analysis.per_cycle.front().amplitude;
+        d.analysis.initial_amplitude = d.analysis.per_cycle.empty()
+                                           ? to_displacement(d.analysis.initial_amplitude, f)
+                                           : d.analysis.per_cycle.front().amplitude;
         const double scale = (quantity == reduce::SignalQuantity::kAcceleration ? -1.0 : 1.0) *
                              to_displacement(1.0, f);
         for (double& v : tip) v *= scale;

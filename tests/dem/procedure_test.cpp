@@ -195,6 +195,40 @@ TEST(Procedure, ASavedSettledBedGivesTheRunInOneGo) {
   }
 }
 
+// A bed saved in one cavity does not run in another: a ball outside the case's cavity is refused
+// naming the case, and so is a bed file whose saved geometry differs from the case's.
+TEST(Procedure, ABedFromAnotherCavityIsRefused) {
+  DemCase c = one_ball_on_beam();
+  c.count = 12;
+  const BedPhase settled = settle_bed(c);
+  DemCase shallower = c;
+  shallower.cavity_depth_m = 0.006;  // half as deep: balls now lie outside
+  shallower.source = "shallow.toml";
+  try {
+    ramp_bed(shallower, settled.bed);
+    ADD_FAILURE() << "a bed was run in a cavity half as deep";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("shallow.toml"), std::string::npos) << m;
+    EXPECT_NE(m.find("beyond the case's cavity"), std::string::npos) << m;
+  }
+  BedState moved = settled.bed;
+  moved.balls[3].position_m += Eigen::Vector3d(0.0, 0.05, 0.0);  // 5 cm to the side
+  EXPECT_THROW(ramp_bed(c, moved), Error);
+  EXPECT_NO_THROW(ramp_bed(c, settled.bed));
+  // The saved attributes against the case.
+  const std::map<std::string, BedAttribute> saved{{"cavity_depth_m", 0.016}, {"radius_m", 0.0}};
+  try {
+    check_bed_geometry(c, saved, "bed.h5");
+    ADD_FAILURE() << "a bed saved 16 mm deep was accepted for a 12 mm cavity";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("bed.h5: the bed was saved with cavity_depth_m = 0.016"), std::string::npos)
+        << m;
+  }
+  EXPECT_NO_THROW(check_bed_geometry(c, {{"cavity_depth_m", 0.012}}, "bed.h5"));
+}
+
 // The hold keeps the container at rest, which skips the sum of the wall forces (a container at
 // rest does no work); the release onto the SDOF beam must start from the force of the held bed, as
 // a bed saved at the release and restored does.

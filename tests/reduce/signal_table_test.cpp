@@ -139,9 +139,36 @@ TEST_F(SignalTableTest, BadInputNamesTheFileAndLine) {
   EXPECT_NE(error_of(write("binary.csv", "t,x\n0,1\n" + std::string(3, '\0')))
                 .find("binary.csv: a binary file"),
             std::string::npos);
-  // Time says 100 Hz, the user says 1000 Hz: inconsistent units.
-  EXPECT_NE(error_of(write("rate.csv", "t,x\n" + rows(20, ",")), "", 1000.0).find("inconsistent"),
-            std::string::npos);
+}
+
+// A logger's timestamps in microseconds with a jitter of 3 % of the step (an Arduino's): read with
+// the time unit, resampled to the mean rate by linear interpolation, which for a linear signal is
+// exact; a jitter of 8 % is refused naming it; a given sample rate overrides the time column.
+TEST_F(SignalTableTest, JitteredTimestampsAreResampledAndAGivenRateOverridesTheTime) {
+  std::string text = "t_us,x\n";
+  for (int k = 0; k < 200; ++k) {
+    const double t_us = 2000.0 * k + (k % 2 == 1 ? 60.0 : 0.0);  // 3 % of the 2 ms step
+    text += std::to_string(t_us) + "," + std::to_string(0.5 * t_us * 1e-6) + "\n";
+  }
+  const auto path = write("jitter.csv", text);
+  const SampledSignal s = select_signal(read_signal_table(path), "", std::nullopt, 1e-6);
+  EXPECT_TRUE(s.resampled);
+  EXPECT_NEAR(s.timing_jitter, 0.03, 0.002);
+  const double step = 1.0 / s.sample_rate_hz;
+  EXPECT_NEAR(step, (2000.0 * 199 + 60.0) * 1e-6 / 199.0, 1e-12);
+  for (std::size_t k = 0; k < s.samples.size(); ++k)
+    EXPECT_NEAR(s.samples[k], 0.5 * static_cast<double>(k) * step, 1e-9) << k;
+  // Seconds read as microseconds would be 1e6 times too fast; 8 % jitter is refused.
+  std::string rough = "t,x\n";
+  for (int k = 0; k < 50; ++k)
+    rough += std::to_string(0.01 * k + (k % 2 == 1 ? 0.0008 : 0.0)) + ",1\n";
+  const std::string m = error_of(write("rough.csv", rough));
+  EXPECT_NE(m.find("uneven sampling"), std::string::npos) << m;
+  EXPECT_NE(m.find("% off; up to 5 % is resampled"), std::string::npos) << m;
+  // Time says 100 Hz, the user says 1000 Hz: the user's rate.
+  const SampledSignal given =
+      select_signal(read_signal_table(write("rate.csv", "t,x\n" + rows(20, ","))), "", 1000.0);
+  EXPECT_EQ(given.sample_rate_hz, 1000.0);
 }
 
 }  // namespace

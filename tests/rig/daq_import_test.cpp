@@ -5,8 +5,11 @@
 #include <matio.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <numbers>
 
 #include "damprig/core/error.hpp"
@@ -128,6 +131,74 @@ TEST(MatImport, MistakesNameTheFileAndTheVariable) {
   std::ofstream(text) << "not a mat file\n";
   EXPECT_NE(error_of(text, {{"strain", "speed", ""}}, "").find("text.mat: not a MATLAB file"),
             std::string::npos);
+}
+
+// A miss lists what the file holds; unsigned 32-bit samples are read; a channel too short to
+// analyse and a time base of another length are refused.
+TEST(MatImport, AMissListsWhatExistsAndLengthsAreChecked) {
+  const auto path = scratch("listing.mat");
+  write_mat(path, MAT_FT_MAT5);
+  auto m = error_of(path, {{"strain", "X097_DE_time", ""}}, "Rig.Out.Time");
+  EXPECT_NE(m.find("no variable 'X097_DE_time' (the file holds: Rig (struct 1 x 1), speed (double "
+                   "1000 x 1))"),
+            std::string::npos)
+      << m;
+  m = error_of(path, {{"strain", "Rig.Out.acc", ""}}, "Rig.Out.Time");
+  EXPECT_NE(m.find("no field 'acc' (its fields: Data, Time)"), std::string::npos) << m;
+  // uint32 counts, 10 samples, and a time variable of another length.
+  const auto small = scratch("small.mat");
+  {
+    mat_t* mat = Mat_CreateVer(small.c_str(), nullptr, MAT_FT_MAT5);
+    ASSERT_NE(mat, nullptr);
+    std::vector<std::uint32_t> counts(100);
+    for (std::size_t k = 0; k < counts.size(); ++k)
+      counts[k] = static_cast<std::uint32_t>(4000000000u - k);
+    std::vector<double> ten(10, 1.0), t(50);
+    for (std::size_t k = 0; k < t.size(); ++k) t[k] = static_cast<double>(k) * 1e-3;
+    std::size_t d100[2] = {100, 1}, d10[2] = {10, 1}, d50[2] = {50, 1};
+    for (matvar_t* v :
+         {Mat_VarCreate("counts", MAT_C_UINT32, MAT_T_UINT32, 2, d100, counts.data(), 0),
+          Mat_VarCreate("ten", MAT_C_DOUBLE, MAT_T_DOUBLE, 2, d10, ten.data(), 0),
+          Mat_VarCreate("t", MAT_C_DOUBLE, MAT_T_DOUBLE, 2, d50, t.data(), 0)}) {
+      ASSERT_EQ(Mat_VarWrite(mat, v, MAT_COMPRESSION_NONE), 0);
+      Mat_VarFree(v);
+    }
+    Mat_Close(mat);
+  }
+  const Recording r = import_mat_file(small, {{"speed", "counts", ""}}, 1000.0, "", {});
+  EXPECT_EQ(r.channels[0].samples[0], 4000000000.0);
+  m = error_of(small, {{"speed", "ten", ""}}, "t");
+  EXPECT_NE(m.find("'ten' has 10 samples; at least 16 are needed"), std::string::npos) << m;
+  m = error_of(small, {{"speed", "counts", ""}}, "t");
+  EXPECT_NE(m.find("time variable 't' has 50 samples, the channels 100"), std::string::npos) << m;
+}
+
+// A file cut short is refused, naming it (matio reads the missing bytes as zeros), and so are an
+// empty file and a header that claims a negative dimension.
+TEST(MatImport, ATruncatedOrDamagedFileIsRefused) {
+  const auto path = scratch("whole.mat");
+  write_mat(path, MAT_FT_MAT5);
+  std::ifstream in(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto cut = scratch("cut.mat");
+  std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() * 3 / 4);
+  auto m = error_of(cut, {{"speed", "speed", ""}}, "Rig.Out.Time");
+  EXPECT_NE(m.find("cut.mat: data element"), std::string::npos) << m;
+  EXPECT_NE(m.find("the file is truncated"), std::string::npos) << m;
+  const auto empty = scratch("empty.mat");
+  std::ofstream(empty, std::ios::binary).flush();
+  m = error_of(empty, {{"speed", "speed", ""}}, "");
+  EXPECT_NE(m.find("empty.mat: the file is empty (0 bytes)"), std::string::npos) << m;
+  // The first element's first dimension (after its 8-byte tag, the 16-byte array flags and the
+  // dimensions' 8-byte tag) set to -5.
+  std::string damaged = bytes;
+  const std::size_t at = 128 + 8 + 16 + 8;
+  const std::int32_t minus_five = -5;
+  std::memcpy(damaged.data() + at, &minus_five, 4);
+  const auto bad = scratch("damaged.mat");
+  std::ofstream(bad, std::ios::binary) << damaged;
+  m = error_of(bad, {{"speed", "speed", ""}}, "");
+  EXPECT_NE(m.find("claims a dimension of -5"), std::string::npos) << m;
 }
 
 TEST(CsvImport, ChannelsFollowTheirColumnsAndUnits) {

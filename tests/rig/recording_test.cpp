@@ -8,6 +8,7 @@
 
 #include "damprig/core/error.hpp"
 #include "damprig/core/output_file.hpp"
+#include "support/hdf5_peek.hpp"
 #include "support/process.hpp"
 
 namespace damprig::rig {
@@ -95,6 +96,21 @@ TEST(Recording, BadFilesGiveClearErrors) {
     FAIL();
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("metadata 'fill_mass_kg' is missing"), std::string::npos);
+  }
+}
+
+// A recording of a format version this build does not write is refused, naming the version.
+TEST(Recording, AnotherFormatVersionIsRefused) {
+  const auto path = scratch("version.h5");
+  write_recording(path, example());
+  damprig::testing::write_number_attribute(path, "/", "format_version", 2.0);
+  try {
+    read_recording(path);
+    FAIL() << "a version 2 recording was read";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("version.h5: recording format_version 2"),
+              std::string::npos)
+        << e.what();
   }
 }
 

@@ -1,6 +1,7 @@
 // Runs the real damprig binary on the bundled data and on bad input.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -146,6 +147,58 @@ TEST(CliHvd, CsvHasResidualAndComponentColumns) {
   EXPECT_NE(
       read_text(out).find("\nt,residual,c1,amplitude1,frequency_hz1,c2,amplitude2,frequency_hz2\n"),
       std::string::npos);
+}
+
+// An accelerometer's offset (0.45 m/s^2 under a 10 Hz decay of 1 m/s^2) is taken out before the
+// decomposition and reported: the first component is the vibration, not the offset. A record too
+// short for the components asked for is refused.
+TEST(CliHvd, TheOffsetIsTakenOutAndAShortRecordHasNoComponent) {
+  const auto csv = scratch("offset.csv");
+  {
+    std::ofstream out(csv);
+    out << "t,a\n";
+    for (int k = 0; k < 4000; ++k) {
+      const double t = k / 1000.0;
+      out << t << ',' << 0.45 + std::exp(-0.3 * t) * std::cos(2.0 * 3.141592653589793 * 10.0 * t)
+          << '\n';
+    }
+  }
+  auto r = run_damprig({"hvd", csv.string(), "--components", "1", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(j["offset"].get<double>(), 0.45, 0.01);
+  EXPECT_NEAR(j["components"][0]["mean_frequency_hz"].get<double>(), 10.0, 0.05);
+  const auto tiny = scratch("tiny.csv");
+  {
+    std::ofstream out(tiny);
+    out << "t,a\n";
+    for (int k = 0; k < 16; ++k) out << k / 1000.0 << ',' << std::cos(0.7 * k) << '\n';
+  }
+  r = run_damprig({"hvd", tiny.string(), "--components", "64"});
+  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_NE(r.err.find("16 samples are too few for 64 components"), std::string::npos) << r.err;
+}
+
+// Timestamps in microseconds with a logger's jitter (3 % of the step): read with --time-unit us,
+// resampled to the mean rate, said so; a decay analysed at the right frequency.
+TEST(CliDecay, JitteredMicrosecondTimestampsAreResampled) {
+  const auto csv = scratch("jitter_us.csv");
+  {
+    std::ofstream out(csv);
+    out << "time_us,acc\n";
+    for (int k = 0; k < 4000; ++k) {
+      const double t_us = 2000.0 * k + (k % 3 == 1 ? 60.0 : 0.0);
+      const double t = t_us * 1e-6;
+      out << t_us << ',' << std::exp(-0.2 * t) * std::cos(2.0 * 3.141592653589793 * 8.0 * t)
+          << '\n';
+    }
+  }
+  auto r = run_damprig({"decay", csv.string(), "--json"});
+  EXPECT_EQ(r.exit_code, 2) << r.err;  // as seconds, the steps are 2000 s apart and uneven
+  r = run_damprig({"decay", csv.string(), "--time-unit", "us", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("resampled to"), std::string::npos) << r.err;
+  EXPECT_NEAR(nlohmann::json::parse(r.out)["natural_frequency_hz"].get<double>(), 8.0, 0.05);
 }
 
 struct BadInput {

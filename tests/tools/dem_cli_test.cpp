@@ -295,6 +295,37 @@ TEST(CliDem, SweepWithoutSpeedsIsRefusedWithNothingWritten) {
   EXPECT_FALSE(fs::exists(dir / "campaign.toml"));
 }
 
+// A sweep's negative decay_s is refused, not ignored; synth refuses seeds that would wrap round
+// (-1 as 2^64 - 1) or saturate.
+TEST(CliDem, ANegativeDecayAndSeedsOutOfRangeAreRefused) {
+  const auto sweep = scratch("negative_decay.toml");
+  std::ofstream(sweep) << "cases = [\"" << data_path("dem-campaign-one-ball/T_1ball.toml")
+                       << "\"]\nrotation_speeds_rev_s = [0.0]\ndecay_s = -1\n";
+  const auto dir = scratch("negative_decay_out");
+  fs::remove_all(dir);
+  auto r = run_damprig({"dem", "sweep", sweep.string(), "-o", dir.string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("negative_decay.toml:3: 'decay_s' must be a positive number"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(dir / "campaign.toml"));
+  for (const std::string seeds : {"-1", "7,-1", "99999999999999999999", "0"}) {
+    r = run_damprig({"synth",
+                     "dem-campaign",
+                     data_path("dem-campaign-one-ball/T_1ball.toml"),
+                     "--beam",
+                     data_path("dem-campaign-one-ball/beam.toml"),
+                     "-o",
+                     scratch("seeds_out").string(),
+                     "--seeds",
+                     seeds});
+    EXPECT_EQ(r.exit_code, 1) << seeds << ": " << r.err;
+    EXPECT_NE(r.err.find("a seed is a whole number from 1 to 10^15"), std::string::npos) << r.err;
+  }
+  r = run_damprig({"synth", "campaign", "-o", scratch("seed_out").string(), "--seed=-5"});
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+}
+
 TEST(CliDem, BadCaseFileNamesTheKey) {
   const auto case_file = scratch("bad.toml");
   std::ofstream(case_file) << "[contact]\nmodel = \"glue\"\n";

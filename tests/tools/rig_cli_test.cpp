@@ -410,7 +410,8 @@ TEST(CliImport, AnAccelerometerRecordingIsAnalysedAsAnAcceleration) {
   EXPECT_EQ(j["provenance"]["parameters"]["quantity"], "displacement");
   // damprig reduce takes the recording as it is (no bridge, no calibration): the decay's per-cycle
   // amplitudes as the tip's displacement, 1 mm at the release.
-  r = run_damprig({"reduce", rec.string(), "-o", scratch("accelerometer_results.h5").string(), "--json"});
+  r = run_damprig(
+      {"reduce", rec.string(), "-o", scratch("accelerometer_results.h5").string(), "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
   ASSERT_EQ(j["decays"].size(), 1u);

@@ -89,7 +89,16 @@ Sweep read_sweep(const fs::path& path) {
     s.speeds_rev_s.push_back(*v);
   }
   s.southwell = t["southwell_coefficient"].value_or(0.0);
-  s.decay_s = t["decay_s"].value_or(0.0);
+  if (t.contains("decay_s")) {
+    const auto d = t["decay_s"].value<double>();
+    if (!d || !std::isfinite(*d) || !(*d > 0.0)) {
+      throw Error(message(path.string(),
+                          ":",
+                          t["decay_s"].node()->source().begin.line,
+                          ": 'decay_s' must be a positive number of seconds"));
+    }
+    s.decay_s = *d;
+  }
   return s;
 }
 

@@ -74,6 +74,13 @@ struct BedPhase {
   double wall_time_s = 0.0;
 };
 
+// The geometry a bed file was saved with (its attributes cavity_diameter_m, cavity_depth_m,
+// radius_m, rotation_speed_rev_s, where present) against the case's; a difference throws
+// damprig::Error naming the bed file, the key and both values.
+void check_bed_geometry(const DemCase& c,
+                        const std::map<std::string, BedAttribute>& attributes,
+                        const std::string& bed_file);
+
 // The phases (see the top of this file); `progress(fraction)` is called now and then (from this
 // thread) with the phase's own fraction. A saved bed passed in must be the case's balls (count and
 // diameter; damprig::Error otherwise); its contact laws and beam are the case's.

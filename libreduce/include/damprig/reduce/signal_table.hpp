@@ -34,6 +34,10 @@ struct SampledSignal {
   double sample_rate_hz = 0.0;  // [Hz]
   double start_time_s = 0.0;    // time of the first sample [s]
   std::string name;             // column name
+  // The time column's largest step deviation over its mean step, and whether the samples were
+  // resampled to the mean rate because of it (select_signal).
+  double timing_jitter = 0.0;
+  bool resampled = false;
 };
 
 // Reads and checks a table. Throws damprig::Error for a missing file, a malformed line or a
@@ -43,11 +47,20 @@ SignalTable read_signal_table(const std::filesystem::path& path);
 // Minimum record length accepted by select_signal().
 inline constexpr std::size_t kMinimumSamples = 16;
 
+// Time steps that deviate from their mean by up to kEvenJitter are taken as even; up to
+// kResampledJitter the samples are resampled to the mean rate (linear interpolation, which a
+// logger's timestamp jitter calls for); more is refused.
+inline constexpr double kEvenJitter = 0.01;
+inline constexpr double kResampledJitter = 0.05;
+
 // Picks a signal column by name or 1-based index (empty: the second column, or the only one) and
-// checks the time base. Throws damprig::Error for a missing column, fewer than kMinimumSamples
-// samples, a non-increasing or uneven time column, a missing or inconsistent sample rate.
+// checks the time base, whose column is in units of `time_unit_s` seconds (1e-6: microseconds).
+// A given sample rate overrides the time column (whose first value stays the start time). Throws
+// damprig::Error for a missing column, fewer than kMinimumSamples samples, a non-increasing time
+// column or one more uneven than kResampledJitter (naming the jitter), a missing sample rate.
 SampledSignal select_signal(const SignalTable& table,
                             const std::string& column,
-                            std::optional<double> sample_rate_hz);
+                            std::optional<double> sample_rate_hz,
+                            double time_unit_s = 1.0);
 
 }  // namespace damprig::reduce

@@ -23,10 +23,13 @@ struct ChannelSpec {
 
 // Builds a recording from a CSV; throws damprig::Error naming the file (and line) for bad input, an
 // unknown unit, or a metadata entry that is not key=value.
+// The time column is in units of `time_unit_s` seconds; a jittered one is resampled, a given sample
+// rate overrides it (reduce::select_signal).
 Recording import_daq_table(const std::filesystem::path& csv,
                            const std::vector<ChannelSpec>& channels,
                            std::optional<double> sample_rate_hz,
-                           const std::vector<std::string>& metadata_assignments);
+                           const std::vector<std::string>& metadata_assignments,
+                           double time_unit_s = 1.0);
 
 // Builds a recording from a MATLAB file, v5 or v7.3 (HDF5), through matio. A channel's `column`
 // names its variable: `name`, a field path into structs `Fe.Out.Acc`, and for a matrix the row (or
