@@ -6,6 +6,8 @@
 # 2 rev/s on 2 threads. Prints, in one command, the yardstick (one full B_3mm run's wall time on one
 # core), the campaign's and the fit's wall times, the fit's runs, and whether each truth lies in its
 # 95 % interval. Usage: bench/dem_fit_b3mm.sh [build folder] [extra [solver] lines]
+# (the figures of docs/performance.md: extra = 'explore_points_per_parameter = 6\nseeds_per_point =
+# 1\nnoise_repeats = 3\nmin_rounds = 1\nmax_runs = 60')
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 damprig="$(cd "${1:-$root/build}" && pwd)/tools/damprig"
@@ -17,11 +19,18 @@ cd "$work"
 # released where the bed moves at rest (Gamma about 2.5 on the 7.2 Hz beam).
 sed -e 's/^release_displacement_m = .*/release_displacement_m = 0.012/' \
   -e 's/^rotation_speed_rev_s = 2.0$/rotation_speed_rev_s = 0.0/' "$root/data/dem/B_3mm.toml" > B_3mm.toml
-t() { local t0; t0=$(date +%s.%N); "$@"; echo "$(date +%s.%N) - $t0" | bc; }
-yard=$(t "$damprig" dem run B_3mm.toml -o yardstick.h5 --threads 1 > /dev/null)
+# The wall time of a command [s], its output discarded.
+t() {
+  local t0 t1
+  t0=$(date +%s.%N)
+  "$@" > /dev/null
+  t1=$(date +%s.%N)
+  /usr/bin/python3 -c "print($t1 - $t0)"
+}
+yard=$(t "$damprig" dem run B_3mm.toml -o yardstick.h5 --threads 1)
 if [ ! -f campaign/campaign.toml ]; then
   camp=$(t "$damprig" synth dem-campaign B_3mm.toml --beam "$root/data/campaign/beam.toml" \
-    -o campaign --speeds 0,1,2 --seeds 7,8 --empty-decay-s 5 --threads 2 > /dev/null)
+    -o campaign --speeds 0,1,2 --seeds 7,8 --empty-decay-s 5 --threads 2)
 else
   camp=0
 fi
@@ -59,7 +68,9 @@ bins = 5
 [solver]
 $(printf '%b' "$extra")
 TOML
-fit=$(t "$damprig" dem fit fit.toml -o fit.h5 --threads 2 --cache cache --json > fit.json)
+t0=$(date +%s.%N)
+"$damprig" dem fit fit.toml -o fit.h5 --threads 2 --json > fit.json
+fit=$(/usr/bin/python3 -c "print($(date +%s.%N) - $t0)")
 /usr/bin/python3 - "$yard" "$camp" "$fit" <<'PY'
 import json, sys
 yard, camp, fit = (float(x) for x in sys.argv[1:4])

@@ -3,10 +3,13 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <optional>
+#include <span>
 
 #include "cli_support.hpp"
 #include "damprig/core/error.hpp"
 #include "damprig/reduce/free_decay.hpp"
+#include "damprig/rig/segmentation.hpp"
 
 namespace damprig::tools {
 namespace {
@@ -15,6 +18,8 @@ struct DecayCommandOptions {
   SignalInput input;
   reduce::FreeDecayOptions analysis;
   bool quantity_given = false;  // --quantity on the command line
+  std::optional<double> start_s;
+  std::optional<double> end_s;
   bool json = false;
   std::string curves;
 };
@@ -46,6 +51,8 @@ nlohmann::json to_json(const reduce::FreeDecayResult& r) {
           {"initial_amplitude", r.initial_amplitude},
           {"noise_floor", r.noise_floor},
           {"rotation_lines_hz", r.line_frequency_hz},
+          {"clipped_samples", r.clipped_samples},
+          {"clipped_cycles", r.clipped_cycles},
           {"fit",
            {{"iterations", r.fit.iterations},
             {"rms_residual", r.fit.rms_residual},
@@ -74,10 +81,73 @@ void print_summary(const reduce::FreeDecayResult& r, const std::string& path) {
     for (double f : r.line_frequency_hz) std::cout << ' ' << f;
     std::cout << "\n";
   }
+  if (r.clipped_samples > 0) {
+    std::cout << "  clipped               " << r.clipped_samples
+              << " samples at the record's extremes (the sensor's range): " << r.clipped_cycles
+              << " cycles left out of the curves\n";
+  }
+}
+
+// Every decay of the record, when it holds more than one (plucks, releases): the segmentation of
+// `damprig reduce`, each accepted segment analysed on its own.
+struct RecordDecay {
+  rig::DecaySegment segment;
+  reduce::FreeDecayResult result;
+};
+
+std::vector<RecordDecay> record_decays(const reduce::SampledSignal& s,
+                                       const reduce::FreeDecayOptions& a) {
+  std::vector<RecordDecay> out;
+  const auto segments = rig::segment_decays(s.samples, s.sample_rate_hz);
+  if (segments.size() < 2) return out;
+  for (const rig::DecaySegment& g : segments) {
+    RecordDecay d{g, {}};
+    if (g.accepted) {
+      const std::span<const double> part(s.samples.data() + g.first, g.last - g.first + 1);
+      d.result = reduce::analyze_free_decay(
+          part,
+          s.sample_rate_hz,
+          s.start_time_s + static_cast<double>(g.first) / s.sample_rate_hz,
+          a);
+    }
+    out.push_back(std::move(d));
+  }
+  return out;
 }
 
 int run_decay(const DecayCommandOptions& options) {
-  const reduce::SampledSignal signal = options.input.load();
+  reduce::SampledSignal signal = options.input.load();
+  // --start-s / --end-s: the part of the record analysed, on its own time base.
+  if (options.start_s || options.end_s) {
+    const double fs = signal.sample_rate_hz;
+    const double t0 = signal.start_time_s;
+    const double t_end = t0 + static_cast<double>(signal.samples.size()) / fs;
+    const double from_s = options.start_s.value_or(t0);
+    const double to_s = options.end_s.value_or(t_end);
+    if (!(from_s < to_s) || to_s <= t0 || from_s >= t_end) {
+      throw CLI::ValidationError("--start-s",
+                                 damprig::detail::message("the part from ",
+                                                          from_s,
+                                                          " s to ",
+                                                          to_s,
+                                                          " s is empty or outside the record (",
+                                                          t0,
+                                                          " s to ",
+                                                          t_end,
+                                                          " s)"));
+    }
+    const auto first = static_cast<std::size_t>(std::max(0.0, std::ceil((from_s - t0) * fs)));
+    const auto last =
+        std::min(signal.samples.size(),
+                 static_cast<std::size_t>(std::max(0.0, std::floor((to_s - t0) * fs))));
+    signal.samples =
+        std::vector<double>(signal.samples.begin() + static_cast<std::ptrdiff_t>(first),
+                            signal.samples.begin() + static_cast<std::ptrdiff_t>(last));
+    signal.start_time_s = t0 + static_cast<double>(first) / fs;
+    if (signal.samples.size() < reduce::kMinimumSamples) {
+      throw CLI::ValidationError("--start-s", "the part analysed holds too few samples");
+    }
+  }
   reduce::FreeDecayOptions a = options.analysis;
   // A recording's channel says what it measures: analysed as that, unless --quantity says
   // otherwise.
@@ -111,12 +181,51 @@ int run_decay(const DecayCommandOptions& options) {
       }
     });
   }
+  const std::vector<RecordDecay> all = record_decays(signal, a);
   if (options.json) {
     nlohmann::json report = to_json(r);
+    if (!all.empty()) {
+      nlohmann::json decays = nlohmann::json::array();
+      for (const RecordDecay& d : all) {
+        nlohmann::json one = {
+            {"accepted", d.segment.accepted},
+            {"reason", d.segment.reason},
+            {"segment_start_s",
+             signal.start_time_s + static_cast<double>(d.segment.first) / signal.sample_rate_hz},
+            {"segment_end_s",
+             signal.start_time_s + static_cast<double>(d.segment.last) / signal.sample_rate_hz}};
+        if (d.segment.accepted) {
+          one["status"] = reduce::to_string(d.result.status);
+          one["natural_frequency_hz"] = d.result.natural_frequency_hz;
+          one["damping_ratio"] = d.result.damping_ratio;
+          one["cycles"] = d.result.cycles;
+          one["clipped_cycles"] = d.result.clipped_cycles;
+        }
+        decays.push_back(one);
+      }
+      report["decays"] = decays;
+    }
     report["provenance"] = meta;
     std::cout << report.dump(2) << '\n';
   } else {
     print_summary(r, options.input.path);
+    if (!all.empty()) {
+      std::cout << "  decays in the record  " << all.size() << " (the one above is the largest)\n";
+      for (std::size_t k = 0; k < all.size(); ++k) {
+        const RecordDecay& d = all[k];
+        std::cout << "    " << k + 1 << ": from "
+                  << signal.start_time_s +
+                         static_cast<double>(d.segment.first) / signal.sample_rate_hz
+                  << " s: ";
+        if (!d.segment.accepted) {
+          std::cout << d.segment.reason << "\n";
+        } else {
+          std::cout << reduce::to_string(d.result.status) << ", " << d.result.natural_frequency_hz
+                    << " Hz, zeta " << d.result.damping_ratio << ", " << d.result.cycles
+                    << " cycles\n";
+        }
+      }
+    }
   }
   return r.status == reduce::DecayStatus::kOk ? kSuccess : kNumericalFailure;
 }
@@ -182,7 +291,12 @@ void register_decay_command(CLI::App& app, int& exit_code) {
                        "displacement)")
           ->transform(CLI::CheckedTransformer(quantities, CLI::ignore_case))
           ->default_str("displacement");
-  command->add_flag("--json", options->json, "Print the result as JSON");
+  command->add_option("--start-s", options->start_s, "Analyse the record from this time on [s]");
+  command->add_option("--end-s", options->end_s, "Analyse the record up to this time [s]");
+  command->add_flag("--json",
+                    options->json,
+                    "Print the result as JSON (docs/cli.md: the decay's keys, clipped_samples, "
+                    "clipped_cycles, and decays when the record holds several)");
   command->add_option("--curves",
                       options->curves,
                       "Write per-cycle curves CSV: t [s], cycle (after the release, from 0), "

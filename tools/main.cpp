@@ -25,6 +25,21 @@ int main(int argc, char** argv) {
   register_import_command(app, exit_code);
   register_characterize_command(app, exit_code);
   register_dem_command(app, exit_code);
+  // A first word that names no command is said so, with the commands there are (CLI11 would say
+  // only that a subcommand is required).
+  if (argc > 1 && argv[1][0] != '-') {
+    std::string names;
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+      known = known || sub->get_name() == argv[1];
+    }
+    if (!known) {
+      std::cerr << "damprig: error: no command '" << argv[1] << "' (commands: " << names
+                << "; damprig --help)\n";
+      return kBadUsage;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -301,7 +301,7 @@ BedMeasure measure_bed(const DemCase& c, const std::vector<Sphere>& balls) {
 }
 
 DemCase read_dem_case(const std::filesystem::path& path) {
-  require_file(path);
+  require_config_file(path);
   toml::table t;
   try {
     t = toml::parse_file(path.string());

@@ -40,6 +40,10 @@ constexpr double kStationaryRatio = 0.85;
 constexpr double kVibratingBeforeRatio = 0.2;
 // The share of a decay segment's variance its damped sinusoid must explain.
 constexpr double kMinExplainedVariance = 0.5;
+// A run of this many samples within this share of the record's range of its extreme is clipping.
+constexpr std::size_t kClipRun = 3;
+constexpr double kClipBand = 1e-3;
+constexpr double kClipFlatness = 1e-5;
 // The backward model extension is a fit to this many first periods (a nonlinear decay joins it
 // smoothly where the amplitude is largest).
 constexpr double kHeadFitPeriods = 6.0;
@@ -643,11 +647,67 @@ FreeDecayResult analyze_free_decay(std::span<const double> x,
                 "record holds non-finite samples");
   // At unit scale (unit_scale.hpp), the amplitudes scaled back: the same numbers in any unit.
   const int e = unit_exponent(x);
-  if (e == 0) return analyze_unit_record(x, sample_rate_hz, start_time_s, options, 0);
   FreeDecayResult r =
-      analyze_unit_record(scaled_by_power_of_two(x, -e), sample_rate_hz, start_time_s, options, e);
-  scale_amplitudes(r, e);
+      e == 0 ? analyze_unit_record(x, sample_rate_hz, start_time_s, options, 0)
+             : analyze_unit_record(
+                   scaled_by_power_of_two(x, -e), sample_rate_hz, start_time_s, options, e);
+  if (e != 0) scale_amplitudes(r, e);
+  // A sensor that saturates flattens its crests: the cycles whose windows hold clipped samples say
+  // nothing of the damping, and are left out of the curves.
+  const double f0 = r.natural_frequency_hz > 0.0 ? r.natural_frequency_hz : r.dominant_frequency_hz;
+  const std::vector<std::size_t> clipped =
+      f0 > 0.0 ? clipped_samples(x, static_cast<std::size_t>(0.5 * sample_rate_hz / f0))
+               : std::vector<std::size_t>{};
+  r.clipped_samples = clipped.size();
+  if (!clipped.empty() && !r.per_cycle.empty()) {
+    const double half_window = 0.5 * std::max(1.0, options.window_cycles) / f0;
+    std::vector<DecayCycle> kept;
+    for (const DecayCycle& c : r.per_cycle) {
+      const double from = (c.time_s - half_window - start_time_s) * sample_rate_hz;
+      const double to = (c.time_s + half_window - start_time_s) * sample_rate_hz;
+      const auto it = std::lower_bound(
+          clipped.begin(), clipped.end(), static_cast<std::size_t>(std::max(0.0, from)));
+      const bool hit = it != clipped.end() && static_cast<double>(*it) <= to;
+      if (hit) {
+        ++r.clipped_cycles;
+      } else {
+        kept.push_back(c);
+      }
+    }
+    r.per_cycle = std::move(kept);
+  }
   return r;
+}
+
+std::vector<std::size_t> clipped_samples(std::span<const double> x, std::size_t longest_run) {
+  std::vector<std::size_t> out;
+  if (x.size() < 3) return out;
+  const auto [low_it, high_it] = std::minmax_element(x.begin(), x.end());
+  const double low = *low_it, high = *high_it;
+  const double band = kClipBand * (high - low);
+  if (!(band > 0.0)) return out;
+  // Runs of kClipRun or more samples within the band of either extreme.
+  const auto at_extreme = [&](double v) { return v >= high - band || v <= low + band; };
+  std::size_t k = 0;
+  while (k < x.size()) {
+    if (!at_extreme(x[k])) {
+      ++k;
+      continue;
+    }
+    std::size_t end = k;
+    const bool top = x[k] >= high - band;
+    while (end < x.size() && (top ? x[end] >= high - band : x[end] <= low + band)) ++end;
+    // Flat, not merely near the extreme: a smooth crest sampled finely has three samples within
+    // 0.1 % of its peak, a saturated sensor repeats one value.
+    const auto [run_low, run_high] = std::minmax_element(
+        x.begin() + static_cast<std::ptrdiff_t>(k), x.begin() + static_cast<std::ptrdiff_t>(end));
+    const bool flat = *run_high - *run_low <= kClipFlatness * (high - low);
+    if (end - k >= kClipRun && end - k <= longest_run && flat) {
+      for (std::size_t j = k; j < end; ++j) out.push_back(j);
+    }
+    k = end;
+  }
+  return out;
 }
 
 }  // namespace damprig::reduce

@@ -217,7 +217,7 @@ double BeamModel::southwell_coefficient(double max_rotation_speed_rev_s) const {
 }
 
 BeamDescription read_beam_description(const std::filesystem::path& path) {
-  require_file(path);
+  require_config_file(path);
   toml::table table;
   try {
     table = toml::parse_file(path.string());

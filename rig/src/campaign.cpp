@@ -10,7 +10,7 @@ namespace damprig::rig {
 
 Campaign read_campaign(const std::filesystem::path& manifest) {
   using damprig::detail::message;
-  require_file(manifest);
+  require_config_file(manifest);
   toml::table table;
   try {
     table = toml::parse_file(manifest.string());

@@ -81,8 +81,14 @@ Recording read_recording(const std::filesystem::path& path) {
     }
   }
   const auto rate = root.find("sample_rate_hz");
-  if (rate == root.end() || !std::holds_alternative<double>(rate->second)) {
+  if (rate == root.end()) {
     throw Error(message(name, ": root attribute sample_rate_hz [Hz] is missing"));
+  }
+  if (!std::holds_alternative<double>(rate->second)) {
+    throw Error(message(name,
+                        ": root attribute sample_rate_hz is the text '",
+                        std::get<std::string>(rate->second),
+                        "'; a number [Hz] is expected"));
   }
   r.sample_rate_hz = std::get<double>(rate->second);
   if (!(r.sample_rate_hz > 0.0) || !std::isfinite(r.sample_rate_hz)) {

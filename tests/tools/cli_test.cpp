@@ -1,11 +1,13 @@
 // Runs the real damprig binary on the bundled data and on bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <vector>
 
 #include "support/process.hpp"
 #include "support/synthetic_signals.hpp"
@@ -199,6 +201,78 @@ TEST(CliDecay, JitteredMicrosecondTimestampsAreResampled) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("resampled to"), std::string::npos) << r.err;
   EXPECT_NEAR(nlohmann::json::parse(r.out)["natural_frequency_hz"].get<double>(), 8.0, 0.05);
+}
+
+// Messages that say what is wrong: a word that names no command, a binary or empty file where a
+// TOML configuration is expected, an output that is a folder.
+TEST(CliBadInput, MessagesNameWhatIsWrong) {
+  auto r = run_damprig({"frobnicate"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("no command 'frobnicate' (commands: "), std::string::npos) << r.err;
+  r = run_damprig({"dem",
+                   "run",
+                   data_path("campaign/recordings/B-empty_00.00rps.h5"),
+                   "-o",
+                   scratch("x.h5").string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("an HDF5 file (a recording or a result), not a TOML"), std::string::npos)
+      << r.err;
+  const auto empty = scratch("empty_case.toml");
+  std::ofstream(empty).flush();
+  r = run_damprig({"dem", "run", empty.string(), "-o", scratch("x.h5").string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("empty_case.toml: the file is empty"), std::string::npos) << r.err;
+  const auto folder = scratch("a_folder");
+  fs::create_directories(folder);
+  r = run_damprig(
+      {"calibrate", "static", data_path("campaign/calibration.csv"), "-o", folder.string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("is a folder"), std::string::npos) << r.err;
+}
+
+// A record of six plucks of an 8 Hz beam by a sensor that saturates at 80 % of each pluck's first
+// crest: every pluck is found and analysed, the clipped crests are counted and their cycles left
+// out, and --start-s / --end-s analyse one pluck alone.
+TEST(CliDecay, EveryPluckIsFoundAndClippedCyclesAreLeftOut) {
+  const double fs = 1000.0, f = 8.0, zeta = 0.02, w = 2.0 * 3.141592653589793 * f;
+  const auto csv = scratch("plucks.csv");
+  {
+    std::vector<double> x(25000, 0.0);
+    for (int p = 0; p < 6; ++p) {
+      const int at = 1000 + 4000 * p;
+      for (std::size_t k = static_cast<std::size_t>(at); k < x.size(); ++k) {
+        const double t = static_cast<double>(k - static_cast<std::size_t>(at)) / fs;
+        x[k] += std::exp(-zeta * w * t) * std::sin(w * std::sqrt(1.0 - zeta * zeta) * t);
+      }
+    }
+    std::ofstream out(csv);
+    out << "t,a\n";
+    out.precision(10);
+    for (std::size_t k = 0; k < x.size(); ++k)
+      out << static_cast<double>(k) / fs << ',' << std::clamp(x[k], -0.8, 0.8) << '\n';
+  }
+  auto r = run_damprig({"decay", csv.string(), "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_GT(j["clipped_samples"].get<int>(), 0);
+  EXPECT_GT(j["clipped_cycles"].get<int>(), 0);
+  ASSERT_TRUE(j.contains("decays"));
+  int analysed = 0;
+  for (const auto& d : j["decays"]) {
+    if (d["accepted"].get<bool>() && d["status"] == "ok") {
+      ++analysed;
+      EXPECT_NEAR(d["natural_frequency_hz"].get<double>(), f, 0.05) << d.dump();
+    }
+  }
+  EXPECT_EQ(analysed, 6) << j["decays"].dump();
+  // The third pluck alone.
+  r = run_damprig({"decay", csv.string(), "--start-s", "8.5", "--end-s", "12.5", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(j["start_time_s"].get<double>(), 9.0, 1.0 / f);  // the third pluck, within a period
+  EXPECT_FALSE(j.contains("decays"));
+  r = run_damprig({"decay", csv.string(), "--start-s", "30"});
+  EXPECT_EQ(r.exit_code, 1) << r.err;
 }
 
 struct BadInput {

@@ -108,7 +108,7 @@ FitConfig read_fit_config(const fs::path& path,
                           const fs::path& results_override,
                           const fs::path& system_override) {
   const std::string file = path.string();
-  require_file(path);
+  require_config_file(path);
   toml::table t;
   try {
     t = toml::parse_file(file);

@@ -32,7 +32,7 @@ std::string quoted(const std::string& text) {
 }  // namespace
 
 Sweep read_sweep(const fs::path& path) {
-  require_file(path);
+  require_config_file(path);
   toml::table t;
   try {
     t = toml::parse_file(path.string());

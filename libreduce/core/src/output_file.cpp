@@ -62,8 +62,11 @@ void commit_temporary(const std::filesystem::path& temporary, const std::filesys
   std::error_code error;
   std::filesystem::rename(temporary, path, error);
   if (error) {
+    const std::string why = error.message();
     std::filesystem::remove(temporary, error);
-    throw Error(detail::message(path.string(), ": cannot write the result (rename failed)"));
+    if (std::filesystem::is_directory(path, error))
+      throw Error(detail::message(path.string(), ": is a folder; an output file is expected"));
+    throw Error(detail::message(path.string(), ": cannot write the result (", why, ")"));
   }
 }
 
@@ -117,6 +120,24 @@ void require_file(const std::filesystem::path& path) {
     throw Error(detail::message(path.string(), ": is a folder, not a file"));
   if (!std::filesystem::exists(path, error))
     throw Error(detail::message(path.string(), ": no such file"));
+}
+
+void require_config_file(const std::filesystem::path& path) {
+  require_file(path);
+  std::ifstream in(path, std::ios::binary);
+  std::string head(4096, '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<std::size_t>(in.gcount()));
+  const std::string name = path.string();
+  if (head.empty()) throw Error(detail::message(name, ": the file is empty"));
+  if (head.rfind("\x89HDF\r\n\x1a\n", 0) == 0) {
+    throw Error(detail::message(
+        name, ": an HDF5 file (a recording or a result), not a TOML configuration file"));
+  }
+  if (head.rfind("MATLAB", 0) == 0)
+    throw Error(detail::message(name, ": a MATLAB file, not a TOML configuration file"));
+  if (head.find('\0') != std::string::npos)
+    throw Error(detail::message(name, ": a binary file, not a TOML configuration file"));
 }
 
 std::string sha256_file(const std::filesystem::path& path) {

@@ -91,6 +91,8 @@ struct FreeDecayResult {
   double initial_amplitude = 0.0;         // envelope at the start [unit]
   std::vector<double> line_frequency_hz;  // rotation lines removed [Hz]
   std::vector<DecayCycle> per_cycle;      // backbone and damping curve, in time order
+  std::size_t clipped_samples = 0;        // samples of the record at its clipped extremes
+  std::size_t clipped_cycles = 0;         // cycles left out of per_cycle for them
   ViscousDecayFit fit;
   PeakDecayEstimate peaks;
 };
@@ -139,9 +141,18 @@ std::vector<double> extend_by_models(std::span<const double> segment,
                                      std::size_t extension);
 
 // Analyses x sampled at sample_rate_hz [Hz] whose first sample is at start_time_s [s].
+// A sensor's saturation is told by its flat crests: the samples of runs of three or more, at most
+// half a period long (a cam's hold is longer), flat to 1e-5 of the record's range (a smooth crest
+// sampled finely is not) and within 0.1 % of the range of its largest or smallest value are
+// clipped (analyze_free_decay leaves the cycles whose windows hold
+// them out of the curves and counts both).
 FreeDecayResult analyze_free_decay(std::span<const double> x,
                                    double sample_rate_hz,
                                    double start_time_s = 0.0,
                                    const FreeDecayOptions& options = {});
+
+// The indices of the record's clipped samples (above), ascending; runs longer than `longest_run`
+// samples are not clipping.
+std::vector<std::size_t> clipped_samples(std::span<const double> x, std::size_t longest_run);
 
 }  // namespace damprig::reduce

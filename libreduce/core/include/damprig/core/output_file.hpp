@@ -33,6 +33,11 @@ void commit_temporary(const std::filesystem::path& temporary, const std::filesys
 // own misleading terms: no data rows, a missing key, no recordings).
 void require_file(const std::filesystem::path& path);
 
+// require_file, and then that the file is a text configuration (TOML), not a binary one given by
+// mistake: an HDF5 file (a recording or a result), a MATLAB file, an empty file, or any file with
+// NUL bytes are refused naming what they are (the TOML parser would say "invalid utf-8").
+void require_config_file(const std::filesystem::path& path);
+
 // SHA-256 of a file's bytes as 64 lower-case hex digits (OpenSSL). Throws damprig::Error if the
 // file cannot be read.
 std::string sha256_file(const std::filesystem::path& path);
