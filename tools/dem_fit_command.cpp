@@ -94,24 +94,21 @@ void print_fit(const dem_fit::FitResult& r, std::size_t ran, const std::string& 
             << std::setprecision(1) << r.wall_time_s << " s\n"
             << std::defaultfloat << std::setprecision(4);
   if (r.status == "budget") {
-    std::cout << "  note: the run budget ended the search with the emulator's variance at "
-              << r.emulator_share
-              << " of the data's over the posterior; the intervals include it\n";
+    std::cout << "  note: the run budget ended the search; the intervals include the emulator's\n"
+              << "    variance, " << r.emulator_share << " of the data's over the posterior\n";
   }
   const std::size_t dof = r.residual_count - r.names.size();
   if (std::isfinite(r.reduced_chi_square)) {
     std::cout << "  check at the best point (fresh seeds): chi^2/dof " << r.reduced_chi_square
-              << " over " << dof << " degrees of freedom"
+              << " over " << dof << " dof"
               << (r.consistent_with_noise ? ", consistent with the noise\n" : "\n");
   } else {
     std::cout << "  check at the best point: " << r.message << "\n";
   }
   if (r.discrepancy_scale > 1.0) {
-    std::cout << "  "
-              << (r.consistent_with_noise
-                      ? ""
-                      : "warning: the misfit is larger than the noise explains; ")
-              << "intervals widened by the model-discrepancy factor sqrt(" << r.discrepancy_scale
+    if (!r.consistent_with_noise)
+      std::cout << "  warning: the misfit is larger than the noise explains\n";
+    std::cout << "  intervals widened by the model-discrepancy factor sqrt(" << r.discrepancy_scale
               << ") = " << std::sqrt(r.discrepancy_scale) << " on the data's sigma\n";
   }
   for (std::size_t k = 0; k < r.names.size(); ++k) {
