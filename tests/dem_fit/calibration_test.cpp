@@ -231,7 +231,7 @@ TEST(Calibration, TheRunCacheMakesARepeatedFitFreeAndRerunsADamagedOrAlteredEntr
   for (const auto& e : fs::directory_iterator(cache)) files.push_back(e.path());
   std::sort(files.begin(), files.end());
   std::ofstream(files[0], std::ios::trunc) << "{\"format\": ";
-  // An entry whose numbers were changed but whose JSON is valid: its checksum no longer matches.
+  // An entry whose numbers were changed but whose JSON is valid: it does not match its checksum.
   {
     std::ifstream in(files[1]);
     nlohmann::json j = nlohmann::json::parse(in);
