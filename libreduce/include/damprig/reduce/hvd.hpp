@@ -49,7 +49,7 @@ struct HvdComponent {
   std::vector<double> amplitude;     // envelope |Z| [unit]
   std::vector<double> phase_rad;     // unwrapped phase phi_r + arg Z [rad]
   std::vector<double> frequency_hz;  // instantaneous frequency [Hz]
-  double mean_frequency_hz = 0.0;    // amplitude-weighted mean frequency [Hz]
+  double mean_frequency_hz = 0.0;    // mean frequency weighted by amplitude^2 [Hz]
   double energy_fraction = 0.0;      // sum(component^2) / sum(record^2)
   double cutoff_hz = 0.0;            // the cut-off f_p used [Hz]
 };
