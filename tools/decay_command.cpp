@@ -89,17 +89,25 @@ void print_summary(const reduce::FreeDecayResult& r, const std::string& path) {
 }
 
 // Every decay of the record, when it holds more than one (plucks, releases): the segmentation of
-// `damprig reduce`, each accepted segment analysed on its own.
+// `damprig reduce`, each accepted segment analysed on its own. A slow decay's tail wavers about the
+// segmentation's threshold in noise: the short runs that gives (too few cycles above it, or no
+// decay in them) are counted, not listed, and a record left with one decay is a record of one
+// decay.
 struct RecordDecay {
   rig::DecaySegment segment;
   reduce::FreeDecayResult result;
 };
 
-std::vector<RecordDecay> record_decays(const reduce::SampledSignal& s,
-                                       const reduce::FreeDecayOptions& a) {
-  std::vector<RecordDecay> out;
+struct RecordDecays {
+  std::vector<RecordDecay> decays;
+  std::size_t short_runs = 0;
+};
+
+RecordDecays record_decays(const reduce::SampledSignal& s, const reduce::FreeDecayOptions& a) {
+  RecordDecays out;
   const auto segments = rig::segment_decays(s.samples, s.sample_rate_hz);
   if (segments.size() < 2) return out;
+  std::size_t analysed = 0;
   for (const rig::DecaySegment& g : segments) {
     RecordDecay d{g, {}};
     if (g.accepted) {
@@ -109,9 +117,19 @@ std::vector<RecordDecay> record_decays(const reduce::SampledSignal& s,
           s.sample_rate_hz,
           s.start_time_s + static_cast<double>(g.first) / s.sample_rate_hz,
           a);
+      if (d.result.status == reduce::DecayStatus::kTooFewCycles ||
+          d.result.status == reduce::DecayStatus::kNoDecayFound) {
+        ++out.short_runs;
+        continue;
+      }
+      ++analysed;
+    } else if (g.reason.starts_with("only ")) {
+      ++out.short_runs;
+      continue;
     }
-    out.push_back(std::move(d));
+    out.decays.push_back(std::move(d));
   }
+  if (analysed < 2) out = {};
   return out;
 }
 
@@ -181,7 +199,8 @@ int run_decay(const DecayCommandOptions& options) {
       }
     });
   }
-  const std::vector<RecordDecay> all = record_decays(signal, a);
+  const RecordDecays found = record_decays(signal, a);
+  const std::vector<RecordDecay>& all = found.decays;
   if (options.json) {
     nlohmann::json report = to_json(r);
     if (!all.empty()) {
@@ -204,13 +223,17 @@ int run_decay(const DecayCommandOptions& options) {
         decays.push_back(one);
       }
       report["decays"] = decays;
+      report["short_runs"] = found.short_runs;
     }
     report["provenance"] = meta;
     std::cout << report.dump(2) << '\n';
   } else {
     print_summary(r, options.input.path);
     if (!all.empty()) {
-      std::cout << "  decays in the record  " << all.size() << " (the one above is the largest)\n";
+      std::cout << "  decays in the record  " << all.size() << " (the one above is the largest)";
+      if (found.short_runs > 0)
+        std::cout << "; " << found.short_runs << " short runs above the threshold not listed";
+      std::cout << "\n";
       for (std::size_t k = 0; k < all.size(); ++k) {
         const RecordDecay& d = all[k];
         std::cout << "    " << k + 1 << ": from "

@@ -52,6 +52,10 @@ constexpr double kHeadFitPeriods = 6.0;
 constexpr double kHigherModeCut = 1.6;
 constexpr double kHigherModeProminence = 30.0;
 constexpr double kHigherModeLevel = 1e-3;
+// A lower motion (a strike's transient, a swing of the support) is filtered out (8th-order
+// high-pass at f0 / kHigherModeCut) when the spectrum below that cut holds this share of the power
+// of the mode's band [f0 / kHigherModeCut, kHigherModeCut f0].
+constexpr double kLowerMotionShare = 0.05;
 // Crests within this many noise floors are left out of the log decrement (ln of a noisy value).
 constexpr double kCrestNoiseMultiple = 10.0;
 // Cycles after the start left out of the scalar FREEVIB estimates (start-up of its filters).
@@ -504,9 +508,11 @@ FreeDecayResult analyze_unit_record(std::span<const double> x,
   // The filter's own start-up costs accuracy on strongly damped decays, so it runs only when the
   // spectrum holds a real peak above 1.6 f0: 30 times above the median level of its octave (noise
   // and leakage are not) and within 30 dB of the mode's.
+  // The higher modes are looked for up to 0.45 fs whatever the search band for f_n: a band that
+  // stops below them leaves them in the record all the same.
   if (kHigherModeCut * f0 < 0.4 * fs) {
     const double higher_hz = prominent_peak_hz(
-        psd, kHigherModeCut * f0, f_max, r.line_frequency_hz, 2.0 * psd.resolution_hz);
+        psd, kHigherModeCut * f0, 0.45 * fs, r.line_frequency_hz, 2.0 * psd.resolution_hz);
     const auto level_at = [&](double f) {
       const auto k = static_cast<std::size_t>(std::lround(f / psd.resolution_hz));
       return psd.psd[std::min(k, psd.psd.size() - 1)];
@@ -514,6 +520,29 @@ FreeDecayResult analyze_unit_record(std::span<const double> x,
     if (higher_hz > 0.0 && peak_prominence(psd, higher_hz) > kHigherModeProminence &&
         level_at(higher_hz) > kHigherModeLevel * level_at(f0)) {
       extended = zero_phase_lowpass(extended, kHigherModeCut * f0, fs, 8);
+    }
+  }
+  // A lower motion than the mode (a strike's transient) would hold the first windows of the
+  // per-cycle curves and the first crests; a high-pass at f0 / 1.6 removes it where the spectrum
+  // of the decay below the cut holds a good share of the mode band's power. The spectrum is that
+  // of the extended segment: a hold before the release is not in it, and the decay's own start is
+  // continued by the model, not cut. Its start-up, too, lands in the extensions.
+  bool lower_motion_removed = false;
+  {
+    const double cut = f0 / kHigherModeCut;
+    std::size_t length = extended.size();
+    while (length > 8 * extended.size() / 9 && fast_fft_length(length) != length) --length;
+    const PowerSpectrum decay_psd =
+        welch_psd(extended, fs, length, 0.0, SpectralWindow::kRectangular);
+    double below = 0.0, around = 0.0;
+    for (std::size_t k = 0; k < decay_psd.psd.size(); ++k) {
+      const double f = decay_psd.frequency_hz[k];
+      if (f >= f_min && f < cut) below += decay_psd.psd[k];
+      if (f >= cut && f <= kHigherModeCut * f0) around += decay_psd.psd[k];
+    }
+    if (cut > f_min && around > 0.0 && below > kLowerMotionShare * around) {
+      extended = filtfilt(butterworth_highpass(8, cut, fs), extended);
+      lower_motion_removed = true;
     }
   }
   // The model extensions already keep the Hilbert wrap away from the record: a short mirror
@@ -606,7 +635,12 @@ FreeDecayResult analyze_unit_record(std::span<const double> x,
   // 6. Peak-based log decrement on the cleaned segment.
   // Crests within 10x of the noise floor would bias the log-slope (ln of a noisy value); leave them
   // out.
-  r.peaks = log_decrement(clean_segment,
+  // Where a lower motion was filtered out, the crests are those of the filtered segment.
+  const std::span<const double> crest_input =
+      lower_motion_removed
+          ? std::span<const double>(extended.data() + extension, clean_segment.size())
+          : std::span<const double>(clean_segment);
+  r.peaks = log_decrement(crest_input,
                           fs,
                           r.fit.damped_frequency_hz > 0.0 ? r.fit.damped_frequency_hz : f0,
                           0.0,

@@ -270,6 +270,64 @@ TEST(FreeDecay, AnalysedModeIsTheDominantOneOfTheDisplacement) {
   EXPECT_NEAR(analyze_free_decay(a, fs, 0.0, options).dominant_frequency_hz, f2, 0.05);
 }
 
+// The same two modes: a search band that stops below the second (20 Hz) still has FREEVIB's
+// higher-mode low-pass remove it, so the band changes none of the mode's estimates.
+TEST(FreeDecay, ASearchBandBelowAHigherModeKeepsFreevibOnTheMode) {
+  const double fs = 2048.0, f1 = 8.0, f2 = 50.0, zeta1 = 0.01;
+  std::vector<double> a(static_cast<std::size_t>(10.0 * fs));
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    const double t = static_cast<double>(k) / fs;
+    const double w1 = 2.0 * kPi * f1, w2 = 2.0 * kPi * f2;
+    a[k] = -w1 * w1 * std::exp(-zeta1 * w1 * t) * std::cos(w1 * t) -
+           w2 * w2 * 0.1 * std::exp(-0.002 * w2 * t) * std::cos(w2 * t);
+  }
+  testing::add_white_noise(a, 1.0, 9);
+  FreeDecayOptions options;
+  options.quantity = SignalQuantity::kAcceleration;
+  for (double max_hz : {0.0, 20.0}) {
+    SCOPED_TRACE(max_hz);
+    options.max_frequency_hz = max_hz;
+    const FreeDecayResult r = analyze_free_decay(a, fs, 0.0, options);
+    ASSERT_EQ(r.status, DecayStatus::kOk) << r.message;
+    EXPECT_LT(testing::relative_error(r.damping_ratio_freevib, zeta1), 0.05)
+        << "FREEVIB " << r.damping_ratio_freevib;
+    EXPECT_LT(testing::relative_error(r.natural_frequency_hz_freevib, f1), 2e-3);
+  }
+}
+
+// A struck ring-down: a lightly damped 440 Hz mode (zeta 2e-4) and, for its first few dozen
+// cycles, a strongly damped 100 Hz motion of five times its amplitude (the strike's transient, as
+// in a hammer-struck rod). The transient is a lower mode, not the decay: the per-cycle curves
+// follow the 440 Hz decay from its first cycles to its end, and the crests give its damping to 2 %.
+TEST(FreeDecay, AStrikesLowerTransientLeavesTheCurvesAndCrestsOnTheMode) {
+  const double fs = 10000.0, f0 = 440.0, zeta = 2e-4, quiet_s = 0.2;
+  std::vector<double> x(static_cast<std::size_t>(6.0 * fs), 0.0);
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    const double t = static_cast<double>(k) / fs - quiet_s;
+    if (t < 0.0) continue;
+    const double w0 = 2.0 * kPi * f0, w1 = 2.0 * kPi * 100.0;
+    x[k] = 0.02 * std::exp(-zeta * w0 * t) * std::sin(w0 * std::sqrt(1 - zeta * zeta) * t) +
+           0.1 * std::exp(-0.05 * w1 * t) * std::sin(w1 * t);
+  }
+  testing::add_white_noise(x, 2e-5, 23);
+  const FreeDecayResult r = analyze_free_decay(x, fs);
+  ASSERT_EQ(r.status, DecayStatus::kOk) << r.message;
+  EXPECT_LT(testing::relative_error(r.damping_ratio, zeta), 0.02);
+  EXPECT_LT(testing::relative_error(r.damping_ratio_logdec, zeta), 0.02)
+      << "log decrement " << r.damping_ratio_logdec;
+  // The curves: from within 0.1 s of the strike to most of the record's 2500 cycles; the first
+  // five windows still hold what is left of the transient and the filter's start-up (1.2 % here),
+  // those after it the mode's frequency to 0.2 % where the noise is below a hundredth of the
+  // amplitude.
+  ASSERT_GT(r.per_cycle.size(), 2000u);
+  EXPECT_LT(r.per_cycle.front().time_s, quiet_s + 0.1);
+  for (const DecayCycle& c : r.per_cycle) {
+    if (c.amplitude < 100 * 2e-5) continue;
+    EXPECT_LT(testing::relative_error(c.natural_frequency_hz, f0), c.cycle <= 5 ? 0.02 : 2e-3)
+        << "at " << c.time_s;
+  }
+}
+
 // The steps of analyze_free_decay, each on a record of known shape.
 
 // The band is [f0/2, 3 f0/2] of order-4 Butterworth passes run forward and backward: at f0 its gain

@@ -275,6 +275,38 @@ TEST(CliDecay, EveryPluckIsFoundAndClippedCyclesAreLeftOut) {
   EXPECT_EQ(r.exit_code, 1) << r.err;
 }
 
+// A ring-down of 9500 cycles (440 Hz, zeta 5e-5) in noise: its tail wavers about the
+// segmentation's threshold for the last seconds, and the record still holds one decay, analysed
+// from its release to its end, with per-cycle curves.
+TEST(CliDecay, ASlowRingDownInNoiseIsOneDecayWithItsCurves) {
+  const double fs = 10000.0, f = 440.0, zeta = 5e-5, w = 2.0 * 3.141592653589793 * f;
+  const auto csv = scratch("ring_down.csv");
+  const auto curves = scratch("ring_down_curves.csv");
+  {
+    std::vector<double> x(220000, 0.0);
+    for (std::size_t k = 5000; k < x.size(); ++k) {
+      const double t = static_cast<double>(k - 5000) / fs;
+      x[k] = 0.02 * std::exp(-zeta * w * t) * std::sin(w * t);
+    }
+    testing::add_white_noise(x, 5e-4, 3);
+    std::ofstream out(csv);
+    out << "t,x\n";
+    out.precision(8);
+    for (std::size_t k = 0; k < x.size(); ++k)
+      out << static_cast<double>(k) / fs << ',' << x[k] << '\n';
+  }
+  const auto r = run_damprig({"decay", csv.string(), "--json", "--curves", curves.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_FALSE(j.contains("decays")) << j["decays"].dump();
+  EXPECT_NEAR(j["damping_ratio"].get<double>(), zeta, 0.02 * zeta);
+  EXPECT_NEAR(j["start_time_s"].get<double>(), 0.5, 1.0 / f);
+  std::ifstream in(curves);
+  std::size_t rows = 0;
+  for (std::string line; std::getline(in, line);) rows += !line.empty() && line[0] != '#';
+  EXPECT_GT(rows, 5000u);  // a header and a row per cycle above the noise
+}
+
 struct BadInput {
   std::string name;
   std::string content;
