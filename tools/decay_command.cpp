@@ -44,6 +44,11 @@ nlohmann::json to_json(const reduce::FreeDecayResult& r) {
           {"damping_ratio_logdec", r.damping_ratio_logdec},
           {"natural_frequency_hz_freevib", r.natural_frequency_hz_freevib},
           {"damping_ratio_freevib", r.damping_ratio_freevib},
+          {"damping_ratio_std_error", r.damping_ratio_std_error},
+          {"damping_ratio_logdec_std_error", r.damping_ratio_logdec_std_error},
+          {"damping_ratio_freevib_std_error", r.damping_ratio_freevib_std_error},
+          {"estimator_spread", r.estimator_spread},
+          {"warnings", r.warnings},
           {"start_time_s", r.start_time_s},
           {"end_time_s", r.end_time_s},
           {"cycles", r.cycles},
@@ -76,6 +81,10 @@ void print_summary(const reduce::FreeDecayResult& r, const std::string& path) {
   std::cout << "  damping ratio         " << r.damping_ratio << " (least squares), "
             << r.damping_ratio_logdec << " (log decrement), " << r.damping_ratio_freevib
             << " (FREEVIB)\n";
+  std::cout << "  standard error        " << r.damping_ratio_std_error << ", "
+            << r.damping_ratio_logdec_std_error << ", " << r.damping_ratio_freevib_std_error
+            << " (spread " << std::round(1000.0 * r.estimator_spread) / 10.0 << " %)\n";
+  for (const std::string& w : r.warnings) std::cout << "  warning               " << w << "\n";
   if (!r.line_frequency_hz.empty()) {
     std::cout << "  rotation lines [Hz]  ";
     for (double f : r.line_frequency_hz) std::cout << ' ' << f;

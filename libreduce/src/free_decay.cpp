@@ -60,6 +60,13 @@ constexpr double kLowerMotionShare = 0.05;
 constexpr double kCrestNoiseMultiple = 10.0;
 // Cycles after the start left out of the scalar FREEVIB estimates (start-up of its filters).
 constexpr std::size_t kFreevibStartCycles = 6;
+// Cycles per block of the batch means that give the FREEVIB estimate's standard error.
+constexpr std::size_t kFreevibBlockCycles = 8;
+// Two estimators of zeta that differ by more than this many combined standard errors are named;
+// each error is compared with a method floor of this share of its value added (the estimators
+// agree to 1 % on known linear decays, not to their statistical errors of 0.05 %).
+constexpr double kEstimatorDisagreement = 3.0;
+constexpr double kEstimatorMethodFloor = 0.01;
 
 // sigma from a weighted regression of ln(envelope) on time (weights envelope^2).
 double envelope_decay_rate(std::span<const double> envelope, double fs) {
@@ -199,6 +206,55 @@ std::vector<double> extend_by_models(std::span<const double> segment,
 }
 
 namespace {
+
+// The estimators' spread, and a warning for each pair that differs by more than
+// kEstimatorDisagreement of their combined standard errors, method floors included.
+void compare_estimators(FreeDecayResult& r) {
+  struct Estimate {
+    const char* name;
+    double zeta, std_error;
+  };
+  std::vector<Estimate> estimates{{"least squares", r.damping_ratio, r.damping_ratio_std_error}};
+  if (r.peaks.status == PeakDecayStatus::kOk)
+    estimates.push_back(
+        {"log decrement", r.damping_ratio_logdec, r.damping_ratio_logdec_std_error});
+  if (r.damping_ratio_freevib != 0.0)
+    estimates.push_back({"FREEVIB", r.damping_ratio_freevib, r.damping_ratio_freevib_std_error});
+  double low = estimates.front().zeta, high = low;
+  for (const Estimate& e : estimates) {
+    low = std::min(low, e.zeta);
+    high = std::max(high, e.zeta);
+  }
+  r.estimator_spread = r.damping_ratio != 0.0 ? (high - low) / std::abs(r.damping_ratio) : 0.0;
+  for (std::size_t i = 0; i < estimates.size(); ++i) {
+    for (std::size_t j = i + 1; j < estimates.size(); ++j) {
+      const Estimate &a = estimates[i], &b = estimates[j];
+      const double combined = std::sqrt(a.std_error * a.std_error + b.std_error * b.std_error +
+                                        std::pow(kEstimatorMethodFloor * a.zeta, 2) +
+                                        std::pow(kEstimatorMethodFloor * b.zeta, 2));
+      if (!(combined > 0.0)) continue;
+      const double apart = std::abs(a.zeta - b.zeta) / combined;
+      if (apart > kEstimatorDisagreement) {
+        r.warnings.push_back(detail::message(
+            "the damping ratios by ",
+            a.name,
+            " (",
+            a.zeta,
+            " +- ",
+            a.std_error,
+            ") and by ",
+            b.name,
+            " (",
+            b.zeta,
+            " +- ",
+            b.std_error,
+            ") differ by ",
+            std::round(10.0 * apart) / 10.0,
+            " combined standard errors: amplitude-dependent damping, another mode or a transient"));
+      }
+    }
+  }
+}
 
 // The analysis of a record whose largest sample is of order one: the record's own times 2^-e
 // (analyze_free_decay below); the amplitudes its messages quote are given in the record's unit.
@@ -606,16 +662,34 @@ FreeDecayResult analyze_unit_record(std::span<const double> x,
     std::size_t head_cycles = std::max<std::size_t>(trim, kFreevibStartCycles);
     if (freevib_cycles.empty() || freevib_cycles.back().cycle < head_cycles)
       head_cycles = 0;  // a short decay
+    // Its standard error by batch means: the per-cycle values are smoothed over a few cycles and
+    // so correlated; means over blocks of kFreevibBlockCycles cycles are nearly independent.
+    std::vector<std::pair<double, double>> blocks;  // (weight, weighted sum of zeta)
+    std::size_t in_block = 0;
     for (const DecayCycle& cycle : freevib_cycles) {
       if (cycle.cycle < head_cycles) continue;
       const double w = cycle.amplitude * cycle.amplitude;
       w_sum += w;
       zeta_sum += w * cycle.damping_ratio;
       f_sum += w * cycle.natural_frequency_hz;
+      if (in_block == 0) blocks.emplace_back(0.0, 0.0);
+      blocks.back().first += w;
+      blocks.back().second += w * cycle.damping_ratio;
+      in_block = (in_block + 1) % kFreevibBlockCycles;
     }
     if (w_sum > 0.0) {
       r.damping_ratio_freevib = zeta_sum / w_sum;
       r.natural_frequency_hz_freevib = f_sum / w_sum;
+      if (blocks.size() >= 3) {
+        double scatter = 0.0;
+        for (const auto& [block_weight, block_sum] : blocks) {
+          const double d = block_sum / block_weight - r.damping_ratio_freevib;
+          scatter += block_weight * block_weight * d * d;
+        }
+        const double block_count = static_cast<double>(blocks.size());
+        r.damping_ratio_freevib_std_error =
+            std::sqrt(block_count / (block_count - 1.0) * scatter) / w_sum;
+      }
     }
     if (options.cycle_method == CycleMethod::kFreevib) r.per_cycle = std::move(freevib_cycles);
   }
@@ -647,6 +721,10 @@ FreeDecayResult analyze_unit_record(std::span<const double> x,
                           kCrestNoiseMultiple * r.noise_floor);
   r.damping_ratio_logdec = r.peaks.damping_ratio;
   r.natural_frequency_hz_logdec = r.peaks.natural_frequency_hz;
+
+  r.damping_ratio_std_error = damping_ratio_std_error(segment, fs, r.fit, noise_std);
+  r.damping_ratio_logdec_std_error = r.peaks.damping_ratio_std_error;
+  compare_estimators(r);
 
   r.status =
       r.fit.status == FitStatus::kConverged ? DecayStatus::kOk : DecayStatus::kFitNotConverged;

@@ -77,6 +77,20 @@ PeakDecayEstimate log_decrement(std::span<const double> samples,
   const double omega_n = std::sqrt(omega_d * omega_d + slope * slope);
   out.natural_frequency_hz = omega_n / (2.0 * std::numbers::pi);
   out.damping_ratio = out.decay_rate_1_s / omega_n;
+  if (m > 3) {
+    const double t_mean = st / sw, y_mean = sy / sw;
+    double spread = 0.0, meat = 0.0;
+    for (std::size_t i = 0; i < m; ++i) {
+      const double w = out.peak_value[i] * out.peak_value[i];
+      const double dt = out.peak_time_s[i] - t_mean;
+      const double residual = std::log(out.peak_value[i]) - (y_mean + slope * dt);
+      spread += w * dt * dt;
+      meat += w * w * dt * dt * residual * residual;
+    }
+    const double md = static_cast<double>(m);
+    const double slope_variance = md / (md - 2.0) * meat / (spread * spread);
+    out.damping_ratio_std_error = std::sqrt(slope_variance) / omega_n;
+  }
   out.status = out.decay_rate_1_s > 0.0 ? PeakDecayStatus::kOk : PeakDecayStatus::kNotDecaying;
   return out;
 }

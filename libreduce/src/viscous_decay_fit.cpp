@@ -1,6 +1,7 @@
 #include "damprig/reduce/viscous_decay_fit.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <numbers>
@@ -200,6 +201,53 @@ ViscousDecayFit fit_viscous_decay(std::span<const double> x,
   fit.cosine_amplitude = parameters[2];
   fit.sine_amplitude = parameters[1] < 0.0 ? -parameters[3] : parameters[3];
   return fit;
+}
+
+double damping_ratio_std_error(std::span<const double> x,
+                               double sample_rate_hz,
+                               const ViscousDecayFit& fit,
+                               double noise_std) {
+  const std::size_t n = x.size();
+  const std::size_t lines = fit.line_frequency_hz.size();
+  const auto p = static_cast<Eigen::Index>(5 + 2 * lines);
+  if (fit.status == FitStatus::kFailed || n <= static_cast<std::size_t>(p) + 2) return 0.0;
+  const std::vector<double> model = viscous_decay_model(fit, sample_rate_hz, n);
+  const double sigma = fit.decay_rate_1_s;
+  const double omega = 2.0 * std::numbers::pi * fit.damped_frequency_hz;
+  const double a = fit.cosine_amplitude, b = fit.sine_amplitude;
+  Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(p, p);
+  Eigen::VectorXd row(p);
+  double sum_r2 = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double t = static_cast<double>(k) / sample_rate_hz;
+    const double e = std::exp(-sigma * t), c = std::cos(omega * t), s = std::sin(omega * t);
+    row(0) = -t * e * (a * c + b * s);
+    row(1) = t * e * (b * c - a * s);
+    row(2) = e * c;
+    row(3) = e * s;
+    row(4) = 1.0;
+    for (std::size_t j = 0; j < lines; ++j) {
+      const double phase = 2.0 * std::numbers::pi * fit.line_frequency_hz[j] * t;
+      row(static_cast<Eigen::Index>(5 + 2 * j)) = std::cos(phase);
+      row(static_cast<Eigen::Index>(6 + 2 * j)) = std::sin(phase);
+    }
+    normal.selfadjointView<Eigen::Lower>().rankUpdate(row);
+    const double r = x[k] - model[k];
+    sum_r2 += r * r;
+  }
+  const double variance = noise_std > 0.0
+                              ? noise_std * noise_std
+                              : sum_r2 / static_cast<double>(n - static_cast<std::size_t>(p));
+  if (!(variance > 0.0)) return 0.0;
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(normal.selfadjointView<Eigen::Lower>());
+  if (ldlt.info() != Eigen::Success) return 0.0;
+  const Eigen::MatrixXd covariance = variance * ldlt.solve(Eigen::MatrixXd::Identity(p, p));
+  // zeta = sigma / sqrt(sigma^2 + omega^2).
+  const double omega_n = std::hypot(sigma, omega);
+  const Eigen::Vector2d gradient(omega * omega / (omega_n * omega_n * omega_n),
+                                 -sigma * omega / (omega_n * omega_n * omega_n));
+  const double v = gradient.dot(covariance.topLeftCorner<2, 2>() * gradient);
+  return v > 0.0 ? std::sqrt(v) : 0.0;
 }
 
 std::vector<double> viscous_decay_model(const ViscousDecayFit& fit,

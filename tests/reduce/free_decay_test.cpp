@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <vector>
 
@@ -326,6 +327,50 @@ TEST(FreeDecay, AStrikesLowerTransientLeavesTheCurvesAndCrestsOnTheMode) {
     EXPECT_LT(testing::relative_error(c.natural_frequency_hz, f0), c.cycle <= 5 ? 0.02 : 2e-3)
         << "at " << c.time_s;
   }
+}
+
+// The standard errors are those of the noise: over 40 linear decays in independent white noise
+// (zeta 0.01, 15 Hz, amplitude 1, noise 0.05), the least-squares and log-decrement estimates lie
+// within 1.96 of their standard errors of the truth in 95 % of the records (at least 34 of 40:
+// the binomial 1st percentile), and no record warns of a disagreement.
+TEST(FreeDecay, TheStandardErrorsOfLinearDecaysCoverTheTruth) {
+  const double zeta = 0.01;
+  int ls_inside = 0, logdec_inside = 0, warned = 0;
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    auto x = testing::sdof_release(kFs, 20000, 15.0, zeta, 1.0);
+    testing::add_white_noise(x, 0.05, seed);
+    const FreeDecayResult r = analyze_free_decay(x, kFs);
+    ASSERT_EQ(r.status, DecayStatus::kOk) << r.message;
+    ASSERT_GT(r.damping_ratio_std_error, 0.0);
+    ASSERT_GT(r.damping_ratio_logdec_std_error, 0.0);
+    ASSERT_GT(r.damping_ratio_freevib_std_error, 0.0);
+    ls_inside += std::abs(r.damping_ratio - zeta) < 1.96 * r.damping_ratio_std_error;
+    logdec_inside +=
+        std::abs(r.damping_ratio_logdec - zeta) < 1.96 * r.damping_ratio_logdec_std_error;
+    warned += !r.warnings.empty();
+  }
+  EXPECT_GE(ls_inside, 34);
+  EXPECT_GE(logdec_inside, 34);
+  EXPECT_EQ(warned, 0);
+}
+
+// Two close modes (15 and 15.6 Hz, the second at 40 % of the first's amplitude) beat: the crests,
+// the envelope's A^2-weighted mean and the least squares of one damped sinusoid each take another
+// share of the beat for damping, and the result names the estimators that disagree.
+TEST(FreeDecay, EstimatorsThatDisagreeOnABeatingDecayAreNamed) {
+  auto x = testing::sdof_release(kFs, 20000, 15.0, 0.01, 1.0);
+  const auto second = testing::sdof_release(kFs, 20000, 15.6, 0.01, 0.4);
+  for (std::size_t k = 0; k < x.size(); ++k) x[k] += second[k];
+  testing::add_white_noise(x, 1e-3, 5);
+  const FreeDecayResult r = analyze_free_decay(x, kFs);
+  ASSERT_TRUE(r.status == DecayStatus::kOk || r.status == DecayStatus::kFitNotConverged)
+      << r.message;
+  ASSERT_FALSE(r.warnings.empty())
+      << "least squares " << r.damping_ratio << " +- " << r.damping_ratio_std_error
+      << ", log decrement " << r.damping_ratio_logdec << " +- " << r.damping_ratio_logdec_std_error
+      << ", FREEVIB " << r.damping_ratio_freevib << " +- " << r.damping_ratio_freevib_std_error;
+  EXPECT_NE(r.warnings.front().find("combined standard errors"), std::string::npos);
+  EXPECT_GT(r.estimator_spread, 0.1);
 }
 
 // The steps of analyze_free_decay, each on a record of known shape.

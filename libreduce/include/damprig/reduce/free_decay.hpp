@@ -88,6 +88,14 @@ struct FreeDecayResult {
   double damping_ratio_logdec = 0.0;
   double natural_frequency_hz_freevib = 0.0;
   double damping_ratio_freevib = 0.0;
+  // Standard errors of the three damping ratios [-] (docs/algorithms.md), and the estimators'
+  // spread: (largest - smallest) / least squares.
+  double damping_ratio_std_error = 0.0;
+  double damping_ratio_logdec_std_error = 0.0;
+  double damping_ratio_freevib_std_error = 0.0;
+  double estimator_spread = 0.0;
+  // Two estimators that differ by more than three of their combined standard errors, named.
+  std::vector<std::string> warnings;
   double initial_amplitude = 0.0;         // envelope at the start [unit]
   std::vector<double> line_frequency_hz;  // rotation lines removed [Hz]
   std::vector<DecayCycle> per_cycle;      // backbone and damping curve, in time order

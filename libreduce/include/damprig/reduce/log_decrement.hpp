@@ -30,8 +30,11 @@ struct PeakDecayEstimate {
   double damped_frequency_hz = 0.0;   // 1 / T [Hz]
   double natural_frequency_hz = 0.0;  // omega_n / 2 pi [Hz]
   double damping_ratio = 0.0;         // zeta [-]
-  std::vector<double> peak_time_s;    // refined crest times [s], relative to the first sample
-  std::vector<double> peak_value;     // refined crest heights above the offset [unit]
+  // Standard error of zeta [-]: the regression slope's, from the crests' own scatter about the
+  // line (a sandwich estimate, valid for the weights used).
+  double damping_ratio_std_error = 0.0;
+  std::vector<double> peak_time_s;  // refined crest times [s], relative to the first sample
+  std::vector<double> peak_value;   // refined crest heights above the offset [unit]
 };
 
 // Estimates from x sampled at sample_rate_hz [Hz]; `frequency_hz` is a rough estimate of the
