@@ -9,6 +9,7 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <sstream>
 #include <string_view>
 #include <vector>
 
@@ -304,7 +305,8 @@ void check_mat_structure(const std::filesystem::path& path) {
 // The samples of `path` ("a.b.c", "a.b(2)") as doubles.
 std::vector<double> mat_samples(MatFile& mat,
                                 const std::filesystem::path& source,
-                                const std::string& path) {
+                                const std::string& path,
+                                std::size_t min_samples = reduce::kMinimumSamples) {
   std::string spec = path;
   long index = 0;  // 1-based row or column of a matrix; 0: a vector
   if (const auto open = spec.find('('); open != std::string::npos) {
@@ -433,14 +435,14 @@ std::vector<double> mat_samples(MatFile& mat,
                           class_name(v->class_type),
                           " data, not double, single or integer samples"));
   }
-  if (length < reduce::kMinimumSamples) {
+  if (length < min_samples) {
     throw Error(message(source.string(),
                         ": variable '",
                         path,
                         "' has ",
                         length,
                         " samples; at least ",
-                        reduce::kMinimumSamples,
+                        min_samples,
                         " are needed"));
   }
   for (std::size_t k = 0; k < length; ++k) {
@@ -450,13 +452,82 @@ std::vector<double> mat_samples(MatFile& mat,
   return out;
 }
 
+// A scalar variable (`fs`, `RPM`): one finite, positive number.
+double mat_scalar(MatFile& mat,
+                  const std::filesystem::path& source,
+                  const std::string& path,
+                  const char* what) {
+  const std::vector<double> v = mat_samples(mat, source, path, 1);
+  if (v.size() != 1 || !(v.front() > 0.0)) {
+    throw Error(message(source.string(),
+                        ": variable '",
+                        path,
+                        "' (",
+                        what,
+                        ") must be one positive number; it holds ",
+                        v.size(),
+                        v.size() == 1 ? message(" of ", v.front()) : std::string(" numbers")));
+  }
+  return v.front();
+}
+
+// One line per variable, and per field of a struct (of its first element), indented by depth.
+void list_variable(matvar_t* v, const std::string& name, int depth, std::vector<std::string>& out) {
+  std::string line(static_cast<std::size_t>(2 * depth), ' ');
+  line += name + "  " + class_name(v->class_type) + " " + dimensions(v);
+  if (v->class_type == MAT_C_STRUCT) {
+    std::size_t count = 1;
+    for (int k = 0; k < v->rank; ++k) count *= v->dims[k];
+    if (count > 1) line += " (struct array: the fields of its first element)";
+    out.push_back(line);
+    const unsigned fields = Mat_VarGetNumberOfFields(v);
+    char* const* names = Mat_VarGetStructFieldnames(v);
+    for (unsigned k = 0; k < fields && names != nullptr; ++k) {
+      matvar_t* field = Mat_VarGetStructFieldByIndex(v, k, 0);
+      if (field != nullptr) list_variable(field, names[k] ? names[k] : "?", depth + 1, out);
+    }
+    return;
+  }
+  out.push_back(line);
+}
+
 }  // namespace
+
+std::vector<std::string> list_mat_variables(const std::filesystem::path& path) {
+  if (!std::filesystem::exists(path)) throw Error(message(path.string(), ": no such file"));
+  check_mat_structure(path);
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  MatFile mat;
+  mat.file = Mat_Open(path.c_str(), MAT_ACC_RDONLY);
+  if (mat.file == nullptr)
+    throw Error(message(path.string(), ": not a MATLAB file matio can read (v4, v5 or v7.3)"));
+  std::vector<std::string> names, out;
+  Mat_Rewind(mat.file);
+  for (matvar_t* info = Mat_VarReadNextInfo(mat.file); info != nullptr;
+       info = Mat_VarReadNextInfo(mat.file)) {
+    names.push_back(info->name ? info->name : "?");
+    Mat_VarFree(info);
+  }
+  for (const std::string& name : names) {
+    // The whole variable, read by name: a struct's fields come with it.
+    Mat_Rewind(mat.file);
+    matvar_t* v = Mat_VarRead(mat.file, name.c_str());
+    if (v == nullptr) {
+      out.push_back(name + "  (unreadable)");
+      continue;
+    }
+    mat.variables.push_back(v);
+    list_variable(v, name, 0, out);
+  }
+  return out;
+}
 
 Recording import_mat_file(const std::filesystem::path& path,
                           const std::vector<ChannelSpec>& channels,
                           std::optional<double> sample_rate_hz,
                           const std::string& time_variable,
-                          const std::vector<std::string>& metadata_assignments) {
+                          const std::vector<std::string>& metadata_assignments,
+                          const MatScalarVariables& scalars) {
   if (channels.empty())
     throw Error(message(path.string(), ": no channels given (--channel strain=VARIABLE)"));
   check_channel_names(path, channels);
@@ -501,12 +572,63 @@ Recording import_mat_file(const std::filesystem::path& path,
                           r.sample_rate_hz,
                           " Hz"));
     }
-  } else if (sample_rate_hz) {
+  }
+  if (!scalars.sample_rate.empty()) {
+    if (!time_variable.empty()) {
+      throw Error(message(path.string(),
+                          ": give the time variable (--time) or the sample-rate variable "
+                          "(--sample-rate-var), not both"));
+    }
+    r.sample_rate_hz = mat_scalar(mat, path, scalars.sample_rate, "the sample rate [Hz]");
+    if (sample_rate_hz && std::abs(*sample_rate_hz - r.sample_rate_hz) > 0.01 * r.sample_rate_hz) {
+      throw Error(message(path.string(),
+                          ": --sample-rate-hz ",
+                          *sample_rate_hz,
+                          " disagrees with variable '",
+                          scalars.sample_rate,
+                          "' (",
+                          r.sample_rate_hz,
+                          " Hz)"));
+    }
+  }
+  std::vector<std::string> assignments = metadata_assignments;
+  if (!scalars.speed.empty()) {
+    std::string name = scalars.speed;
+    double scale = 1.0;
+    if (const auto colon = name.find(':'); colon != std::string::npos) {
+      const std::string unit = name.substr(colon + 1);
+      name = name.substr(0, colon);
+      if (unit == "rpm") {
+        scale = 1.0 / 60.0;
+      } else if (unit != "rev/s") {
+        throw Error(message(path.string(),
+                            ": --speed-var '",
+                            scalars.speed,
+                            "': the unit is rev/s or rpm, not '",
+                            unit,
+                            "'"));
+      }
+    }
+    for (const std::string& a : metadata_assignments) {
+      if (a.starts_with("nominal_rotation_speed_rev_s=")) {
+        throw Error(message(path.string(),
+                            ": the speed is given twice (--speed-var and --set "
+                            "nominal_rotation_speed_rev_s)"));
+      }
+    }
+    const double speed = scale * mat_scalar(mat, path, name, "the rotation speed");
+    std::ostringstream value;
+    value.precision(17);
+    value << speed;
+    assignments.push_back("nominal_rotation_speed_rev_s=" + value.str());
+  }
+  if (r.sample_rate_hz == 0.0) {
+    if (!sample_rate_hz)
+      throw Error(
+          message(path.string(),
+                  ": give the sample rate (--sample-rate-hz or --sample-rate-var NAME) or a time "
+                  "variable (--time NAME)"));
     r.sample_rate_hz = *sample_rate_hz;
-  } else {
-    throw Error(
-        message(path.string(),
-                ": give the sample rate (--sample-rate-hz) or a time variable (--time NAME)"));
   }
   for (const ChannelSpec& spec : channels) {
     r.channels.push_back(channel_of(path, spec, mat_samples(mat, path, spec.column)));
@@ -531,7 +653,7 @@ Recording import_mat_file(const std::filesystem::path& path,
                         " samples, the channels ",
                         r.channels.front().samples.size()));
   }
-  finish_import(r, path, metadata_assignments);
+  finish_import(r, path, assignments);
   return r;
 }
 

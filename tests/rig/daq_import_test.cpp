@@ -107,6 +107,71 @@ TEST(MatImport, Version5And73FilesGiveTheirChannelsAndRateExactly) {
   }
 }
 
+// A file of the CWRU layout: channels beside scalar variables for the sample rate (`fs`, Hz) and
+// the speed (`RPM`), v5 and v7.3. The scalars give the recording's rate and nominal speed
+// (1797 rpm = 29.95 rev/s); a vector named as a scalar, a scalar beside --time, a wrong unit and a
+// speed given twice are refused naming the file and the variable.
+TEST(MatImport, ScalarVariablesGiveTheSampleRateAndTheSpeed) {
+  for (const auto& [version, name] :
+       {std::pair{MAT_FT_MAT5, "scalars_v5.mat"}, std::pair{MAT_FT_MAT73, "scalars_v73.mat"}}) {
+    SCOPED_TRACE(name);
+    const auto path = scratch(name);
+    write_mat(path, version);
+    {
+      mat_t* mat = Mat_Open(path.c_str(), MAT_ACC_RDWR);
+      ASSERT_NE(mat, nullptr);
+      std::size_t one[2] = {1, 1};
+      double fs = kRate, rpm = 1797.0;
+      for (auto [n, v] : {std::pair{"fs", &fs}, std::pair{"RPM", &rpm}}) {
+        matvar_t* var = Mat_VarCreate(n, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, one, v, 0);
+        ASSERT_EQ(Mat_VarWrite(mat, var, MAT_COMPRESSION_NONE), 0);
+        Mat_VarFree(var);
+      }
+      Mat_Close(mat);
+    }
+    const std::vector<ChannelSpec> strain{{"strain", "Rig.Out.Data(1)", ""}};
+    const Recording r = import_mat_file(path, strain, std::nullopt, "", {}, {"fs", "RPM:rpm"});
+    EXPECT_EQ(r.sample_rate_hz, kRate);
+    EXPECT_DOUBLE_EQ(std::get<double>(r.metadata.at("nominal_rotation_speed_rev_s")),
+                     1797.0 / 60.0);
+    const auto refused = [&](const MatScalarVariables& scalars,
+                             const std::string& time,
+                             const std::vector<std::string>& set) {
+      try {
+        import_mat_file(path, strain, std::nullopt, time, set, scalars);
+      } catch (const Error& e) {
+        return std::string(e.what());
+      }
+      return std::string("no error");
+    };
+    EXPECT_NE(refused({"speed", ""}, "", {})
+                  .find("'speed' (the sample rate [Hz]) must be one "
+                        "positive number; it holds 1000 numbers"),
+              std::string::npos);
+    EXPECT_NE(refused({"fs", ""}, "Rig.Out.Time", {}).find("not both"), std::string::npos);
+    EXPECT_NE(refused({"fs", "RPM:rad/s"}, "", {}).find("rev/s or rpm, not 'rad/s'"),
+              std::string::npos);
+    EXPECT_NE(refused({"fs", "RPM"}, "", {"nominal_rotation_speed_rev_s=3"}).find("given twice"),
+              std::string::npos);
+    EXPECT_NE(refused({"nope", ""}, "", {}).find("no variable 'nope' (the file holds: "),
+              std::string::npos);
+  }
+}
+
+// The listing names every variable and struct field with its class and size.
+TEST(MatImport, TheListingNamesVariablesAndFieldsWithClassesAndSizes) {
+  const auto path = scratch("listed.mat");
+  write_mat(path, MAT_FT_MAT5);
+  const std::vector<std::string> lines = list_mat_variables(path);
+  const std::vector<std::string> expected{"Rig  struct 1 x 1",
+                                          "  Out  struct 1 x 1",
+                                          "    Data  double 2 x 1000",
+                                          "    Time  double 1 x 1000",
+                                          "speed  double 1000 x 1"};
+  EXPECT_EQ(lines, expected);
+  EXPECT_THROW(list_mat_variables(scratch("absent.mat")), Error);
+}
+
 TEST(MatImport, MistakesNameTheFileAndTheVariable) {
   const auto path = scratch("mistakes.mat");
   write_mat(path, MAT_FT_MAT5);

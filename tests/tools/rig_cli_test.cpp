@@ -363,6 +363,17 @@ TEST(CliImport, CsvExportImportsToTheSameDecaysAsTheRecording) {
       {"import", csv.string(), "-o", scratch("bad.h5").string(), "--channel", "strain=missing"});
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("no column 'missing'"), std::string::npos) << bad.err;
+  // --list names the columns and writes nothing; without it, -o and --channel are required.
+  const auto listed = run_damprig({"import", "--list", csv.string()});
+  ASSERT_EQ(listed.exit_code, 0) << listed.err;
+  EXPECT_NE(
+      listed.out.find(std::to_string(rec.channel("strain").samples.size()) + " rows of 3 columns"),
+      std::string::npos)
+      << listed.out;
+  EXPECT_NE(listed.out.find("  2  bridge_v\n  3  tacho_v\n"), std::string::npos) << listed.out;
+  const auto no_output = run_damprig({"import", csv.string(), "--channel", "strain=2"});
+  EXPECT_EQ(no_output.exit_code, 1);
+  EXPECT_NE(no_output.err.find("--output"), std::string::npos) << no_output.err;
 }
 
 // An accelerometer on a cantilever, exported in g: a 7.85 Hz first mode and a 50 Hz second mode

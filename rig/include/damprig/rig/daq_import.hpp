@@ -36,10 +36,21 @@ Recording import_daq_table(const std::filesystem::path& csv,
 // column, along its shorter side) `Fe.Out.Acc(2)`, 1-based. The sample rate is given, or comes from
 // a time variable (`time_variable`, same syntax) whose step is constant within 1 %. Real double,
 // single or integer data only. Throws damprig::Error naming the file and the variable.
+// Scalar variables of a MATLAB file that give what a recording needs besides its channels.
+struct MatScalarVariables {
+  std::string sample_rate;  // a variable holding the sample rate [Hz] (`fs`)
+  std::string speed;  // a variable holding the rotation speed, NAME[:rpm] ([rev/s] unless rpm)
+};
+
 Recording import_mat_file(const std::filesystem::path& mat,
                           const std::vector<ChannelSpec>& channels,
                           std::optional<double> sample_rate_hz,
                           const std::string& time_variable,
-                          const std::vector<std::string>& metadata_assignments);
+                          const std::vector<std::string>& metadata_assignments,
+                          const MatScalarVariables& scalars = {});
+
+// What a MATLAB file holds, one line per variable ("name  class rows x columns") and per field
+// of a struct, indented; for `damprig import --list`. Throws damprig::Error naming the file.
+std::vector<std::string> list_mat_variables(const std::filesystem::path& mat);
 
 }  // namespace damprig::rig
