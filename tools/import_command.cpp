@@ -126,7 +126,7 @@ void register_import_command(CLI::App& app, int& exit_code) {
       "(rev/s), strain=2:mV "
       "(mV, uV, kV and rpm are converted to V and rev/s); for a .mat file COLUMN is a "
       "variable: name, "
-      "struct.field, matrix(K) for its row K (required unless --list)");
+      "struct.field, matrix(K) for its row K, struct(K).field, cell{I,J} (required unless --list)");
   command->add_flag("--list",
                     options->list,
                     "List what RAW holds (a MATLAB file's variables and struct fields with their "

@@ -302,66 +302,184 @@ void check_mat_structure(const std::filesystem::path& path) {
   }
 }
 
-// The samples of `path` ("a.b.c", "a.b(2)") as doubles.
+// One step of a variable path: a name, and an index in () (a struct array's element, or at the
+// end a matrix's row) or in {} (a cell's element), 1-based, linear or (row, column).
+struct PathStep {
+  std::string name;
+  char bracket = 0;  // 0, '(' or '{'
+  std::vector<long> index;
+};
+
+// "Fe.Out.Acc(2)", "s(2).acc", "xData{3,2}" into its steps; throws naming the file for a path that
+// is not one.
+std::vector<PathStep> parse_variable_path(const std::filesystem::path& source,
+                                          const std::string& path) {
+  const auto refuse = [&] {
+    return Error(message(source.string(),
+                         ": variable '",
+                         path,
+                         "' is not a path of names with 1-based indices: name, struct.field, "
+                         "matrix(K), struct(K).field, cell{K} or cell{I,J}"));
+  };
+  std::vector<PathStep> steps;
+  std::size_t at = 0;
+  while (at <= path.size()) {
+    PathStep step;
+    const std::size_t end = path.find_first_of(".({", at);
+    step.name = path.substr(at, end == std::string::npos ? std::string::npos : end - at);
+    if (step.name.empty()) throw refuse();
+    at = end == std::string::npos ? path.size() : end;
+    if (at < path.size() && (path[at] == '(' || path[at] == '{')) {
+      step.bracket = path[at];
+      const char close = step.bracket == '(' ? ')' : '}';
+      const std::size_t stop = path.find(close, at);
+      if (stop == std::string::npos) throw refuse();
+      std::string inside = path.substr(at + 1, stop - at - 1);
+      for (std::size_t from = 0; from <= inside.size();) {
+        const std::size_t comma = std::min(inside.find(',', from), inside.size());
+        long k = 0;
+        const auto [ptr, ec] = std::from_chars(inside.data() + from, inside.data() + comma, k);
+        if (ec != std::errc() || ptr != inside.data() + comma || k < 1) throw refuse();
+        step.index.push_back(k);
+        from = comma + 1;
+      }
+      if (step.index.size() > 2) throw refuse();
+      at = stop + 1;
+    }
+    steps.push_back(step);
+    if (at == path.size()) break;
+    if (path[at] != '.') throw refuse();
+    ++at;
+  }
+  return steps;
+}
+
+std::size_t element_count(const matvar_t* v) {
+  std::size_t count = 1;
+  for (int k = 0; k < v->rank; ++k) count *= v->dims[k];
+  return count;
+}
+
+// The 0-based linear (column-major) element of v that a 1-based index names; throws naming the
+// file and the path when it lies outside v.
+std::size_t element_of(const std::filesystem::path& source,
+                       const std::string& path,
+                       const matvar_t* v,
+                       const std::vector<long>& index) {
+  const std::size_t count = element_count(v);
+  std::size_t linear = 0;
+  bool inside = true;
+  if (index.size() == 1) {
+    linear = static_cast<std::size_t>(index[0] - 1);
+    inside = linear < count;
+  } else {
+    const std::size_t rows = v->rank > 0 ? v->dims[0] : 0;
+    const std::size_t columns = v->rank > 1 ? count / std::max<std::size_t>(rows, 1) : 1;
+    const auto i = static_cast<std::size_t>(index[0] - 1),
+               j = static_cast<std::size_t>(index[1] - 1);
+    inside = i < rows && j < columns;
+    linear = i + rows * j;
+  }
+  if (!inside) {
+    throw Error(message(source.string(),
+                        ": variable '",
+                        path,
+                        "': the index lies outside its ",
+                        class_name(v->class_type),
+                        " of ",
+                        dimensions(v)));
+  }
+  return linear;
+}
+
+// The samples of `path` ("a.b.c", "a.b(2)", "s(2).acc", "c{3,2}") as doubles.
 std::vector<double> mat_samples(MatFile& mat,
                                 const std::filesystem::path& source,
                                 const std::string& path,
                                 std::size_t min_samples = reduce::kMinimumSamples) {
-  std::string spec = path;
-  long index = 0;  // 1-based row or column of a matrix; 0: a vector
-  if (const auto open = spec.find('('); open != std::string::npos) {
-    const auto close = spec.find(')', open);
-    const std::string inside =
-        close == std::string::npos ? "" : spec.substr(open + 1, close - open - 1);
-    const auto [ptr, ec] = std::from_chars(inside.data(), inside.data() + inside.size(), index);
-    if (close != spec.size() - 1 || ec != std::errc() || ptr != inside.data() + inside.size() ||
-        index < 1) {
-      throw Error(message(
-          source.string(), ": variable '", path, "': a row is selected as NAME(K), K = 1, 2, ..."));
-    }
-    spec = spec.substr(0, open);
-  }
-  std::vector<std::string> parts;
-  for (std::size_t from = 0;;) {
-    const auto dot = spec.find('.', from);
-    parts.push_back(spec.substr(from, dot == std::string::npos ? std::string::npos : dot - from));
-    if (dot == std::string::npos) break;
-    from = dot + 1;
-  }
+  const std::vector<PathStep> steps = parse_variable_path(source, path);
   Mat_Rewind(mat.file);
-  matvar_t* v = Mat_VarRead(mat.file, parts.front().c_str());
+  matvar_t* v = Mat_VarRead(mat.file, steps.front().name.c_str());
   if (v == nullptr) {
     throw Error(message(source.string(),
                         ": no variable '",
-                        parts.front(),
+                        steps.front().name,
                         "' (the file holds: ",
                         variable_list(mat),
                         ")"));
   }
   mat.variables.push_back(v);
-  for (std::size_t k = 1; k < parts.size(); ++k) {
-    if (v->class_type != MAT_C_STRUCT) {
-      throw Error(message(source.string(),
-                          ": variable '",
-                          path,
-                          "': '",
-                          parts[k - 1],
-                          "' is a ",
-                          class_name(v->class_type),
-                          ", not a struct"));
+  // The steps as operations on the value reached so far: a field, then its index if any.
+  long index = 0;  // 1-based row or column of the matrix at the end; 0: a vector
+  std::string walked = steps.front().name;
+  std::size_t element = 0;  // the struct array's element selected by (K)
+  bool element_selected = false;
+  const auto refuse = [&](const std::string& why) {
+    return Error(message(source.string(), ": variable '", path, "': ", why));
+  };
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    const PathStep& step = steps[k];
+    if (k > 0) {
+      if (v->class_type != MAT_C_STRUCT) {
+        throw refuse(message("'", walked, "' is a ", class_name(v->class_type), ", not a struct"));
+      }
+      if (!element_selected && element_count(v) > 1) {
+        throw refuse(message("'",
+                             walked,
+                             "' is a ",
+                             dimensions(v),
+                             " struct array: select an element as ",
+                             walked,
+                             "(K).",
+                             step.name));
+      }
+      matvar_t* field = Mat_VarGetStructFieldByName(v, step.name.c_str(), element);
+      if (field == nullptr) {
+        throw refuse(message("no field '", step.name, "' (its fields: ", field_list(v), ")"));
+      }
+      v = field;
+      element = 0;
+      element_selected = false;
+      walked += "." + step.name;
     }
-    matvar_t* field = Mat_VarGetStructFieldByName(v, parts[k].c_str(), 0);
-    if (field == nullptr) {
-      throw Error(message(source.string(),
-                          ": variable '",
-                          path,
-                          "': no field '",
-                          parts[k],
-                          "' (its fields: ",
-                          field_list(v),
-                          ")"));
+    const bool last = k + 1 == steps.size();
+    const std::string indexed =
+        step.bracket == 0 ? std::string()
+                          : message(std::string(1, step.bracket),
+                                    step.index.front(),
+                                    step.index.size() > 1 ? message(",", step.index.back()) : "",
+                                    step.bracket == '(' ? ")" : "}");
+    if (step.bracket == '{') {
+      if (v->class_type != MAT_C_CELL) {
+        throw refuse(message("'",
+                             walked,
+                             "' is a ",
+                             class_name(v->class_type),
+                             ", not a cell array ({} indexes cells)"));
+      }
+      matvar_t* cell = Mat_VarGetCell(v, static_cast<int>(element_of(source, path, v, step.index)));
+      if (cell == nullptr) throw refuse(message("the cell ", walked, indexed, " is empty"));
+      v = cell;
+    } else if (step.bracket == '(' && v->class_type == MAT_C_STRUCT) {
+      if (last) throw refuse(message("name a field of the struct (", field_list(v), ")"));
+      element = element_of(source, path, v, step.index);
+      element_selected = true;
+    } else if (step.bracket == '(') {
+      if (!last || step.index.size() != 1)
+        throw refuse("a row is selected as NAME(K), K = 1, 2, ..., at the path's end");
+      index = step.index.front();
     }
-    v = field;
+    walked += indexed;
+  }
+  if (v->class_type == MAT_C_STRUCT || v->class_type == MAT_C_CELL) {
+    throw refuse(message("'",
+                         walked,
+                         "' is a ",
+                         dimensions(v),
+                         " ",
+                         class_name(v->class_type),
+                         v->class_type == MAT_C_CELL ? ": select a cell as NAME{K} or NAME{I,J}"
+                                                     : ": name one of its fields"));
   }
   if (v->isComplex || v->rank != 2 || v->data == nullptr) {
     throw Error(message(source.string(), ": variable '", path, "' is not a real vector or matrix"));
@@ -471,14 +589,15 @@ double mat_scalar(MatFile& mat,
   return v.front();
 }
 
+// Cells of a cell array listed one by one; the rest are counted.
+constexpr std::size_t kListedCells = 24;
+
 // One line per variable, and per field of a struct (of its first element), indented by depth.
 void list_variable(matvar_t* v, const std::string& name, int depth, std::vector<std::string>& out) {
   std::string line(static_cast<std::size_t>(2 * depth), ' ');
   line += name + "  " + class_name(v->class_type) + " " + dimensions(v);
   if (v->class_type == MAT_C_STRUCT) {
-    std::size_t count = 1;
-    for (int k = 0; k < v->rank; ++k) count *= v->dims[k];
-    if (count > 1) line += " (struct array: the fields of its first element)";
+    if (element_count(v) > 1) line += " (struct array: the fields of its first element)";
     out.push_back(line);
     const unsigned fields = Mat_VarGetNumberOfFields(v);
     char* const* names = Mat_VarGetStructFieldnames(v);
@@ -489,6 +608,21 @@ void list_variable(matvar_t* v, const std::string& name, int depth, std::vector<
     return;
   }
   out.push_back(line);
+  if (v->class_type == MAT_C_CELL) {
+    // Each cell as NAME{I,J}, the first kListedCells of them.
+    const std::size_t count = element_count(v), rows = v->rank > 0 ? v->dims[0] : 1;
+    for (std::size_t e = 0; e < count && e < kListedCells; ++e) {
+      matvar_t* cell = Mat_VarGetCell(v, static_cast<int>(e));
+      if (cell == nullptr) continue;
+      list_variable(cell, message(name, "{", e % rows + 1, ",", e / rows + 1, "}"), depth + 1, out);
+    }
+    if (count > kListedCells) {
+      out.push_back(message(std::string(static_cast<std::size_t>(2 * depth + 2), ' '),
+                            "... ",
+                            count - kListedCells,
+                            " more cells"));
+    }
+  }
 }
 
 }  // namespace

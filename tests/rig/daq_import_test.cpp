@@ -158,6 +158,76 @@ TEST(MatImport, ScalarVariablesGiveTheSampleRateAndTheSpeed) {
   }
 }
 
+// A cell array c (2 x 2 of vectors, c{i,j} = 10 i + j everywhere) and a struct array s (1 x 2,
+// s(k).acc = k everywhere), v5 and v7.3: each is addressed by its index, and a struct array's
+// field without an index, a cell array without one and an index outside are refused.
+TEST(MatImport, CellsAndStructArrayElementsAreAddressedByTheirIndices) {
+  for (const auto& [version, name] :
+       {std::pair{MAT_FT_MAT5, "arrays_v5.mat"}, std::pair{MAT_FT_MAT73, "arrays_v73.mat"}}) {
+    SCOPED_TRACE(name);
+    const auto path = scratch(name);
+    {
+      mat_t* mat = Mat_CreateVer(path.c_str(), nullptr, version);
+      ASSERT_NE(mat, nullptr);
+      std::size_t cell_dims[2] = {2, 2}, vector_dims[2] = {1, kSamples}, pair[2] = {1, 2};
+      std::vector<std::vector<double>> values;
+      matvar_t* cells = Mat_VarCreate("c", MAT_C_CELL, MAT_T_CELL, 2, cell_dims, nullptr, 0);
+      for (int j = 1; j <= 2; ++j) {
+        for (int i = 1; i <= 2; ++i) {
+          values.emplace_back(kSamples, 10.0 * i + j);
+          Mat_VarSetCell(
+              cells,
+              (i - 1) + 2 * (j - 1),
+              Mat_VarCreate(
+                  nullptr, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, vector_dims, values.back().data(), 0));
+        }
+      }
+      ASSERT_EQ(Mat_VarWrite(mat, cells, MAT_COMPRESSION_NONE), 0);
+      Mat_VarFree(cells);
+      const char* fields[] = {"acc"};
+      matvar_t* structs = Mat_VarCreateStruct("s", 2, pair, fields, 1);
+      for (std::size_t k = 0; k < 2; ++k) {
+        values.emplace_back(kSamples, static_cast<double>(k + 1));
+        Mat_VarSetStructFieldByName(
+            structs,
+            "acc",
+            k,
+            Mat_VarCreate(
+                nullptr, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, vector_dims, values.back().data(), 0));
+      }
+      ASSERT_EQ(Mat_VarWrite(mat, structs, MAT_COMPRESSION_NONE), 0);
+      Mat_VarFree(structs);
+      Mat_Close(mat);
+    }
+    const auto first_sample = [&](const std::string& variable) {
+      const Recording r = import_mat_file(path, {{"strain", variable, ""}}, kRate, "", {});
+      return r.channels.front().samples.front();
+    };
+    EXPECT_EQ(first_sample("c{1,1}"), 11.0);
+    EXPECT_EQ(first_sample("c{2,1}"), 21.0);
+    EXPECT_EQ(first_sample("c{1,2}"), 12.0);
+    EXPECT_EQ(first_sample("c{4}"), 22.0);  // linear, column-major
+    EXPECT_EQ(first_sample("s(1).acc"), 1.0);
+    EXPECT_EQ(first_sample("s(2).acc"), 2.0);
+    const auto refused = [&](const std::string& variable) {
+      try {
+        import_mat_file(path, {{"strain", variable, ""}}, kRate, "", {});
+      } catch (const Error& e) {
+        return std::string(e.what());
+      }
+      return std::string("no error");
+    };
+    EXPECT_NE(refused("s.acc").find("'s' is a 1 x 2 struct array: select an element as s(K).acc"),
+              std::string::npos);
+    EXPECT_NE(refused("c").find("select a cell as NAME{K} or NAME{I,J}"), std::string::npos);
+    EXPECT_NE(refused("c{3,1}").find("the index lies outside its cell of 2 x 2"),
+              std::string::npos);
+    EXPECT_NE(refused("s(3).acc").find("the index lies outside its struct of 1 x 2"),
+              std::string::npos);
+    EXPECT_NE(refused("c{1,}").find("is not a path of names"), std::string::npos);
+  }
+}
+
 // The listing names every variable and struct field with its class and size.
 TEST(MatImport, TheListingNamesVariablesAndFieldsWithClassesAndSizes) {
   const auto path = scratch("listed.mat");
