@@ -64,8 +64,8 @@ damprig_add_test(damping_zones_test SOURCES rig/damping_zones_test.cpp LIBRARIES
 damprig_add_test(results_test SOURCES rig/results_test.cpp LIBRARIES damprig::rig)
 damprig_add_test(system_characterization_test SOURCES rig/system_characterization_test.cpp LIBRARIES damprig::rig)
 damprig_add_test(virtual_rig_test SOURCES rig/virtual_rig_test.cpp LIBRARIES damprig::rig)
-# The MATLAB import test writes its .mat files with matio itself.
-damprig_add_test(daq_import_test SOURCES rig/daq_import_test.cpp LIBRARIES damprig::rig PkgConfig::MATIO)
+# The MATLAB import test writes its .mat files with matio itself (and with HDF5, as h5py does).
+damprig_add_test(daq_import_test SOURCES rig/daq_import_test.cpp LIBRARIES damprig::rig PkgConfig::MATIO HDF5::HDF5)
 damprig_add_test(rig_cli_test SOURCES tools/rig_cli_test.cpp
   LIBRARIES damprig::rig nlohmann_json::nlohmann_json LABELS "cli")
 add_dependencies(rig_cli_test damprig)

@@ -3,12 +3,14 @@
 #include <hdf5.h>
 #include <matio.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <sstream>
 #include <string_view>
 #include <vector>
@@ -392,15 +394,141 @@ std::size_t element_of(const std::filesystem::path& source,
   return linear;
 }
 
+// The MATLAB_class attribute of a v7.3 file's object, however its string is padded ("" when it
+// has none).
+std::string hdf5_matlab_class(hid_t object) {
+  std::string matlab_class;
+  if (H5Aexists(object, "MATLAB_class") <= 0) return matlab_class;
+  const hid_t attribute = H5Aopen(object, "MATLAB_class", H5P_DEFAULT);
+  const hid_t type = H5Aget_type(attribute);
+  if (H5Tget_class(type) == H5T_STRING && H5Tis_variable_str(type) <= 0) {
+    std::vector<char> text(H5Tget_size(type) + 1, '\0');
+    if (H5Aread(attribute, type, text.data()) >= 0) matlab_class = text.data();
+    while (!matlab_class.empty() && matlab_class.back() == ' ') matlab_class.pop_back();
+  }
+  H5Tclose(type);
+  H5Aclose(attribute);
+  return matlab_class;
+}
+
+// A v7.3 file's variables listed by HDF5 itself (where matio cannot classify them): a dataset as
+// "name  class rows x columns" in MATLAB's dimensions, a group as a struct with its fields.
+void list_hdf5_group(hid_t group, int depth, std::vector<std::string>& out) {
+  std::vector<std::string> names;
+  H5L_iterate_t collect = [](hid_t, const char* name, const auto*, void* data) -> herr_t {
+    static_cast<std::vector<std::string>*>(data)->push_back(name);
+    return 0;
+  };
+  H5Literate(group, H5_INDEX_NAME, H5_ITER_INC, nullptr, collect, &names);
+  const std::string indent(static_cast<std::size_t>(2 * depth), ' ');
+  for (const std::string& name : names) {
+    if (name.starts_with("#")) continue;  // MATLAB's #refs# and #subsystem#
+    if (const hid_t dataset = H5Dopen2(group, name.c_str(), H5P_DEFAULT); dataset >= 0) {
+      const hid_t space = H5Dget_space(dataset);
+      hsize_t dims[2] = {0, 0};
+      const bool matrix = H5Sget_simple_extent_ndims(space) == 2 &&
+                          H5Sget_simple_extent_dims(space, dims, nullptr) == 2;
+      const std::string matlab_class = hdf5_matlab_class(dataset);
+      out.push_back(indent + name + "  " + (matlab_class.empty() ? "other" : matlab_class) +
+                    (matrix ? message(" ", dims[1], " x ", dims[0]) : std::string()));
+      H5Sclose(space);
+      H5Dclose(dataset);
+    } else if (const hid_t inner = H5Gopen2(group, name.c_str(), H5P_DEFAULT); inner >= 0) {
+      out.push_back(indent + name + "  struct");
+      list_hdf5_group(inner, depth + 1, out);
+      H5Gclose(inner);
+    }
+  }
+}
+
+// A variable of a v7.3 file read by HDF5 itself, for a plain path of names ("a", "a.b.c") that
+// matio cannot read: h5py writes MATLAB_class attributes null-padded where MATLAB terminates them,
+// and matio then sees no class. The dataset becomes a double matvar of MATLAB's dimensions (the
+// reverse of HDF5's), owned by `mat`; nullptr when the path is no numeric dataset.
+matvar_t* hdf5_numeric_dataset(MatFile& mat,
+                               const std::filesystem::path& source,
+                               const std::vector<PathStep>& steps) {
+  std::string location;
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    if (steps[k].bracket != 0 && (steps[k].bracket != '(' || k + 1 != steps.size())) return nullptr;
+    location += "/" + steps[k].name;
+  }
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const hid_t file = H5Fopen(source.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (file < 0) return nullptr;
+  matvar_t* out = nullptr;
+  if (H5Lexists(file, location.c_str(), H5P_DEFAULT) > 0) {
+    const hid_t dataset = H5Dopen2(file, location.c_str(), H5P_DEFAULT);
+    // An empty array is stored as its dimensions, marked MATLAB_empty: no samples.
+    if (dataset >= 0 && H5Aexists(dataset, "MATLAB_empty") > 0) {
+      H5Dclose(dataset);
+    } else if (dataset >= 0) {
+      const std::string matlab_class = hdf5_matlab_class(dataset);
+      static const char* const numeric[] = {"double",
+                                            "single",
+                                            "int8",
+                                            "uint8",
+                                            "int16",
+                                            "uint16",
+                                            "int32",
+                                            "uint32",
+                                            "int64",
+                                            "uint64"};
+      const bool is_numeric =
+          std::find(std::begin(numeric), std::end(numeric), matlab_class) != std::end(numeric);
+      const hid_t space = H5Dget_space(dataset);
+      hsize_t dims[2] = {0, 0};
+      if (is_numeric && H5Sget_simple_extent_ndims(space) == 2 &&
+          H5Sget_simple_extent_dims(space, dims, nullptr) == 2) {
+        std::vector<double> values(static_cast<std::size_t>(dims[0] * dims[1]));
+        if (H5Dread(dataset, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) >=
+            0) {
+          std::size_t matlab_dims[2] = {static_cast<std::size_t>(dims[1]),
+                                        static_cast<std::size_t>(dims[0])};
+          out = Mat_VarCreate(steps.back().name.c_str(),
+                              MAT_C_DOUBLE,
+                              MAT_T_DOUBLE,
+                              2,
+                              matlab_dims,
+                              values.data(),
+                              0);
+          if (out != nullptr) mat.variables.push_back(out);
+        }
+      }
+      H5Sclose(space);
+      H5Dclose(dataset);
+    }
+  }
+  H5Fclose(file);
+  return out;
+}
+
+// The samples of a resolved numeric variable v as doubles; `index` selects a matrix's row (or
+// column along its shorter side), 1-based, 0 for a vector.
+std::vector<double> numeric_samples(const std::filesystem::path& source,
+                                    const std::string& path,
+                                    const matvar_t* v,
+                                    long index,
+                                    std::size_t min_samples);
+
 // The samples of `path` ("a.b.c", "a.b(2)", "s(2).acc", "c{3,2}") as doubles.
 std::vector<double> mat_samples(MatFile& mat,
                                 const std::filesystem::path& source,
                                 const std::string& path,
                                 std::size_t min_samples = reduce::kMinimumSamples) {
   const std::vector<PathStep> steps = parse_variable_path(source, path);
+  // What matio cannot classify in a v7.3 file (null-padded class attributes) is read by HDF5.
+  const auto by_hdf5 = [&]() -> std::optional<std::vector<double>> {
+    if (Mat_GetVersion(mat.file) != MAT_FT_MAT73) return std::nullopt;
+    const matvar_t* v = hdf5_numeric_dataset(mat, source, steps);
+    if (v == nullptr) return std::nullopt;
+    const long row = steps.back().bracket == '(' ? steps.back().index.front() : 0;
+    return numeric_samples(source, path, v, row, min_samples);
+  };
   Mat_Rewind(mat.file);
   matvar_t* v = Mat_VarRead(mat.file, steps.front().name.c_str());
   if (v == nullptr) {
+    if (auto samples = by_hdf5()) return *samples;
     throw Error(message(source.string(),
                         ": no variable '",
                         steps.front().name,
@@ -417,6 +545,10 @@ std::vector<double> mat_samples(MatFile& mat,
   const auto refuse = [&](const std::string& why) {
     return Error(message(source.string(), ": variable '", path, "': ", why));
   };
+  if (v->class_type == MAT_C_EMPTY ||
+      (v->class_type != MAT_C_CELL && v->class_type != MAT_C_STRUCT && v->data == nullptr)) {
+    if (auto samples = by_hdf5()) return *samples;
+  }
   for (std::size_t k = 0; k < steps.size(); ++k) {
     const PathStep& step = steps[k];
     if (k > 0) {
@@ -481,6 +613,17 @@ std::vector<double> mat_samples(MatFile& mat,
                          v->class_type == MAT_C_CELL ? ": select a cell as NAME{K} or NAME{I,J}"
                                                      : ": name one of its fields"));
   }
+  if ((v->class_type == MAT_C_EMPTY || v->data == nullptr) && steps.size() > 1) {
+    if (auto samples = by_hdf5()) return *samples;
+  }
+  return numeric_samples(source, path, v, index, min_samples);
+}
+
+std::vector<double> numeric_samples(const std::filesystem::path& source,
+                                    const std::string& path,
+                                    const matvar_t* v,
+                                    long index,
+                                    std::size_t min_samples) {
   if (v->isComplex || v->rank != 2 || v->data == nullptr) {
     throw Error(message(source.string(), ": variable '", path, "' is not a real vector or matrix"));
   }
@@ -641,6 +784,22 @@ std::vector<std::string> list_mat_variables(const std::filesystem::path& path) {
        info = Mat_VarReadNextInfo(mat.file)) {
     names.push_back(info->name ? info->name : "?");
     Mat_VarFree(info);
+  }
+  // A v7.3 file whose variables matio cannot classify is listed by HDF5.
+  const bool unclassified = std::any_of(names.begin(), names.end(), [&](const std::string& n) {
+    Mat_Rewind(mat.file);
+    matvar_t* info = Mat_VarReadInfo(mat.file, n.c_str());
+    const bool empty = info == nullptr || info->class_type == MAT_C_EMPTY;
+    if (info != nullptr) Mat_VarFree(info);
+    return empty;
+  });
+  if (Mat_GetVersion(mat.file) == MAT_FT_MAT73 && (names.empty() || unclassified)) {
+    const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (file >= 0) {
+      list_hdf5_group(file, 0, out);
+      H5Fclose(file);
+      return out;
+    }
   }
   for (const std::string& name : names) {
     // The whole variable, read by name: a struct's fields come with it.

@@ -1,7 +1,9 @@
-// DAQ exports into recordings: MATLAB files written here by matio itself (v5 and v7.3), and a CSV.
+// DAQ exports into recordings: MATLAB files written here by matio itself (v5 and v7.3) and by HDF5
+// as h5py writes them, and a CSV.
 #include "damprig/rig/daq_import.hpp"
 
 #include <gtest/gtest.h>
+#include <hdf5.h>
 #include <matio.h>
 
 #include <cmath>
@@ -226,6 +228,83 @@ TEST(MatImport, CellsAndStructArrayElementsAreAddressedByTheirIndices) {
               std::string::npos);
     EXPECT_NE(refused("c{1,}").find("is not a path of names"), std::string::npos);
   }
+}
+
+// A v7.3 file as h5py writes it: an HDF5 file behind MATLAB's 512-byte user block whose
+// MATLAB_class attributes are fixed-length strings padded with nulls, not terminated by one (as
+// MATLAB writes them). A double vector `x` and a struct `Rig` with a double 2 x N matrix `Data`
+// (HDF5's dimensions are MATLAB's reversed).
+void write_h5py_style_mat(const fs::path& path) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const hid_t create = H5Pcreate(H5P_FILE_CREATE);
+  H5Pset_userblock(create, 512);
+  const hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, create, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  const hid_t scalar = H5Screate(H5S_SCALAR);
+  const auto set_class = [&](hid_t object, const char* name) {
+    const hid_t type = H5Tcopy(H5T_C_S1);
+    H5Tset_size(type, std::strlen(name));
+    H5Tset_strpad(type, H5T_STR_NULLPAD);
+    const hid_t attribute =
+        H5Acreate2(object, "MATLAB_class", type, scalar, H5P_DEFAULT, H5P_DEFAULT);
+    H5Awrite(attribute, type, name);
+    H5Aclose(attribute);
+    H5Tclose(type);
+  };
+  const auto write_dataset = [&](hid_t where,
+                                 const char* name,
+                                 hsize_t d0,
+                                 hsize_t d1,
+                                 const std::vector<double>& values) {
+    const hsize_t dims[2] = {d0, d1};
+    const hid_t space = H5Screate_simple(2, dims, nullptr);
+    const hid_t dataset =
+        H5Dcreate2(where, name, H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    H5Dwrite(dataset, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data());
+    set_class(dataset, "double");
+    H5Dclose(dataset);
+    H5Sclose(space);
+  };
+  std::vector<double> x(kSamples);
+  for (std::size_t k = 0; k < kSamples; ++k) x[k] = strain_at(k);
+  // MATLAB's 2 x N column-major is HDF5's N x 2 row-major: element (i, j) at [j][i].
+  std::vector<double> by_column(2 * kSamples);
+  for (std::size_t k = 0; k < kSamples; ++k) {
+    by_column[2 * k] = strain_at(k);
+    by_column[2 * k + 1] = tacho_at(k);
+  }
+  write_dataset(file, "x", 1, kSamples, x);
+  const hid_t group = H5Gcreate2(file, "Rig", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  set_class(group, "struct");
+  write_dataset(group, "Data", kSamples, 2, by_column);
+  H5Gclose(group);
+  H5Sclose(scalar);
+  H5Fclose(file);
+  H5Pclose(create);
+  std::string header =
+      "MATLAB 7.3 MAT-file, Platform: GLNXA64, Created by: a test, HDF5 schema 1.00 .";
+  header.resize(128, ' ');
+  header[124] = 0;
+  header[125] = 2;
+  header[126] = 'I';
+  header[127] = 'M';
+  std::fstream out(path, std::ios::in | std::ios::out | std::ios::binary);
+  out.write(header.data(), 128);
+}
+
+TEST(MatImport, AV73FileWithNullPaddedClassAttributesIsReadAndListed) {
+  const auto path = scratch("h5py_style.mat");
+  write_h5py_style_mat(path);
+  const Recording r =
+      import_mat_file(path, {{"strain", "x", ""}, {"tacho", "Rig.Data(2)", ""}}, kRate, "", {});
+  ASSERT_EQ(r.channels.size(), 2u);
+  for (std::size_t k = 0; k < kSamples; ++k) {
+    ASSERT_EQ(r.channels[0].samples[k], strain_at(k)) << k;
+    ASSERT_EQ(r.channels[1].samples[k], tacho_at(k)) << k;
+  }
+  const std::vector<std::string> expected{
+      "Rig  struct", "  Data  double 2 x 1000", "x  double 1000 x 1"};
+  EXPECT_EQ(list_mat_variables(path), expected);
 }
 
 // The listing names every variable and struct field with its class and size.
