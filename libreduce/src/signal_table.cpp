@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <string_view>
 
 #include "damprig/core/error.hpp"
 #include "damprig/core/output_file.hpp"
@@ -14,32 +15,50 @@ namespace {
 
 using detail::message;
 
-std::string trim(const std::string& s) {
+// Fields are views into the file's text: a table of 10^6 rows is parsed without a string per
+// field.
+std::string_view trim(std::string_view s) {
   const auto first = s.find_first_not_of(" \t\r");
-  if (first == std::string::npos) return {};
+  if (first == std::string_view::npos) return {};
   const auto last = s.find_last_not_of(" \t\r");
   return s.substr(first, last - first + 1);
 }
 
-std::vector<std::string> split(const std::string& line, char separator) {
-  std::vector<std::string> fields;
+bool is_space(char c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f' || c == '\n';
+}
+
+// The fields of a line into `fields` (cleared first): runs of white space separate them when the
+// separator is ' ', else each separator does (an empty field between two, and after a last one).
+void split(std::string_view line, char separator, std::vector<std::string_view>& fields) {
+  fields.clear();
   if (separator == ' ') {
-    std::istringstream in(line);
-    std::string field;
-    while (in >> field) fields.push_back(field);
-    return fields;
+    std::size_t k = 0;
+    while (k < line.size()) {
+      while (k < line.size() && is_space(line[k])) ++k;
+      const std::size_t from = k;
+      while (k < line.size() && !is_space(line[k])) ++k;
+      if (k > from) fields.push_back(line.substr(from, k - from));
+    }
+    return;
   }
-  std::string field;
-  std::istringstream in(line);
-  while (std::getline(in, field, separator)) fields.push_back(trim(field));
-  if (!line.empty() && line.back() == separator) fields.emplace_back();
-  return fields;
+  for (std::size_t from = 0;;) {
+    const std::size_t at = line.find(separator, from);
+    fields.push_back(trim(line.substr(from, at == std::string_view::npos ? at : at - from)));
+    if (at == std::string_view::npos) break;
+    from = at + 1;
+  }
 }
 
 // Parses a whole field as a number; nullopt when it is not one. NaN and Inf parse (and are then
 // rejected with a clear message).
-std::optional<double> parse_number(std::string field, bool decimal_comma) {
-  if (decimal_comma) std::replace(field.begin(), field.end(), ',', '.');
+std::optional<double> parse_number(std::string_view field, bool decimal_comma) {
+  std::string with_point;
+  if (decimal_comma && field.find(',') != std::string_view::npos) {
+    with_point.assign(field);
+    std::replace(with_point.begin(), with_point.end(), ',', '.');
+    field = with_point;
+  }
   if (field.empty()) return std::nullopt;
   const char* begin = field.data();
   const char* end = begin + field.size();
@@ -51,7 +70,7 @@ std::optional<double> parse_number(std::string field, bool decimal_comma) {
   return value;
 }
 
-char detect_separator(const std::string& line) {
+char detect_separator(std::string_view line) {
   if (line.find(',') != std::string::npos && line.find(';') == std::string::npos) return ',';
   if (line.find(';') != std::string::npos) return ';';
   if (line.find('\t') != std::string::npos) return '\t';
@@ -101,23 +120,34 @@ SignalTable read_signal_table(const std::filesystem::path& path) {
   refuse_binary(path, in);
   SignalTable table;
   table.path = path;
-  std::string raw;
+  // The whole file at once, then its lines as views.
+  in.seekg(0, std::ios::end);
+  std::string text(static_cast<std::size_t>(std::max<std::streamoff>(0, in.tellg())), '\0');
+  in.seekg(0);
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(std::max<std::streamsize>(0, in.gcount())));
   std::size_t line_number = 0;
   char separator = 0;
   bool decimal_comma = false;
   bool header_seen = false;
-  while (std::getline(in, raw)) {
+  std::vector<std::string_view> fields;
+  std::vector<double> values;
+  for (std::size_t from = 0; from < text.size();) {
+    const std::size_t newline = text.find('\n', from);
+    std::string_view raw(text.data() + from,
+                         (newline == std::string::npos ? text.size() : newline) - from);
+    from = newline == std::string::npos ? text.size() : newline + 1;
     ++line_number;
     // A UTF-8 byte-order mark (some Windows exports begin with one) is not part of the first field.
-    if (line_number == 1 && raw.rfind("\xEF\xBB\xBF", 0) == 0) raw.erase(0, 3);
-    const std::string line = trim(raw);
+    if (line_number == 1 && raw.starts_with("\xEF\xBB\xBF")) raw.remove_prefix(3);
+    const std::string_view line = trim(raw);
     if (line.empty() || line[0] == '#') continue;
     if (separator == 0) {
       separator = detect_separator(line);
       decimal_comma = separator == ';';
     }
-    const auto fields = split(line, separator);
-    std::vector<double> values;
+    split(line, separator, fields);
+    values.clear();
     bool numeric = true;
     for (const auto& field : fields) {
       const auto value = parse_number(field, decimal_comma);
@@ -130,7 +160,7 @@ SignalTable read_signal_table(const std::filesystem::path& path) {
     if (!header_seen && table.columns.empty()) {
       header_seen = true;
       if (!numeric) {
-        table.column_names = fields;
+        table.column_names.assign(fields.begin(), fields.end());
         table.columns.resize(fields.size());
         continue;
       }
@@ -149,8 +179,8 @@ SignalTable read_signal_table(const std::filesystem::path& path) {
                           " were expected"));
     }
     if (!numeric) {
-      throw Error(
-          message(path.string(), ":", line_number, ": a field is not a number: '", line, "'"));
+      throw Error(message(
+          path.string(), ":", line_number, ": a field is not a number: '", std::string(line), "'"));
     }
     for (std::size_t j = 0; j < values.size(); ++j) {
       if (!std::isfinite(values[j])) {
@@ -160,7 +190,7 @@ SignalTable read_signal_table(const std::filesystem::path& path) {
                             ": column '",
                             table.column_names[j],
                             "' holds a non-finite value (",
-                            fields[j],
+                            std::string(fields[j]),
                             ")"));
       }
       table.columns[j].push_back(values[j]);

@@ -211,33 +211,53 @@ double damping_ratio_std_error(std::span<const double> x,
   const std::size_t lines = fit.line_frequency_hz.size();
   const auto p = static_cast<Eigen::Index>(5 + 2 * lines);
   if (fit.status == FitStatus::kFailed || n <= static_cast<std::size_t>(p) + 2) return 0.0;
-  const std::vector<double> model = viscous_decay_model(fit, sample_rate_hz, n);
   const double sigma = fit.decay_rate_1_s;
   const double omega = 2.0 * std::numbers::pi * fit.damped_frequency_hz;
   const double a = fit.cosine_amplitude, b = fit.sine_amplitude;
+  const double dt = 1.0 / sample_rate_hz;
+  // e^{(-sigma + i omega) t} and the lines' phasors by recurrences, restarted from the closed form
+  // every kBlockSamples samples (the rounding of a recurrence grows with its length).
+  const std::complex<double> step = std::exp(std::complex<double>(-sigma * dt, omega * dt));
+  std::vector<std::complex<double>> line_step(lines), line_phasor(lines);
+  for (std::size_t j = 0; j < lines; ++j)
+    line_step[j] = std::polar(1.0, 2.0 * std::numbers::pi * fit.line_frequency_hz[j] * dt);
+  std::complex<double> phasor;
   Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(p, p);
-  Eigen::VectorXd row(p);
+  // J^T J accumulated a block of rows at a time.
+  Eigen::MatrixXd block(static_cast<Eigen::Index>(kBlockSamples), p);
   double sum_r2 = 0.0;
+  const bool residuals = !(noise_std > 0.0);
   for (std::size_t k = 0; k < n; ++k) {
-    const double t = static_cast<double>(k) / sample_rate_hz;
-    const double e = std::exp(-sigma * t), c = std::cos(omega * t), s = std::sin(omega * t);
-    row(0) = -t * e * (a * c + b * s);
-    row(1) = t * e * (b * c - a * s);
-    row(2) = e * c;
-    row(3) = e * s;
-    row(4) = 1.0;
-    for (std::size_t j = 0; j < lines; ++j) {
-      const double phase = 2.0 * std::numbers::pi * fit.line_frequency_hz[j] * t;
-      row(static_cast<Eigen::Index>(5 + 2 * j)) = std::cos(phase);
-      row(static_cast<Eigen::Index>(6 + 2 * j)) = std::sin(phase);
+    const double t = static_cast<double>(k) * dt;
+    if (k % kBlockSamples == 0) {
+      phasor = std::exp(std::complex<double>(-sigma * t, omega * t));
+      for (std::size_t j = 0; j < lines; ++j)
+        line_phasor[j] = std::polar(1.0, 2.0 * std::numbers::pi * fit.line_frequency_hz[j] * t);
     }
-    normal.selfadjointView<Eigen::Lower>().rankUpdate(row);
-    const double r = x[k] - model[k];
-    sum_r2 += r * r;
+    const double ec = phasor.real(), es = phasor.imag();  // e^{-sigma t} cos, sin (omega t)
+    auto row = block.row(static_cast<Eigen::Index>(k % kBlockSamples));
+    row(0) = -t * (a * ec + b * es);
+    row(1) = t * (b * ec - a * es);
+    row(2) = ec;
+    row(3) = es;
+    row(4) = 1.0;
+    double model = a * ec + b * es + fit.offset;
+    for (std::size_t j = 0; j < lines; ++j) {
+      row(static_cast<Eigen::Index>(5 + 2 * j)) = line_phasor[j].real();
+      row(static_cast<Eigen::Index>(6 + 2 * j)) = line_phasor[j].imag();
+      model +=
+          fit.line_cosine[j] * line_phasor[j].real() + fit.line_sine[j] * line_phasor[j].imag();
+      line_phasor[j] *= line_step[j];
+    }
+    phasor *= step;
+    if (k % kBlockSamples == kBlockSamples - 1 || k + 1 == n) {
+      const auto rows = static_cast<Eigen::Index>(k % kBlockSamples + 1);
+      normal.selfadjointView<Eigen::Lower>().rankUpdate(block.topRows(rows).transpose());
+    }
+    if (residuals) sum_r2 += (x[k] - model) * (x[k] - model);
   }
-  const double variance = noise_std > 0.0
-                              ? noise_std * noise_std
-                              : sum_r2 / static_cast<double>(n - static_cast<std::size_t>(p));
+  const double variance = residuals ? sum_r2 / static_cast<double>(n - static_cast<std::size_t>(p))
+                                    : noise_std * noise_std;
   if (!(variance > 0.0)) return 0.0;
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(normal.selfadjointView<Eigen::Lower>());
   if (ldlt.info() != Eigen::Success) return 0.0;
