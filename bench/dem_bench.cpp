@@ -19,6 +19,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "damprig/dem/diagnostics.hpp"
 #include "damprig/dem/procedure.hpp"
 #include "damprig/dem/simulation.hpp"
 
@@ -70,7 +71,7 @@ std::vector<Sphere> poured_bed() {
   Simulation sim(simulation_setup(c), insert_balls(c));
   for (int ms = 0; ms < 800; ++ms) {
     sim.run(kStep, 4000, 2.0);
-    const EnergyState e = sim.energy();
+    const EnergyState e = bed_energy(sim);
     if (ms > 200 && e.translational_j + e.rotational_j < 1e-9) break;
   }
   // Bottom of the cavity at z = 0 for the LIGGGHTS scripts.

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "damprig/dem/diagnostics.hpp"
 #include "damprig/dem/procedure.hpp"
 #include "damprig/dem/simulation.hpp"
 
@@ -136,7 +137,7 @@ int pour(int count, std::uint64_t seed, const fs::path& dir) {
   sim.run(kStep, static_cast<long>(settle_s / kStep), 2.0);
   write_data(dir / "settled.data", sim.spheres());
   const BedState bed = measure(sim.spheres(), 0.0);
-  const EnergyState e = sim.energy();
+  const EnergyState e = bed_energy(sim);
   std::cout << "{\"balls\": " << count << ", \"settle_s\": " << settle_s
             << ", \"fill_height_m\": " << bed.fill_height_m
             << ", \"packing_fraction\": " << bed.packing_fraction
@@ -162,7 +163,7 @@ int shake(const fs::path& dir, double amplitude, double frequency, double second
     double z = 0.0;
     for (const Sphere& b : sim.spheres()) z += b.position_m.z();
     height += z / static_cast<double>(sim.spheres().size()) - sim.container_displacement_m();
-    temperature += sim.granular_temperature_j();
+    temperature += granular_temperature_j(sim);
     ++averaged;
   }
   std::cout << "{\"amplitude_m\": " << amplitude << ", \"frequency_hz\": " << frequency

@@ -8,6 +8,8 @@
 #include "damprig/core/error.hpp"
 #include "damprig/core/output_file.hpp"
 #include "damprig/rig/campaign.hpp"
+#include "damprig/rig/recording.hpp"
+#include "damprig/rig/reduction.hpp"
 #include "damprig/rig/strain_calibration.hpp"
 #include "damprig/rig/system_characterization.hpp"
 
@@ -48,9 +50,10 @@ int run_characterize(const CharacterizeOptions& options) {
   rig::Campaign references = campaign;
   references.recordings.clear();
   for (const auto& entry : campaign.recordings) {
-    const auto name =
-        entry.configuration.empty() ? entry.file.filename().string() : entry.configuration;
-    if (name.find("empty") != std::string::npos) references.recordings.push_back(entry);
+    const std::string name = entry.configuration.empty()
+                                 ? rig::configuration_name(rig::read_recording(entry.file))
+                                 : entry.configuration;
+    if (rig::is_empty_container(name)) references.recordings.push_back(entry);
   }
   if (references.recordings.empty())
     throw Error(options.input + ": no empty-container recordings in the campaign");

@@ -8,6 +8,10 @@
 
 namespace damprig::dem {
 
+double ball_mass_kg(double radius_m, const Material& material) {
+  return material.density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * std::pow(radius_m, 3);
+}
+
 double effective_youngs_modulus(const Material& a, const Material& b) {
   return 1.0 / ((1.0 - a.poisson_ratio * a.poisson_ratio) / a.youngs_modulus_pa +
                 (1.0 - b.poisson_ratio * b.poisson_ratio) / b.youngs_modulus_pa);

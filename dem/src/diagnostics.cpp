@@ -5,8 +5,10 @@
 
 namespace damprig::dem {
 
-double ball_mass_kg(double radius_m, const Material& material) {
-  return material.density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * std::pow(radius_m, 3);
+EnergyState bed_energy(const Simulation& sim) { return bed_energy(sim.state(), sim.setup()); }
+
+double granular_temperature_j(const Simulation& sim) {
+  return granular_temperature_j(sim.spheres(), sim.setup().particle_material);
 }
 
 EnergyState bed_energy(const BedState& bed, const SimulationSetup& setup) {

@@ -8,6 +8,7 @@
 #include <numeric>
 
 #include "damprig/core/error.hpp"
+#include "damprig/dem/diagnostics.hpp"
 
 namespace damprig::dem {
 namespace {
@@ -275,7 +276,7 @@ BedPhase settle_bed(const DemCase& c, const std::function<void(double)>& progres
     advance(sim, c, dt, chunk, speed);
     out.steps += chunk;
     if (progress) progress(std::min(1.0, sim.time_s() / c.settle_max_s));
-    if (kinetic(sim.energy()) < c.settle_kinetic_energy_j) break;
+    if (kinetic(bed_energy(sim)) < c.settle_kinetic_energy_j) break;
   }
   out.bed = sim.state();
   out.bed.stage = BedStage::kSettled;
@@ -355,13 +356,13 @@ DemRunResult record_release(const DemCase& c,
   };
   double d0 = 0.0;
   const auto sample = [&] {
-    const EnergyState e = sim.energy();
+    const EnergyState e = bed_energy(sim);
     out.tip_displacement_m.push_back(sim.container_displacement_m());
     out.kinetic_energy_j.push_back(kinetic(e));
     out.dissipated_energy_j.push_back(c.energy_books ? e.dissipated() - d0
                                                      : std::numeric_limits<double>::quiet_NaN());
     out.energy.push_back(e);
-    out.granular_temperature_j.push_back(sim.granular_temperature_j());
+    out.granular_temperature_j.push_back(granular_temperature_j(sim));
     for (long done = 0; done < per_sample; done += unit) {
       if (per_snapshot > 0 && recorded_steps % per_snapshot == 0) snapshot();
       advance(sim, c, dt, unit, speed);
@@ -378,13 +379,13 @@ DemRunResult record_release(const DemCase& c,
   // A saved bed at the release is released at once.
   if (start.stage != BedStage::kAtRelease) {
     const double hold_min = std::min(c.hold_min_s, c.hold_max_s);
-    d0 = sim.energy().dissipated();
+    d0 = bed_energy(sim).dissipated();
     const double hold_start = sim.time_s();
     const double sample_s = static_cast<double>(per_sample) * dt;
     while (sim.time_s() - hold_start + 0.5 * sample_s < c.hold_max_s) {
       sample();
       if (sim.time_s() - hold_start + 0.5 * sample_s >= hold_min &&
-          kinetic(sim.energy()) < c.settle_kinetic_energy_j)
+          kinetic(bed_energy(sim)) < c.settle_kinetic_energy_j)
         break;
     }
     report();
@@ -409,7 +410,7 @@ DemRunResult record_release(const DemCase& c,
   out.release_index = out.tip_displacement_m.size();
   out.release_time_s = sim.time_s() - out.record_start_time_s;
   if (per_snapshot == 0) snapshot();
-  const EnergyState at = sim.energy();
+  const EnergyState at = bed_energy(sim);
   d0 = at.dissipated();
   // The decay until decay_s, or after decay_cycles cycles, or once a cycle's amplitude (half its
   // peak-to-peak) is below stop_amplitude_m. Cycles are counted between confirmed extremes: a
@@ -449,7 +450,7 @@ DemRunResult record_release(const DemCase& c,
     }
   }
   if (per_snapshot == 0) snapshot();
-  const EnergyState end = sim.energy();
+  const EnergyState end = bed_energy(sim);
   // The balance over the decay: what the bed and beam lost is what was dissipated less the work of
   // a driven container, relative to the mechanical energy at the release or the energy that passed
   // through, whichever is larger (the potential energy's origin is arbitrary: it is left out of the

@@ -13,7 +13,6 @@
 #include <type_traits>
 
 #include "damprig/core/error.hpp"
-#include "damprig/dem/diagnostics.hpp"
 #include "simd_clones.hpp"
 
 namespace damprig::dem {
@@ -1564,10 +1563,6 @@ std::size_t Simulation::contacts() const {
   return count;
 }
 
-double Simulation::granular_temperature_j() const {
-  return dem::granular_temperature_j(spheres(), setup_.particle_material);
-}
-
 double Simulation::memory_bytes_per_particle() const {
   if (spheres_.empty()) return 0.0;
   const auto bytes = [](const auto& v) { return static_cast<double>(v.capacity() * sizeof(v[0])); };
@@ -1579,7 +1574,5 @@ double Simulation::memory_bytes_per_particle() const {
                        bytes(ball_wall_force_) + bytes(dissipated_);
   return total / static_cast<double>(spheres_.size());
 }
-
-EnergyState Simulation::energy() const { return bed_energy(state(), setup_); }
 
 }  // namespace damprig::dem

@@ -15,10 +15,6 @@ double median(std::vector<double> v) {
   return *middle;
 }
 
-bool ends_with(const std::string& s, const std::string& tail) {
-  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
-}
-
 }  // namespace
 
 DampingZones classify_damping_zones(const std::string& configuration,
@@ -131,14 +127,14 @@ std::vector<DampingZones> classify_campaign(const std::vector<RecordingReduction
   for (const auto& r : recordings) {
     for (const auto& d : r.decays) {
       by_configuration[d.configuration].push_back(&d);
-      if (d.accepted && ends_with(d.configuration, "-empty"))
+      if (d.accepted && is_empty_container(d.configuration))
         reference.push_back(d.analysis.damping_ratio);
     }
   }
   const double reference_zeta = median(reference);
   std::vector<DampingZones> zones;
   for (const auto& [configuration, decays] : by_configuration) {
-    if (ends_with(configuration, "-empty")) continue;
+    if (is_empty_container(configuration)) continue;
     zones.push_back(classify_damping_zones(configuration, decays, reference_zeta));
   }
   return zones;

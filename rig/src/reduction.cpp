@@ -29,6 +29,10 @@ constexpr double kMaxTipMotion = 1e6;
 
 }  // namespace
 
+bool is_empty_container(std::string_view configuration) {
+  return configuration.ends_with("-empty");
+}
+
 std::string configuration_name(const Recording& recording) {
   const std::string container = recording.text("container_id", "unknown");
   const auto found = recording.metadata.find("ball_diameter_m");

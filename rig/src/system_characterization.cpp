@@ -8,6 +8,7 @@
 #include "damprig/core/error.hpp"
 #include "damprig/core/output_file.hpp"
 #include "damprig/core/version.hpp"
+#include "damprig/rig/reduction.hpp"
 #include "hdf5_file.hpp"
 
 namespace damprig::rig {
@@ -28,8 +29,7 @@ SystemCharacterization characterize_system(const std::vector<RecordingReduction>
   for (const auto& r : recordings) {
     for (const auto& d : r.decays) {
       const auto& c = d.configuration;
-      if (d.accepted && c.size() >= 6 && c.compare(c.size() - 6, 6, "-empty") == 0)
-        empty.push_back(&d);
+      if (d.accepted && is_empty_container(c)) empty.push_back(&d);
     }
   }
   std::sort(empty.begin(), empty.end(), [](const DecayResult* a, const DecayResult* b) {

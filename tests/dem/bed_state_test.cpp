@@ -12,6 +12,7 @@
 #include <numbers>
 
 #include "damprig/core/error.hpp"
+#include "damprig/dem/diagnostics.hpp"
 #include "damprig/dem/simulation.hpp"
 
 namespace damprig::dem {
@@ -74,7 +75,7 @@ void expect_same_bits(const Simulation& a, const Simulation& b) {
   ASSERT_EQ(a.container_displacement_m(), b.container_displacement_m());
   ASSERT_EQ(a.container_velocity_m_s(), b.container_velocity_m_s());
   ASSERT_EQ(a.time_s(), b.time_s());
-  const EnergyState x = a.energy(), y = b.energy();
+  const EnergyState x = bed_energy(a), y = bed_energy(b);
   EXPECT_EQ(x.total(), y.total());
   EXPECT_EQ(x.dissipated(), y.dissipated());
   EXPECT_EQ(x.ball_ball.friction_j, y.ball_ball.friction_j);
@@ -252,9 +253,9 @@ TEST(BedState, DrivenContainerWorkClosesTheEnergyBalance) {
   // The bookkeeping of a velocity-Verlet step is first order in dt (the dashpots see half-step
   // velocities): on this bed 1.6 % of the turnover at the stable step, 0.38 % at a quarter of it.
   const double dt = sim.stable_time_step_s(2.0) / 4.0;
-  const EnergyState start = sim.energy();
+  const EnergyState start = bed_energy(sim);
   sim.run(dt, static_cast<long>(0.03 / dt), 2.0);  // 1.5 cycles
-  const EnergyState end = sim.energy();
+  const EnergyState end = bed_energy(sim);
   const double work = end.container_work_j - start.container_work_j;
   const double dissipated = end.dissipated() - start.dissipated();
   ASSERT_GT(std::abs(work), 1e-4);  // the walls did shake the bed

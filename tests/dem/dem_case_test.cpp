@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "damprig/dem/diagnostics.hpp"
 #include "damprig/dem/procedure.hpp"
 
 namespace damprig::dem {
@@ -34,7 +35,7 @@ TEST(PouredBed, FiveHundredThreeMillimetreBallsInATwentyMillimetreCylinder) {
   Simulation sim(setup, insert_balls(c));
   const double dt = 2.5e-7;
   sim.run(dt, static_cast<long>(0.4 / dt), 2.0);
-  const EnergyState e = sim.energy();
+  const EnergyState e = bed_energy(sim);
   EXPECT_LT(e.translational_j + e.rotational_j,
             1e-7);  // settled: ~1e-4 of the potential energy released
   const BedMeasure bed = measure_bed(c, sim.spheres());

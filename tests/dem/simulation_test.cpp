@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "damprig/core/error.hpp"
+#include "damprig/dem/diagnostics.hpp"
 
 namespace damprig::dem {
 namespace {
@@ -177,12 +178,12 @@ TEST(Simulation, ElasticFrictionlessBallsInACylinderConserveEnergy) {
     balls[static_cast<std::size_t>(i)].velocity_m_s = {speeds[i][0], speeds[i][1], speeds[i][2]};
   }
   Simulation sim(s, balls);
-  const double initial = sim.energy().total();
+  const double initial = bed_energy(sim).total();
   // The energy error of an impact scales with dt^2 (the Hertz potential is only C^1 at first
   // touch): at a quarter of the stable step it stays below 1e-4 over 0.1 s of impacts.
   const double dt = sim.stable_time_step_s(2.0) / 4.0;
   sim.run(dt, static_cast<long>(0.1 / dt), 2.0);  // 0.1 s: dozens of wall and ball impacts
-  EXPECT_NEAR(sim.energy().total(), initial, 1e-4 * initial);
+  EXPECT_NEAR(bed_energy(sim).total(), initial, 1e-4 * initial);
 }
 
 TEST(Simulation, EnergyBalanceClosesWithDampingAndFriction) {
@@ -200,10 +201,10 @@ TEST(Simulation, EnergyBalanceClosesWithDampingAndFriction) {
     balls[static_cast<std::size_t>(i)].angular_velocity_rad_s = {100.0 * i, 0.0, -50.0};
   }
   Simulation sim(s, balls);
-  const double initial = sim.energy().total();
+  const double initial = bed_energy(sim).total();
   const double dt = sim.stable_time_step_s(2.0) / 4.0;
   sim.run(dt, static_cast<long>(0.05 / dt), 2.0);
-  const EnergyState e = sim.energy();
+  const EnergyState e = bed_energy(sim);
   EXPECT_GT(e.dissipated(), 0.3 * initial);  // a lot was dissipated
   EXPECT_NEAR(e.total() + e.dissipated(), initial, 0.01 * initial);
 }
@@ -235,10 +236,10 @@ TEST(Simulation, FrictionlessLowRestitutionBedKeepsItsBooks) {
   s.cylinders = {{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), 0.008}};
   s.body_acceleration_m_s2 = {0.0, 0.0, -9.81};
   Simulation sim(s, dropped_balls(40));
-  const double initial = sim.energy().total();
+  const double initial = bed_energy(sim).total();
   const double dt = sim.stable_time_step_s(2.0);
   sim.run(dt, static_cast<long>(0.05 / dt), 2.0);
-  const EnergyState e = sim.energy();
+  const EnergyState e = bed_energy(sim);
   ASSERT_GT(e.dissipated(), 0.0);
   EXPECT_NEAR(e.total() + e.dissipated(), initial, 0.04 * e.dissipated());
 }
@@ -388,7 +389,7 @@ void expect_rolling_deceleration(RollingModel model) {
   Simulation sim(s, {ball});
   const double dt = sim.stable_time_step_s(1.0);
   const double t = 0.1;
-  const double before = sim.energy().translational_j + sim.energy().rotational_j;
+  const double before = bed_energy(sim).translational_j + bed_energy(sim).rotational_j;
   sim.run(dt, static_cast<long>(t / dt), 1.0);
   const double expected = 0.1 - 5.0 / 7.0 * 0.05 * 9.81 * sim.time_s();
   // 1 %: the ball starts with a small vertical oscillation about the static overlap, and the
@@ -397,7 +398,7 @@ void expect_rolling_deceleration(RollingModel model) {
   EXPECT_NEAR(sim.spheres()[0].angular_velocity_rad_s.y() * kRadius,
               sim.spheres()[0].velocity_m_s.x(),
               1e-4);
-  const EnergyState e = sim.energy();
+  const EnergyState e = bed_energy(sim);
   const double lost = before - e.translational_j - e.rotational_j;
   EXPECT_NEAR(e.ball_wall.rolling_j, lost, 0.02 * lost);
   EXPECT_EQ(e.ball_ball.total(), 0.0);
@@ -426,7 +427,7 @@ TEST(Simulation, DissipationIsSplitBetweenBallBallAndBallWallContacts) {
     for (int i = 0; i < 200000 && !(sim.contacts() == 0 && sim.spheres()[0].velocity_m_s.z() > 0.0);
          ++i)
       sim.run(dt, 1, v);
-    const EnergyState state = sim.energy();
+    const EnergyState state = bed_energy(sim);
     EXPECT_NEAR(state.ball_wall.normal_damping_j,
                 0.5 * m * v * v * (1.0 - e * e),
                 0.005 * 0.5 * m * v * v * (1.0 - e * e));
@@ -446,7 +447,7 @@ TEST(Simulation, DissipationIsSplitBetweenBallBallAndBallWallContacts) {
     for (int i = 0; i < 200000 && !(sim.contacts() == 0 && sim.spheres()[0].velocity_m_s.x() < 0.0);
          ++i)
       sim.run(dt, 1, 2.0 * v);
-    const EnergyState state = sim.energy();
+    const EnergyState state = bed_energy(sim);
     const double expected = 0.5 * (0.5 * m) * (2.0 * v) * (2.0 * v) * (1.0 - e * e);
     EXPECT_NEAR(state.ball_ball.normal_damping_j, expected, 0.005 * expected);
     EXPECT_EQ(state.ball_wall.total(), 0.0);
@@ -464,7 +465,7 @@ TEST(Simulation, GranularTemperatureIsTheMeanFluctuationEnergy) {
   }
   Simulation sim(s, balls);
   const double m = 7850.0 * 4.0 / 3.0 * std::numbers::pi * std::pow(kRadius, 3);
-  EXPECT_NEAR(sim.granular_temperature_j(), 0.5 * m, 1e-12 * m);
+  EXPECT_NEAR(granular_temperature_j(sim), 0.5 * m, 1e-12 * m);
 }
 
 // A frictional bed of 60 balls dropped into the cylinder, returned after `steps` steps.
@@ -487,7 +488,7 @@ std::vector<Sphere> dropped_bed(int threads,
   s.neighbour_skin_m = skin_m;
   Simulation sim(s, dropped_balls(60));
   sim.run(sim.stable_time_step_s(2.0), steps, 2.0);
-  if (energy != nullptr) *energy = sim.energy();
+  if (energy != nullptr) *energy = bed_energy(sim);
   if (threaded_steps != nullptr) {
     *threaded_steps = sim.threaded_steps();
     EXPECT_EQ(sim.threaded_steps() + sim.serial_steps(), steps);
@@ -538,7 +539,7 @@ TEST(Simulation, WithoutEnergyBooksTheMotionIsTheSameToTheBitAndNothingIsBooked)
       Simulation sim(s, dropped_balls(40));
       sim.run(sim.stable_time_step_s(2.0), 20000, 2.0);
       beds.push_back(sim.spheres());
-      energies.push_back(sim.energy());
+      energies.push_back(bed_energy(sim));
     }
     // With the books, contacts did dissipate, ball-ball and ball-wall; without, none was booked.
     ASSERT_GT(energies[0].ball_ball.normal_damping_j, 0.0);

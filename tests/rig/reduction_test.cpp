@@ -260,5 +260,21 @@ TEST(Reduction, SameInputsGiveIdenticalResultsWhateverTheThreadCount) {
   }
 }
 
+// A reference run is a configuration named "<container>-empty" (configuration_name's form), not
+// any name that holds the word.
+TEST(Reduction, AnEmptyContainerIsTheEmptySuffixAlone) {
+  EXPECT_TRUE(is_empty_container("B-empty"));
+  EXPECT_FALSE(is_empty_container("B-3mm"));
+  EXPECT_FALSE(is_empty_container("empty-B-3mm"));
+  EXPECT_FALSE(is_empty_container("B-emptyish"));
+  EXPECT_FALSE(is_empty_container("B-3mm_empty-run"));
+  Recording r;
+  r.metadata["container_id"] = std::string("C");
+  r.metadata["ball_diameter_m"] = 0.0;
+  EXPECT_TRUE(is_empty_container(configuration_name(r)));
+  r.metadata["ball_diameter_m"] = 0.004;
+  EXPECT_FALSE(is_empty_container(configuration_name(r)));
+}
+
 }  // namespace
 }  // namespace damprig::rig

@@ -55,6 +55,9 @@ struct ContactProperties {
 };
 
 // Effective moduli of two materials.
+// A ball's mass (a solid sphere) [kg].
+double ball_mass_kg(double radius_m, const Material& material);
+
 double effective_youngs_modulus(const Material& a, const Material& b);
 double effective_shear_modulus(const Material& a, const Material& b);
 

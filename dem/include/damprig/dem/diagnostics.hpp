@@ -1,7 +1,7 @@
 // Diagnostics of a bed as functions over a read-only view of it: its state (bed_state.hpp) and the
-// setup that gives the balls' masses, the contact laws and the frame. Simulation::energy() and
-// friends are these functions on the simulation's own state; a saved bed file can be examined the
-// same way without running anything.
+// setup that gives the balls' masses, the contact laws and the frame: of a running simulation (its
+// state and setup), or of a saved bed file without running anything. The simulation does not
+// depend on them.
 #pragma once
 
 #include <cstddef>
@@ -23,7 +23,8 @@ double granular_temperature_j(const std::vector<Sphere>& balls, const Material& 
 // Ball-ball and ball-wall contacts (overlap > 0).
 std::size_t contact_count(const BedState& bed);
 
-// A ball's mass and moment of inertia (solid sphere) [kg, kg m^2].
-double ball_mass_kg(double radius_m, const Material& material);
+// The same of a running simulation's bed.
+EnergyState bed_energy(const Simulation& sim);
+double granular_temperature_j(const Simulation& sim);
 
 }  // namespace damprig::dem

@@ -188,6 +188,9 @@ class Simulation {
   // Advances `steps` steps of dt [s]; throws damprig::Error when dt exceeds the stable step.
   void run(double dt_s, long steps, double max_impact_speed_m_s = 2.0);
 
+  // The setup as it stands now (contact laws and container motion included), for the diagnostics
+  // (diagnostics.hpp).
+  const SimulationSetup& setup() const { return setup_; }
   // The balls in the order they were given.
   const std::vector<Sphere>& spheres() const;
   double time_s() const { return time_s_; }
@@ -199,11 +202,8 @@ class Simulation {
   // Changes the container's motion from now on, keeping (or setting) its displacement and velocity:
   // the run procedure holds the tip, then releases it onto the SDOF beam.
   void set_container(const ContainerSetup& container, double displacement_m, double velocity_m_s);
-  EnergyState energy() const;
   // Number of sphere-sphere and sphere-wall contacts at the last force evaluation.
   std::size_t contacts() const;
-  // Granular temperature T_g = (1/N) sum 1/2 m_i |v_i - <v>|^2 [J] (dissertation eq. 2.5).
-  double granular_temperature_j() const;
   // Neighbour-list rebuilds so far.
   long neighbour_rebuilds() const { return rebuilds_; }
   // Bytes held per ball by the particle, neighbour-list and contact-history arrays.

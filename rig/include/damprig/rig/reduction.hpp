@@ -15,6 +15,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "damprig/reduce/free_decay.hpp"
@@ -74,6 +75,9 @@ struct RecordingReduction {
 
 // Configuration name from metadata: "<container_id>-<d in mm>mm" or "<container_id>-empty".
 std::string configuration_name(const Recording& recording);
+// Whether a configuration is a container without balls (its name ends in "-empty"): the reference
+// runs of the system characterisation and of the damping zones.
+bool is_empty_container(std::string_view configuration);
 
 // Reduces one recording; a missing channel or a tacho without pulses throws damprig::Error.
 RecordingReduction reduce_recording(const Recording& recording,
