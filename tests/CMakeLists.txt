@@ -95,6 +95,8 @@ add_dependencies(dem_cli_test damprig)
 # Where the DEM meets the rig's formats (dem_recording).
 damprig_add_test(dem_recording_run_recording_test SOURCES dem_recording/run_recording_test.cpp
   LIBRARIES damprig::dem_recording)
+damprig_add_test(dem_recording_dem_campaign_test SOURCES dem_recording/dem_campaign_test.cpp
+  LIBRARIES damprig::dem_recording damprig_test_support)
 
 # The calibration (dem_fit): the config file, the amplitude bins, and the twin experiment.
 damprig_add_test(dem_fit_config_test SOURCES dem_fit/fit_config_test.cpp LIBRARIES damprig::dem_fit)

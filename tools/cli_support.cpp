@@ -255,11 +255,4 @@ void write_output(const std::string& path, const std::function<void(std::ostream
   damprig::write_file_atomically(path, write);
 }
 
-std::string format_number(double value) {
-  if (!std::isfinite(value)) return "nan";
-  char buffer[64];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
-  return std::string(buffer, result.ptr);
-}
-
 }  // namespace damprig::tools

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "damprig/core/output_file.hpp"
 #include "damprig/reduce/free_decay.hpp"
 #include "damprig/reduce/signal_table.hpp"
 
@@ -85,8 +86,8 @@ void check_output_folder(const std::filesystem::path& folder);
 // Writes text output to `path` atomically, or to standard output when `path` is empty.
 void write_output(const std::string& path, const std::function<void(std::ostream&)>& write);
 
-// Shortest decimal form that reads back to the same double.
-std::string format_number(double value);
+// Shortest decimal form that reads back to the same double (damprig/core/output_file.hpp).
+using damprig::format_number;
 
 // Registration of each subcommand; exit_code receives the command's outcome.
 void register_hilbert_command(CLI::App& app, int& exit_code);

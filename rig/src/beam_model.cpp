@@ -257,4 +257,17 @@ BeamDescription read_beam_description(const std::filesystem::path& path) {
   return b;
 }
 
+void write_beam_description(const std::filesystem::path& path, const BeamDescription& b) {
+  write_file_atomically(path, [&](std::ostream& out) {
+    out << "# Beam description (all SI units), written by damprig synth\n";
+    out << "length_m = " << format_number(b.length_m) << "\n";
+    out << "hub_radius_m = " << format_number(b.hub_radius_m) << "\n";
+    out << "bending_stiffness_n_m2 = " << format_number(b.bending_stiffness_n_m2) << "\n";
+    out << "mass_per_length_kg_m = " << format_number(b.mass_per_length_kg_m) << "\n";
+    out << "tip_mass_kg = " << format_number(b.tip_mass_kg) << "\n";
+    out << "tip_mass_offset_m = " << format_number(b.tip_mass_offset_m) << "\n";
+    out << "gauge_position_m = " << format_number(b.gauge_position_m) << "\n";
+  });
+}
+
 }  // namespace damprig::rig

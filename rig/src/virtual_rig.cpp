@@ -7,6 +7,7 @@
 #include <random>
 
 #include "damprig/core/error.hpp"
+#include "damprig/core/output_file.hpp"
 #include "damprig/core/version.hpp"
 #include "damprig/reduce/dimensionless_groups.hpp"
 
@@ -263,6 +264,43 @@ VirtualCampaign sample_campaign(std::uint64_t seed) {
     }
   }
   return c;
+}
+
+void write_static_calibration_csv(const std::filesystem::path& path,
+                                  double gain_m_per_v,
+                                  double bridge_offset_v,
+                                  std::uint64_t seed) {
+  const auto calibration =
+      synthesize_static_calibration(gain_m_per_v, bridge_offset_v, 5e-3, 10, 4e-3, 3e-4, seed);
+  write_file_atomically(path, [&](std::ostream& out) {
+    out << "# static calibration at rest, loading then unloading; true gain "
+        << format_number(gain_m_per_v) << " m/V\n";
+    out << "tip_displacement_m,bridge_voltage_v\n";
+    for (const auto& [y, v] : calibration)
+      out << format_number(y) << ',' << format_number(v) << '\n';
+  });
+}
+
+void write_sample_campaign(const std::filesystem::path& folder,
+                           std::uint64_t seed,
+                           const std::function<void(std::size_t, std::size_t)>& progress) {
+  std::filesystem::create_directories(folder / "recordings");
+  const VirtualCampaign campaign = sample_campaign(seed);
+  write_beam_description(folder / "beam.toml", campaign.beam);
+  write_static_calibration_csv(folder / "calibration.csv",
+                               campaign.calibration_gain_m_per_v,
+                               campaign.bridge_offset_v,
+                               seed);
+  std::string manifest =
+      "# Sample campaign of the damprig virtual rig\nname = \"virtual rig sample campaign\"\n"
+      "calibration = \"calibration.csv\"\nbeam = \"beam.toml\"\n";
+  std::size_t done = 0;
+  for (const auto& run : campaign.runs) {
+    write_recording(folder / run.file, synthesize_recording(campaign.beam, run.pd, run.test));
+    manifest += "\n[[recording]]\nfile = \"" + run.file + "\"\n";
+    if (progress) progress(++done, campaign.runs.size());
+  }
+  write_file_atomically(folder / "campaign.toml", [&](std::ostream& out) { out << manifest; });
 }
 
 }  // namespace damprig::rig

@@ -7,6 +7,8 @@
 #include <array>
 #include <atomic>
 #include <cerrno>
+#include <charconv>
+#include <cmath>
 #include <fstream>
 #include <memory>
 #include <mutex>
@@ -165,6 +167,13 @@ std::string sha256_text(std::string_view text) {
   EVP_DigestInit_ex(context.get(), EVP_sha256(), nullptr);
   EVP_DigestUpdate(context.get(), text.data(), text.size());
   return hex_digest(context.get());
+}
+
+std::string format_number(double value) {
+  if (!std::isfinite(value)) return "nan";
+  char buffer[64];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
+  return std::string(buffer, result.ptr);
 }
 
 }  // namespace damprig

@@ -68,5 +68,7 @@ class BeamModel {
 // Reads BEAM.toml (keys as in BeamDescription, all SI); throws damprig::Error naming the file and
 // key.
 BeamDescription read_beam_description(const std::filesystem::path& path);
+// Writes BEAM.toml (atomically) so that read_beam_description gives `beam` back exactly.
+void write_beam_description(const std::filesystem::path& path, const BeamDescription& beam);
 
 }  // namespace damprig::rig

@@ -34,9 +34,9 @@ Recording import_daq_table(const std::filesystem::path& csv,
 // Builds a recording from a MATLAB file, v5 or v7.3 (HDF5), through matio. A channel's `column`
 // names its variable: `name`, a field path into structs `Fe.Out.Acc`, for a matrix the row (or
 // column, along its shorter side) `Fe.Out.Acc(2)`, an element of a struct array `s(2).acc` and a
-// cell `xData{3,2}` or `xData{7}` (column-major), all 1-based. The sample rate is given, or comes from
-// a time variable (`time_variable`, same syntax) whose step is constant within 1 %. Real double,
-// single or integer data only. Throws damprig::Error naming the file and the variable.
+// cell `xData{3,2}` or `xData{7}` (column-major), all 1-based. The sample rate is given, or comes
+// from a time variable (`time_variable`, same syntax) whose step is constant within 1 %. Real
+// double, single or integer data only. Throws damprig::Error naming the file and the variable.
 // Scalar variables of a MATLAB file that give what a recording needs besides its channels.
 struct MatScalarVariables {
   std::string sample_rate;  // a variable holding the sample rate [Hz] (`fs`)

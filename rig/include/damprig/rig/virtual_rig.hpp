@@ -14,7 +14,10 @@
 // sample; the noise generator is seeded, so the same parameters give the same file.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -107,5 +110,18 @@ struct VirtualCampaign {
 };
 
 VirtualCampaign sample_campaign(std::uint64_t seed);
+
+// A static calibration (synthesize_static_calibration: 10 steps to 5 mm, 4 mV of hysteresis,
+// 0.3 mV of noise) written as the CSV that `damprig calibrate static` reads.
+void write_static_calibration_csv(const std::filesystem::path& path,
+                                  double gain_m_per_v,
+                                  double bridge_offset_v,
+                                  std::uint64_t seed);
+
+// The sample campaign written into `folder`: beam.toml, calibration.csv, the recordings and
+// campaign.toml; `progress(done, total)` after each recording.
+void write_sample_campaign(const std::filesystem::path& folder,
+                           std::uint64_t seed,
+                           const std::function<void(std::size_t, std::size_t)>& progress = {});
 
 }  // namespace damprig::rig

@@ -45,4 +45,8 @@ std::string sha256_file(const std::filesystem::path& path);
 // SHA-256 of a text's bytes, the same hex form (cache keys).
 std::string sha256_text(std::string_view text);
 
+// A number as text files carry it: the shortest form that reads back to the same double ("nan"
+// for a value that is not finite).
+std::string format_number(double value);
+
 }  // namespace damprig
