@@ -8,7 +8,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -72,70 +71,37 @@ int run_dem(const DemOptions& options) {
   }
   c.threads = options.threads;
   std::vector<std::string> inputs = {options.input};
-  dem::BedState start;
-  bool from_bed = !options.from_bed.empty();
+  std::optional<dem::BedState> start;
+  const bool from_bed = !options.from_bed.empty();
   if (from_bed) {
     std::map<std::string, dem::BedAttribute> attributes;
     start = dem::load_bed_state(options.from_bed, &attributes);
-    dem::check_bed_geometry(c, attributes, options.from_bed);
-    inputs.push_back(options.from_bed);
     // A bed that does not fit the case is refused now, naming the bed file, not after settling.
-    try {
-      if (static_cast<int>(start.balls.size()) != c.count) {
-        throw Error(message("it holds ",
-                            start.balls.size(),
-                            " balls, ",
-                            options.input,
-                            " has [particles] count = ",
-                            c.count));
-      }
-      (void)dem::Simulation::restore(dem::simulation_setup(c), start);
-    } catch (const Error& e) {
-      throw Error(message(options.from_bed, ": does not fit ", options.input, ": ", e.what()));
+    dem::check_bed_for_case(c, *start, attributes, options.from_bed);
+    inputs.push_back(options.from_bed);
+    if (start->stage != dem::BedStage::kInserted && !options.save_settled.empty()) {
+      throw Error(message(options.from_bed,
+                          ": --save-settled: this bed is already ",
+                          dem::bed_stage_name(start->stage)));
     }
   }
   const bool terminal = ::isatty(STDERR_FILENO) != 0;
-  const auto show = [terminal](const char* phase) {
-    return [terminal, phase](double fraction) {
-      if (terminal)
-        std::cerr << "\rdamprig dem run: " << phase << " " << static_cast<int>(100.0 * fraction)
-                  << " %   " << std::flush;
-    };
-  };
   const std::string case_sha256 = damprig::sha256_file(options.input);
-  const auto started = std::chrono::steady_clock::now();
-  long steps = 0;
-  std::optional<dem::BedMeasure> settled_measure;
-  if (!from_bed || start.stage == dem::BedStage::kInserted) {
-    const dem::BedPhase settled = dem::settle_bed(c, show("settling"));
-    start = settled.bed;
-    steps += settled.steps;
-    settled_measure = dem::measure_bed(c, start.balls);
-    if (!options.save_settled.empty())
-      dem::save_bed_state(options.save_settled, start, bed_attributes(c, case_sha256));
-  } else if (!options.save_settled.empty()) {
-    throw Error(message(options.from_bed,
-                        ": --save-settled: this bed is already ",
-                        dem::bed_stage_name(start.stage)));
-  }
-  if (start.stage == dem::BedStage::kSettled) {
-    const dem::BedPhase ramped = dem::ramp_bed(c, start, show("ramp"));
-    start = ramped.bed;
-    steps += ramped.steps;
-  }
   dem::BedState at_release;
-  dem::DemRunResult r = dem::record_release(c, start, show("hold and decay"), &at_release);
+  dem::DemRunResult r = dem::run_from_bed(
+      c,
+      start,
+      [terminal](const char* phase, double fraction) {
+        if (terminal)
+          std::cerr << "\rdamprig dem run: " << phase << " " << static_cast<int>(100.0 * fraction)
+                    << " %   " << std::flush;
+      },
+      [&](const dem::BedState& settled) {
+        if (!options.save_settled.empty())
+          dem::save_bed_state(options.save_settled, settled, bed_attributes(c, case_sha256));
+      },
+      &at_release);
   if (terminal) std::cerr << "\n";
-  if (settled_measure) {
-    r.fill_height_m = settled_measure->fill_height_m;
-    r.equivalent_layers = settled_measure->equivalent_layers;
-    r.packing_fraction = settled_measure->packing_fraction;
-    r.bulk_packing_fraction = settled_measure->bulk_packing_fraction;
-  }
-  r.steps += steps;
-  r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  r.particle_steps_per_second =
-      r.wall_time_s > 0.0 ? static_cast<double>(r.steps) * c.count / r.wall_time_s : 0.0;
   const auto meta = provenance("dem run",
                                inputs,
                                {{"threads", options.threads},

@@ -505,4 +505,66 @@ DemRunResult run_dem_case(const DemCase& c, const std::function<void(double)>& p
   return out;
 }
 
+void check_bed_for_case(const DemCase& c,
+                        const BedState& bed,
+                        const std::map<std::string, BedAttribute>& attributes,
+                        const std::string& bed_file) {
+  check_bed_geometry(c, attributes, bed_file);
+  try {
+    if (static_cast<int>(bed.balls.size()) != c.count) {
+      throw Error(message("it holds ",
+                          bed.balls.size(),
+                          " balls, ",
+                          c.source.string(),
+                          " has [particles] count = ",
+                          c.count));
+    }
+    (void)Simulation::restore(simulation_setup(c), bed);
+  } catch (const Error& e) {
+    throw Error(message(bed_file, ": does not fit ", c.source.string(), ": ", e.what()));
+  }
+}
+
+DemRunResult run_from_bed(const DemCase& c,
+                          const std::optional<BedState>& bed,
+                          const std::function<void(const char*, double)>& progress,
+                          const std::function<void(const BedState&)>& on_settled,
+                          BedState* at_release) {
+  const auto started = std::chrono::steady_clock::now();
+  const auto phase = [&progress](const char* name) {
+    return [&progress, name](double fraction) {
+      if (progress) progress(name, fraction);
+    };
+  };
+  long steps = 0;
+  std::optional<BedMeasure> settled_measure;
+  BedState start;
+  if (!bed || bed->stage == BedStage::kInserted) {
+    const BedPhase settled = settle_bed(c, phase("settling"));
+    start = settled.bed;
+    steps += settled.steps;
+    settled_measure = measure_bed(c, start.balls);
+    if (on_settled) on_settled(start);
+  } else {
+    start = *bed;
+  }
+  if (start.stage == BedStage::kSettled) {
+    const BedPhase ramped = ramp_bed(c, start, phase("ramp"));
+    start = ramped.bed;
+    steps += ramped.steps;
+  }
+  DemRunResult r = record_release(c, start, phase("hold and decay"), at_release);
+  if (settled_measure) {
+    r.fill_height_m = settled_measure->fill_height_m;
+    r.equivalent_layers = settled_measure->equivalent_layers;
+    r.packing_fraction = settled_measure->packing_fraction;
+    r.bulk_packing_fraction = settled_measure->bulk_packing_fraction;
+  }
+  r.steps += steps;
+  r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  r.particle_steps_per_second =
+      r.wall_time_s > 0.0 ? static_cast<double>(r.steps) * c.count / r.wall_time_s : 0.0;
+  return r;
+}
+
 }  // namespace damprig::dem

@@ -18,6 +18,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -97,5 +98,24 @@ DemRunResult record_release(const DemCase& c,
 
 // The three phases in a row; `progress(fraction)` is called now and then (from this thread).
 DemRunResult run_dem_case(const DemCase& c, const std::function<void(double)>& progress = {});
+
+// A saved bed against the case it is to continue: its geometry (check_bed_geometry), its ball
+// count and a restore of the simulation; a misfit throws damprig::Error "BED: does not fit CASE:
+// why", before anything runs.
+void check_bed_for_case(const DemCase& c,
+                        const BedState& bed,
+                        const std::map<std::string, BedAttribute>& attributes,
+                        const std::string& bed_file);
+
+// The phases from wherever a bed stands (`dem run --from-bed`): no bed, or an inserted one, is
+// settled (the settled bed handed to `on_settled`, to be saved, and measured), a settled one
+// ramped, then the release recorded (`at_release` as in record_release). `progress(phase,
+// fraction)` names the phase: "settling", "ramp", "hold and decay". Steps and wall time are those
+// of the whole run.
+DemRunResult run_from_bed(const DemCase& c,
+                          const std::optional<BedState>& bed,
+                          const std::function<void(const char*, double)>& progress = {},
+                          const std::function<void(const BedState&)>& on_settled = {},
+                          BedState* at_release = nullptr);
 
 }  // namespace damprig::dem
