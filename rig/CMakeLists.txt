@@ -7,6 +7,7 @@ add_library(damprig_rig
   src/beam_model.cpp
   src/campaign.cpp
   src/damping_zones.cpp
+  src/gnuplot_plots.cpp
   src/reduction.cpp
   src/results.cpp
   src/daq_import.cpp

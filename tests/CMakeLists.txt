@@ -61,6 +61,7 @@ damprig_add_test(reduction_test SOURCES rig/reduction_test.cpp LIBRARIES damprig
 damprig_add_test(segmentation_test SOURCES rig/segmentation_test.cpp LIBRARIES damprig::rig)
 damprig_add_test(campaign_test SOURCES rig/campaign_test.cpp LIBRARIES damprig::rig)
 damprig_add_test(damping_zones_test SOURCES rig/damping_zones_test.cpp LIBRARIES damprig::rig)
+damprig_add_test(gnuplot_plots_test SOURCES rig/gnuplot_plots_test.cpp LIBRARIES damprig::rig)
 damprig_add_test(results_test SOURCES rig/results_test.cpp LIBRARIES damprig::rig)
 damprig_add_test(system_characterization_test SOURCES rig/system_characterization_test.cpp LIBRARIES damprig::rig)
 damprig_add_test(virtual_rig_test SOURCES rig/virtual_rig_test.cpp LIBRARIES damprig::rig)

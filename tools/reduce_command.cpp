@@ -77,6 +77,7 @@ int run_reduce(const ReduceOptions& options) {
   if (!campaign.calibration.empty()) inputs.push_back(campaign.calibration.string());
   if (!campaign.beam.empty()) inputs.push_back(campaign.beam.string());
   rig::Metadata meta{{"command", std::string("reduce")},
+                     {"campaign", campaign.name},
                      {"parameters",
                       nlohmann::json({{"gain_m_per_v", settings.gain_m_per_v},
                                       {"rotation_orders", settings.rotation_orders},

@@ -9,6 +9,7 @@ add_library(damprig_dem_fit
   src/exploration.cpp
   src/fit_config.cpp
   src/fit_file.cpp
+  src/fit_plot.cpp
   src/noise_model.cpp
   src/posterior.cpp
   src/prediction.cpp

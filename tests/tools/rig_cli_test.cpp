@@ -244,7 +244,28 @@ TEST(CliPlot, ZonesPlotIsRenderedWithItsScriptAndData) {
   const std::string picture((std::istreambuf_iterator<char>(svg)),
                             std::istreambuf_iterator<char>());
   EXPECT_NE(picture.find("again, 2 mm balls"), std::string::npos);
-  EXPECT_NE(picture.find("measured, 4 mm balls"), std::string::npos);
+  // Titles and legends name the campaigns (the manifest's name, kept in RESULTS.h5), not files.
+  EXPECT_NE(picture.find("virtual rig sample campaign, 4 mm balls"), std::string::npos);
+  std::ifstream gp(scratch("beside.gp"));
+  const std::string script((std::istreambuf_iterator<char>(gp)), std::istreambuf_iterator<char>());
+  EXPECT_NE(script.find("title 'Damping zones: virtual rig sample campaign beside again'"),
+            std::string::npos)
+      << script.substr(0, 600);
+  EXPECT_EQ(script.find("plot_results.h5"), std::string::npos);
+  b = run_damprig({"plot",
+                   "zones",
+                   results.string(),
+                   "--beside",
+                   results.string(),
+                   "-o",
+                   beside_image.string()});
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  std::ifstream gp2(scratch("beside.gp"));
+  const std::string script2((std::istreambuf_iterator<char>(gp2)),
+                            std::istreambuf_iterator<char>());
+  EXPECT_NE(script2.find("Damping zones: virtual rig sample campaign beside virtual rig sample "
+                         "campaign"),
+            std::string::npos);
   fs::remove(scratch("missing.svg"));
   b = run_damprig({"plot",
                    "zones",
