@@ -768,16 +768,22 @@ void list_variable(matvar_t* v, const std::string& name, int depth, std::vector<
   }
 }
 
-}  // namespace
-
-std::vector<std::string> list_mat_variables(const std::filesystem::path& path) {
+// Opens `path` into `mat` after the checks of its structure; throws damprig::Error naming the file.
+void open_mat_file(MatFile& mat, const std::filesystem::path& path) {
   if (!std::filesystem::exists(path)) throw Error(message(path.string(), ": no such file"));
   check_mat_structure(path);
+  // HDF5 (a v7.3 file) prints its error stack for a damaged file; the messages here say it.
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  MatFile mat;
   mat.file = Mat_Open(path.c_str(), MAT_ACC_RDONLY);
   if (mat.file == nullptr)
     throw Error(message(path.string(), ": not a MATLAB file matio can read (v4, v5 or v7.3)"));
+}
+
+}  // namespace
+
+std::vector<std::string> list_mat_variables(const std::filesystem::path& path) {
+  MatFile mat;
+  open_mat_file(mat, path);
   std::vector<std::string> names, out;
   Mat_Rewind(mat.file);
   for (matvar_t* info = Mat_VarReadNextInfo(mat.file); info != nullptr;
@@ -824,14 +830,8 @@ Recording import_mat_file(const std::filesystem::path& path,
   if (channels.empty())
     throw Error(message(path.string(), ": no channels given (--channel strain=VARIABLE)"));
   check_channel_names(path, channels);
-  if (!std::filesystem::exists(path)) throw Error(message(path.string(), ": no such file"));
-  check_mat_structure(path);
-  // HDF5 (a v7.3 file) prints its error stack for a damaged file; the message below says it.
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   MatFile mat;
-  mat.file = Mat_Open(path.c_str(), MAT_ACC_RDONLY);
-  if (mat.file == nullptr)
-    throw Error(message(path.string(), ": not a MATLAB file matio can read (v4, v5 or v7.3)"));
+  open_mat_file(mat, path);
   Recording r;
   r.source = path;
   std::size_t time_samples = 0;
