@@ -1385,17 +1385,11 @@ template <bool kParallel>
 void Simulation::step_loop(double dt, long steps, int threads) {
   const Eigen::Vector3d& axis = setup_.container.vibration_axis;
   const SdofMotion* sdof = std::get_if<SdofMotion>(&container_law_);
-  const auto container_acceleration = [&] {
-    return sdof->acceleration_m_s2(wall_force_.dot(axis), y_, y_dot_);
-  };
   const int n = static_cast<int>(spheres_.size());
   // A rebuild is due once two balls may have closed the skin: each moved more than half of it.
   const double half_skin = 0.5 * skin_m();
   const auto between = [&](bool rebuild) {
-    if (sdof) {
-      y_dot_ += 0.5 * dt * container_acceleration();
-      y_ += dt * y_dot_;
-    }
+    if (sdof) sdof->initial_integrate(dt, wall_force_.dot(axis), y_, y_dot_);
     time_s_ += dt;
     update_container_kinematics(time_s_);
     if (rebuild) build_neighbour_list();
@@ -1403,9 +1397,7 @@ void Simulation::step_loop(double dt, long steps, int threads) {
   const auto finish = [&] {
     if (sdof) {
       sum_wall_force();
-      const double half = y_dot_;
-      y_dot_ += 0.5 * dt * container_acceleration();
-      damper_dissipated_ += sdof->damping_n_s_m * half * half * dt;
+      damper_dissipated_ += sdof->final_integrate(dt, wall_force_.dot(axis), y_, y_dot_);
     } else {
       // A driven container's work on the balls, -F_walls . v_walls, by the trapezoidal rule. At
       // rest it does none whatever the force (-F . 0 is a zero), so the force is then summed only

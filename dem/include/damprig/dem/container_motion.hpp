@@ -42,6 +42,19 @@ struct SdofMotion {
   double acceleration_m_s2(double wall_force_n, double y, double y_dot) const {
     return (wall_force_n - damping_n_s_m * y_dot - stiffness_n_m * y) / mass_kg;
   }
+  // The beam's own velocity-Verlet halves, beside the balls' in a step: a half-kick under the
+  // walls' force and a drift before the balls' forces are evaluated...
+  void initial_integrate(double dt, double wall_force_n, double& y, double& y_dot) const {
+    y_dot += 0.5 * dt * acceleration_m_s2(wall_force_n, y, y_dot);
+    y += dt * y_dot;
+  }
+  // ...and the second half-kick under the new walls' force after it. Returns what the damper
+  // dissipated over the step [J], c y'^2 dt at the mid-step velocity.
+  double final_integrate(double dt, double wall_force_n, double y, double& y_dot) const {
+    const double half = y_dot;
+    y_dot += 0.5 * dt * acceleration_m_s2(wall_force_n, y, y_dot);
+    return damping_n_s_m * half * half * dt;
+  }
 };
 
 using ContainerMotionLaw = std::variant<HeldMotion, HarmonicMotion, SdofMotion>;
