@@ -50,17 +50,12 @@ int run_synth(const SynthOptions& options) {
   return kSuccess;
 }
 
+// The campaign's settings, with their defaults, are the library's spec; the paths stay as given.
 struct DemCampaignOptions {
   std::string case_file;
   std::string beam;
   std::string output;
-  std::vector<double> speeds{0.0, 1.0, 2.0, 3.0};
-  std::vector<std::uint64_t> seeds{7, 8};
-  double damping_ratio = 0.003;
-  double lead_in_s = 0.5;
-  double empty_decay_s = 2.0;
-  int threads = 1;
-  std::uint64_t seed = 1;
+  dem_recording::DemCampaignSpec spec;
 };
 
 // The index of the first value that an earlier one repeats.
@@ -75,23 +70,17 @@ std::optional<std::size_t> first_repeat(const std::vector<T>& values) {
 }
 
 int run_synth_dem_campaign(const DemCampaignOptions& o) {
-  if (const auto k = first_repeat(o.speeds)) {
+  if (const auto k = first_repeat(o.spec.speeds_rev_s)) {
     throw CLI::ValidationError("--speeds",
-                               "speed " + format_number(o.speeds[*k]) + " listed twice");
+                               "speed " + format_number(o.spec.speeds_rev_s[*k]) + " listed twice");
   }
-  if (const auto k = first_repeat(o.seeds)) {
-    throw CLI::ValidationError("--seeds", "seed " + std::to_string(o.seeds[*k]) + " listed twice");
+  if (const auto k = first_repeat(o.spec.seeds)) {
+    throw CLI::ValidationError("--seeds",
+                               "seed " + std::to_string(o.spec.seeds[*k]) + " listed twice");
   }
-  dem_recording::DemCampaignSpec spec;
+  dem_recording::DemCampaignSpec spec = o.spec;
   spec.case_file = o.case_file;
   spec.beam_file = o.beam;
-  spec.speeds_rev_s = o.speeds;
-  spec.seeds = o.seeds;
-  spec.damping_ratio = o.damping_ratio;
-  spec.lead_in_s = o.lead_in_s;
-  spec.empty_decay_s = o.empty_decay_s;
-  spec.noise_seed = o.seed;
-  spec.threads = o.threads;
   const dem_recording::DemCampaignPlan plan = dem_recording::plan_dem_campaign(spec);
   const std::filesystem::path dir(o.output);
   refuse_output_over_inputs({o.output}, {o.case_file, o.beam});
@@ -159,33 +148,36 @@ void register_synth_command(CLI::App& app, int& exit_code) {
                    dem->output,
                    "Output folder (recordings/, calibration.csv, campaign.toml, truth.json)")
       ->required();
-  dem_campaign->add_option("--speeds", dem->speeds, "Rotation speeds [rev/s]")
+  dem_campaign->add_option("--speeds", dem->spec.speeds_rev_s, "Rotation speeds [rev/s]")
       ->delimiter(',')
       ->check(finite_number_from(0.0, "rev/s"))
       ->capture_default_str();
-  dem_campaign->add_option("--seeds", dem->seeds, "Insertion seeds: one DEM release each per speed")
+  dem_campaign
+      ->add_option("--seeds", dem->spec.seeds, "Insertion seeds: one DEM release each per speed")
       ->delimiter(',')
       ->capture_default_str()
       ->check(seed_range());
   dem_campaign
       ->add_option("--damping-ratio",
-                   dem->damping_ratio,
+                   dem->spec.damping_ratio,
                    "Structural damping ratio of beam and empty container [-]")
       ->check(finite_number(0.0, 0.5, ""))
       ->capture_default_str();
   dem_campaign
-      ->add_option(
-          "--lead-in-s", dem->lead_in_s, "Time the cam holds the tip before the DEM's hold [s]")
+      ->add_option("--lead-in-s",
+                   dem->spec.lead_in_s,
+                   "Time the cam holds the tip before the DEM's hold [s]")
       ->check(finite_number(0.0, 60.0, "s"))
       ->capture_default_str();
   dem_campaign
-      ->add_option(
-          "--empty-decay-s", dem->empty_decay_s, "Decay recorded in each empty-container run [s]")
+      ->add_option("--empty-decay-s",
+                   dem->spec.empty_decay_s,
+                   "Decay recorded in each empty-container run [s]")
       ->check(finite_number(0.1, 600.0, "s"))
       ->capture_default_str();
-  dem_campaign->add_option("--threads", dem->threads, "DEM runs in parallel")
+  dem_campaign->add_option("--threads", dem->spec.threads, "DEM runs in parallel")
       ->check(CLI::Range(1, 256));
-  dem_campaign->add_option("--seed", dem->seed, "Noise seed (same seeds, same files)")
+  dem_campaign->add_option("--seed", dem->spec.noise_seed, "Noise seed (same seeds, same files)")
       ->capture_default_str()
       ->check(seed_range());
   dem_campaign->callback([dem, &exit_code] { exit_code = run_synth_dem_campaign(*dem); });

@@ -6,6 +6,7 @@
 #include <limits>
 #include <numbers>
 #include <numeric>
+#include <string_view>
 
 #include "damprig/core/error.hpp"
 #include "damprig/dem/diagnostics.hpp"
@@ -477,32 +478,19 @@ DemRunResult record_release(const DemCase& c,
 
 DemRunResult run_dem_case(const DemCase& c, const std::function<void(double)>& progress) {
   validate_dem_case(c);  // every way a case is built (file, sweep, tests, benches) passes here
-  const auto started = std::chrono::steady_clock::now();
   // Progress by simulated time over the three phases.
   const double total = c.settle_max_s + c.ramp_s + c.hold_max_s + c.decay_s;
-  const auto share = [&](double before, double length) {
-    return [&progress, before, length, total](double f) {
-      if (progress) progress((before + f * length) / total);
-    };
-  };
-  const BedPhase settled = settle_bed(c, share(0.0, c.settle_max_s));
-  const BedPhase ramped = ramp_bed(c, settled.bed, share(c.settle_max_s, c.ramp_s));
-  DemRunResult out =
-      record_release(c, ramped.bed, share(c.settle_max_s + c.ramp_s, c.hold_max_s + c.decay_s));
-  // The bed as it settled (the ramp may move it a little).
-  const BedMeasure bed = measure_bed(c, settled.bed.balls);
-  out.fill_height_m = bed.fill_height_m;
-  out.equivalent_layers = bed.equivalent_layers;
-  out.packing_fraction = bed.packing_fraction;
-  out.bulk_packing_fraction = bed.bulk_packing_fraction;
-  out.steps += settled.steps + ramped.steps;
-  out.wall_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  out.particle_steps_per_second =
-      out.wall_time_s > 0.0
-          ? static_cast<double>(out.steps) * static_cast<double>(c.count) / out.wall_time_s
-          : 0.0;
-  return out;
+  return run_from_bed(c, std::nullopt, [&](const char* phase, double f) {
+    if (!progress) return;
+    const std::string_view name(phase);
+    const double before = name == "settling" ? 0.0
+                          : name == "ramp"   ? c.settle_max_s
+                                             : c.settle_max_s + c.ramp_s;
+    const double length = name == "settling" ? c.settle_max_s
+                          : name == "ramp"   ? c.ramp_s
+                                             : c.hold_max_s + c.decay_s;
+    progress((before + f * length) / total);
+  });
 }
 
 void check_bed_for_case(const DemCase& c,

@@ -785,20 +785,15 @@ std::vector<std::string> list_mat_variables(const std::filesystem::path& path) {
   MatFile mat;
   open_mat_file(mat, path);
   std::vector<std::string> names, out;
+  bool unclassified = false;  // a variable matio sees no class of
   Mat_Rewind(mat.file);
   for (matvar_t* info = Mat_VarReadNextInfo(mat.file); info != nullptr;
        info = Mat_VarReadNextInfo(mat.file)) {
     names.push_back(info->name ? info->name : "?");
+    unclassified = unclassified || info->class_type == MAT_C_EMPTY;
     Mat_VarFree(info);
   }
   // A v7.3 file whose variables matio cannot classify is listed by HDF5.
-  const bool unclassified = std::any_of(names.begin(), names.end(), [&](const std::string& n) {
-    Mat_Rewind(mat.file);
-    matvar_t* info = Mat_VarReadInfo(mat.file, n.c_str());
-    const bool empty = info == nullptr || info->class_type == MAT_C_EMPTY;
-    if (info != nullptr) Mat_VarFree(info);
-    return empty;
-  });
   if (Mat_GetVersion(mat.file) == MAT_FT_MAT73 && (names.empty() || unclassified)) {
     const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
     if (file >= 0) {
