@@ -161,6 +161,14 @@ TEST(Calibration, TwinExperimentsRecoverTheRestitutionWithinTheir95PercentInterv
     ASSERT_FALSE(r.design.empty());
     EXPECT_EQ(r.design.back().phase, "check");
     EXPECT_EQ(r.design.back().parameters, r.values);
+    // A round's point is new: a point run again at the same seeds repeats the same runs, which the
+    // emulator would take as fresh evidence and grow sure of the valley there.
+    for (std::size_t i = 0; i < r.design.size(); ++i) {
+      if (r.design[i].phase != "refine") continue;
+      for (std::size_t j = 0; j < i; ++j)
+        EXPECT_NE(r.design[i].parameters, r.design[j].parameters)
+            << "design points " << j << ", " << i;
+    }
     for (const auto& s : r.simulations) {
       if (s.phase == "check") {
         EXPECT_GE(s.seed, config.seed + kCheckSeedOffset);

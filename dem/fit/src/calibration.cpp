@@ -347,7 +347,7 @@ FitResult run_fit(const FitConfig& config, const FitOptions& options) {
   const auto pool_noise = [&] {
     std::vector<Eigen::VectorXd> z;
     std::vector<std::vector<Eigen::VectorXd>> groups;
-    for (const auto& p : points) {
+    for (const auto& p : detail::distinct_points(points)) {
       if (!p.ok) continue;
       z.push_back(p.z);
       groups.push_back(p.per_seed);
@@ -414,7 +414,7 @@ FitResult run_fit(const FitConfig& config, const FitOptions& options) {
   int round = 1;
   for (int attempt = 0;; ++attempt) {
     for (bool refine_once = attempt > 0;; ++round) {
-      emulator = detail::fit_emulator(points, noise, options.threads);
+      emulator = detail::fit_emulator(detail::distinct_points(points), noise, options.threads);
       likelihood = std::make_unique<EmulatedLikelihood>(emulator, noise, 1.0);
       posterior = detail::emulated_posterior(*likelihood, n, options.threads);
       result.emulator_share = detail::posterior_emulator_share(*likelihood, posterior);
@@ -436,8 +436,11 @@ FitResult run_fit(const FitConfig& config, const FitOptions& options) {
       // that an emulator wrong outside the posterior's core is found out there.
       const WeightedPoints wide =
           detail::emulated_posterior(*likelihood, n, options.threads, kAcquisitionTemperature);
+      std::vector<Eigen::VectorXd> design;
+      for (const auto& p : points) design.push_back(p.z);
       std::vector<std::vector<double>> next;
-      for (const Eigen::VectorXd& z : detail::next_points(wide, *likelihood, emulator, affordable))
+      for (const Eigen::VectorXd& z :
+           detail::next_points(wide, *likelihood, emulator, design, affordable))
         next.push_back(detail::from_unit_cube(config, z));
       log_points(detail::evaluate_points(runs, noise, config, next, config.seed, seeds, "refine"),
                  "refine",

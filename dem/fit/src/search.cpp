@@ -28,6 +28,36 @@ struct EmulatorResiduals {
 
 }  // namespace
 
+std::vector<EvaluatedPoint> distinct_points(const std::vector<EvaluatedPoint>& points) {
+  std::vector<EvaluatedPoint> distinct;
+  for (const auto& p : points) {
+    const auto same = std::find_if(distinct.begin(), distinct.end(), [&](const EvaluatedPoint& d) {
+      return d.z.size() == p.z.size() && (d.z - p.z).cwiseAbs().maxCoeff() <= 1e-12;
+    });
+    if (same == distinct.end()) {
+      distinct.push_back(p);
+      continue;
+    }
+    for (const auto& run : p.per_seed) {
+      const bool held = std::any_of(same->per_seed.begin(),
+                                    same->per_seed.end(),
+                                    [&](const Eigen::VectorXd& r) { return r == run; });
+      if (!held) same->per_seed.push_back(run);
+    }
+    if (p.ok) {
+      same->ok = true;
+    } else if (!same->ok) {
+      same->error = p.error;
+    }
+    if (!same->per_seed.empty()) {
+      Eigen::VectorXd mean = Eigen::VectorXd::Zero(same->per_seed.front().size());
+      for (const auto& r : same->per_seed) mean += r;
+      same->mean = mean / static_cast<double>(same->per_seed.size());
+    }
+  }
+  return distinct;
+}
+
 Emulator fit_emulator(const std::vector<EvaluatedPoint>& points,
                       const NoiseModel& noise,
                       int threads) {
@@ -135,6 +165,7 @@ double posterior_emulator_share(const EmulatedLikelihood& likelihood, const Weig
 std::vector<Eigen::VectorXd> next_points(const WeightedPoints& posterior,
                                          const EmulatedLikelihood& likelihood,
                                          const Emulator& emulator,
+                                         const std::vector<Eigen::VectorXd>& design,
                                          std::size_t count) {
   const auto n = posterior.z.cols();
   // The median length scale of each input over the outputs: the neighbourhood a pick shades.
@@ -148,15 +179,22 @@ std::vector<Eigen::VectorXd> next_points(const WeightedPoints& posterior,
     const double box = posterior.box_upper(k) - posterior.box_lower(k);
     length(k) = std::min(l[l.size() / 2], 0.1 * std::max(box, 1e-6));
   }
-  // Candidates: the points carrying 99.9 % of the weight.
+  // Candidates: the points carrying 99.9 % of the weight, and at least `count` of them, none at a
+  // point the design holds (the posterior's points lie on the same grid round after round).
   std::vector<Eigen::Index> order(static_cast<std::size_t>(posterior.weight.size()));
   std::iota(order.begin(), order.end(), Eigen::Index{0});
   std::stable_sort(order.begin(), order.end(), [&](Eigen::Index a, Eigen::Index b) {
     return posterior.weight(a) > posterior.weight(b);
   });
+  const auto in_design = [&](Eigen::Index i) {
+    return std::any_of(design.begin(), design.end(), [&](const Eigen::VectorXd& d) {
+      return (posterior.z.row(i).transpose() - d).cwiseAbs().maxCoeff() <= 1e-12;
+    });
+  };
   std::vector<Eigen::Index> candidates;
   double mass = 0.0;
   for (Eigen::Index i : order) {
+    if (in_design(i)) continue;
     candidates.push_back(i);
     mass += posterior.weight(i);
     if (mass >= 0.999 && candidates.size() >= count) break;
@@ -179,12 +217,15 @@ std::vector<Eigen::VectorXd> next_points(const WeightedPoints& posterior,
       weight_score[c] *= keep;
     }
   };
-  for (std::size_t k = 0; k < count; ++k) {
+  for (const Eigen::VectorXd& at : design) shade(at);
+  for (std::size_t k = 0; k < std::min(count, candidates.size()); ++k) {
     std::vector<double>& score = k % 2 == 0 ? variance_score : weight_score;
     const auto best =
         static_cast<std::size_t>(std::max_element(score.begin(), score.end()) - score.begin());
     picked.push_back(posterior.z.row(candidates[best]).transpose());
     shade(picked.back());
+    // Shading leaves a picked point at zero, as it may leave others: it is never picked twice.
+    variance_score[best] = weight_score[best] = -1.0;
   }
   return picked;
 }

@@ -16,6 +16,12 @@
 
 namespace damprig::dem_fit::detail {
 
+// The design as distinct points: the points at the same z (a noise repeat at an explored point, a
+// pick that lands on a run point) are one, with the per-seed outputs of both, a run that both hold
+// (the same seed at the same values: a bit-identical output) counted once. The emulator and the
+// DEM's scatter see each run once, so that a repeated point does not count as new evidence.
+std::vector<EvaluatedPoint> distinct_points(const std::vector<EvaluatedPoint>& points);
+
 // The emulator of the points that ran (at least two), fitted on `threads` threads.
 Emulator fit_emulator(const std::vector<EvaluatedPoint>& points,
                       const NoiseModel& noise,
@@ -50,12 +56,15 @@ WeightedPoints emulated_posterior(const EmulatedLikelihood& likelihood,
 // The posterior average of the emulator's share (the stopping measure).
 double posterior_emulator_share(const EmulatedLikelihood& likelihood, const WeightedPoints& p);
 
-// `count` new points for a round from a (tempered) posterior: half where its weight times the
-// emulator's share is largest, half where the weight alone is, each pick shading its neighbourhood
-// (within the emulator's median length scales) so that a batch spreads out.
+// `count` new points for a round (fewer only where the posterior has fewer outside the design)
+// from a (tempered) posterior: half where its weight times the emulator's share is largest, half
+// where the weight alone is, each pick shading its neighbourhood (within the emulator's median
+// length scales) so that a batch spreads out. The points already in the `design` shade theirs
+// before the first pick, and none is picked: a round never runs a point again.
 std::vector<Eigen::VectorXd> next_points(const WeightedPoints& posterior,
                                          const EmulatedLikelihood& likelihood,
                                          const Emulator& emulator,
+                                         const std::vector<Eigen::VectorXd>& design,
                                          std::size_t count);
 
 // The emulator's least-squares fit to the measurement (whitened by the data's covariance), by
