@@ -4,8 +4,9 @@
 For each of N truths (restitution, friction) drawn from a scrambled Sobol sequence with a stated
 seed over the box of the case's FIT.toml, the DEM makes a campaign at that truth
 (`damprig synth dem-campaign`: speeds 0, 1, 2 and 3 rev/s, releases at insertion seeds 7 and 8),
-`damprig reduce` and `damprig characterize` read it, and `damprig dem fit` fits it from FIT.toml's
-start with the fit's own seeds (1 on). Per parameter the script counts the truths inside the 95 %
+`damprig reduce` and `damprig characterize` read it, and `damprig dem fit` fits its decays at 0 and
+2 rev/s (a speed where the reduction accepted none of the twin's releases is left out) from
+FIT.toml's start with the fit's own seeds (1 on). Per parameter the script counts the truths inside the 95 %
 and the 68 % intervals, the median width of the 95 % interval over the box, the runs and the wall
 time of each fit; with --predict it also runs `damprig dem predict --results` at the held-out
 speeds (1 and 3 rev/s) and counts the measured bins inside the 95 % band.
@@ -19,6 +20,7 @@ is not run again, so a killed benchmark resumes) and prints the summary table.
 import argparse
 import json
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -39,24 +41,22 @@ BOX = {"restitution": (0.5, 0.97), "friction": (0.02, 0.6)}
 START = {"restitution": 0.65, "friction": 0.4}
 
 
-def fit_toml(case, results, system, solver=""):
+TARGET_SPEEDS = (0.0, 2.0)
+
+
+def fit_toml(case, results, system, solver="", speeds=TARGET_SPEEDS):
+    targets = "".join(f"""
+[[target]]
+name = "{'at rest' if v == 0.0 else f'at {v:g} rev/s'}"
+case = "{case}"
+configuration = "T-3mm"
+rotation_speed_rev_s = {v}
+""" for v in speeds)
     return f"""name = "coverage twin"
 results = "{results}"
 system = "{system}"
 seed = 1
-
-[[target]]
-name = "at rest"
-case = "{case}"
-configuration = "T-3mm"
-rotation_speed_rev_s = 0.0
-
-[[target]]
-name = "at 2 rev/s"
-case = "{case}"
-configuration = "T-3mm"
-rotation_speed_rev_s = 2.0
-
+{targets}
 [[parameter]]
 name = "restitution"
 keys = ["contact.restitution_ball_ball", "contact.restitution_ball_wall"]
@@ -108,13 +108,23 @@ def twin(damprig, case_template, k, truth, predict, threads, solver=""):
         run([damprig, "reduce", os.path.join(campaign, "campaign.toml"), "-o", results])
         run([damprig, "characterize", os.path.join(campaign, "campaign.toml"), "-o", system])
         fit = os.path.join(d, "fit.toml")
-        with open(fit, "w") as f:
-            f.write(fit_toml(case, results, system, solver))
-        started = time.perf_counter()
-        out = subprocess.run([damprig, "dem", "fit", fit, "-o", os.path.join(d, "fit.h5"),
-                              "--threads", str(threads), "--json"], capture_output=True, text=True)
-        wall = time.perf_counter() - started
-        row = {"twin": k, "truth": list(truth), "exit": out.returncode, "wall_s": wall}
+        speeds = list(TARGET_SPEEDS)
+        while True:
+            with open(fit, "w") as f:
+                f.write(fit_toml(case, results, system, solver, speeds))
+            started = time.perf_counter()
+            out = subprocess.run([damprig, "dem", "fit", fit, "-o", os.path.join(d, "fit.h5"),
+                                  "--threads", str(threads), "--json"],
+                                 capture_output=True, text=True)
+            wall = time.perf_counter() - started
+            # A speed at which the reduction accepted none of the twin's releases (a decay too
+            # short at that truth) is no target: the fit runs on the others, as a user's would.
+            missing = re.search(r"holds no accepted decay of \S+ at (\S+) rev/s", out.stderr)
+            if out.returncode != 2 or not missing or len(speeds) < 2:
+                break
+            speeds.remove(float(missing.group(1)))
+        row = {"twin": k, "truth": list(truth), "exit": out.returncode, "wall_s": wall,
+               "target_speeds": speeds}
         if out.returncode not in (0, 3):
             row["error"] = out.stderr.strip()
             return row

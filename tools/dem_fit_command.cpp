@@ -88,7 +88,10 @@ nlohmann::json fit_json(const dem_fit::FitResult& r,
           {"output", output}};
 }
 
-void print_fit(const dem_fit::FitResult& r, std::size_t ran, const std::string& output) {
+void print_fit(const dem_fit::FitResult& r,
+               std::size_t ran,
+               const std::string& output,
+               int requested_bins) {
   std::cout << "damprig dem fit: " << r.status << " after " << r.rounds << " rounds, "
             << r.simulations.size() << " simulations (" << ran << " run), " << std::fixed
             << std::setprecision(1) << r.wall_time_s << " s\n"
@@ -96,6 +99,12 @@ void print_fit(const dem_fit::FitResult& r, std::size_t ran, const std::string& 
   if (r.status == "budget") {
     std::cout << "  note: the run budget ended the search; the intervals include the emulator's\n"
               << "    variance, " << r.emulator_share << " of the data's over the posterior\n";
+  }
+  for (const auto& t : r.targets) {
+    if (t.bins < static_cast<std::size_t>(requested_bins))
+      std::cout << "  note: target '" << t.name << "' is compared in " << t.bins
+                << " amplitude bins, not " << requested_bins
+                << ": its decays leave no finer bin enough cycles\n";
   }
   const std::size_t dof = r.residual_count - r.names.size();
   if (std::isfinite(r.reduced_chi_square)) {
@@ -207,7 +216,7 @@ int run_fit(const FitOptions& options) {
   if (options.json) {
     std::cout << fit_json(r, ran, mpi ? mpi->size() : 1, options.output).dump(2) << "\n";
   } else {
-    print_fit(r, ran, options.output);
+    print_fit(r, ran, options.output, config.residuals.bins);
   }
   return kSuccess;
 }

@@ -329,6 +329,30 @@ TEST(Calibration, AFitThatCannotRunSaysSoAsAResultNamingTheTargetTheValuesAndThe
   }
 }
 
+TEST(Calibration, AShortTargetIsComparedInFewerBinsNotRefused) {
+  // A decay of a few cycles spread far apart in amplitude fills none of the bins with enough
+  // cycles; one bin over its whole range holds every cycle. Here the need is set to all of them.
+  FitConfig config = read_fit_config(fit_file("short"));
+  const std::size_t cycles = prepare_targets(config).front().measured_points.size();
+  ASSERT_GT(cycles, 8u);
+  config.residuals.min_points_per_bin = static_cast<int>(cycles);
+  const std::vector<PreparedTarget> one = prepare_targets(config);
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_EQ(one.front().bins, 1u);
+  ASSERT_EQ(one.front().used_bins.size(), 1u);
+  EXPECT_EQ(one.front().measured.points[0], cycles);
+  // Where not even one bin holds them, the target is refused, naming the need.
+  config.residuals.min_points_per_bin = static_cast<int>(cycles) + 1;
+  try {
+    prepare_targets(config);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no amplitude bin holds " + std::to_string(cycles + 1)),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(Calibration, AMissingDecayIsRefusedBeforeAnyRun) {
   const FitConfig config = read_fit_config(fit_file("missing", kLightSolver, 0.6, "B-4mm"));
   try {

@@ -192,6 +192,7 @@ std::vector<TargetResiduals> target_report(const std::vector<PreparedTarget>& ta
     const PreparedTarget& target = targets[t];
     TargetResiduals tr;
     tr.name = target.target.name;
+    tr.bins = target.bins;
     auto i = static_cast<Eigen::Index>(noise.offset(t));
     for (std::size_t b : target.used_bins) {
       tr.amplitude_m.push_back(target.measured.amplitude_m[b]);

@@ -233,6 +233,7 @@ void write_fit(const fs::path& path,
       const auto g = hdf5::create_group(file, targets.get(), numbered("t", t));
       hdf5::write_attribute(file, g.get(), "name", tr.name);
       hdf5::write_attribute(file, g.get(), "case_file", config.targets[t].case_file.string());
+      hdf5::write_attribute(file, g.get(), "bins", static_cast<double>(tr.bins));
       hdf5::write_attribute(file,
                             g.get(),
                             "calibrated_case",

@@ -227,18 +227,22 @@ std::vector<PreparedTarget> prepare_targets(const FitConfig& config) {
     }
     if (!(lo > 0.0 && hi > lo))
       throw Error(message(where, ": the measured decay has no amplitude range to fit"));
-    p.measured = bin_measured_curve(p.measured_points,
-                                    amplitude_bin_edges(lo, hi, config.residuals.bins),
-                                    config.residuals.min_points_per_bin);
-    for (std::size_t b = 0; b < p.measured.points.size(); ++b) {
-      if (std::isfinite(p.measured.damping_ratio[b])) p.used_bins.push_back(b);
+    for (int bins = config.residuals.bins; bins >= 1 && p.used_bins.empty(); --bins) {
+      p.bins = static_cast<std::size_t>(bins);
+      p.measured = bin_measured_curve(p.measured_points,
+                                      amplitude_bin_edges(lo, hi, bins),
+                                      config.residuals.min_points_per_bin);
+      for (std::size_t b = 0; b < p.measured.points.size(); ++b) {
+        if (std::isfinite(p.measured.damping_ratio[b])) p.used_bins.push_back(b);
+      }
     }
     correlation_factors(p);
     if (p.used_bins.empty()) {
       throw Error(message(where,
                           ": no amplitude bin holds ",
                           config.residuals.min_points_per_bin,
-                          " measured cycles; widen [residuals] or use fewer bins"));
+                          " measured cycles, not even one bin over the whole range; widen "
+                          "[residuals] or lower min_points_per_bin"));
     }
     out.push_back(std::move(p));
   }

@@ -78,6 +78,9 @@ struct PreparedTarget {
   std::vector<std::string> measured_decay_ids;  // "recording #index" of each
   double rotation_speed_rev_s = 0.0;            // measured
   BinnedCurve measured;
+  // The amplitude bins: [residuals] bins, or fewer where a short decay (a few cycles falling far
+  // apart in amplitude) leaves none of them min_points_per_bin cycles; then as many as leave one.
+  std::size_t bins = 0;
   std::vector<std::size_t> used_bins;  // bins with enough measured points
   // Neighbouring cycles' estimates share data (a local fit's window spans more than one cycle), so
   // a bin's mean scatters more than s / sqrt(n) says: its variance carries the factor
@@ -144,6 +147,7 @@ struct DesignPoint {
 
 struct TargetResiduals {
   std::string name;
+  std::size_t bins = 0;             // the target's amplitude bins (PreparedTarget::bins)
   std::vector<double> amplitude_m;  // used bins' centres
   std::vector<double> measured_damping_ratio;
   std::vector<double> simulated_damping_ratio;  // at the best point, over the check's seeds
