@@ -33,6 +33,10 @@ if(TARGET damprig_test_support)
   add_executable(decay_edge_accuracy decay_edge_accuracy.cpp)
   target_link_libraries(decay_edge_accuracy PRIVATE damprig::reduce damprig_test_support)
   damprig_target_options(decay_edge_accuracy)
+  # Coverage of the per-cycle standard errors on decays of known zeta and f_n (docs/performance.md).
+  add_executable(cycle_error_coverage cycle_error_coverage.cpp)
+  target_link_libraries(cycle_error_coverage PRIVATE damprig::reduce damprig_test_support)
+  damprig_target_options(cycle_error_coverage)
 endif()
 
 # A short DEM run's numbers as one hash: CI compares the default build's with a

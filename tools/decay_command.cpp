@@ -1,4 +1,5 @@
 // damprig decay FILE: natural frequency and damping of one free decay.
+#include <cmath>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -200,10 +201,16 @@ int run_decay(const DecayCommandOptions& options) {
   if (!options.curves.empty() && usable) {
     write_output(options.curves, [&](std::ostream& out) {
       out << provenance_comment(meta);
-      out << "t,cycle,amplitude,natural_frequency_hz,damping_ratio\n";
+      out << "t,cycle,amplitude,natural_frequency_hz,damping_ratio,natural_frequency_std_error_hz,"
+             "damping_ratio_std_error\n";
+      // A standard error the cycle method does not give is an empty field.
+      const auto error = [](double v) {
+        return std::isfinite(v) ? format_number(v) : std::string();
+      };
       for (const auto& c : r.per_cycle) {
         out << format_number(c.time_s) << ',' << c.cycle << ',' << format_number(c.amplitude) << ','
-            << format_number(c.natural_frequency_hz) << ',' << format_number(c.damping_ratio)
+            << format_number(c.natural_frequency_hz) << ',' << format_number(c.damping_ratio) << ','
+            << error(c.natural_frequency_std_error_hz) << ',' << error(c.damping_ratio_std_error)
             << '\n';
       }
     });

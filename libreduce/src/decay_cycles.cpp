@@ -60,11 +60,15 @@ std::vector<DecayCycle> local_fit_cycles(std::span<const double> x,
       continue;
     }
     if (std::abs(fit.damped_frequency_hz - f_d) > 0.25 * f_d) break;
+    const ViscousDecayErrors errors =
+        viscous_decay_std_errors(x.subspan(first, length), fs, fit, options.noise_std);
     cycles.push_back({cycle,
                       static_cast<double>(first) / fs + half,
                       amplitude,
                       fit.natural_frequency_hz,
-                      fit.damping_ratio});
+                      fit.damping_ratio,
+                      errors.natural_frequency_hz,
+                      errors.damping_ratio});
     f_d = fit.damped_frequency_hz;
     sigma = fit.decay_rate_1_s;
     start += fs / f_d;

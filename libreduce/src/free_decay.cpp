@@ -700,9 +700,10 @@ FreeDecayResult analyze_unit_record(std::span<const double> x,
     const std::span<const double> filtered(extended.data() + extension, clean_segment.size());
     const double floor = options.noise_floor_factor * r.noise_floor;
     const double f_start = r.fit.damped_frequency_hz > 0.0 ? r.fit.damped_frequency_hz : f0;
-    r.per_cycle = options.cycle_method == CycleMethod::kLocalFit
-                      ? local_fit_cycles(filtered, fs, f_start, {options.window_cycles, floor})
-                      : crest_cycles(filtered, fs, f_start, floor);
+    r.per_cycle =
+        options.cycle_method == CycleMethod::kLocalFit
+            ? local_fit_cycles(filtered, fs, f_start, {options.window_cycles, floor, noise_std})
+            : crest_cycles(filtered, fs, f_start, floor);
     for (DecayCycle& c : r.per_cycle) c.time_s += r.start_time_s;
   }
 
@@ -722,7 +723,7 @@ FreeDecayResult analyze_unit_record(std::span<const double> x,
   r.damping_ratio_logdec = r.peaks.damping_ratio;
   r.natural_frequency_hz_logdec = r.peaks.natural_frequency_hz;
 
-  r.damping_ratio_std_error = damping_ratio_std_error(segment, fs, r.fit, noise_std);
+  r.damping_ratio_std_error = viscous_decay_std_errors(segment, fs, r.fit, noise_std).damping_ratio;
   r.damping_ratio_logdec_std_error = r.peaks.damping_ratio_std_error;
   compare_estimators(r);
 

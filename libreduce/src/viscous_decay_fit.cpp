@@ -203,14 +203,14 @@ ViscousDecayFit fit_viscous_decay(std::span<const double> x,
   return fit;
 }
 
-double damping_ratio_std_error(std::span<const double> x,
-                               double sample_rate_hz,
-                               const ViscousDecayFit& fit,
-                               double noise_std) {
+ViscousDecayErrors viscous_decay_std_errors(std::span<const double> x,
+                                            double sample_rate_hz,
+                                            const ViscousDecayFit& fit,
+                                            double noise_std) {
   const std::size_t n = x.size();
   const std::size_t lines = fit.line_frequency_hz.size();
   const auto p = static_cast<Eigen::Index>(5 + 2 * lines);
-  if (fit.status == FitStatus::kFailed || n <= static_cast<std::size_t>(p) + 2) return 0.0;
+  if (fit.status == FitStatus::kFailed || n <= static_cast<std::size_t>(p) + 2) return {};
   const double sigma = fit.decay_rate_1_s;
   const double omega = 2.0 * std::numbers::pi * fit.damped_frequency_hz;
   const double a = fit.cosine_amplitude, b = fit.sine_amplitude;
@@ -258,16 +258,20 @@ double damping_ratio_std_error(std::span<const double> x,
   }
   const double variance = residuals ? sum_r2 / static_cast<double>(n - static_cast<std::size_t>(p))
                                     : noise_std * noise_std;
-  if (!(variance > 0.0)) return 0.0;
+  if (!(variance > 0.0)) return {};
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(normal.selfadjointView<Eigen::Lower>());
-  if (ldlt.info() != Eigen::Success) return 0.0;
+  if (ldlt.info() != Eigen::Success) return {};
   const Eigen::MatrixXd covariance = variance * ldlt.solve(Eigen::MatrixXd::Identity(p, p));
-  // zeta = sigma / sqrt(sigma^2 + omega^2).
+  const Eigen::Matrix2d decay = covariance.topLeftCorner<2, 2>();
+  // zeta = sigma / omega_n and omega_n = sqrt(sigma^2 + omega^2), differentiated in (sigma, omega).
   const double omega_n = std::hypot(sigma, omega);
-  const Eigen::Vector2d gradient(omega * omega / (omega_n * omega_n * omega_n),
-                                 -sigma * omega / (omega_n * omega_n * omega_n));
-  const double v = gradient.dot(covariance.topLeftCorner<2, 2>() * gradient);
-  return v > 0.0 ? std::sqrt(v) : 0.0;
+  const Eigen::Vector2d d_zeta(omega * omega / (omega_n * omega_n * omega_n),
+                               -sigma * omega / (omega_n * omega_n * omega_n));
+  const Eigen::Vector2d d_omega_n(sigma / omega_n, omega / omega_n);
+  const double v_zeta = d_zeta.dot(decay * d_zeta);
+  const double v_omega = d_omega_n.dot(decay * d_omega_n);
+  return {v_zeta > 0.0 ? std::sqrt(v_zeta) : 0.0,
+          v_omega > 0.0 ? std::sqrt(v_omega) / (2.0 * std::numbers::pi) : 0.0};
 }
 
 std::vector<double> viscous_decay_model(const ViscousDecayFit& fit,

@@ -309,6 +309,8 @@ RecordingReduction reduce_recording(const Recording& recording,
       p.amplitude_m = c.amplitude;
       p.natural_frequency_hz = c.natural_frequency_hz;
       p.damping_ratio = c.damping_ratio;
+      p.natural_frequency_std_error_hz = c.natural_frequency_std_error_hz;
+      p.damping_ratio_std_error = c.damping_ratio_std_error;
       p.gamma = reduce::peak_acceleration_factor(c.amplitude, c.natural_frequency_hz);
       p.gamma_ratio =
           d.gamma_r > 0.0 ? p.gamma / d.gamma_r : std::numeric_limits<double>::infinity();

@@ -70,8 +70,10 @@ void write_results(const std::filesystem::path& path,
             {"damping_ratio_freevib", d.analysis.damping_ratio_freevib}};
         hdf5::write_attribute_group(file, decays_group.get(), decay_group_name(d), scalars);
         const auto dg = hdf5::open_group(file, decays_group.get(), decay_group_name(d));
-        std::vector<double> t, a, f, zeta, gamma, ratio, cycle;
+        std::vector<double> t, a, f, zeta, gamma, ratio, cycle, f_error, zeta_error;
         for (const DecayCurvePoint& p : d.curve) {
+          f_error.push_back(p.natural_frequency_std_error_hz);
+          zeta_error.push_back(p.damping_ratio_std_error);
           cycle.push_back(static_cast<double>(p.cycle));
           t.push_back(p.time_s);
           a.push_back(p.amplitude_m);
@@ -87,6 +89,8 @@ void write_results(const std::filesystem::path& path,
         hdf5::write_vector(file, dg.get(), "gamma", gamma);
         hdf5::write_vector(file, dg.get(), "gamma_over_gamma_r", ratio);
         hdf5::write_vector(file, dg.get(), "cycle", cycle);
+        hdf5::write_vector(file, dg.get(), "natural_frequency_std_error_hz", f_error);
+        hdf5::write_vector(file, dg.get(), "damping_ratio_std_error", zeta_error);
         hdf5::write_attribute(file, dg.get(), "segment_start_s", d.segment_start_s);
         hdf5::write_attribute(file, dg.get(), "sample_rate_hz", d.sample_rate_hz);
         hdf5::write_vector(file, dg.get(), "tip_displacement_m", d.tip_displacement_m);
@@ -156,6 +160,19 @@ ResultsFile read_results(const std::filesystem::path& path) {
     // Files written before the curves carried their cycle number count the points instead.
     const auto cycle = hdf5::has_link(g.get(), "cycle") ? hdf5::read_vector(file, g.get(), "cycle")
                                                         : std::vector<double>{};
+    // The points' standard errors, where the file holds them (NaN: none).
+    const auto optional_column = [&](const char* column_name) {
+      return hdf5::has_link(g.get(), column_name)
+                 ? hdf5::read_vector(file, g.get(), column_name)
+                 : std::vector<double>(t.size(), std::numeric_limits<double>::quiet_NaN());
+    };
+    const auto f_error = optional_column("natural_frequency_std_error_hz");
+    const auto zeta_error = optional_column("damping_ratio_std_error");
+    for (const auto* column : {&amp, &f, &zeta, &gamma, &ratio, &f_error, &zeta_error}) {
+      if (column->size() != t.size())
+        throw Error(
+            message(path.string(), ": /decays/", name, " has curve columns of unequal length"));
+    }
     for (std::size_t k = 0; k < t.size(); ++k) {
       d.curve.push_back({t[k],
                          amp[k],
@@ -163,7 +180,9 @@ ResultsFile read_results(const std::filesystem::path& path) {
                          zeta[k],
                          gamma[k],
                          ratio[k] < 0.0 ? std::numeric_limits<double>::infinity() : ratio[k],
-                         k < cycle.size() ? static_cast<std::size_t>(cycle[k]) : k});
+                         k < cycle.size() ? static_cast<std::size_t>(cycle[k]) : k,
+                         f_error[k],
+                         zeta_error[k]});
     }
     out.decays.push_back(std::move(d));
   }

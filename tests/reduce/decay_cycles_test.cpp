@@ -35,6 +35,44 @@ TEST(LocalFitCycles, ViscousDecayGivesZetaAndFnInEveryCycleFromTheFirst) {
   }
 }
 
+// A sinusoid of amplitude A in white noise sigma over N samples: the frequency's Cramer-Rao bound
+// is sqrt(24 sigma^2 / (A^2 N (N^2 - 1))) rad per sample (Kay 1993, 3.14, SNR A^2 / 2 sigma^2). A
+// window fit of a barely damped decay states about that, and its stated errors hold the truth as a
+// normal error would.
+TEST(LocalFitCycles, EachPointsStandardErrorsFollowTheNoiseAndHoldTheTruth) {
+  const double fs = 2000.0, fn = 12.0, noise = 0.01;
+  int points = 0, zeta_within_2 = 0, f_within_2 = 0, f_within_1 = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    const double zeta = seed % 2 == 0 ? 1e-4 : 0.01;
+    auto x = testing::sdof_release(fs, 4000, fn, zeta, 1.0);
+    testing::add_white_noise(x, noise, seed);
+    const auto cycles = local_fit_cycles(x, fs, fn, {2.0, 0.05, noise});
+    ASSERT_GT(cycles.size(), 10u);
+    for (const DecayCycle& c : cycles) {
+      ASSERT_TRUE(std::isfinite(c.damping_ratio_std_error) && c.damping_ratio_std_error > 0.0);
+      ASSERT_TRUE(std::isfinite(c.natural_frequency_std_error_hz));
+      if (zeta < 1e-3) {
+        const double n = std::round(2.0 * fs / fn);
+        const double bound =
+            fs / (2.0 * kPi) *
+            std::sqrt(24.0 * noise * noise / (c.amplitude * c.amplitude * n * (n * n - 1.0)));
+        EXPECT_GT(c.natural_frequency_std_error_hz, 0.95 * bound) << c.cycle;
+        EXPECT_LT(c.natural_frequency_std_error_hz, 1.3 * bound) << c.cycle;
+      }
+      ++points;
+      zeta_within_2 += std::abs(c.damping_ratio - zeta) <= 2.0 * c.damping_ratio_std_error;
+      f_within_2 += std::abs(c.natural_frequency_hz - fn) <= 2.0 * c.natural_frequency_std_error_hz;
+      f_within_1 += std::abs(c.natural_frequency_hz - fn) <= c.natural_frequency_std_error_hz;
+    }
+  }
+  ASSERT_GT(points, 300);
+  // 95.4 % and 68.3 % for a normal error; the binomial scatter over a few hundred points (the
+  // windows overlap, so fewer independent ones) is a few per cent.
+  EXPECT_NEAR(static_cast<double>(zeta_within_2) / points, 0.954, 0.04);
+  EXPECT_NEAR(static_cast<double>(f_within_2) / points, 0.954, 0.04);
+  EXPECT_NEAR(static_cast<double>(f_within_1) / points, 0.683, 0.08);
+}
+
 TEST(CrestCycles, ViscousDecayGivesZetaFromTheHalfCycleDecrement) {
   const double fs = 5000.0, fn = 10.0, zeta = 0.03;
   const auto x = testing::sdof_release(fs, 15000, fn, zeta, 1.0);
@@ -43,6 +81,9 @@ TEST(CrestCycles, ViscousDecayGivesZetaFromTheHalfCycleDecrement) {
   for (const DecayCycle& c : cycles) {
     EXPECT_NEAR(c.damping_ratio, zeta, 0.01 * zeta) << c.cycle;
     EXPECT_NEAR(c.natural_frequency_hz, fn, 2e-3 * fn) << c.cycle;
+    // The crests state no standard errors.
+    EXPECT_TRUE(std::isnan(c.damping_ratio_std_error));
+    EXPECT_TRUE(std::isnan(c.natural_frequency_std_error_hz));
   }
 }
 

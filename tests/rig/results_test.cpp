@@ -32,7 +32,7 @@ TEST(Results, WriteThenReadGivesBackEveryDecayCurveAndZone) {
   d.segment_start_s = 0.5;
   d.sample_rate_hz = 5000.0;
   d.tip_displacement_m = {0.008, 0.007, -0.006};
-  d.curve.push_back({0.55, 0.0075, 7.1, 0.04, 1.5, 1.5 / 7.24, 0});
+  d.curve.push_back({0.55, 0.0075, 7.1, 0.04, 1.5, 1.5 / 7.24, 0, 0.003, 0.0021});
   d.curve.push_back({0.69, 0.0060, 7.2, 0.02, 1.2, std::numeric_limits<double>::infinity(), 1});
   r.decays.push_back(d);
   DampingZones z;
@@ -53,6 +53,10 @@ TEST(Results, WriteThenReadGivesBackEveryDecayCurveAndZone) {
   EXPECT_EQ(b.curve[0].damping_ratio, 0.04);
   EXPECT_EQ(b.curve[1].cycle, 1u);
   EXPECT_TRUE(std::isinf(b.curve[1].gamma_ratio));
+  // The points' standard errors, and none where the cycle method gave none.
+  EXPECT_EQ(b.curve[0].natural_frequency_std_error_hz, 0.003);
+  EXPECT_EQ(b.curve[0].damping_ratio_std_error, 0.0021);
+  EXPECT_TRUE(std::isnan(b.curve[1].damping_ratio_std_error));
   ASSERT_EQ(back.zones.size(), 1u);
   EXPECT_EQ(back.zones[0].transition_gamma_ratio, 1.3);
   EXPECT_TRUE(std::isnan(back.zones[0].low_zone_limit_gamma_r));

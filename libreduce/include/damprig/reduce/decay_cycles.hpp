@@ -19,6 +19,7 @@
 #pragma once
 
 #include <cstddef>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -30,11 +31,18 @@ struct DecayCycle {
   double amplitude = 0.0;             // envelope at mid-cycle [unit]
   double natural_frequency_hz = 0.0;  // [Hz]
   double damping_ratio = 0.0;         // [-]
+  // Standard errors from the noise (local_fit_cycles: the window fit's linearised covariance with
+  // the record's noise, viscous_decay_fit.hpp); NaN where the estimator gives none.
+  double natural_frequency_std_error_hz = std::numeric_limits<double>::quiet_NaN();  // [Hz]
+  double damping_ratio_std_error = std::numeric_limits<double>::quiet_NaN();         // [-]
 };
 
 struct LocalFitOptions {
   double window_cycles = 1.0;  // window length in local periods (one to two)
   double min_amplitude = 0.0;  // stop at the first window whose envelope ends below this [unit]
+  // The record's white-noise standard deviation [unit] for the points' standard errors; 0: each
+  // window's residual rms.
+  double noise_std = 0.0;
 };
 
 // x starts at the release (sample 0) and is free of offset drift and rotation lines as far as

@@ -53,15 +53,20 @@ ViscousDecayFit fit_viscous_decay(std::span<const double> x,
                                   const ViscousDecayGuess& guess,
                                   std::span<const double> line_frequency_hz = {});
 
-// The standard error of a fit's damping ratio [-] on the record x it was fitted to: the linearised
-// covariance s^2 (J^T J)^-1 of all its parameters carried to zeta = sigma / omega_n, with s the
-// record's measured noise [unit] (noise_std > 0), else the residuals' rms. With the measured
-// noise it is what the noise allows: a model that misfits (another mode, a nonlinear envelope)
-// does not widen it. 0 for a failed fit.
-double damping_ratio_std_error(std::span<const double> x,
-                               double sample_rate_hz,
-                               const ViscousDecayFit& fit,
-                               double noise_std = 0.0);
+// The standard errors of a fit's damping ratio [-] and natural frequency [Hz] on the record x it
+// was fitted to: the linearised covariance s^2 (J^T J)^-1 of all its parameters carried to
+// zeta = sigma / omega_n and omega_n = sqrt(sigma^2 + omega_d^2), with s the record's measured
+// noise [unit] (noise_std > 0), else the residuals' rms. With the measured noise it is what the
+// noise allows: a model that misfits (another mode, a nonlinear envelope) does not widen it. Zeros
+// for a failed fit.
+struct ViscousDecayErrors {
+  double damping_ratio = 0.0;         // [-]
+  double natural_frequency_hz = 0.0;  // [Hz]
+};
+ViscousDecayErrors viscous_decay_std_errors(std::span<const double> x,
+                                            double sample_rate_hz,
+                                            const ViscousDecayFit& fit,
+                                            double noise_std = 0.0);
 
 // The model y(t_k) for the parameters of a fit, t_k = k / fs, k = 0..samples-1 (for residual plots
 // and tests).

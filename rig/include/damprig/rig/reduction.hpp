@@ -42,6 +42,10 @@ struct DecayCurvePoint {
   double gamma = 0.0;        // A omega^2 / g0
   double gamma_ratio = 0.0;  // Gamma / Gamma_R (infinite at rest)
   std::size_t cycle = 0;     // cycle of the decay after the release (0: the first full cycle)
+  // Standard errors from the record's noise (reduce::DecayCycle); NaN where the cycle method
+  // gives none.
+  double natural_frequency_std_error_hz = std::numeric_limits<double>::quiet_NaN();
+  double damping_ratio_std_error = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct DecayResult {
