@@ -141,11 +141,13 @@ GnuplotFiles write_decay_plot(const ResultsFile& results,
       out << format_number(decay->segment_start_s + static_cast<double>(k) / decay->sample_rate_hz)
           << ' ' << format_number(decay->tip_displacement_m[k] - offset) << '\n';
     }
-    out << "\n\n# per cycle: t_s amplitude_m natural_frequency_hz damping_ratio gamma\n";
+    out << "\n\n# per cycle: t_s amplitude_m natural_frequency_hz damping_ratio gamma "
+           "natural_frequency_std_error_hz damping_ratio_std_error (nan: none)\n";
     for (const auto& p : decay->curve) {
       out << format_number(p.time_s) << ' ' << format_number(p.amplitude_m) << ' '
           << format_number(p.natural_frequency_hz) << ' ' << format_number(p.damping_ratio) << ' '
-          << format_number(p.gamma) << '\n';
+          << format_number(p.gamma) << ' ' << format_number(p.natural_frequency_std_error_hz) << ' '
+          << format_number(p.damping_ratio_std_error) << '\n';
     }
   });
   const std::string d = data.filename().string();
@@ -169,9 +171,14 @@ GnuplotFiles write_decay_plot(const ResultsFile& results,
            "cycle)', '"
         << d << "' index 1 using 1:(-$2) with linespoints pt 7 ps 0.5 lc rgb 'red' notitle\n";
     out << "set xlabel 'amplitude A [m]'\nset ylabel 'f_n [Hz]'\n";
-    out << "plot '" << d << "' index 1 using 2:3 with linespoints pt 7 title 'backbone f_n(A)'\n";
+    // Each point with its 2-sigma bar where the cycle method states an error (a nan skips it), the
+    // bars drawn first so that the points lie on them.
+    out << "plot '" << d
+        << "' index 1 using 2:3:(2*$6) with yerrorbars ps 0 lc rgb 'gray50' title '2 sigma', '" << d
+        << "' index 1 using 2:3 with linespoints pt 7 title 'backbone f_n(A)'\n";
     out << "set ylabel 'damping ratio'\n";
     out << "plot '" << d
+        << "' index 1 using 2:4:(2*$7) with yerrorbars ps 0 lc rgb 'gray50' title '2 sigma', '" << d
         << "' index 1 using 2:4 with linespoints pt 7 lc rgb 'blue' title 'damping curve "
            "zeta(A)'\n";
     out << "unset multiplot\n";
