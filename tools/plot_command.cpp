@@ -2,8 +2,6 @@
 // and a data file written beside the image (so that a user can restyle them); also one decay, the
 // system characterisation and a DEM calibration (plot fit). The scripts are written by rig
 // (gnuplot_plots.hpp) and dem_fit (fit_plot.hpp); this file reads the inputs and runs gnuplot.
-#include <spawn.h>
-#include <sys/wait.h>
 
 #include <algorithm>
 #include <cmath>
@@ -25,8 +23,6 @@
 #include "damprig/rig/results.hpp"
 #include "damprig/rig/system_characterization.hpp"
 
-extern char** environ;
-
 namespace damprig::tools {
 namespace {
 
@@ -35,41 +31,10 @@ struct PlotOptions {
   std::string output;
 };
 
-// Runs gnuplot on a script; a missing gnuplot is a clear error.
-void run_gnuplot(const std::filesystem::path& script) {
-  std::string program = "gnuplot";
-  std::string argument = script.string();
-  char* argv[] = {program.data(), argument.data(), nullptr};
-  pid_t pid = 0;
-  if (::posix_spawnp(&pid, "gnuplot", nullptr, nullptr, argv, environ) != 0) {
-    throw Error("gnuplot is not installed (apt-get install gnuplot-nox); the script is " +
-                script.string());
-  }
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    throw Error("gnuplot failed on " + script.string());
-  }
-}
-
-// gnuplot resolves the data file relative to its working directory: run it beside the files.
-void render_beside(const std::filesystem::path& script) {
-  namespace fs = std::filesystem;
-  const auto previous = fs::current_path();
-  fs::current_path(fs::absolute(script).parent_path());
-  try {
-    run_gnuplot(script.filename());
-  } catch (...) {
-    fs::current_path(previous);
-    throw;
-  }
-  fs::current_path(previous);
-}
-
 int run_plot_decay(const PlotOptions& options, const std::string& id) {
   const rig::GnuplotFiles files =
       rig::write_decay_plot(rig::read_results(options.input), options.input, id, options.output);
-  render_beside(files.script);
+  rig::render_gnuplot(files.script);
   std::cout << "damprig plot decay: " << options.output << "\n";
   return kSuccess;
 }
@@ -77,7 +42,7 @@ int run_plot_decay(const PlotOptions& options, const std::string& id) {
 int run_plot_system(const PlotOptions& options) {
   const rig::GnuplotFiles files =
       rig::write_system_plot(rig::read_system(options.input), options.output);
-  render_beside(files.script);
+  rig::render_gnuplot(files.script);
   std::cout << "damprig plot system: " << options.output << "\n";
   return kSuccess;
 }
@@ -113,7 +78,7 @@ int run_plot_zones(const PlotOptions& options,
   }
   const rig::GnuplotFiles files =
       rig::write_zones_plot(measured, other_set ? &*other_set : nullptr, bands, options.output);
-  render_beside(files.script);
+  rig::render_gnuplot(files.script);
   std::cout << "damprig plot zones: " << options.output << " (script " << files.script.string()
             << ", data " << files.data.string() << ")\n";
   return kSuccess;
@@ -122,7 +87,7 @@ int run_plot_zones(const PlotOptions& options,
 int run_plot_fit(const PlotOptions& options) {
   const rig::GnuplotFiles files =
       dem_fit::write_fit_plot(dem_fit::read_fit(options.input), options.output);
-  render_beside(files.script);
+  rig::render_gnuplot(files.script);
   std::cout << "damprig plot fit: " << options.output << " (script " << files.script.string()
             << ", data " << files.data.string() << ")\n";
   return kSuccess;

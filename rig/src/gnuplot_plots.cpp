@@ -1,5 +1,8 @@
 #include "damprig/rig/gnuplot_plots.hpp"
 
+#include <spawn.h>
+#include <sys/wait.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -8,6 +11,8 @@
 
 #include "damprig/core/error.hpp"
 #include "damprig/core/output_file.hpp"
+
+extern char** environ;
 
 namespace damprig::rig {
 namespace {
@@ -98,10 +103,31 @@ std::string results_name(const ResultsFile& results, const fs::path& source) {
   return source.filename().string();
 }
 
+void render_gnuplot(const fs::path& script) {
+  const std::string folder = fs::absolute(script).parent_path().string();
+  if (folder.find('\'') != std::string::npos)
+    throw Error(script.string() + ": a folder whose name holds a quote cannot be given to gnuplot");
+  std::string program = "gnuplot";
+  std::string change = "-e";
+  std::string command = "cd '" + folder + "'";
+  std::string argument = script.filename().string();
+  char* argv[] = {program.data(), change.data(), command.data(), argument.data(), nullptr};
+  pid_t pid = 0;
+  if (::posix_spawnp(&pid, "gnuplot", nullptr, nullptr, argv, environ) != 0) {
+    throw Error("gnuplot is not installed (apt-get install gnuplot-nox); the script is " +
+                script.string());
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    throw Error("gnuplot failed on " + script.string());
+}
+
 GnuplotFiles write_decay_plot(const ResultsFile& results,
                               const std::string& source,
                               const std::string& id,
-                              const fs::path& image) {
+                              const fs::path& image,
+                              std::size_t max_record_points) {
   const std::string terminal = gnuplot_terminal(image);
   const DecayResult* decay = nullptr;
   std::string ids;
@@ -137,9 +163,26 @@ GnuplotFiles write_decay_plot(const ResultsFile& results,
   write_file_atomically(data, [&](std::ostream& out) {
     out << "# damprig plot decay " << id
         << ": t_s tip_displacement_m (mean over the decay removed)\n";
-    for (std::size_t k = 0; k < decay->tip_displacement_m.size(); ++k) {
+    const std::vector<double>& x = decay->tip_displacement_m;
+    const auto sample = [&](std::size_t k) {
       out << format_number(decay->segment_start_s + static_cast<double>(k) / decay->sample_rate_hz)
-          << ' ' << format_number(decay->tip_displacement_m[k] - offset) << '\n';
+          << ' ' << format_number(x[k] - offset) << '\n';
+    };
+    const std::size_t stretches = max_record_points / 2;
+    if (stretches == 0 || x.size() <= max_record_points) {
+      for (std::size_t k = 0; k < x.size(); ++k) sample(k);
+    } else {
+      // The smallest and the largest sample of each stretch, in time order.
+      for (std::size_t b = 0; b < stretches; ++b) {
+        const std::size_t first = b * x.size() / stretches;
+        const std::size_t last = (b + 1) * x.size() / stretches;
+        const auto [low, high] = std::minmax_element(x.begin() + static_cast<std::ptrdiff_t>(first),
+                                                     x.begin() + static_cast<std::ptrdiff_t>(last));
+        const auto a = static_cast<std::size_t>(low - x.begin());
+        const auto c = static_cast<std::size_t>(high - x.begin());
+        sample(std::min(a, c));
+        if (a != c) sample(std::max(a, c));
+      }
     }
     out << "\n\n# per cycle: t_s amplitude_m natural_frequency_hz damping_ratio gamma "
            "natural_frequency_std_error_hz damping_ratio_std_error (nan: none)\n";
@@ -165,12 +208,23 @@ GnuplotFiles write_decay_plot(const ResultsFile& results,
                   decay->gamma_r);
     out << "set multiplot layout 3,1 title '" << title << "' noenhanced\n";
     out << "set grid\nset format y '%g'\nset xlabel 't [s]'\nset ylabel 'tip displacement [m]'\n";
+    // The detected release and end of the decay.
+    out << "set arrow 1 from " << format_number(decay->analysis.start_time_s) << ", graph 0 to "
+        << format_number(decay->analysis.start_time_s)
+        << ", graph 1 nohead dt 2 lc rgb 'dark-green'\nset arrow 2 from "
+        << format_number(decay->analysis.end_time_s) << ", graph 0 to "
+        << format_number(decay->analysis.end_time_s)
+        << ", graph 1 nohead dt 2 lc rgb 'dark-green'\nset label 1 'release' at "
+        << format_number(decay->analysis.start_time_s)
+        << ", graph 0.06 offset 0.5,0 textcolor rgb 'dark-green'\nset label 2 'end' at "
+        << format_number(decay->analysis.end_time_s)
+        << ", graph 0.06 right offset -0.5,0 textcolor rgb 'dark-green'\n";
     out << "plot '" << d
         << "' index 0 using 1:2 with lines lc rgb 'gray40' title 'signal (offset removed)', '" << d
         << "' index 1 using 1:2 with linespoints pt 7 ps 0.5 lc rgb 'red' title 'envelope (per "
            "cycle)', '"
         << d << "' index 1 using 1:(-$2) with linespoints pt 7 ps 0.5 lc rgb 'red' notitle\n";
-    out << "set xlabel 'amplitude A [m]'\nset ylabel 'f_n [Hz]'\n";
+    out << "unset arrow\nunset label\nset xlabel 'amplitude A [m]'\nset ylabel 'f_n [Hz]'\n";
     // Each point with its 2-sigma bar where the cycle method states an error (a nan skips it), the
     // bars drawn first so that the points lie on them.
     out << "plot '" << d

@@ -26,14 +26,21 @@ std::string gnuplot_terminal(const std::filesystem::path& image);
 // The paths of the script and data file beside `image`.
 GnuplotFiles gnuplot_files_for(const std::filesystem::path& image);
 
+// Runs gnuplot on a script from the script's folder (where its data file lies); throws
+// damprig::Error when gnuplot is missing or fails, naming the script.
+void render_gnuplot(const std::filesystem::path& script);
+
 // One decay of `results` (read from `source`) by its ID "<recording stem>_decay<k>": the signal
-// about its mean with the per-cycle envelope, the backbone f_n(A) and the damping curve zeta(A).
-// Throws damprig::Error naming `source` for an unknown ID (listing the analysed ones) or a decay
-// that was not analysed.
+// about its mean with the per-cycle envelope and the detected release and end, the backbone f_n(A)
+// and the damping curve zeta(A) with their 2-sigma bars. With max_record_points > 0 a longer record
+// is drawn as the smallest and largest sample of each of max_record_points / 2 stretches (its
+// envelope kept, for a report of many decays). Throws damprig::Error naming `source` for an unknown
+// ID (listing the analysed ones) or a decay that was not analysed.
 GnuplotFiles write_decay_plot(const ResultsFile& results,
                               const std::string& source,
                               const std::string& id,
-                              const std::filesystem::path& image);
+                              const std::filesystem::path& image,
+                              std::size_t max_record_points = 0);
 
 // f_n (with the Southwell fit), zeta, m_e, k_e and c_e against the rotation speed.
 GnuplotFiles write_system_plot(const SystemCharacterization& system,
