@@ -6,6 +6,7 @@ pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET GLOBAL matio)
 add_library(damprig_rig
   src/beam_model.cpp
   src/campaign.cpp
+  src/campaign_report.cpp
   src/damping_zones.cpp
   src/gnuplot_plots.cpp
   src/reduction.cpp

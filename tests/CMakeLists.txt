@@ -62,6 +62,7 @@ damprig_add_test(segmentation_test SOURCES rig/segmentation_test.cpp LIBRARIES d
 damprig_add_test(campaign_test SOURCES rig/campaign_test.cpp LIBRARIES damprig::rig)
 damprig_add_test(damping_zones_test SOURCES rig/damping_zones_test.cpp LIBRARIES damprig::rig)
 damprig_add_test(gnuplot_plots_test SOURCES rig/gnuplot_plots_test.cpp LIBRARIES damprig::rig)
+damprig_add_test(campaign_report_test SOURCES rig/campaign_report_test.cpp LIBRARIES damprig::rig nlohmann_json::nlohmann_json)
 damprig_add_test(results_test SOURCES rig/results_test.cpp LIBRARIES damprig::rig)
 damprig_add_test(system_characterization_test SOURCES rig/system_characterization_test.cpp LIBRARIES damprig::rig)
 damprig_add_test(virtual_rig_test SOURCES rig/virtual_rig_test.cpp LIBRARIES damprig::rig)
@@ -114,9 +115,23 @@ if(MPI_CXX_FOUND)
   target_compile_definitions(dem_fit_cli_test PRIVATE DAMPRIG_HAVE_MPI=1)  # damprig runs under mpirun
 endif()
 
+# The sample campaign's report in headless Chromium, checked against RESULTS.h5 (skipped where
+# Chromium is not installed).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+# It reads RESULTS.h5 with h5py, which Debian's python3-h5py gives the system's interpreter (a
+# python3 earlier on PATH may lack it).
+find_program(DAMPRIG_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT DAMPRIG_DEBIAN_PYTHON)
+  set(DAMPRIG_DEBIAN_PYTHON ${Python3_EXECUTABLE})
+endif()
+add_test(NAME Report.LoadsInChromiumWithEveryNumberOfTheResults
+  COMMAND ${DAMPRIG_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/report_in_chromium.py
+    $<TARGET_FILE:damprig> ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/report_in_chromium)
+set_tests_properties(Report.LoadsInChromiumWithEveryNumberOfTheResults PROPERTIES
+  LABELS "cli" SKIP_RETURN_CODE 77 TIMEOUT 600)
+
 # The outputs README.md and docs/ show, against what the demos print (slow: the calibration demo
 # fits the DEM sample campaign).
-find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME DocumentedOutputs.MatchWhatTheDemosPrint
   COMMAND bash -c "rm -rf \"$1\" && mkdir -p \"$1\" && bash \"$2/data/campaign/demo.sh\" \"$3\" \"$1/demo\" > /dev/null && bash \"$2/data/dem-campaign/demo.sh\" \"$3\" \"$1/dem-demo\" > /dev/null && \"$4\" \"$2/tests/docs/check_documented_outputs.py\" \"$2\" \"$1\""
     _ ${CMAKE_CURRENT_BINARY_DIR}/documented_outputs ${PROJECT_SOURCE_DIR} $<TARGET_FILE:damprig> ${Python3_EXECUTABLE})

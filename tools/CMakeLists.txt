@@ -14,6 +14,7 @@ add_executable(damprig
   characterize_command.cpp
   plot_command.cpp
   reduce_command.cpp
+  report_command.cpp
   synth_command.cpp)
 target_link_libraries(damprig PRIVATE damprig::reduce damprig::rig damprig::dem damprig::dem_recording damprig::dem_fit CLI11::CLI11 nlohmann_json::nlohmann_json
   tomlplusplus::tomlplusplus)

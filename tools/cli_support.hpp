@@ -98,6 +98,7 @@ void register_calibrate_command(CLI::App& app, int& exit_code);
 void register_beam_command(CLI::App& app, int& exit_code);
 void register_reduce_command(CLI::App& app, int& exit_code);
 void register_plot_command(CLI::App& app, int& exit_code);
+void register_report_command(CLI::App& app, int& exit_code);
 void register_import_command(CLI::App& app, int& exit_code);
 void register_characterize_command(CLI::App& app, int& exit_code);
 void register_dem_command(CLI::App& app, int& exit_code);

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   register_beam_command(app, exit_code);
   register_reduce_command(app, exit_code);
   register_plot_command(app, exit_code);
+  register_report_command(app, exit_code);
   register_import_command(app, exit_code);
   register_characterize_command(app, exit_code);
   register_dem_command(app, exit_code);

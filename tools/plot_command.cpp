@@ -63,19 +63,7 @@ int run_plot_zones(const PlotOptions& options,
   }
   // The prediction's 95 % bands (damprig dem predict), at the speeds where Gamma_R > 0.
   std::vector<rig::ZoneBand> bands;
-  if (!band.empty()) {
-    for (const auto& c : dem_fit::read_prediction(band)) {
-      if (!(c.gamma_r > 0.0) || c.amplitude_m.empty() || !c.error.empty()) continue;
-      rig::ZoneBand b{c.configuration,
-                      c.rotation_speed_rev_s,
-                      {},
-                      c.damping_ratio,
-                      c.damping_lower_95,
-                      c.damping_upper_95};
-      for (double g : c.gamma) b.gamma_ratio.push_back(g / c.gamma_r);
-      bands.push_back(std::move(b));
-    }
-  }
+  if (!band.empty()) bands = dem_fit::zone_bands(dem_fit::read_prediction(band));
   const rig::GnuplotFiles files =
       rig::write_zones_plot(measured, other_set ? &*other_set : nullptr, bands, options.output);
   rig::render_gnuplot(files.script);

@@ -10,6 +10,7 @@ add_library(damprig_dem_fit
   src/fit_config.cpp
   src/fit_file.cpp
   src/fit_plot.cpp
+  src/fit_report.cpp
   src/noise_model.cpp
   src/posterior.cpp
   src/prediction.cpp

@@ -132,8 +132,7 @@ GnuplotFiles write_decay_plot(const ResultsFile& results,
   const DecayResult* decay = nullptr;
   std::string ids;
   for (const auto& d : results.decays) {
-    const std::string name =
-        fs::path(d.recording).stem().string() + "_decay" + std::to_string(d.index);
+    const std::string name = decay_id(d);
     if (name == id) decay = &d;
     if (d.accepted) ids += (ids.empty() ? "" : ", ") + name;
   }

@@ -15,13 +15,6 @@ namespace {
 using damprig::detail::message;
 constexpr const char* kFormat = "damprig-results";
 
-std::string decay_group_name(const DecayResult& d) {
-  std::string stem = std::filesystem::path(d.recording).stem().string();
-  std::ostringstream name;
-  name << stem << "_decay" << d.index;
-  return name.str();
-}
-
 }  // namespace
 
 void write_results(const std::filesystem::path& path,
@@ -68,8 +61,8 @@ void write_results(const std::filesystem::path& path,
             {"damping_ratio_logdec", d.analysis.damping_ratio_logdec},
             {"natural_frequency_hz_freevib", d.analysis.natural_frequency_hz_freevib},
             {"damping_ratio_freevib", d.analysis.damping_ratio_freevib}};
-        hdf5::write_attribute_group(file, decays_group.get(), decay_group_name(d), scalars);
-        const auto dg = hdf5::open_group(file, decays_group.get(), decay_group_name(d));
+        hdf5::write_attribute_group(file, decays_group.get(), decay_id(d), scalars);
+        const auto dg = hdf5::open_group(file, decays_group.get(), decay_id(d));
         std::vector<double> t, a, f, zeta, gamma, ratio, cycle, f_error, zeta_error;
         for (const DecayCurvePoint& p : d.curve) {
           f_error.push_back(p.natural_frequency_std_error_hz);
@@ -112,6 +105,11 @@ void write_results(const std::filesystem::path& path,
   });
 }
 
+std::string decay_id(const DecayResult& decay) {
+  return std::filesystem::path(decay.recording).stem().string() + "_decay" +
+         std::to_string(decay.index);
+}
+
 ResultsFile read_results(const std::filesystem::path& path) {
   const auto file = hdf5::File::open_read_only(path);
   const auto root = hdf5::read_attributes(file, file.root(), "the root group");
@@ -143,6 +141,26 @@ ResultsFile read_results(const std::filesystem::path& path) {
     d.release_gamma = hdf5::attribute_number(a, "release_gamma");
     d.analysis.start_time_s = hdf5::attribute_number(a, "start_time_s");
     d.analysis.end_time_s = hdf5::attribute_number(a, "end_time_s");
+    const std::string status = hdf5::attribute_text(a, "status");
+    bool known = false;
+    for (auto v : {reduce::DecayStatus::kOk,
+                   reduce::DecayStatus::kTooShort,
+                   reduce::DecayStatus::kNoDecayFound,
+                   reduce::DecayStatus::kTooFewCycles,
+                   reduce::DecayStatus::kFitNotConverged}) {
+      if (status == reduce::to_string(v)) {
+        d.analysis.status = v;
+        known = true;
+      }
+    }
+    if (!known)
+      throw Error(
+          message(path.string(), ": /decays/", name, " has an unknown status '", status, "'"));
+    d.analysis.cycles = static_cast<std::size_t>(hdf5::attribute_number(a, "cycles"));
+    d.analysis.natural_frequency_hz_logdec =
+        hdf5::attribute_number(a, "natural_frequency_hz_logdec");
+    d.analysis.natural_frequency_hz_freevib =
+        hdf5::attribute_number(a, "natural_frequency_hz_freevib");
     d.analysis.natural_frequency_hz = hdf5::attribute_number(a, "natural_frequency_hz");
     d.analysis.damping_ratio = hdf5::attribute_number(a, "damping_ratio");
     d.analysis.damping_ratio_logdec = hdf5::attribute_number(a, "damping_ratio_logdec");

@@ -284,7 +284,10 @@ FitSummary read_fit(const fs::path& path) {
   FitSummary f;
   f.name = hdf5::attribute_text(top, "name");
   f.status = hdf5::attribute_text(top, "status");
+  f.message = hdf5::attribute_text(top, "message");
   f.reduced_chi_square = hdf5::attribute_number(top, "reduced_chi_square");
+  f.consistent_with_noise = hdf5::attribute_number(top, "consistent_with_noise") > 0.5;
+  f.discrepancy_scale = hdf5::attribute_number(top, "discrepancy_scale");
   f.seed = static_cast<int>(hdf5::attribute_number(top, "seed"));
   f.seeds_per_point = static_cast<int>(hdf5::attribute_number(top, "seeds_per_point"));
   if (!(f.seed >= 1) || !(f.seeds_per_point >= 1))

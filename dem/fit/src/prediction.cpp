@@ -396,4 +396,20 @@ std::vector<PredictedCurve> read_prediction(const fs::path& path) {
   return out;
 }
 
+std::vector<rig::ZoneBand> zone_bands(const std::vector<PredictedCurve>& curves) {
+  std::vector<rig::ZoneBand> bands;
+  for (const auto& c : curves) {
+    if (!(c.gamma_r > 0.0) || c.amplitude_m.empty() || !c.error.empty()) continue;
+    rig::ZoneBand b{c.configuration,
+                    c.rotation_speed_rev_s,
+                    {},
+                    c.damping_ratio,
+                    c.damping_lower_95,
+                    c.damping_upper_95};
+    for (double g : c.gamma) b.gamma_ratio.push_back(g / c.gamma_r);
+    bands.push_back(std::move(b));
+  }
+  return bands;
+}
+
 }  // namespace damprig::dem_fit

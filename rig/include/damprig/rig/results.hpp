@@ -25,6 +25,9 @@ void write_results(const std::filesystem::path& path,
                    const std::vector<DampingZones>& zones,
                    Metadata provenance);
 
+// A decay's ID in the file, the plots and the report: "<recording stem>_decay<index>".
+std::string decay_id(const DecayResult& decay);
+
 // Reads a results file back (for plots); throws damprig::Error naming the file and problem.
 ResultsFile read_results(const std::filesystem::path& path);
 

@@ -304,7 +304,10 @@ void write_fit(const std::filesystem::path& path,
 struct FitSummary {
   std::string name;
   std::string status;
+  std::string message;
   double reduced_chi_square = 0.0;
+  bool consistent_with_noise = false;  // the check's misfit is what the noise explains
+  double discrepancy_scale = 1.0;      // the model-discrepancy factor on the data's covariance
   int seed = 1;
   int seeds_per_point = 1;
   std::vector<std::string> names;

@@ -24,6 +24,7 @@
 
 #include "damprig/dem_fit/calibration.hpp"
 #include "damprig/dem_recording/sweep.hpp"
+#include "damprig/rig/gnuplot_plots.hpp"
 #include "damprig/rig/results.hpp"
 
 namespace damprig::dem_fit {
@@ -82,5 +83,9 @@ Prediction predict(const std::filesystem::path& fit_file,
 
 // Reads a prediction.h5; throws damprig::Error naming the file when it is not one.
 std::vector<PredictedCurve> read_prediction(const std::filesystem::path& path);
+
+// The 95 % bands of zeta against Gamma/Gamma_R that the zones plot draws: the curves at the speeds
+// where Gamma_R > 0 that hold points.
+std::vector<rig::ZoneBand> zone_bands(const std::vector<PredictedCurve>& curves);
 
 }  // namespace damprig::dem_fit
