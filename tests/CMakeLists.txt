@@ -130,9 +130,10 @@ add_test(NAME Report.LoadsInChromiumWithEveryNumberOfTheResults
 set_tests_properties(Report.LoadsInChromiumWithEveryNumberOfTheResults PROPERTIES
   LABELS "cli" SKIP_RETURN_CODE 77 TIMEOUT 600)
 
-# The outputs README.md and docs/ show, against what the demos print (slow: the calibration demo
-# fits the DEM sample campaign).
+# The outputs README.md and docs/ show, against what the demos print, and the DEM sample
+# campaign's report with the calibration in headless Chromium (slow: the calibration demo fits the
+# DEM sample campaign).
 add_test(NAME DocumentedOutputs.MatchWhatTheDemosPrint
-  COMMAND bash -c "rm -rf \"$1\" && mkdir -p \"$1\" && bash \"$2/data/campaign/demo.sh\" \"$3\" \"$1/demo\" > /dev/null && bash \"$2/data/dem-campaign/demo.sh\" \"$3\" \"$1/dem-demo\" > /dev/null && \"$4\" \"$2/tests/docs/check_documented_outputs.py\" \"$2\" \"$1\""
-    _ ${CMAKE_CURRENT_BINARY_DIR}/documented_outputs ${PROJECT_SOURCE_DIR} $<TARGET_FILE:damprig> ${Python3_EXECUTABLE})
+  COMMAND bash -c "rm -rf \"$1\" && mkdir -p \"$1\" && bash \"$2/data/campaign/demo.sh\" \"$3\" \"$1/demo\" > /dev/null && bash \"$2/data/dem-campaign/demo.sh\" \"$3\" \"$1/dem-demo\" > /dev/null && \"$4\" \"$2/tests/docs/check_documented_outputs.py\" \"$2\" \"$1\" && { \"$5\" \"$2/tests/tools/report_in_chromium.py\" --report \"$1/dem-demo/report\" \"$1/dem-demo/results.h5\" summary zones curves decays system calibration prediction provenance; status=$?; [ $status -eq 0 ] || [ $status -eq 77 ]; }"
+    _ ${CMAKE_CURRENT_BINARY_DIR}/documented_outputs ${PROJECT_SOURCE_DIR} $<TARGET_FILE:damprig> ${Python3_EXECUTABLE} ${DAMPRIG_DEBIAN_PYTHON})
 set_tests_properties(DocumentedOutputs.MatchWhatTheDemosPrint PROPERTIES LABELS "slow" TIMEOUT 1500)

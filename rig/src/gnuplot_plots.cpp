@@ -42,18 +42,18 @@ void write_zone_blocks(std::ostream& out,
                        const std::set<std::string>& containers) {
   for (const auto& container : containers) {
     out << "# " << set.label << "container " << container
-        << ": gamma_over_gamma_r damping_ratio gamma_r ball_diameter_mm\n";
+        << ": gamma_over_gamma_r damping_ratio gamma_r ball_diameter_mm damping_ratio_std_error\n";
     const auto it = set.by_container.find(container);
     if (it != set.by_container.end()) {
       for (const auto* d : it->second) {
         for (const auto& p : d->curve) {
           out << format_number(p.gamma_ratio) << ' ' << format_number(p.damping_ratio) << ' '
-              << format_number(d->gamma_r) << ' ' << format_number(d->ball_diameter_m * 1e3)
-              << '\n';
+              << format_number(d->gamma_r) << ' ' << format_number(d->ball_diameter_m * 1e3) << ' '
+              << format_number(p.damping_ratio_std_error) << '\n';
         }
       }
     } else {
-      out << "NaN NaN NaN NaN\n";
+      out << "NaN NaN NaN NaN NaN\n";
     }
     out << "\n\n";
   }
@@ -372,6 +372,14 @@ GnuplotFiles write_zones_plot(const ZoneResults& measured,
       }
       out << "plot ";
       bool first = true;
+      // Each point's 2-sigma bar (where the cycle method states one) under the points.
+      for (std::size_t s = 0; s < sets.size(); ++s) {
+        if (sets[s].by_container.find(container) == sets[s].by_container.end()) continue;
+        out << (first ? "" : ", ") << "'" << data.filename().string() << "' index "
+            << s * per_set + block
+            << " using 1:2:(2*$5) with yerrorbars ps 0 lc rgb 'gray60' notitle";
+        first = false;
+      }
       for (std::size_t s = 0; s < sets.size(); ++s) {
         const auto it = sets[s].by_container.find(container);
         if (it == sets[s].by_container.end()) continue;

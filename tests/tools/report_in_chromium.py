@@ -2,8 +2,9 @@
 """The sample campaign's report, rendered by headless Chromium and checked against RESULTS.h5.
 
 Usage: report_in_chromium.py DAMPRIG DATA SCRATCH
-Reduces DATA/campaign, characterises its beam, writes `damprig report` into SCRATCH, loads
-index.html in Chromium (`--headless --no-sandbox`, its DOM dumped after load) and checks, against
+       report_in_chromium.py --report DIR RESULTS.h5 SECTION...
+Reduces DATA/campaign, characterises its beam, writes `damprig report` into SCRATCH (or takes the
+report in DIR, which must hold the sections named), loads index.html in Chromium (`--headless --no-sandbox`, its DOM dumped after load) and checks, against
 RESULTS.h5 read here with h5py:
   - the page loads with no console message (it holds no script; a failed load or a bad SVG shows);
   - every section is there, and every figure holds an SVG;
@@ -103,28 +104,13 @@ class Dom(html.parser.HTMLParser):
                 self.figures[fig["id"]]["caption"] += data
 
 
-def main():
-    damprig, data, scratch = sys.argv[1:4]
-    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
-    if chromium is None:
-        print("skipped: Chromium is not installed (apt-get install chromium)")
-        return 77
-    shutil.rmtree(scratch, ignore_errors=True)
-    os.makedirs(scratch)
-    results = os.path.join(scratch, "results.h5")
-    system = os.path.join(scratch, "system.h5")
-    report = os.path.join(scratch, "report")
-    campaign = os.path.join(data, "campaign", "campaign.toml")
-    for command in ([damprig, "reduce", campaign, "-o", results, "--threads", "2"],
-                    [damprig, "characterize", campaign, "-o", system],
-                    [damprig, "report", results, "--system", system, "-o", report]):
-        subprocess.run(command, check=True, capture_output=True)
+def check(report, results, sections, chromium):
     page = os.path.join(report, "index.html")
     size = os.path.getsize(page)
     assert size < 20 * 1024 * 1024, f"the page is {size} bytes"
-
     run = subprocess.run([chromium, "--headless", "--no-sandbox", "--disable-gpu",
-                          "--enable-logging=stderr", "--v=0", "--dump-dom", "file://" + page],
+                          "--enable-logging=stderr", "--v=0", "--dump-dom",
+                          "file://" + os.path.abspath(page)],
                          capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, run.stderr[-2000:]
     console = [line for line in run.stderr.splitlines() if "CONSOLE" in line]
@@ -132,7 +118,7 @@ def main():
     dom = Dom()
     dom.feed(run.stdout)
 
-    missing = {"summary", "zones", "curves", "decays", "system", "provenance"} - dom.sections
+    missing = set(sections) - dom.sections
     assert not missing, f"sections missing: {missing}"
     for fid, f in dom.figures.items():
         assert f["svg"], f"{fid} holds no SVG"
@@ -166,8 +152,32 @@ def main():
             a = decays[row["decay"]].attrs
             assert row["damping_ratio"] == float(a["damping_ratio"]), row
             assert row["curve_points"] == len(decays[row["decay"]]["damping_ratio"]), row
-    print(f"report of {len(accepted)} accepted decays: {len(dom.figures)} figures, {size} bytes, "
-          f"loaded in Chromium with no console message; every count and number is RESULTS.h5's")
+    print(f"{page}: {len(accepted)} accepted decays, {len(dom.figures)} figures, {size} bytes, "
+          f"sections {', '.join(sorted(dom.sections))}; loaded in Chromium with no console "
+          f"message; every count and number is RESULTS.h5's")
+
+
+def main():
+    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
+    if chromium is None:
+        print("skipped: Chromium is not installed (apt-get install chromium)")
+        return 77
+    if sys.argv[1] == "--report":
+        check(sys.argv[2], sys.argv[3], sys.argv[4:], chromium)
+        return 0
+    damprig, data, scratch = sys.argv[1:4]
+    shutil.rmtree(scratch, ignore_errors=True)
+    os.makedirs(scratch)
+    results = os.path.join(scratch, "results.h5")
+    system = os.path.join(scratch, "system.h5")
+    report = os.path.join(scratch, "report")
+    campaign = os.path.join(data, "campaign", "campaign.toml")
+    for command in ([damprig, "reduce", campaign, "-o", results, "--threads", "2"],
+                    [damprig, "characterize", campaign, "-o", system],
+                    [damprig, "report", results, "--system", system, "-o", report]):
+        subprocess.run(command, check=True, capture_output=True)
+    check(report, results, ["summary", "zones", "curves", "decays", "system", "provenance"],
+          chromium)
     return 0
 
 
