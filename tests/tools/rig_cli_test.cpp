@@ -619,5 +619,45 @@ TEST(CliCharacterize, MissingRecordingOrOneSpeedSaysWhyAndLeavesTheSystemFileUnt
             "previous system");
 }
 
+TEST(CliReport, BadInputIsRefusedBeforeAnythingIsWrittenAndAFolderOfInputsIsKept) {
+  const fs::path dir = scratch("report_of_nothing");
+  fs::remove_all(dir);
+  const auto missing =
+      run_damprig({"report", scratch("no_such_results.h5").string(), "-o", dir.string()});
+  EXPECT_EQ(missing.exit_code, 2) << missing.err;
+  EXPECT_NE(missing.err.find("no_such_results.h5"), std::string::npos) << missing.err;
+  EXPECT_FALSE(fs::exists(dir));
+  // A file that is no results file: named, nothing written.
+  const fs::path text = scratch("not_results.h5");
+  std::ofstream(text) << "text";
+  const auto wrong = run_damprig({"report", text.string(), "-o", dir.string()});
+  EXPECT_EQ(wrong.exit_code, 2) << wrong.err;
+  EXPECT_NE(wrong.err.find("not_results.h5"), std::string::npos) << wrong.err;
+  EXPECT_FALSE(fs::exists(dir));
+  // -o naming the folder that holds the inputs: refused, the folder as it was.
+  const fs::path inputs = scratch("inputs");
+  fs::remove_all(inputs);
+  fs::create_directories(inputs);
+  const auto results = inputs / "results.h5";
+  ASSERT_EQ(run_damprig({"reduce", data_path("campaign/campaign.toml"), "-o", results.string()})
+                .exit_code,
+            0);
+  const std::string before = damprig::sha256_file(results);
+  const auto into = run_damprig({"report", results.string(), "-o", inputs.string()});
+  EXPECT_EQ(into.exit_code, 2) << into.err;
+  EXPECT_NE(into.err.find("is not a previous report"), std::string::npos) << into.err;
+  EXPECT_EQ(damprig::sha256_file(results), before);
+  EXPECT_FALSE(fs::exists(inputs / "index.html"));
+  // The same results into a folder of their own: written, and written again over itself.
+  const fs::path report = scratch("report");
+  fs::remove_all(report);
+  for (int k = 0; k < 2; ++k) {
+    const auto ok = run_damprig({"report", results.string(), "-o", report.string()});
+    ASSERT_EQ(ok.exit_code, 0) << ok.err;
+    EXPECT_NE(ok.out.find("index.html"), std::string::npos) << ok.out;
+  }
+  EXPECT_TRUE(fs::is_regular_file(report / "summary.json"));
+}
+
 }  // namespace
 }  // namespace damprig::testing
