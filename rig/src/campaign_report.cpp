@@ -6,11 +6,11 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <system_error>
+#include <tuple>
 
 #include "damprig/core/error.hpp"
 #include "damprig/core/output_file.hpp"
