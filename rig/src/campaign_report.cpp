@@ -215,13 +215,14 @@ void zones_section(const CampaignReportInputs& in, const std::string& name, Page
   const ZoneResults measured{&in.results, name};
   std::optional<ZoneResults> beside;
   if (in.beside) beside = ZoneResults{&*in.beside, in.beside_title};
-  bool drawable = false;
-  for (const auto& d : in.results.decays)
-    drawable = drawable || (d.accepted && d.gamma_r > 0.0 && d.ball_diameter_m > 0.0);
-  if (drawable) {
-    std::size_t points = 0;
-    for (const auto& d : in.results.decays)
-      if (d.accepted && d.gamma_r > 0.0 && d.ball_diameter_m > 0.0) points += d.curve.size();
+  // The decays the zones plot draws: analysed, with balls, in a rotating test.
+  std::size_t drawn = 0, points = 0;
+  for (const auto& d : in.results.decays) {
+    if (!(d.accepted && d.gamma_r > 0.0 && d.ball_diameter_m > 0.0)) continue;
+    ++drawn;
+    points += d.curve.size();
+  }
+  if (drawn > 0) {
     page.figure({"zones",
                  "zeta against Gamma/Gamma_R and at the release against Gamma_R" +
                      std::string(beside ? ", beside " + beside->name : ""),
